@@ -1,0 +1,35 @@
+# coop_mapping: the two commands are `make demo` and `make test` (see README.md).
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+.PHONY: help deps build test bench demo eval lint clean
+
+help:
+	@echo "make demo   - install what is missing, build, run the scenario, write out/demo/"
+	@echo "make test   - install what is missing, build, run all gtests and rostests"
+	@echo "make bench  - Release build, run benchmarks, write out/bench/bench.json"
+	@echo "make eval   - strategy evaluation (out/eval/)"
+	@echo "make lint   - catkin_lint -W1"
+
+deps:
+	@bash scripts/install_deps.sh
+
+build: deps
+	@bash scripts/build.sh
+
+test: deps
+	@bash scripts/run_tests.sh
+
+bench: deps
+	@bash scripts/run_bench.sh
+
+demo: deps
+	@bash scripts/run_demo.sh
+
+eval: deps
+	@bash scripts/run_eval.sh
+
+lint: deps
+	@export PATH=/usr/bin:$$PATH; catkin_lint -W1 .
+
+clean:
+	rm -rf build out

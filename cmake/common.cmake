@@ -1,0 +1,25 @@
+# common: ROS-free robot description loader + the ROS glue shared by every node.
+coop_library(coop_common
+  SOURCES src/common/robot_model.cpp
+  LIBS ${urdfdom_LIBRARIES})
+
+coop_library(coop_ros_common ROS
+  SOURCES src/ros/robot_description_publisher.cpp
+  LIBS coop_common)
+
+coop_node(robot_description_publisher
+  SOURCES src/nodes/robot_description_publisher_node.cpp
+  LIBS coop_ros_common)
+
+coop_gtest(test_robot_model
+  SOURCES test/unit/test_robot_model.cpp
+  LIBS coop_common)
+if(TARGET test_robot_model)
+  target_compile_definitions(test_robot_model PRIVATE
+    COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+coop_rostest_gtest(test_robot_description_tf
+  TEST test/integration/robot_description.test
+  SOURCES test/integration/robot_description_tf_test.cpp
+  LIBS coop_common)

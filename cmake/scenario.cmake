@@ -1,0 +1,1 @@
+# scenario: added by its issue (see DESIGN.md). Define targets with the helpers of coop_helpers.cmake.

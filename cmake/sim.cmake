@@ -1,0 +1,1 @@
+# sim: added by its issue (see DESIGN.md). Define targets with the helpers of coop_helpers.cmake.

@@ -1,0 +1,32 @@
+// Publishes a robot's URDF tree as static tf, every frame prefixed with the robot's
+// namespace ("master1/base_link" ...). Replaces robot_state_publisher, whose Debian build
+// has no tf_prefix: the transforms come from the same ROS-free RobotModel the nodes use.
+#pragma once
+
+#include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include <string>
+
+#include "coop_mapping/common/robot_model.h"
+
+namespace coop_mapping {
+
+class RobotDescriptionPublisher {
+ public:
+  RobotDescriptionPublisher(ros::NodeHandle nh, ros::NodeHandle pnh);
+  /// @brief False when the description could not be loaded (the reason was logged).
+  bool ok() const { return ok_; }
+
+ private:
+  bool ok_ = false;
+  tf2_ros::StaticTransformBroadcaster broadcaster_;
+};
+
+/// @brief "<prefix>/<frame>", or frame alone when prefix is empty (no leading slash).
+std::string prefixedFrame(const std::string& prefix, const std::string& frame);
+
+/// @brief Default frame prefix from a node handle's namespace ("/master1" -> "master1").
+std::string prefixFromNamespace(const std::string& ns);
+
+}  // namespace coop_mapping

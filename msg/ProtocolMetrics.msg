@@ -1,0 +1,11 @@
+Header header
+uint64 sent
+uint64 delivered
+uint64 retried
+uint64 rescheduled
+uint64 rejected
+uint64 lost
+uint32[] queue_depths
+string[] queue_names
+float64 latency_p50_ms
+float64 latency_p99_ms

@@ -1,0 +1,3 @@
+string robot
+bool up
+time last_seen

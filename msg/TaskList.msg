@@ -1,0 +1,5 @@
+Header header
+string master
+# centralized | distributed
+string strategy
+Task[] tasks

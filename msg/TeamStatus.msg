@@ -1,0 +1,4 @@
+# Published by the coordinator: liveness of every registered robot.
+Header header
+string coordinator
+RobotLiveness[] robots

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Installs every Debian package the build, tests, benchmarks and demo need.
+# Idempotent: when everything is present it only runs dpkg-query (well under a second).
+set -euo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+export DEBIAN_FRONTEND=noninteractive
+
+PKGS=(
+  # toolchain (a minbase Debian has none of it)
+  build-essential cmake python3 pkg-config ca-certificates git make
+  # ROS 1 from Debian (see shared/PLATFORM.md)
+  catkin ros-message-generation ros-message-runtime libroscpp-dev
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-nav-msgs ros-visualization-msgs ros-tf2-msgs
+  ros-rosgraph-msgs ros-std-srvs libstd-msgs-dev libstd-srvs-dev
+  libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev
+  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-msgs-dev
+  libopencv-dev libcv-bridge-dev libimage-transport-dev
+  libpcl-dev libpcl-conversions-dev libeigen3-dev liboctomap-dev
+  liburdfdom-dev liburdf-dev librosbag-dev librostest-dev
+  python3-rostest python3-roslaunch python3-rosbag rosbash rosout python3-rosmaster
+  python3-rostopic python3-rosnode python3-rosservice python3-rosmsg
+  python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs
+  python3-tf2-msgs python3-rosgraph-msgs python3-std-srvs python3-visualization-msgs
+  ros-robot-state-publisher
+  libgtest-dev googletest libbenchmark-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  python3-matplotlib python3-numpy python3-yaml
+  catkin-lint
+  # multi-host tests
+  iproute2 nftables procps
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install_deps: missing packages (${missing[*]}) and not root; run as root" >&2
+  exit 1
+fi
+
+echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+stamp=/var/lib/apt/periodic/coop_mapping_update_stamp
+if [ ! -f "$stamp" ] || [ -n "$(find "$stamp" -mmin +360 2>/dev/null)" ]; then
+  apt-get update -qq
+  mkdir -p "$(dirname "$stamp")" && touch "$stamp"
+fi
+if ! apt-get install -y -qq --no-install-recommends "${missing[@]}"; then
+  # The package lists may be stale: refresh once and retry.
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
