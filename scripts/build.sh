@@ -12,4 +12,6 @@ if true; then
     -DCATKIN_ENABLE_TESTING=ON -DCATKIN_DEVEL_PREFIX="$COOP_BUILD/devel" >"$COOP_BUILD.cmake.log" 2>&1 \
     || { cat "$COOP_BUILD.cmake.log" >&2; echo "build: cmake configure failed" >&2; exit 1; }
 fi
-make -C "$COOP_BUILD" -j"$JOBS" --no-print-directory all "$@"
+# COOP_TARGETS replaces "all" (helpers building one domain in their own COOP_BUILD dir).
+# shellcheck disable=SC2086
+make -C "$COOP_BUILD" -j"$JOBS" --no-print-directory ${COOP_TARGETS:-all} "$@"
