@@ -1,0 +1,901 @@
+// World: floor-plan loading, landmarks, start poses (see world.h). Ray casting lives in
+// raycast.cpp, automatic feature placement in world_auto.cpp.
+#include "coop_mapping/sim/world.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#ifndef COOP_WORLDS_DIR
+#define COOP_WORLDS_DIR "config/worlds"
+#endif
+
+namespace coop_mapping {
+namespace sim {
+
+double wrapAngle(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a <= 0.0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+double remission(Material m) {
+  switch (m) {
+    case Material::BEACON: return 0.98;  // retro-reflective foil (5.3.2)
+    case Material::WALL: return 0.55;
+    case Material::CEILING: return 0.65;
+    case Material::FLOOR: return 0.30;
+    case Material::DOOR: return 0.25;
+    case Material::DOOR_FRAME: return 0.60;
+    case Material::DOOR_KNOB: return 0.80;
+    case Material::EXTINGUISHER: return 0.35;
+    case Material::HOSE: return 0.05;
+    case Material::BIN: return 0.35;
+    case Material::PANEL: return 0.25;
+    case Material::ROBOT_BODY: return 0.45;
+    case Material::ROBOT_DARK: return 0.08;
+    case Material::CUBE_AXLE: return 0.40;
+    case Material::CUBE_HEAD: return 0.60;
+    case Material::NONE: return 0.0;
+  }
+  return 0.0;
+}
+
+const char* materialName(Material m) {
+  switch (m) {
+    case Material::NONE: return "none";
+    case Material::WALL: return "wall";
+    case Material::FLOOR: return "floor";
+    case Material::CEILING: return "ceiling";
+    case Material::DOOR: return "door";
+    case Material::DOOR_FRAME: return "door_frame";
+    case Material::DOOR_KNOB: return "door_knob";
+    case Material::EXTINGUISHER: return "extinguisher";
+    case Material::HOSE: return "hose";
+    case Material::BIN: return "bin";
+    case Material::PANEL: return "panel";
+    case Material::ROBOT_BODY: return "robot_body";
+    case Material::ROBOT_DARK: return "robot_dark";
+    case Material::CUBE_AXLE: return "cube_axle";
+    case Material::CUBE_HEAD: return "cube_head";
+    case Material::BEACON: return "beacon";
+  }
+  return "?";
+}
+
+const char* landmarkTypeName(LandmarkType t) {
+  switch (t) {
+    case LandmarkType::DOOR: return "door";
+    case LandmarkType::EXTINGUISHER: return "extinguisher";
+    case LandmarkType::BIN: return "bin";
+    case LandmarkType::PANEL: return "panel";
+  }
+  return "?";
+}
+
+// ----------------------------------------------------------------------------------------
+// Landmark geometry
+// ----------------------------------------------------------------------------------------
+Eigen::Vector2d Landmark::alongWall() const {
+  // Seen from the front (looking along -normal), "right" is the normal rotated by +90 deg.
+  return Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+}
+
+std::array<Eigen::Vector3d, 4> Landmark::corners() const {
+  const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
+  const Eigen::Vector2d a = alongWall();
+  Eigen::Vector2d c = position;
+  double half = 0.5 * width;
+  if (type == LandmarkType::DOOR) c = position - n * depth;
+  if (type == LandmarkType::PANEL) c = position + n * depth;
+  if (isCylinder()) half = radius;
+  const double z0 = z_min, z1 = z_min + height;
+  auto p = [&](double s, double z) {
+    const Eigen::Vector2d q = c + a * s;
+    return Eigen::Vector3d(q.x(), q.y(), z);
+  };
+  return {p(-half, z0), p(half, z0), p(half, z1), p(-half, z1)};
+}
+
+Eigen::Vector3d Landmark::centre() const {
+  const auto c = corners();
+  return 0.25 * (c[0] + c[1] + c[2] + c[3]);
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> Landmark::bounds() const {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e18), hi = Eigen::Vector3d::Constant(-1e18);
+  for (const auto& p : landmarkToPrimitives(*this)) {
+    const double ex = p.kind == Primitive::CYLINDER
+                          ? p.radius
+                          : std::abs(std::cos(p.yaw)) * p.half_x + std::abs(std::sin(p.yaw)) * p.half_y;
+    const double ey = p.kind == Primitive::CYLINDER
+                          ? p.radius
+                          : std::abs(std::sin(p.yaw)) * p.half_x + std::abs(std::cos(p.yaw)) * p.half_y;
+    lo = lo.cwiseMin(Eigen::Vector3d(p.centre.x() - ex, p.centre.y() - ey, p.z0));
+    hi = hi.cwiseMax(Eigen::Vector3d(p.centre.x() + ex, p.centre.y() + ey, p.z1));
+  }
+  for (const auto& c : corners()) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  if (type == LandmarkType::DOOR && frame) {
+    const Eigen::Vector2d a = alongWall();
+    for (double s : {-1.0, 1.0}) {
+      const Eigen::Vector2d q = position + a * s * (0.5 * width + frame_width);
+      lo = lo.cwiseMin(Eigen::Vector3d(q.x(), q.y(), z_min));
+      hi = hi.cwiseMax(Eigen::Vector3d(q.x(), q.y(), z_min + height + frame_width));
+    }
+  }
+  return {lo, hi};
+}
+
+std::vector<Primitive> landmarkToPrimitives(const Landmark& lm) {
+  std::vector<Primitive> out;
+  const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
+  const Eigen::Vector2d a = lm.alongWall();
+  Primitive p;
+  p.landmark_id = lm.id;
+  p.yaw = lm.yaw;
+  switch (lm.type) {
+    case LandmarkType::DOOR:
+      if (lm.knob) {
+        // Knob: 6 x 6 cm, from the recessed leaf to 2 cm in front of the wall face, on the
+        // right seen from the front, at 47 % of the door height.
+        p.kind = Primitive::BOX;
+        p.material = Material::DOOR_KNOB;
+        p.colour = Rgb{200, 185, 110};
+        p.centre = lm.position + a * (0.5 * lm.width - 0.09) + n * (0.5 * (0.02 - lm.depth));
+        p.half_x = 0.5 * (0.02 + lm.depth);
+        p.half_y = 0.03;
+        p.z0 = lm.z_min + 0.47 * lm.height - 0.03;
+        p.z1 = p.z0 + 0.06;
+        out.push_back(p);
+      }
+      break;
+    case LandmarkType::PANEL:
+      p.kind = Primitive::BOX;
+      p.material = Material::PANEL;
+      p.colour = lm.colour;
+      p.centre = lm.position + n * (0.5 * lm.depth);
+      p.half_x = 0.5 * lm.depth;
+      p.half_y = 0.5 * lm.width;
+      p.z0 = lm.z_min;
+      p.z1 = lm.z_min + lm.height;
+      out.push_back(p);
+      break;
+    case LandmarkType::EXTINGUISHER: {
+      p.kind = Primitive::CYLINDER;
+      p.material = Material::EXTINGUISHER;
+      p.colour = lm.colour;
+      p.centre = lm.position;
+      p.radius = lm.radius;
+      p.z0 = lm.z_min;
+      p.z1 = lm.z_min + lm.height;
+      out.push_back(p);
+      // Black valve head on top and a black hose down the front.
+      Primitive head = p;
+      head.material = Material::HOSE;
+      head.colour = Rgb{20, 20, 20};
+      head.radius = 0.4 * lm.radius;
+      head.z0 = p.z1;
+      head.z1 = p.z1 + 0.07;
+      out.push_back(head);
+      Primitive hose = p;
+      hose.kind = Primitive::BOX;
+      hose.material = Material::HOSE;
+      hose.colour = Rgb{15, 15, 15};
+      hose.centre = lm.position + n * (lm.radius + 0.012) + a * (0.3 * lm.radius);
+      hose.half_x = 0.012;
+      hose.half_y = 0.012;
+      hose.z0 = lm.z_min + 0.08 * lm.height;
+      hose.z1 = p.z1 + 0.04;
+      out.push_back(hose);
+      break;
+    }
+    case LandmarkType::BIN:
+      p.kind = Primitive::CYLINDER;
+      p.material = Material::BIN;
+      p.colour = lm.colour;
+      p.centre = lm.position;
+      p.radius = lm.radius;
+      p.z0 = lm.z_min;
+      p.z1 = lm.z_min + lm.height;
+      out.push_back(p);
+      break;
+  }
+  return out;
+}
+
+// ----------------------------------------------------------------------------------------
+// Grid queries
+// ----------------------------------------------------------------------------------------
+Eigen::Vector2d World::size() const {
+  return Eigen::Vector2d(plan_.width * plan_.resolution, plan_.height * plan_.resolution);
+}
+
+Eigen::Vector2i World::cellOf(double x, double y) const {
+  return Eigen::Vector2i(static_cast<int>(std::floor((x - plan_.origin.x()) / plan_.resolution)),
+                         static_cast<int>(std::floor((y - plan_.origin.y()) / plan_.resolution)));
+}
+
+Eigen::Vector2d World::cellCentre(int ix, int iy) const {
+  return plan_.origin + plan_.resolution * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+}
+
+bool World::isFreeCell(int ix, int iy) const {
+  if (ix < 0 || iy < 0 || ix >= plan_.width || iy >= plan_.height) return false;
+  return plan_.solid.at<uint8_t>(iy, ix) == 0;
+}
+
+bool World::isFree(double x, double y) const {
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  const Eigen::Vector2i c = cellOf(x, y);
+  return isFreeCell(c.x(), c.y());
+}
+
+double World::clearance(double x, double y) const {
+  if (!isFree(x, y)) return 0.0;
+  const Eigen::Vector2i c = cellOf(x, y);
+  return edt_.at<float>(c.y(), c.x());
+}
+
+bool World::isFreeDisc(double x, double y, double radius) const {
+  if (!isFree(x, y)) return false;
+  // The EDT is measured between cell centres; subtract half a cell diagonal to be safe.
+  return clearance(x, y) - 0.71 * plan_.resolution >= radius;
+}
+
+cv::Mat World::freeCells() const {
+  cv::Mat f;
+  cv::compare(plan_.solid, 0, f, cv::CMP_EQ);
+  return f / 255;
+}
+
+size_t World::freeCellCount() const {
+  return static_cast<size_t>(plan_.width) * plan_.height -
+         static_cast<size_t>(cv::countNonZero(plan_.solid));
+}
+
+// ----------------------------------------------------------------------------------------
+// Loading
+// ----------------------------------------------------------------------------------------
+namespace {
+
+std::string dirOf(const std::string& path) {
+  const auto p = path.find_last_of('/');
+  return p == std::string::npos ? std::string(".") : path.substr(0, p);
+}
+
+std::string joinPath(const std::string& dir, const std::string& rel) {
+  if (!rel.empty() && rel[0] == '/') return rel;
+  return dir + "/" + rel;
+}
+
+bool fileExists(const std::string& p) {
+  std::ifstream f(p);
+  return f.good();
+}
+
+std::string baseName(const std::string& path) {
+  std::string b = path.substr(path.find_last_of('/') + 1);
+  for (const char* ext : {".world.yaml", ".yaml", ".yml"}) {
+    const std::string e(ext);
+    if (b.size() > e.size() && b.compare(b.size() - e.size(), e.size(), e) == 0) {
+      return b.substr(0, b.size() - e.size());
+    }
+  }
+  return b;
+}
+
+// Reading helpers: every failure is reported as "<file>: <field>: <what>".
+struct Ctx {
+  std::string file;
+  std::string* error;
+  bool fail(const std::string& field, const std::string& what) const {
+    if (error) *error = file + ": " + field + ": " + what;
+    return false;
+  }
+};
+
+bool readDouble(const Ctx& c, const YAML::Node& node, const std::string& key,
+                const std::string& field, double* out, bool required) {
+  const YAML::Node v = node[key];
+  if (!v) return required ? c.fail(field, "missing") : true;
+  try {
+    const double d = v.as<double>();
+    if (!std::isfinite(d)) return c.fail(field, "not a finite number");
+    *out = d;
+  } catch (const std::exception&) {
+    return c.fail(field, "not a number");
+  }
+  return true;
+}
+
+bool readVec(const Ctx& c, const YAML::Node& v, const std::string& field, size_t min_n,
+             size_t max_n, std::vector<double>* out) {
+  if (!v.IsSequence() || v.size() < min_n || v.size() > max_n) {
+    return c.fail(field, "expected a list of " + std::to_string(min_n) +
+                             (max_n > min_n ? ".." + std::to_string(max_n) : "") + " numbers");
+  }
+  out->clear();
+  for (size_t i = 0; i < v.size(); ++i) {
+    try {
+      const double d = v[i].as<double>();
+      if (!std::isfinite(d)) return c.fail(field, "not a finite number");
+      out->push_back(d);
+    } catch (const std::exception&) {
+      return c.fail(field, "element " + std::to_string(i) + " is not a number");
+    }
+  }
+  return true;
+}
+
+bool readColour(const Ctx& c, const YAML::Node& v, const std::string& field, Rgb* out) {
+  if (v.IsScalar()) {
+    static const std::map<std::string, Rgb> kNamed = {
+        {"blue", Rgb{30, 60, 190}},    {"red", Rgb{200, 25, 25}},
+        {"green", Rgb{20, 160, 40}},   {"yellow", Rgb{230, 200, 20}},
+        {"white", Rgb{235, 235, 230}}, {"grey", Rgb{140, 140, 140}},
+        {"brown", Rgb{120, 80, 40}},   {"black", Rgb{20, 20, 20}}};
+    const auto it = kNamed.find(v.as<std::string>());
+    if (it == kNamed.end()) return c.fail(field, "unknown colour name '" + v.as<std::string>() + "'");
+    *out = it->second;
+    return true;
+  }
+  std::vector<double> rgb;
+  if (!readVec(c, v, field, 3, 3, &rgb)) return false;
+  for (double d : rgb) {
+    if (d < 0 || d > 255) return c.fail(field, "RGB values must be in 0..255");
+  }
+  *out = Rgb{static_cast<uint8_t>(rgb[0]), static_cast<uint8_t>(rgb[1]),
+             static_cast<uint8_t>(rgb[2])};
+  return true;
+}
+
+// map_server semantics (trinary): p = (255 - v) / 255 (negate: v / 255); p > occupied_thresh
+// = occupied, p < free_thresh = free, otherwise unknown. Unknown counts as solid.
+bool loadFloorPlan(const std::string& yaml_path, const YAML::Node& root, FloorPlan* plan,
+                   std::string* image_path, std::string* error) {
+  const Ctx c{yaml_path, error};
+  if (!root["image"]) return c.fail("image", "missing");
+  std::string image;
+  try {
+    image = root["image"].as<std::string>();
+  } catch (const std::exception&) {
+    return c.fail("image", "not a string");
+  }
+  *image_path = joinPath(dirOf(yaml_path), image);
+  double res = 0.0;
+  if (!readDouble(c, root, "resolution", "resolution", &res, true)) return false;
+  if (!(res > 0.0) || res > 10.0) return c.fail("resolution", "must be in (0, 10] m/cell");
+  std::vector<double> origin = {0.0, 0.0, 0.0};
+  if (root["origin"] && !readVec(c, root["origin"], "origin", 2, 3, &origin)) return false;
+  if (origin.size() == 3 && std::abs(origin[2]) > 1e-9) {
+    return c.fail("origin", "a rotated map (yaw != 0) is not supported");
+  }
+  double occ = 0.65, fre = 0.196;
+  if (!readDouble(c, root, "occupied_thresh", "occupied_thresh", &occ, false)) return false;
+  if (!readDouble(c, root, "free_thresh", "free_thresh", &fre, false)) return false;
+  if (occ <= 0 || occ > 1) return c.fail("occupied_thresh", "must be in (0, 1]");
+  if (fre < 0 || fre >= occ) return c.fail("free_thresh", "must be in [0, occupied_thresh)");
+  bool negate = false;
+  if (root["negate"]) {
+    try {
+      negate = root["negate"].as<int>() != 0;
+    } catch (const std::exception&) {
+      try {
+        negate = root["negate"].as<bool>();
+      } catch (const std::exception&) {
+        return c.fail("negate", "expected 0 or 1");
+      }
+    }
+  }
+  if (!fileExists(*image_path)) return c.fail("image", "file not found: " + *image_path);
+  cv::Mat img = cv::imread(*image_path, cv::IMREAD_UNCHANGED);
+  if (img.empty()) return c.fail("image", "cannot decode " + *image_path);
+  if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
+  if (img.depth() != CV_8U) return c.fail("image", "unsupported pixel depth");
+  cv::Mat grey;
+  if (img.channels() == 1) {
+    grey = img;
+  } else {
+    // map_server averages the colour channels (alpha ignored).
+    std::vector<cv::Mat> ch;
+    cv::split(img, ch);
+    const int nc = std::min(3, img.channels());
+    cv::Mat acc = cv::Mat::zeros(img.size(), CV_32F);
+    for (int i = 0; i < nc; ++i) cv::accumulate(ch[i], acc);
+    acc.convertTo(grey, CV_8U, 1.0 / nc);
+  }
+  plan->resolution = res;
+  plan->origin = Eigen::Vector2d(origin[0], origin[1]);
+  plan->width = grey.cols;
+  plan->height = grey.rows;
+  plan->solid.create(grey.rows, grey.cols, CV_8U);
+  plan->known.create(grey.rows, grey.cols, CV_8U);
+  for (int r = 0; r < grey.rows; ++r) {
+    const uint8_t* src = grey.ptr<uint8_t>(r);
+    uint8_t* s = plan->solid.ptr<uint8_t>(grey.rows - 1 - r);  // flip: iy = 0 at the bottom
+    uint8_t* k = plan->known.ptr<uint8_t>(grey.rows - 1 - r);
+    for (int x = 0; x < grey.cols; ++x) {
+      const double p = negate ? src[x] / 255.0 : (255.0 - src[x]) / 255.0;
+      const bool occupied = p > occ, free = p < fre;
+      s[x] = free ? 0 : 1;
+      k[x] = (occupied || free) ? 1 : 0;
+    }
+  }
+  return true;
+}
+
+bool parsePose(const Ctx& c, const YAML::Node& v, const std::string& field, Pose2* out) {
+  std::vector<double> p;
+  if (v.IsMap()) {
+    YAML::Node seq;
+    seq.push_back(v["x"] ? v["x"] : YAML::Node(0.0));
+    seq.push_back(v["y"] ? v["y"] : YAML::Node(0.0));
+    seq.push_back(v["theta"] ? v["theta"] : YAML::Node(0.0));
+    if (!readVec(c, seq, field, 3, 3, &p)) return false;
+  } else if (!readVec(c, v, field, 2, 3, &p)) {
+    return false;
+  }
+  out->x = p[0];
+  out->y = p[1];
+  out->theta = p.size() > 2 ? p[2] : 0.0;
+  return true;
+}
+
+bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, Landmark* lm) {
+  if (!v.IsMap()) return c.fail(field, "expected a map");
+  if (!v["type"]) return c.fail(field + ".type", "missing");
+  const std::string type = v["type"].as<std::string>();
+  if (type == "door") {
+    lm->type = LandmarkType::DOOR;
+    lm->width = 1.0;
+    lm->height = 2.0;
+    lm->depth = 0.04;
+    lm->colour = Rgb{30, 60, 190};
+  } else if (type == "extinguisher") {
+    lm->type = LandmarkType::EXTINGUISHER;
+    lm->radius = 0.075;
+    lm->height = 0.40;
+    lm->z_min = 0.80;
+    lm->colour = Rgb{200, 25, 25};
+  } else if (type == "bin") {
+    lm->type = LandmarkType::BIN;
+    lm->radius = 0.20;
+    lm->height = 0.60;
+    lm->colour = Rgb{200, 25, 25};
+  } else if (type == "panel") {
+    lm->type = LandmarkType::PANEL;
+    lm->width = 0.50;
+    lm->height = 0.35;
+    lm->z_min = 1.0;
+    lm->depth = 0.02;
+    lm->colour = Rgb{30, 60, 190};
+  } else {
+    return c.fail(field + ".type", "unknown landmark type '" + type +
+                                       "' (door, extinguisher, bin, panel)");
+  }
+  std::vector<double> pos;
+  if (!v["position"]) return c.fail(field + ".position", "missing");
+  if (!readVec(c, v["position"], field + ".position", 2, 3, &pos)) return false;
+  lm->position = Eigen::Vector2d(pos[0], pos[1]);
+  if (pos.size() == 3) lm->z_min = pos[2];
+  if (!readDouble(c, v, "yaw", field + ".yaw", &lm->yaw, lm->type == LandmarkType::DOOR ||
+                                                              lm->type == LandmarkType::PANEL)) {
+    return false;
+  }
+  if (!readDouble(c, v, "z", field + ".z", &lm->z_min, false)) return false;
+  if (!readDouble(c, v, "width", field + ".width", &lm->width, false)) return false;
+  if (!readDouble(c, v, "height", field + ".height", &lm->height, false)) return false;
+  if (!readDouble(c, v, "radius", field + ".radius", &lm->radius, false)) return false;
+  if (!readDouble(c, v, "depth", field + ".depth", &lm->depth, false)) return false;
+  if (!readDouble(c, v, "frame_width", field + ".frame_width", &lm->frame_width, false)) {
+    return false;
+  }
+  if (v["colour"] && !readColour(c, v["colour"], field + ".colour", &lm->colour)) return false;
+  if (v["color"] && !readColour(c, v["color"], field + ".color", &lm->colour)) return false;
+  if (v["frame_colour"] &&
+      !readColour(c, v["frame_colour"], field + ".frame_colour", &lm->frame_colour)) {
+    return false;
+  }
+  try {
+    if (v["frame"]) lm->frame = v["frame"].as<bool>();
+    if (v["knob"]) lm->knob = v["knob"].as<bool>();
+    if (v["label"]) lm->label = v["label"].as<std::string>();
+  } catch (const std::exception&) {
+    return c.fail(field, "frame/knob must be true or false, label a string");
+  }
+  if (lm->isCylinder()) {
+    if (!(lm->radius > 0.0) || lm->radius > 2.0) return c.fail(field + ".radius", "must be in (0, 2]");
+    lm->width = 2.0 * lm->radius;
+  } else if (!(lm->width > 0.0) || lm->width > 10.0) {
+    return c.fail(field + ".width", "must be in (0, 10]");
+  }
+  if (!(lm->height > 0.0) || lm->height > 10.0) return c.fail(field + ".height", "must be in (0, 10]");
+  if (lm->depth < 0.0 || lm->depth > 0.5) return c.fail(field + ".depth", "must be in [0, 0.5]");
+  return true;
+}
+
+}  // namespace
+
+std::string World::builtinDir() {
+  const char* env = std::getenv("COOP_WORLDS_DIR");
+  if (env && *env) return env;
+  return COOP_WORLDS_DIR;
+}
+
+std::vector<std::string> World::builtinNames() {
+  return {"corridor_30x10", "lab_20x20", "computer_center_60x20", "technologie_fabrik"};
+}
+
+World World::fromGrid(const FloorPlan& plan, double wall_height) {
+  World w;
+  w.name_ = "grid";
+  w.plan_ = plan;
+  if (w.plan_.known.empty()) w.plan_.known = cv::Mat::ones(plan.solid.size(), CV_8U);
+  w.wall_height_ = wall_height;
+  w.starts_auto_ = true;
+  std::string err;
+  w.finalize(&err);
+  return w;
+}
+
+std::optional<World> World::load(const std::string& path_or_name, std::string* error) {
+  std::string path = path_or_name;
+  if (path.find('/') == std::string::npos && !fileExists(path)) {
+    // A built-in name (with or without extension).
+    const std::string b = baseName(path);
+    path = builtinDir() + "/" + b + ".world.yaml";
+    if (!fileExists(path)) {
+      if (error) {
+        *error = path_or_name + ": no such file and not a built-in world (" + builtinDir() + ")";
+      }
+      return std::nullopt;
+    }
+  }
+  if (!fileExists(path)) {
+    if (error) *error = path + ": file not found";
+    return std::nullopt;
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const std::exception& e) {
+    if (error) *error = path + ": YAML error: " + e.what();
+    return std::nullopt;
+  }
+  if (!root.IsMap()) {
+    if (error) *error = path + ": expected a YAML map";
+    return std::nullopt;
+  }
+  World w;
+  w.path_ = path;
+  w.name_ = baseName(path);
+  const Ctx c{path, error};
+  std::string image_path;
+  try {
+    if (root["image"]) {
+      // A bare map_server floor plan: no landmarks, team placed automatically.
+      if (!loadFloorPlan(path, root, &w.plan_, &image_path, error)) return std::nullopt;
+      w.starts_auto_ = true;
+      if (!w.finalize(error)) return std::nullopt;
+      return w;
+    }
+    if (!root["map"]) {
+      c.fail("map", "missing (path of the map_server floor-plan YAML)");
+      return std::nullopt;
+    }
+    const std::string map_path = joinPath(dirOf(path), root["map"].as<std::string>());
+    if (!fileExists(map_path)) {
+      c.fail("map", "file not found: " + map_path);
+      return std::nullopt;
+    }
+    YAML::Node map_root;
+    try {
+      map_root = YAML::LoadFile(map_path);
+    } catch (const std::exception& e) {
+      if (error) *error = map_path + ": YAML error: " + e.what();
+      return std::nullopt;
+    }
+    if (!map_root.IsMap()) {
+      if (error) *error = map_path + ": expected a YAML map";
+      return std::nullopt;
+    }
+    if (!loadFloorPlan(map_path, map_root, &w.plan_, &image_path, error)) return std::nullopt;
+    if (root["name"]) w.name_ = root["name"].as<std::string>();
+    if (!readDouble(c, root, "wall_height", "wall_height", &w.wall_height_, false)) {
+      return std::nullopt;
+    }
+    if (!(w.wall_height_ >= 1.0 && w.wall_height_ <= 20.0)) {
+      c.fail("wall_height", "must be in [1, 20] m");
+      return std::nullopt;
+    }
+    if (!w.finalize(error)) return std::nullopt;
+
+    // Starts.
+    const YAML::Node starts = root["starts"];
+    if (!starts || (starts.IsScalar() && starts.as<std::string>() == "auto")) {
+      w.starts_auto_ = true;
+    } else if (starts.IsMap()) {
+      for (const auto& kv : starts) {
+        const std::string name = kv.first.as<std::string>();
+        Pose2 p;
+        if (!parsePose(c, kv.second, "starts." + name, &p)) return std::nullopt;
+        if (!w.isFreeDisc(p.x, p.y, 0.30)) {
+          std::ostringstream os;
+          os << "pose (" << p.x << ", " << p.y << ") is in or too close to a wall";
+          c.fail("starts." + name, os.str());
+          return std::nullopt;
+        }
+        for (const auto& other : w.starts_) {
+          if (std::hypot(other.second.x - p.x, other.second.y - p.y) < 0.9) {
+            c.fail("starts." + name, "overlaps starts." + other.first);
+            return std::nullopt;
+          }
+        }
+        w.starts_[name] = p;
+      }
+    } else {
+      c.fail("starts", "expected 'auto' or a map name: [x, y, theta]");
+      return std::nullopt;
+    }
+
+    // Landmarks.
+    const YAML::Node lms = root["landmarks"];
+    if (lms) {
+      if (!lms.IsSequence()) {
+        c.fail("landmarks", "expected a list");
+        return std::nullopt;
+      }
+      for (size_t i = 0; i < lms.size(); ++i) {
+        const std::string field = "landmarks[" + std::to_string(i) + "]";
+        Landmark lm;
+        if (!parseLandmark(c, lms[i], field, &lm)) return std::nullopt;
+        std::string why;
+        if (!w.addLandmark(lm, &why)) {
+          c.fail(field, why);
+          return std::nullopt;
+        }
+      }
+    }
+
+    // features: auto
+    const YAML::Node feats = root["features"];
+    if (feats) {
+      double seed = 1, doors = 10, ext = 2, dis = 2;
+      if (root["seed"] && !readDouble(c, root, "seed", "seed", &seed, false)) return std::nullopt;
+      if (feats.IsScalar()) {
+        if (feats.as<std::string>() != "auto") {
+          c.fail("features", "expected 'auto' or a map with mode: auto");
+          return std::nullopt;
+        }
+      } else if (feats.IsMap()) {
+        if (feats["mode"] && feats["mode"].as<std::string>() != "auto") {
+          c.fail("features.mode", "only 'auto' is supported");
+          return std::nullopt;
+        }
+        if (!readDouble(c, feats, "seed", "features.seed", &seed, false) ||
+            !readDouble(c, feats, "doors", "features.doors", &doors, false) ||
+            !readDouble(c, feats, "extinguishers", "features.extinguishers", &ext, false) ||
+            !readDouble(c, feats, "distractors", "features.distractors", &dis, false)) {
+          return std::nullopt;
+        }
+      } else {
+        c.fail("features", "expected 'auto' or a map");
+        return std::nullopt;
+      }
+      if (doors < 0 || ext < 0 || dis < 0 || doors > 1000 || ext > 1000 || dis > 1000) {
+        c.fail("features", "counts must be in 0..1000");
+        return std::nullopt;
+      }
+      w.placeFeaturesAuto(static_cast<uint32_t>(seed), static_cast<int>(doors),
+                          static_cast<int>(ext), static_cast<int>(dis));
+    }
+  } catch (const std::exception& e) {
+    if (error) *error = path + ": " + e.what();
+    return std::nullopt;
+  }
+  w.computeAutoStarts();
+  return w;
+}
+
+bool World::finalize(std::string* error) {
+  if (plan_.width <= 0 || plan_.height <= 0) {
+    if (error) *error = path_ + ": image: empty floor plan";
+    return false;
+  }
+  // Distance fields of the free space; cells outside the image are solid, so pad.
+  cv::Mat free_pad;
+  cv::copyMakeBorder(plan_.solid, free_pad, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(1));
+  cv::compare(free_pad, 0, free_pad, cv::CMP_EQ);  // 255 = free
+  cv::Mat dc, de;
+  cv::distanceTransform(free_pad, dc, cv::DIST_C, 3, CV_32F);
+  cv::distanceTransform(free_pad, de, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const cv::Rect inner(1, 1, plan_.width, plan_.height);
+  dc(inner).convertTo(cheb_, CV_8U);  // saturates at 255
+  edt_ = de(inner).clone() * static_cast<float>(plan_.resolution);
+  if (freeCellCount() == 0) {
+    if (error) *error = path_ + ": image: the floor plan has no free cell";
+    return false;
+  }
+  rebuildDoorMask();
+  computeAutoStarts();
+  return true;
+}
+
+int World::robotIndex(const std::string& robot) {
+  auto num = [&](const std::string& prefix) -> int {
+    if (robot.compare(0, prefix.size(), prefix) != 0 || robot.size() == prefix.size()) return -1;
+    const std::string rest = robot.substr(prefix.size());
+    if (!std::all_of(rest.begin(), rest.end(), ::isdigit) || rest.size() > 4) return -1;
+    return std::stoi(rest);
+  };
+  const int m = num("master");
+  if (m >= 1) return m - 1 <= 1 ? m - 1 : 40 + m;
+  const int s = num("slave");
+  if (s >= 1) return 1 + s;
+  size_t h = std::hash<std::string>()(robot);
+  return 64 + static_cast<int>(h % 64);
+}
+
+void World::computeAutoStarts() {
+  auto_starts_.clear();
+  double best = -1.0;
+  Eigen::Vector2i bc(-1, -1);
+  for (int iy = 0; iy < plan_.height; ++iy) {
+    const float* e = edt_.ptr<float>(iy);
+    for (int ix = 0; ix < plan_.width; ++ix) {
+      if (e[ix] > best + 1e-6) {
+        best = e[ix];
+        bc = Eigen::Vector2i(ix, iy);
+      }
+    }
+  }
+  if (bc.x() < 0) return;
+  // Slots on a 1.2 m lattice around the most open cell, in the same connected free
+  // component, with 0.6 m clearance, nearest first (deterministic tie-break by lattice index).
+  cv::Mat labels;
+  cv::Mat free_mask;
+  cv::compare(plan_.solid, 0, free_mask, cv::CMP_EQ);
+  cv::connectedComponents(free_mask, labels, 4, CV_32S);
+  const int label = labels.at<int>(bc.y(), bc.x());
+  const Eigen::Vector2d c = cellCentre(bc.x(), bc.y());
+  struct Slot {
+    double d;
+    int a, b;
+    Eigen::Vector2d p;
+  };
+  std::vector<Slot> slots;
+  const double step = 1.2;
+  for (int a = -25; a <= 25; ++a) {
+    for (int b = -25; b <= 25; ++b) {
+      const Eigen::Vector2d p = c + step * Eigen::Vector2d(a, b);
+      if (!isFreeDisc(p.x(), p.y(), 0.6)) continue;
+      const Eigen::Vector2i pc = cellOf(p.x(), p.y());
+      if (labels.at<int>(pc.y(), pc.x()) != label) continue;
+      slots.push_back({(p - c).norm(), a, b, p});
+    }
+  }
+  std::sort(slots.begin(), slots.end(), [](const Slot& l, const Slot& r) {
+    if (std::abs(l.d - r.d) > 1e-9) return l.d < r.d;
+    if (l.a != r.a) return l.a < r.a;
+    return l.b < r.b;
+  });
+  if (slots.empty()) slots.push_back({0.0, 0, 0, c});
+  for (const auto& s : slots) auto_starts_.push_back(Pose2{s.p.x(), s.p.y(), 0.0});
+}
+
+std::optional<Pose2> World::startPose(const std::string& robot) const {
+  const auto it = starts_.find(robot);
+  if (it != starts_.end()) return it->second;
+  if (auto_starts_.empty()) return std::nullopt;
+  // Auto slots not taken by an explicit start.
+  std::vector<Pose2> avail;
+  for (const auto& p : auto_starts_) {
+    bool taken = false;
+    for (const auto& kv : starts_) {
+      if (std::hypot(kv.second.x - p.x, kv.second.y - p.y) < 1.0) taken = true;
+    }
+    if (!taken) avail.push_back(p);
+  }
+  if (avail.empty()) return std::nullopt;
+  const int idx = robotIndex(robot);
+  return avail[static_cast<size_t>(idx) % avail.size()];
+}
+
+// ----------------------------------------------------------------------------------------
+// Landmarks
+// ----------------------------------------------------------------------------------------
+bool World::addLandmark(Landmark lm, std::string* error) {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!std::isfinite(lm.position.x()) || !std::isfinite(lm.position.y()) ||
+      !std::isfinite(lm.yaw)) {
+    return fail("position/yaw not finite");
+  }
+  const bool on_wall = lm.type == LandmarkType::DOOR || lm.type == LandmarkType::PANEL;
+  if (on_wall) {
+    // Grid walls are axis-aligned: snap the normal to the nearest multiple of 90 deg, then
+    // move the anchor onto the wall face behind it.
+    lm.yaw = wrapAngle(std::round(lm.yaw / (M_PI / 2)) * (M_PI / 2));
+    const Eigen::Vector2d n(std::round(std::cos(lm.yaw)), std::round(std::sin(lm.yaw)));
+    const Eigen::Vector2d start = lm.position + n * 0.3;
+    if (!isFree(start.x(), start.y())) {
+      return fail("position: no free space in front of the wall (yaw must point into the room)");
+    }
+    const double t = castRay(start.x(), start.y(), std::atan2(-n.y(), -n.x()), 1.0);
+    if (t >= 1.0) return fail("position: no wall within 0.7 m behind the landmark");
+    lm.position = start - n * t;
+    // Straight wall over the whole width: solid just behind, free just in front.
+    const Eigen::Vector2d a = lm.alongWall();
+    const double half = 0.5 * lm.width + (lm.type == LandmarkType::DOOR && lm.frame ? lm.frame_width : 0.0);
+    const double h = 0.5 * resolution();
+    for (double s = -half + h; s <= half - h + 1e-9; s += resolution()) {
+      const Eigen::Vector2d q = lm.position + a * s;
+      const Eigen::Vector2d behind = q - n * h, front = q + n * h;
+      if (isFree(behind.x(), behind.y()) || !isFree(front.x(), front.y())) {
+        return fail("position: the wall is not straight over the landmark's width");
+      }
+    }
+    if (lm.z_min + lm.height + (lm.frame ? lm.frame_width : 0.0) > wall_height_) {
+      return fail("height: taller than the wall");
+    }
+  } else {
+    if (!isFree(lm.position.x(), lm.position.y())) return fail("position: inside a wall");
+    if (lm.z_min < 0.0 || lm.z_min + lm.height > wall_height_) {
+      return fail("z/height: outside floor..ceiling");
+    }
+  }
+  lm.id = static_cast<int>(landmarks_.size());
+  // Overlap check on 2D footprints (bounding boxes), 5 cm margin.
+  const auto b = lm.bounds();
+  for (const auto& o : landmarks_) {
+    const auto ob = o.bounds();
+    const bool sep = b.second.x() + 0.05 < ob.first.x() || ob.second.x() + 0.05 < b.first.x() ||
+                     b.second.y() + 0.05 < ob.first.y() || ob.second.y() + 0.05 < b.first.y() ||
+                     b.second.z() < ob.first.z() || ob.second.z() < b.first.z();
+    if (!sep) return fail(std::string("overlaps landmarks[") + std::to_string(o.id) + "] (" +
+                          landmarkTypeName(o.type) + ")");
+  }
+  landmarks_.push_back(lm);
+  for (const auto& p : landmarkToPrimitives(lm)) landmark_prims_.push_back(p);
+  rebuildDoorMask();
+  return true;
+}
+
+void World::rebuildDoorMask() {
+  door_mask_ = cv::Mat::zeros(plan_.height, plan_.width, CV_16S);
+  const double res = resolution();
+  for (const auto& lm : landmarks_) {
+    if (lm.type != LandmarkType::DOOR) continue;
+    const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
+    const Eigen::Vector2d a = lm.alongWall();
+    const double half = 0.5 * lm.width + (lm.frame ? lm.frame_width : 0.0);
+    const auto bb = lm.bounds();
+    const Eigen::Vector2i c0 = cellOf(bb.first.x() - 2 * res, bb.first.y() - 2 * res);
+    const Eigen::Vector2i c1 = cellOf(bb.second.x() + 2 * res, bb.second.y() + 2 * res);
+    for (int iy = std::max(0, c0.y()); iy <= std::min(plan_.height - 1, c1.y()); ++iy) {
+      for (int ix = std::max(0, c0.x()); ix <= std::min(plan_.width - 1, c1.x()); ++ix) {
+        if (isFreeCell(ix, iy)) continue;
+        const Eigen::Vector2d d = cellCentre(ix, iy) - lm.position;
+        const double s = d.dot(a), off = d.dot(n);
+        if (std::abs(s) <= half + 0.5 * res && off <= 0.0 && off >= -1.01 * res) {
+          door_mask_.at<int16_t>(iy, ix) = static_cast<int16_t>(lm.id + 1);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace sim
+}  // namespace coop_mapping
