@@ -1,0 +1,131 @@
+// Message layer of the distributed strategy (Alg. 5.3, 5.5.2 step 4): every slave computes
+// the same prediction, reserves its own share and acknowledges every reservation it hears.
+// "As soon as a task is reserved by any slave, it should send an acknowledgement to the other
+// slaves to be taken into account when they choose their tasks."
+//
+// The thesis does not say how races are resolved; we use claims with a total order:
+//   - a claim is (task, slave, epoch); epoch 0 is the Alg. 5.3 prediction, later claims (a
+//     down slave's open tasks, tasks nobody claimed) carry 1 + the highest epoch known for
+//     the task;
+//   - the owner of a task is the claim with the lowest (epoch, slave name) among live slaves;
+//     a DONE report is final;
+//   - every RESERVE / DONE is sent to each live peer and re-sent every resend_interval until
+//     that peer's ACK arrives, so lost messages and lost acks only delay convergence;
+//   - once a slave is settled (all its messages acknowledged) and nothing was heard for
+//     quiet_time, tasks nobody owns are split among the live slaves with Alg. 5.3 (positions
+//     from the latest messages); if the same tasks are still unowned after another quiet
+//     period, the live slave with the smallest name claims them (guaranteed progress).
+// Because the owner is a pure function of the claim set and the live set, all slaves that
+// have heard the same messages agree, whatever order the messages arrived in.
+//
+// Transport-agnostic: the node maps messages onto CoordinatorClient positions; the tests drop
+// messages at random.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/allocation/allocation.h"
+
+namespace coop_mapping {
+namespace allocation {
+
+struct AllocationMessage {
+  enum class Type : uint8_t { RESERVE = 0, DONE = 1, ACK = 2 };
+  Type type = Type::RESERVE;
+  std::string from;
+  std::string to;
+  uint64_t seq = 0;    ///< sender's sequence number; an ACK carries the acknowledged one
+  uint32_t epoch = 0;  ///< claim epoch (RESERVE)
+  Point2 position;     ///< sender's position when sending
+  std::vector<uint32_t> task_ids;
+};
+
+struct NegotiationParams {
+  AllocationParams alloc;
+  double resend_interval = 1.0;  ///< s between re-sends of an unacknowledged message
+  double quiet_time = 2.0;       ///< s of silence before unowned tasks are claimed
+  /// Strategy of the epoch-0 prediction: DISTRIBUTED (Alg. 5.3) or DISTRIBUTED_V1.
+  Strategy strategy = Strategy::DISTRIBUTED;
+};
+
+class Negotiator {
+ public:
+  Negotiator(std::string self, NegotiationParams params);
+
+  /// @brief Starts with a task list and the team as this slave sees it (it must include
+  /// `self`); predicts the assignment and reserves its own share (epoch 0). Replaces any
+  /// earlier list. Returns false with *error on invalid input (nothing is reserved).
+  bool start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team, double now,
+             std::string* error = nullptr);
+  /// @brief Handles a message addressed to this slave (others are ignored).
+  void receive(const AllocationMessage& message, double now);
+  /// @brief Outgoing messages due now: new ones, re-sends, acks; runs the quiet-time claims.
+  std::vector<AllocationMessage> poll(double now);
+
+  /// @brief This slave scanned `id`: reports DONE to every live peer.
+  void markDone(uint32_t id, double now);
+  /// @brief `peer` was declared down: its open tasks are reassigned among the live slaves
+  /// (reassignOpenTasks) and this slave claims its share.
+  void peerDown(const std::string& peer, double now);
+  /// @brief Updates this slave's own position (sent with its messages).
+  void setPosition(const Point2& p) { self_position_ = p; }
+
+  /// @brief Tasks this slave owns and has not done, in the order they were claimed.
+  std::vector<uint32_t> openTasks() const;
+  /// @brief Owner of a task (done-by for finished tasks), or nullopt when nobody owns it.
+  std::optional<std::string> owner(uint32_t id) const;
+  /// @brief Owner of every task ("" = nobody).
+  std::map<uint32_t, std::string> ownership() const;
+  bool isDone(uint32_t id) const;
+  /// @brief True when every message this slave sent was acknowledged by every live peer.
+  bool settled() const { return outbox_.empty(); }
+  const std::string& self() const { return self_; }
+  const std::vector<AllocTask>& tasks() const { return tasks_; }
+  const std::set<std::string>& live() const { return live_; }
+
+ private:
+  struct Claim {
+    uint32_t epoch;
+    std::string slave;
+    bool operator<(const Claim& o) const {
+      return epoch != o.epoch ? epoch < o.epoch : slave < o.slave;
+    }
+  };
+  struct Pending {
+    AllocationMessage message;
+    double last_sent;
+  };
+
+  void claim(const std::vector<uint32_t>& ids, uint32_t epoch, double now);
+  void broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids, uint32_t epoch,
+                 double now);
+  uint32_t nextEpoch(const std::vector<uint32_t>& ids) const;
+  std::vector<uint32_t> unowned() const;
+  void claimUnowned(double now);
+  std::vector<AllocSlave> liveTeam() const;
+
+  std::string self_;
+  NegotiationParams params_;
+  Point2 self_position_;
+  std::vector<AllocTask> tasks_;
+  std::map<uint32_t, std::set<Claim>> claims_;
+  std::map<uint32_t, std::string> done_by_;
+  std::vector<uint32_t> my_claim_order_;
+  std::set<std::string> live_;
+  std::map<std::string, Point2> positions_;
+  std::vector<Pending> outbox_;
+  std::vector<AllocationMessage> acks_;
+  uint64_t next_seq_ = 1;
+  double last_heard_ = 0.0;
+  double last_quiet_claim_ = -1e300;
+  std::vector<uint32_t> last_unowned_;
+  bool started_ = false;
+};
+
+}  // namespace allocation
+}  // namespace coop_mapping

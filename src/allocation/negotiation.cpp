@@ -1,0 +1,243 @@
+// Reservation / acknowledgement layer of the distributed strategy (Alg. 5.3, 5.5.2 step 4).
+#include "coop_mapping/allocation/negotiation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace coop_mapping {
+namespace allocation {
+
+Negotiator::Negotiator(std::string self, NegotiationParams params)
+    : self_(std::move(self)), params_(std::move(params)) {}
+
+bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
+                       double now, std::string* error) {
+  if (auto err = validateInstance(tasks, team)) {
+    if (error) *error = *err;
+    return false;
+  }
+  auto me = std::find_if(team.begin(), team.end(),
+                         [&](const AllocSlave& s) { return s.name == self_; });
+  if (me == team.end()) {
+    if (error) *error = "slave " + self_ + " is not in its own team list";
+    return false;
+  }
+  // Claims heard before start (a faster peer) are kept: they name tasks of this list.
+  tasks_ = tasks;
+  live_.clear();
+  for (const auto& s : team) {
+    live_.insert(s.name);
+    if (s.name != self_ || !started_) positions_[s.name] = s.position;
+  }
+  self_position_ = me->position;
+  started_ = true;
+  last_heard_ = now;
+  last_unowned_.clear();
+  // Epoch 0: the prediction every slave computes identically (Alg. 5.3 lines 1-40).
+  const Assignment a = allocate(params_.strategy == Strategy::DISTRIBUTED_V1
+                                    ? Strategy::DISTRIBUTED_V1
+                                    : Strategy::DISTRIBUTED,
+                                tasks_, team, params_.alloc);
+  if (!a.ok()) {
+    if (error) *error = a.error;
+    return false;
+  }
+  const size_t mine = static_cast<size_t>(me - team.begin());
+  claim(a.lists[mine], 0, now);
+  return true;
+}
+
+void Negotiator::claim(const std::vector<uint32_t>& ids, uint32_t epoch, double now) {
+  if (ids.empty()) return;
+  for (uint32_t id : ids) {
+    claims_[id].insert(Claim{epoch, self_});
+    if (std::find(my_claim_order_.begin(), my_claim_order_.end(), id) == my_claim_order_.end())
+      my_claim_order_.push_back(id);
+  }
+  broadcast(AllocationMessage::Type::RESERVE, ids, epoch, now);
+  last_heard_ = now;
+}
+
+void Negotiator::broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids,
+                           uint32_t epoch, double now) {
+  for (const std::string& peer : live_) {
+    if (peer == self_) continue;
+    AllocationMessage m;
+    m.type = type;
+    m.from = self_;
+    m.to = peer;
+    m.seq = next_seq_++;
+    m.epoch = epoch;
+    m.position = self_position_;
+    m.task_ids = ids;
+    outbox_.push_back(Pending{m, -std::numeric_limits<double>::infinity()});
+  }
+  (void)now;
+}
+
+void Negotiator::receive(const AllocationMessage& m, double now) {
+  if (m.to != self_ || m.from == self_) return;
+  if (m.type == AllocationMessage::Type::ACK) {
+    outbox_.erase(std::remove_if(outbox_.begin(), outbox_.end(),
+                                 [&](const Pending& p) {
+                                   return p.message.to == m.from && p.message.seq == m.seq;
+                                 }),
+                  outbox_.end());
+    return;
+  }
+  // RESERVE / DONE: idempotent, always acknowledged (the ack may have been the lost part).
+  if (std::isfinite(m.position.x) && std::isfinite(m.position.y)) positions_[m.from] = m.position;
+  for (uint32_t id : m.task_ids) {
+    if (m.type == AllocationMessage::Type::RESERVE)
+      claims_[id].insert(Claim{m.epoch, m.from});
+    else if (!done_by_.count(id))
+      done_by_[id] = m.from;
+  }
+  AllocationMessage ack;
+  ack.type = AllocationMessage::Type::ACK;
+  ack.from = self_;
+  ack.to = m.from;
+  ack.seq = m.seq;
+  ack.position = self_position_;
+  acks_.push_back(ack);
+  last_heard_ = now;
+}
+
+std::vector<AllocationMessage> Negotiator::poll(double now) {
+  if (started_ && settled() && now - last_heard_ >= params_.quiet_time &&
+      now - last_quiet_claim_ >= params_.quiet_time)
+    claimUnowned(now);
+  std::vector<AllocationMessage> out;
+  out.swap(acks_);
+  for (Pending& p : outbox_) {
+    if (now - p.last_sent >= params_.resend_interval) {
+      p.last_sent = now;
+      p.message.position = self_position_;
+      out.push_back(p.message);
+    }
+  }
+  return out;
+}
+
+void Negotiator::claimUnowned(double now) {
+  const std::vector<uint32_t> u = unowned();
+  if (u.empty()) {
+    last_unowned_.clear();
+    return;
+  }
+  last_quiet_claim_ = now;
+  const uint32_t epoch = nextEpoch(u);
+  if (u == last_unowned_) {
+    // No progress over a whole quiet period (the views of the positions differ): the live
+    // slave with the smallest name takes them all; names and the live set agree everywhere.
+    if (!live_.empty() && *live_.begin() == self_) claim(u, epoch, now);
+    last_unowned_.clear();
+    return;
+  }
+  last_unowned_ = u;
+  std::vector<AllocTask> open;
+  for (const auto& t : tasks_)
+    if (std::find(u.begin(), u.end(), t.id) != u.end()) open.push_back(t);
+  const std::vector<AllocSlave> team = liveTeam();
+  const Assignment a = reassignOpenTasks(open, team, params_.alloc);
+  if (!a.ok()) return;
+  for (size_t i = 0; i < team.size(); ++i)
+    if (team[i].name == self_) claim(a.lists[i], epoch, now);
+}
+
+void Negotiator::markDone(uint32_t id, double now) {
+  if (done_by_.count(id)) return;
+  done_by_[id] = self_;
+  broadcast(AllocationMessage::Type::DONE, {id}, 0, now);
+}
+
+void Negotiator::peerDown(const std::string& peer, double now) {
+  if (peer == self_ || !live_.count(peer)) return;
+  std::vector<uint32_t> open;
+  for (const auto& t : tasks_) {
+    const auto o = owner(t.id);
+    if (o && *o == peer && !isDone(t.id)) open.push_back(t.id);
+  }
+  live_.erase(peer);
+  outbox_.erase(std::remove_if(outbox_.begin(), outbox_.end(),
+                               [&](const Pending& p) { return p.message.to == peer; }),
+                outbox_.end());
+  if (open.empty()) return;
+  std::vector<AllocTask> open_tasks;
+  for (const auto& t : tasks_)
+    if (std::find(open.begin(), open.end(), t.id) != open.end()) open_tasks.push_back(t);
+  const std::vector<AllocSlave> team = liveTeam();
+  const Assignment a = reassignOpenTasks(open_tasks, team, params_.alloc);
+  if (!a.ok()) return;
+  const uint32_t epoch = nextEpoch(open);
+  for (size_t i = 0; i < team.size(); ++i)
+    if (team[i].name == self_) claim(a.lists[i], epoch, now);
+}
+
+uint32_t Negotiator::nextEpoch(const std::vector<uint32_t>& ids) const {
+  uint32_t e = 0;
+  for (uint32_t id : ids) {
+    auto it = claims_.find(id);
+    if (it == claims_.end()) continue;
+    for (const Claim& c : it->second) e = std::max(e, c.epoch);
+  }
+  return e + 1;
+}
+
+std::optional<std::string> Negotiator::owner(uint32_t id) const {
+  auto d = done_by_.find(id);
+  if (d != done_by_.end()) return d->second;
+  auto it = claims_.find(id);
+  if (it == claims_.end()) return std::nullopt;
+  for (const Claim& c : it->second)  // ordered by (epoch, name)
+    if (live_.count(c.slave)) return c.slave;
+  return std::nullopt;
+}
+
+bool Negotiator::isDone(uint32_t id) const { return done_by_.count(id) > 0; }
+
+std::vector<uint32_t> Negotiator::openTasks() const {
+  std::vector<uint32_t> out;
+  for (uint32_t id : my_claim_order_) {
+    if (isDone(id)) continue;
+    if (std::none_of(tasks_.begin(), tasks_.end(), [&](const AllocTask& t) { return t.id == id; }))
+      continue;
+    const auto o = owner(id);
+    if (o && *o == self_) out.push_back(id);
+  }
+  return out;
+}
+
+std::map<uint32_t, std::string> Negotiator::ownership() const {
+  std::map<uint32_t, std::string> out;
+  for (const auto& t : tasks_) out[t.id] = owner(t.id).value_or("");
+  return out;
+}
+
+std::vector<uint32_t> Negotiator::unowned() const {
+  std::vector<uint32_t> out;
+  for (const auto& t : tasks_)
+    if (!owner(t.id)) out.push_back(t.id);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<AllocSlave> Negotiator::liveTeam() const {
+  std::vector<AllocSlave> team;
+  for (const std::string& name : live_) {
+    AllocSlave s;
+    s.name = name;
+    if (name == self_) {
+      s.position = self_position_;
+    } else {
+      auto it = positions_.find(name);
+      if (it != positions_.end()) s.position = it->second;
+    }
+    team.push_back(s);
+  }
+  return team;
+}
+
+}  // namespace allocation
+}  // namespace coop_mapping
