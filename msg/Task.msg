@@ -14,3 +14,6 @@ time detection_time
 string master
 string assigned_slave
 uint8 state
+# claim epoch of a slave-to-slave reservation (distributed strategy, see
+# include/coop_mapping/allocation/negotiation.h); 0 in the master's task list
+uint32 epoch
