@@ -1,0 +1,62 @@
+#include <gtest/gtest.h>
+
+#include "coop_mapping/scenario/report.h"
+
+namespace s = coop_mapping::scenario;
+
+namespace {
+s::Grid2D box(int w, int h, int8_t fill) {
+  s::Grid2D g;
+  g.width = w;
+  g.height = h;
+  g.resolution = 0.1;
+  g.data.assign(size_t(w) * h, fill);
+  return g;
+}
+}  // namespace
+
+TEST(ScenarioReport, PathLength) {
+  EXPECT_NEAR(s::pathLength({{0, 0}, {3, 4}, {3, 5}}), 6.0, 1e-12);
+  EXPECT_EQ(s::pathLength({}), 0.0);
+}
+
+TEST(ScenarioReport, CoverageCountsOnlyTruthFreeCells) {
+  s::Grid2D g = box(10, 10, -1);
+  // explore the left half (x < 0.5 m)
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 5; ++x) g.data[y * 10 + x] = 0;
+  // ground truth: everything free except the column x in [0.9, 1.0)
+  auto truth = [](double x, double) { return x < 0.9; };
+  EXPECT_NEAR(s::coverageRatio(g, truth), 50.0 / 90.0, 1e-12);
+  // an occupied explored cell does not count as covered free space
+  g.data[0] = 100;
+  EXPECT_NEAR(s::coverageRatio(g, truth), 49.0 / 90.0, 1e-12);
+}
+
+TEST(ScenarioReport, OverlapRatio) {
+  std::vector<uint8_t> a{1, 1, 0, 0}, b{0, 1, 1, 0};
+  EXPECT_NEAR(s::overlapRatio({a, b}), 4.0 / 3.0 - 1.0, 1e-12);
+  EXPECT_NEAR(s::overlapRatio({a}), 0.0, 1e-12);
+}
+
+TEST(ScenarioReport, RenderingsHaveContent) {
+  s::Grid2D g = box(20, 10, 0);
+  g.data[5] = 100;
+  s::Track t{"master1", true, {{0.1, 0.1}, {1.5, 0.5}}};
+  cv::Mat img = s::renderExploration(g, {t}, {}, {{1.0, 0.5}}, {}, 3);
+  EXPECT_EQ(img.cols, 60);
+  EXPECT_EQ(img.rows, 30);
+  std::vector<s::ColoredPoint> pts;
+  for (int i = 0; i < 100; ++i) pts.push_back({float(i) * 0.05f, 0.f, float(i % 30) * 0.1f, 255, 0, 0});
+  cv::Mat top = s::renderTopView(pts, 2.0, 50);
+  // points above the ceiling cut are not drawn: count red pixels
+  int red = 0;
+  for (int v = 0; v < top.rows; ++v)
+    for (int u = 0; u < top.cols; ++u) red += top.at<cv::Vec3b>(v, u)[2] > 60 ? 1 : 0;
+  EXPECT_GT(red, 10);
+  cv::Mat per = s::renderPerspective(pts, 2.0, 320, 240, {2.5, -5, 3}, {2.5, 0, 1});
+  int lit = 0;
+  for (int v = 0; v < per.rows; ++v)
+    for (int u = 0; u < per.cols; ++u) lit += per.at<cv::Vec3b>(v, u)[2] > 60 ? 1 : 0;
+  EXPECT_GT(lit, 20);
+}
