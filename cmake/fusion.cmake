@@ -1,1 +1,24 @@
-# fusion: added by its issue (see DESIGN.md). Define targets with the helpers of coop_helpers.cmake.
+# fusion: map fusion of thesis 6.5.4 / 7.3 (ROS-free library coop_fusion: transform by the
+# scanning pose, registration, fast OctoMap insertion, global cloud/mesh/grid, exports, model
+# error) and the map_fusion node.
+find_package(Threads REQUIRED)
+
+coop_library(coop_fusion
+  SOURCES
+    src/fusion/scan.cpp
+    src/fusion/grid.cpp
+    src/fusion/fast_octomap.cpp
+    src/fusion/registration.cpp
+    src/fusion/map_fusion.cpp
+    src/fusion/model_error.cpp
+    src/fusion/synthetic_room.cpp
+  LIBS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES}
+    Threads::Threads)
+# GCC 12 reports a false -Warray-bounds inside Eigen's SSE cross product instantiated by PCL's
+# GICP headers (not our code); silence it for that one file only.
+set_source_files_properties(src/fusion/registration.cpp PROPERTIES COMPILE_OPTIONS
+  -Wno-array-bounds)
+
+coop_gtest(test_fusion_core
+  SOURCES test/unit/test_fusion_core.cpp
+  LIBS coop_fusion)

@@ -1,0 +1,69 @@
+// Scan registration against the global map (beyond the thesis: 6.5.4 and 8.2 leave it out of
+// scope; we refine each new scan with PCL's Generalized-ICP before it is fused). PCL stays in
+// the .cpp (pimpl) so this header is cheap to include.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace coop_mapping {
+namespace fusion {
+
+struct RegistrationOptions {
+  /// "gicp" (Generalized-ICP, default), "point_to_plane" or "point_to_point".
+  std::string method = "gicp";
+  /// Source/target are voxel-downsampled with these leaves (coarse pass, fine pass).
+  double coarse_voxel = 0.10;
+  double fine_voxel = 0.05;
+  /// Correspondence distance of the coarse and fine passes (metres).
+  double coarse_max_correspondence = 0.5;
+  double fine_max_correspondence = 0.15;
+  /// Iteration bounds of each pass.
+  int coarse_max_iterations = 20;
+  int fine_max_iterations = 30;
+  /// Target points farther than this from the source's bounding box are not used.
+  double target_margin = 1.0;
+  /// A result is accepted only within these bounds of the initial guess ...
+  double max_translation = 0.5;
+  double max_rotation_rad = 0.2;
+  /// ... with at least this fraction of source points having a target point within
+  /// fine_max_correspondence after alignment ...
+  double min_overlap = 0.2;
+  /// ... and at least this many downsampled source and target points.
+  int min_points = 100;
+};
+
+struct RegistrationResult {
+  bool accepted = false;
+  /// Correction applied on the left of the map-frame source: p' = correction * p.
+  Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+  double overlap = 0.0;      ///< fraction of source points with a close target point
+  double rmse = 0.0;         ///< RMS distance of those inlier correspondences (m)
+  int iterations = 0;
+  std::string message;       ///< why a result was rejected
+};
+
+/// Registers map-frame scans against a target cloud (the global map).
+class ScanRegistration {
+ public:
+  explicit ScanRegistration(const RegistrationOptions& options = {});
+  ~ScanRegistration();
+  ScanRegistration(const ScanRegistration&) = delete;
+  ScanRegistration& operator=(const ScanRegistration&) = delete;
+
+  const RegistrationOptions& options() const;
+
+  /// @brief Aligns `source` (map frame, initial guess already applied) to `target` (map
+  /// frame). Bounded iterations; the correction is returned only if the checks above pass.
+  RegistrationResult align(const std::vector<Eigen::Vector3f>& source,
+                           const std::vector<Eigen::Vector3f>& target) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fusion
+}  // namespace coop_mapping

@@ -1,0 +1,182 @@
+// Scan-to-map registration with PCL (Generalized-ICP by default), coarse-to-fine with
+// bounded iterations and acceptance checks (see registration.h). Beyond the thesis (6.5.4).
+#include "coop_mapping/fusion/registration.h"
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace coop_mapping {
+namespace fusion {
+
+namespace {
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using NCloud = pcl::PointCloud<pcl::PointNormal>;
+
+Cloud::Ptr voxelDown(const Cloud::ConstPtr& in, double leaf) {
+  Cloud::Ptr out(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(in);
+  vg.setLeafSize(static_cast<float>(leaf), static_cast<float>(leaf), static_cast<float>(leaf));
+  vg.filter(*out);
+  return out;
+}
+
+NCloud::Ptr withNormals(const Cloud::ConstPtr& in) {
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.setInputCloud(in);
+  ne.setKSearch(15);
+  ne.compute(normals);
+  NCloud::Ptr out(new NCloud);
+  pcl::concatenateFields(*in, normals, *out);
+  // Points without a normal (degenerate neighbourhoods) would poison point-to-plane ICP.
+  NCloud::Ptr clean(new NCloud);
+  for (const auto& p : out->points)
+    if (std::isfinite(p.normal_x) && std::isfinite(p.normal_y) && std::isfinite(p.normal_z))
+      clean->push_back(p);
+  return clean;
+}
+
+// One bounded registration pass from `guess`; returns the final transformation.
+Eigen::Matrix4f pass(const std::string& method, const Cloud::Ptr& src, const Cloud::Ptr& tgt,
+                     double max_corr, int max_it, const Eigen::Matrix4f& guess, bool* converged) {
+  if (method == "point_to_plane") {
+    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+    auto s = withNormals(src), t = withNormals(tgt);
+    icp.setInputSource(s);
+    icp.setInputTarget(t);
+    icp.setMaxCorrespondenceDistance(max_corr);
+    icp.setMaximumIterations(max_it);
+    icp.setTransformationEpsilon(1e-8);
+    NCloud out;
+    icp.align(out, guess);
+    *converged = icp.hasConverged();
+    return icp.getFinalTransformation();
+  }
+  if (method == "point_to_point") {
+    pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+    icp.setInputSource(src);
+    icp.setInputTarget(tgt);
+    icp.setMaxCorrespondenceDistance(max_corr);
+    icp.setMaximumIterations(max_it);
+    icp.setTransformationEpsilon(1e-8);
+    Cloud out;
+    icp.align(out, guess);
+    *converged = icp.hasConverged();
+    return icp.getFinalTransformation();
+  }
+  pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+  gicp.setInputSource(src);
+  gicp.setInputTarget(tgt);
+  gicp.setMaxCorrespondenceDistance(max_corr);
+  gicp.setMaximumIterations(max_it);
+  gicp.setTransformationEpsilon(1e-7);
+  gicp.setRotationEpsilon(1e-5);
+  Cloud out;
+  gicp.align(out, guess);
+  *converged = gicp.hasConverged();
+  return gicp.getFinalTransformation();
+}
+}  // namespace
+
+struct ScanRegistration::Impl {
+  RegistrationOptions o;
+};
+
+ScanRegistration::ScanRegistration(const RegistrationOptions& options)
+    : impl_(new Impl{options}) {}
+ScanRegistration::~ScanRegistration() = default;
+const RegistrationOptions& ScanRegistration::options() const { return impl_->o; }
+
+RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& source,
+                                           const std::vector<Eigen::Vector3f>& target) const {
+  const RegistrationOptions& o = impl_->o;
+  RegistrationResult res;
+  if (o.method != "gicp" && o.method != "point_to_plane" && o.method != "point_to_point") {
+    res.message = "unknown registration method '" + o.method + "'";
+    return res;
+  }
+  Cloud::Ptr src_raw(new Cloud), tgt_raw(new Cloud);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  Eigen::Vector3f hi = -lo;
+  for (const auto& p : source) {
+    if (!p.allFinite()) continue;
+    src_raw->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f m = Eigen::Vector3f::Constant(static_cast<float>(o.target_margin));
+  lo -= m;
+  hi += m;
+  for (const auto& p : target) {
+    if (!p.allFinite()) continue;
+    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())
+      tgt_raw->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  }
+  if (src_raw->size() < static_cast<size_t>(o.min_points) ||
+      tgt_raw->size() < static_cast<size_t>(o.min_points)) {
+    res.message = "too few points to register";
+    return res;
+  }
+  const Cloud::Ptr src = voxelDown(src_raw, o.fine_voxel), tgt = voxelDown(tgt_raw, o.fine_voxel);
+  if (src->size() < static_cast<size_t>(o.min_points) ||
+      tgt->size() < static_cast<size_t>(o.min_points)) {
+    res.message = "too few points to register after downsampling";
+    return res;
+  }
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  bool conv = false;
+  if (o.coarse_max_iterations > 0) {
+    const Cloud::Ptr sc = voxelDown(src, o.coarse_voxel), tc = voxelDown(tgt, o.coarse_voxel);
+    if (sc->size() >= static_cast<size_t>(o.min_points) &&
+        tc->size() >= static_cast<size_t>(o.min_points))
+      T = pass(o.method, sc, tc, o.coarse_max_correspondence, o.coarse_max_iterations, T, &conv);
+    res.iterations += o.coarse_max_iterations;
+  }
+  T = pass(o.method, src, tgt, o.fine_max_correspondence, o.fine_max_iterations, T, &conv);
+  res.iterations += o.fine_max_iterations;
+  if (!T.allFinite()) {
+    res.message = "registration diverged";
+    return res;
+  }
+
+  // Overlap and RMS error of the aligned source against the target.
+  pcl::KdTreeFLANN<pcl::PointXYZ> kd;
+  kd.setInputCloud(tgt);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  size_t inl = 0;
+  double se = 0;
+  const double max_d2 = o.fine_max_correspondence * o.fine_max_correspondence;
+  for (const auto& p : src->points) {
+    const Eigen::Vector3f q = T.block<3, 3>(0, 0) * p.getVector3fMap() + T.block<3, 1>(0, 3);
+    if (kd.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] < max_d2) {
+      ++inl;
+      se += d2[0];
+    }
+  }
+  res.overlap = static_cast<double>(inl) / src->size();
+  res.rmse = inl ? std::sqrt(se / inl) : 0.0;
+  res.correction.matrix() = T.cast<double>();
+  const double dt = res.correction.translation().norm();
+  const double da = Eigen::AngleAxisd(res.correction.linear()).angle();
+  std::ostringstream why;
+  if (dt > o.max_translation) why << "correction " << dt << " m exceeds " << o.max_translation;
+  else if (da > o.max_rotation_rad) why << "rotation " << da << " rad exceeds " << o.max_rotation_rad;
+  else if (res.overlap < o.min_overlap) why << "overlap " << res.overlap << " below " << o.min_overlap;
+  res.message = why.str();
+  res.accepted = res.message.empty();
+  if (!res.accepted) res.correction = Eigen::Isometry3d::Identity();
+  return res;
+}
+
+}  // namespace fusion
+}  // namespace coop_mapping
