@@ -1,6 +1,18 @@
-# protocol: the responder message protocol of thesis 5.2.2 (ROS-free core).
+# protocol: the responder message protocol of thesis 5.2.2 (ROS-free core), its ROS glue
+# (coop_ros_coordinator: CoordinatorClient for every robot + the responder wrapper) and the
+# coordinator node.
 coop_library(coop_protocol
-  SOURCES src/protocol/frame.cpp)
+  SOURCES src/protocol/frame.cpp src/protocol/link.cpp src/protocol/responder.cpp
+          src/protocol/endpoint.cpp)
+
+coop_library(coop_ros_coordinator ROS
+  SOURCES src/ros/coordinator_conversions.cpp src/ros/coordinator_client.cpp
+          src/ros/coordinator_responder.cpp
+  LIBS coop_protocol)
+
+coop_node(coordinator
+  SOURCES src/nodes/coordinator_node.cpp
+  LIBS coop_ros_coordinator)
 
 coop_gtest(test_protocol_frame
   SOURCES test/unit/test_protocol_frame.cpp
@@ -9,3 +21,13 @@ coop_gtest(test_protocol_frame
 coop_bench(protocol
   SOURCES bench/bench_protocol.cpp
   LIBS coop_protocol)
+
+# A robot that only talks through the coordinator (tests, diagnosis).
+coop_node(coordinator_echo
+  SOURCES test/integration/coordinator_echo_node.cpp
+  LIBS coop_ros_coordinator)
+
+coop_rostest_gtest(test_coordinator_transfer
+  TEST test/integration/coordinator_transfer.test
+  SOURCES test/integration/coordinator_transfer_test.cpp
+  LIBS coop_ros_coordinator)

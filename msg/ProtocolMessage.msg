@@ -45,3 +45,8 @@ uint32 chunk_count
 uint8[] payload
 # Human-readable reason with descriptor ERROR.
 string error
+# Added by the protocol issue: incarnation of the source (a restarted robot opens new streams)
+# and the lowest sequence of this (source, destination, session) stream the hop sender may
+# still send (the receiver skips gaps below it).
+uint64 session
+uint64 base_sequence

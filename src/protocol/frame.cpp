@@ -9,7 +9,7 @@ namespace {
 
 constexpr uint8_t kMagic0 = 'C';
 constexpr uint8_t kMagic1 = 'M';
-constexpr uint8_t kVersion = 1;
+constexpr uint8_t kVersion = 2;  // 2: session + base after sequence
 
 class Writer {
  public:
@@ -96,6 +96,7 @@ bool validName(const std::string& s) {
 bool Frame::operator==(const Frame& o) const {
   return descriptor == o.descriptor && kind == o.kind && id_type == o.id_type &&
          source == o.source && destination == o.destination && sequence == o.sequence &&
+         session == o.session && base == o.base &&
          stamp_ns == o.stamp_ns && chunk_index == o.chunk_index && chunk_count == o.chunk_count &&
          payload == o.payload && error == o.error;
 }
@@ -219,6 +220,8 @@ std::vector<uint8_t> encode(const Frame& f) {
   w.str16(f.source);
   w.str16(f.destination);
   w.u64(f.sequence);
+  w.u64(f.session);
+  w.u64(f.base);
   w.u64(static_cast<uint64_t>(f.stamp_ns));
   w.u32(f.chunk_index);
   w.u32(f.chunk_count);
@@ -257,7 +260,9 @@ std::optional<Frame> decode(const uint8_t* data, size_t size, std::string* error
   uint64_t stamp = 0;
   if (!r.str16(&f.source, kMaxNameLength)) return fail("bad source field");
   if (!r.str16(&f.destination, kMaxNameLength)) return fail("bad destination field");
-  if (!r.u64(&f.sequence) || !r.u64(&stamp)) return fail("truncated header");
+  if (!r.u64(&f.sequence) || !r.u64(&f.session) || !r.u64(&f.base) || !r.u64(&stamp)) {
+    return fail("truncated header");
+  }
   f.stamp_ns = static_cast<int64_t>(stamp);
   if (!r.u32(&f.chunk_index) || !r.u32(&f.chunk_count)) return fail("truncated header");
   if (!r.bytes32(&f.payload, kMaxPayloadBytes)) return fail("bad payload length");

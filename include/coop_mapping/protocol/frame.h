@@ -1,7 +1,7 @@
 // ROS-free core of the responder protocol (thesis 5.2.2): the message descriptors of
 // Table 5.3, the map IDs of Table 5.1, the position IDs of Table 5.2 and the data-message
 // header of Table 5.4 (ID type, destination address, data), extended with source, sequence
-// number, stamp and chunking. A Frame encodes to a compact little-endian byte string with a
+// number, session, stream base, stamp and chunking (codec version 2). A Frame encodes to a compact little-endian byte string with a
 // CRC-32 trailer so any transport (ROS topic, socket, the test's fault injector) can carry it.
 #pragma once
 
@@ -55,6 +55,11 @@ struct Frame {
   std::string source;
   std::string destination;
   uint64_t sequence = 0;
+  /// Incarnation of the source (random at start): a restarted robot opens fresh streams.
+  uint64_t session = 0;
+  /// Lowest sequence of stream (source, destination, session) the hop sender may still send;
+  /// the receiver skips gaps below it (messages refused or given up upstream).
+  uint64_t base = 0;
   int64_t stamp_ns = 0;
   uint32_t chunk_index = 0;
   uint32_t chunk_count = 1;

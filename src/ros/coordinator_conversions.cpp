@@ -1,0 +1,217 @@
+#include "coop_mapping/ros/coordinator_conversions.h"
+
+#include <nav_msgs/OccupancyGrid.h>
+
+#include <boost/make_shared.hpp>
+#include <chrono>
+#include <cmath>
+
+#include "coop_mapping/EdgeMap.h"
+#include "coop_mapping/FeatureMap.h"
+#include "coop_mapping/Position.h"
+#include "coop_mapping/ScanResult.h"
+
+namespace coop_mapping {
+namespace p = protocol;
+
+p::Frame fromMsg(const ProtocolMessage& m) {
+  p::Frame f;
+  f.descriptor = static_cast<p::Descriptor>(m.descriptor);
+  f.kind = static_cast<p::DataKind>(m.data_kind);
+  f.id_type = m.id_type;
+  f.source = m.source;
+  f.destination = m.destination;
+  f.sequence = m.sequence;
+  f.session = m.session;
+  f.base = m.base_sequence;
+  f.stamp_ns = static_cast<int64_t>(m.stamp.toNSec());
+  f.chunk_index = m.chunk_index;
+  f.chunk_count = m.chunk_count;
+  f.payload = m.payload;
+  f.error = m.error;
+  return f;
+}
+
+ProtocolMessage toMsg(const p::Frame& f) {
+  ProtocolMessage m;
+  m.descriptor = static_cast<uint8_t>(f.descriptor);
+  m.data_kind = static_cast<uint8_t>(f.kind);
+  m.id_type = f.id_type;
+  m.source = f.source;
+  m.destination = f.destination;
+  m.sequence = f.sequence;
+  m.session = f.session;
+  m.base_sequence = f.base;
+  if (f.stamp_ns > 0) m.stamp.fromNSec(static_cast<uint64_t>(f.stamp_ns));
+  m.chunk_index = f.chunk_index;
+  m.chunk_count = f.chunk_count;
+  m.payload = f.payload;
+  m.error = f.error;
+  return m;
+}
+
+p::Packet fromMsg(const ProtocolPacket& pk) {
+  p::Packet out;
+  out.sender = pk.sender;
+  out.frames.reserve(pk.messages.size());
+  for (const auto& m : pk.messages) out.frames.push_back(fromMsg(m));
+  return out;
+}
+
+ProtocolPacket toMsg(const p::Packet& pk) {
+  ProtocolPacket out;
+  out.sender = pk.sender;
+  out.messages.reserve(pk.frames.size());
+  for (const auto& f : pk.frames) out.messages.push_back(toMsg(f));
+  return out;
+}
+
+namespace {
+bool finite(double v) { return std::isfinite(v); }
+
+std::optional<std::string> checkPose2D(const geometry_msgs::Pose2D& p, const std::string& what) {
+  if (!finite(p.x) || !finite(p.y) || !finite(p.theta)) return "NaN or infinite " + what;
+  return std::nullopt;
+}
+
+std::optional<std::string> checkPose(const geometry_msgs::Pose& p, const std::string& what) {
+  const auto& q = p.orientation;
+  if (!finite(p.position.x) || !finite(p.position.y) || !finite(p.position.z) || !finite(q.x) ||
+      !finite(q.y) || !finite(q.z) || !finite(q.w)) {
+    return "NaN or infinite " + what;
+  }
+  const double n = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+  if (std::fabs(n - 1.0) > 1e-3) return what + " orientation is not a unit quaternion";
+  return std::nullopt;
+}
+
+std::optional<std::string> checkCloud(const sensor_msgs::PointCloud2& c) {
+  if (c.width == 0 || c.height == 0) return std::string("empty point cloud");
+  if (c.point_step == 0) return std::string("malformed point cloud: point_step 0");
+  const uint64_t row = static_cast<uint64_t>(c.width) * c.point_step;
+  if (c.row_step < row) return "malformed point cloud: row_step " + std::to_string(c.row_step) + " < width*point_step " + std::to_string(row);
+  const uint64_t need = static_cast<uint64_t>(c.row_step) * c.height;
+  if (need != c.data.size()) {
+    return "malformed point cloud: data has " + std::to_string(c.data.size()) + " bytes, " +
+           std::to_string(need) + " expected (row_step*height)";
+  }
+  bool has[3] = {false, false, false};
+  for (const auto& f : c.fields) {
+    static const uint32_t kSize[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
+    if (f.datatype < 1 || f.datatype > 8) return "malformed point cloud: field '" + f.name + "' has unknown datatype";
+    const uint64_t end = f.offset + static_cast<uint64_t>(kSize[f.datatype]) * std::max<uint32_t>(f.count, 1);
+    if (end > c.point_step) return "malformed point cloud: field '" + f.name + "' exceeds point_step";
+    for (int i = 0; i < 3; ++i) {
+      if (f.name == std::string(1, static_cast<char>('x' + i))) has[i] = true;
+    }
+  }
+  if (!has[0] || !has[1] || !has[2]) return std::string("malformed point cloud: no x/y/z fields");
+  return std::nullopt;
+}
+
+template <typename T>
+std::optional<std::string> parse(const std::vector<uint8_t>& payload, T* msg, const char* type) {
+  std::string err;
+  if (!deserializePayload(payload, msg, &err)) return std::string("not a ") + type + ": " + err;
+  return std::nullopt;
+}
+}  // namespace
+
+std::optional<std::string> validatePayload(p::DataKind kind, uint8_t id,
+                                           const std::vector<uint8_t>& payload) {
+  if (kind == p::DataKind::POSITION) {
+    if (!p::isKnownIdType(kind, id)) return "unknown position ID " + std::to_string(id);
+    Position pos;
+    if (auto e = parse(payload, &pos, "coop_mapping/Position")) return e;
+    if (auto e = checkPose2D(pos.pose, "pose")) return e;
+    for (const auto& t : pos.tasks) {
+      if (auto e = checkPose2D(t.place, "task place")) return e;
+    }
+    return std::nullopt;
+  }
+  if (kind != p::DataKind::MAP || !p::isKnownIdType(kind, id)) {
+    return "unknown data kind/ID " + std::to_string(static_cast<int>(kind)) + "/" + std::to_string(id);
+  }
+  switch (static_cast<p::MapId>(id)) {
+    case p::MapId::EDGE: {
+      EdgeMap m;
+      if (auto e = parse(payload, &m, "coop_mapping/EdgeMap")) return e;
+      if (!(m.resolution > 0.0f) || !std::isfinite(m.resolution)) return std::string("edge map resolution must be > 0");
+      if (auto e = checkPose2D(m.scan_pose, "scanning position")) return e;
+      for (const auto* v : {&m.obstacles, &m.free_ends}) {
+        for (const auto& q : *v) {
+          if (!finite(q.x) || !finite(q.y) || !finite(q.z)) return std::string("NaN edge point");
+        }
+      }
+      return std::nullopt;
+    }
+    case p::MapId::OCCUPANCY_GRID: {
+      nav_msgs::OccupancyGrid g;
+      if (auto e = parse(payload, &g, "nav_msgs/OccupancyGrid")) return e;
+      if (!(g.info.resolution > 0.0f) || !std::isfinite(g.info.resolution)) return std::string("grid resolution must be > 0");
+      const uint64_t n = static_cast<uint64_t>(g.info.width) * g.info.height;
+      if (n != g.data.size()) {
+        return "malformed grid: " + std::to_string(g.data.size()) + " cells for " +
+               std::to_string(g.info.width) + "x" + std::to_string(g.info.height);
+      }
+      if (auto e = checkPose(g.info.origin, "grid origin")) return e;
+      return std::nullopt;
+    }
+    case p::MapId::FEATURE: {
+      FeatureMap m;
+      if (auto e = parse(payload, &m, "coop_mapping/FeatureMap")) return e;
+      for (const auto& l : m.landmarks) {
+        if (!finite(l.position.x) || !finite(l.position.y) || !finite(l.position.z)) return "NaN landmark " + std::to_string(l.id);
+        for (double c : l.covariance) {
+          if (!finite(c)) return "NaN covariance of landmark " + std::to_string(l.id);
+        }
+      }
+      return std::nullopt;
+    }
+    case p::MapId::RANGE_IMAGE: {
+      ScanResult s;
+      if (auto e = parse(payload, &s, "coop_mapping/ScanResult")) return e;
+      if (auto e = checkPose(s.scan_pose, "scanning pose")) return e;
+      return checkCloud(s.cloud);
+    }
+  }
+  return std::string("unknown map ID");
+}
+
+class DeferredCall::Callback : public ros::CallbackInterface {
+ public:
+  explicit Callback(DeferredCall* owner) : owner_(owner) {}
+  CallResult call() override {
+    owner_->pending_ = false;
+    owner_->fn_();
+    return Success;
+  }
+
+ private:
+  DeferredCall* owner_;
+};
+
+DeferredCall::DeferredCall(ros::CallbackQueueInterface* queue, std::function<void()> fn)
+    : queue_(queue), fn_(std::move(fn)) {}
+
+DeferredCall::~DeferredCall() {
+  // Waits for a running call and drops queued ones.
+  if (queue_) queue_->removeByID(reinterpret_cast<uint64_t>(this));
+}
+
+void DeferredCall::request() {
+  if (!queue_) {
+    fn_();
+    return;
+  }
+  if (pending_.exchange(true)) return;
+  queue_->addCallback(boost::make_shared<Callback>(this), reinterpret_cast<uint64_t>(this));
+}
+
+int64_t steadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace coop_mapping
