@@ -1,13 +1,27 @@
 # sim (issue 3): simulated worlds, Odete2 / RoSi drivers, sim clock, record/replay.
 coop_library(coop_sim
   SOURCES src/sim/world.cpp src/sim/raycast.cpp src/sim/world_auto.cpp
-  LIBS ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES})
+    src/sim/diff_drive.cpp src/sim/lms200.cpp src/sim/robot_shape.cpp
+  LIBS coop_common ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_definitions(coop_sim PRIVATE
   COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
+
+coop_library(coop_sim_ros ROS
+  SOURCES src/ros/sim_common.cpp src/ros/sim_odete.cpp src/ros/sim_clock.cpp
+  LIBS coop_sim)
+target_compile_definitions(coop_sim_ros PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+coop_node(odete_sim SOURCES src/nodes/odete_sim_node.cpp LIBS coop_sim_ros)
+coop_node(sim_clock SOURCES src/nodes/sim_clock_node.cpp LIBS coop_sim_ros)
 
 coop_gtest(test_sim_world
   SOURCES test/unit/test_sim_world.cpp
   LIBS coop_sim)
-if(TARGET test_sim_world)
-  target_compile_definitions(test_sim_world PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+coop_gtest(test_sim_models
+  SOURCES test/unit/test_sim_models.cpp
+  LIBS coop_sim)
+foreach(t test_sim_world test_sim_models)
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endforeach()

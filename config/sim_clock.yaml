@@ -1,0 +1,5 @@
+# sim_clock defaults: the single simulated time source (/clock).
+real_time_factor: 20.0   # simulated seconds per wall second
+step: 0.01               # simulated seconds per /clock message
+start_time: 1.0          # first /clock value (s)
+duration: 0.0            # stop publishing after this many simulated seconds (0 = never)

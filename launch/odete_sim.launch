@@ -1,0 +1,37 @@
+<!-- One simulated Odete2 (master or slave) in namespace ns: odete_sim driver + the robot's
+     URDF as static tf. Start launch/sim_clock.launch once per run (or clock:=true here). -->
+<launch>
+  <arg name="ns" default="master1"/>
+  <arg name="type" default="$(eval 'master' if arg('ns').startswith('master') else 'slave')"/>
+  <arg name="world" default="corridor_30x10"/>
+  <arg name="other_robots" default="[]" doc="YAML list of the other robots' names"/>
+  <arg name="publish_map_to_odom" default="false"/>
+  <arg name="seed" default="1"/>
+  <arg name="stereo" default="true" doc="render the stereo pair (masters)"/>
+  <arg name="clock" default="false" doc="also start sim_clock"/>
+  <arg name="real_time_factor" default="20.0"/>
+
+  <include if="$(arg clock)" file="$(find coop_mapping)/launch/sim_clock.launch">
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+  </include>
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find coop_mapping)/launch/robot_description.launch">
+    <arg name="type" value="$(arg type)"/>
+    <arg name="ns" value="$(arg ns)"/>
+  </include>
+  <group ns="$(arg ns)">
+    <node pkg="coop_mapping" type="odete_sim" name="odete_sim" required="true">
+      <rosparam command="load" file="$(find coop_mapping)/config/odete_sim.yaml"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="robot_type" value="$(arg type)"/>
+      <param name="publish_map_to_odom" value="$(arg publish_map_to_odom)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="stereo_enabled" value="$(arg stereo)"/>
+      <param name="urdf" value="$(find coop_mapping)/config/urdf/odete2_$(arg type).urdf"/>
+      <param name="master_urdf" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
+      <param name="slave_urdf" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
+      <rosparam param="other_robots" subst_value="true">$(arg other_robots)</rosparam>
+    </node>
+  </group>
+</launch>
