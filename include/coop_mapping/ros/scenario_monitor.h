@@ -1,0 +1,82 @@
+// The scenario's referee (issue 10): watches every robot of the two-master / n-slave run,
+// logs progress (explored %, tasks done / total, sim-time factor), decides when the run is
+// complete (masters done, every task scanned and fused), asks map_fusion to save, and writes
+// out_dir/summary.json, landmarks.yaml, exploration.png, model_top.png and
+// model_perspective.png. It is the launch file's required node: when it exits, roslaunch ends.
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/FeatureMap.h"
+#include "coop_mapping/ProtocolMetrics.h"
+#include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/ScanResult.h"
+#include "coop_mapping/TaskList.h"
+#include "coop_mapping/TeamStatus.h"
+#include "coop_mapping/scenario/report.h"
+#include "coop_mapping/sim/world.h"
+
+namespace coop_mapping {
+
+class ScenarioMonitor {
+ public:
+  ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh);
+  bool ok() const { return ok_; }
+  /// @brief Exit code for main(): 0 when the run completed, 2 on timeout, 1 on error.
+  int exitCode() const { return exit_code_; }
+
+ private:
+  struct RobotInfo {
+    std::string name;
+    bool master = true;
+    RobotStatus status;
+    bool has_status = false;
+    std::vector<Eigen::Vector2d> path;  ///< ground truth, map frame
+    ros::Subscriber status_sub, pose_sub, grid_sub, fmap_sub, tasks_sub, scans_sub;
+  };
+
+  void onTimer(const ros::WallTimerEvent&);
+  void finish(bool completed, const std::string& reason);
+  void writeSummary(bool completed, const std::string& reason);
+  Eigen::Vector2d mapToWorld(const Eigen::Vector2d& p) const;
+  scenario::Grid2D mergedGrid() const;
+  double coverage(const scenario::Grid2D& g) const;
+
+  ros::NodeHandle nh_, pnh_;
+  bool ok_ = false;
+  int exit_code_ = 1;
+  bool finished_ = false;
+  std::mutex mutex_;
+  std::shared_ptr<sim::World> world_;
+  sim::Pose2 anchor_;  ///< master1's start pose in world coordinates (the map frame origin)
+  std::map<std::string, RobotInfo> robots_;
+  std::map<std::string, nav_msgs::OccupancyGrid> grids_;
+  std::map<std::string, FeatureMap> feature_maps_;
+  std::map<std::string, TaskList> task_lists_;
+  std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (master, task id)
+  std::vector<Eigen::Vector2d> scan_places_;
+  std::map<std::string, size_t> tasks_per_slave_;
+  std::map<std::string, ProtocolMetrics> metrics_;
+  std::map<std::string, bool> down_;
+  std::vector<ros::Subscriber> subs_;
+  ros::WallTimer timer_;
+  ros::WallTime wall_start_;
+  ros::Time sim_start_, sim_exploration_done_;
+  ros::WallTime last_progress_;
+
+  std::string out_dir_, world_name_, master_strategy_, slave_strategy_, fusion_save_service_;
+  double timeout_s_ = 3600.0, progress_period_s_ = 5.0, settle_s_ = 2.0;
+  bool require_tasks_ = true;
+  ros::WallTime complete_since_;
+};
+
+}  // namespace coop_mapping

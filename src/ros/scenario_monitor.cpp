@@ -1,0 +1,485 @@
+#include "coop_mapping/ros/scenario_monitor.h"
+
+#include <octomap/OcTree.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "coop_mapping/LandmarkObservation.h"
+#include "coop_mapping/SaveMap.h"
+
+namespace coop_mapping {
+namespace {
+
+sim::Pose2 compose(const sim::Pose2& a, const sim::Pose2& b) {
+  sim::Pose2 r;
+  r.x = a.x + std::cos(a.theta) * b.x - std::sin(a.theta) * b.y;
+  r.y = a.y + std::sin(a.theta) * b.x + std::cos(a.theta) * b.y;
+  r.theta = a.theta + b.theta;
+  return r;
+}
+
+sim::Pose2 inverse(const sim::Pose2& a) {
+  sim::Pose2 r;
+  r.theta = -a.theta;
+  r.x = -(std::cos(a.theta) * a.x + std::sin(a.theta) * a.y);
+  r.y = -(-std::sin(a.theta) * a.x + std::cos(a.theta) * a.y);
+  return r;
+}
+
+int8_t gridValueAt(const nav_msgs::OccupancyGrid& g, double x, double y) {
+  const double res = g.info.resolution;
+  if (res <= 0) return -1;
+  const int cx = static_cast<int>(std::floor((x - g.info.origin.position.x) / res));
+  const int cy = static_cast<int>(std::floor((y - g.info.origin.position.y) / res));
+  if (cx < 0 || cy < 0 || cx >= static_cast<int>(g.info.width) ||
+      cy >= static_cast<int>(g.info.height))
+    return -1;
+  return g.data[size_t(cy) * g.info.width + cx];
+}
+
+bool sameFamily(int mapped_class, sim::LandmarkType t) {
+  if (t == sim::LandmarkType::DOOR) {
+    return mapped_class == LandmarkObservation::CLASS_DOOR ||
+           mapped_class == LandmarkObservation::CLASS_DOOR_CORNER;
+  }
+  if (t == sim::LandmarkType::EXTINGUISHER) {
+    return mapped_class == LandmarkObservation::CLASS_EXTINGUISHER;
+  }
+  return false;
+}
+
+/// Reference points of a true landmark a mapped one may stand for (its face centre, its
+/// corners, its base point): the features pipeline maps doors by centre or by corner.
+std::vector<Eigen::Vector3d> referencePoints(const sim::Landmark& l) {
+  std::vector<Eigen::Vector3d> pts;
+  pts.push_back(l.centre());
+  for (const auto& c : l.corners()) pts.push_back(c);
+  pts.emplace_back(l.position.x(), l.position.y(), l.z_min + 0.5 * l.height);
+  return pts;
+}
+
+double distanceToBox(const Eigen::Vector3d& p, const std::pair<Eigen::Vector3d, Eigen::Vector3d>& b) {
+  const Eigen::Vector3d d = (b.first - p).cwiseMax(p - b.second).cwiseMax(Eigen::Vector3d::Zero());
+  return d.norm();
+}
+
+}  // namespace
+
+ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
+  std::vector<std::string> masters, slaves, coordinators;
+  pnh_.param<std::string>("world", world_name_, "computer_center_60x20");
+  pnh_.param("masters", masters, std::vector<std::string>{"master1", "master2"});
+  pnh_.param("slaves", slaves, std::vector<std::string>{});
+  pnh_.param("coordinators", coordinators, std::vector<std::string>{"/team1", "/team2"});
+  pnh_.param<std::string>("out_dir", out_dir_, "out/demo");
+  pnh_.param<std::string>("master_strategy", master_strategy_, "dynamic");
+  pnh_.param<std::string>("slave_strategy", slave_strategy_, "distributed");
+  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "/map_fusion/save");
+  pnh_.param("timeout", timeout_s_, 3600.0);
+  pnh_.param("progress_period", progress_period_s_, 5.0);
+  pnh_.param("settle_time", settle_s_, 2.0);
+  if (masters.empty()) {
+    ROS_FATAL("scenario_monitor: ~masters is empty");
+    return;
+  }
+  std::string err;
+  auto w = sim::World::load(world_name_, &err);
+  if (!w) {
+    ROS_FATAL("scenario_monitor: cannot load world: %s", err.c_str());
+    return;
+  }
+  world_ = std::make_shared<sim::World>(std::move(*w));
+  auto a = world_->startPose("master1");
+  if (!a) {
+    ROS_FATAL("scenario_monitor: world %s has no start pose for master1", world_name_.c_str());
+    return;
+  }
+  anchor_ = *a;
+
+  auto addRobot = [&](const std::string& name, bool master) {
+    RobotInfo& r = robots_[name];
+    r.name = name;
+    r.master = master;
+    const std::string ns = "/" + name + "/";
+    r.status_sub = nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      robots_[name].status = *m;
+      robots_[name].has_status = true;
+    });
+    r.pose_sub = nh_.subscribe<geometry_msgs::PoseStamped>(
+        ns + "ground_truth/pose", 10, [this, name](const geometry_msgs::PoseStamped::ConstPtr& m) {
+          const Eigen::Vector2d p(m->pose.position.x, m->pose.position.y);
+          if (!p.allFinite()) return;
+          std::lock_guard<std::mutex> lock(mutex_);
+          auto& path = robots_[name].path;
+          if (path.empty() || (path.back() - p).norm() > 0.05) path.push_back(p);
+        });
+    if (master) {
+      r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
+          ns + "grid", 2, [this, name](const nav_msgs::OccupancyGrid::ConstPtr& m) {
+            if (m->data.size() != size_t(m->info.width) * m->info.height) {
+              ROS_WARN_THROTTLE(10, "scenario_monitor: malformed grid from %s ignored", name.c_str());
+              return;
+            }
+            std::lock_guard<std::mutex> lock(mutex_);
+            grids_[name] = *m;
+          });
+      r.fmap_sub = nh_.subscribe<FeatureMap>(ns + "feature_map", 2,
+                                             [this, name](const FeatureMap::ConstPtr& m) {
+                                               std::lock_guard<std::mutex> lock(mutex_);
+                                               feature_maps_[name] = *m;
+                                             });
+      r.tasks_sub = nh_.subscribe<TaskList>(ns + "task_list", 10,
+                                            [this, name](const TaskList::ConstPtr& m) {
+                                              std::lock_guard<std::mutex> lock(mutex_);
+                                              task_lists_[name] = *m;
+                                            });
+      r.scans_sub = nh_.subscribe<ScanResult>(
+          ns + "scan_results", 20, [this, name](const ScanResult::ConstPtr& m) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (scanned_.insert({name, m->task_id}).second) {
+              scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
+              ++tasks_per_slave_[m->slave];
+            }
+          });
+    }
+  };
+  for (const auto& m : masters) addRobot(m, true);
+  for (const auto& s : slaves) addRobot(s, false);
+  for (const auto& c : coordinators) {
+    subs_.push_back(nh_.subscribe<ProtocolMetrics>(c + "/metrics", 5,
+                                                   [this, c](const ProtocolMetrics::ConstPtr& m) {
+                                                     std::lock_guard<std::mutex> lock(mutex_);
+                                                     metrics_[c] = *m;
+                                                   }));
+    subs_.push_back(nh_.subscribe<TeamStatus>(c + "/team_status", 5,
+                                              [this](const TeamStatus::ConstPtr& m) {
+                                                std::lock_guard<std::mutex> lock(mutex_);
+                                                for (const auto& r : m->robots) down_[r.robot] = !r.up;
+                                              }));
+  }
+  wall_start_ = ros::WallTime::now();
+  last_progress_ = wall_start_;
+  timer_ = nh_.createWallTimer(ros::WallDuration(0.5), &ScenarioMonitor::onTimer, this);
+  ROS_INFO("scenario_monitor: world %s, %zu masters, %zu slaves, timeout %.0f s sim, out_dir %s",
+           world_name_.c_str(), masters.size(), slaves.size(), timeout_s_, out_dir_.c_str());
+  ok_ = true;
+}
+
+Eigen::Vector2d ScenarioMonitor::mapToWorld(const Eigen::Vector2d& p) const {
+  sim::Pose2 m;
+  m.x = p.x();
+  m.y = p.y();
+  const sim::Pose2 w = compose(anchor_, m);
+  return {w.x, w.y};
+}
+
+double ScenarioMonitor::coverage(const scenario::Grid2D& g) const {
+  return scenario::coverageRatio(g, [this](double x, double y) { return world_->isFree(x, y); });
+}
+
+scenario::Grid2D ScenarioMonitor::mergedGrid() const {
+  // The masters' grids resampled onto the world's floor plan (so coverage counts exactly the
+  // ground-truth free cells): occupied if any master says occupied, free if any says free.
+  const auto& plan = world_->plan();
+  scenario::Grid2D g;
+  g.width = plan.width;
+  g.height = plan.height;
+  g.resolution = plan.resolution;
+  g.origin_x = plan.origin.x();
+  g.origin_y = plan.origin.y();
+  g.data.assign(size_t(g.width) * g.height, -1);
+  const sim::Pose2 to_map = inverse(anchor_);
+  for (int cy = 0; cy < g.height; ++cy) {
+    for (int cx = 0; cx < g.width; ++cx) {
+      sim::Pose2 w;
+      w.x = g.origin_x + (cx + 0.5) * g.resolution;
+      w.y = g.origin_y + (cy + 0.5) * g.resolution;
+      const sim::Pose2 m = compose(to_map, w);
+      int8_t best = -1;
+      for (const auto& kv : grids_) {
+        const int8_t v = gridValueAt(kv.second, m.x, m.y);
+        if (v < 0) continue;
+        best = std::max<int8_t>(best, v >= 50 ? 100 : 0);
+      }
+      g.data[size_t(cy) * g.width + cx] = best;
+    }
+  }
+  return g;
+}
+
+void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
+  if (finished_) return;
+  const ros::Time now = ros::Time::now();
+  if (now.isZero()) return;  // waiting for /clock
+  if (sim_start_.isZero()) sim_start_ = now;
+  const double sim_elapsed = (now - sim_start_).toSec();
+  const double wall_elapsed = (ros::WallTime::now() - wall_start_).toSec();
+
+  bool masters_done = true;
+  size_t tasks_total = 0, tasks_done = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& kv : robots_) {
+      if (!kv.second.master) continue;
+      const bool down = down_.count(kv.first) && down_.at(kv.first);
+      const bool done = kv.second.has_status && kv.second.status.state == RobotStatus::STATE_DONE;
+      if (!done && !down) masters_done = false;
+    }
+    std::set<std::pair<std::string, uint32_t>> all;
+    for (const auto& kv : task_lists_) {
+      for (const auto& t : kv.second.tasks) all.insert({kv.first, t.id});
+    }
+    tasks_total = all.size();
+    for (const auto& t : all) tasks_done += scanned_.count(t);
+  }
+  if (masters_done && sim_exploration_done_.isZero()) {
+    sim_exploration_done_ = now;
+    ROS_INFO("scenario_monitor: exploration finished after %.1f s sim", sim_elapsed);
+  }
+  if ((ros::WallTime::now() - last_progress_).toSec() >= progress_period_s_) {
+    last_progress_ = ros::WallTime::now();
+    double cov = 0.0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      cov = coverage(mergedGrid());
+    }
+    ROS_INFO("scenario_monitor: explored %.1f%%, tasks %zu / %zu, sim %.0f s, wall %.0f s, "
+             "sim-time factor %.1f",
+             100.0 * cov, tasks_done, tasks_total, sim_elapsed, wall_elapsed,
+             wall_elapsed > 0 ? sim_elapsed / wall_elapsed : 0.0);
+  }
+  const bool complete = masters_done && tasks_done == tasks_total;
+  if (complete) {
+    if (complete_since_.isZero()) complete_since_ = ros::WallTime::now();
+    if ((ros::WallTime::now() - complete_since_).toSec() >= settle_s_) {
+      finish(true, "masters done and every task scanned");
+    }
+  } else {
+    complete_since_ = ros::WallTime();
+  }
+  if (!finished_ && sim_elapsed > timeout_s_) {
+    finish(false, "timeout after " + std::to_string(static_cast<int>(timeout_s_)) + " s sim");
+  }
+}
+
+void ScenarioMonitor::finish(bool completed, const std::string& reason) {
+  finished_ = true;
+  ROS_INFO("scenario_monitor: run %s (%s); saving to %s", completed ? "complete" : "INCOMPLETE",
+           reason.c_str(), out_dir_.c_str());
+  SaveMap srv;
+  srv.request.path = out_dir_;
+  if (ros::service::waitForService(fusion_save_service_, ros::Duration(10.0)) &&
+      ros::service::call(fusion_save_service_, srv)) {
+    ROS_INFO("scenario_monitor: map_fusion saved %zu files: %s", srv.response.files.size(),
+             srv.response.message.c_str());
+  } else {
+    ROS_ERROR("scenario_monitor: map_fusion save service %s unavailable or failed",
+              fusion_save_service_.c_str());
+  }
+  writeSummary(completed, reason);
+  exit_code_ = completed ? 0 : 2;
+  ros::shutdown();
+}
+
+void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const ros::Time now = ros::Time::now();
+  nlohmann::json j;
+  j["completed"] = completed;
+  j["reason"] = reason;
+  j["world"] = world_name_;
+  size_t n_masters = 0, n_slaves = 0;
+  for (const auto& kv : robots_) (kv.second.master ? n_masters : n_slaves)++;
+  j["masters"] = n_masters;
+  j["slaves"] = n_slaves;
+  j["master_strategy"] = master_strategy_;
+  j["slave_strategy"] = slave_strategy_;
+  const double total = sim_start_.isZero() ? 0.0 : (now - sim_start_).toSec();
+  j["sim_time_total_s"] = total;
+  j["sim_time_exploration_s"] =
+      sim_exploration_done_.isZero() ? total : (sim_exploration_done_ - sim_start_).toSec();
+  const double wall = (ros::WallTime::now() - wall_start_).toSec();
+  j["wall_time_s"] = wall;
+  j["sim_speed_factor"] = wall > 0 ? total / wall : 0.0;
+
+  // Coverage of the masters' maps, and each master's own coverage (ray cast from its true
+  // path with the laser's sensing radius) for the overlap ratio.
+  const scenario::Grid2D merged = mergedGrid();
+  j["coverage_ratio"] = coverage(merged);
+  double sensor_range = 4.0;
+  pnh_.param("coverage_sensor_range", sensor_range, 4.0);
+  const cv::Mat truth_free = world_->freeCells();
+  std::vector<std::vector<uint8_t>> masks;
+  std::vector<scenario::Track> tracks;
+  nlohmann::json path_len;
+  for (const auto& kv : robots_) {
+    scenario::Track t;
+    t.robot = kv.first;
+    t.master = kv.second.master;
+    for (const auto& p : kv.second.path) t.path.push_back(mapToWorld(p));
+    path_len[kv.first] = scenario::pathLength(t.path);
+    if (kv.second.master) {
+      std::vector<uint8_t> mask(size_t(merged.width) * merged.height, 0);
+      Eigen::Vector2d last(1e9, 1e9);
+      for (const auto& p : t.path) {
+        if ((p - last).norm() < 0.5) continue;
+        last = p;
+        for (int k = 0; k < 180; ++k) {
+          const double a = k * 2.0 * M_PI / 180.0;
+          const double d = world_->castRay(p.x(), p.y(), a, sensor_range);
+          for (double s = 0.0; s < d; s += 0.5 * merged.resolution) {
+            int cx, cy;
+            if (merged.cellOf(p.x() + s * std::cos(a), p.y() + s * std::sin(a), &cx, &cy) &&
+                truth_free.at<uint8_t>(cy, cx))
+              mask[size_t(cy) * merged.width + cx] = 1;
+          }
+        }
+      }
+      masks.push_back(std::move(mask));
+    }
+    tracks.push_back(std::move(t));
+  }
+  j["overlap_ratio"] = masks.size() > 1 ? scenario::overlapRatio(masks) : 0.0;
+  j["path_length_m"] = path_len;
+
+  // Tasks.
+  std::set<std::pair<std::string, uint32_t>> all;
+  for (const auto& kv : task_lists_)
+    for (const auto& t : kv.second.tasks) all.insert({kv.first, t.id});
+  size_t done = 0;
+  for (const auto& t : all) done += scanned_.count(t);
+  j["tasks_total"] = all.size();
+  j["tasks_done"] = done;
+  nlohmann::json per_slave = nlohmann::json::object();
+  for (const auto& kv : robots_)
+    if (!kv.second.master) per_slave[kv.first] = 0;
+  for (const auto& kv : tasks_per_slave_) per_slave[kv.first] = kv.second;
+  j["tasks_per_slave"] = per_slave;
+
+  // Landmarks: true ones (not distractors) matched by mapped ones of the same family.
+  std::vector<scenario::MapLandmark> mapped_world;
+  YAML::Emitter ly;
+  ly << YAML::BeginMap << YAML::Key << "frame" << YAML::Value << "map" << YAML::Key << "landmarks"
+     << YAML::Value << YAML::BeginSeq;
+  std::vector<std::pair<Eigen::Vector3d, int>> mapped;
+  for (const auto& kv : feature_maps_) {
+    for (const auto& l : kv.second.landmarks) {
+      const Eigen::Vector2d w = mapToWorld({l.position.x, l.position.y});
+      mapped.push_back({Eigen::Vector3d(w.x(), w.y(), l.position.z), l.landmark_class});
+      mapped_world.push_back({Eigen::Vector3d(w.x(), w.y(), l.position.z), l.landmark_class});
+      ly << YAML::Flow << YAML::BeginMap << YAML::Key << "master" << YAML::Value << kv.first
+         << YAML::Key << "id" << YAML::Value << l.id << YAML::Key << "class" << YAML::Value
+         << int(l.landmark_class) << YAML::Key << "position" << YAML::Value << YAML::Flow
+         << YAML::BeginSeq << l.position.x << l.position.y << l.position.z << YAML::EndSeq
+         << YAML::Key << "covariance" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (double c : l.covariance) ly << c;
+      ly << YAML::EndSeq << YAML::EndMap;
+    }
+  }
+  ly << YAML::EndSeq << YAML::EndMap;
+  size_t n_true = 0, n_matched = 0;
+  double se = 0.0;
+  for (const auto& l : world_->landmarks()) {
+    if (l.isDistractor()) continue;
+    ++n_true;
+    double best = 0.5;  // a mapped landmark within 0.5 m of a reference point counts
+    bool hit = false;
+    for (const auto& m : mapped) {
+      if (!sameFamily(m.second, l.type)) continue;
+      for (const auto& r : referencePoints(l)) {
+        const double d = (m.first - r).norm();
+        if (d < best) {
+          best = d;
+          hit = true;
+        }
+      }
+    }
+    if (hit) {
+      ++n_matched;
+      se += best * best;
+    }
+  }
+  j["landmarks_true"] = n_true;
+  j["landmarks_mapped"] = n_matched;
+  j["landmark_rmse_m"] = n_matched ? std::sqrt(se / n_matched) : 0.0;
+  std::ofstream(out_dir_ + "/landmarks.yaml") << ly.c_str() << "\n";
+
+  // The fused model written by map_fusion: points, voxels, error against the true surfaces.
+  std::vector<scenario::ColoredPoint> pts;
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  double err_sum = 0.0;
+  if (pcl::io::loadPCDFile(out_dir_ + "/global_map.pcd", cloud) == 0) {
+    const double h = world_->wallHeight();
+    for (const auto& p : cloud.points) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      const Eigen::Vector2d w = mapToWorld({p.x, p.y});
+      const Eigen::Vector3d pw(w.x(), w.y(), p.z);
+      double d = std::min<double>(std::abs(p.z), std::abs(p.z - h));
+      d = std::min(d, world_->isFree(w.x(), w.y()) ? world_->clearance(w.x(), w.y()) : 0.0);
+      for (const auto& l : world_->landmarks()) d = std::min(d, distanceToBox(pw, l.bounds()));
+      err_sum += d;
+      scenario::ColoredPoint cp;
+      cp.x = static_cast<float>(w.x());
+      cp.y = static_cast<float>(w.y());
+      cp.z = p.z;
+      cp.r = p.r;
+      cp.g = p.g;
+      cp.b = p.b;
+      if (p.r == 0 && p.g == 0 && p.b == 0) cp.r = cp.g = cp.b = 190;
+      pts.push_back(cp);
+    }
+  } else {
+    ROS_WARN("scenario_monitor: no fused cloud at %s/global_map.pcd", out_dir_.c_str());
+  }
+  j["fused_points"] = pts.size();
+  j["model_error_mean_m"] = pts.empty() ? 0.0 : err_sum / pts.size();
+  size_t voxels = 0;
+  octomap::OcTree tree(0.05);
+  if (tree.readBinary(out_dir_ + "/global_map.bt")) {
+    for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
+      if (tree.isNodeOccupied(*it)) ++voxels;
+  }
+  j["octomap_occupied_voxels"] = voxels;
+
+  uint64_t sent = 0, delivered = 0, retried = 0, rescheduled = 0, rejected = 0, lost = 0;
+  for (const auto& kv : metrics_) {
+    sent += kv.second.sent;
+    delivered += kv.second.delivered;
+    retried += kv.second.retried;
+    rescheduled += kv.second.rescheduled;
+    rejected += kv.second.rejected;
+    lost += kv.second.lost;
+  }
+  j["protocol"] = {{"sent", sent},         {"delivered", delivered},
+                   {"retried", retried},   {"rescheduled", rescheduled},
+                   {"rejected", rejected}, {"lost", lost}};
+  std::ofstream(out_dir_ + "/summary.json") << j.dump(2) << "\n";
+
+  // Pictures.
+  std::vector<Eigen::Vector2d> places;
+  for (const auto& p : scan_places_) places.push_back(mapToWorld(p));
+  const int ppc = merged.width > 1500 ? 1 : 2;
+  cv::imwrite(out_dir_ + "/exploration.png",
+              scenario::renderExploration(merged, tracks, mapped_world, places, {}, ppc));
+  const double cut = world_->wallHeight() - 0.3;
+  cv::imwrite(out_dir_ + "/model_top.png", scenario::renderTopView(pts, cut, 20.0));
+  const Eigen::Vector2d sz = world_->size();
+  const Eigen::Vector3d centre(world_->origin().x() + 0.5 * sz.x(),
+                               world_->origin().y() + 0.5 * sz.y(), 0.0);
+  const Eigen::Vector3d eye = centre + Eigen::Vector3d(-0.4 * sz.x(), -0.9 * sz.y() - 5.0,
+                                                       0.5 * std::max(sz.x(), sz.y()));
+  cv::imwrite(out_dir_ + "/model_perspective.png",
+              scenario::renderPerspective(pts, cut, 1280, 800, eye, centre));
+  ROS_INFO("scenario_monitor: wrote %s/summary.json (coverage %.3f, tasks %zu/%zu, %zu points)",
+           out_dir_.c_str(), j["coverage_ratio"].get<double>(), done, all.size(), pts.size());
+}
+
+}  // namespace coop_mapping
