@@ -13,3 +13,7 @@ foreach(t geometry triangulation texture features laser_detector)
     target_compile_definitions(test_rosi_${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
+
+coop_bench(rosi
+  SOURCES bench/bench_rosi.cpp
+  LIBS coop_rosi)

@@ -151,6 +151,7 @@ std::vector<LineData> SyntheticScene::scan(const ScanSpec& spec) const {
         continue;
       }
       if (spec.noise_sigma > 0.0) t += noise(rng);
+      t += spec.range_bias;
       l.ranges[i] = static_cast<float>(t);
       l.intensities[i] = objects_[hit].remission;
     }

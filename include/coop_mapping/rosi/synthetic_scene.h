@@ -27,6 +27,7 @@ struct ScanSpec {
   double start_angle = 0.0;            ///< beta of the first line (rad)
   double range_max = 80.0;             ///< m; no return reports range_max
   double noise_sigma = 0.0;            ///< range noise (m)
+  double range_bias = 0.0;             ///< systematic range error (m), LMS200: +-15 mm
   uint32_t seed = 1;
   uint32_t scan_id = 1;
   int lines() const { return static_cast<int>(std::lround(scan_time * line_rate)); }
