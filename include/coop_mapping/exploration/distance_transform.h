@@ -1,0 +1,98 @@
+// Navigation cost by the distance transform of thesis 4.2.2 (Latombe's navigation function,
+// Zelinsky's distance transform):
+//   eq. 4.1  E_{x,y} = 0 at the robot cell, infinity elsewhere; the wave then lowers every
+//            cell to min(neighbour + step), step 1 laterally and sqrt(2) diagonally, and stops
+//            at obstacles (inflated by the robot radius so the robot fits).
+//   eq. 4.2  E^d_{F_i} = E_{x,y} at the (snapped) centroid of frontier region F_i.
+// One transform from the robot gives the cost of every frontier at once. A path is found by
+// steepest descent from the goal; on ties the step that keeps the current direction wins, which
+// minimises turns (4.2.2). Several seeds give the multi-robot / multi-goal transform the slaves
+// use (4.3.3).
+//
+// Not OpenCV's cv::distanceTransform: that computes the distance to the nearest zero pixel in
+// an obstacle-free image and cannot treat obstacles as barriers (a geodesic transform), so the
+// wave is hand-written as an exact bucketed Dijkstra (Dial's algorithm: every step costs >= 1,
+// so unit-wide buckets pop cells in final order) — the same values as the thesis' repeated
+// raster scans, in one pass. Obstacle inflation does use OpenCV (cv::dilate).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/types.h"
+
+namespace coop_mapping {
+namespace exploration {
+
+/// How a grid becomes a traversability mask for the wave.
+struct TraversabilityParams {
+  double robot_radius = 0.30;        ///< occupied cells are inflated by this (metres)
+  bool unknown_traversable = false;  ///< let the wave cross unknown cells (slaves with a prior map)
+  /// Inflated-but-free cells within this radius of the start are released so a robot that
+  /// stands close to a wall can still leave (metres; < 0: robot_radius).
+  double start_release_radius = -1.0;
+};
+
+/// @brief Blocked mask (1 = the wave may not enter) from a grid: Occupied cells dilated by the
+/// robot radius (OpenCV, disc kernel), plus Unknown cells unless unknown_traversable.
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params);
+
+/// @brief Releases inflated cells around `start` (not the Occupied ones themselves), see
+/// TraversabilityParams::start_release_radius.
+void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m,
+                   std::vector<uint8_t>* blocked);
+
+class DistanceTransform {
+ public:
+  static constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+  /// @brief Runs the wave (eq. 4.1) over a width x height mask from the seed cells (value 0).
+  /// Seeds outside the grid are ignored; a blocked seed still starts the wave.
+  void compute(int width, int height, const std::vector<uint8_t>& blocked,
+               const std::vector<Cell>& seeds);
+  /// @brief Convenience: mask from the grid (with release around the first seed) + compute.
+  void compute(const OccupancyGrid& grid, const TraversabilityParams& params,
+               const std::vector<Cell>& seeds);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  bool inBounds(const Cell& c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
+  /// @brief Transform value in cell units (lateral step 1), kInfinity when unreachable.
+  float value(const Cell& c) const;
+  bool reachable(const Cell& c) const { return inBounds(c) && value(c) < kInfinity; }
+  /// @brief E^d of eq. 4.2 in metres: value(c) * resolution.
+  double cost(const Cell& c, double resolution) const { return value(c) * resolution; }
+
+  /// @brief Steepest descent from `from` down to a seed (4.2.2). Each step goes to the
+  /// neighbour with the largest drop per step length (1 on a shortest path); among steps within
+  /// `tie_tolerance` of the steepest the one closest to the current direction wins (initially
+  /// `heading`, radians, world frame; afterwards the previous step), so straight runs are kept
+  /// and turns minimised. Returns cells from `from` to the seed; empty if unreachable.
+  std::vector<Cell> descend(const Cell& from, double heading, float tie_tolerance = 1e-4f) const;
+  /// @brief Path from the seed to `goal` (reverse of descend(goal, ...), the previous-step
+  /// rule keeping straight runs). Empty if unreachable.
+  std::vector<Cell> pathTo(const Cell& goal, double heading_at_goal = 0.0) const;
+
+  const std::vector<float>& values() const { return value_; }  ///< padded layout, see index()
+
+ private:
+  int pad(int x, int y) const { return (y + 1) * stride_ + (x + 1); }
+  int width_ = 0;
+  int height_ = 0;
+  int stride_ = 0;
+  std::vector<float> value_;  // padded by one cell on every side (border = infinity, blocked)
+};
+
+/// @brief Converts a cell path to world points (cell centres).
+std::vector<Point2D> cellsToWorld(const OccupancyGrid& grid, const std::vector<Cell>& cells);
+/// @brief Keeps only the cells where the step direction changes (plus both ends): the "turns".
+std::vector<Cell> simplifyPath(const std::vector<Cell>& cells);
+/// @brief Number of direction changes along a cell path.
+int countTurns(const std::vector<Cell>& cells);
+/// @brief Path length in cell units (1 lateral, sqrt2 diagonal).
+double pathLength(const std::vector<Cell>& cells);
+
+}  // namespace exploration
+}  // namespace coop_mapping

@@ -1,0 +1,56 @@
+// Path follower for the "navigate to the target" step of Fig. 4.6: a pure-pursuit controller
+// for the differential-drive Odete2 that turns in place when the next point is far off the
+// heading, slows near the goal and stops for obstacles in front (laser) and for other robots
+// (their actual positions, position ID 0). ROS-free: the node feeds poses / ranges and
+// publishes the command on cmd_vel.
+#pragma once
+
+#include <vector>
+
+#include "coop_mapping/exploration/types.h"
+
+namespace coop_mapping {
+namespace exploration {
+
+struct FollowerParams {
+  double max_linear = 0.4;        ///< m/s (Table 4.1 uses 0.2)
+  double max_angular = 1.0;       ///< rad/s
+  double lookahead = 0.6;         ///< pure-pursuit lookahead (m)
+  double goal_tolerance = 0.25;   ///< goal reached within this distance (m)
+  double turn_in_place = 0.8;     ///< heading error above which the robot turns on the spot (rad)
+  double obstacle_stop = 0.35;    ///< stop when a laser return in the front sector is closer (m)
+  double front_half_width = 0.30; ///< half width of the front corridor checked (m)
+  double robot_stop = 1.0;        ///< stop when another robot ahead is closer (m)
+};
+
+struct FollowerCommand {
+  double linear = 0.0;
+  double angular = 0.0;
+  bool reached = false;
+  bool blocked = false;  ///< stopped for an obstacle or another robot
+};
+
+class PathFollower {
+ public:
+  explicit PathFollower(const FollowerParams& params = FollowerParams{}) : params_(params) {}
+  /// @brief Sets a new path (world frame); clears progress.
+  void setPath(const std::vector<Point2D>& path);
+  const std::vector<Point2D>& path() const { return path_; }
+  bool active() const { return !path_.empty(); }
+  void clear() { path_.clear(); index_ = 0; }
+
+  /// @brief One control step. `obstacles` are laser end points in the robot frame (x forward);
+  /// `other_robots` are positions in the world frame.
+  FollowerCommand update(const Pose2D& pose, const std::vector<Point2D>& obstacles,
+                         const std::vector<Point2D>& other_robots);
+  /// @brief Remaining path length from `pose` (m).
+  double remaining(const Pose2D& pose) const;
+
+ private:
+  FollowerParams params_;
+  std::vector<Point2D> path_;
+  size_t index_ = 0;
+};
+
+}  // namespace exploration
+}  // namespace coop_mapping

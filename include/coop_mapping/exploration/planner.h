@@ -1,0 +1,75 @@
+// One exploration step of the general approach (thesis 4.3.1, Fig. 4.6) without ROS:
+// frontier regions -> distance transform from the robot (eq. 4.1) -> snapped targets ->
+// prospect values (eq. 4.2-4.5/4.7) under a master strategy (5.4) -> best target (eq. 4.6) ->
+// path by steepest descent (4.2.2). Keeps the target blacklist: "If the robot is not able to
+// plan or to navigate to the selected target, the next best target is chosen"; a target that
+// failed twice is not offered again. Used by master_explorer and the strategy simulator.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/exploration/distance_transform.h"
+#include "coop_mapping/exploration/frontier.h"
+#include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/prospect.h"
+#include "coop_mapping/exploration/strategy.h"
+
+namespace coop_mapping {
+namespace exploration {
+
+struct PlannerParams {
+  TraversabilityParams traversability;
+  FrontierParams frontier;
+  double blacklist_radius = 0.6;  ///< a region whose target is this close to a blacklisted one is skipped
+  int max_failures = 2;           ///< failures before a target is blacklisted
+};
+
+struct PlanResult {
+  std::vector<FrontierRegion> regions;
+  StrategyDecision decision;
+  int region = -1;                  ///< chosen region (-1: none)
+  Point2D target;
+  std::vector<Cell> path_cells;     ///< from the robot to the target
+  std::vector<Point2D> path;        ///< simplified to the turning points, world frame
+  double path_length_m = 0.0;
+  /// true when no reachable, selectable region is left for this robot (Fig. 4.6 "finished")
+  bool done = false;
+  int reachable_regions = 0;
+};
+
+class ExplorationPlanner {
+ public:
+  ExplorationPlanner(const PlannerParams& params, std::unique_ptr<MasterStrategy> strategy);
+
+  /// @brief Runs one evaluation step for robot `input.self` at `input.pose` on `grid`.
+  /// `input.grid/dt/regions` are filled in here; the rest (reservations, landmarks, time)
+  /// comes from the caller.
+  PlanResult plan(const OccupancyGrid& grid, StrategyInput input);
+  /// @brief Next best target of a previous result after the current one failed to plan.
+  /// Returns false when the ranking is exhausted.
+  bool nextBest(PlanResult* result) const;
+
+  /// @brief Records a planning / navigation failure at a target; after max_failures it is blacklisted.
+  void reportFailure(const Point2D& target);
+  bool isBlacklisted(const Point2D& target) const;
+  const std::vector<Point2D>& blacklist() const { return blacklist_; }
+
+  MasterStrategy& strategy() { return *strategy_; }
+  const DistanceTransform& distanceTransform() const { return dt_; }
+  const PlannerParams& params() const { return params_; }
+
+ private:
+  bool buildPath(PlanResult* result, int region, double heading) const;
+  PlannerParams params_;
+  std::unique_ptr<MasterStrategy> strategy_;
+  DistanceTransform dt_;
+  const OccupancyGrid* last_grid_ = nullptr;
+  double last_heading_ = 0.0;
+  std::vector<std::pair<Point2D, int>> failures_;
+  std::vector<Point2D> blacklist_;
+};
+
+}  // namespace exploration
+}  // namespace coop_mapping

@@ -1,0 +1,215 @@
+// Distance transform (thesis 4.2.2, eq. 4.1/4.2) and steepest-descent paths.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <queue>
+
+#include "coop_mapping/exploration/distance_transform.h"
+#include "exploration_test_util.h"
+
+using namespace coop_mapping::exploration;
+using testing_util::asciiGrid;
+using testing_util::uniformGrid;
+
+namespace {
+const double kS2 = std::sqrt(2.0);
+
+// Reference: textbook Dijkstra with the same step rules (no diagonal past a blocked lateral).
+std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& blocked, Cell seed) {
+  std::vector<double> d(static_cast<size_t>(w) * h, INFINITY);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  d[seed.y * w + seed.x] = 0;
+  q.push({0, seed.y * w + seed.x});
+  auto free = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x]; };
+  while (!q.empty()) {
+    auto [dist, i] = q.top();
+    q.pop();
+    if (dist > d[i]) continue;
+    const int x = i % w, y = i / w;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        if (!free(x + dx, y + dy)) continue;
+        if (dx && dy && (!free(x + dx, y) || !free(x, y + dy))) continue;
+        const double nd = dist + ((dx && dy) ? kS2 : 1.0);
+        const int j = (y + dy) * w + x + dx;
+        if (nd < d[j] - 1e-12) {
+          d[j] = nd;
+          q.push({nd, j});
+        }
+      }
+  }
+  return d;
+}
+}  // namespace
+
+TEST(ExplorationDistanceTransform, OpenGridGivesOctileDistances) {
+  const auto g = uniformGrid(6, 6, 0.2, -1.0f);
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  dt.compute(g, tp, {Cell{0, 0}});
+  EXPECT_FLOAT_EQ(dt.value(Cell{0, 0}), 0.0f);  // eq. 4.1: robot cell 0
+  EXPECT_FLOAT_EQ(dt.value(Cell{1, 0}), 1.0f);  // lateral 1
+  EXPECT_NEAR(dt.value(Cell{1, 1}), kS2, 1e-5);  // diagonal sqrt 2
+  EXPECT_NEAR(dt.value(Cell{3, 1}), 2.0 + kS2, 1e-5);
+  EXPECT_NEAR(dt.value(Cell{5, 5}), 5 * kS2, 1e-4);
+  EXPECT_NEAR(dt.cost(Cell{3, 0}, g.resolution()), 0.6, 1e-6);  // eq. 4.2 in metres
+  EXPECT_FALSE(dt.reachable(Cell{6, 0}));
+}
+
+TEST(ExplorationDistanceTransform, WaveStopsAtObstaclesAndGoesAround) {
+  const auto g = asciiGrid({
+      ".......",
+      "...#...",
+      "...#...",
+      "...#...",
+      "...#...",
+      "...#...",
+      "...#...",
+  });
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  dt.compute(g, tp, {Cell{0, 6}});
+  EXPECT_FALSE(dt.reachable(Cell{3, 3}));  // the wall itself
+  const auto ref = referenceDijkstra(g.width(), g.height(), traversabilityMask(g, tp), Cell{0, 6});
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x) {
+      const double r = ref[y * g.width() + x];
+      if (std::isinf(r)) EXPECT_FALSE(dt.reachable(Cell{x, y}));
+      else EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-4) << x << "," << y;
+    }
+  // Hand value: (0,6) -> (2,0) is 2 diagonal + 4 lateral steps; (2,1) -> (3,0) would cut the
+  // wall's corner, so the last step is lateral: 2 sqrt2 + 5.
+  EXPECT_NEAR(dt.value(Cell{3, 0}), 2 * kS2 + 5.0, 1e-4);
+}
+
+TEST(ExplorationDistanceTransform, InflationByRobotRadiusBlocksCellsNearObstacles) {
+  auto g = uniformGrid(21, 21, 0.1, -1.0f);
+  g.setLogOdds(10, 10, 1.0f);
+  TraversabilityParams tp;
+  tp.robot_radius = 0.2;  // 2 cells
+  const auto blocked = traversabilityMask(g, tp);
+  EXPECT_TRUE(blocked[g.index(10, 10)]);
+  EXPECT_TRUE(blocked[g.index(12, 10)]);
+  EXPECT_TRUE(blocked[g.index(11, 11)]);
+  EXPECT_FALSE(blocked[g.index(13, 10)]);
+  EXPECT_FALSE(blocked[g.index(12, 12)]);  // sqrt(8) > 2: outside the disc
+  DistanceTransform dt;
+  dt.compute(g, tp, {Cell{0, 10}});
+  EXPECT_FALSE(dt.reachable(Cell{9, 10}));
+  // straight line blocked: going around costs more than 20
+  EXPECT_GT(dt.value(Cell{20, 10}), 20.5f);
+  // unknown cells are not traversable by default, but may be
+  auto u = uniformGrid(5, 1, 0.1, -1.0f);
+  u.setLogOdds(2, 0, 0.0f);
+  tp.robot_radius = 0.0;
+  dt.compute(u, tp, {Cell{0, 0}});
+  EXPECT_FALSE(dt.reachable(Cell{4, 0}));
+  tp.unknown_traversable = true;
+  dt.compute(u, tp, {Cell{0, 0}});
+  EXPECT_FLOAT_EQ(dt.value(Cell{4, 0}), 4.0f);
+}
+
+TEST(ExplorationDistanceTransform, RobotInsideInflationCanStillLeave) {
+  auto g = uniformGrid(20, 5, 0.1, -1.0f);
+  for (int x = 0; x < 20; ++x) g.setLogOdds(x, 0, 1.0f);  // wall at row 0
+  TraversabilityParams tp;
+  tp.robot_radius = 0.3;                                 // rows 1..3 inflated
+  DistanceTransform dt;
+  dt.compute(g, tp, {Cell{2, 1}});                       // robot pressed against the wall
+  EXPECT_TRUE(dt.reachable(Cell{2, 4}));
+  EXPECT_TRUE(dt.reachable(Cell{18, 4}));
+  EXPECT_FALSE(dt.reachable(Cell{2, 0}));  // the wall stays blocked
+}
+
+TEST(ExplorationDistanceTransform, MultipleSeedsGiveTheNearestSeedCost) {
+  const auto g = uniformGrid(11, 1, 1.0, -1.0f);
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  dt.compute(g, tp, {Cell{0, 0}, Cell{10, 0}});
+  EXPECT_FLOAT_EQ(dt.value(Cell{3, 0}), 3.0f);
+  EXPECT_FLOAT_EQ(dt.value(Cell{8, 0}), 2.0f);
+}
+
+TEST(ExplorationDistanceTransform, SteepestDescentPathIsOptimalAndConnected) {
+  const auto g = asciiGrid({
+      "..........",
+      "..######..",
+      "..#....#..",
+      "..#.##.#..",
+      "..........",
+  });
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  dt.compute(g, tp, {Cell{0, 4}});
+  const Cell goal{4, 2};
+  const auto path = dt.pathTo(goal);
+  ASSERT_FALSE(path.empty());
+  EXPECT_EQ(path.front(), (Cell{0, 4}));
+  EXPECT_EQ(path.back(), goal);
+  for (size_t i = 1; i < path.size(); ++i) {
+    EXPECT_LE(std::abs(path[i].x - path[i - 1].x), 1);
+    EXPECT_LE(std::abs(path[i].y - path[i - 1].y), 1);
+    EXPECT_EQ(g.classify(path[i].x, path[i].y), CellClass::OPEN);
+  }
+  EXPECT_NEAR(pathLength(path), dt.value(goal), 1e-4);
+  EXPECT_TRUE(dt.pathTo(Cell{3, 1}).empty());  // inside the wall
+}
+
+TEST(ExplorationDistanceTransform, TiesAreBrokenByKeepingTheHeading) {
+  // A block between seed (bottom) and goal (top) with two mirror-image ways around it.
+  const auto g = asciiGrid({
+      ".......",
+      ".......",
+      "..###..",
+      "..###..",
+      "..###..",
+      ".......",
+      ".......",
+  });
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  dt.compute(g, tp, {Cell{3, 6}});
+  const Cell goal{3, 0};
+  // the two best neighbours of the goal tie exactly (mirror symmetry)
+  const float west = dt.value(Cell{2, 1}), east = dt.value(Cell{4, 1});
+  ASSERT_NEAR(west, east, 1e-4);
+  ASSERT_LT(west, dt.value(Cell{3, 1}));
+  const auto via_west = dt.descend(goal, M_PI * 0.75);   // facing north-west
+  const auto via_east = dt.descend(goal, M_PI * 0.25);   // facing north-east
+  ASSERT_GE(via_west.size(), 2u);
+  ASSERT_GE(via_east.size(), 2u);
+  EXPECT_EQ(via_west[1], (Cell{2, 1}));
+  EXPECT_EQ(via_east[1], (Cell{4, 1}));
+  EXPECT_EQ(via_west.back(), (Cell{3, 6}));
+  // In open space from (8,4) to (0,0) both the west step and the south-west step lie on
+  // shortest paths (4 lateral + 4 diagonal steps in any order). Facing west the robot keeps
+  // going west first, facing south-west it starts diagonally; either way one single turn.
+  const auto g2 = uniformGrid(9, 9, 1.0, -1.0f);
+  dt.compute(g2, tp, {Cell{0, 0}});
+  const auto pw = dt.descend(Cell{8, 4}, M_PI);
+  const auto psw = dt.descend(Cell{8, 4}, -0.75 * M_PI);
+  ASSERT_GE(pw.size(), 2u);
+  ASSERT_GE(psw.size(), 2u);
+  EXPECT_EQ(pw[1], (Cell{7, 4}));
+  EXPECT_EQ(psw[1], (Cell{7, 3}));
+  EXPECT_EQ(countTurns(pw), 1);
+  EXPECT_EQ(countTurns(psw), 1);
+  EXPECT_NEAR(pathLength(pw), 4 + 4 * kS2, 1e-4);
+  EXPECT_NEAR(pathLength(psw), 4 + 4 * kS2, 1e-4);
+}
+
+TEST(ExplorationDistanceTransform, SimplifyKeepsTurningPoints) {
+  const std::vector<Cell> cells{{0, 0}, {1, 0}, {2, 0}, {3, 1}, {4, 2}, {4, 3}};
+  const auto s = simplifyPath(cells);
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_EQ(s[1], (Cell{2, 0}));
+  EXPECT_EQ(s[2], (Cell{4, 2}));
+  EXPECT_EQ(countTurns(cells), 2);
+}

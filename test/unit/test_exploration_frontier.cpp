@@ -1,0 +1,120 @@
+// Frontier cells and frontier regions (thesis 4.2.1, Fig. 4.2) on hand-built grids.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "coop_mapping/exploration/frontier.h"
+#include "exploration_test_util.h"
+
+using namespace coop_mapping::exploration;
+using testing_util::asciiGrid;
+
+TEST(ExplorationFrontier, FrontierCellsAreOpenCellsNextToUnknown) {
+  const auto g = asciiGrid({
+      "##########",
+      "#....????#",
+      "#....????#",
+      "#....#####",
+      "##########",
+  });
+  const auto mask = frontierCells(g);
+  std::vector<Cell> cells;
+  for (int i = 0; i < static_cast<int>(mask.size()); ++i)
+    if (mask[i]) cells.push_back(g.cellOf(i));
+  ASSERT_EQ(cells.size(), 2u);
+  EXPECT_EQ(cells[0], (Cell{4, 1}));
+  EXPECT_EQ(cells[1], (Cell{4, 2}));
+}
+
+TEST(ExplorationFrontier, DiagonalUnknownIsNotAFrontier) {
+  const auto g = asciiGrid({
+      "###",
+      "#.#",
+      "##?",
+  });
+  const auto mask = frontierCells(g);
+  EXPECT_EQ(std::count(mask.begin(), mask.end(), 1), 0);
+}
+
+TEST(ExplorationFrontier, RegionGrowingSplitsSeparateFrontiersAndDropsSmallOnes) {
+  // Three frontiers: left (4 cells), right (2 cells), a one-cell speck at the bottom.
+  const auto g = asciiGrid({
+      "?###########?",
+      "?...........?",
+      "?...........?",
+      "?...........#",
+      "?...........#",
+      "#...........#",
+      "######?######",
+  });
+  FrontierParams fp;
+  fp.robot_width = 2.0;  // 2 cells of 1 m
+  auto regions = findFrontierRegions(g, fp);
+  ASSERT_EQ(regions.size(), 2u);
+  // sorted by first cell (row-major): the left column starts at (1,1), the right at (11,1)
+  EXPECT_EQ(regions[0].cells.size(), 4u);
+  EXPECT_EQ(regions[1].cells.size(), 2u);
+  EXPECT_NEAR(regions[0].centroid.x, 1.5, 1e-9);
+  EXPECT_NEAR(regions[0].centroid.y, 3.0, 1e-9);  // rows 1..4 -> centres 1.5..4.5
+  EXPECT_NEAR(regions[1].centroid.x, 11.5, 1e-9);
+  EXPECT_NEAR(regions[1].centroid.y, 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(regions[0].extent, 4.0);
+  fp.robot_width = 1.0;
+  EXPECT_EQ(findFrontierRegions(g, fp).size(), 3u);  // the speck at (6,5) counts now
+  fp.min_cells = 5;
+  EXPECT_TRUE(findFrontierRegions(g, fp).empty());
+}
+
+TEST(ExplorationFrontier, CentroidOffTheFrontierIsSnappedToTheNearestRegionCell) {
+  // L-shaped frontier along the top row and the right column of an open 5 x 5 block:
+  // its centroid (4.39, 4.39) lies inside the open block, in cell (4,4).
+  const auto g = asciiGrid({
+      "#######",
+      "#.....?",
+      "#.....?",
+      "#.....?",
+      "#.....?",
+      "#.....?",
+      "#??????",
+  });
+  FrontierParams fp;
+  fp.robot_width = 1.0;
+  const auto regions = findFrontierRegions(g, fp);
+  ASSERT_EQ(regions.size(), 1u);
+  const auto& r = regions[0];
+  EXPECT_EQ(r.cells.size(), 9u);
+  const Cell centroid_cell = g.worldToCell(r.centroid);
+  EXPECT_EQ(centroid_cell, (Cell{4, 4}));  // not a frontier cell
+  EXPECT_TRUE(std::find(r.cells.begin(), r.cells.end(), r.target) != r.cells.end());
+  EXPECT_TRUE(r.target == (Cell{4, 5}) || r.target == (Cell{5, 4})) << r.target.x << "," << r.target.y;
+}
+
+TEST(ExplorationFrontier, SnapTargetsMovesToReachableCellsOrMarksUnreachable) {
+  // Frontier column at x=1 rows 1..5, but rows 1..3 are cut off from the robot by a wall.
+  const auto g = asciiGrid({
+      "#######",
+      "?.#####",
+      "?.#...#",
+      "?.#...#",
+      "?.....#",
+      "?.....#",
+      "#######",
+  });
+  FrontierParams fp;
+  fp.robot_width = 1.0;
+  auto regions = findFrontierRegions(g, fp);
+  ASSERT_EQ(regions.size(), 1u);
+  DistanceTransform dt;
+  TraversabilityParams tp;
+  tp.robot_radius = 0.0;
+  std::vector<uint8_t> blocked = traversabilityMask(g, tp);
+  // block the passage at rows 1..3 artificially: only rows 4..5 reachable
+  blocked[g.index(1, 3)] = 1;
+  dt.compute(g.width(), g.height(), blocked, {Cell{4, 4}});
+  snapTargets(g, dt, &regions);
+  EXPECT_TRUE(regions[0].reachable);
+  EXPECT_EQ(regions[0].target, (Cell{1, 4}));  // centroid row 3 blocked -> nearest reachable
+  dt.compute(g.width(), g.height(), std::vector<uint8_t>(g.size(), 1), {Cell{4, 4}});
+  snapTargets(g, dt, &regions);
+  EXPECT_FALSE(regions[0].reachable);
+}
