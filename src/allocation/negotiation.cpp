@@ -11,7 +11,7 @@ namespace allocation {
 Negotiator::Negotiator(std::string self, NegotiationParams params)
     : self_(std::move(self)), params_(std::move(params)) {}
 
-bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
+bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
                        double now, std::string* error) {
   if (auto err = validateInstance(tasks, team)) {
     if (error) *error = *err;
@@ -28,23 +28,37 @@ bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<Al
   live_.clear();
   for (const auto& s : team) {
     live_.insert(s.name);
-    if (s.name != self_ || !started_) positions_[s.name] = s.position;
+    positions_[s.name] = s.position;
   }
   self_position_ = me->position;
   started_ = true;
   last_heard_ = now;
   last_unowned_.clear();
+  return true;
+}
+
+bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
+                       double now, std::string* error) {
+  if (!begin(tasks, team, now, error)) return false;
   // Epoch 0: the prediction every slave computes identically (Alg. 5.3 lines 1-40).
-  const Assignment a = allocate(params_.strategy == Strategy::DISTRIBUTED_V1
-                                    ? Strategy::DISTRIBUTED_V1
-                                    : Strategy::DISTRIBUTED,
-                                tasks_, team, params_.alloc);
-  if (!a.ok()) {
-    if (error) *error = a.error;
-    return false;
-  }
-  const size_t mine = static_cast<size_t>(me - team.begin());
-  claim(a.lists[mine], 0, now);
+  const Strategy s = params_.strategy == Strategy::DISTRIBUTED_V1 ? Strategy::DISTRIBUTED_V1
+                                                                   : Strategy::DISTRIBUTED;
+  const Assignment a = allocate(s, tasks_, team, params_.alloc);
+  for (size_t i = 0; i < team.size(); ++i)
+    if (team[i].name == self_) claim(a.lists[i], 0, now);
+  return true;
+}
+
+bool Negotiator::startWithList(const std::vector<AllocTask>& tasks,
+                               const std::vector<AllocSlave>& team,
+                               const std::vector<uint32_t>& my_list, double now,
+                               std::string* error) {
+  if (!begin(tasks, team, now, error)) return false;
+  std::vector<uint32_t> mine;
+  for (uint32_t id : my_list)
+    if (std::any_of(tasks_.begin(), tasks_.end(), [&](const AllocTask& t) { return t.id == id; }))
+      mine.push_back(id);
+  claim(mine, 0, now);
   return true;
 }
 

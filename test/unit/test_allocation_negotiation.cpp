@@ -210,3 +210,31 @@ TEST(Negotiation, BadStartIsRejected) {
   EXPECT_TRUE(m.openTasks().empty());
   EXPECT_TRUE(m.poll(1.0).empty());
 }
+
+TEST(Negotiation, CentralizedListsAreAnnouncedAndADownSlavesTasksTakenOver) {
+  std::vector<AllocTask> tasks;
+  std::vector<AllocSlave> slaves;
+  corridorInstance(&tasks, &slaves);
+  NegotiationParams p = params();
+  p.alloc.exploration_start = {0.0, 0.0};
+  const Assignment c = allocateCentralized(tasks, slaves, p.alloc);  // the master's Alg. 5.2
+  std::vector<Negotiator> negs;
+  for (const auto& s : slaves) negs.emplace_back(s.name, p);
+  Network net;
+  net.loss = 0.25;
+  for (size_t i = 0; i < negs.size(); ++i) {
+    net.nodes[slaves[i].name] = &negs[i];
+    ASSERT_TRUE(negs[i].startWithList(tasks, slaves, c.lists[i], 0.0));
+  }
+  double now = 0.0;
+  for (int k = 0; k < 60; ++k) net.step(now += 0.1);
+  for (size_t i = 0; i < negs.size(); ++i) EXPECT_EQ(negs[i].openTasks(), c.lists[i]);
+  expectFullAndAgreed(net, tasks);
+  net.down.insert("slave3");
+  negs[0].peerDown("slave3", now);
+  negs[1].peerDown("slave3", now);
+  for (int k = 0; k < 100; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  EXPECT_EQ(negs[0].openTasks().size() + negs[1].openTasks().size(), tasks.size());
+  for (uint32_t id : c.lists[2]) EXPECT_NE(*negs[0].owner(id), "slave3");
+}

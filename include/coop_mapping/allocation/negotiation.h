@@ -62,6 +62,13 @@ class Negotiator {
   /// earlier list. Returns false with *error on invalid input (nothing is reserved).
   bool start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team, double now,
              std::string* error = nullptr);
+  /// @brief Centralized strategy (Alg. 5.2 computed by the master): like start(), but this
+  /// slave's epoch-0 claims are `my_list` as given by the master instead of a prediction.
+  /// The claims are still announced to the peers so that a down slave's open tasks can be
+  /// taken over without the master.
+  bool startWithList(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
+                     const std::vector<uint32_t>& my_list, double now,
+                     std::string* error = nullptr);
   /// @brief Handles a message addressed to this slave (others are ignored).
   void receive(const AllocationMessage& message, double now);
   /// @brief Outgoing messages due now: new ones, re-sends, acks; runs the quiet-time claims.
@@ -74,6 +81,10 @@ class Negotiator {
   void peerDown(const std::string& peer, double now);
   /// @brief Updates this slave's own position (sent with its messages).
   void setPosition(const Point2& p) { self_position_ = p; }
+  /// @brief Latest known position of a peer (e.g. from its actual-position messages).
+  void setPeerPosition(const std::string& peer, const Point2& p) { positions_[peer] = p; }
+  /// @brief Whether start() / startWithList() succeeded.
+  bool started() const { return started_; }
 
   /// @brief Tasks this slave owns and has not done, in the order they were claimed.
   std::vector<uint32_t> openTasks() const;
@@ -101,6 +112,8 @@ class Negotiator {
     double last_sent;
   };
 
+  bool begin(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
+             double now, std::string* error);
   void claim(const std::vector<uint32_t>& ids, uint32_t epoch, double now);
   void broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids, uint32_t epoch,
                  double now);

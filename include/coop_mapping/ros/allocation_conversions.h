@@ -1,0 +1,36 @@
+// Pure conversions between the allocation library and the ROS messages (no NodeHandle).
+//
+// Slave-to-slave messages of the distributed strategy travel as positions (Table 5.2):
+//   RESERVE -> id SLAVE_DESTINATION, tasks in state RESERVED (assigned_slave = sender, epoch)
+//   DONE    -> id SLAVE_DESTINATION, tasks in state DONE
+//   ACK     -> id MASTER_DESTINATION ("acknowledgement"), no tasks
+// header.seq carries the sender's message number (the acknowledged one for an ACK) and pose
+// the sender's position.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/Position.h"
+#include "coop_mapping/Task.h"
+#include "coop_mapping/allocation/negotiation.h"
+#include "coop_mapping/protocol/frame.h"
+
+namespace coop_mapping {
+
+/// @brief Task.msg -> AllocTask (detection time in seconds). Returns nullopt for a non-finite
+/// place.
+std::optional<allocation::AllocTask> toAllocTask(const Task& task);
+
+/// @brief A negotiation message as a Position with its Table 5.2 id.
+Position toPosition(const allocation::AllocationMessage& m, protocol::PositionId* id);
+
+/// @brief Position from `source` to `self` -> negotiation message; nullopt (with *error) when it
+/// is not one (wrong id, tasks in states that mean nothing here, mixed states).
+std::optional<allocation::AllocationMessage> fromPosition(const std::string& source,
+                                                          const std::string& self,
+                                                          protocol::PositionId id,
+                                                          const Position& p, std::string* error);
+
+}  // namespace coop_mapping

@@ -1,0 +1,125 @@
+// slave_agent: one per slave robot (thesis 4.3.3, Fig. 4.8; 5.5). Receives the master's
+// command packet (task list + FB map + OG map) through the coordinator, takes its list
+// (centralized, Alg. 5.2 done by the master) or negotiates it with the other slaves
+// (distributed, Alg. 5.3 + reservations/acks, allocation/negotiation.h), plans on the received
+// grid with the distance transform (eq. 4.1, coop_exploration), drives with the pure-pursuit
+// follower on cmd_vel yielding to higher-priority robots, scans at the place with RoSi
+// (rosi/scan + rosi/scan_done), sends the range image with its scanning pose to its master
+// (map ID 3), acknowledges the task (position ID 1) and repeats until no task is left.
+// Publishes status (RobotStatus) and plan (nav_msgs/Path).
+#pragma once
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/Position.h"
+#include "coop_mapping/ScanResult.h"
+#include "coop_mapping/TeamStatus.h"
+#include "coop_mapping/allocation/negotiation.h"
+#include "coop_mapping/exploration/distance_transform.h"
+#include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/path_follower.h"
+#include "coop_mapping/ros/coordinator_client.h"
+
+namespace tf2_ros {
+class Buffer;
+class TransformListener;
+}  // namespace tf2_ros
+
+namespace coop_mapping {
+
+class SlaveAgent {
+ public:
+  /// @brief Reads the parameters (private handle) and wires topics (relative handle).
+  SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~SlaveAgent();
+  /// @brief False when a required parameter was invalid (the node then shuts down).
+  bool ok() const { return ok_; }
+
+ private:
+  struct Params;
+  enum class State { IDLE, NAVIGATING, SCANNING, DONE };
+
+  bool readParameters(ros::NodeHandle& pnh);
+  // Coordinator callbacks.
+  void onPosition(const std::string& source, protocol::PositionId id, const Position& p);
+  void onGrid(const std::string& source, const nav_msgs::OccupancyGrid& grid);
+  void onTeamStatus(const TeamStatus& status);
+  // Robot topics.
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
+  void onLaser(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onScanDone(const ScanResult::ConstPtr& msg);
+  // Timers.
+  void onControl(const ros::TimerEvent&);
+  void onStatusTimer(const ros::TimerEvent&);
+  void onPositionTimer(const ros::TimerEvent&);
+
+  bool currentPose(exploration::Pose2D* pose);
+  void maybeStartCommand(const ros::Time& now);
+  void flushNegotiator(double now);
+  void startNextTask(const exploration::Pose2D& pose);
+  bool planTo(const exploration::Pose2D& pose, const allocation::Point2& goal, bool avoid_robots);
+  void startScan();
+  void finishTask(bool success, const std::string& why);
+  double travelCost(const allocation::Point2& a, const allocation::Point2& b);
+  const exploration::DistanceTransform* transformFrom(const exploration::Cell& c);
+  std::vector<exploration::Point2D> higherPriorityRobots() const;
+  int priorityOf(const std::string& robot) const;
+  void stop();
+  void publishStatus();
+
+  std::unique_ptr<Params> p_;
+  bool ok_ = false;
+  ros::NodeHandle nh_;
+  std::unique_ptr<CoordinatorClient> client_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher cmd_pub_, status_pub_, plan_pub_;
+  ros::Subscriber odom_sub_, laser_sub_, scan_done_sub_;
+  ros::ServiceClient scan_client_;
+  ros::Timer control_timer_, status_timer_, position_timer_;
+
+  // Localization.
+  std::optional<nav_msgs::Odometry> odom_;
+  std::string pose_source_;  ///< "tf" or "odom" (logged when it changes)
+  // Obstacles from the laser, robot frame.
+  std::vector<exploration::Point2D> obstacles_;
+  double laser_offset_x_ = 0.0;
+  bool laser_offset_known_ = false;
+
+  // Maps and planning.
+  std::optional<exploration::OccupancyGrid> grid_;
+  std::map<int, exploration::DistanceTransform> dt_cache_;
+  exploration::PathFollower follower_;
+
+  // Command and negotiation.
+  std::vector<Task> pending_command_;
+  ros::Time command_time_;
+  bool command_pending_ = false;
+  std::unique_ptr<allocation::Negotiator> negotiator_;
+  std::map<uint32_t, Task> tasks_;
+  std::map<std::string, allocation::Point2> robot_positions_;  ///< actual positions (ID 0)
+  std::map<std::string, ros::Time> robot_seen_;
+
+  // Execution.
+  State state_ = State::IDLE;
+  std::optional<uint32_t> current_;
+  allocation::Point2 goal_;
+  ros::Time task_start_, scan_start_, blocked_since_;
+  bool blocked_ = false;
+  int scan_attempts_ = 0;
+  uint32_t tasks_done_ = 0;
+  std::vector<uint32_t> failed_;
+  std::string detail_;
+};
+
+}  // namespace coop_mapping

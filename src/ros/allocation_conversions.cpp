@@ -1,0 +1,80 @@
+#include "coop_mapping/ros/allocation_conversions.h"
+
+#include <cmath>
+
+namespace coop_mapping {
+namespace a = allocation;
+
+std::optional<a::AllocTask> toAllocTask(const Task& task) {
+  if (!std::isfinite(task.place.x) || !std::isfinite(task.place.y)) return std::nullopt;
+  a::AllocTask t;
+  t.id = task.id;
+  t.place = {task.place.x, task.place.y};
+  t.group = task.group;
+  t.detection_time = task.detection_time.toSec();
+  return t;
+}
+
+Position toPosition(const a::AllocationMessage& m, protocol::PositionId* id) {
+  Position p;
+  p.header.seq = static_cast<uint32_t>(m.seq);
+  p.header.frame_id = "map";
+  p.pose.x = m.position.x;
+  p.pose.y = m.position.y;
+  if (m.type == a::AllocationMessage::Type::ACK) {
+    *id = protocol::PositionId::MASTER_DESTINATION;
+    return p;
+  }
+  *id = protocol::PositionId::SLAVE_DESTINATION;
+  for (uint32_t tid : m.task_ids) {
+    Task t;
+    t.id = tid;
+    t.assigned_slave = m.from;
+    t.epoch = m.epoch;
+    t.state = m.type == a::AllocationMessage::Type::DONE ? Task::STATE_DONE : Task::STATE_RESERVED;
+    p.tasks.push_back(t);
+  }
+  return p;
+}
+
+std::optional<a::AllocationMessage> fromPosition(const std::string& source,
+                                                 const std::string& self,
+                                                 protocol::PositionId id, const Position& p,
+                                                 std::string* error) {
+  a::AllocationMessage m;
+  m.from = source;
+  m.to = self;
+  m.seq = p.header.seq;
+  m.position = {p.pose.x, p.pose.y};
+  if (id == protocol::PositionId::MASTER_DESTINATION) {
+    m.type = a::AllocationMessage::Type::ACK;
+    return m;
+  }
+  if (id != protocol::PositionId::SLAVE_DESTINATION) {
+    if (error) *error = "position id " + std::to_string(static_cast<int>(id)) +
+                        " is not a reservation or acknowledgement";
+    return std::nullopt;
+  }
+  if (p.tasks.empty()) {
+    if (error) *error = "reservation without tasks";
+    return std::nullopt;
+  }
+  const uint8_t state = p.tasks.front().state;
+  if (state != Task::STATE_RESERVED && state != Task::STATE_DONE) {
+    if (error) *error = "reservation with task state " + std::to_string(state);
+    return std::nullopt;
+  }
+  m.type = state == Task::STATE_DONE ? a::AllocationMessage::Type::DONE
+                                     : a::AllocationMessage::Type::RESERVE;
+  m.epoch = p.tasks.front().epoch;
+  for (const Task& t : p.tasks) {
+    if (t.state != state || t.epoch != m.epoch) {
+      if (error) *error = "reservation mixes task states or epochs";
+      return std::nullopt;
+    }
+    m.task_ids.push_back(t.id);
+  }
+  return m;
+}
+
+}  // namespace coop_mapping

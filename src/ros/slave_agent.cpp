@@ -1,0 +1,730 @@
+// slave_agent: ROS glue around the allocation library (see slave_agent.h).
+#include "coop_mapping/ros/slave_agent.h"
+
+#include <nav_msgs/Path.h>
+#include <tf2/LinearMath/Matrix3x3.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/StartScan.h"
+#include "coop_mapping/ros/allocation_conversions.h"
+
+namespace coop_mapping {
+namespace a = allocation;
+namespace ex = exploration;
+
+struct SlaveAgent::Params {
+  std::string self;
+  std::string coordinator_ns = "/team1";
+  std::string master = "master1";
+  std::vector<std::string> team;     ///< slaves of this master (priority = order)
+  std::vector<std::string> masters;  ///< robots that always have priority (masters)
+  std::string distributed_variant = "distributed";
+  std::string map_frame = "map";
+  std::string base_frame;
+  double initial_x = 0.0, initial_y = 0.0, initial_theta = 0.0;
+  double sensor_range = 3.0;
+  double grid_wait = 3.0;        ///< s to wait for the OG map after the task list
+  double peer_wait = 1.0;        ///< s to wait for the peers' positions before allocating
+  double scan_duration = 0.0;    ///< 0 = RoSi default
+  double scan_timeout = 120.0;   ///< s to wait for rosi/scan_done
+  double task_timeout = 300.0;   ///< s from leaving for a task until it is given up
+  double replan_after = 3.0;     ///< s blocked before replanning around the other robots
+  double goal_search = 1.0;      ///< m around a place to find a reachable cell
+  double robot_avoid_radius = 0.7;
+  double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
+  ex::TraversabilityParams traversability;
+  ex::FollowerParams follower;
+  a::NegotiationParams negotiation;
+};
+
+namespace {
+
+const char* stateName(int s) {
+  static const char* names[] = {"idle", "navigating", "scanning", "done"};
+  return names[s];
+}
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  tf2::Quaternion t(q.x, q.y, q.z, q.w);
+  double r, p, y;
+  tf2::Matrix3x3(t).getRPY(r, p, y);
+  return y;
+}
+
+bool finitePose(const ex::Pose2D& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+}
+
+}  // namespace
+
+SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : p_(std::make_unique<Params>()), nh_(nh) {
+  if (!readParameters(pnh)) {
+    ros::requestShutdown();
+    return;
+  }
+  follower_ = ex::PathFollower(p_->follower);
+  negotiator_ = std::make_unique<a::Negotiator>(p_->self, p_->negotiation);
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+
+  client_ = std::make_unique<CoordinatorClient>(nh_, p_->self, p_->coordinator_ns);
+  client_->onPosition([this](const std::string& s, protocol::PositionId id, const Position& p) {
+    onPosition(s, id, p);
+  });
+  client_->onGrid([this](const std::string& s, const nav_msgs::OccupancyGrid& g) { onGrid(s, g); });
+  client_->onFeatureMap([this](const std::string& s, const FeatureMap& m) {
+    // The FB map is for the EKF in localization mode (ekf_slam's load_map); we only note it.
+    ROS_INFO("slave_agent %s: feature map with %zu landmarks from %s", p_->self.c_str(),
+             m.landmarks.size(), s.c_str());
+  });
+  client_->onTeamStatus([this](const TeamStatus& s) { onTeamStatus(s); });
+  client_->onDeliveryFailed([this](const std::string& d, uint64_t seq, const std::string& why) {
+    ROS_WARN("slave_agent %s: message %llu to %s failed: %s", p_->self.c_str(),
+             static_cast<unsigned long long>(seq), d.c_str(), why.c_str());
+  });
+
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  status_pub_ = nh_.advertise<RobotStatus>("status", 10, true);
+  plan_pub_ = nh_.advertise<nav_msgs::Path>("plan", 1, true);
+  odom_sub_ = nh_.subscribe("odom", 20, &SlaveAgent::onOdom, this);
+  laser_sub_ = nh_.subscribe("scan", 5, &SlaveAgent::onLaser, this);
+  scan_done_sub_ = nh_.subscribe("rosi/scan_done", 5, &SlaveAgent::onScanDone, this);
+  scan_client_ = nh_.serviceClient<StartScan>("rosi/scan");
+  control_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->control_rate), &SlaveAgent::onControl, this);
+  status_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->status_rate), &SlaveAgent::onStatusTimer, this);
+  position_timer_ =
+      nh_.createTimer(ros::Duration(p_->position_period), &SlaveAgent::onPositionTimer, this);
+  ok_ = true;
+  ROS_INFO("slave_agent %s: master %s, team [%zu slaves], coordinator %s", p_->self.c_str(),
+           p_->master.c_str(), p_->team.size(), p_->coordinator_ns.c_str());
+}
+
+SlaveAgent::~SlaveAgent() = default;
+
+bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
+  Params& p = *p_;
+  std::string ns = ros::this_node::getNamespace();
+  while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
+  pnh.param<std::string>("robot_name", p.self, ns.empty() ? "slave1" : ns);
+  pnh.param<std::string>("coordinator_ns", p.coordinator_ns, p.coordinator_ns);
+  pnh.param<std::string>("master", p.master, p.master);
+  pnh.param("team", p.team, std::vector<std::string>{});
+  pnh.param("masters", p.masters, std::vector<std::string>{"master1", "master2"});
+  pnh.param<std::string>("distributed_variant", p.distributed_variant, p.distributed_variant);
+  pnh.param<std::string>("map_frame", p.map_frame, p.map_frame);
+  pnh.param<std::string>("base_frame", p.base_frame, p.self + "/base_link");
+  std::vector<double> init;
+  pnh.param("initial_pose", init, std::vector<double>{0.0, 0.0, 0.0});
+  pnh.param("sensor_range", p.sensor_range, p.sensor_range);
+  pnh.param("grid_wait", p.grid_wait, p.grid_wait);
+  pnh.param("peer_wait", p.peer_wait, p.peer_wait);
+  pnh.param("scan_duration", p.scan_duration, p.scan_duration);
+  pnh.param("scan_timeout", p.scan_timeout, p.scan_timeout);
+  pnh.param("task_timeout", p.task_timeout, p.task_timeout);
+  pnh.param("replan_after", p.replan_after, p.replan_after);
+  pnh.param("goal_search", p.goal_search, p.goal_search);
+  pnh.param("robot_avoid_radius", p.robot_avoid_radius, p.robot_avoid_radius);
+  pnh.param("control_rate", p.control_rate, p.control_rate);
+  pnh.param("status_rate", p.status_rate, p.status_rate);
+  pnh.param("position_period", p.position_period, p.position_period);
+  pnh.param("robot_radius", p.traversability.robot_radius, 0.30);
+  pnh.param("unknown_traversable", p.traversability.unknown_traversable, false);
+  pnh.param("max_linear", p.follower.max_linear, p.follower.max_linear);
+  pnh.param("max_angular", p.follower.max_angular, p.follower.max_angular);
+  pnh.param("lookahead", p.follower.lookahead, p.follower.lookahead);
+  pnh.param("goal_tolerance", p.follower.goal_tolerance, p.follower.goal_tolerance);
+  pnh.param("obstacle_stop", p.follower.obstacle_stop, p.follower.obstacle_stop);
+  pnh.param("robot_stop", p.follower.robot_stop, p.follower.robot_stop);
+  pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
+  pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
+
+  std::string err;
+  if (init.size() != 3 || !std::isfinite(init[0]) || !std::isfinite(init[1]) ||
+      !std::isfinite(init[2]))
+    err = "~initial_pose must be [x, y, theta] (finite)";
+  else if (!(p.control_rate > 0) || !(p.status_rate > 0) || !(p.position_period > 0))
+    err = "~control_rate, ~status_rate and ~position_period must be > 0";
+  else if (!(p.sensor_range >= 0) || !(p.scan_timeout > 0) || !(p.task_timeout > 0))
+    err = "~sensor_range >= 0, ~scan_timeout > 0 and ~task_timeout > 0 required";
+  else if (!a::parseStrategy(p.distributed_variant) ||
+           (p.distributed_variant != "distributed" && p.distributed_variant != "distributed_v1"))
+    err = "~distributed_variant must be distributed or distributed_v1, not '" +
+          p.distributed_variant + "'";
+  if (!err.empty()) {
+    ROS_FATAL("slave_agent %s: %s", p.self.c_str(), err.c_str());
+    return false;
+  }
+  p.initial_x = init[0];
+  p.initial_y = init[1];
+  p.initial_theta = init[2];
+  if (std::find(p.team.begin(), p.team.end(), p.self) == p.team.end()) {
+    if (!p.team.empty())
+      ROS_WARN("slave_agent %s: ~team does not list this slave; adding it", p.self.c_str());
+    p.team.push_back(p.self);
+  }
+  p.negotiation.alloc.sensor_range = p.sensor_range;
+  p.negotiation.strategy = *a::parseStrategy(p.distributed_variant);
+  p.negotiation.alloc.cost = [this](const a::Point2& x, const a::Point2& y) {
+    return travelCost(x, y);
+  };
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------
+// Localization: map -> base_link from tf (ekf_slam in localization mode publishes map ->
+// <ns>/odom against the master's feature map); without it, initial_pose (+) odometry.
+// ------------------------------------------------------------------------------------------
+bool SlaveAgent::currentPose(ex::Pose2D* pose) {
+  std::string source;
+  try {
+    const auto t = tf_buffer_->lookupTransform(p_->map_frame, p_->base_frame, ros::Time(0));
+    pose->x = t.transform.translation.x;
+    pose->y = t.transform.translation.y;
+    pose->theta = yawOf(t.transform.rotation);
+    source = "tf";
+  } catch (const tf2::TransformException&) {
+    if (!odom_) return false;
+    const auto& o = odom_->pose.pose;
+    const double c = std::cos(p_->initial_theta), s = std::sin(p_->initial_theta);
+    pose->x = p_->initial_x + c * o.position.x - s * o.position.y;
+    pose->y = p_->initial_y + s * o.position.x + c * o.position.y;
+    pose->theta = ex::normalizeAngle(p_->initial_theta + yawOf(o.orientation));
+    source = "odom";
+  }
+  if (!finitePose(*pose)) return false;
+  if (source != pose_source_) {
+    if (source == "tf")
+      ROS_INFO("slave_agent %s: localization from tf %s -> %s (EKF localization mode)",
+               p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str());
+    else
+      ROS_WARN("slave_agent %s: no tf %s -> %s; localizing by odometry from ~initial_pose "
+               "(%.2f, %.2f, %.2f) -- no EKF correction",
+               p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str(), p_->initial_x,
+               p_->initial_y, p_->initial_theta);
+    pose_source_ = source;
+  }
+  return true;
+}
+
+void SlaveAgent::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+  const auto& q = msg->pose.pose.orientation;
+  if (!std::isfinite(msg->pose.pose.position.x) || !std::isfinite(msg->pose.pose.position.y) ||
+      !std::isfinite(q.x + q.y + q.z + q.w)) {
+    ROS_WARN_THROTTLE(5.0, "slave_agent %s: odometry with a non-finite pose ignored",
+                      p_->self.c_str());
+    return;
+  }
+  odom_ = *msg;
+}
+
+void SlaveAgent::onLaser(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  if (!laser_offset_known_) {
+    try {
+      const auto t = tf_buffer_->lookupTransform(p_->base_frame, msg->header.frame_id, ros::Time(0));
+      laser_offset_x_ = t.transform.translation.x;
+      laser_offset_known_ = true;
+    } catch (const tf2::TransformException&) {
+      laser_offset_x_ = 0.0;  // until the robot description is up
+    }
+  }
+  obstacles_.clear();
+  for (size_t i = 0; i < msg->ranges.size(); ++i) {
+    const float r = msg->ranges[i];
+    if (!std::isfinite(r) || r < msg->range_min || r >= msg->range_max) continue;
+    const double ang = msg->angle_min + static_cast<double>(i) * msg->angle_increment;
+    obstacles_.push_back({laser_offset_x_ + r * std::cos(ang), r * std::sin(ang)});
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Command packet and negotiation
+// ------------------------------------------------------------------------------------------
+void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, const Position& p) {
+  if (id == protocol::PositionId::ACTUAL) {
+    if (std::isfinite(p.pose.x) && std::isfinite(p.pose.y)) {
+      robot_positions_[source] = {p.pose.x, p.pose.y};
+      robot_seen_[source] = ros::Time::now();
+      negotiator_->setPeerPosition(source, {p.pose.x, p.pose.y});
+    }
+    return;
+  }
+  const bool from_peer = std::find(p_->team.begin(), p_->team.end(), source) != p_->team.end();
+  if (source == p_->master && id == protocol::PositionId::SLAVE_DESTINATION) {
+    // The command (Fig. 5.3): the task list; the FB and OG maps follow.
+    pending_command_.clear();
+    for (const Task& t : p.tasks) {
+      if (!std::isfinite(t.place.x) || !std::isfinite(t.place.y)) {
+        ROS_WARN("slave_agent %s: task %u with a non-finite place dropped", p_->self.c_str(), t.id);
+        continue;
+      }
+      pending_command_.push_back(t);
+    }
+    command_time_ = ros::Time::now();
+    command_pending_ = true;
+    ROS_INFO("slave_agent %s: command from %s with %zu tasks", p_->self.c_str(), source.c_str(),
+             pending_command_.size());
+    return;
+  }
+  if (from_peer) {
+    std::string err;
+    const auto m = fromPosition(source, p_->self, id, p, &err);
+    if (!m) {
+      ROS_WARN("slave_agent %s: bad message from %s: %s", p_->self.c_str(), source.c_str(),
+               err.c_str());
+      return;
+    }
+    negotiator_->receive(*m, ros::Time::now().toSec());
+    return;
+  }
+  ROS_WARN("slave_agent %s: unexpected position id %d from %s ignored", p_->self.c_str(),
+           static_cast<int>(id), source.c_str());
+}
+
+void SlaveAgent::onGrid(const std::string& source, const nav_msgs::OccupancyGrid& g) {
+  if (source != p_->master) {
+    ROS_WARN("slave_agent %s: grid from %s (not my master) ignored", p_->self.c_str(), source.c_str());
+    return;
+  }
+  const size_t n = static_cast<size_t>(g.info.width) * g.info.height;
+  if (g.info.width == 0 || g.info.height == 0 || g.data.size() != n ||
+      !(g.info.resolution > 0.0f) || !std::isfinite(g.info.origin.position.x)) {
+    ROS_WARN("slave_agent %s: malformed grid (%ux%u, %zu cells, resolution %.3f) ignored",
+             p_->self.c_str(), g.info.width, g.info.height, g.data.size(), g.info.resolution);
+    return;
+  }
+  if (std::fabs(yawOf(g.info.origin.orientation)) > 1e-3)
+    ROS_WARN("slave_agent %s: rotated grid origin not supported; rotation ignored", p_->self.c_str());
+  ex::GridParams gp;
+  gp.width = static_cast<int>(g.info.width);
+  gp.height = static_cast<int>(g.info.height);
+  gp.resolution = g.info.resolution;
+  gp.origin_x = g.info.origin.position.x;
+  gp.origin_y = g.info.origin.position.y;
+  ex::OccupancyGrid grid(gp);
+  if (!grid.fromInt8(g.data)) {
+    ROS_WARN("slave_agent %s: grid data rejected", p_->self.c_str());
+    return;
+  }
+  grid_ = std::move(grid);
+  dt_cache_.clear();
+  ROS_INFO("slave_agent %s: grid %dx%d at %.2f m from %s", p_->self.c_str(), gp.width, gp.height,
+           gp.resolution, source.c_str());
+}
+
+void SlaveAgent::onTeamStatus(const TeamStatus& status) {
+  if (!negotiator_->started()) return;
+  for (const auto& r : status.robots) {
+    if (r.up || r.robot == p_->self || !negotiator_->live().count(r.robot)) continue;
+    ROS_WARN("slave_agent %s: %s is down; taking over its open tasks", p_->self.c_str(),
+             r.robot.c_str());
+    negotiator_->peerDown(r.robot, ros::Time::now().toSec());
+  }
+}
+
+void SlaveAgent::maybeStartCommand(const ros::Time& now) {
+  if (!command_pending_) return;
+  const double waited = (now - command_time_).toSec();
+  if (!grid_ && waited < p_->grid_wait) return;
+  // Wait a little for the peers' actual positions (the prediction needs them).
+  bool peers_known = true;
+  for (const auto& s : p_->team)
+    if (s != p_->self && !robot_positions_.count(s)) peers_known = false;
+  if (!peers_known && waited < p_->peer_wait) return;
+  ex::Pose2D pose;
+  if (!currentPose(&pose)) {
+    ROS_WARN_THROTTLE(5.0, "slave_agent %s: no pose yet (no odom, no tf); waiting",
+                      p_->self.c_str());
+    return;
+  }
+  command_pending_ = false;
+  if (!grid_) ROS_WARN("slave_agent %s: no grid received; driving straight to the places",
+                       p_->self.c_str());
+
+  std::vector<a::AllocTask> tasks;
+  std::vector<uint32_t> mine;
+  bool centralized = !pending_command_.empty();
+  for (const Task& t : pending_command_) {
+    if (t.assigned_slave.empty()) centralized = false;
+    if (t.assigned_slave == p_->self) mine.push_back(t.id);
+    if (auto at = toAllocTask(t)) tasks.push_back(*at);
+    tasks_[t.id] = t;
+  }
+  std::vector<a::AllocSlave> team;
+  for (const auto& s : p_->team) {
+    a::AllocSlave as;
+    as.name = s;
+    if (s == p_->self) {
+      as.position = {pose.x, pose.y};
+    } else {
+      auto it = robot_positions_.find(s);
+      as.position = it != robot_positions_.end() ? it->second : a::Point2{pose.x, pose.y};
+    }
+    team.push_back(as);
+  }
+  const double t = now.toSec();
+  std::string err;
+  const bool started = centralized ? negotiator_->startWithList(tasks, team, mine, t, &err)
+                                   : negotiator_->start(tasks, team, t, &err);
+  if (!started) {
+    ROS_ERROR("slave_agent %s: task list rejected: %s", p_->self.c_str(), err.c_str());
+    return;
+  }
+  ROS_INFO("slave_agent %s: %s strategy, %zu tasks in the list, %zu mine", p_->self.c_str(),
+           centralized ? "centralized" : p_->distributed_variant.c_str(), tasks.size(),
+           negotiator_->openTasks().size());
+  if (state_ == State::DONE) state_ = State::IDLE;
+}
+
+void SlaveAgent::flushNegotiator(double now) {
+  for (const auto& m : negotiator_->poll(now)) {
+    protocol::PositionId id;
+    const Position pos = toPosition(m, &id);
+    std::string err;
+    if (!client_->sendPosition(m.to, id, pos, &err))
+      ROS_WARN_THROTTLE(5.0, "slave_agent %s: send to %s refused: %s", p_->self.c_str(),
+                        m.to.c_str(), err.c_str());
+  }
+}
+
+void SlaveAgent::onPositionTimer(const ros::TimerEvent&) {
+  ex::Pose2D pose;
+  if (!currentPose(&pose)) return;
+  negotiator_->setPosition({pose.x, pose.y});
+  Position p;
+  p.header.stamp = ros::Time::now();
+  p.header.frame_id = p_->map_frame;
+  p.pose.x = pose.x;
+  p.pose.y = pose.y;
+  p.pose.theta = pose.theta;
+  std::vector<std::string> to = p_->team;
+  to.push_back(p_->master);
+  for (const auto& r : to) {
+    if (r == p_->self) continue;
+    if (negotiator_->started() && r != p_->master && !negotiator_->live().count(r)) continue;
+    client_->sendPosition(r, protocol::PositionId::ACTUAL, p);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Planning on the received grid (distance transform, eq. 4.1 / 4.2)
+// ------------------------------------------------------------------------------------------
+const ex::DistanceTransform* SlaveAgent::transformFrom(const ex::Cell& c) {
+  if (!grid_ || !grid_->inBounds(c)) return nullptr;
+  const int key = grid_->index(c.x, c.y);
+  auto it = dt_cache_.find(key);
+  if (it != dt_cache_.end()) return &it->second;
+  if (dt_cache_.size() > 64) dt_cache_.clear();
+  ex::DistanceTransform& dt = dt_cache_[key];
+  dt.compute(*grid_, p_->traversability, {c});
+  return &dt;
+}
+
+namespace {
+/// The reachable cell within `radius` of `goal` with the lowest transform value.
+std::optional<ex::Cell> reachableNear(const ex::OccupancyGrid& grid,
+                                      const ex::DistanceTransform& dt, const ex::Cell& goal,
+                                      double radius) {
+  if (dt.reachable(goal)) return goal;
+  const int r = static_cast<int>(std::ceil(radius / grid.resolution()));
+  std::optional<ex::Cell> best;
+  double best_v = 0.0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if (dx * dx + dy * dy > r * r) continue;
+      const ex::Cell c{goal.x + dx, goal.y + dy};
+      if (!dt.reachable(c)) continue;
+      const double v = dt.value(c) + std::hypot(dx, dy);
+      if (!best || v < best_v) {
+        best = c;
+        best_v = v;
+      }
+    }
+  return best;
+}
+}  // namespace
+
+double SlaveAgent::travelCost(const a::Point2& x, const a::Point2& y) {
+  if (!grid_) return a::euclidean(x, y);
+  const ex::Cell cx = grid_->worldToCell({x.x, x.y}), cy = grid_->worldToCell({y.x, y.y});
+  const ex::DistanceTransform* dt = transformFrom(cx);
+  if (!dt) return a::euclidean(x, y);
+  const auto c = reachableNear(*grid_, *dt, cy, p_->goal_search);
+  if (!c) return std::numeric_limits<double>::infinity();
+  return dt->cost(*c, grid_->resolution());
+}
+
+bool SlaveAgent::planTo(const ex::Pose2D& pose, const a::Point2& goal, bool avoid_robots) {
+  std::vector<ex::Point2D> path;
+  if (!grid_) {
+    path.push_back({goal.x, goal.y});
+  } else {
+    const ex::Cell start = grid_->worldToCell({pose.x, pose.y});
+    ex::DistanceTransform dt;
+    std::vector<uint8_t> blocked = ex::traversabilityMask(*grid_, p_->traversability);
+    ex::releaseAround(*grid_, start, p_->traversability.robot_radius, &blocked);
+    if (avoid_robots) {
+      // Replanning around the other robots (they block a corridor or scan on the path).
+      const int r = static_cast<int>(std::ceil(p_->robot_avoid_radius / grid_->resolution()));
+      for (const auto& kv : robot_positions_) {
+        if (kv.first == p_->self) continue;
+        const ex::Cell c = grid_->worldToCell({kv.second.x, kv.second.y});
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx)
+            if (dx * dx + dy * dy <= r * r && grid_->inBounds(c.x + dx, c.y + dy))
+              blocked[grid_->index(c.x + dx, c.y + dy)] = 1;
+      }
+    }
+    if (grid_->inBounds(start)) blocked[grid_->index(start.x, start.y)] = 0;
+    dt.compute(grid_->width(), grid_->height(), blocked, {start});
+    const auto g = reachableNear(*grid_, dt, grid_->worldToCell({goal.x, goal.y}), p_->goal_search);
+    if (!g) return false;
+    const auto cells = ex::simplifyPath(dt.pathTo(*g, pose.theta));
+    if (cells.empty()) return false;
+    path = ex::cellsToWorld(*grid_, cells);
+  }
+  follower_.setPath(path);
+  nav_msgs::Path msg;
+  msg.header.stamp = ros::Time::now();
+  msg.header.frame_id = p_->map_frame;
+  for (const auto& q : path) {
+    geometry_msgs::PoseStamped ps;
+    ps.header = msg.header;
+    ps.pose.position.x = q.x;
+    ps.pose.position.y = q.y;
+    ps.pose.orientation.w = 1.0;
+    msg.poses.push_back(ps);
+  }
+  plan_pub_.publish(msg);
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------
+// Execution
+// ------------------------------------------------------------------------------------------
+int SlaveAgent::priorityOf(const std::string& robot) const {
+  if (std::find(p_->masters.begin(), p_->masters.end(), robot) != p_->masters.end()) return -1;
+  auto it = std::find(p_->team.begin(), p_->team.end(), robot);
+  return it == p_->team.end() ? 1000 : static_cast<int>(it - p_->team.begin());
+}
+
+std::vector<ex::Point2D> SlaveAgent::higherPriorityRobots() const {
+  // Yield rule: stop for robots of higher priority ahead (masters first, then the team
+  // order); lower-priority robots stop for us. A robot that stays in the way is avoided by
+  // replanning (replan_after).
+  std::vector<ex::Point2D> out;
+  const int mine = priorityOf(p_->self);
+  const ros::Time now = ros::Time::now();
+  for (const auto& kv : robot_positions_) {
+    if (kv.first == p_->self || priorityOf(kv.first) >= mine) continue;
+    auto seen = robot_seen_.find(kv.first);
+    if (seen != robot_seen_.end() && (now - seen->second).toSec() > 5.0 * p_->position_period)
+      continue;  // stale
+    out.push_back({kv.second.x, kv.second.y});
+  }
+  return out;
+}
+
+void SlaveAgent::stop() { cmd_pub_.publish(geometry_msgs::Twist()); }
+
+void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
+  std::vector<uint32_t> open = negotiator_->openTasks();
+  open.erase(std::remove_if(open.begin(), open.end(),
+                            [&](uint32_t id) {
+                              return std::find(failed_.begin(), failed_.end(), id) != failed_.end();
+                            }),
+             open.end());
+  if (open.empty()) {
+    if (negotiator_->started() && state_ != State::DONE && negotiator_->settled()) {
+      ROS_INFO("slave_agent %s: no task left (%u done)", p_->self.c_str(), tasks_done_);
+      state_ = State::DONE;
+    }
+    return;
+  }
+  // "The slaves perform the tasks in an order taking into account the navigation cost".
+  const auto route = a::orderRoute({pose.x, pose.y}, negotiator_->tasks(), open,
+                                   [this](const a::Point2& x, const a::Point2& y) {
+                                     return travelCost(x, y);
+                                   });
+  const uint32_t id = route.front();
+  const auto it = tasks_.find(id);
+  if (it == tasks_.end()) return;
+  current_ = id;
+  goal_ = {it->second.place.x, it->second.place.y};
+  task_start_ = ros::Time::now();
+  blocked_ = false;
+  scan_attempts_ = 0;
+  if (!planTo(pose, goal_, false) && !planTo(pose, goal_, true)) {
+    finishTask(false, "no path");
+    return;
+  }
+  state_ = State::NAVIGATING;
+  ROS_INFO("slave_agent %s: task %u at (%.2f, %.2f)", p_->self.c_str(), id, goal_.x, goal_.y);
+}
+
+void SlaveAgent::startScan() {
+  StartScan srv;
+  srv.request.task_id = *current_;
+  srv.request.duration = p_->scan_duration;
+  ++scan_attempts_;
+  if (!scan_client_.exists() || !scan_client_.call(srv) || !srv.response.accepted) {
+    ROS_WARN("slave_agent %s: rosi/scan for task %u failed (attempt %d): %s", p_->self.c_str(),
+             *current_, scan_attempts_, srv.response.message.c_str());
+    if (scan_attempts_ >= 3) finishTask(false, "RoSi scan refused");
+    return;
+  }
+  scan_start_ = ros::Time::now();
+  state_ = State::SCANNING;
+}
+
+void SlaveAgent::onScanDone(const ScanResult::ConstPtr& msg) {
+  if (state_ != State::SCANNING || !current_ || msg->task_id != *current_) {
+    ROS_WARN("slave_agent %s: scan result for task %u not expected; ignored", p_->self.c_str(),
+             msg->task_id);
+    return;
+  }
+  ScanResult out = *msg;
+  if (out.slave.empty()) out.slave = p_->self;
+  std::string err;
+  if (!client_->sendScan(p_->master, out, &err))
+    ROS_ERROR("slave_agent %s: sending scan of task %u refused: %s", p_->self.c_str(), out.task_id,
+              err.c_str());
+  finishTask(true, "");
+}
+
+void SlaveAgent::finishTask(bool success, const std::string& why) {
+  stop();
+  follower_.clear();
+  if (!current_) return;
+  const uint32_t id = *current_;
+  // The acknowledgement to the master (position ID 1), naming the task and its outcome.
+  Position ack;
+  ack.header.stamp = ros::Time::now();
+  ack.header.frame_id = p_->map_frame;
+  ack.pose.x = goal_.x;
+  ack.pose.y = goal_.y;
+  Task t = tasks_.count(id) ? tasks_[id] : Task();
+  t.id = id;
+  t.assigned_slave = p_->self;
+  t.state = success ? Task::STATE_DONE : Task::STATE_FAILED;
+  ack.tasks.push_back(t);
+  client_->sendPosition(p_->master, protocol::PositionId::MASTER_DESTINATION, ack);
+  if (success) {
+    negotiator_->markDone(id, ros::Time::now().toSec());
+    ++tasks_done_;
+    ROS_INFO("slave_agent %s: task %u done (%u so far)", p_->self.c_str(), id, tasks_done_);
+  } else {
+    failed_.push_back(id);
+    negotiator_->markDone(id, ros::Time::now().toSec());  // reported; nobody retries it
+    ROS_WARN("slave_agent %s: task %u failed: %s", p_->self.c_str(), id, why.c_str());
+  }
+  detail_ = success ? "" : why;
+  current_.reset();
+  state_ = State::IDLE;
+}
+
+void SlaveAgent::onControl(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  maybeStartCommand(now);
+  flushNegotiator(now.toSec());
+  ex::Pose2D pose;
+  const bool have_pose = currentPose(&pose);
+  if (have_pose) negotiator_->setPosition({pose.x, pose.y});
+
+  switch (state_) {
+    case State::IDLE:
+    case State::DONE:
+      if (have_pose && negotiator_->started()) startNextTask(pose);
+      break;
+    case State::NAVIGATING: {
+      if (!have_pose) {
+        stop();
+        break;
+      }
+      const auto owner = negotiator_->owner(*current_);
+      if (!owner || *owner != p_->self) {
+        ROS_INFO("slave_agent %s: task %u now belongs to %s", p_->self.c_str(), *current_,
+                 owner ? owner->c_str() : "nobody");
+        stop();
+        follower_.clear();
+        current_.reset();
+        state_ = State::IDLE;
+        break;
+      }
+      if ((now - task_start_).toSec() > p_->task_timeout) {
+        finishTask(false, "navigation timeout");
+        break;
+      }
+      const auto cmd = follower_.update(pose, obstacles_, higherPriorityRobots());
+      if (cmd.reached) {
+        stop();
+        startScan();
+        break;
+      }
+      if (cmd.blocked) {
+        if (!blocked_) blocked_since_ = now;
+        blocked_ = true;
+        if ((now - blocked_since_).toSec() > p_->replan_after) {
+          ROS_INFO("slave_agent %s: blocked for %.1f s; replanning around the other robots",
+                   p_->self.c_str(), (now - blocked_since_).toSec());
+          planTo(pose, goal_, true);
+          blocked_ = false;
+        }
+      } else {
+        blocked_ = false;
+      }
+      geometry_msgs::Twist tw;
+      tw.linear.x = cmd.linear;
+      tw.angular.z = cmd.angular;
+      cmd_pub_.publish(tw);
+      break;
+    }
+    case State::SCANNING:
+      if ((now - scan_start_).toSec() > p_->scan_timeout) finishTask(false, "scan timeout");
+      break;
+  }
+}
+
+void SlaveAgent::onStatusTimer(const ros::TimerEvent&) { publishStatus(); }
+
+void SlaveAgent::publishStatus() {
+  RobotStatus s;
+  s.header.stamp = ros::Time::now();
+  s.header.frame_id = p_->map_frame;
+  s.robot = p_->self;
+  s.role = RobotStatus::ROLE_SLAVE;
+  switch (state_) {
+    case State::IDLE:
+      s.state = RobotStatus::STATE_IDLE;
+      break;
+    case State::NAVIGATING:
+      s.state = RobotStatus::STATE_NAVIGATING;
+      break;
+    case State::SCANNING:
+      s.state = RobotStatus::STATE_SCANNING;
+      break;
+    case State::DONE:
+      s.state = RobotStatus::STATE_DONE;
+      break;
+  }
+  ex::Pose2D pose;
+  if (currentPose(&pose)) {
+    s.pose.x = pose.x;
+    s.pose.y = pose.y;
+    s.pose.theta = pose.theta;
+  }
+  s.current_task = current_ ? *current_ : 0;
+  s.tasks_done = tasks_done_;
+  s.tasks_total = tasks_done_ + static_cast<uint32_t>(negotiator_->openTasks().size());
+  s.detail = std::string(stateName(static_cast<int>(state_))) +
+             (detail_.empty() ? "" : ": " + detail_);
+  status_pub_.publish(s);
+}
+
+}  // namespace coop_mapping
