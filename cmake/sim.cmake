@@ -2,6 +2,7 @@
 coop_library(coop_sim
   SOURCES src/sim/world.cpp src/sim/raycast.cpp src/sim/world_auto.cpp
     src/sim/diff_drive.cpp src/sim/lms200.cpp src/sim/robot_shape.cpp
+    src/sim/renderer.cpp
   LIBS coop_common ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_definitions(coop_sim PRIVATE
   COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
@@ -20,8 +21,15 @@ coop_gtest(test_sim_world
 coop_gtest(test_sim_models
   SOURCES test/unit/test_sim_models.cpp
   LIBS coop_sim)
-foreach(t test_sim_world test_sim_models)
+coop_gtest(test_sim_render
+  SOURCES test/unit/test_sim_render.cpp
+  LIBS coop_sim)
+foreach(t test_sim_world test_sim_models test_sim_render)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
+
+coop_bench(sim
+  SOURCES bench/bench_sim.cpp
+  LIBS coop_sim)

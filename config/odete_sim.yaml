@@ -20,3 +20,12 @@ scan_sigma: 0.005            # statistical error (1 sigma)
 scan_systematic_max: 0.015   # systematic offset drawn once per scanner in +-15 mm
 scan_range_resolution: 0.01  # 10 mm output resolution
 other_robots: []             # names of the robots this one can see / collide with
+# Bumblebee stereo pair (Table B.1); masters only (needs stereo_*_optical in the URDF)
+stereo_enabled: true
+stereo_rate: 2.0             # Hz (sim time), rendered only when subscribed; 0 = on request only
+image_width: 640
+image_height: 480
+focal_length: 500.0          # px (rectified; camera_info P right has Tx = -f B)
+illumination: day            # day | night
+brightness: 1.0
+image_noise: 2.0             # grey levels (night x3)

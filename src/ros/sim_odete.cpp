@@ -2,12 +2,14 @@
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/String.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -68,6 +70,22 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
   step_timer_ = nh_.createTimer(ros::Duration(1.0 / odom_rate), &OdeteSim::onStep, this);
   scan_period_ = 1.0 / scan_rate;
   scan_timer_ = nh_.createTimer(ros::Duration(scan_period_), &OdeteSim::onScan, this);
+  if (stereo_) {
+    left_pub_ = nh_.advertise<sensor_msgs::Image>("stereo/left/image_raw", 2);
+    right_pub_ = nh_.advertise<sensor_msgs::Image>("stereo/right/image_raw", 2);
+    left_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("stereo/left/camera_info", 2);
+    right_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("stereo/right/camera_info", 2);
+    capture_srv_ = nh_.advertiseService("stereo/capture", &OdeteSim::onCapture, this);
+    double stereo_rate;
+    pnh_.param("stereo_rate", stereo_rate, 2.0);
+    if (stereo_rate > 30.0) {
+      ROS_WARN("%s: ~stereo_rate %.1f above the Bumblebee's 30 Hz; using 30", ros::this_node::getName().c_str(), stereo_rate);
+      stereo_rate = 30.0;
+    }
+    if (stereo_rate > 0.0) {
+      stereo_timer_ = nh_.createTimer(ros::Duration(1.0 / stereo_rate), &OdeteSim::onStereo, this);
+    }
+  }
   ROS_INFO("odete_sim %s (%s) in world '%s' at (%.2f, %.2f, %.2f) world / (%.2f, %.2f, %.2f) map",
            robot_.c_str(), type_.c_str(), world_->name().c_str(), start_pose_.x, start_pose_.y,
            start_pose_.theta, anchor_.toMap(start_pose_).x, anchor_.toMap(start_pose_).y,
@@ -115,6 +133,7 @@ bool OdeteSim::readParameters() {
     return false;
   }
   laser_mount_ = *laser;
+  if (!setupStereo(*model)) return false;
 
   // Start pose: ~start_pose [x, y, theta] in world (floor-plan) coordinates, else the world's.
   std::vector<double> sp;
@@ -294,6 +313,112 @@ void OdeteSim::onScan(const ros::TimerEvent&) {
   scan.time_increment = 0.0f;
   scan.scan_time = static_cast<float>(scan_period_);
   scan_pub_.publish(scan);
+}
+
+}  // namespace sim_ros
+}  // namespace coop_mapping
+
+namespace coop_mapping {
+namespace sim_ros {
+
+bool OdeteSim::setupStereo(const RobotModel& model) {
+  const std::string me = ros::this_node::getName();
+  std::string prefix;
+  pnh_.param<std::string>("frame_prefix", prefix, robot_);
+  std::string left_link, right_link;
+  pnh_.param<std::string>("stereo_left_link", left_link, "stereo_left_optical");
+  pnh_.param<std::string>("stereo_right_link", right_link, "stereo_right_optical");
+  const auto left = model.mount(left_link);
+  const auto baseline = model.baseline(left_link, right_link);
+  bool enabled;
+  pnh_.param("stereo_enabled", enabled, true);
+  if (!enabled) return true;
+  if (!left || !baseline) {
+    ROS_INFO("%s: the URDF has no %s/%s: no stereo camera", me.c_str(), left_link.c_str(), right_link.c_str());
+    return true;
+  }
+  left_mount_ = *left;
+  pnh_.param<std::string>("stereo_left_frame", left_frame_, prefixed(prefix, left_link));
+  pnh_.param<std::string>("stereo_right_frame", right_frame_, prefixed(prefix, right_link));
+  int width, height;
+  double f;
+  pnh_.param("image_width", width, 640);
+  pnh_.param("image_height", height, 480);
+  pnh_.param("focal_length", f, 500.0);
+  if (width < 16 || height < 16 || width > 4096 || height > 4096 || !(f > 1.0)) {
+    ROS_FATAL("%s: bad ~image_width/~image_height/~focal_length (%d, %d, %f)", me.c_str(), width, height, f);
+    return false;
+  }
+  const sim::CameraIntrinsics K = sim::CameraIntrinsics::centred(width, height, f);
+  stereo_ = std::make_unique<sim::StereoRig>(*world_, K, *baseline);
+  std::string illumination;
+  pnh_.param<std::string>("illumination", illumination, "day");
+  render_opt_.night = illumination == "night";
+  pnh_.param("brightness", render_opt_.brightness, 1.0);
+  pnh_.param("image_noise", render_opt_.noise_sigma, 2.0);
+  const sim::StereoProjection P = sim::stereoProjection(K, *baseline);
+  for (sensor_msgs::CameraInfo* info : {&left_info_, &right_info_}) {
+    info->width = static_cast<uint32_t>(width);
+    info->height = static_cast<uint32_t>(height);
+    info->distortion_model = "plumb_bob";
+    info->D.assign(5, 0.0);
+    info->K = {K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1};
+    info->R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  }
+  std::copy(P.left.begin(), P.left.end(), left_info_.P.begin());
+  std::copy(P.right.begin(), P.right.end(), right_info_.P.begin());
+  left_info_.header.frame_id = left_frame_;
+  right_info_.header.frame_id = right_frame_;
+  return true;
+}
+
+void OdeteSim::onStereo(const ros::TimerEvent&) {
+  // Lazy: render only for subscribers.
+  if (left_pub_.getNumSubscribers() + right_pub_.getNumSubscribers() + left_info_pub_.getNumSubscribers() +
+          right_info_pub_.getNumSubscribers() ==
+      0) {
+    return;
+  }
+  publishStereo(ros::Time::now());
+}
+
+bool OdeteSim::onCapture(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  const ros::Time now = ros::Time::now();
+  publishStereo(now);
+  res.success = true;
+  std::ostringstream os;
+  os << "frame " << frame_count_ << " at " << now.toSec();
+  res.message = os.str();
+  return true;
+}
+
+void OdeteSim::publishStereo(const ros::Time& stamp) {
+  Eigen::Isometry3d world_T_base = Eigen::Isometry3d::Identity();
+  world_T_base.translation() = Eigen::Vector3d(true_pose_.x, true_pose_.y, 0.0);
+  world_T_base.linear() = Eigen::AngleAxisd(true_pose_.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto prims = others_.primitives();
+  render_opt_.noise_seed = static_cast<uint32_t>(std::hash<std::string>()(robot_)) + 7919u * ++frame_count_;
+  stereo_->renderPair(world_T_base * left_mount_, render_opt_, &prims, &left_img_, &right_img_);
+  auto toMsg = [&](const cv::Mat& img, const std::string& frame) {
+    sensor_msgs::Image m;
+    m.header.stamp = stamp;
+    m.header.frame_id = frame;
+    m.height = static_cast<uint32_t>(img.rows);
+    m.width = static_cast<uint32_t>(img.cols);
+    m.encoding = "bgr8";
+    m.is_bigendian = 0;
+    m.step = static_cast<uint32_t>(img.cols * 3);
+    m.data.resize(static_cast<size_t>(m.step) * img.rows);
+    for (int r = 0; r < img.rows; ++r) {
+      std::memcpy(&m.data[static_cast<size_t>(r) * m.step], img.ptr<uint8_t>(r), m.step);
+    }
+    return m;
+  };
+  left_info_.header.stamp = right_info_.header.stamp = stamp;
+  left_pub_.publish(toMsg(left_img_.image, left_frame_));
+  right_pub_.publish(toMsg(right_img_.image, right_frame_));
+  left_info_pub_.publish(left_info_);
+  right_info_pub_.publish(right_info_);
 }
 
 }  // namespace sim_ros

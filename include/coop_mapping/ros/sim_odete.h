@@ -16,6 +16,11 @@
 #include "coop_mapping/ros/sim_common.h"
 #include "coop_mapping/sim/diff_drive.h"
 #include "coop_mapping/sim/lms200.h"
+#include "coop_mapping/sim/renderer.h"
+
+namespace coop_mapping {
+class RobotModel;
+}
 
 namespace tf2_ros {
 class TransformBroadcaster;
@@ -39,11 +44,15 @@ class OdeteSim {
   void onScan(const ros::TimerEvent& e);
   void publishOdometry(const ros::Time& stamp);
   bool collides(const sim::Pose2& p, std::string* what) const;
+  bool setupStereo(const RobotModel& model);
+  void onStereo(const ros::TimerEvent& e);
+  bool onCapture(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  void publishStereo(const ros::Time& stamp);
 
   ros::NodeHandle nh_, pnh_;
   bool ok_ = false;
   std::string robot_, type_;
-  std::string map_frame_, odom_frame_, base_frame_, laser_frame_;
+  std::string map_frame_, odom_frame_, base_frame_, laser_frame_, left_frame_, right_frame_;
   std::shared_ptr<sim::World> world_;
   MapAnchor anchor_;
   OtherRobots others_;
@@ -51,6 +60,12 @@ class OdeteSim {
   std::unique_ptr<sim::DiffDrive> drive_;
   std::unique_ptr<sim::Lms200> laser_;
   Eigen::Isometry3d laser_mount_ = Eigen::Isometry3d::Identity();
+  std::unique_ptr<sim::StereoRig> stereo_;
+  Eigen::Isometry3d left_mount_ = Eigen::Isometry3d::Identity();  ///< base_link -> left optical
+  sim::RenderOptions render_opt_;
+  sim::RenderOutput left_img_, right_img_;
+  sensor_msgs::CameraInfo left_info_, right_info_;
+  uint32_t frame_count_ = 0;
 
   sim::Pose2 true_pose_, start_pose_;
   double cmd_v_ = 0.0, cmd_w_ = 0.0;
@@ -63,7 +78,9 @@ class OdeteSim {
 
   ros::Subscriber cmd_sub_;
   ros::Publisher odom_pub_, gt_pub_, scan_pub_, collision_pub_;
-  ros::Timer step_timer_, scan_timer_;
+  ros::Publisher left_pub_, right_pub_, left_info_pub_, right_info_pub_;
+  ros::ServiceServer capture_srv_;
+  ros::Timer step_timer_, scan_timer_, stereo_timer_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
 };
