@@ -22,3 +22,11 @@ set_source_files_properties(src/fusion/registration.cpp PROPERTIES COMPILE_OPTIO
 coop_gtest(test_fusion_core
   SOURCES test/unit/test_fusion_core.cpp
   LIBS coop_fusion)
+
+coop_gtest(test_fusion_exports
+  SOURCES test/unit/test_fusion_exports.cpp
+  LIBS coop_fusion)
+
+coop_bench(fusion
+  SOURCES bench/bench_fusion.cpp
+  LIBS coop_fusion)

@@ -194,7 +194,7 @@ FuseReport MapFusion::addScan(const Scan& scan) {
     src.reserve(finite);
     for (const auto& p : pts)
       if (p.finite()) src.emplace_back(p.x, p.y, p.z);
-    rep.registration = m.registration.align(src, globalPoints());
+    rep.registration = m.registration.align(src, globalPoints(), pose.translation());
     if (rep.registration.accepted) {
       pose = rep.registration.correction * pose;
       pts = transformPoints(scan.points, homogeneousTransform(pose), true);
@@ -246,9 +246,9 @@ FuseReport MapFusion::addScan(const Scan& scan) {
   msg << what.str() << " fused: " << finite << " points";
   if (m.options.registration && rep.register_ms > 0) {
     if (rep.registration.accepted)
-      msg << ", registration corrected " << rep.registration.correction.translation().norm()
-          << " m / " << Eigen::AngleAxisd(rep.registration.correction.linear()).angle() * 180 / M_PI
-          << " deg (overlap " << rep.registration.overlap << ")";
+      msg << ", registration corrected " << rep.registration.origin_shift << " m / "
+          << rep.registration.rotation * 180 / M_PI << " deg (overlap "
+          << rep.registration.overlap << ")";
     else
       msg << ", registration not applied (" << rep.registration.message << ")";
   }

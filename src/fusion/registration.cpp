@@ -97,7 +97,8 @@ ScanRegistration::~ScanRegistration() = default;
 const RegistrationOptions& ScanRegistration::options() const { return impl_->o; }
 
 RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& source,
-                                           const std::vector<Eigen::Vector3f>& target) const {
+                                           const std::vector<Eigen::Vector3f>& target,
+                                           const Eigen::Vector3d& sensor_origin) const {
   const RegistrationOptions& o = impl_->o;
   RegistrationResult res;
   if (o.method != "gicp" && o.method != "point_to_plane" && o.method != "point_to_point") {
@@ -166,8 +167,11 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   res.overlap = static_cast<double>(inl) / src->size();
   res.rmse = inl ? std::sqrt(se / inl) : 0.0;
   res.correction.matrix() = T.cast<double>();
-  const double dt = res.correction.translation().norm();
+  // The correction rotates about the map origin: bound what it does to the sensor pose.
+  const double dt = (res.correction * sensor_origin - sensor_origin).norm();
   const double da = Eigen::AngleAxisd(res.correction.linear()).angle();
+  res.origin_shift = dt;
+  res.rotation = da;
   std::ostringstream why;
   if (dt > o.max_translation) why << "correction " << dt << " m exceeds " << o.max_translation;
   else if (da > o.max_rotation_rad) why << "rotation " << da << " rad exceeds " << o.max_rotation_rad;

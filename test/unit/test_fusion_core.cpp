@@ -156,6 +156,8 @@ TEST(FusionRegistration, RemovesInjected10cm3degError) {
   EXPECT_LE(et, 0.01) << r.message;
   EXPECT_LE(ea, 0.3) << r.message;
   EXPECT_GT(r.registration.overlap, 0.5);
+  EXPECT_NEAR(r.registration.origin_shift, 0.10, 0.01);
+  EXPECT_NEAR(r.registration.rotation * 180 / M_PI, 3.0, 0.3);
 
   // Control: without registration the error stays in the map.
   FusionOptions off;

@@ -15,8 +15,8 @@ struct RegistrationOptions {
   /// "gicp" (Generalized-ICP, default), "point_to_plane" or "point_to_point".
   std::string method = "gicp";
   /// Source/target are voxel-downsampled with these leaves (coarse pass, fine pass).
-  double coarse_voxel = 0.10;
-  double fine_voxel = 0.05;
+  double coarse_voxel = 0.16;
+  double fine_voxel = 0.08;
   /// Correspondence distance of the coarse and fine passes (metres).
   double coarse_max_correspondence = 0.5;
   double fine_max_correspondence = 0.15;
@@ -25,7 +25,8 @@ struct RegistrationOptions {
   int fine_max_iterations = 30;
   /// Target points farther than this from the source's bounding box are not used.
   double target_margin = 1.0;
-  /// A result is accepted only within these bounds of the initial guess ...
+  /// A result is accepted only if it moves the sensor origin at most max_translation and
+  /// turns it at most max_rotation_rad ...
   double max_translation = 0.5;
   double max_rotation_rad = 0.2;
   /// ... with at least this fraction of source points having a target point within
@@ -39,6 +40,8 @@ struct RegistrationResult {
   bool accepted = false;
   /// Correction applied on the left of the map-frame source: p' = correction * p.
   Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+  double origin_shift = 0.0;  ///< displacement of the sensor origin by the correction (m)
+  double rotation = 0.0;      ///< rotation angle of the correction (rad)
   double overlap = 0.0;      ///< fraction of source points with a close target point
   double rmse = 0.0;         ///< RMS distance of those inlier correspondences (m)
   int iterations = 0;
@@ -57,8 +60,10 @@ class ScanRegistration {
 
   /// @brief Aligns `source` (map frame, initial guess already applied) to `target` (map
   /// frame). Bounded iterations; the correction is returned only if the checks above pass.
+  /// `sensor_origin` (map frame) is the point whose displacement is bounded.
   RegistrationResult align(const std::vector<Eigen::Vector3f>& source,
-                           const std::vector<Eigen::Vector3f>& target) const;
+                           const std::vector<Eigen::Vector3f>& target,
+                           const Eigen::Vector3d& sensor_origin = Eigen::Vector3d::Zero()) const;
 
  private:
   struct Impl;
