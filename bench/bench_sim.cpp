@@ -7,6 +7,7 @@
 #include "bench_main.h"
 #include "coop_mapping/sim/lms200.h"
 #include "coop_mapping/sim/renderer.h"
+#include "coop_mapping/sim/rosi_scanner.h"
 #include "coop_mapping/sim/world.h"
 
 namespace s = coop_mapping::sim;
@@ -63,3 +64,17 @@ static void planar_scan_us(benchmark::State& state) {
   }
 }
 BENCHMARK(planar_scan_us)->Unit(benchmark::kMicrosecond);
+
+// A full RoSi range image (120 lines x 401 points = 48,120 points) in the corridor loop.
+static void rosi_scan_ms(benchmark::State& state) {
+  const s::World& w = computerCenter();
+  s::RosiScanner scanner(s::RosiConfig{}, 5);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(6.2, 4.2, 0.8);
+  std::vector<s::RosiLineScan> lines;
+  for (auto _ : state) {
+    scanner.fullScan(w, T, 0.0, nullptr, &lines);
+    benchmark::DoNotOptimize(lines.data());
+  }
+}
+BENCHMARK(rosi_scan_ms)->Unit(benchmark::kMillisecond);

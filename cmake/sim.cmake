@@ -2,7 +2,7 @@
 coop_library(coop_sim
   SOURCES src/sim/world.cpp src/sim/raycast.cpp src/sim/world_auto.cpp
     src/sim/diff_drive.cpp src/sim/lms200.cpp src/sim/robot_shape.cpp
-    src/sim/renderer.cpp
+    src/sim/renderer.cpp src/sim/rosi_scanner.cpp
   LIBS coop_common ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_definitions(coop_sim PRIVATE
   COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
@@ -24,7 +24,10 @@ coop_gtest(test_sim_models
 coop_gtest(test_sim_render
   SOURCES test/unit/test_sim_render.cpp
   LIBS coop_sim)
-foreach(t test_sim_world test_sim_models test_sim_render)
+coop_gtest(test_sim_rosi
+  SOURCES test/unit/test_sim_rosi.cpp
+  LIBS coop_sim)
+foreach(t test_sim_world test_sim_models test_sim_render test_sim_rosi)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()

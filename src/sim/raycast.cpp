@@ -286,6 +286,45 @@ RayHit World::castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& di
   return castRayImpl(origin, dir / n, max_range, prims.data(), prims.size());
 }
 
+RayHit World::castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir,
+                        double max_range, const std::vector<const Primitive*>& prims) const {
+  return castRayImpl(origin, unit_dir, max_range, prims.data(), prims.size());
+}
+
+std::vector<const Primitive*> World::visiblePrimitives(const Eigen::Vector3d& origin,
+                                                       const Eigen::Vector2d& forward,
+                                                       double max_range,
+                                                       const std::vector<Primitive>* extra) const {
+  std::vector<const Primitive*> out;
+  const Eigen::Vector2d o(origin.x(), origin.y());
+  auto consider = [&](const Primitive& p) {
+    const double ext = p.kind == Primitive::CYLINDER ? p.radius : std::hypot(p.half_x, p.half_y);
+    const Eigen::Vector2d d = p.centre - o;
+    const double dist = d.norm();
+    if (dist - ext > max_range) return;
+    if (forward.squaredNorm() > 0 && d.dot(forward) < -ext) return;
+    if (dist <= ext + 2 * resolution()) {
+      out.push_back(&p);
+      return;
+    }
+    const Eigen::Vector2d side = Eigen::Vector2d(-d.y(), d.x()) / dist * ext;
+    for (const Eigen::Vector2d& q : {p.centre, Eigen::Vector2d(p.centre + side), Eigen::Vector2d(p.centre - side)}) {
+      const Eigen::Vector2d dq = q - o;
+      const double n = dq.norm();
+      const double t = castRay(o.x(), o.y(), std::atan2(dq.y(), dq.x()), n + 1.0);
+      if (t >= n - ext - 2 * resolution()) {
+        out.push_back(&p);
+        return;
+      }
+    }
+  };
+  for (const auto& p : landmark_prims_) consider(p);
+  if (extra) {
+    for (const auto& p : *extra) consider(p);
+  }
+  return out;
+}
+
 RayHit World::castRay2d(double x, double y, double z, double angle, double max_range,
                         const std::vector<Primitive>* extra) const {
   std::vector<const Primitive*> prims;

@@ -34,7 +34,7 @@ double remission(Material m) {
     case Material::FLOOR: return 0.30;
     case Material::DOOR: return 0.25;
     case Material::DOOR_FRAME: return 0.60;
-    case Material::DOOR_KNOB: return 0.80;
+    case Material::DOOR_KNOB: return 0.70;
     case Material::EXTINGUISHER: return 0.35;
     case Material::HOSE: return 0.05;
     case Material::BIN: return 0.35;

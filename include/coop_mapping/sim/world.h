@@ -217,6 +217,17 @@ class World {
   /// `dir` need not be unit; range is in metres along it.
   RayHit castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
                    const std::vector<Primitive>* extra = nullptr) const;
+  /// @brief Fast path for many rays: castRay3d against a precollected primitive list
+  /// (e.g. visiblePrimitives()); `unit_dir` must be normalised.
+  RayHit castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir,
+                   double max_range, const std::vector<const Primitive*>& prims) const;
+  /// @brief Landmark primitives and `extra` that a sensor at `origin` can see: within
+  /// max_range, in the half space (p - origin) . forward >= -extent (forward = 0: all
+  /// directions), and not hidden behind walls (2D line of sight to the centre or a side).
+  std::vector<const Primitive*> visiblePrimitives(const Eigen::Vector3d& origin,
+                                                  const Eigen::Vector2d& forward,
+                                                  double max_range,
+                                                  const std::vector<Primitive>* extra) const;
 
   /// @brief Landmarks with their 3D geometry (ground truth). Ids are indices.
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
