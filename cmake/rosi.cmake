@@ -17,3 +17,26 @@ endforeach()
 coop_bench(rosi
   SOURCES bench/bench_rosi.cpp
   LIBS coop_rosi)
+
+# ROS glue and the node.
+coop_library(coop_ros_rosi ROS
+  SOURCES src/ros/rosi_conversions.cpp src/ros/rosi_capture.cpp
+  LIBS coop_rosi coop_ros_common coop_common)
+
+coop_node(rosi_capture
+  SOURCES src/nodes/rosi_capture_node.cpp
+  LIBS coop_ros_rosi)
+
+if(CATKIN_ENABLE_TESTING)
+  coop_node(rosi_test_scanner
+    SOURCES test/integration/rosi_test_scanner.cpp
+    LIBS coop_rosi coop_ros_common)
+endif()
+
+coop_rostest_gtest(test_rosi_capture
+  TEST test/integration/rosi_capture.test
+  SOURCES test/integration/rosi_capture_test.cpp
+  LIBS coop_rosi)
+if(TARGET test_rosi_capture)
+  add_dependencies(test_rosi_capture rosi_capture rosi_test_scanner)
+endif()
