@@ -31,3 +31,7 @@ coop_rostest_gtest(test_coordinator_transfer
   TEST test/integration/coordinator_transfer.test
   SOURCES test/integration/coordinator_transfer_test.cpp
   LIBS coop_ros_coordinator)
+
+coop_gtest(test_protocol_faults
+  SOURCES test/unit/test_protocol_faults.cpp
+  LIBS coop_protocol)

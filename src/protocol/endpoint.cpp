@@ -125,6 +125,7 @@ void Endpoint::failAll(const std::string& reason) {
 void Endpoint::onPacket(const Packet& packet, int64_t now) {
   if (packet.sender != cfg_.responder) return;  // only our responder talks to us
   last_heard_ = now;
+  hop_.heard(now);
   const auto base = [this](const StreamKey& k) { return baseOf(k); };
   for (const Frame& f : packet.frames) {
     if (validate(f)) continue;

@@ -198,6 +198,7 @@ void OutboundHop::request(List::iterator it, int64_t now, const BaseFn& base_of,
                           std::vector<Frame>* out) {
   if (it->attempts > 0) ++retried_;
   it->state = State::REQUESTED;
+  it->requested = now;
   it->deadline = now + cfg_.reply_timeout_ns;
   it->in_flight = true;
   out->push_back(header(*it, it->msg.kind == DataKind::POSITION ? Descriptor::REQ_POS_TX
@@ -240,14 +241,15 @@ void OutboundHop::sendData(List::iterator it, int64_t now, const BaseFn& base_of
 void OutboundHop::tick(int64_t now, bool hop_up, const BaseFn& base_of, std::vector<Frame>* out) {
   // 5.2.2: "If there is temporarily no reply from any one of the target destination, it
   // reschedules this request as the newest request it receives and continues with the other
-  // request demands." We add an exponential backoff so a silent destination costs little.
+  // request demands." We add an exponential backoff so a silent destination costs little; a
+  // destination that kept talking lost the frame by chance and gets it again at once.
   for (auto it = in_flight_.begin(); it != in_flight_.end();) {
     auto cur = it++;
     if (cur->deadline > now) continue;
     cur->state = State::QUEUED;
     cur->in_flight = false;
     ++cur->attempts;
-    cur->not_before = now + backoff(cur->attempts);
+    cur->not_before = last_heard_ > cur->requested ? now : now + backoff(cur->attempts);
     queued_.splice(queued_.end(), in_flight_, cur);
     ++rescheduled_;
   }
@@ -280,16 +282,17 @@ OutboundHop::Reply OutboundHop::onReply(const Frame& f, int64_t now, const BaseF
     return Reply::NONE;
   }
   if (f.descriptor == Descriptor::ACKNOWLEDGE) {
-    if (done) *done = std::move(it->msg);
-    erase(it);
+    Message m = take(it);
+    if (done) *done = std::move(m);
     return Reply::ACKED;
   }
   return Reply::NONE;
 }
 
-void OutboundHop::erase(List::iterator it) {
+Message OutboundHop::take(List::iterator it) {
   const StreamKey key = it->msg.key();
   const uint64_t seq = it->msg.sequence;
+  Message m = std::move(it->msg);
   index_.erase(Id{key, seq});
   auto h = held_.find(key);
   if (h != held_.end()) {
@@ -301,6 +304,7 @@ void OutboundHop::erase(List::iterator it) {
   } else {
     queued_.erase(it);
   }
+  return m;
 }
 
 std::vector<Message> OutboundHop::expire(int64_t now, int64_t ttl) {
@@ -309,13 +313,7 @@ std::vector<Message> OutboundHop::expire(int64_t now, int64_t ttl) {
     for (auto it = l->begin(); it != l->end();) {
       auto cur = it++;
       if (now - cur->enqueued <= ttl) continue;
-      gone.push_back(std::move(cur->msg));
-      // erase() needs the key: restore it from the moved-out copy.
-      cur->msg.source = gone.back().source;
-      cur->msg.destination = gone.back().destination;
-      cur->msg.session = gone.back().session;
-      cur->msg.sequence = gone.back().sequence;
-      erase(cur);
+      gone.push_back(take(cur));
     }
   }
   return gone;
@@ -326,6 +324,20 @@ std::vector<Message> OutboundHop::drain() { return expire(INT64_MAX, -1); }
 uint64_t OutboundHop::minHeld(const StreamKey& key, uint64_t fallback) const {
   auto h = held_.find(key);
   return h == held_.end() || h->second.empty() ? fallback : *h->second.begin();
+}
+
+std::string OutboundHop::describe(int64_t now) const {
+  std::string s;
+  for (const List* l : {&in_flight_, &queued_}) {
+    for (const Entry& e : *l) {
+      s += e.msg.source + "->" + e.msg.destination + " #" + std::to_string(e.msg.sequence) +
+           (e.state == State::QUEUED ? " queued" : e.state == State::REQUESTED ? " requested" : " data-sent") +
+           " attempts " + std::to_string(e.attempts) + " deadline " +
+           std::to_string((e.deadline - now) / 1000000) + " ms, not before " +
+           std::to_string((e.not_before - now) / 1000000) + " ms\n";
+    }
+  }
+  return s;
 }
 
 void OutboundHop::pushNotice(Frame notice, int64_t now) {

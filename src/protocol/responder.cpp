@@ -100,6 +100,7 @@ void Responder::onPacket(const Packet& packet, int64_t now) {
   }
   Member& mem = member ? members_[from] : peer_;
   mem.last_seen = now;
+  if (auto h = hops_.find(from); h != hops_.end()) h->second->heard(now);
   if (member && !mem.up) {
     mem.up = true;
     status_changed_ = true;
@@ -167,6 +168,8 @@ void Responder::handleFrame(const Frame& f, const std::string& from, int64_t now
           r.payload = {static_cast<uint8_t>(members_[f.destination].up ? 1 : 0)};
         } else if (isPeerRobot(f.destination)) {
           r.payload = {static_cast<uint8_t>(peer_up_ && peer_robots_[f.destination] ? 1 : 0)};
+        } else if (!cfg_.peer.empty() && !peer_known_) {
+          r.payload = {0};  // perhaps the linked responder's: it will decide
         } else {
           r.payload = {0};
           r.error = "unknown destination '" + f.destination + "' (not a member of " + cfg_.name +
@@ -227,6 +230,7 @@ void Responder::handleFrame(const Frame& f, const std::string& from, int64_t now
 }
 
 void Responder::handlePeerStatus(const Frame& f) {
+  peer_known_ = true;
   for (const auto& [name, up] : decodeMembers(f.payload)) {
     if (isMember(name)) continue;
     auto it = peer_robots_.find(name);
@@ -242,13 +246,15 @@ void Responder::process(Message m, const std::string& from, int64_t now) {
   std::string hop;
   if (isMember(m.destination)) {
     hop = m.destination;
-  } else if (isPeerRobot(m.destination) && from != cfg_.peer) {
+  } else if (from != cfg_.peer && !cfg_.peer.empty() && (isPeerRobot(m.destination) || !peer_known_)) {
+    // Until the linked responder has told us its members, unknown names go to it: it
+    // refuses them itself if they are not its members either.
     hop = cfg_.peer;
   }
   if (hop.empty()) {
     return reject(m,
                   "unknown destination '" + m.destination + "' (not a member of " + cfg_.name +
-                      (cfg_.peer.empty() || from == cfg_.peer ? "" : " or " + cfg_.peer) + ")",
+                      (cfg_.peer.empty() ? "" : " or " + cfg_.peer) + ")",
                   from, now);
   }
   if (m.payload.size() > cfg_.max_message_bytes) {
@@ -365,6 +371,11 @@ void Responder::flush() {
     p.frames.swap(kv.second);
     transport_->send(kv.first, std::move(p));
   }
+}
+
+std::string Responder::describeHop(const std::string& hop, int64_t now) const {
+  auto it = hops_.find(hop);
+  return it == hops_.end() ? std::string() : it->second->describe(now);
 }
 
 std::vector<RobotState> Responder::status() const {

@@ -55,6 +55,8 @@ class Endpoint {
   /// @brief Last time any frame from the responder arrived (0: never).
   int64_t lastHeard() const { return last_heard_; }
   uint64_t duplicates() const { return inbound_.duplicates(); }
+  /// @brief Messages received (acknowledged) but waiting for an earlier one of their stream.
+  size_t buffered() const { return inbound_.buffered(); }
   uint64_t retried() const { return hop_.retried(); }
 
  private:

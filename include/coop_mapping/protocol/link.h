@@ -135,6 +135,9 @@ class OutboundHop {
   /// @brief Handles STR_POS_TX / STR_MAP_TX (sends the data) and ACKNOWLEDGE (done: *done).
   Reply onReply(const Frame& f, int64_t now, const BaseFn& base_of, std::vector<Frame>* out,
                 Message* done);
+  /// @brief Notes that the hop sent us something: a request that timed out while the hop was
+  /// talking was lost by chance and is retried without backoff.
+  void heard(int64_t now) { last_heard_ = now; }
   /// @brief Removes and returns messages held longer than ttl (used while the hop is down).
   std::vector<Message> expire(int64_t now, int64_t ttl);
   /// @brief Removes and returns every held message.
@@ -146,6 +149,9 @@ class OutboundHop {
   void pushNotice(Frame notice, int64_t now);
   void ackNotice(const Frame& ack);
   size_t pendingNotices() const { return notices_.size(); }
+
+  /// @brief One line per held message (state, attempts, deadlines) for diagnosis.
+  std::string describe(int64_t now) const;
 
   uint64_t retried() const { return retried_; }
   uint64_t rescheduled() const { return rescheduled_; }
@@ -160,6 +166,7 @@ class OutboundHop {
     int64_t deadline = 0;
     int64_t not_before = 0;
     int64_t enqueued = 0;
+    int64_t requested = 0;
     bool in_flight = false;
   };
   using List = std::list<Entry>;
@@ -173,7 +180,7 @@ class OutboundHop {
   Frame header(const Entry& e, Descriptor d, const BaseFn& base_of) const;
   void request(List::iterator it, int64_t now, const BaseFn& base_of, std::vector<Frame>* out);
   void sendData(List::iterator it, int64_t now, const BaseFn& base_of, std::vector<Frame>* out);
-  void erase(List::iterator it);
+  Message take(List::iterator it);  ///< removes an entry, returns its message
   int64_t backoff(int attempts) const;
 
   std::string hop_;
@@ -184,6 +191,7 @@ class OutboundHop {
   std::map<Id, List::iterator> index_;
   std::map<StreamKey, std::set<uint64_t>> held_;
   std::map<Id, Notice> notices_;
+  int64_t last_heard_ = INT64_MIN;
   uint64_t retried_ = 0;
   uint64_t rescheduled_ = 0;
   uint64_t frames_sent_ = 0;

@@ -85,6 +85,8 @@ class Responder {
   ResponderMetrics metrics() const;
   const ResponderConfig& config() const { return cfg_; }
   bool peerUp() const { return peer_up_; }
+  /// @brief Held messages of one hop, for diagnosis.
+  std::string describeHop(const std::string& hop, int64_t now) const;
 
  private:
   struct Member {
@@ -117,6 +119,7 @@ class Responder {
   std::map<std::string, bool> peer_robots_;  ///< name -> up (as reported by the peer)
   Member peer_;
   bool peer_up_ = false;
+  bool peer_known_ = false;  ///< the peer has sent its member list
   bool status_changed_ = true;
   std::map<std::string, std::unique_ptr<OutboundHop>> hops_;
   InboundStreams inbound_;
