@@ -1,1 +1,33 @@
-# features: added by its issue (see DESIGN.md). Define targets with the helpers of coop_helpers.cmake.
+# features: stereo feature extraction (thesis 6.1-6.4), visual robot detector (5.3.1), the
+# evaluation of 7.2. ROS-free library coop_features; node stereo_features.
+coop_library(coop_features
+  SOURCES
+    src/features/types.cpp
+    src/features/segmentation.cpp
+    src/features/detection.cpp
+    src/features/classification.cpp
+    src/features/sojka.cpp
+    src/features/meanshift.cpp
+    src/features/extractor.cpp
+    src/features/robot_detector.cpp
+    src/features/synthetic_scene.cpp
+  LIBS ${OpenCV_LIBS})
+
+coop_gtest(test_features_pipeline
+  SOURCES test/unit/test_features_pipeline.cpp
+  LIBS coop_features)
+
+coop_gtest(test_features_segmentation
+  SOURCES test/unit/test_features_segmentation.cpp
+  LIBS coop_features)
+
+coop_gtest(test_features_sojka
+  SOURCES test/unit/test_features_sojka.cpp
+  LIBS coop_features)
+
+coop_gtest(test_features_robot_detector
+  SOURCES test/unit/test_features_robot_detector.cpp
+  LIBS coop_features coop_common)
+if(TARGET test_features_robot_detector)
+  target_compile_definitions(test_features_robot_detector PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,74 @@
+// Stages 1 and 2 of the feature extraction algorithm (thesis 6.4.2, Fig. 6.15a):
+// pre-processing (HSV, grey, Canny edges, gradient), colour segmentation O1(x, y) against
+// the reference HSV of every class, region growing (6.2, Alg. 6.1, iterative), reflection
+// elimination with the gradient image, and post-processing (6.2.2 step 3).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "coop_mapping/features/types.h"
+
+namespace coop_mapping {
+namespace features {
+
+/// Stage-1 images of one camera.
+struct Preprocessed {
+  cv::Mat bgr;   ///< input (CV_8UC3)
+  cv::Mat hsv;   ///< CV_8UC3, OpenCV scale (h in [0,180))
+  cv::Mat gray;  ///< CV_8U
+  cv::Mat channel[3];  ///< B, G, R planes (edges of a colour region are sharpest in one)
+  /// @brief The plane (0-2) or grey (3) image.
+  const cv::Mat& plane(int k) const { return k < 3 ? channel[k] : gray; }
+};
+
+/// @brief Stage 1: HSV and grey images of a BGR image (Fig. 6.16c/6.17c).
+Preprocessed preprocess(const cv::Mat& bgr);
+
+/// @brief Canny edge image (Fig. 6.16b) of `roi` of the grey image (CV_8U, 255 = edge).
+cv::Mat cannyEdges(const cv::Mat& gray, const cv::Rect& roi, double low, double high);
+
+/// @brief Gradient image (6.4.2 stage 1) of `roi`: Sobel magnitude in grey levels per pixel
+/// (CV_32F); for a colour image the largest of its planes' magnitudes.
+cv::Mat gradientMagnitude(const cv::Mat& img, const cv::Rect& roi);
+
+/// @brief Circular hue distance on OpenCV's [0, 180) scale.
+double hueDistance(double h1, double h2);
+
+/// @brief True when the HSV pixel matches the reference within its tolerances (O1 test).
+bool matchesColour(const cv::Vec3b& hsv, const HsvReference& ref);
+
+/// @brief Colour segmentation O1 (6.4.2): CV_8U label image, value k+1 where the pixel
+/// matches classes[k] (first match wins), 0 elsewhere.
+cv::Mat colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes);
+
+/// @brief Region growing (6.2.2, Alg. 6.1) on O1: seeds in raster order, 8-connected
+/// growth to pixels of the same class whose HSV distance to the current pixel is below
+/// epsilon. Iterative (explicit stack), never recursive. `labels` (CV_32S, -1 = none)
+/// receives the region index of every pixel.
+std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
+                                cv::Mat* labels);
+
+/// @brief Reflection elimination (6.4.2): a specular reflection splits a surface or
+/// punches holes into it with soft borders. Pixels next to a region with low gradient
+/// magnitude and reflection-like colour (class hue at lower saturation, or near white) are
+/// added to it; same-class regions joined that way are merged. Returns the new regions and
+/// updates `labels`.
+std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
+                                         const Preprocessed& pre,
+                                         const std::vector<ClassPrior>& classes,
+                                         const FeatureConfig& cfg, cv::Mat* labels);
+
+/// @brief Post-processing (6.2.2 step 3): regions smaller than min_region_pixels are merged
+/// into a same-class region within merge_gap pixels, or rejected.
+std::vector<Region> postProcessRegions(const std::vector<Region>& regions,
+                                       const FeatureConfig& cfg);
+
+/// @brief Stage 2 in full: O1, region growing, reflection elimination, post-processing.
+std::vector<Region> segmentRegions(const Preprocessed& pre, const FeatureConfig& cfg);
+
+/// @brief Recomputes bbox, centroid and pixel count of a region from its points.
+void updateRegionStats(Region* r);
+
+}  // namespace features
+}  // namespace coop_mapping

@@ -1,0 +1,226 @@
+#include "coop_mapping/features/classification.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "coop_mapping/features/detection.h"
+#include "coop_mapping/features/sojka.h"
+
+namespace coop_mapping {
+namespace features {
+
+namespace {
+
+bool clippedX(const Hypothesis& h) { return h.clipped_left || h.clipped_right; }
+bool clippedY(const Hypothesis& h) { return h.clipped_top || h.clipped_bottom; }
+
+/// Disparity of a pair from the borders that neither image cuts (frame lines where found).
+bool borderDisparity(const Hypothesis& l, const Hypothesis& r, double* dl, double* dr) {
+  bool ok = false;
+  *dl = *dr = std::nan("");
+  if (!l.clipped_left && !r.clipped_left) {
+    *dl = l.x0() - r.x0();
+    ok = true;
+  }
+  if (!l.clipped_right && !r.clipped_right) {
+    *dr = l.x1() - r.x1();
+    ok = true;
+  }
+  return ok;
+}
+
+}  // namespace
+
+std::vector<Correspondence> matchHypotheses(const std::vector<Hypothesis>& left,
+                                            const std::vector<Hypothesis>& right,
+                                            const StereoCamera& cam, const FeatureConfig& cfg) {
+  const double d_min = cam.fx * cam.baseline / cfg.max_range;
+  const double d_max = cam.fx * cam.baseline / cfg.min_range;
+  std::vector<Correspondence> cands;
+  for (size_t i = 0; i < left.size(); ++i) {
+    const Hypothesis& l = left[i];
+    for (size_t j = 0; j < right.size(); ++j) {
+      const Hypothesis& r = right[j];
+      if (l.region.class_index != r.region.class_index) continue;
+      // Epipolar constraint (rectified: same rows) on the borders both images see.
+      double dy = 1e9;
+      if (!clippedY(l) && !clippedY(r)) dy = std::fabs(l.region.centroid.y - r.region.centroid.y);
+      if (!l.clipped_top && !r.clipped_top) dy = std::min(dy, std::fabs(l.y0() - r.y0()));
+      if (!l.clipped_bottom && !r.clipped_bottom) dy = std::min(dy, std::fabs(l.y1() - r.y1()));
+      if (dy > cfg.epipolar_tolerance) continue;
+      double dl, dr, d;
+      if (borderDisparity(l, r, &dl, &dr)) {
+        d = std::isfinite(dl) ? dl : dr;
+        if (std::isfinite(dl) && std::isfinite(dr)) d = 0.5 * (dl + dr);
+      } else {
+        d = l.region.centroid.x - r.region.centroid.x;
+      }
+      if (d < d_min - 2 || d > d_max + 2) continue;
+      double dh = 0;
+      if (!clippedY(l) && !clippedY(r)) {
+        const double hl = l.y1() - l.y0(), hr = r.y1() - r.y0();
+        dh = std::fabs(hl - hr);
+        if (dh > 0.2 * std::max(hl, hr) + 3) continue;
+      }
+      const double np = std::fabs(l.region.pixels - r.region.pixels) /
+                        std::max(1.0, double(std::max(l.region.pixels, r.region.pixels)));
+      cands.push_back({static_cast<int>(i), static_cast<int>(j), dy + 0.5 * dh + 5.0 * np});
+    }
+  }
+  std::sort(cands.begin(), cands.end(),
+            [](const Correspondence& a, const Correspondence& b) { return a.cost < b.cost; });
+  std::vector<bool> used_l(left.size(), false), used_r(right.size(), false);
+  std::vector<Correspondence> out;
+  for (const Correspondence& c : cands) {
+    if (used_l[c.left] || used_r[c.right]) continue;
+    used_l[c.left] = used_r[c.right] = true;
+    out.push_back(c);
+  }
+  return out;
+}
+
+double visibility(double range, double visible_fraction, double reference_range) {
+  const double near = range <= reference_range ? 1.0 : reference_range / range;
+  return near * std::max(0.0, std::min(1.0, visible_fraction));
+}
+
+Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCamera& cam,
+                       const FeatureConfig& cfg, StereoFeature* out) {
+  const ClassPrior& prior = cfg.classes[l.region.class_index];
+  out->class_index = l.region.class_index;
+  out->cls = prior.cls;
+  out->left = l;
+  out->right = r;
+  // Stage-3 filter: the filled-pixel ratio of the region.
+  if (std::min(l.region.fill_ratio(), r.region.fill_ratio()) < prior.min_fill_ratio)
+    return Rejection::FILL_RATIO;
+  // Fig. 6.15b step 2: pixel ratio of the two views.
+  const double nl = l.region.pixels + l.region.reflection_pixels;
+  const double nr = r.region.pixels + r.region.reflection_pixels;
+  if (std::min(nl, nr) / std::max(nl, nr) < cfg.min_pixel_ratio) return Rejection::PIXEL_RATIO;
+  // Step 3: depth and dimension.
+  double dl, dr;
+  const bool borders = borderDisparity(l, r, &dl, &dr);
+  double d;
+  if (borders) {
+    d = std::isfinite(dl) && std::isfinite(dr) ? 0.5 * (dl + dr) : std::isfinite(dl) ? dl : dr;
+  } else {
+    d = l.region.centroid.x - r.region.centroid.x;
+  }
+  if (!(d > 0)) return Rejection::OUT_OF_RANGE;
+  const double z = cam.depth(d);
+  if (z < cfg.min_range || z > cfg.max_range) return Rejection::OUT_OF_RANGE;
+  const double ymid = 0.5 * (l.y0() + l.y1());
+  double width;
+  if (std::isfinite(dl) && std::isfinite(dr) && dl > 0 && dr > 0) {
+    // Both vertical borders seen: the width is the 3D distance of the two borders (handles
+    // doors seen at an angle on a side wall).
+    width = (cam.triangulate(l.x0(), ymid, dl) - cam.triangulate(l.x1(), ymid, dr)).norm();
+  } else {
+    width = std::max(l.x1() - l.x0(), r.x1() - r.x0()) * z / cam.fx;
+  }
+  const double height = std::max(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy;
+  out->disparity = d;
+  out->width = width;
+  out->height = height;
+  const double fw = width / prior.width, fh = height / prior.height;
+  const bool cut_w = clippedX(l) || clippedX(r), cut_h = clippedY(l) || clippedY(r);
+  const double tol = prior.size_tolerance;
+  if (fw > 1 + tol || fh > 1 + tol) return Rejection::WRONG_SIZE;
+  if ((!cut_w && fw < 1 - tol) || (!cut_h && fh < 1 - tol)) return Rejection::WRONG_SIZE;
+  const double vis_w = cut_w ? std::min(1.0, fw) : 1.0, vis_h = cut_h ? std::min(1.0, fh) : 1.0;
+  out->visible_fraction = std::min(vis_w, vis_h);
+  // "At least three quarters of the feature appear in both cameras" (6.4.2).
+  if (vis_w < cfg.min_visible_fraction || vis_h < cfg.min_visible_fraction)
+    return Rejection::NOT_VISIBLE_ENOUGH;
+  // Class-specific structure (Fig. 6.13b / 6.14b).
+  if (prior.needs_frame) {
+    // Door frame: left, right and top border lines, each with the frame's outer edge.
+    auto ok = [](bool clipped, const FrameLine& f) { return clipped || (f.found && f.outer); };
+    if (!ok(l.clipped_left, l.left) || !ok(l.clipped_right, l.right) || !ok(l.clipped_top, l.top))
+      return Rejection::NO_FRAME;
+  }
+  if (prior.needs_knob && !(l.has_knob || r.has_knob)) return Rejection::NO_KNOB;
+  if (prior.needs_cylinder && std::max(l.cylinder_score, r.cylinder_score) < cfg.cylinder_min_score)
+    return Rejection::NOT_CYLINDER;
+  const double u = 0.5 * (l.x0() + l.x1());
+  out->point = cam.triangulate(u, ymid, d);
+  out->covariance = cam.covariance(u, ymid, d, cfg.pixel_sigma, cfg.disparity_sigma);
+  out->visibility = visibility(out->point.norm(), out->visible_fraction,
+                               cfg.visibility_reference_range);
+  return Rejection::NONE;
+}
+
+namespace {
+
+/// One upper corner of a door in one image: Sojka in the ROI around the frame-line
+/// intersection, refined by intersecting the subpixel border lines.
+bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pre,
+                   const FeatureConfig& cfg, cv::Point2d* out, double* response) {
+  if (left_corner ? (h.clipped_left || !h.left.found) : (h.clipped_right || !h.right.found))
+    return false;
+  if (h.clipped_top || !h.top.found) return false;
+  const double px = left_corner ? h.x0() : h.x1(), py = h.y0();
+  const int r = cfg.corner_roi;
+  const cv::Rect roi(static_cast<int>(std::lround(px)) - r, static_cast<int>(std::lround(py)) - r,
+                     2 * r + 1, 2 * r + 1);
+  SojkaParams sp;
+  sp.radius = cfg.sojka_radius;
+  sp.min_gradient = cfg.sojka_min_gradient;
+  sp.min_apparency = cfg.sojka_min_apparency;
+  sp.min_angle_dev = cfg.sojka_min_angle_dev;
+  const cv::Mat& img = pre.plane(h.edge_plane);
+  const std::vector<SojkaCorner> corners = detectSojkaCorners(img, roi, sp);
+  // Strongest corner near the predicted intersection.
+  const SojkaCorner* best = nullptr;
+  for (const SojkaCorner& c : corners) {
+    if (std::hypot(c.position.x - px, c.position.y - py) > 0.6 * r) continue;
+    if (!best || c.response > best->response) best = &c;
+  }
+  if (!best) return false;
+  *out = best->position;
+  *response = best->response;
+  // Subpixel refinement: intersection of the vertical border line and the top border line,
+  // each fitted to subpixel edge points near the corner.
+  const int len_v = std::max(6, std::min(40, static_cast<int>(0.3 * (h.y1() - h.y0()))));
+  const int len_h = std::max(6, std::min(40, static_cast<int>(0.3 * (h.x1() - h.x0()))));
+  const int y_from = static_cast<int>(std::ceil(py)) + 3;
+  double a1, b1, a2, b2;
+  const int dir = left_corner ? +1 : -1;
+  const int x_from = static_cast<int>(std::lround(px)) + dir * 3;
+  if (!fitBorderLine(img, true, px, dir, y_from, y_from + len_v, &a1, &b1)) return true;
+  if (!fitBorderLine(img, false, py, +1, x_from, x_from + dir * len_h, &a2, &b2)) return true;
+  const double den = 1 - b1 * b2;
+  if (std::fabs(den) < 1e-6) return true;
+  const double x = (a1 + b1 * a2) / den, y = a2 + b2 * x;
+  if (std::hypot(x - out->x, y - out->y) <= 1.5) *out = cv::Point2d(x, y);
+  return true;
+}
+
+}  // namespace
+
+std::vector<Corner> doorCorners(const StereoFeature& f, const Preprocessed& left,
+                                const Preprocessed& right, const StereoCamera& cam,
+                                const FeatureConfig& cfg) {
+  std::vector<Corner> out;
+  for (bool lc : {true, false}) {
+    Corner c;
+    double rl = 0, rr = 0;
+    if (!cornerInImage(f.left, lc, left, cfg, &c.left, &rl)) continue;
+    if (!cornerInImage(f.right, lc, right, cfg, &c.right, &rr)) continue;
+    // Stereo correspondence of the corner: same row, disparity consistent with the feature.
+    if (std::fabs(c.left.y - c.right.y) > 1.5) continue;
+    c.disparity = c.left.x - c.right.x;
+    if (!(c.disparity > 0) || std::fabs(c.disparity - f.disparity) > std::max(3.0, 0.3 * f.disparity))
+      continue;
+    const double v = 0.5 * (c.left.y + c.right.y);
+    c.response = std::min(rl, rr);
+    c.point = cam.triangulate(c.left.x, v, c.disparity);
+    c.covariance = cam.covariance(c.left.x, v, c.disparity, cfg.pixel_sigma, cfg.disparity_sigma);
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace features
+}  // namespace coop_mapping

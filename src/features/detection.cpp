@@ -1,0 +1,270 @@
+#include "coop_mapping/features/detection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace coop_mapping {
+namespace features {
+
+namespace {
+
+inline double pixelAt(const cv::Mat& gray, int line, int t, bool horizontal_edge) {
+  // Vertical edge: `line` is a row, t runs along x. Horizontal edge: `line` is a column.
+  return horizontal_edge ? gray.at<uint8_t>(t, line) : gray.at<uint8_t>(line, t);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+cv::Mat regionMask(const Region& r) {
+  cv::Mat m = cv::Mat::zeros(r.bbox.size(), CV_8U);
+  for (const cv::Point& p : r.points) m.at<uint8_t>(p.y - r.bbox.y, p.x - r.bbox.x) = 255;
+  return m;
+}
+
+/// Coverage of edge pixels (+-1 px) along column (vertical) or row `c` of the ROI edge image.
+int edgeCount(const cv::Mat& edges, bool vertical, int c) {
+  const int n = vertical ? edges.rows : edges.cols;
+  const int extent = vertical ? edges.cols : edges.rows;
+  int count = 0;
+  for (int t = 0; t < n; ++t) {
+    bool e = false;
+    for (int k = -1; k <= 1 && !e; ++k) {
+      const int cc = c + k;
+      if (cc < 0 || cc >= extent) continue;
+      e = vertical ? edges.at<uint8_t>(t, cc) != 0 : edges.at<uint8_t>(cc, t) != 0;
+    }
+    count += e;
+  }
+  return count;
+}
+
+/// Frame lines next to one border of the region (6.4.2 stage 3): the inner line is the
+/// edge within 2 px of the region border (the leaf border, placed to subpixel precision);
+/// the outer line a parallel edge further out (the frame's outer edge against the wall).
+FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int plane,
+                        const FeatureConfig& cfg) {
+  // side: 0 left, 1 right, 2 top, 3 bottom.
+  FrameLine line;
+  const cv::Rect& b = r.bbox;
+  const bool vertical = side < 2;
+  const int search = static_cast<int>(std::max(cfg.frame_search, 0.15 * (vertical ? b.width : b.height)));
+  const int border = side == 0 ? b.x : side == 1 ? b.x + b.width - 1 : side == 2 ? b.y : b.y + b.height - 1;
+  const int out_dir = (side == 0 || side == 2) ? -1 : +1;
+  const int lo = std::min(border + out_dir * search, border - out_dir * 2);
+  const int hi = std::max(border + out_dir * search, border - out_dir * 2);
+  const int len_lo = vertical ? b.y + b.height / 10 : b.x + b.width / 10;
+  const int len_hi = vertical ? b.y + b.height - 1 - b.height / 10 : b.x + b.width - 1 - b.width / 10;
+  const cv::Mat& img = pre.plane(plane);
+  const int extent = vertical ? img.cols : img.rows;
+  if (len_hi <= len_lo) return line;
+  const int lo_c = std::max(1, lo), hi_c = std::min(extent - 2, hi);
+  if (hi_c <= lo_c) return line;
+  const cv::Rect roi = vertical ? cv::Rect(lo_c - 1, len_lo, hi_c - lo_c + 3, len_hi - len_lo + 1)
+                                : cv::Rect(len_lo, lo_c - 1, len_hi - len_lo + 1, hi_c - lo_c + 3);
+  const cv::Mat edges = cannyEdges(img, roi, cfg.canny_low, cfg.canny_high);
+  const int n = len_hi - len_lo + 1;
+  // Inner line: best coverage within +-2 px of the border, ties to the nearest.
+  int best = -1, best_count = 0;
+  for (int c = std::max(lo_c, border - 2); c <= std::min(hi_c, border + 2); ++c) {
+    const int count = edgeCount(edges, vertical, c - (lo_c - 1));
+    if (count > best_count ||
+        (count == best_count && best >= 0 && std::abs(c - border) < std::abs(best - border))) {
+      best_count = count;
+      best = c;
+    }
+  }
+  line.coverage = static_cast<double>(best_count) / n;
+  if (best < 0 || line.coverage < cfg.frame_min_coverage) return line;
+  // Subpixel position of the region border: median over the line.
+  std::vector<double> pos;
+  for (int t = len_lo; t <= len_hi; ++t) {
+    const double e = subpixelEdge(img, t, best, -out_dir, !vertical);
+    if (std::isfinite(e) && std::fabs(e - best) < 2.5) pos.push_back(e);
+  }
+  line.position = pos.size() < static_cast<size_t>(n) / 3 + 1 ? best + 0.5 * out_dir : median(pos);
+  line.found = true;
+  // Outer line: the strongest parallel edge at least 2 px beyond the inner one.
+  int ob = -1, ob_count = 0;
+  for (int k = 2; k <= search; ++k) {
+    const int c = best + out_dir * k;
+    if (c < lo_c || c > hi_c) break;
+    const int count = edgeCount(edges, vertical, c - (lo_c - 1));
+    if (count > ob_count) {
+      ob_count = count;
+      ob = c;
+    }
+  }
+  if (ob >= 0 && static_cast<double>(ob_count) / n >= cfg.frame_min_coverage) {
+    line.outer = true;
+    line.outer_position = ob;
+  }
+  return line;
+}
+
+/// Plane (B, G, R or grey) with the largest contrast between the region and a ring around it.
+int bestPlane(const Preprocessed& pre, const Region& r) {
+  const cv::Rect img(0, 0, pre.gray.cols, pre.gray.rows);
+  const cv::Rect ring = cv::Rect(r.bbox.x - 3, r.bbox.y - 3, r.bbox.width + 6, r.bbox.height + 6) & img;
+  double in[4] = {0, 0, 0, 0}, out[4] = {0, 0, 0, 0};
+  int nin = 0, nout = 0;
+  const size_t step = std::max<size_t>(1, r.points.size() / 400);
+  for (size_t i = 0; i < r.points.size(); i += step) {
+    const cv::Point& p = r.points[i];
+    for (int k = 0; k < 4; ++k) in[k] += pre.plane(k).at<uint8_t>(p.y, p.x);
+    ++nin;
+  }
+  auto sample = [&](int x, int y) {
+    if (!img.contains(cv::Point(x, y)) || r.bbox.contains(cv::Point(x, y))) return;
+    for (int k = 0; k < 4; ++k) out[k] += pre.plane(k).at<uint8_t>(y, x);
+    ++nout;
+  };
+  for (int x = ring.x; x < ring.x + ring.width; ++x) {
+    sample(x, ring.y);
+    sample(x, ring.y + ring.height - 1);
+  }
+  for (int y = ring.y; y < ring.y + ring.height; ++y) {
+    sample(ring.x, y);
+    sample(ring.x + ring.width - 1, y);
+  }
+  if (nin == 0 || nout == 0) return 3;
+  int best = 3;
+  double best_c = -1;
+  for (int k = 0; k < 4; ++k) {
+    const double c = std::fabs(in[k] / nin - out[k] / nout);
+    if (c > best_c) {
+      best_c = c;
+      best = k;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+double subpixelEdge(const cv::Mat& gray, int line, double coarse, int inside_dir,
+                    bool horizontal_edge) {
+  const int c0 = static_cast<int>(std::lround(coarse));
+  const int extent = horizontal_edge ? gray.rows : gray.cols;
+  const int lines = horizontal_edge ? gray.cols : gray.rows;
+  if (line < 0 || line >= lines || c0 - 3 < 0 || c0 + 3 >= extent)
+    return std::numeric_limits<double>::quiet_NaN();
+  const double out = pixelAt(gray, line, c0 - 3 * inside_dir, horizontal_edge);
+  const double in = pixelAt(gray, line, c0 + 3 * inside_dir, horizontal_edge);
+  if (std::fabs(in - out) < 15) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0;
+  for (int t = c0 - 2; t <= c0 + 2; ++t) {
+    const double cov = (pixelAt(gray, line, t, horizontal_edge) - out) / (in - out);
+    sum += std::min(1.0, std::max(0.0, cov));
+  }
+  // Window [c0-2, c0+2]: the inside covers `sum` pixels of it, from the inside end.
+  return inside_dir > 0 ? (c0 + 2) + 0.5 - sum : (c0 - 2) - 0.5 + sum;
+}
+
+bool fitBorderLine(const cv::Mat& gray, bool vertical, double coarse, int inside_dir, int from,
+                   int to, double* a, double* b) {
+  std::vector<cv::Point2d> pts;  // (t along the border, position)
+  for (int t = std::min(from, to); t <= std::max(from, to); ++t) {
+    const double e = subpixelEdge(gray, t, coarse, inside_dir, !vertical);
+    if (std::isfinite(e) && std::fabs(e - coarse) < 3.0) pts.emplace_back(t, e);
+  }
+  auto fit = [&](const std::vector<cv::Point2d>& p, double* fa, double* fb) {
+    double st = 0, se = 0, stt = 0, ste = 0;
+    for (const auto& q : p) {
+      st += q.x;
+      se += q.y;
+      stt += q.x * q.x;
+      ste += q.x * q.y;
+    }
+    const double n = static_cast<double>(p.size());
+    const double den = n * stt - st * st;
+    if (std::fabs(den) < 1e-9) {
+      *fb = 0;
+      *fa = se / n;
+    } else {
+      *fb = (n * ste - st * se) / den;
+      *fa = (se - *fb * st) / n;
+    }
+  };
+  if (pts.size() < 3) return false;
+  fit(pts, a, b);
+  // One robust pass: drop points more than 0.5 px off the line.
+  std::vector<cv::Point2d> in;
+  for (const auto& q : pts)
+    if (std::fabs(q.y - (*a + *b * q.x)) < 0.5) in.push_back(q);
+  if (in.size() >= 3 && in.size() < pts.size()) fit(in, a, b);
+  return true;
+}
+
+std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vector<Region>& regions,
+                                       const FeatureConfig& cfg) {
+  std::vector<Hypothesis> out;
+  out.reserve(regions.size());
+  const int W = pre.gray.cols, H = pre.gray.rows;
+  for (const Region& r : regions) {
+    Hypothesis h;
+    h.region = r;
+    const cv::Rect& b = r.bbox;
+    h.clipped_left = b.x <= 1;
+    h.clipped_top = b.y <= 1;
+    h.clipped_right = b.x + b.width >= W - 1;
+    h.clipped_bottom = b.y + b.height >= H - 1;
+    const ClassPrior& prior = cfg.classes[r.class_index];
+    h.edge_plane = bestPlane(pre, r);
+    // Border adaptation with the edge image (6.4.2 stage 3): all four borders are placed on
+    // the edge image when they are not cut by the image border; doors need left, right, top.
+    if (!h.clipped_left) h.left = findFrameLine(pre, r, 0, h.edge_plane, cfg);
+    if (!h.clipped_right) h.right = findFrameLine(pre, r, 1, h.edge_plane, cfg);
+    if (!h.clipped_top) h.top = findFrameLine(pre, r, 2, h.edge_plane, cfg);
+    if (!h.clipped_bottom) h.bottom = findFrameLine(pre, r, 3, h.edge_plane, cfg);
+    const cv::Mat mask = regionMask(r);
+    if (prior.needs_knob || prior.needs_frame) {
+      // Knob: a hole of the region that does not touch its box, small, on the side at
+      // about mid height (Fig. 6.13b texture).
+      cv::Mat holes = (mask == 0), lab, stats, cents;
+      const int n = cv::connectedComponentsWithStats(holes, lab, stats, cents, 8, CV_32S);
+      for (int k = 1; k < n; ++k) {
+        const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
+        const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), hh = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+        const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+        if (x == 0 || y == 0 || x + w >= b.width || y + hh >= b.height) continue;
+        if (area < 2 || area > 0.02 * b.area()) continue;
+        const double cx = cents.at<double>(k, 0) / b.width, cy = cents.at<double>(k, 1) / b.height;
+        if ((cx < 0.35 || cx > 0.65) && cy > 0.3 && cy < 0.75) h.has_knob = true;
+      }
+    }
+    if (prior.needs_cylinder) {
+      // Upright cylinder: the silhouette width is the same on every row between the
+      // elliptic caps (ellipse/line approximation of 6.4.2).
+      std::vector<double> widths;
+      const int skip = std::max(1, b.height / 12);
+      for (int y = skip; y < b.height - skip; ++y) {
+        const uint8_t* row = mask.ptr<uint8_t>(y);
+        int x0 = -1, x1 = -1;
+        for (int x = 0; x < b.width; ++x)
+          if (row[x]) {
+            if (x0 < 0) x0 = x;
+            x1 = x;
+          }
+        if (x0 >= 0) widths.push_back(x1 - x0 + 1);
+      }
+      if (!widths.empty()) {
+        const double m = median(widths);
+        int good = 0;
+        for (double w : widths) good += std::fabs(w - m) <= std::max(1.0, 0.2 * m);
+        h.cylinder_score = static_cast<double>(good) / (b.height - 2 * skip);
+      }
+    }
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
+}  // namespace features
+}  // namespace coop_mapping

@@ -1,0 +1,225 @@
+#include "coop_mapping/features/sojka.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace coop_mapping {
+namespace features {
+
+namespace {
+inline double angleDiff(double a, double b) {
+  double d = a - b;
+  while (d > M_PI) d -= 2 * M_PI;
+  while (d < -M_PI) d += 2 * M_PI;
+  return d;
+}
+
+/// Weighted total-least-squares line through points; returns centroid and direction.
+bool fitLine(const std::vector<cv::Point3d>& pts, cv::Point2d* c, cv::Point2d* dir) {
+  double sw = 0, sx = 0, sy = 0;
+  for (const auto& p : pts) {
+    sw += p.z;
+    sx += p.z * p.x;
+    sy += p.z * p.y;
+  }
+  if (pts.size() < 3 || sw <= 0) return false;
+  const double mx = sx / sw, my = sy / sw;
+  double cxx = 0, cxy = 0, cyy = 0;
+  for (const auto& p : pts) {
+    cxx += p.z * (p.x - mx) * (p.x - mx);
+    cxy += p.z * (p.x - mx) * (p.y - my);
+    cyy += p.z * (p.y - my) * (p.y - my);
+  }
+  const double th = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+  *c = cv::Point2d(mx, my);
+  *dir = cv::Point2d(std::cos(th), std::sin(th));
+  return true;
+}
+
+void refineCorner(const cv::Mat& b, const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& mag,
+                  const cv::Mat& phi, int qx, int qy, int R, const SojkaParams& p,
+                  SojkaCorner* sc, int ox, int oy) {
+  const int R2 = R + 1;
+  if (qx - R2 < 0 || qy - R2 < 0 || qx + R2 >= b.cols || qy + R2 >= b.rows) return;
+  double bmin = 1e9, bmax = -1e9;
+  for (int dy = -R2; dy <= R2; ++dy)
+    for (int dx = -R2; dx <= R2; ++dx) {
+      const double v = b.at<float>(qy + dy, qx + dx);
+      bmin = std::min(bmin, v);
+      bmax = std::max(bmax, v);
+    }
+  const double mid = 0.5 * (bmin + bmax);
+  std::vector<cv::Point3d> arm[2];
+  for (int dy = -R2; dy <= R2; ++dy)
+    for (int dx = -R2; dx <= R2; ++dx) {
+      const double dist = std::hypot(dx, dy);
+      if (dist > R2 + 0.01 || dist < 1.5) continue;
+      const int xx = qx + dx, yy = qy + dy;
+      const double g = mag.at<float>(yy, xx);
+      if (g < p.min_gradient) continue;
+      const double nx = gx.at<float>(yy, xx) / g, ny = gy.at<float>(yy, xx) / g;
+      const double shift = (mid - b.at<float>(yy, xx)) / g;
+      if (std::fabs(shift) > 1.5) continue;
+      const double px = xx + nx * shift, py = yy + ny * shift;
+      // Belongs to an arm through (near) Q: the arm's tangent passes close to Q.
+      const double d_tan = nx * (px - qx) + ny * (py - qy);
+      if (std::fabs(d_tan) > 1.5) continue;
+      const double d = angleDiff(phi.at<float>(yy, xx), sc->direction);
+      if (std::fabs(d) < 0.1) continue;  // ambiguous: between the arms
+      arm[d > 0 ? 1 : 0].emplace_back(px, py, g);
+    }
+  cv::Point2d c1, d1, c2, d2;
+  if (!fitLine(arm[0], &c1, &d1) || !fitLine(arm[1], &c2, &d2)) return;
+  const double den = d1.x * d2.y - d1.y * d2.x;
+  if (std::fabs(den) < 0.2) return;  // nearly parallel arms
+  const double t = ((c2.x - c1.x) * d2.y - (c2.y - c1.y) * d2.x) / den;
+  const cv::Point2d q(c1.x + t * d1.x, c1.y + t * d1.y);
+  if (std::hypot(q.x - qx, q.y - qy) > 2.0) return;
+  sc->position = cv::Point2d(q.x + ox, q.y + oy);
+  // Angle between the arms, measured on the side of the corner's interior: the arms point
+  // away from the corner towards their centroids.
+  cv::Point2d a1 = c1 - q, a2 = c2 - q;
+  const double n1 = std::hypot(a1.x, a1.y), n2 = std::hypot(a2.x, a2.y);
+  if (n1 > 1e-6 && n2 > 1e-6) sc->angle = std::acos(std::max(-1.0, std::min(1.0, (a1.x * a2.x + a1.y * a2.y) / (n1 * n2))));
+}
+
+}  // namespace
+
+std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect& roi_in,
+                                            const SojkaParams& p) {
+  std::vector<SojkaCorner> out;
+  const cv::Rect image(0, 0, gray.cols, gray.rows);
+  const cv::Rect roi = roi_in & image;
+  if (roi.area() == 0) return out;
+  const int R = std::max(2, p.radius);
+  const int pad = R + 3;
+  const cv::Rect big = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad,
+                                roi.height + 2 * pad) & image;
+  cv::Mat b, gx, gy;
+  gray(big).convertTo(b, CV_32F);
+  if (p.smoothing > 0) cv::GaussianBlur(b, b, cv::Size(0, 0), p.smoothing);
+  // Sobel / 8 = brightness change per pixel.
+  cv::Sobel(b, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(b, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  cv::Mat mag, phi;
+  cv::cartToPolar(gx, gy, mag, phi);  // phi in [0, 2pi)
+
+  // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2).
+  struct Off { int dx, dy; double dist, wr; };
+  std::vector<Off> offs;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx) {
+      const double d = std::hypot(dx, dy);
+      if ((dx == 0 && dy == 0) || d > R + 0.01) continue;
+      offs.push_back({dx, dy, d, std::exp(-d * d / (0.5 * R * R))});
+    }
+
+  const int rx0 = roi.x - big.x, ry0 = roi.y - big.y;
+  cv::Mat corr(roi.size(), CV_32F, cv::Scalar(0));
+  cv::Mat appar(roi.size(), CV_32F, cv::Scalar(0));
+  cv::Mat angle(roi.size(), CV_32F, cv::Scalar(0));
+  cv::Mat mean_dir(roi.size(), CV_32F, cv::Scalar(0));
+  std::vector<double> wbuf(offs.size()), pbuf(offs.size());
+  for (int y = 0; y < roi.height; ++y) {
+    for (int x = 0; x < roi.width; ++x) {
+      const int qx = x + rx0, qy = y + ry0;
+      const double gq = mag.at<float>(qy, qx);
+      if (gq < p.min_gradient) continue;
+      if (qx - R < 0 || qy - R < 0 || qx + R >= big.width || qy + R >= big.height) continue;
+      const double bq = b.at<float>(qy, qx);
+      double sw = 0, sc = 0, ss = 0, app = 0, sw2_noise = 0;
+      for (size_t k = 0; k < offs.size(); ++k) {
+        const Off& o = offs[k];
+        const int xx = qx + o.dx, yy = qy + o.dy;
+        const double g = mag.at<float>(yy, xx);
+        wbuf[k] = 0;
+        if (g < 0.25 * p.min_gradient) continue;
+        const double nx = gx.at<float>(yy, xx) / g, ny = gy.at<float>(yy, xx) / g;
+        // Distance of X from the isoline b(Q), and of Q from the isoline tangent at X.
+        const double d_iso = (b.at<float>(yy, xx) - bq) / g;
+        const double d_tan = nx * o.dx + ny * o.dy;
+        // Spread: 0.7 px for the position, plus the direction uncertainty times distance.
+        const double s_dir = p.noise / g;
+        const double s2 = 0.5 + (s_dir * o.dist) * (s_dir * o.dist);
+        const double psg = std::exp(-(d_iso * d_iso + d_tan * d_tan) / (2.0 * s2));
+        const double w = psg * g * o.wr;
+        wbuf[k] = w;
+        pbuf[k] = phi.at<float>(yy, xx);
+        sw += w;
+        sc += w * std::cos(pbuf[k]);
+        ss += w * std::sin(pbuf[k]);
+        app += w;
+        sw2_noise += w * w * s_dir * s_dir;
+      }
+      if (sw <= 1e-9 || app < p.min_apparency) continue;
+      const double mu = std::atan2(ss, sc);
+      double var = 0;
+      for (size_t k = 0; k < offs.size(); ++k) {
+        if (wbuf[k] <= 0) continue;
+        const double d = angleDiff(pbuf[k], mu);
+        var += wbuf[k] * d * d;
+      }
+      var /= sw;
+      const double sigma_phi = std::sqrt(var);
+      // Two arms of angle alpha: their gradient directions differ by pi - alpha.
+      const double dev = 2.0 * sigma_phi;
+      const double precision = std::sqrt(sw2_noise) / sw;  // of the mean direction
+      if (dev < p.min_angle_dev || sigma_phi < 3.0 * precision) continue;
+      corr.at<float>(y, x) = static_cast<float>(gq * var);
+      appar.at<float>(y, x) = static_cast<float>(app);
+      angle.at<float>(y, x) = static_cast<float>(M_PI - dev);
+      mean_dir.at<float>(y, x) = static_cast<float>(mu);
+    }
+  }
+  // Local maxima of Corr (5x5), with a quadratic subpixel refinement.
+  for (int y = 0; y < roi.height; ++y) {
+    for (int x = 0; x < roi.width; ++x) {
+      const float c = corr.at<float>(y, x);
+      if (c <= 0) continue;
+      bool is_max = true;
+      for (int dy = -2; dy <= 2 && is_max; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= roi.width || yy >= roi.height) continue;
+          const float o = corr.at<float>(yy, xx);
+          // Ties resolved towards the first in raster order.
+          if (o > c || (o == c && (dy < 0 || (dy == 0 && dx < 0)))) {
+            is_max = false;
+            break;
+          }
+        }
+      if (!is_max) continue;
+      auto at = [&](int xx, int yy) {
+        if (xx < 0 || yy < 0 || xx >= roi.width || yy >= roi.height) return 0.0;
+        return static_cast<double>(corr.at<float>(yy, xx));
+      };
+      auto offset = [](double m, double c0, double pl) {
+        const double den = m - 2 * c0 + pl;
+        if (den >= -1e-12) return 0.0;
+        return std::max(-0.5, std::min(0.5, 0.5 * (m - pl) / den));
+      };
+      SojkaCorner sc;
+      sc.position = cv::Point2d(roi.x + x + offset(at(x - 1, y), c, at(x + 1, y)),
+                                roi.y + y + offset(at(x, y - 1), c, at(x, y + 1)));
+      sc.response = c;
+      sc.apparency = appar.at<float>(y, x);
+      sc.angle = angle.at<float>(y, x);
+      sc.direction = mean_dir.at<float>(y, x);
+      // Subpixel location from the isoline model: the points X of Omega(Q) with high
+      // P_sg, moved along their gradient onto the mid-level isoline of the local contrast,
+      // form the two straight arms of the corner (split by the sign of phi(X) - mu); the
+      // arms' intersection is the corner, their directions give its angle. Points within
+      // 1.5 px of Q are left out (blurring rounds the apex).
+      refineCorner(b, gx, gy, mag, phi, x + rx0, y + ry0, R, p, &sc, big.x, big.y);
+      out.push_back(sc);
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const SojkaCorner& a, const SojkaCorner& b) { return a.response > b.response; });
+  return out;
+}
+
+}  // namespace features
+}  // namespace coop_mapping
