@@ -30,6 +30,17 @@ PKGS=(
   iproute2 nftables procps
 )
 
+# roslaunch always calls the local machine "localhost"; a bare system (debootstrap minbase)
+# has no /etc/hosts, so the name does not resolve and every roslaunch/rostest fails.
+if ! getent hosts localhost >/dev/null 2>&1; then
+  if [ "$(id -u)" -eq 0 ]; then
+    echo "install_deps: 'localhost' does not resolve; adding it to /etc/hosts"
+    printf '127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n' >> /etc/hosts
+  else
+    echo "install_deps: 'localhost' does not resolve (add '127.0.0.1 localhost' to /etc/hosts)" >&2
+  fi
+fi
+
 missing=()
 for p in "${PKGS[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
