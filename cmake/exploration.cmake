@@ -20,3 +20,18 @@ endforeach()
 coop_bench(exploration
   SOURCES bench/bench_exploration.cpp
   LIBS coop_exploration opencv_core)
+
+# ROS glue: pure message conversions (own gtest) and the master_explorer node.
+coop_library(coop_ros_exploration ROS
+  SOURCES src/ros/exploration_conversions.cpp
+  LIBS coop_exploration)
+
+coop_gtest(test_exploration_conversions
+  SOURCES test/unit/test_exploration_conversions.cpp
+  LIBS coop_ros_exploration ${catkin_LIBRARIES})
+
+if(TARGET coop_ros_coordinator)
+  coop_node(master_explorer
+    SOURCES src/nodes/master_explorer_node.cpp src/ros/exploration_master_explorer.cpp
+    LIBS coop_ros_exploration coop_ros_coordinator coop_allocation)
+endif()

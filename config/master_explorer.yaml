@@ -1,0 +1,62 @@
+# master_explorer defaults (doc/exploration.md). Loaded into the node's private namespace.
+# robot: master1                # default: the node's namespace
+# map_frame: map                # base_frame / odom_frame default to <robot>/base_link, <robot>/odom
+localization: tf                # tf: map -> base_link (ekf_slam or the sim); odom: odometry + start_pose
+# start_pose: [0.0, 0.0, 0.0]   # map pose of the odom origin (localization: odom)
+coordinator_ns: /team1
+use_coordinator: true
+peers: []                       # the other master(s), e.g. [master2]
+slaves: []                      # this master's slaves, e.g. [slave1, slave2]
+# peer_slaves: {master2: [slave3, slave4]}   # taken over when the peer is declared down (3.2)
+slave_strategy: distributed     # distributed (Alg. 5.3 on the slaves) | centralized (Alg. 5.2 here)
+
+# occupancy grid (4.2.1, Table 4.1)
+resolution: 0.20
+size_x: 80.0                    # metres, centred on the map origin unless origin_x/origin_y given
+size_y: 80.0
+prior: 0.5
+max_insert_range: 8.0           # LMS200 returns beyond this are used as free space up to it
+
+# robot (frontier minimum size, obstacle inflation of eq. 4.1)
+robot_radius: 0.30
+robot_width: 0.60
+
+# prospects (eq. 4.2-4.7)
+selection: prospect             # prospect (eq. 4.5/4.7) | nearest (Yamauchi) | burgard
+a: 1.0
+b: 1.0
+normalize_distance: true
+use_localizability: true        # needs feature_map; without it E^l is neutral (1)
+visibility_range: 6.0
+no_feature_cost: 10.0
+l_min: 0.0
+use_coordination: true
+coordination_range: 4.0         # sensor range around another robot's target (E^cor = 0)
+burgard_beta: 1.0
+
+# master strategy (5.4)
+strategy: frontier              # frontier | subareas | dynamic
+subareas: 4
+t_task: 10.0
+area: []                        # [min_x, min_y, max_x, max_y] in the map frame; [] = grid bounds
+
+# general approach (Fig. 4.6)
+sweep_speed: 0.8                # rad/s for the 360 deg sweep
+sweep_angle: 6.2832
+stereo_captures: 4              # stereo/capture calls per sweep (if the service exists)
+max_linear: 0.3
+max_angular: 1.0
+lookahead: 0.6
+goal_tolerance: 0.3
+obstacle_stop: 0.35
+front_half_width: 0.30
+robot_stop: 1.0
+navigation_timeout_factor: 3.0
+blocked_timeout: 15.0
+max_failures: 2                 # a target that failed twice is blacklisted
+blacklist_radius: 0.6
+wait_period: 3.0
+early_arrival_radius: 0.6
+position_period: 1.0            # actual position (ID 0) to the peers
+edge_map_period: 2.0            # edge map of the latest scan while driving
+task_spacing: 3.0               # minimum distance between two places to 3D-scan

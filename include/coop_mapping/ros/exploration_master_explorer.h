@@ -1,0 +1,174 @@
+// master_explorer: one master robot exploring with the general approach (thesis 4.3.1,
+// Fig. 4.6) and the master approach (4.3.2, Fig. 4.7, 5.2.1 Fig. 5.2) over the ROS-free
+// coop_exploration library. See doc/exploration.md for topics and parameters.
+//
+//   scan, odom (+ tf map -> <ns>/odom)  ->  occupancy grid (4.2.1)
+//   SWEEP (360 deg turn in place) -> PLAN (frontiers, eq. 4.1-4.7 under the 5.4 strategy)
+//   -> NAVIGATE (path follower on cmd_vel) -> SWEEP ... -> DONE when no region is left.
+//   Through the coordinator: position ID 1 (destination = acknowledgement, carrying strategy
+//   events), ID 0 (actual position), map ID 0 (edge map) + ID 3 (scanning position) to the
+//   other master; command packets (ID 2 + FB map + OG map) to the slaves.
+#pragma once
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/EdgeMap.h"
+#include "coop_mapping/FeatureMap.h"
+#include "coop_mapping/Position.h"
+#include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/Task.h"
+#include "coop_mapping/TeamStatus.h"
+#include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/path_follower.h"
+#include "coop_mapping/exploration/planner.h"
+#include "coop_mapping/protocol/frame.h"
+
+namespace tf2_ros {
+class Buffer;
+class TransformListener;
+}  // namespace tf2_ros
+
+namespace coop_mapping {
+class CoordinatorClient;
+
+namespace exploration_ros {
+
+class MasterExplorer {
+ public:
+  MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~MasterExplorer();
+  /// @brief False when a parameter was invalid (the node exits with an error).
+  bool ok() const { return ok_; }
+
+ private:
+  enum class State { WAIT_INPUT, SWEEPING, PLANNING, NAVIGATING, WAITING, DONE };
+  struct Peer {
+    std::string name;
+    bool up = true;
+    bool has_target = false;
+    exploration::Point2D target;
+    bool has_pose = false;
+    exploration::Pose2D pose;
+    ros::Time pose_stamp;
+  };
+
+  bool readParameters();
+  // inputs
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
+  void onFeatureMap(const FeatureMap::ConstPtr& msg);
+  void onPeerPosition(const std::string& source, protocol::PositionId id, const Position& p);
+  void onPeerEdgeMap(const std::string& source, const EdgeMap& m);
+  void onTeamStatus(const TeamStatus& s);
+  // the Fig. 4.6 loop
+  void onControl(const ros::TimerEvent&);
+  void onPublish(const ros::TimerEvent&);
+  void startSweep();
+  void plan();
+  void navigate();
+  void fail(const std::string& why);
+  void setState(State s, const std::string& detail);
+  void stop();
+  // master approach
+  void sendAcknowledgement(const std::vector<exploration::StrategyEvent>& events);
+  void sendEdgeMap();
+  void sendActualPosition();
+  void applyEvents(const std::vector<exploration::StrategyEvent>& events, const std::string& source);
+  void recordTask();
+  void sendTasksToSlaves();
+  // helpers
+  bool currentPose(exploration::Pose2D* pose) const;
+  bool laserPose(const ros::Time& stamp, const std::string& frame, exploration::Pose2D* pose) const;
+  std::vector<exploration::Reservation> reservations() const;
+  bool targetConflicts(const exploration::Point2D& t) const;
+  void publishFrontiers(const exploration::PlanResult& r);
+  void publishPlan(const std::vector<exploration::Point2D>& path);
+  void publishStatus();
+  uint8_t stateCode() const;
+
+  ros::NodeHandle nh_, pnh_;
+  bool ok_ = false;
+  // parameters
+  std::string robot_, map_frame_, base_frame_, odom_frame_, localization_;
+  std::vector<std::string> peers_, slaves_;
+  std::map<std::string, std::vector<std::string>> peer_slaves_;
+  std::string coordinator_ns_;
+  bool use_coordinator_ = true;
+  double max_insert_range_ = 8.0;
+  double coordination_range_ = 4.0;
+  double sweep_speed_ = 0.8;
+  double sweep_angle_ = 2.0 * M_PI;
+  int stereo_captures_ = 4;
+  double nav_timeout_factor_ = 3.0;
+  double blocked_timeout_ = 15.0;
+  double wait_period_ = 3.0;
+  double position_period_ = 1.0;
+  double edge_map_period_ = 2.0;
+  double task_spacing_ = 3.0;
+  double early_arrival_radius_ = 0.6;
+  double min_step_before_sweep_ = 0.0;
+  std::string slave_strategy_ = "distributed";
+  double speed_ = 0.3;
+  exploration::Pose2D start_pose_;
+  exploration::GridParams grid_params_;
+  exploration::PlannerParams planner_params_;
+  exploration::StrategyParams strategy_params_;
+  exploration::FollowerParams follower_params_;
+
+  // state
+  std::unique_ptr<exploration::OccupancyGrid> grid_;
+  std::unique_ptr<exploration::ExplorationPlanner> planner_;
+  exploration::PathFollower follower_;
+  std::unique_ptr<CoordinatorClient> client_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  State state_ = State::WAIT_INPUT;
+  std::string detail_;
+  bool have_scan_ = false, have_odom_ = false;
+  exploration::Pose2D odom_pose_;
+  std::vector<exploration::Point2D> obstacles_base_;  // last scan end points, base frame
+  exploration::EdgeMapData sweep_edges_, drive_edges_;
+  bool have_landmarks_ = false;
+  std::vector<exploration::Landmark2D> landmarks_;
+  FeatureMap feature_map_;
+  size_t landmarks_seen_ = 0;
+  std::map<std::string, Peer> peer_state_;
+  std::vector<exploration::StrategyEvent> pending_events_;
+  // sweep
+  double sweep_turned_ = 0.0, sweep_last_yaw_ = 0.0;
+  int captures_done_ = 0;
+  ros::Time sweep_start_;
+  // navigation
+  bool has_target_ = false;
+  exploration::Point2D target_;
+  exploration::PlanResult last_plan_;
+  ros::Time nav_start_, blocked_since_, last_progress_check_;
+  double nav_budget_ = 0.0;
+  int step_ = 0;
+  ros::Time wait_until_;
+  // tasks for the slaves
+  std::vector<Task> tasks_;
+  uint32_t next_task_id_ = 1;
+  bool tasks_dirty_ = false;
+  std::map<std::string, exploration::Point2D> slave_positions_;
+  bool done_reported_ = false;
+
+  ros::Subscriber scan_sub_, odom_sub_, feature_sub_;
+  ros::Publisher cmd_pub_, grid_pub_, frontier_pub_, plan_pub_, status_pub_, task_pub_, scan_results_pub_;
+  ros::ServiceClient capture_client_;
+  ros::Timer control_timer_, publish_timer_, position_timer_, edge_timer_, task_timer_;
+};
+
+}  // namespace exploration_ros
+}  // namespace coop_mapping
