@@ -30,3 +30,16 @@ coop_gtest(test_fusion_exports
 coop_bench(fusion
   SOURCES bench/bench_fusion.cpp
   LIBS coop_fusion)
+
+# ROS glue (conversions + node class) and the node.
+coop_library(coop_fusion_ros ROS
+  SOURCES src/ros/fusion_conversions.cpp src/ros/fusion_node.cpp
+  LIBS coop_fusion)
+
+coop_node(map_fusion
+  SOURCES src/nodes/map_fusion_node.cpp
+  LIBS coop_fusion_ros)
+
+coop_gtest(test_fusion_conversions
+  SOURCES test/unit/test_fusion_conversions.cpp
+  LIBS coop_fusion_ros)

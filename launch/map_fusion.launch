@@ -1,0 +1,24 @@
+<!-- map_fusion (thesis 6.5.4 / 7.3): fuses the masters' scan_results and grids into the global
+     map. Global by default; set ns to run it inside a master's namespace. -->
+<launch>
+  <arg name="ns" default="/"/>
+  <arg name="out_dir" default="$(find coop_mapping)/out/fusion"/>
+  <arg name="save_on_shutdown" default="false"/>
+  <arg name="scan_topics" default="[/master1/scan_results, /master2/scan_results]"/>
+  <arg name="grid_topics" default="[/master1/grid, /master2/grid]"/>
+  <arg name="truth_map" default=""/>
+  <arg name="wall_height" default="3.0"/>
+  <arg name="required" default="false"/>
+  <group ns="$(arg ns)">
+    <node name="map_fusion" pkg="coop_mapping" type="map_fusion" output="screen"
+          required="$(arg required)">
+      <rosparam command="load" file="$(find coop_mapping)/config/map_fusion.yaml"/>
+      <param name="out_dir" value="$(arg out_dir)"/>
+      <param name="save_on_shutdown" value="$(arg save_on_shutdown)"/>
+      <rosparam param="scan_topics" subst_value="true">$(arg scan_topics)</rosparam>
+      <rosparam param="grid_topics" subst_value="true">$(arg grid_topics)</rosparam>
+      <param name="truth_map" value="$(arg truth_map)"/>
+      <param name="wall_height" value="$(arg wall_height)"/>
+    </node>
+  </group>
+</launch>
