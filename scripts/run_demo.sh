@@ -1,22 +1,45 @@
 #!/usr/bin/env bash
-# make demo: builds, then runs the end-to-end pieces that exist so far and writes out/demo/.
-# The full two-master / n-slave scenario arrives with its issue; until then this script says
-# exactly what ran and what is missing, and exits non-zero (it does not pretend).
+# make demo: builds, runs launch/two_masters.launch headless on the default world (2 masters x
+# 2 slaves) until the scenario monitor ends it, and checks out/demo/summary.json.
+# Extra roslaunch args may be given: make demo DEMO_ARGS="world:=lab_20x20 slaves_per_master:=1"
 set -eo pipefail
 source "$(dirname "$0")/env.sh"
 bash "$COOP_ROOT/scripts/build.sh"
 source "$COOP_BUILD/devel/setup.bash"
 export ROS_PACKAGE_PATH="$COOP_ROOT:${ROS_PACKAGE_PATH:-}"
-out="$COOP_ROOT/out/demo"
+out="${DEMO_OUT:-$COOP_ROOT/out/demo}"
+rm -rf "$out"
 mkdir -p "$out"
-if [ -f "$COOP_ROOT/launch/two_masters.launch" ]; then
-  exec roslaunch coop_mapping two_masters.launch out_dir:="$out" "$@"
-fi
-echo "demo: bringing up the robot descriptions of master1 and slave1 (5 s)"
-roslaunch coop_mapping robot_description.launch type:=master ns:=master1 >"$out/roslaunch.log" 2>&1 &
+echo "demo: roslaunch coop_mapping two_masters.launch ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
+set +e
+# A free port so a demo does not collide with another ROS master on 11311.
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI="http://${ROS_HOSTNAME:-localhost}:$port"
+# shellcheck disable=SC2086
+timeout --signal=INT --kill-after=20 "${DEMO_TIMEOUT:-900}" \
+  roslaunch -p "$port" coop_mapping two_masters.launch out_dir:="$out" ${DEMO_ARGS:-} "$@" \
+  >"$out/roslaunch.log" 2>&1 &
 pid=$!
-sleep 5
-kill -INT $pid 2>/dev/null || true
-wait $pid 2>/dev/null || true
-echo "demo: the two-master scenario (launch/two_masters.launch) is not built yet" >&2
-exit 3
+# Progress lines of the scenario monitor while it runs.
+tail -n +1 -F "$out/roslaunch.log" 2>/dev/null | grep --line-buffered -E "scenario_monitor|FATAL|REQUIRED" &
+tailpid=$!
+wait $pid
+rc=$?
+kill $tailpid 2>/dev/null
+set -e
+if [ ! -f "$out/summary.json" ]; then
+  echo "demo: no summary.json written (roslaunch exit $rc; see $out/roslaunch.log)" >&2
+  exit 1
+fi
+python3 - "$out/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+keys = ["world", "coverage_ratio", "tasks_done", "tasks_total", "landmarks_mapped",
+        "landmarks_true", "fused_points", "sim_time_total_s", "wall_time_s", "sim_speed_factor"]
+print("demo: " + ", ".join(f"{k}={s.get(k)}" for k in keys))
+if not s.get("completed"):
+    print("demo: run incomplete: " + str(s.get("reason")), file=sys.stderr)
+    sys.exit(2)
+PY
+echo "demo: outputs in $out"
+ls "$out"

@@ -1,0 +1,51 @@
+<!-- One master robot (thesis 3.3.3): simulated Odete2 with laser + stereo, its description,
+     stereo feature extraction, EKF-SLAM and the explorer. Include once per master.
+     roslaunch coop_mapping robot_master.launch ns:=master1 world:=lab_20x20 (needs sim_clock
+     and the team's coordinator: see two_masters.launch / single_master.launch). -->
+<launch>
+  <arg name="ns" default="master1"/>
+  <arg name="world" default="computer_center_60x20"/>
+  <arg name="coordinator_ns" default="/team1"/>
+  <arg name="peers" default="[]" doc="the other master(s)"/>
+  <arg name="slaves" default="[]" doc="this master's slaves"/>
+  <arg name="peer_slaves" default="{}" doc="the other masters' slaves, taken over on failure"/>
+  <arg name="other_robots" default="[]" doc="every other robot of the run (sensing, collisions)"/>
+  <arg name="master_strategy" default="dynamic"/>
+  <arg name="slave_strategy" default="distributed"/>
+  <arg name="perception" default="true" doc="stereo features + EKF-SLAM (false: true map->odom)"/>
+  <arg name="seed" default="1"/>
+  <arg name="output" default="log"/>
+
+  <include file="$(find coop_mapping)/launch/odete_sim.launch">
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="type" value="master"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg other_robots)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="stereo" value="$(arg perception)"/>
+    <arg name="publish_map_to_odom" value="$(eval not arg('perception'))"/>
+  </include>
+
+  <group if="$(arg perception)">
+    <include file="$(find coop_mapping)/launch/stereo_features.launch">
+      <arg name="ns" value="$(arg ns)"/>
+    </include>
+    <include file="$(find coop_mapping)/launch/ekf_slam.launch">
+      <arg name="ns" value="$(arg ns)"/>
+      <arg name="world" value="$(arg world)"/>
+    </include>
+  </group>
+
+  <include file="$(find coop_mapping)/launch/master_explorer.launch">
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="coordinator_ns" value="$(arg coordinator_ns)"/>
+    <arg name="peers" value="$(arg peers)"/>
+    <arg name="slaves" value="$(arg slaves)"/>
+    <arg name="strategy" value="$(arg master_strategy)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <group ns="$(arg ns)">
+    <rosparam param="master_explorer/peer_slaves" subst_value="true">$(arg peer_slaves)</rosparam>
+    <param name="master_explorer/slave_strategy" value="$(arg slave_strategy)"/>
+  </group>
+</launch>

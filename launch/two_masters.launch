@@ -1,0 +1,183 @@
+<!-- The two-master / n-slave scenario (thesis 3.2, 7.3): the sim clock, one responder per
+     master team (the two linked), two masters, slaves_per_master slaves each (0..4; team1 has
+     slave1..slaveK, team2 slaveK+1..slave2K), map fusion and the scenario monitor. The monitor
+     is required: it ends the run when the masters are done and every task is scanned and fused,
+     after writing out_dir (summary.json, maps, pictures).
+       roslaunch coop_mapping two_masters.launch world:=lab_20x20 slaves_per_master:=1
+     Any map_server-style world works: world:=path/to/world.yaml (with features: auto). -->
+<launch>
+  <arg name="world" default="computer_center_60x20" doc="built-in name or path/to/world.yaml"/>
+  <arg name="slaves_per_master" default="2" doc="0..4"/>
+  <arg name="master_strategy" default="dynamic" doc="frontier | subareas | dynamic"/>
+  <arg name="slave_strategy" default="distributed" doc="centralized | distributed"/>
+  <arg name="perception" default="true" doc="stereo features + EKF-SLAM on the masters"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default="false" doc="record the run to out_dir/run.bag"/>
+  <arg name="seed" default="1"/>
+  <arg name="out_dir" default="$(find coop_mapping)/out/demo"/>
+  <arg name="real_time_factor" default="30.0"/>
+  <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
+  <arg name="output" default="log"/>
+
+  <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
+  <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
+  <arg name="all_robots" value="$(eval ['[master1, master2]', '[master1, master2, slave1, slave2]', '[master1, master2, slave1, slave2, slave3, slave4]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <include file="$(find coop_mapping)/launch/sim_clock.launch">
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+  </include>
+
+  <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="team" value="team1"/>
+    <arg name="robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
+    <arg name="peer_ns" value="/team2"/>
+    <arg name="peer_robots" value="$(eval ['[master2]', '[master2, slave2]', '[master2, slave3, slave4]', '[master2, slave4, slave5, slave6]', '[master2, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
+  </include>
+  <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="team" value="team2"/>
+    <arg name="robots" value="$(eval ['[master2]', '[master2, slave2]', '[master2, slave3, slave4]', '[master2, slave4, slave5, slave6]', '[master2, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
+    <arg name="peer_ns" value="/team1"/>
+    <arg name="peer_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
+  </include>
+
+  <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="ns" value="master1"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="peers" value="[master2]"/>
+    <arg name="slaves" value="$(arg team1_slaves)"/>
+    <arg name="peer_slaves" value="$(eval '{master2: ' + arg('team2_slaves') + '}')"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="master_strategy" value="$(arg master_strategy)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="perception" value="$(arg perception)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="ns" value="master2"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="coordinator_ns" value="/team2"/>
+    <arg name="peers" value="[master1]"/>
+    <arg name="slaves" value="$(arg team2_slaves)"/>
+    <arg name="peer_slaves" value="$(eval '{master1: ' + arg('team1_slaves') + '}')"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="master_strategy" value="$(arg master_strategy)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="perception" value="$(arg perception)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 2)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave1"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team1_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 11)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave2"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team1_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 12)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave3"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team1_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 13)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave4"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team1_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 14)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))"/>
+    <arg name="master" value="master2"/>
+    <arg name="coordinator_ns" value="/team2"/>
+    <arg name="team" value="$(arg team2_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 21)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))"/>
+    <arg name="master" value="master2"/>
+    <arg name="coordinator_ns" value="/team2"/>
+    <arg name="team" value="$(arg team2_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 22)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))"/>
+    <arg name="master" value="master2"/>
+    <arg name="coordinator_ns" value="/team2"/>
+    <arg name="team" value="$(arg team2_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 23)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))"/>
+    <arg name="master" value="master2"/>
+    <arg name="coordinator_ns" value="/team2"/>
+    <arg name="team" value="$(arg team2_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 24)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="out_dir" value="$(arg out_dir)"/>
+    <arg name="scan_topics" value="[/master1/scan_results, /master2/scan_results]"/>
+    <arg name="grid_topics" value="[/master1/grid, /master2/grid]"/>
+  </include>
+
+  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="true">
+    <param name="world" value="$(arg world)"/>
+    <rosparam param="masters">[master1, master2]</rosparam>
+    <rosparam param="slaves" subst_value="true">$(eval arg('all_robots').replace('master1, master2', '').replace('[, ', '[').replace('[]', '[]'))</rosparam>
+    <rosparam param="coordinators">[/team1, /team2]</rosparam>
+    <param name="out_dir" value="$(arg out_dir)"/>
+    <param name="master_strategy" value="$(arg master_strategy)"/>
+    <param name="slave_strategy" value="$(arg slave_strategy)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find coop_mapping)/config/rviz/two_masters.rviz"/>
+</launch>
