@@ -1,0 +1,103 @@
+<!-- One master and n slaves (0..4): the general approach of thesis 4.3.1 with slaves (4.3.3).
+       roslaunch coop_mapping single_master.launch world:=corridor_30x10 slaves:=2 -->
+<launch>
+  <arg name="world" default="computer_center_60x20" doc="built-in name or path/to/world.yaml"/>
+  <arg name="slaves" default="2" doc="0..4"/>
+  <arg name="slave_strategy" default="distributed" doc="centralized | distributed"/>
+  <arg name="perception" default="true"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default="false"/>
+  <arg name="seed" default="1"/>
+  <arg name="out_dir" default="$(find coop_mapping)/out/single"/>
+  <arg name="real_time_factor" default="30.0"/>
+  <arg name="timeout" default="3600"/>
+  <arg name="output" default="log"/>
+
+  <arg name="team_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
+  <arg name="all_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <include file="$(find coop_mapping)/launch/sim_clock.launch">
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+  </include>
+  <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="team" value="team1"/>
+    <arg name="robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
+  </include>
+  <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="ns" value="master1"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="slaves" value="$(arg team_slaves)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="master_strategy" value="frontier"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="perception" value="$(arg perception)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave1"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 11)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave2"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 12)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave3"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 13)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval int(arg('slaves')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="ns" value="slave4"/>
+    <arg name="master" value="master1"/>
+    <arg name="coordinator_ns" value="/team1"/>
+    <arg name="team" value="$(arg team_slaves)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="other_robots" value="$(arg all_robots)"/>
+    <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="seed" value="$(eval int(arg('seed')) + 14)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="out_dir" value="$(arg out_dir)"/>
+    <arg name="scan_topics" value="[/master1/scan_results]"/>
+    <arg name="grid_topics" value="[/master1/grid]"/>
+  </include>
+  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="true">
+    <param name="world" value="$(arg world)"/>
+    <rosparam param="masters">[master1]</rosparam>
+    <rosparam param="slaves" subst_value="true">$(arg team_slaves)</rosparam>
+    <rosparam param="coordinators">[/team1]</rosparam>
+    <param name="out_dir" value="$(arg out_dir)"/>
+    <param name="master_strategy" value="single"/>
+    <param name="slave_strategy" value="$(arg slave_strategy)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+  </node>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find coop_mapping)/config/rviz/two_masters.rviz"/>
+</launch>
