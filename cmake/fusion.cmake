@@ -43,3 +43,11 @@ coop_node(map_fusion
 coop_gtest(test_fusion_conversions
   SOURCES test/unit/test_fusion_conversions.cpp
   LIBS coop_fusion_ros)
+
+coop_rostest_gtest(test_fusion_node
+  TEST test/integration/fusion_node.test
+  SOURCES test/integration/fusion_node_test.cpp
+  LIBS coop_fusion_ros)
+if(TARGET test_fusion_node)
+  add_dependencies(test_fusion_node map_fusion)
+endif()

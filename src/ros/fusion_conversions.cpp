@@ -30,14 +30,14 @@ bool scanFromMsg(const ScanResult& msg, fusion::Scan* scan, std::string* error) 
       !std::isfinite(p.position.z) || !std::isfinite(qn))
     return fail("scan_pose is not finite");
   if (std::abs(qn - 1.0) > 1e-2) return fail("scan_pose orientation is not a unit quaternion");
+  const size_t n = static_cast<size_t>(c.width) * c.height;
+  if (n == 0) return fail("cloud is empty");
   for (const char* n : {"x", "y", "z"}) {
     const auto* f = findField(c, n);
     if (!f) return fail(std::string("cloud has no '") + n + "' field");
     if (f->datatype != sensor_msgs::PointField::FLOAT32)
       return fail(std::string("cloud field '") + n + "' is not float32");
   }
-  const size_t n = static_cast<size_t>(c.width) * c.height;
-  if (n == 0) return fail("cloud is empty");
   if (c.point_step == 0 || c.row_step < static_cast<size_t>(c.width) * c.point_step ||
       c.data.size() < static_cast<size_t>(c.row_step) * c.height)
     return fail("cloud data size does not match width/height/point_step/row_step");

@@ -77,6 +77,7 @@ TEST(FusionConversions, MalformedScansRejectedWithReason) {
   m = scanMsg();
   m.cloud = sensor_msgs::PointCloud2();
   EXPECT_FALSE(scanFromMsg(m, &s, &err));
+  EXPECT_NE(err.find("empty"), std::string::npos);
 }
 
 TEST(FusionConversions, GridRoundTripAndRotatedGridRejected) {
