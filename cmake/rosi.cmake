@@ -40,3 +40,17 @@ coop_rostest_gtest(test_rosi_capture
 if(TARGET test_rosi_capture)
   add_dependencies(test_rosi_capture rosi_capture rosi_test_scanner)
 endif()
+
+coop_gtest(test_rosi_conversions
+  SOURCES test/unit/test_rosi_conversions.cpp
+  LIBS coop_ros_rosi)
+
+# The same node on the simulated RoSi of the sim domain (when its rosi_sim exists).
+if(TARGET rosi_sim AND TARGET odete_sim AND TARGET sim_clock)
+  coop_rostest_gtest(test_rosi_sim_capture
+    TEST test/integration/rosi_sim_capture.test
+    SOURCES test/integration/rosi_sim_capture_test.cpp)
+  if(TARGET test_rosi_sim_capture)
+    add_dependencies(test_rosi_sim_capture rosi_capture rosi_sim odete_sim sim_clock)
+  endif()
+endif()
