@@ -32,11 +32,11 @@ bool scanFromMsg(const ScanResult& msg, fusion::Scan* scan, std::string* error) 
   if (std::abs(qn - 1.0) > 1e-2) return fail("scan_pose orientation is not a unit quaternion");
   const size_t n = static_cast<size_t>(c.width) * c.height;
   if (n == 0) return fail("cloud is empty");
-  for (const char* n : {"x", "y", "z"}) {
-    const auto* f = findField(c, n);
-    if (!f) return fail(std::string("cloud has no '") + n + "' field");
+  for (const char* name : {"x", "y", "z"}) {
+    const auto* f = findField(c, name);
+    if (!f) return fail(std::string("cloud has no '") + name + "' field");
     if (f->datatype != sensor_msgs::PointField::FLOAT32)
-      return fail(std::string("cloud field '") + n + "' is not float32");
+      return fail(std::string("cloud field '") + name + "' is not float32");
   }
   if (c.point_step == 0 || c.row_step < static_cast<size_t>(c.width) * c.point_step ||
       c.data.size() < static_cast<size_t>(c.row_step) * c.height)
