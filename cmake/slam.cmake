@@ -3,8 +3,22 @@
 coop_library(coop_slam
   SOURCES src/slam/models.cpp src/slam/ekf_slam.cpp src/slam/map_io.cpp
           src/slam/loop_simulation.cpp
-  LIBS ${YAML_CPP_LIBRARIES})
+  LIBS ${YAML_CPP_LIBRARIES} ${OpenCV_LIBRARIES})
 
 coop_gtest(test_slam_ekf
   SOURCES test/unit/test_slam_ekf.cpp
   LIBS coop_slam)
+
+coop_bench(slam
+  SOURCES bench/bench_slam.cpp
+  LIBS coop_slam)
+
+# ROS glue: conversions + the ekf_slam node.
+coop_library(coop_ros_slam ROS
+  SOURCES src/ros/slam_conversions.cpp src/ros/slam_ekf_node.cpp
+  LIBS coop_slam coop_common)
+target_compile_definitions(coop_ros_slam PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+coop_node(ekf_slam
+  SOURCES src/nodes/ekf_slam_node.cpp
+  LIBS coop_ros_slam)

@@ -1,6 +1,11 @@
 #include "coop_mapping/slam/loop_simulation.h"
 
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -29,7 +34,12 @@ LoopSimulation::LoopSimulation(const LoopSimConfig& config,
                                const std::vector<MapLandmark>& landmarks)
     : config_(config), landmarks_(landmarks) {
   const double L = config_.length, W = config_.width, w = config_.corridor_width;
-  auto rect = [this](double x0, double y0, double x1, double y1) {
+  const Eigen::Vector2d o = config_.origin;
+  auto rect = [this, o](double x0, double y0, double x1, double y1) {
+    x0 += o.x();
+    x1 += o.x();
+    y0 += o.y();
+    y1 += o.y();
     walls_.push_back({{x0, y0}, {x1, y0}});
     walls_.push_back({{x1, y0}, {x1, y1}});
     walls_.push_back({{x1, y1}, {x0, y1}});
@@ -37,12 +47,14 @@ LoopSimulation::LoopSimulation(const LoopSimConfig& config,
   };
   rect(0, 0, L, W);          // outer walls
   rect(w, w, L - w, W - w);  // the central block (offices) the corridor loops around
-  if (!landmarks_.empty()) return;
+  if (!landmarks_.empty() && !config_.add_point_features) return;
+  const bool points_only = !landmarks_.empty();
   std::mt19937 rng(config_.seed);
   std::uniform_real_distribution<double> jitter(-0.3, 0.3), height(0.5, 1.8);
   std::uniform_int_distribution<int> cls(1, 3);
   const double off = 0.02;  // landmarks sit 2 cm in front of their wall
   uint32_t id = 1;
+  for (const auto& l : landmarks_) id = std::max(id, l.id + 1);
   // Each wall face that borders the corridor: start, end (xy), and inward normal.
   struct Face { Eigen::Vector2d a, b, n; };
   const std::vector<Face> faces = {
@@ -60,10 +72,11 @@ LoopSimulation::LoopSimulation(const LoopSimConfig& config,
     const Eigen::Vector2d dir = (f.b - f.a) / len;
     for (double s = 0.5 * config_.landmark_spacing; s < len; s += config_.landmark_spacing) {
       const double ss = std::min(len, std::max(0.0, s + jitter(rng)));
-      const Eigen::Vector2d p = f.a + ss * dir + off * f.n;
+      const Eigen::Vector2d p = o + f.a + ss * dir + off * f.n;
       MapLandmark l;
       l.id = id++;
       l.landmark_class = static_cast<uint8_t>(cls(rng));
+      if (points_only) l.landmark_class = kClassPoint;
       l.position = Eigen::Vector3d(p.x(), p.y(), height(rng));
       l.covariance.setZero();
       landmarks_.push_back(l);
@@ -72,11 +85,64 @@ LoopSimulation::LoopSimulation(const LoopSimConfig& config,
 }
 
 Eigen::Vector3d LoopSimulation::startPose() const {
+  if (config_.has_start) return config_.start;
   const double c = 0.5 * config_.corridor_width;
-  return Eigen::Vector3d(std::min(5.0, 0.5 * config_.length), c, 0.0);
+  return Eigen::Vector3d(config_.origin.x() + std::min(5.0, 0.5 * config_.length),
+                         config_.origin.y() + c, 0.0);
+}
+
+bool LoopSimulation::setFloorPlan(const std::string& map_yaml, std::string* error) {
+  try {
+    const YAML::Node y = YAML::LoadFile(map_yaml);
+    std::string image = y["image"].as<std::string>();
+    if (!image.empty() && image[0] != '/') {
+      const auto slash = map_yaml.find_last_of('/');
+      if (slash != std::string::npos) image = map_yaml.substr(0, slash + 1) + image;
+    }
+    const cv::Mat img = cv::imread(image, cv::IMREAD_GRAYSCALE);
+    if (img.empty()) {
+      if (error) *error = "floor plan '" + map_yaml + "': cannot read image '" + image + "'";
+      return false;
+    }
+    const double res = y["resolution"].as<double>();
+    const bool negate = y["negate"] && y["negate"].as<int>() != 0;
+    const double free_thresh = y["free_thresh"] ? y["free_thresh"].as<double>() : 0.196;
+    if (!(res > 0)) {
+      if (error) *error = "floor plan '" + map_yaml + "': resolution must be > 0";
+      return false;
+    }
+    grid_w_ = img.cols;
+    grid_h_ = img.rows;
+    grid_res_ = res;
+    grid_origin_ = Eigen::Vector2d(y["origin"][0].as<double>(), y["origin"][1].as<double>());
+    grid_.assign(static_cast<size_t>(grid_w_) * grid_h_, 1);
+    for (int r = 0; r < grid_h_; ++r) {
+      for (int c = 0; c < grid_w_; ++c) {
+        const double v = img.at<uint8_t>(r, c) / 255.0;
+        const double occ = negate ? v : 1.0 - v;  // map_server semantics
+        grid_[static_cast<size_t>(grid_h_ - 1 - r) * grid_w_ + c] = occ < free_thresh ? 0 : 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    if (error) *error = "floor plan '" + map_yaml + "': " + e.what();
+    return false;
+  }
+  return true;
 }
 
 bool LoopSimulation::lineOfSight(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+  if (!grid_.empty()) {
+    const double len = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * grid_res_))));
+    for (int i = 0; i <= n; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / n);
+      const int cx = static_cast<int>(std::floor((p.x() - grid_origin_.x()) / grid_res_));
+      const int cy = static_cast<int>(std::floor((p.y() - grid_origin_.y()) / grid_res_));
+      if (cx < 0 || cy < 0 || cx >= grid_w_ || cy >= grid_h_) return false;
+      if (grid_[static_cast<size_t>(cy) * grid_w_ + cx]) return false;
+    }
+    return true;
+  }
   for (const auto& w : walls_)
     if (segmentsIntersect(a, b, w.first, w.second)) return false;
   return true;
@@ -86,8 +152,30 @@ std::vector<SimStep> LoopSimulation::run() const {
   const LoopSimConfig& c = config_;
   const double h = 0.5 * c.corridor_width;
   const Eigen::Vector3d start = startPose();
-  const std::vector<Eigen::Vector2d> waypoints = {
-      {c.length - h, h}, {c.length - h, c.width - h}, {h, c.width - h}, {h, h}, start.head<2>()};
+  // Corridor centre-line corners, counter-clockwise from the lower left.
+  const Eigen::Vector2d o = c.origin;
+  const std::vector<Eigen::Vector2d> corners = {
+      o + Eigen::Vector2d(h, h), o + Eigen::Vector2d(c.length - h, h),
+      o + Eigen::Vector2d(c.length - h, c.width - h), o + Eigen::Vector2d(h, c.width - h)};
+  // Entry: the nearest point of the centre line (the start may be in a hall off the loop).
+  size_t edge = 0;
+  Eigen::Vector2d entry = start.head<2>();
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t e = 0; e < 4; ++e) {
+    const Eigen::Vector2d a = corners[e], b = corners[(e + 1) % 4];
+    const double t = std::clamp((start.head<2>() - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector2d p = a + t * (b - a);
+    const double d = (p - start.head<2>()).norm();
+    if (d < best) {
+      best = d;
+      edge = e;
+      entry = p;
+    }
+  }
+  std::vector<Eigen::Vector2d> waypoints;
+  if (best > 1e-6) waypoints.push_back(entry);
+  for (size_t i = 1; i <= 4; ++i) waypoints.push_back(corners[(edge + i) % 4]);
+  waypoints.push_back(entry);
   std::mt19937 rng(c.seed * 7919u + 13u);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double dt = 1.0 / c.odom_rate;
@@ -140,7 +228,10 @@ std::vector<SimStep> LoopSimulation::run() const {
         if (z(0) > c.max_range || std::abs(z(1)) > c.max_bearing ||
             std::abs(z(2)) > c.max_elevation)
           continue;
-        if (!lineOfSight(cam.head<2>(), l.position.head<2>())) continue;
+        // Stop short: landmarks on a wall face must not be occluded by their own wall.
+        const Eigen::Vector2d ray = l.position.head<2>() - cam.head<2>();
+        const double margin = grid_.empty() ? 0.03 : 1.5 * grid_res_;
+        if (!lineOfSight(cam.head<2>(), cam.head<2>() + ray * (1.0 - margin / ray.norm()))) continue;
         Observation o;
         o.z = z + Eigen::Vector3d(c.sigma_range * n01(rng), c.sigma_bearing * n01(rng),
                                   c.sigma_elevation * n01(rng));
@@ -158,6 +249,74 @@ std::vector<SimStep> LoopSimulation::run() const {
     steps.push_back(st);
   }
   return steps;
+}
+
+bool loadWorldLandmarks(const std::string& path, const std::string& robot,
+                        std::vector<MapLandmark>* landmarks, Eigen::Vector3d* start,
+                        std::string* error, double door_z, bool door_corners) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const std::exception& e) {
+    if (error) *error = "cannot read world file '" + path + "': " + e.what();
+    return false;
+  }
+  try {
+    const YAML::Node lms = root["landmarks"];
+    if (!lms || !lms.IsSequence()) {
+      if (error) *error = "world file '" + path + "': no 'landmarks' sequence";
+      return false;
+    }
+    std::vector<MapLandmark> out;
+    uint32_t id = 1;
+    for (const auto& n : lms) {
+      const std::string type = n["type"] ? n["type"].as<std::string>() : "";
+      if (type != "door" && type != "extinguisher") continue;  // distractors are not landmarks
+      if (!n["position"] || n["position"].size() < 2) {
+        if (error) *error = "world file '" + path + "': landmark without position [x, y]";
+        return false;
+      }
+      MapLandmark l;
+      l.id = id++;
+      l.landmark_class = type == "door" ? kClassDoor : kClassExtinguisher;
+      double z = door_z;
+      if (type == "extinguisher") {
+        const double h = n["height"] ? n["height"].as<double>() : 0.4;
+        z = (n["z"] ? n["z"].as<double>() : 0.8) + 0.5 * h;
+      }
+      l.position = Eigen::Vector3d(n["position"][0].as<double>(), n["position"][1].as<double>(), z);
+      l.covariance.setZero();
+      out.push_back(l);
+      if (type == "door" && door_corners) {
+        // The two top corners of the leaf (the features node's door corners), class DOOR_CORNER.
+        const double yaw = n["yaw"] ? n["yaw"].as<double>() : 0.0;
+        const double w = n["width"] ? n["width"].as<double>() : 1.0;
+        const double h = n["height"] ? n["height"].as<double>() : 2.0;
+        const Eigen::Vector2d along(-std::sin(yaw), std::cos(yaw));
+        for (double side : {-0.5, 0.5}) {
+          MapLandmark c = l;
+          c.id = id++;
+          c.landmark_class = kClassDoorCorner;
+          c.position.head<2>() += side * w * along;
+          c.position(2) = h;
+          out.push_back(c);
+        }
+      }
+    }
+    if (start && !robot.empty()) {
+      const YAML::Node s = root["starts"] ? root["starts"][robot] : YAML::Node();
+      if (!s || !s.IsSequence() || s.size() != 3) {
+        if (error) *error = "world file '" + path + "': no start pose for '" + robot + "'";
+        return false;
+      }
+      *start = Eigen::Vector3d(s[0].as<double>(), s[1].as<double>(), s[2].as<double>());
+    }
+    *landmarks = std::move(out);
+  } catch (const std::exception& e) {
+    if (error) *error = "world file '" + path + "': " + e.what();
+    return false;
+  }
+  return true;
 }
 
 MapErrors compareMaps(const std::vector<MapLandmark>& estimate,

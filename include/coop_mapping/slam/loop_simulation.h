@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "coop_mapping/slam/ekf_slam.h"
@@ -17,11 +18,16 @@ namespace slam {
 
 struct LoopSimConfig {
   uint32_t seed = 1;
-  // World: outer rectangle length x width with a central block; corridors corridor_width wide.
+  // World: outer rectangle length x width (lower-left corner at origin) with a central block;
+  // corridors corridor_width wide. computer_center_60x20: origin (3, 3), 54 x 14, 2.5 m.
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   double length = 60.0;
   double width = 20.0;
   double corridor_width = 2.5;
   double landmark_spacing = 2.5;   ///< mean spacing of generated landmarks along each wall
+  /// With given landmarks (e.g. a world's doors): also generate wall point features (class
+  /// POINT, Sojka corners of 6.4.3) at landmark_spacing.
+  bool add_point_features = false;
   // Motion
   double speed = 0.5;              ///< m/s along the corridors
   double turn_rate = 0.5;          ///< rad/s, turning in place at the corners
@@ -38,6 +44,10 @@ struct LoopSimConfig {
   double max_bearing = 0.57;       ///< half the Bumblebee's 66 deg field of view (Table B.1)
   double max_elevation = 0.4;
   bool with_ids = false;           ///< observations carry the true landmark id
+  /// Start pose (world frame); default: 5 m along the lower corridor, heading +x. When it is
+  /// outside the loop (e.g. a start hall), the robot first drives to the nearest corridor.
+  bool has_start = false;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
 };
 
 struct SimStep {
@@ -63,6 +73,10 @@ class LoopSimulation {
   Eigen::Vector3d startPose() const;
   const LoopSimConfig& config() const { return config_; }
 
+  /// @brief Uses a map_server floor plan (YAML + PGM/PNG; unknown counts as solid) for the
+  /// occlusion test instead of the rectangle walls. False with *error naming the file.
+  bool setFloorPlan(const std::string& map_yaml, std::string* error);
+
   /// @brief True when the straight segment a-b (xy) crosses no wall.
   bool lineOfSight(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
 
@@ -70,7 +84,20 @@ class LoopSimulation {
   LoopSimConfig config_;
   std::vector<MapLandmark> landmarks_;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> walls_;
+  // Floor plan (row 0 = lowest y), 1 = solid.
+  std::vector<uint8_t> grid_;
+  int grid_w_ = 0, grid_h_ = 0;
+  double grid_res_ = 0;
+  Eigen::Vector2d grid_origin_ = Eigen::Vector2d::Zero();
 };
+
+/// @brief Doors and fire extinguishers of a world YAML (config/worlds/*.world.yaml) as point
+/// landmarks (door: centre of the leaf at door_z, plus its two top corners as DOOR_CORNER when
+/// door_corners; extinguisher: its centre), ids 1..n in file order; distractors skipped; the
+/// start pose of `robot` when given. False with *error naming the file.
+bool loadWorldLandmarks(const std::string& path, const std::string& robot,
+                        std::vector<MapLandmark>* landmarks, Eigen::Vector3d* start,
+                        std::string* error, double door_z = 1.0, bool door_corners = true);
 
 /// Landmark / pose accuracy of an estimated map against ground truth.
 struct MapErrors {
