@@ -111,15 +111,20 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   const double z = cam.depth(d);
   if (z < cfg.min_range || z > cfg.max_range) return Rejection::OUT_OF_RANGE;
   const double ymid = 0.5 * (l.y0() + l.y1());
-  double width;
+  const double ym0 = 0.5 * (l.topAt(l.x0()) + l.bottomAt(l.x0()));
+  const double ym1 = 0.5 * (l.topAt(l.x1()) + l.bottomAt(l.x1()));
+  double width, height;
   if (std::isfinite(dl) && std::isfinite(dr) && dl > 0 && dr > 0) {
-    // Both vertical borders seen: the width is the 3D distance of the two borders (handles
-    // doors seen at an angle on a side wall).
-    width = (cam.triangulate(l.x0(), ymid, dl) - cam.triangulate(l.x1(), ymid, dr)).norm();
+    // Both vertical borders seen: the width is the 3D distance of the two borders and the
+    // height the mean of both borders' heights at their own depths (handles doors seen at
+    // an angle on a side wall, whose top and bottom lines are slanted).
+    width = (cam.triangulate(l.x0(), ym0, dl) - cam.triangulate(l.x1(), ym1, dr)).norm();
+    height = 0.5 * ((l.bottomAt(l.x0()) - l.topAt(l.x0())) * cam.depth(dl) +
+                    (l.bottomAt(l.x1()) - l.topAt(l.x1())) * cam.depth(dr)) / cam.fy;
   } else {
     width = std::max(l.x1() - l.x0(), r.x1() - r.x0()) * z / cam.fx;
+    height = std::max(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy;
   }
-  const double height = std::max(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy;
   out->disparity = d;
   out->width = width;
   out->height = height;
@@ -128,7 +133,11 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   const double tol = prior.size_tolerance;
   if (fw > 1 + tol || fh > 1 + tol) return Rejection::WRONG_SIZE;
   if ((!cut_w && fw < 1 - tol) || (!cut_h && fh < 1 - tol)) return Rejection::WRONG_SIZE;
-  const double vis_w = cut_w ? std::min(1.0, fw) : 1.0, vis_h = cut_h ? std::min(1.0, fh) : 1.0;
+  // Visible part in the image that sees less of it (both images must show 3/4).
+  const double vw = std::min(l.x1() - l.x0(), r.x1() - r.x0()) * z / cam.fx / prior.width;
+  const double vh = std::min(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy / prior.height;
+  const double vis_w = cut_w ? std::min({1.0, fw, vw}) : 1.0;
+  const double vis_h = cut_h ? std::min({1.0, fh, vh}) : 1.0;
   out->visible_fraction = std::min(vis_w, vis_h);
   // "At least three quarters of the feature appear in both cameras" (6.4.2).
   if (vis_w < cfg.min_visible_fraction || vis_h < cfg.min_visible_fraction)
@@ -160,7 +169,7 @@ bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pr
   if (left_corner ? (h.clipped_left || !h.left.found) : (h.clipped_right || !h.right.found))
     return false;
   if (h.clipped_top || !h.top.found) return false;
-  const double px = left_corner ? h.x0() : h.x1(), py = h.y0();
+  const double px = left_corner ? h.x0() : h.x1(), py = h.topAt(px);
   const int r = cfg.corner_roi;
   const cv::Rect roi(static_cast<int>(std::lround(px)) - r, static_cast<int>(std::lround(py)) - r,
                      2 * r + 1, 2 * r + 1);
@@ -188,8 +197,9 @@ bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pr
   double a1, b1, a2, b2;
   const int dir = left_corner ? +1 : -1;
   const int x_from = static_cast<int>(std::lround(px)) + dir * 3;
-  if (!fitBorderLine(img, true, px, dir, y_from, y_from + len_v, &a1, &b1)) return true;
-  if (!fitBorderLine(img, false, py, +1, x_from, x_from + dir * len_h, &a2, &b2)) return true;
+  if (!fitBorderLine(img, true, px, 0, dir, y_from, y_from + len_v, &a1, &b1)) return true;
+  if (!fitBorderLine(img, false, h.top.at(0), h.top.slope, +1, x_from, x_from + dir * len_h, &a2, &b2))
+    return true;
   const double den = 1 - b1 * b2;
   if (std::fabs(den) < 1e-6) return true;
   const double x = (a1 + b1 * a2) / den, y = a2 + b2 * x;

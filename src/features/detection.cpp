@@ -108,6 +108,98 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   return line;
 }
 
+/// Top (side 2) or bottom (side 3) frame line: fitted to the region's first/last pixel of
+/// every column (it may be slanted), placed to subpixel precision, supported by the Canny
+/// edges along it; the outer line is a parallel edge further out.
+FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv::Mat& mask,
+                             int side, int plane, const FeatureConfig& cfg) {
+  FrameLine line;
+  const cv::Rect& b = r.bbox;
+  const bool top = side == 2;
+  const int out_dir = top ? -1 : +1;
+  const cv::Mat& img = pre.plane(plane);
+  const int x_lo = b.x + b.width / 10, x_hi = b.x + b.width - 1 - b.width / 10;
+  if (x_hi - x_lo < 1) return line;
+  // Border pixel of every column (the region's outermost pixel on that side).
+  std::vector<cv::Point2d> pts;
+  for (int x = x_lo; x <= x_hi; ++x) {
+    int yb = -1;
+    for (int k = 0; k < b.height; ++k) {
+      const int y = top ? k : b.height - 1 - k;
+      if (mask.at<uint8_t>(y, x - b.x)) {
+        yb = y + b.y;
+        break;
+      }
+    }
+    if (yb >= 0) pts.emplace_back(x, yb + 0.5 * out_dir);
+  }
+  if (pts.size() < 3) return line;
+  auto fit = [](const std::vector<cv::Point2d>& p, double* a, double* s) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& q : p) {
+      sx += q.x;
+      sy += q.y;
+      sxx += q.x * q.x;
+      sxy += q.x * q.y;
+    }
+    const double n = static_cast<double>(p.size()), den = n * sxx - sx * sx;
+    *s = std::fabs(den) < 1e-9 ? 0 : (n * sxy - sx * sy) / den;
+    *a = (sy - *s * sx) / n;
+  };
+  double a, sl;
+  fit(pts, &a, &sl);
+  std::vector<cv::Point2d> in;
+  for (const auto& q : pts)
+    if (std::fabs(q.y - (a + sl * q.x)) <= 1.5) in.push_back(q);
+  if (in.size() < 3) return line;
+  fit(in, &a, &sl);
+  // Canny support along the line and along parallel lines further out.
+  const int search = static_cast<int>(std::max(cfg.frame_search, 0.15 * b.height));
+  const double y_at_lo = a + sl * x_lo, y_at_hi = a + sl * x_hi;
+  const int y_min = static_cast<int>(std::floor(std::min(y_at_lo, y_at_hi))) - search - 2;
+  const int y_max = static_cast<int>(std::ceil(std::max(y_at_lo, y_at_hi))) + search + 2;
+  const cv::Rect roi = cv::Rect(x_lo, y_min, x_hi - x_lo + 1, y_max - y_min + 1) &
+                       cv::Rect(0, 0, img.cols, img.rows);
+  if (roi.area() == 0) return line;
+  const cv::Mat edges = cannyEdges(img, roi, cfg.canny_low, cfg.canny_high);
+  auto coverage = [&](double offset) {
+    int count = 0;
+    for (int x = x_lo; x <= x_hi; ++x) {
+      const int yc = static_cast<int>(std::lround(a + sl * x + offset));
+      bool e = false;
+      for (int k = -1; k <= 1 && !e; ++k) {
+        const cv::Point q(x - roi.x, yc + k - roi.y);
+        if (q.x >= 0 && q.y >= 0 && q.x < edges.cols && q.y < edges.rows) e = edges.at<uint8_t>(q) != 0;
+      }
+      count += e;
+    }
+    return static_cast<double>(count) / (x_hi - x_lo + 1);
+  };
+  line.coverage = coverage(0);
+  if (line.coverage < cfg.frame_min_coverage) return line;
+  // Subpixel: the area method on every column, then the line refitted.
+  double fa, fb;
+  if (fitBorderLine(img, false, a, sl, -out_dir, x_lo, x_hi, &fa, &fb) &&
+      std::fabs(fa + fb * 0.5 * (x_lo + x_hi) - (a + sl * 0.5 * (x_lo + x_hi))) < 1.5) {
+    a = fa;
+    sl = fb;
+  }
+  line.found = true;
+  line.ref = 0;
+  line.position = a;
+  line.slope = sl;
+  double best = 0;
+  for (int k = 2; k <= search; ++k) {
+    const double c = coverage(out_dir * k);
+    if (c > best) {
+      best = c;
+      line.outer_position = a + out_dir * k;
+    }
+  }
+  line.outer = best >= cfg.frame_min_coverage;
+  return line;
+}
+
 /// Plane (B, G, R or grey) with the largest contrast between the region and a ring around it.
 int bestPlane(const Preprocessed& pre, const Region& r) {
   const cv::Rect img(0, 0, pre.gray.cols, pre.gray.rows);
@@ -167,10 +259,11 @@ double subpixelEdge(const cv::Mat& gray, int line, double coarse, int inside_dir
   return inside_dir > 0 ? (c0 + 2) + 0.5 - sum : (c0 - 2) - 0.5 + sum;
 }
 
-bool fitBorderLine(const cv::Mat& gray, bool vertical, double coarse, int inside_dir, int from,
-                   int to, double* a, double* b) {
+bool fitBorderLine(const cv::Mat& gray, bool vertical, double coarse_a, double coarse_b,
+                   int inside_dir, int from, int to, double* a, double* b) {
   std::vector<cv::Point2d> pts;  // (t along the border, position)
   for (int t = std::min(from, to); t <= std::max(from, to); ++t) {
+    const double coarse = coarse_a + coarse_b * t;
     const double e = subpixelEdge(gray, t, coarse, inside_dir, !vertical);
     if (std::isfinite(e) && std::fabs(e - coarse) < 3.0) pts.emplace_back(t, e);
   }
@@ -221,9 +314,9 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
     // the edge image when they are not cut by the image border; doors need left, right, top.
     if (!h.clipped_left) h.left = findFrameLine(pre, r, 0, h.edge_plane, cfg);
     if (!h.clipped_right) h.right = findFrameLine(pre, r, 1, h.edge_plane, cfg);
-    if (!h.clipped_top) h.top = findFrameLine(pre, r, 2, h.edge_plane, cfg);
-    if (!h.clipped_bottom) h.bottom = findFrameLine(pre, r, 3, h.edge_plane, cfg);
     const cv::Mat mask = regionMask(r);
+    if (!h.clipped_top) h.top = findHorizontalLine(pre, r, mask, 2, h.edge_plane, cfg);
+    if (!h.clipped_bottom) h.bottom = findHorizontalLine(pre, r, mask, 3, h.edge_plane, cfg);
     if (prior.needs_knob || prior.needs_frame) {
       // Knob: a hole of the region that does not touch its box, small, on the side at
       // about mid height (Fig. 6.13b texture).

@@ -84,8 +84,8 @@ void drawResult(cv::Mat* img, const ExtractionResult& result) {
     // Fig. 6.19: frame lines red for doors, yellow for extinguishers; yellow centre point.
     const cv::Scalar colour = f.cls == FeatureClass::DOOR ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 255, 255);
     const Hypothesis& h = f.left;
-    const cv::Point p00(cvRound(h.x0()), cvRound(h.y0())), p10(cvRound(h.x1()), cvRound(h.y0()));
-    const cv::Point p01(cvRound(h.x0()), cvRound(h.y1())), p11(cvRound(h.x1()), cvRound(h.y1()));
+    const cv::Point p00(cvRound(h.x0()), cvRound(h.topAt(h.x0()))), p10(cvRound(h.x1()), cvRound(h.topAt(h.x1())));
+    const cv::Point p01(cvRound(h.x0()), cvRound(h.bottomAt(h.x0()))), p11(cvRound(h.x1()), cvRound(h.bottomAt(h.x1())));
     cv::line(*img, p00, p10, colour, 2);
     cv::line(*img, p00, p01, colour, 2);
     cv::line(*img, p10, p11, colour, 2);

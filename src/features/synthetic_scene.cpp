@@ -117,8 +117,8 @@ std::vector<Poly> buildScene(const Scene& s) {
   for (size_t i = 0; i < s.doors.size(); ++i) {
     const Door& d = s.doors[i];
     const Eigen::Vector2d n(std::cos(d.normal_yaw), std::sin(d.normal_yaw));
-    // Seen from the front (looking along -n), "right" is n rotated by -90 deg.
-    const Eigen::Vector2d t(n.y(), -n.x());
+    // Seen from the front (looking along -n), "right" is -n rotated by -90 deg.
+    const Eigen::Vector2d t(-n.y(), n.x());
     const double hw = 0.5 * d.width;
     Poly fr = wallRect(d.centre, t, n, -hw - d.frame, hw + d.frame, 0, d.height + d.frame, 0.004,
                        d.frame_bgr, 2);
@@ -368,7 +368,7 @@ std::vector<Truth> groundTruth(const Scene& scene, const StereoCamera& cam,
   for (size_t i = 0; i < scene.doors.size(); ++i) {
     const Door& d = scene.doors[i];
     const Eigen::Vector2d n(std::cos(d.normal_yaw), std::sin(d.normal_yaw));
-    const Eigen::Vector2d t(n.y(), -n.x());
+    const Eigen::Vector2d t(-n.y(), n.x());  // to the right seen from the front
     Truth tr;
     tr.cls = FeatureClass::DOOR;
     tr.index = static_cast<int>(i);

@@ -6,6 +6,8 @@
 
 #include "coop_mapping/features/classification.h"
 #include "coop_mapping/features/extractor.h"
+#include "coop_mapping/features/detection.h"
+#include "coop_mapping/features/segmentation.h"
 #include "coop_mapping/features/synthetic_scene.h"
 
 using namespace coop_mapping::features;
@@ -73,4 +75,131 @@ TEST(FeaturesPipeline, AcceptsDoorRejectsRedBinAcceptsExtinguisher) {
     if (rj.reason == Rejection::WRONG_SIZE && rj.class_index == 1) bin_rejected = true;
   EXPECT_TRUE(bin_rejected);
   EXPECT_EQ(res.features.size(), 2u);
+}
+
+TEST(FeaturesPipeline, CorrespondenceAlongEpipolarLines) {
+  // Two doors side by side: each left hypothesis pairs with its own right one (the
+  // disparity of a door at 5 m is f B / Z = 12 px), never with the neighbour.
+  sy::Scene s = wallScene(5.0);
+  s.doors.push_back(doorAt(5.0, 1.2));
+  s.doors.push_back(doorAt(5.0, -0.6));
+  cv::Mat l, r;
+  sy::render(s, camera(), kPose, &l, &r);
+  const FeatureConfig cfg = FeatureConfig::defaults();
+  const Preprocessed pl = preprocess(l), pr = preprocess(r);
+  const auto hl = detectFeatures(pl, segmentRegions(pl, cfg), cfg);
+  const auto hr = detectFeatures(pr, segmentRegions(pr, cfg), cfg);
+  ASSERT_EQ(hl.size(), 2u);
+  ASSERT_EQ(hr.size(), 2u);
+  const auto m = matchHypotheses(hl, hr, camera(), cfg);
+  ASSERT_EQ(m.size(), 2u);
+  for (const Correspondence& c : m) {
+    const double d = hl[c.left].region.centroid.x - hr[c.right].region.centroid.x;
+    EXPECT_NEAR(d, 500 * 0.12 / 4.992, 0.3);
+    EXPECT_NEAR(hl[c.left].region.centroid.y, hr[c.right].region.centroid.y, 0.5);
+  }
+  // A door seen only by the left camera has no correspondence and is not classified.
+  cv::Mat r_empty;
+  sy::Scene wall_only = wallScene(5.0);
+  sy::render(wall_only, camera(), kPose, nullptr, &r_empty);
+  const ExtractionResult res = StereoFeatureExtractor().process(l, r_empty, camera());
+  EXPECT_TRUE(res.features.empty());
+  ASSERT_EQ(res.rejected.size(), 2u);
+  EXPECT_EQ(res.rejected[0].reason, Rejection::NO_CORRESPONDENCE);
+}
+
+TEST(FeaturesPipeline, ThreeQuartersVisibleRule) {
+  StereoFeatureExtractor ex;
+  // Door cut by the left image border, which sees the wall up to y = 319.5 * 4.992 / 500 =
+  // 3.19 m; the leaf spans y - 0.5 .. y + 0.5: y = 2.70 shows about 90 % of the width in the
+  // left image (less in the right one), y = 3.15 about 55 %.
+  for (double y : {2.70, 3.15}) {
+    sy::Scene s = wallScene(5.0);
+    s.doors.push_back(doorAt(5.0, y));
+    cv::Mat l, r;
+    sy::render(s, camera(), kPose, &l, &r);
+    const ExtractionResult res = ex.process(l, r, camera());
+    const auto truth = sy::groundTruth(s, camera(), kPose);
+    ASSERT_EQ(truth.size(), 1u);
+    const double vis = std::min(truth[0].visible_left, truth[0].visible_right);
+    if (vis >= 0.78) {
+      ASSERT_EQ(res.features.size(), 1u) << "visible " << vis << " rejected " << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
+      EXPECT_NEAR(res.features[0].visible_fraction, vis, 0.06);
+      EXPECT_NEAR(res.features[0].height, 2.0, 0.08);
+    } else {
+      ASSERT_LT(vis, 0.72) << "y " << y;
+      EXPECT_TRUE(res.features.empty()) << "visible " << vis;
+      ASSERT_FALSE(res.rejected.empty());
+      EXPECT_EQ(res.rejected[0].reason, Rejection::NOT_VISIBLE_ENOUGH);
+    }
+  }
+}
+
+TEST(FeaturesPipeline, UpperDoorCornersIn3DWithin2cmAt5m) {
+  sy::Scene s = wallScene(5.0);
+  s.doors.push_back(doorAt(5.0, 0.3));
+  cv::Mat l, r;
+  sy::render(s, camera(), kPose, &l, &r);
+  const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
+  ASSERT_EQ(res.features.size(), 1u);
+  const StereoFeature& f = res.features[0];
+  ASSERT_EQ(f.corners.size(), 2u);
+  const auto truth = sy::groundTruth(s, camera(), kPose);
+  const Eigen::Vector3d ul = truth[0].corner_ul, ur = truth[0].corner_ur;
+  const Corner& a = f.corners[0].left.x < f.corners[1].left.x ? f.corners[0] : f.corners[1];
+  const Corner& b = f.corners[0].left.x < f.corners[1].left.x ? f.corners[1] : f.corners[0];
+  EXPECT_LT((a.point - ul).norm(), 0.02) << a.point.transpose() << " vs " << ul.transpose();
+  EXPECT_LT((b.point - ur).norm(), 0.02) << b.point.transpose() << " vs " << ur.transpose();
+  // Image positions within 1 px of the projected truth; covariance grows along the ray.
+  const Eigen::Vector3d pu = camera().project(ul);
+  EXPECT_LT(std::hypot(a.left.x - pu.x(), a.left.y - pu.y()), 1.0);
+  EXPECT_GT(a.covariance(2, 2), a.covariance(0, 0));
+  EXPECT_NEAR(std::sqrt(a.covariance(2, 2)), a.point.z() / a.disparity * 0.1, 1e-3);
+}
+
+TEST(FeaturesPipeline, MeanShiftVariantFindsTheDoorToo) {
+  sy::Scene s = wallScene(4.0);
+  s.doors.push_back(doorAt(4.0, 0.0));
+  cv::Mat l, r;
+  sy::render(s, camera(), kPose, &l, &r);
+  FeatureConfig cfg = FeatureConfig::defaults();
+  cfg.segmentation = "mean_shift";
+  const ExtractionResult res = StereoFeatureExtractor(cfg).process(l, r, camera());
+  ASSERT_EQ(res.features.size(), 1u);
+  EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
+  EXPECT_NEAR(res.features[0].point.z(), 3.992, 0.1);
+}
+
+TEST(FeaturesPipeline, BadInputIsRejectedWithAReason) {
+  const StereoFeatureExtractor ex;
+  std::string err;
+  cv::Mat good(480, 640, CV_8UC3, cv::Scalar(100, 100, 100));
+  EXPECT_TRUE(ex.process(cv::Mat(), good, camera(), &err).features.empty());
+  EXPECT_NE(err.find("empty"), std::string::npos) << err;
+  EXPECT_TRUE(ex.process(good, cv::Mat(240, 320, CV_8UC3), camera(), &err).features.empty());
+  EXPECT_NE(err.find("differ"), std::string::npos) << err;
+  EXPECT_TRUE(ex.process(cv::Mat(480, 640, CV_8U), cv::Mat(480, 640, CV_8U), camera(), &err).features.empty());
+  EXPECT_NE(err.find("3-channel"), std::string::npos) << err;
+  StereoCamera small = camera();
+  small.width = 320;
+  EXPECT_TRUE(ex.process(good, good, small, &err).features.empty());
+  EXPECT_NE(err.find("camera_info"), std::string::npos) << err;
+}
+
+TEST(FeaturesPipeline, StereoCameraFromCameraInfoProjections) {
+  const double pl[12] = {500, 0, 319.5, 0, 0, 500, 239.5, 0, 0, 0, 1, 0};
+  const double pr[12] = {500, 0, 319.5, -60, 0, 500, 239.5, 0, 0, 0, 1, 0};
+  StereoCamera c;
+  std::string err;
+  ASSERT_TRUE(StereoCamera::fromProjection(pl, pr, 640, 480, &c, &err)) << err;
+  EXPECT_DOUBLE_EQ(c.baseline, 0.12);
+  EXPECT_DOUBLE_EQ(c.depth(12), 5.0);
+  const Eigen::Vector3d p = c.triangulate(419.5, 139.5, 12);
+  EXPECT_NEAR(p.x(), 1.0, 1e-12);
+  EXPECT_NEAR(p.y(), -1.0, 1e-12);
+  const double bad[12] = {500, 0, 319.5, 60, 0, 500, 239.5, 0, 0, 0, 1, 0};
+  EXPECT_FALSE(StereoCamera::fromProjection(pl, bad, 640, 480, &c, &err));
+  EXPECT_NE(err.find("Tx"), std::string::npos);
+  const double zero[12] = {0};
+  EXPECT_FALSE(StereoCamera::fromProjection(zero, pr, 640, 480, &c, &err));
 }

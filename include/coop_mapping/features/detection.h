@@ -22,9 +22,10 @@ double subpixelEdge(const cv::Mat& gray, int line, double coarse, int inside_dir
                     bool horizontal_edge);
 
 /// @brief Fits x = a + b*y (vertical) or y = a + b*x (horizontal) to subpixel edge points of
-/// one region border between `from` and `to` along the border; returns false when too few.
-bool fitBorderLine(const cv::Mat& gray, bool vertical, double coarse, int inside_dir, int from,
-                   int to, double* a, double* b);
+/// one region border between `from` and `to` along the border, searched around the coarse
+/// line coarse_a + coarse_b * t; returns false when too few.
+bool fitBorderLine(const cv::Mat& gray, bool vertical, double coarse_a, double coarse_b,
+                   int inside_dir, int from, int to, double* a, double* b);
 
 /// @brief Stage 3 for every region: one hypothesis per region (frame lines, knob, cylinder
 /// score and border clipping filled in).

@@ -123,6 +123,10 @@ struct FrameLine {
   double coverage = 0;   ///< fraction of the line supported by edge pixels
   bool outer = false;    ///< a parallel outer edge (frame / wall) was found as well
   double outer_position = 0;
+  /// Horizontal lines (top, bottom) may be slanted (a door on a side wall seen obliquely;
+  /// verticals stay vertical for the level camera): y(x) = position + slope * (x - ref).
+  double slope = 0, ref = 0;
+  double at(double x) const { return position + slope * (x - ref); }
 };
 
 /// A feature hypothesis of one image (stage 3 output).
@@ -139,10 +143,13 @@ struct Hypothesis {
   double x1() const {
     return right.found ? right.position : region.bbox.x + region.bbox.width - 0.5;
   }
-  double y0() const { return top.found ? top.position : region.bbox.y - 0.5; }
-  double y1() const {
-    return bottom.found ? bottom.position : region.bbox.y + region.bbox.height - 0.5;
+  /// @brief Top / bottom border at column x (frame line where found, else the bbox).
+  double topAt(double x) const { return top.found ? top.at(x) : region.bbox.y - 0.5; }
+  double bottomAt(double x) const {
+    return bottom.found ? bottom.at(x) : region.bbox.y + region.bbox.height - 0.5;
   }
+  double y0() const { return topAt(0.5 * (x0() + x1())); }
+  double y1() const { return bottomAt(0.5 * (x0() + x1())); }
 };
 
 /// One corner (6.4.3), in the left image, with its stereo match and 3D point.
