@@ -82,6 +82,7 @@
   </include>
 
   <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="ns" value="fusion"/>
     <arg name="out_dir" value="$(arg out_dir)"/>
     <arg name="scan_topics" value="[/master1/scan_results]"/>
     <arg name="grid_topics" value="[/master1/grid]"/>
@@ -92,6 +93,7 @@
     <rosparam param="slaves" subst_value="true">$(arg team_slaves)</rosparam>
     <rosparam param="coordinators">[/team1]</rosparam>
     <param name="out_dir" value="$(arg out_dir)"/>
+    <param name="fusion_save_service" value="/fusion/save"/>
     <param name="master_strategy" value="single"/>
     <param name="slave_strategy" value="$(arg slave_strategy)"/>
     <param name="timeout" value="$(arg timeout)"/>

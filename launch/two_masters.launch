@@ -160,6 +160,7 @@
   </include>
 
   <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="ns" value="fusion"/>
     <arg name="out_dir" value="$(arg out_dir)"/>
     <arg name="scan_topics" value="[/master1/scan_results, /master2/scan_results]"/>
     <arg name="grid_topics" value="[/master1/grid, /master2/grid]"/>
@@ -171,6 +172,7 @@
     <rosparam param="slaves" subst_value="true">$(eval arg('all_robots').replace('master1, master2', '').replace('[, ', '[').replace('[]', '[]'))</rosparam>
     <rosparam param="coordinators">[/team1, /team2]</rosparam>
     <param name="out_dir" value="$(arg out_dir)"/>
+    <param name="fusion_save_service" value="/fusion/save"/>
     <param name="master_strategy" value="$(arg master_strategy)"/>
     <param name="slave_strategy" value="$(arg slave_strategy)"/>
     <param name="timeout" value="$(arg timeout)"/>

@@ -81,7 +81,7 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   pnh_.param<std::string>("out_dir", out_dir_, "out/demo");
   pnh_.param<std::string>("master_strategy", master_strategy_, "dynamic");
   pnh_.param<std::string>("slave_strategy", slave_strategy_, "distributed");
-  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "/map_fusion/save");
+  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "/fusion/save");
   pnh_.param("timeout", timeout_s_, 3600.0);
   pnh_.param("progress_period", progress_period_s_, 5.0);
   pnh_.param("settle_time", settle_s_, 2.0);
