@@ -8,12 +8,13 @@ target_compile_definitions(coop_sim PRIVATE
   COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
 
 coop_library(coop_sim_ros ROS
-  SOURCES src/ros/sim_common.cpp src/ros/sim_odete.cpp src/ros/sim_clock.cpp
+  SOURCES src/ros/sim_common.cpp src/ros/sim_odete.cpp src/ros/sim_clock.cpp src/ros/sim_rosi.cpp
   LIBS coop_sim)
 target_compile_definitions(coop_sim_ros PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_node(odete_sim SOURCES src/nodes/odete_sim_node.cpp LIBS coop_sim_ros)
 coop_node(sim_clock SOURCES src/nodes/sim_clock_node.cpp LIBS coop_sim_ros)
+coop_node(rosi_sim SOURCES src/nodes/rosi_sim_node.cpp LIBS coop_sim_ros)
 
 coop_gtest(test_sim_world
   SOURCES test/unit/test_sim_world.cpp
@@ -36,3 +37,18 @@ endforeach()
 coop_bench(sim
   SOURCES bench/bench_sim.cpp
   LIBS coop_sim)
+
+# rostests (the drivers in namespaces, with sim_clock).
+coop_rostest_gtest(test_sim_driver
+  TEST test/integration/sim_driver.test
+  SOURCES test/integration/sim_driver_test.cpp
+  LIBS coop_sim)
+coop_rostest_gtest(test_sim_two_robots
+  TEST test/integration/sim_two_robots.test
+  SOURCES test/integration/sim_two_robots_test.cpp)
+coop_rostest_gtest(test_sim_rosi_node
+  TEST test/integration/sim_rosi.test
+  SOURCES test/integration/sim_rosi_test.cpp)
+coop_rostest_gtest(test_sim_record_replay
+  TEST test/integration/sim_record_replay.test
+  SOURCES test/integration/sim_record_replay_test.cpp)

@@ -10,6 +10,8 @@
   <arg name="stereo" default="true" doc="render the stereo pair (masters)"/>
   <arg name="clock" default="false" doc="also start sim_clock"/>
   <arg name="real_time_factor" default="20.0"/>
+  <arg name="skip_joints" default="$(eval '[rosi_rotation_joint]' if arg('type') == 'slave' else '[]')"
+       doc="URDF joints another node publishes (slaves: the RoSi rotation, from rosi_sim)"/>
 
   <include if="$(arg clock)" file="$(find coop_mapping)/launch/sim_clock.launch">
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
@@ -19,6 +21,7 @@
   <include file="$(find coop_mapping)/launch/robot_description.launch">
     <arg name="type" value="$(arg type)"/>
     <arg name="ns" value="$(arg ns)"/>
+    <arg name="skip_joints" value="$(arg skip_joints)"/>
   </include>
   <group ns="$(arg ns)">
     <node pkg="coop_mapping" type="odete_sim" name="odete_sim" required="true">

@@ -1,0 +1,13 @@
+<!-- Replays a recorded session with simulated time from the bag (rosbag play - -clock), in
+     place of the simulated drivers: start the perception nodes next to it. Ends (and shuts
+     the launch down) when the bag is played, unless loop:=true. -->
+<launch>
+  <arg name="bag" doc="bag file written by record.launch"/>
+  <arg name="rate" default="1.0" doc="playback speed factor"/>
+  <arg name="delay" default="1.0" doc="wall seconds to wait for subscribers before playing"/>
+  <arg name="prefix" default="" doc="prefix for all replayed topics (e.g. /replay), '' = none"/>
+  <arg name="loop" default="false"/>
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="rosbag" type="play" name="sim_replay" output="log" required="$(eval not arg('loop'))"
+        args="--clock -r $(arg rate) -d $(arg delay) $(eval ('--prefix ' + arg('prefix')) if arg('prefix') else '') $(eval '-l' if arg('loop') else '') $(arg bag)"/>
+</launch>
