@@ -22,3 +22,13 @@ target_compile_definitions(coop_ros_slam PRIVATE COOP_SOURCE_DIR="${PROJECT_SOUR
 coop_node(ekf_slam
   SOURCES src/nodes/ekf_slam_node.cpp
   LIBS coop_ros_slam)
+
+# rostests: the node on a simulated master loop (SLAM) and in localization-only mode.
+coop_rostest_gtest(test_slam_loop
+  TEST test/integration/slam_loop.test
+  SOURCES test/integration/slam_loop_test.cpp
+  LIBS coop_ros_slam)
+if(TARGET test_slam_loop)
+  add_dependencies(test_slam_loop ekf_slam)
+  coop_rostest(test/integration/slam_localization.test DEPENDENCIES test_slam_loop ekf_slam)
+endif()

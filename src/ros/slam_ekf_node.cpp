@@ -402,7 +402,7 @@ void EkfSlamNode::onFeatureMap(const FeatureMap::ConstPtr& msg) {
   if (skipped) ROS_WARN("%s: %zu invalid landmarks of the feature map skipped", nodeName().c_str(), skipped);
   const bool first = ekf_.numLandmarks() == 0;
   ekf_.setKnownMap(map);
-  map_dirty_ = true;
+  publishMap(have_odom_ ? latest_odom_.t : ros::Time::now());
   if (first) ROS_INFO("%s: localizing against %zu landmarks", nodeName().c_str(), map.size());
 }
 
