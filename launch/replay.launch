@@ -7,7 +7,10 @@
   <arg name="delay" default="1.0" doc="wall seconds to wait for subscribers before playing"/>
   <arg name="prefix" default="" doc="prefix for all replayed topics (e.g. /replay), '' = none"/>
   <arg name="loop" default="false"/>
+  <arg name="prefix_opt" value="$(eval '--prefix=' + arg('prefix') if arg('prefix') else '')"/>
+  <arg name="loop_opt" value="$(eval '--loop' if arg('loop') else '')"/>
+  <arg name="required" value="$(eval not arg('loop'))"/>
   <param name="/use_sim_time" value="true"/>
-  <node pkg="rosbag" type="play" name="sim_replay" output="log" required="$(eval not arg('loop'))"
-        args="--clock -r $(arg rate) -d $(arg delay) $(eval ('--prefix ' + arg('prefix')) if arg('prefix') else '') $(eval '-l' if arg('loop') else '') $(arg bag)"/>
+  <node pkg="rosbag" type="play" name="sim_replay" output="log" required="$(arg required)"
+        args="--clock -r $(arg rate) -d $(arg delay) $(arg prefix_opt) $(arg loop_opt) $(arg bag)"/>
 </launch>

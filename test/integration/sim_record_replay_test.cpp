@@ -56,7 +56,7 @@ bool exists(const std::string& p) {
 TEST(SimRecordReplay, ReplayReproducesScans) {
   ros::NodeHandle nh;
   std::map<uint64_t, std::vector<float>> live, replayed;
-  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 50, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 100000, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
     live[m->header.stamp.toNSec()] = m->ranges;
   });
   ASSERT_TRUE(waitFor([&] { return live.size() >= 2; }, 60.0));
@@ -95,7 +95,7 @@ TEST(SimRecordReplay, ReplayReproducesScans) {
   }
 
   // Replay with replay.launch under a prefix; the launch ends when the bag is played.
-  auto r = nh.subscribe<sensor_msgs::LaserScan>("/replay/master1/scan", 200, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+  auto r = nh.subscribe<sensor_msgs::LaserScan>("/replay/master1/scan", 100000, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
     replayed[m->header.stamp.toNSec()] = m->ranges;
   });
   const pid_t play = spawnLaunch({"roslaunch", "coop_mapping", "replay.launch", "bag:=" + bag, "prefix:=/replay",
