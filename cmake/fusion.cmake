@@ -10,6 +10,7 @@ coop_library(coop_fusion
     src/fusion/fast_octomap.cpp
     src/fusion/registration.cpp
     src/fusion/map_fusion.cpp
+    src/fusion/mesh_unorganized.cpp
     src/fusion/model_error.cpp
     src/fusion/synthetic_room.cpp
   LIBS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES}

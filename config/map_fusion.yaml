@@ -26,6 +26,9 @@ registration_min_overlap: 0.2
 # per-scan meshes (organized clouds are triangulated)
 build_mesh: true
 mesh_max_edge: 0.3
+# dense (unorganized) clouds, as rosi_capture sends, are meshed by greedy projection on this
+# leaf (m; <= 0: no mesh for them)
+mesh_voxel: 0.05
 min_points: 10
 # outputs
 publish_period: 2.0

@@ -216,21 +216,30 @@ FuseReport MapFusion::addScan(const Scan& scan) {
   for (const auto& p : pts)
     if (p.finite()) m.accumulate(p);
 
-  // Mesh: the scan's own triangles, else triangulated from the organized range image.
+  // Mesh: the scan's own triangles, else the organized range image triangulated, else (dense
+  // clouds) a greedy projection triangulation of the downsampled scan.
   if (m.options.build_mesh) {
     std::vector<std::array<uint32_t, 3>> tris = scan.triangles;
-    if (tris.empty() && scan.height > 1)
+    const std::vector<ColoredPoint>* verts = &pts;
+    TriangleMesh own;
+    if (tris.empty() && scan.height > 1) {
       tris = triangulateOrganized(scan.points, scan.width, scan.height, m.options.mesh_max_edge);
-    std::vector<int64_t> remap(pts.size(), -1);
+    } else if (tris.empty() && m.options.mesh_voxel > 0) {
+      own = triangulateUnorganized(scan.points, m.options.mesh_voxel, m.options.mesh_max_edge);
+      own.vertices = transformPoints(own.vertices, homogeneousTransform(pose), true);
+      tris = own.triangles;
+      verts = &own.vertices;
+    }
+    std::vector<int64_t> remap(verts->size(), -1);
     for (const auto& t : tris) {
       bool ok = true;
-      for (uint32_t v : t) ok = ok && v < pts.size() && pts[v].finite();
+      for (uint32_t v : t) ok = ok && v < verts->size() && (*verts)[v].finite();
       if (!ok) continue;
       std::array<uint32_t, 3> nt;
       for (int j = 0; j < 3; ++j) {
         if (remap[t[j]] < 0) {
           remap[t[j]] = static_cast<int64_t>(m.mesh.vertices.size());
-          m.mesh.vertices.push_back(pts[t[j]]);
+          m.mesh.vertices.push_back((*verts)[t[j]]);
         }
         nt[j] = static_cast<uint32_t>(remap[t[j]]);
       }

@@ -275,6 +275,7 @@ fusion::FusionOptions readFusionOptions(const ros::NodeHandle& pnh) {
   pnh.param("registration", o.registration, o.registration);
   pnh.param("build_mesh", o.build_mesh, o.build_mesh);
   pnh.param("mesh_max_edge", o.mesh_max_edge, o.mesh_max_edge);
+  pnh.param("mesh_voxel", o.mesh_voxel, o.mesh_voxel);
   int min_points = static_cast<int>(o.min_points);
   pnh.param("min_points", min_points, min_points);
   o.min_points = static_cast<size_t>(std::max(1, min_points));

@@ -298,6 +298,31 @@ TEST(FusionMesh, OrganizedScanIsTriangulatedAndCeilingCut) {
   EXPECT_EQ(f.meshTriangleCount(), before + 2);
 }
 
+TEST(FusionMesh, DenseUnorganizedScanIsMeshedOnTheSurfaces) {
+  // rosi_capture sends dense clouds (height 1, invalid points dropped).
+  Scan s = roomScan(pose(3.0, 3.0, 1.0, 0.2), 1, 1, smallScan(1));
+  std::vector<ColoredPoint> dense;
+  for (const auto& p : s.points)
+    if (p.finite()) dense.push_back(p);
+  s.points = dense;
+  s.width = static_cast<uint32_t>(dense.size());
+  s.height = 1;
+  FusionOptions fo;
+  fo.registration = false;
+  MapFusion f(fo);
+  ASSERT_EQ(f.addScan(s).status, FuseStatus::FUSED);
+  const TriangleMesh mesh = f.globalMesh();
+  // ~2 triangles per vertex on a closed-ish surface; greedy projection leaves some holes.
+  EXPECT_GT(mesh.triangles.size(), mesh.vertices.size());
+  const SyntheticRoom room = SyntheticRoom::standard();
+  ModelErrorEvaluator ev(room.floorPlan(0.05), room.height);
+  EXPECT_LT(ev.evaluate(mesh.vertices).mean, 0.02);
+  fo.mesh_voxel = 0.0;
+  MapFusion off(fo);
+  off.addScan(s);
+  EXPECT_EQ(off.meshTriangleCount(), 0u);
+}
+
 TEST(FusionGrid, MaxEvidenceMerge) {
   EXPECT_EQ(maxEvidence(-1, 0), 0);
   EXPECT_EQ(maxEvidence(100, -1), 100);

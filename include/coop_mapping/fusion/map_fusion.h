@@ -33,7 +33,10 @@ struct FusionOptions {
   RegistrationOptions registration_options;
   FastInsertOptions insert_options;
   bool build_mesh = true;            ///< keep per-scan meshes (given or triangulated)
-  double mesh_max_edge = 0.3;        ///< triangulation of organized scans
+  double mesh_max_edge = 0.3;        ///< longest triangle edge (organized and unorganized)
+  /// Unorganized scans without triangles are meshed (triangulateUnorganized) on this leaf
+  /// (<= 0: not meshed).
+  double mesh_voxel = 0.05;
   size_t min_points = 10;            ///< fewer finite points -> scan rejected
 };
 

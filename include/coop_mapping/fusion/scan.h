@@ -56,6 +56,12 @@ std::vector<std::array<uint32_t, 3>> triangulateOrganized(const std::vector<Colo
                                                           double max_edge = 0.3,
                                                           double max_edge_ratio = 0.08);
 
+/// @brief Meshes an unorganized single-viewpoint scan (sensor frame, sensor at the origin):
+/// voxel-downsampled (leaf `voxel`, 0 = none), normals towards the sensor, PCL's greedy
+/// projection triangulation with edges up to max_edge. Vertices are the downsampled points.
+TriangleMesh triangulateUnorganized(const std::vector<ColoredPoint>& points, double voxel = 0.04,
+                                    double max_edge = 0.3);
+
 /// @brief True when the pose holds only finite numbers and a proper rotation.
 bool validPose(const Eigen::Isometry3d& pose);
 
