@@ -35,3 +35,19 @@ if(TARGET coop_ros_coordinator)
     SOURCES src/nodes/master_explorer_node.cpp src/ros/exploration_master_explorer.cpp
     LIBS coop_ros_exploration coop_ros_coordinator coop_allocation)
 endif()
+
+# rostests on the simulated worlds (need the sim drivers and the coordinator node).
+if(TARGET master_explorer AND TARGET odete_sim AND TARGET coordinator)
+  coop_rostest_gtest(exploration_team_test
+    TEST test/integration/exploration_corridor.test
+    SOURCES test/integration/exploration_team_test.cpp
+    LIBS coop_sim)
+  if(TARGET exploration_team_test)
+    add_dependencies(exploration_team_test master_explorer odete_sim sim_clock coordinator
+      robot_description_publisher)
+  endif()
+  coop_rostest(test/integration/exploration_two_masters.test
+    DEPENDENCIES exploration_team_test)
+  coop_rostest(test/integration/exploration_master_failure.test
+    DEPENDENCIES exploration_team_test)
+endif()

@@ -158,6 +158,18 @@ void OccupancyGrid::insertEdgeMap(const Point2D& scan_position, const std::vecto
   insertBeams(scan_position);
 }
 
+void OccupancyGrid::clearDisc(const Point2D& center, double radius) {
+  if (!std::isfinite(center.x) || !std::isfinite(center.y) || !(radius > 0.0)) return;
+  const Cell c = worldToCell(center);
+  const int r = static_cast<int>(std::ceil(radius / params_.resolution));
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if (!inBounds(c.x + dx, c.y + dy)) continue;
+      if (distance(cellToWorld(Cell{c.x + dx, c.y + dy}), center) > radius) continue;
+      update(index(c.x + dx, c.y + dy), params_.log_odds_miss);
+    }
+}
+
 std::vector<int8_t> OccupancyGrid::toInt8() const {
   std::vector<int8_t> out(log_odds_.size());
   const double l0 = std::log(params_.prior / (1.0 - params_.prior));

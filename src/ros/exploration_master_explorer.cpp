@@ -284,6 +284,33 @@ bool MasterExplorer::laserPose(const ros::Time& stamp, const std::string& frame,
 }
 
 void MasterExplorer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  // As octomap_server does with a tf MessageFilter: a scan is inserted only once the sensor
+  // pose at its stamp is known (the pose of the 360 deg sweep changes by ~5 deg per 0.1 s).
+  if (localization_ == "tf" && !tf_buffer_->canTransform(map_frame_, msg->header.frame_id, msg->header.stamp)) {
+    pending_scans_.push_back(msg);
+    while (pending_scans_.size() > 20) pending_scans_.pop_front();
+    return;
+  }
+  processScan(msg);
+}
+
+void MasterExplorer::processPendingScans() {
+  const ros::Time now = ros::Time::now();
+  while (!pending_scans_.empty()) {
+    const auto& m = pending_scans_.front();
+    if (tf_buffer_->canTransform(map_frame_, m->header.frame_id, m->header.stamp)) {
+      processScan(m);
+    } else if ((now - m->header.stamp).toSec() < 1.0) {
+      break;  // wait for its transform
+    } else {
+      ROS_WARN_THROTTLE(10.0, "master_explorer %s: no %s -> %s at a scan's stamp after 1 s: scan dropped",
+                        robot_.c_str(), map_frame_.c_str(), m->header.frame_id.c_str());
+    }
+    pending_scans_.pop_front();
+  }
+}
+
+void MasterExplorer::processScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   std::string err;
   const auto scan = fromLaserScan(*msg, max_insert_range_, &err);
   if (!scan) {
@@ -297,6 +324,7 @@ void MasterExplorer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   // obstacles in the base frame for the follower's stop check
   ex::Pose2D base;
   if (currentPose(&base)) {
+    grid_->clearDisc(ex::Point2D{base.x, base.y}, planner_params_.traversability.robot_radius);
     obstacles_base_.clear();
     const double c = std::cos(base.theta), s = std::sin(base.theta);
     for (size_t i = 0; i < scan->ranges.size(); ++i) {
@@ -600,8 +628,10 @@ void MasterExplorer::setState(State s, const std::string& detail) {
   if (s != state_)
     ROS_INFO("master_explorer %s: %s -> %s%s%s", robot_.c_str(), stateName(static_cast<int>(state_)),
              stateName(static_cast<int>(s)), detail.empty() ? "" : ": ", detail.c_str());
+  const bool changed = s != state_;
   state_ = s;
   detail_ = detail;
+  if (changed) publishStatus();  // observers see every state change, not only the 1 Hz status
 }
 
 void MasterExplorer::stop() { cmd_pub_.publish(geometry_msgs::Twist()); }
@@ -619,6 +649,7 @@ void MasterExplorer::startSweep() {
 }
 
 void MasterExplorer::onControl(const ros::TimerEvent&) {
+  processPendingScans();
   ex::Pose2D pose;
   const bool have_pose = currentPose(&pose);
   if (!have_scan_ || !have_pose) {
@@ -773,8 +804,9 @@ void MasterExplorer::navigate() {
     // the path ahead runs into a newly seen obstacle: plan again (not a failure)
     const auto blocked = ex::traversabilityMask(*grid_, planner_params_.traversability);
     const ex::Cell here = grid_->worldToCell(ex::Point2D{pose.x, pose.y});
-    for (const auto& p : follower_.path()) {
-      const ex::Cell c = grid_->worldToCell(p);
+    const auto& path = follower_.path();
+    for (size_t k = follower_.progressIndex(); k < path.size(); ++k) {
+      const ex::Cell c = grid_->worldToCell(path[k]);
       if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
       if (grid_->inBounds(c) && blocked[grid_->index(c.x, c.y)] && grid_->classify(c.x, c.y) != ex::CellClass::UNKNOWN) {
         stop();

@@ -80,6 +80,10 @@ class OccupancyGrid {
   void insertEdgeMap(const Point2D& scan_position, const std::vector<Point2D>& obstacles,
                      const std::vector<Point2D>& free_ends);
 
+  /// @brief The robot's own footprint is free space: one miss for every cell within `radius`
+  /// of `center` (the laser never sees the cells under and behind itself).
+  void clearDisc(const Point2D& center, double radius);
+
   /// @brief nav_msgs/OccupancyGrid encoding: -1 unknown, else round(100 * P(occ)).
   std::vector<int8_t> toInt8() const;
   /// @brief Builds a grid from nav_msgs/OccupancyGrid data (-1 unknown, 0..100); values equal

@@ -37,6 +37,8 @@ class PathFollower {
   void setPath(const std::vector<Point2D>& path);
   const std::vector<Point2D>& path() const { return path_; }
   bool active() const { return !path_.empty(); }
+  /// @brief Index of the path point the robot is closest to (progress along the path).
+  size_t progressIndex() const { return index_; }
   void clear() { path_.clear(); index_ = 0; }
 
   /// @brief One control step. `obstacles` are laser end points in the robot frame (x forward);

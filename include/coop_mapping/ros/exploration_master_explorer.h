@@ -16,6 +16,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -66,6 +67,8 @@ class MasterExplorer {
   bool readParameters();
   // inputs
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void processScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void processPendingScans();
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onFeatureMap(const FeatureMap::ConstPtr& msg);
   void onPeerPosition(const std::string& source, protocol::PositionId id, const Position& p);
@@ -137,6 +140,7 @@ class MasterExplorer {
   std::string detail_;
   bool have_scan_ = false, have_odom_ = false;
   exploration::Pose2D odom_pose_;
+  std::deque<sensor_msgs::LaserScan::ConstPtr> pending_scans_;
   std::vector<exploration::Point2D> obstacles_base_;  // last scan end points, base frame
   exploration::EdgeMapData sweep_edges_, drive_edges_;
   bool have_landmarks_ = false;
