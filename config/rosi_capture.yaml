@@ -9,6 +9,7 @@ max_range: 0.0          # m, 0 = each line's range_max (max-range returns are dr
 range_sigma: 0.005      # m, LMS200 statistical error (feature covariance)
 publish_mesh: true
 ply_dir: ""             # write <ns>_scan_<id>.ply here when set
+wait_for_camera: true    # refuse scans until the RoSi camera is connected (texture, features)
 detect_master: true
 detected_robot: ""      # RobotPoseDetection.robot (the beacons do not tell which master)
 texture:

@@ -73,6 +73,7 @@ bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
   pnh.param("range_sigma", range_sigma_, 0.005);
   pnh.param("publish_mesh", publish_mesh_, true);
   pnh.param("detect_master", detect_master_, true);
+  pnh.param("wait_for_camera", wait_for_camera_, true);
   pnh.param("points_per_line", geometry_.points_per_line, 401);
   pnh.param("min_range", geometry_.min_range, 0.05);
   pnh.param("max_range", geometry_.max_range, 0.0);
@@ -188,6 +189,22 @@ bool RosiCapture::onScan(coop_mapping::StartScan::Request& req,
     ROS_WARN("rosi_capture: scan request for task %u refused: invalid duration", req.task_id);
     return true;
   }
+  if (line_sub_.getNumPublishers() == 0) {
+    res.accepted = false;
+    res.message = "not ready: no scanner publishing on " + line_sub_.getTopic() + " yet";
+    ROS_WARN("rosi_capture: scan request for task %u refused: %s", req.task_id,
+             res.message.c_str());
+    return true;
+  }
+  if (wait_for_camera_ &&
+      (image_sub_.getNumPublishers() == 0 || info_sub_.getNumPublishers() == 0)) {
+    res.accepted = false;
+    res.message = "not ready: no camera publishing on " + image_sub_.getTopic() + " and " +
+                  info_sub_.getTopic() + " yet";
+    ROS_WARN("rosi_capture: scan request for task %u refused: %s", req.task_id,
+             res.message.c_str());
+    return true;
+  }
   coop_mapping::StartScan start;
   start.request = req;
   if (!start_client_.call(start)) {
@@ -208,6 +225,7 @@ bool RosiCapture::onScan(coop_mapping::StartScan::Request& req,
   scan_.scan_id = start.response.scan_id;
   scan_.start = ros::Time::now();
   scan_.deadline = scan_.start + ros::Duration(duration + timeout_margin_);
+  scan_.last_line = scan_.start;
   scan_.expected_lines = static_cast<uint32_t>(std::floor(duration * line_rate_ + 1e-6));
   // Scanning pose: the rosi frame in the map frame at the start of the scan.
   try {
@@ -236,6 +254,7 @@ void RosiCapture::onLine(const coop_mapping::RosiLine::ConstPtr& msg) {
               msg->scan_id);
     return;
   }
+  scan_.last_line = ros::Time::now();
   rosi::LineData line = fromMsg(*msg);
   std::string err;
   if (!rosi::validateLine(line, geometry_, &err)) {
@@ -292,7 +311,13 @@ void RosiCapture::onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
 }
 
 void RosiCapture::onTimer(const ros::TimerEvent&) {
-  if (scan_.active && ros::Time::now() > scan_.deadline) finish(true);
+  // Partial when the nominal scan time plus the margin is over and the scanner has been
+  // silent for the margin (a slow but working scanner is waited for).
+  const ros::Time now = ros::Time::now();
+  if (scan_.active && now > scan_.deadline &&
+      now > scan_.last_line + ros::Duration(timeout_margin_)) {
+    finish(true);
+  }
 }
 
 void RosiCapture::publishStatus(bool complete, uint32_t points, uint32_t features,
@@ -319,6 +344,12 @@ void RosiCapture::finish(bool timed_out) {
     why << "scan " << scan_.scan_id << " (task " << scan_.task_id << ") is partial: "
         << scan_.lines.size() << " of " << scan_.expected_lines << " lines";
     if (scan_.rejected) why << ", " << scan_.rejected << " rejected";
+    int listed = 0;
+    for (uint32_t i = 0; i < scan_.expected_lines && listed < 5; ++i) {
+      if (scan_.lines.count(i)) continue;
+      why << (listed++ ? ", " : " (missing ") << i;
+    }
+    if (listed) why << (listed == 5 ? ", ...)" : ")");
     why << "; not published";
     ROS_ERROR("rosi_capture: %s", why.str().c_str());
     publishStatus(false, 0, 0, why.str());

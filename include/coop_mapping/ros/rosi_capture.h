@@ -53,7 +53,8 @@ class RosiCapture {
     uint32_t task_id = 0;
     uint32_t scan_id = 0;
     ros::Time start;
-    ros::Time deadline;
+    ros::Time deadline;   // start + duration + margin
+    ros::Time last_line;  // arrival of the latest line
     uint32_t expected_lines = 0;
     uint32_t rejected = 0;
     std::map<uint32_t, rosi::LineData> lines;  // by line_index
@@ -83,7 +84,7 @@ class RosiCapture {
   bool ok_ = true;
   std::string robot_, rosi_frame_, base_frame_, map_frame_, ply_dir_, detected_robot_;
   double scan_time_ = 6.0, line_rate_ = 20.0, timeout_margin_ = 2.0, range_sigma_ = 0.005;
-  bool publish_mesh_ = true, detect_master_ = true;
+  bool publish_mesh_ = true, detect_master_ = true, wait_for_camera_ = true;
   rosi::GeometryConfig geometry_;
   rosi::TextureConfig texture_;
   rosi::TriangulationConfig triangulation_;
