@@ -12,6 +12,7 @@
   <arg name="real_time_factor" default="30.0"/>
   <arg name="timeout" default="3600"/>
   <arg name="output" default="log"/>
+  <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
 
   <arg name="team_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
   <arg name="all_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
@@ -87,7 +88,7 @@
     <arg name="scan_topics" value="[/master1/scan_results]"/>
     <arg name="grid_topics" value="[/master1/grid]"/>
   </include>
-  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="true">
+  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="$(arg monitor_required)">
     <param name="world" value="$(arg world)"/>
     <rosparam param="masters">[master1]</rosparam>
     <rosparam param="slaves" subst_value="true">$(arg team_slaves)</rosparam>

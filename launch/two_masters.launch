@@ -18,6 +18,7 @@
   <arg name="real_time_factor" default="30.0"/>
   <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
   <arg name="output" default="log"/>
+  <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
 
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
@@ -166,7 +167,7 @@
     <arg name="grid_topics" value="[/master1/grid, /master2/grid]"/>
   </include>
 
-  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="true">
+  <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="$(arg monitor_required)">
     <param name="world" value="$(arg world)"/>
     <rosparam param="masters">[master1, master2]</rosparam>
     <rosparam param="slaves" subst_value="true">$(eval arg('all_robots').replace('master1, master2', '').replace('[, ', '[').replace('[]', '[]'))</rosparam>
