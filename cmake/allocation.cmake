@@ -36,3 +36,27 @@ endif()
 coop_gtest(test_allocation_conversions
   SOURCES test/unit/test_allocation_conversions.cpp
   LIBS coop_ros_allocation ${catkin_LIBRARIES})
+
+# rostests: a test node plays master1 for three simulated slaves in lab_20x20. They need the
+# simulated drivers, RoSi capture and the coordinator. COOP_ALLOCATION_DEBUG (cache option)
+# registers a navigation-only variant without RoSi for local debugging.
+option(COOP_ALLOCATION_DEBUG "register the slave_agent debug rostest (no RoSi)" OFF)
+if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coordinator
+   AND TARGET coop_sim)
+  set(_alloc_rt_deps slave_agent odete_sim sim_clock coordinator robot_description_publisher)
+  if(TARGET rosi_sim AND TARGET rosi_capture)
+    list(APPEND _alloc_rt_deps rosi_sim rosi_capture)
+    set(_alloc_first test/integration/slave_agent_team.test)
+  elseif(COOP_ALLOCATION_DEBUG)
+    set(_alloc_first test/integration/slave_agent_debug.test)
+  endif()
+  if(_alloc_first)
+    coop_rostest_gtest(slave_agent_team_test
+      TEST ${_alloc_first}
+      SOURCES test/integration/slave_agent_team_test.cpp
+      LIBS coop_allocation coop_ros_coordinator coop_sim)
+    if(TARGET slave_agent_team_test)
+      add_dependencies(slave_agent_team_test ${_alloc_rt_deps})
+    endif()
+  endif()
+endif()

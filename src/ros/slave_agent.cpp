@@ -37,6 +37,7 @@ struct SlaveAgent::Params {
   double replan_after = 3.0;     ///< s blocked before replanning around the other robots
   double goal_search = 1.0;      ///< m around a place to find a reachable cell
   double robot_avoid_radius = 0.7;
+  double back_off_time = 2.0;    ///< s of reversing at 0.1 m/s when stuck at an obstacle
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
@@ -142,6 +143,8 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("goal_tolerance", p.follower.goal_tolerance, p.follower.goal_tolerance);
   pnh.param("obstacle_stop", p.follower.obstacle_stop, p.follower.obstacle_stop);
   pnh.param("robot_stop", p.follower.robot_stop, p.follower.robot_stop);
+  pnh.param("front_half_width", p.follower.front_half_width, p.follower.front_half_width);
+  pnh.param("back_off_time", p.back_off_time, p.back_off_time);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
   pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
 
@@ -487,7 +490,19 @@ bool SlaveAgent::planTo(const ex::Pose2D& pose, const a::Point2& goal, bool avoi
     if (!g) return false;
     const auto cells = ex::simplifyPath(dt.pathTo(*g, pose.theta));
     if (cells.empty()) return false;
-    path = ex::cellsToWorld(*grid_, cells);
+    // The turning points, resampled every 0.2 m: the follower tracks progress by the
+    // closest path point, which needs points along the straight runs too.
+    const auto turns = ex::cellsToWorld(*grid_, cells);
+    path.push_back(turns.front());
+    for (size_t i = 1; i < turns.size(); ++i) {
+      const double len = ex::distance(turns[i - 1], turns[i]);
+      const int n = std::max(1, static_cast<int>(std::ceil(len / 0.2)));
+      for (int k = 1; k <= n; ++k) {
+        const double f = static_cast<double>(k) / n;
+        path.push_back({turns[i - 1].x + f * (turns[i].x - turns[i - 1].x),
+                        turns[i - 1].y + f * (turns[i].y - turns[i - 1].y)});
+      }
+    }
   }
   follower_.setPath(path);
   nav_msgs::Path msg;
@@ -661,7 +676,25 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
         finishTask(false, "navigation timeout");
         break;
       }
+      if (now < back_off_until_) {  // stuck at an obstacle: reverse a little, then replan
+        geometry_msgs::Twist tw;
+        tw.linear.x = -0.1;
+        cmd_pub_.publish(tw);
+        break;
+      }
+      if (replan_pending_) {
+        replan_pending_ = false;
+        planTo(pose, goal_, true);
+      }
       const auto cmd = follower_.update(pose, obstacles_, higherPriorityRobots());
+      double front = 1e9;
+      for (const auto& o : obstacles_)
+        if (o.x > 0.0 && std::fabs(o.y) < p_->follower.front_half_width) front = std::min(front, o.x);
+      ROS_DEBUG_THROTTLE(1.0,
+                         "slave_agent %s: pose (%.2f, %.2f, %.2f) -> v %.2f w %.2f%s (front %.2f m, "
+                         "%zu higher-priority robots)",
+                         p_->self.c_str(), pose.x, pose.y, pose.theta, cmd.linear, cmd.angular,
+                         cmd.blocked ? " blocked" : "", front, higherPriorityRobots().size());
       if (cmd.reached) {
         stop();
         startScan();
@@ -671,9 +704,23 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
         if (!blocked_) blocked_since_ = now;
         blocked_ = true;
         if ((now - blocked_since_).toSec() > p_->replan_after) {
-          ROS_INFO("slave_agent %s: blocked for %.1f s; replanning around the other robots",
-                   p_->self.c_str(), (now - blocked_since_).toSec());
-          planTo(pose, goal_, true);
+          // A robot in the way (a higher-priority one we yield to, or one parked on the path)
+          // is avoided by replanning around the robots; an obstacle touching the front (a
+          // cut corner) needs a short reverse first.
+          bool obstacle = false;
+          for (const auto& o : obstacles_)
+            if (o.x > 0.0 && o.x < p_->follower.obstacle_stop &&
+                std::fabs(o.y) < p_->follower.front_half_width)
+              obstacle = true;
+          ROS_INFO("slave_agent %s: blocked for %.1f s by %s; %sreplanning around the robots",
+                   p_->self.c_str(), (now - blocked_since_).toSec(),
+                   obstacle ? "an obstacle" : "a robot", obstacle ? "reversing, then " : "");
+          if (obstacle) {
+            back_off_until_ = now + ros::Duration(p_->back_off_time);
+            replan_pending_ = true;
+          } else {
+            planTo(pose, goal_, true);
+          }
           blocked_ = false;
         }
       } else {

@@ -116,6 +116,8 @@ class SlaveAgent {
   allocation::Point2 goal_;
   ros::Time task_start_, scan_start_, blocked_since_;
   bool blocked_ = false;
+  ros::Time back_off_until_;
+  bool replan_pending_ = false;
   int scan_attempts_ = 0;
   uint32_t tasks_done_ = 0;
   std::vector<uint32_t> failed_;

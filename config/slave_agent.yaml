@@ -1,0 +1,34 @@
+# slave_agent defaults (doc/allocation.md). Loaded into the node's private namespace.
+# robot_name: (default: the namespace, e.g. slave1)
+coordinator_ns: /team1        # the team's responder
+master: master1               # whose task lists this slave executes and to whom it reports
+team: []                      # the master's slaves in priority order (set by the launch file)
+masters: [master1, master2]   # robots a slave always gives way to
+distributed_variant: distributed   # distributed (Alg. 5.3) | distributed_v1 (weak, 7.1.2)
+map_frame: map
+# base_frame: <robot_name>/base_link
+initial_pose: [0.0, 0.0, 0.0] # odom origin in the map frame, used only without map -> base_link tf
+sensor_range: 3.0             # m, CheckCoordination / eq. 4.4
+grid_wait: 3.0                # s to wait for the OG map after the task list
+peer_wait: 1.0                # s to wait for the other slaves' positions before allocating
+scan_duration: 0.0            # s, 0 = RoSi default
+scan_timeout: 120.0           # s (sim time) to wait for rosi/scan_done
+task_timeout: 300.0           # s (sim time) to reach a place before giving it up
+replan_after: 3.0             # s blocked before replanning around the other robots
+goal_search: 1.0              # m around a place searched for a reachable cell
+robot_avoid_radius: 0.7       # m blocked around other robots when replanning
+robot_radius: 0.55            # m, obstacle inflation of the distance transform (robot + margin)
+unknown_traversable: false    # let paths cross unknown cells of the master's grid
+control_rate: 10.0            # Hz
+status_rate: 2.0              # Hz
+position_period: 1.0          # s between actual-position messages (ID 0) to team and master
+max_linear: 0.4               # m/s
+max_angular: 1.0              # rad/s
+lookahead: 0.4                # m
+goal_tolerance: 0.25          # m
+obstacle_stop: 0.35           # m, laser return in front
+robot_stop: 1.0               # m, higher-priority robot ahead
+front_half_width: 0.25        # m, half width of the stop box in front
+back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
+resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations
+quiet_time: 2.0               # s of silence before unowned tasks are claimed
