@@ -1,7 +1,7 @@
 // RoSi range capture speed and accuracy (thesis 6.5; Table 7.5: RoSi door position ~3.4 cm).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 
@@ -43,10 +43,12 @@ const Capture& capture() {
 }  // namespace
 
 // The keys end in "_48k", not in a unit suffix: the mean time per iteration is reported as a
-// counter in milliseconds.
-static double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-      .count();
+// counter in milliseconds. The code is single-threaded and does no I/O, so the calling
+// thread's CPU time is its cost on one core, unaffected by other jobs on a shared machine.
+static double threadMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 static void rosi_assemble_48k(benchmark::State& state) {
@@ -55,11 +57,11 @@ static void rosi_assemble_48k(benchmark::State& state) {
   std::string err;
   double ms = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadMs();
     r::assembleRangeImage(c.lines, r::GeometryConfig(), &img, nullptr, &err);
     r::applyTexture(c.image, c.camera, r::TextureConfig(), &img, nullptr, &err);
     benchmark::DoNotOptimize(img.points.data());
-    ms += msSince(t0);
+    ms += threadMs() - t0;
   }
   state.counters["rosi_assemble_ms_48k"] = ms / static_cast<double>(state.iterations());
   state.counters["rosi_points_per_scan"] = static_cast<double>(img.validCount());
@@ -74,11 +76,11 @@ static void rosi_triangulate_48k(benchmark::State& state) {
   size_t tris = 0;
   double ms = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadMs();
     const r::Mesh m = r::triangulate(img, r::TriangulationConfig());
     tris = m.triangles.size();
     benchmark::DoNotOptimize(m.triangles.data());
-    ms += msSince(t0);
+    ms += threadMs() - t0;
   }
   state.counters["rosi_triangulate_ms_48k"] = ms / static_cast<double>(state.iterations());
   state.counters["rosi_triangles_per_scan"] = static_cast<double>(tris);
