@@ -3,7 +3,7 @@
 # coordinator node.
 coop_library(coop_protocol
   SOURCES src/protocol/frame.cpp src/protocol/link.cpp src/protocol/responder.cpp
-          src/protocol/endpoint.cpp)
+          src/protocol/endpoint.cpp src/protocol/edge_map.cpp)
 
 coop_library(coop_ros_coordinator ROS
   SOURCES src/ros/coordinator_conversions.cpp src/ros/coordinator_client.cpp
@@ -35,3 +35,22 @@ coop_rostest_gtest(test_coordinator_transfer
 coop_gtest(test_protocol_faults
   SOURCES test/unit/test_protocol_faults.cpp
   LIBS coop_protocol)
+
+coop_gtest(test_protocol_edge_map
+  SOURCES test/unit/test_protocol_edge_map.cpp
+  LIBS coop_protocol)
+
+coop_gtest(test_protocol_fuzz
+  SOURCES test/unit/test_protocol_fuzz.cpp
+  LIBS coop_ros_coordinator)
+
+coop_rostest_gtest(test_coordinator_failover
+  TEST test/integration/coordinator_failover.test
+  SOURCES test/integration/coordinator_failover_test.cpp
+  LIBS coop_ros_coordinator)
+if(TARGET test_coordinator_failover)
+  add_dependencies(test_coordinator_failover coordinator coordinator_echo)
+endif()
+if(TARGET test_coordinator_transfer)
+  add_dependencies(test_coordinator_transfer coordinator)
+endif()

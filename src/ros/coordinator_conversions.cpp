@@ -5,6 +5,9 @@
 #include <boost/make_shared.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <map>
+#include <sstream>
 
 #include "coop_mapping/EdgeMap.h"
 #include "coop_mapping/FeatureMap.h"
@@ -109,6 +112,142 @@ std::optional<std::string> checkCloud(const sensor_msgs::PointCloud2& c) {
   return std::nullopt;
 }
 
+// ROS deserialization resizes a vector to the length read from the bytes before it checks
+// that the bytes are there: a hostile 4-byte length could make it allocate gigabytes. This
+// checker walks the wire layout given by the message definition (ros::message_traits, so it
+// follows any change of the .msg files) and compares every length with the bytes left, so
+// deserialization only ever sees well-formed input.
+class LayoutChecker {
+ public:
+  LayoutChecker(const std::string& root, const std::string& definition) : root_(root) {
+    std::istringstream in(definition);
+    std::string line, current = root;
+    while (std::getline(in, line)) {
+      if (line.rfind("MSG: ", 0) == 0) {
+        current = trim(line.substr(5));
+        continue;
+      }
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line = line.substr(0, hash);
+      line = trim(line);
+      if (line.empty() || line.find('=') != std::string::npos || line.rfind("===", 0) == 0) continue;
+      std::istringstream ls(line);
+      std::string type, name;
+      if (!(ls >> type >> name)) continue;
+      Field f;
+      const auto br = type.find('[');
+      if (br != std::string::npos) {
+        const std::string n = type.substr(br + 1, type.size() - br - 2);
+        f.count = n.empty() ? -1 : std::stoi(n);
+        type = type.substr(0, br);
+      }
+      f.type = resolve(type, current);
+      types_[current].push_back(f);
+    }
+  }
+  bool check(const uint8_t* d, size_t n) const {
+    size_t pos = 0;
+    return walk(root_, d, n, &pos, 0) && pos == n;
+  }
+
+ private:
+  struct Field {
+    std::string type;
+    int count = 0;  ///< 0 scalar, -1 variable-length array, N fixed array
+  };
+  static std::string trim(const std::string& s) {
+    const auto b = s.find_first_not_of(" \t\r");
+    const auto e = s.find_last_not_of(" \t\r");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  }
+  static size_t primitiveSize(const std::string& t) {
+    static const std::map<std::string, size_t> k = {
+        {"bool", 1}, {"int8", 1}, {"uint8", 1}, {"byte", 1}, {"char", 1}, {"int16", 2},
+        {"uint16", 2}, {"int32", 4}, {"uint32", 4}, {"float32", 4}, {"int64", 8},
+        {"uint64", 8}, {"float64", 8}, {"time", 8}, {"duration", 8}};
+    auto it = k.find(t);
+    return it == k.end() ? 0 : it->second;
+  }
+  static std::string resolve(const std::string& t, const std::string& current) {
+    if (primitiveSize(t) || t == "string" || t.find('/') != std::string::npos) return t;
+    if (t == "Header") return "std_msgs/Header";
+    return current.substr(0, current.find('/')) + "/" + t;
+  }
+  size_t minSize(const std::string& t, int depth = 0) const {
+    if (const size_t k = primitiveSize(t)) return k;
+    if (t == "string" || depth > 16) return 4;
+    auto it = types_.find(t);
+    if (it == types_.end()) return 0;
+    size_t m = 0;
+    for (const Field& f : it->second) {
+      m += f.count < 0 ? 4 : minSize(f.type, depth + 1) * static_cast<size_t>(std::max(f.count, 1));
+    }
+    return m;
+  }
+  bool walk(const std::string& t, const uint8_t* d, size_t n, size_t* pos, int depth) const {
+    if (depth > 16) return false;
+    if (const size_t k = primitiveSize(t)) {
+      if (k > n - *pos) return false;
+      *pos += k;
+      return true;
+    }
+    if (t == "string") {
+      uint32_t len = 0;
+      if (!u32(d, n, pos, &len) || len > n - *pos) return false;
+      *pos += len;
+      return true;
+    }
+    auto it = types_.find(t);
+    if (it == types_.end()) return false;  // unknown nested type: refuse
+    for (const Field& f : it->second) {
+      uint32_t count = 1;
+      if (f.count < 0) {
+        if (!u32(d, n, pos, &count)) return false;
+        const size_t m = std::max<size_t>(minSize(f.type), 1);
+        if (static_cast<uint64_t>(count) * m > n - *pos) return false;
+      } else if (f.count > 0) {
+        count = static_cast<uint32_t>(f.count);
+      }
+      if (const size_t k = primitiveSize(f.type)) {
+        const uint64_t bytes = static_cast<uint64_t>(count) * k;
+        if (bytes > n - *pos) return false;
+        *pos += bytes;
+        continue;
+      }
+      for (uint32_t i = 0; i < count; ++i) {
+        if (!walk(f.type, d, n, pos, depth + 1)) return false;
+      }
+    }
+    return true;
+  }
+  static bool u32(const uint8_t* d, size_t n, size_t* pos, uint32_t* v) {
+    if (4 > n - *pos) return false;
+    std::memcpy(v, d + *pos, 4);
+    *pos += 4;
+    return true;
+  }
+  std::string root_;
+  std::map<std::string, std::vector<Field>> types_;
+};
+
+template <typename T>
+bool wellFormedAs(const std::vector<uint8_t>& b) {
+  static const LayoutChecker checker(ros::message_traits::DataType<T>::value(),
+                                     ros::message_traits::Definition<T>::value());
+  return checker.check(b.data(), b.size());
+}
+
+bool wellFormed(p::DataKind kind, uint8_t id, const std::vector<uint8_t>& b) {
+  if (kind == p::DataKind::POSITION) return wellFormedAs<Position>(b);
+  switch (static_cast<p::MapId>(id)) {
+    case p::MapId::EDGE: return wellFormedAs<EdgeMap>(b);
+    case p::MapId::OCCUPANCY_GRID: return wellFormedAs<nav_msgs::OccupancyGrid>(b);
+    case p::MapId::FEATURE: return wellFormedAs<FeatureMap>(b);
+    case p::MapId::RANGE_IMAGE: return wellFormedAs<ScanResult>(b);
+  }
+  return false;
+}
+
 template <typename T>
 std::optional<std::string> parse(const std::vector<uint8_t>& payload, T* msg, const char* type) {
   std::string err;
@@ -119,6 +258,11 @@ std::optional<std::string> parse(const std::vector<uint8_t>& payload, T* msg, co
 
 std::optional<std::string> validatePayload(p::DataKind kind, uint8_t id,
                                            const std::vector<uint8_t>& payload) {
+  if ((kind == p::DataKind::POSITION || kind == p::DataKind::MAP) && p::isKnownIdType(kind, id) &&
+      !wellFormed(kind, id, payload)) {
+    return "malformed " + p::idTypeName(kind, id) + " payload (" + std::to_string(payload.size()) +
+           " bytes do not match its message layout)";
+  }
   if (kind == p::DataKind::POSITION) {
     if (!p::isKnownIdType(kind, id)) return "unknown position ID " + std::to_string(id);
     Position pos;
