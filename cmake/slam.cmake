@@ -23,6 +23,23 @@ coop_node(ekf_slam
   SOURCES src/nodes/ekf_slam_node.cpp
   LIBS coop_ros_slam)
 
+# Offline filter over a rosbag (rosbag C++ API) + its CLI.
+coop_library(coop_ros_slam_offline ROS
+  SOURCES src/ros/slam_offline.cpp src/ros/slam_offline_cli.cpp
+  LIBS coop_ros_slam nlohmann_json::nlohmann_json)
+target_compile_definitions(coop_ros_slam_offline PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+coop_node(ekf_offline
+  SOURCES src/nodes/ekf_offline_node.cpp
+  LIBS coop_ros_slam_offline)
+
+coop_gtest(test_slam_offline
+  SOURCES test/unit/test_slam_offline.cpp
+  LIBS coop_ros_slam_offline ${catkin_LIBRARIES})
+if(TARGET test_slam_offline)
+  target_compile_definitions(test_slam_offline PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # rostests: the node on a simulated master loop (SLAM) and in localization-only mode.
 coop_rostest_gtest(test_slam_loop
   TEST test/integration/slam_loop.test

@@ -43,6 +43,24 @@ bool toObservation(const LandmarkObservation& msg, const Eigen::Vector3d& sensor
   return true;
 }
 
+LandmarkObservation toObservationMsg(const slam::Observation& o) {
+  LandmarkObservation m;
+  m.landmark_class = o.landmark_class;
+  m.landmark_id = o.landmark_id;
+  Eigen::Matrix3d Gz;
+  const Eigen::Vector3d p =
+      slam::inverseObserve(Eigen::Vector3d::Zero(), o.z, o.sensor_offset, nullptr, &Gz);
+  const Eigen::Matrix3d C = Gz * o.R * Gz.transpose();
+  m.point_base.x = p.x();
+  m.point_base.y = p.y();
+  m.point_base.z = p.z();
+  for (int i = 0; i < 9; ++i) m.covariance[i] = C(i / 3, i % 3);
+  m.range = o.z(0);
+  m.bearing = o.z(1);
+  m.elevation = o.z(2);
+  return m;
+}
+
 FeatureMap toFeatureMap(const std::vector<slam::MapLandmark>& map, const std::string& frame,
                         const ros::Time& stamp) {
   FeatureMap m;

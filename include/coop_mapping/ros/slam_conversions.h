@@ -23,6 +23,10 @@ namespace slam_ros {
 bool toObservation(const LandmarkObservation& msg, const Eigen::Vector3d& sensor_offset,
                    slam::Observation* out, std::string* reason);
 
+/// @brief Filter observation -> message (point_base from the sensor mount, its covariance
+/// propagated from R, range/bearing/elevation as given); the inverse of toObservation.
+LandmarkObservation toObservationMsg(const slam::Observation& obs);
+
 /// @brief Filter map -> FeatureMap message.
 FeatureMap toFeatureMap(const std::vector<slam::MapLandmark>& map, const std::string& frame,
                         const ros::Time& stamp);
