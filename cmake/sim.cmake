@@ -2,7 +2,7 @@
 coop_library(coop_sim
   SOURCES src/sim/world.cpp src/sim/raycast.cpp src/sim/world_auto.cpp
     src/sim/diff_drive.cpp src/sim/lms200.cpp src/sim/robot_shape.cpp
-    src/sim/renderer.cpp src/sim/rosi_scanner.cpp
+    src/sim/renderer.cpp src/sim/rosi_scanner.cpp src/sim/world_info.cpp
   LIBS coop_common ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_definitions(coop_sim PRIVATE
   COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
@@ -15,6 +15,7 @@ target_compile_definitions(coop_sim_ros PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURC
 coop_node(odete_sim SOURCES src/nodes/odete_sim_node.cpp LIBS coop_sim_ros)
 coop_node(sim_clock SOURCES src/nodes/sim_clock_node.cpp LIBS coop_sim_ros)
 coop_node(rosi_sim SOURCES src/nodes/rosi_sim_node.cpp LIBS coop_sim_ros)
+coop_node(sim_world_info SOURCES src/nodes/sim_world_info_node.cpp LIBS coop_sim)
 
 coop_gtest(test_sim_world
   SOURCES test/unit/test_sim_world.cpp

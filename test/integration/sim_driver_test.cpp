@@ -7,6 +7,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -165,6 +166,33 @@ TEST(SimDriver, CmdVelMovesTheRobotAndNaNIsIgnored) {
   spinSim(1.0);
   EXPECT_LE(gt.msg->pose.position.x - x1, 1.2 * 1.0 + 0.6 * 1.2 + 0.05);  // + up to cmd_timeout
   EXPECT_GT(gt.msg->pose.position.x - x1, 1.0);
+}
+
+// Driving backwards into the hall's west wall (x = 0.2 in the world, 2.8 m behind the start
+// in the map frame): the robot stops with its collision disc (r = 0.40 at +0.05 m) clear of
+// the wall and reports the collision.
+TEST(SimDriver, CollisionStopsAndIsReported) {
+  ros::NodeHandle nh;
+  Latest<geometry_msgs::PoseStamped> gt;
+  gt.start(nh, "ground_truth/pose");
+  std::string report;
+  auto col = nh.subscribe<std_msgs::String>("collision", 5, [&](const std_msgs::String::ConstPtr& m) { report = m->data; });
+  ros::Publisher cmd = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  ASSERT_TRUE(waitFor([&] { return gt.count > 0 && cmd.getNumSubscribers() > 0; }, 30.0));
+  geometry_msgs::Twist back;
+  back.linear.x = -1.0;
+  const ros::Time t0 = ros::Time::now();
+  while (ros::ok() && (ros::Time::now() - t0).toSec() < 8.0 && report.empty()) {
+    cmd.publish(back);
+    spinSim(0.1);
+  }
+  cmd.publish(geometry_msgs::Twist());
+  spinSim(0.5);
+  EXPECT_NE(report.find("wall"), std::string::npos) << report;
+  // World x of the disc centre = 3.0 + map x + 0.05 must keep 0.40 from the wall at 0.2.
+  const double disc_x = 3.0 + gt.msg->pose.position.x + 0.05;
+  EXPECT_GE(disc_x - 0.40, 0.2 - 1e-6);
+  EXPECT_LT(disc_x - 0.40, 0.2 + 0.1);  // and it did drive up to the wall
 }
 
 int main(int argc, char** argv) {
