@@ -23,7 +23,14 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
     if (error) *error = "slave " + self_ + " is not in its own team list";
     return false;
   }
-  // Claims heard before start (a faster peer) are kept: they name tasks of this list.
+  // A new list from the master replaces the open claims (everyone re-predicts from the same
+  // list); DONE reports stay. Before the first start, claims already heard from a faster peer
+  // are kept: they name tasks of this list.
+  if (started_) {
+    for (auto it = claims_.begin(); it != claims_.end();)
+      it = done_by_.count(it->first) ? std::next(it) : claims_.erase(it);
+    my_claim_order_.clear();
+  }
   tasks_ = tasks;
   live_.clear();
   for (const auto& s : team) {
@@ -43,7 +50,10 @@ bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<Al
   // Epoch 0: the prediction every slave computes identically (Alg. 5.3 lines 1-40).
   const Strategy s = params_.strategy == Strategy::DISTRIBUTED_V1 ? Strategy::DISTRIBUTED_V1
                                                                    : Strategy::DISTRIBUTED;
-  const Assignment a = allocate(s, tasks_, team, params_.alloc);
+  std::vector<AllocTask> open;  // tasks already reported done are not shared out again
+  for (const auto& t : tasks_)
+    if (!done_by_.count(t.id)) open.push_back(t);
+  const Assignment a = allocate(s, open, team, params_.alloc);
   for (size_t i = 0; i < team.size(); ++i)
     if (team[i].name == self_) claim(a.lists[i], 0, now);
   return true;

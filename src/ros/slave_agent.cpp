@@ -267,6 +267,7 @@ void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, 
         ROS_WARN("slave_agent %s: task %u with a non-finite place dropped", p_->self.c_str(), t.id);
         continue;
       }
+      if (t.state == Task::STATE_DONE || t.state == Task::STATE_FAILED) continue;  // finished
       pending_command_.push_back(t);
     }
     command_time_ = ros::Time::now();

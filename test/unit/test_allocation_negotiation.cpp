@@ -238,3 +238,34 @@ TEST(Negotiation, CentralizedListsAreAnnouncedAndADownSlavesTasksTakenOver) {
   EXPECT_EQ(negs[0].openTasks().size() + negs[1].openTasks().size(), tasks.size());
   for (uint32_t id : c.lists[2]) EXPECT_NE(*negs[0].owner(id), "slave3");
 }
+
+TEST(Negotiation, AnUpdatedListFromTheMasterIsSharedAgainWithoutTheDoneTasks) {
+  std::vector<AllocTask> tasks;
+  std::vector<AllocSlave> slaves;
+  corridorInstance(&tasks, &slaves);
+  std::vector<AllocTask> first(tasks.begin(), tasks.begin() + 9);
+  const NegotiationParams p = params();
+  std::vector<Negotiator> negs;
+  for (const auto& s : slaves) negs.emplace_back(s.name, p);
+  Network net;
+  for (size_t i = 0; i < negs.size(); ++i) {
+    net.nodes[slaves[i].name] = &negs[i];
+    ASSERT_TRUE(negs[i].start(first, slaves, 0.0));
+  }
+  double now = 0.0;
+  for (int k = 0; k < 20; ++k) net.step(now += 0.1);
+  for (auto& n : negs) n.markDone(n.openTasks().front(), now);  // 3 of 9 done
+  for (int k = 0; k < 20; ++k) net.step(now += 0.1);
+  // The master found 11 more places: the whole list again.
+  for (size_t i = 0; i < negs.size(); ++i) ASSERT_TRUE(negs[i].start(tasks, slaves, now));
+  for (int k = 0; k < 60; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  size_t open = 0;
+  for (auto& n : negs) {
+    open += n.openTasks().size();
+    // 17 open tasks over 3 slaves: 5 or 6 each (Alg. 5.3 over the open tasks only).
+    EXPECT_GE(n.openTasks().size(), 5u);
+    EXPECT_LE(n.openTasks().size(), 6u);
+  }
+  EXPECT_EQ(open, 17u);
+}

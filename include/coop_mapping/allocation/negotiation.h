@@ -58,8 +58,10 @@ class Negotiator {
   Negotiator(std::string self, NegotiationParams params);
 
   /// @brief Starts with a task list and the team as this slave sees it (it must include
-  /// `self`); predicts the assignment and reserves its own share (epoch 0). Replaces any
-  /// earlier list. Returns false with *error on invalid input (nothing is reserved).
+  /// `self`); predicts the assignment of the tasks not yet reported done and reserves its own
+  /// share (epoch 0). A later call (the master's updated list) replaces the list and the open
+  /// claims; DONE reports are kept. Returns false with *error on invalid input (nothing is
+  /// reserved).
   bool start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team, double now,
              std::string* error = nullptr);
   /// @brief Centralized strategy (Alg. 5.2 computed by the master): like start(), but this
