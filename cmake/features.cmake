@@ -31,3 +31,21 @@ coop_gtest(test_features_robot_detector
 if(TARGET test_features_robot_detector)
   target_compile_definitions(test_features_robot_detector PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# ROS glue and the stereo_features node.
+coop_library(coop_features_ros ROS
+  SOURCES src/ros/features_conversions.cpp src/ros/features_stereo_node.cpp
+  LIBS coop_features coop_common)
+
+coop_node(stereo_features
+  SOURCES src/nodes/stereo_features_node.cpp
+  LIBS coop_features_ros)
+
+coop_gtest(test_features_conversions
+  SOURCES test/unit/test_features_conversions.cpp
+  LIBS coop_features_ros)
+
+coop_rostest_gtest(test_features_stereo_node
+  TEST test/integration/features_stereo.test
+  SOURCES test/integration/features_stereo_test.cpp
+  LIBS coop_features coop_sim)

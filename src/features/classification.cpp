@@ -92,7 +92,7 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   out->left = l;
   out->right = r;
   // Stage-3 filter: the filled-pixel ratio of the region.
-  if (std::min(l.region.fill_ratio(), r.region.fill_ratio()) < prior.min_fill_ratio)
+  if (std::min(l.fill, r.fill) < prior.min_fill_ratio)
     return Rejection::FILL_RATIO;
   // Fig. 6.15b step 2: pixel ratio of the two views.
   const double nl = l.region.pixels + l.region.reflection_pixels;
@@ -113,12 +113,17 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   const double ymid = 0.5 * (l.y0() + l.y1());
   const double ym0 = 0.5 * (l.topAt(l.x0()) + l.bottomAt(l.x0()));
   const double ym1 = 0.5 * (l.topAt(l.x1()) + l.bottomAt(l.x1()));
-  double width, height;
+  double width, height, sigma_w = 0;
   if (std::isfinite(dl) && std::isfinite(dr) && dl > 0 && dr > 0) {
     // Both vertical borders seen: the width is the 3D distance of the two borders and the
     // height the mean of both borders' heights at their own depths (handles doors seen at
     // an angle on a side wall, whose top and bottom lines are slanted).
-    width = (cam.triangulate(l.x0(), ym0, dl) - cam.triangulate(l.x1(), ym1, dr)).norm();
+    const Eigen::Vector3d p0 = cam.triangulate(l.x0(), ym0, dl), p1 = cam.triangulate(l.x1(), ym1, dr);
+    width = (p0 - p1).norm();
+    // Uncertainty of that width from the disparity noise (dP/dd = -P/d): large for a door
+    // seen at a grazing angle, whose borders differ in depth.
+    const Eigen::Vector3d u = (p0 - p1) / std::max(1e-9, width);
+    sigma_w = cfg.disparity_sigma * std::hypot(u.dot(p0) / dl, u.dot(p1) / dr);
     height = 0.5 * ((l.bottomAt(l.x0()) - l.topAt(l.x0())) * cam.depth(dl) +
                     (l.bottomAt(l.x1()) - l.topAt(l.x1())) * cam.depth(dr)) / cam.fy;
   } else {
@@ -131,8 +136,10 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   const double fw = width / prior.width, fh = height / prior.height;
   const bool cut_w = clippedX(l) || clippedX(r), cut_h = clippedY(l) || clippedY(r);
   const double tol = prior.size_tolerance;
-  if (fw > 1 + tol || fh > 1 + tol) return Rejection::WRONG_SIZE;
-  if ((!cut_w && fw < 1 - tol) || (!cut_h && fh < 1 - tol)) return Rejection::WRONG_SIZE;
+  // The width test allows two standard deviations of its own measurement.
+  const double tol_w = tol + 2.0 * sigma_w / prior.width;
+  if (fw > 1 + tol_w || fh > 1 + tol) return Rejection::WRONG_SIZE;
+  if ((!cut_w && fw < 1 - tol_w) || (!cut_h && fh < 1 - tol)) return Rejection::WRONG_SIZE;
   // Visible part in the image that sees less of it (both images must show 3/4).
   const double vw = std::min(l.x1() - l.x0(), r.x1() - r.x0()) * z / cam.fx / prior.width;
   const double vh = std::min(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy / prior.height;
@@ -144,10 +151,20 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
     return Rejection::NOT_VISIBLE_ENOUGH;
   // Class-specific structure (Fig. 6.13b / 6.14b).
   if (prior.needs_frame) {
-    // Door frame: left, right and top border lines, each with the frame's outer edge.
-    auto ok = [](bool clipped, const FrameLine& f) { return clipped || (f.found && f.outer); };
-    if (!ok(l.clipped_left, l.left) || !ok(l.clipped_right, l.right) || !ok(l.clipped_top, l.top))
-      return Rejection::NO_FRAME;
+    // Door frame: the left, right and top border lines (where the image does not cut them),
+    // and the frame's outer edge beside at least two of them (one side of a door seen at a
+    // grazing angle hides its frame behind the recess; a light frame on a light wall may
+    // show a weak outer edge).
+    int sides = 0, outer = 0;
+    bool lines = true;
+    for (const auto& sf : {std::make_pair(l.clipped_left, &l.left), std::make_pair(l.clipped_right, &l.right),
+                           std::make_pair(l.clipped_top, &l.top)}) {
+      if (sf.first) continue;
+      ++sides;
+      lines = lines && sf.second->found;
+      outer += sf.second->found && sf.second->outer;
+    }
+    if (!lines || outer < std::min(2, sides)) return Rejection::NO_FRAME;
   }
   if (prior.needs_knob && !(l.has_knob || r.has_knob)) return Rejection::NO_KNOB;
   if (prior.needs_cylinder && std::max(l.cylinder_score, r.cylinder_score) < cfg.cylinder_min_score)

@@ -315,6 +315,23 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
     if (!h.clipped_left) h.left = findFrameLine(pre, r, 0, h.edge_plane, cfg);
     if (!h.clipped_right) h.right = findFrameLine(pre, r, 1, h.edge_plane, cfg);
     const cv::Mat mask = regionMask(r);
+    {
+      // Fill ratio (stage 3) with enclosed holes filled: sensor noise punches pinholes into
+      // the colour segmentation, the knob a small hole; neither makes the surface less
+      // rectangular.
+      cv::Mat holes = (mask == 0), lab;
+      const int n = cv::connectedComponents(holes, lab, 4, CV_32S);
+      std::vector<bool> border(n, false);
+      for (int x = 0; x < lab.cols; ++x) border[lab.at<int>(0, x)] = border[lab.at<int>(lab.rows - 1, x)] = true;
+      for (int y = 0; y < lab.rows; ++y) border[lab.at<int>(y, 0)] = border[lab.at<int>(y, lab.cols - 1)] = true;
+      int enclosed = 0;
+      for (int y = 0; y < lab.rows; ++y)
+        for (int x = 0; x < lab.cols; ++x) {
+          const int k = lab.at<int>(y, x);
+          enclosed += k > 0 && !border[k];
+        }
+      h.fill = b.area() > 0 ? (static_cast<double>(r.points.size()) + enclosed) / b.area() : 0;
+    }
     if (!h.clipped_top) h.top = findHorizontalLine(pre, r, mask, 2, h.edge_plane, cfg);
     if (!h.clipped_bottom) h.bottom = findHorizontalLine(pre, r, mask, 3, h.edge_plane, cfg);
     if (prior.needs_knob || prior.needs_frame) {

@@ -11,7 +11,11 @@ namespace features {
 Preprocessed preprocess(const cv::Mat& bgr) {
   Preprocessed p;
   p.bgr = bgr;
-  cv::cvtColor(bgr, p.hsv, cv::COLOR_BGR2HSV);
+  // The HSV image of a lightly smoothed copy: sensor noise (night: sigma ~6 grey levels on a
+  // dim surface) would otherwise scatter hue and saturation; edges use the sharp planes.
+  cv::Mat smooth;
+  cv::GaussianBlur(bgr, smooth, cv::Size(3, 3), 0.8);
+  cv::cvtColor(smooth, p.hsv, cv::COLOR_BGR2HSV);
   cv::cvtColor(bgr, p.gray, cv::COLOR_BGR2GRAY);
   cv::split(bgr, p.channel);
   return p;

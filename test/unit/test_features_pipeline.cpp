@@ -154,7 +154,8 @@ TEST(FeaturesPipeline, UpperDoorCornersIn3DWithin2cmAt5m) {
   const Eigen::Vector3d pu = camera().project(ul);
   EXPECT_LT(std::hypot(a.left.x - pu.x(), a.left.y - pu.y()), 1.0);
   EXPECT_GT(a.covariance(2, 2), a.covariance(0, 0));
-  EXPECT_NEAR(std::sqrt(a.covariance(2, 2)), a.point.z() / a.disparity * 0.1, 1e-3);
+  EXPECT_NEAR(std::sqrt(a.covariance(2, 2)),
+              a.point.z() / a.disparity * FeatureConfig::defaults().disparity_sigma, 1e-3);
 }
 
 TEST(FeaturesPipeline, MeanShiftVariantFindsTheDoorToo) {

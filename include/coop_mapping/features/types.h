@@ -66,7 +66,7 @@ struct FeatureConfig {
   // Point features (6.4.3).
   bool detect_corners = true;
   int corner_roi = 14;            ///< half size of the corner search window (px)
-  double disparity_sigma = 0.1;   ///< disparity noise (px) for the covariance
+  double disparity_sigma = 0.3;   ///< disparity noise (px): covariance and size tests
   double pixel_sigma = 0.3;       ///< image-coordinate noise (px) for the covariance
   // Sojka detector (6.4.3).
   int sojka_radius = 5;
@@ -135,6 +135,7 @@ struct Hypothesis {
   int edge_plane = 3;  ///< image plane with the best border contrast (0-2 B,G,R; 3 grey)
   FrameLine left, right, top, bottom;
   bool has_knob = false;
+  double fill = 0;  ///< fill ratio with the region's enclosed holes (noise, knob) counted in
   double cylinder_score = 0;
   bool clipped_left = false, clipped_right = false, clipped_top = false,
        clipped_bottom = false;  ///< the region touches the image border
