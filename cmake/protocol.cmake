@@ -20,7 +20,7 @@ coop_gtest(test_protocol_frame
 
 coop_bench(protocol
   SOURCES bench/bench_protocol.cpp
-  LIBS coop_protocol)
+  LIBS coop_ros_coordinator)
 
 # A robot that only talks through the coordinator (tests, diagnosis).
 coop_node(coordinator_echo
@@ -54,3 +54,8 @@ endif()
 if(TARGET test_coordinator_transfer)
   add_dependencies(test_coordinator_transfer coordinator)
 endif()
+
+# ROS measurement for make bench (scripts/bench_protocol.sh).
+coop_node(coordinator_bench
+  SOURCES test/integration/coordinator_bench_node.cpp
+  LIBS coop_ros_coordinator)
