@@ -57,6 +57,8 @@ max_failures: 2                 # a target that failed twice is blacklisted
 blacklist_radius: 0.6
 wait_period: 3.0
 early_arrival_radius: 0.6
-position_period: 1.0            # actual position (ID 0) to the peers
-edge_map_period: 2.0            # edge map of the latest scan while driving
+position_period: 2.0            # actual position (ID 0) to the peers
+ack_refresh: 15.0               # re-send the acknowledgement (ID 1) of the held target this often
+reservation_timeout: 60.0       # a peer's reservation without refresh expires after this
+edge_map_period: 4.0            # edge map of the latest scan while driving (keeps the responder queue short)
 task_spacing: 3.0               # minimum distance between two places to 3D-scan

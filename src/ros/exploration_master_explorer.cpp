@@ -81,7 +81,11 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
   }
   control_timer_ = nh_.createTimer(ros::Duration(0.1), &MasterExplorer::onControl, this);
   publish_timer_ = nh_.createTimer(ros::Duration(1.0), &MasterExplorer::onPublish, this);
-  position_timer_ = nh_.createTimer(ros::Duration(position_period_), [this](const ros::TimerEvent&) { sendActualPosition(); });
+  position_timer_ = nh_.createTimer(ros::Duration(position_period_), [this](const ros::TimerEvent&) {
+    sendActualPosition();
+    // refresh the acknowledgement so that the peer's reservation of our target does not expire
+    if ((ros::Time::now() - last_ack_sent_).toSec() >= ack_refresh_) sendAcknowledgement({});
+  });
   edge_timer_ = nh_.createTimer(ros::Duration(edge_map_period_), [this](const ros::TimerEvent&) {
     if (state_ != State::NAVIGATING || (drive_edges_.obstacles.empty() && drive_edges_.free_ends.empty())) return;
     std::swap(sweep_edges_, drive_edges_);
@@ -201,8 +205,10 @@ bool MasterExplorer::readParameters() {
   nav_timeout_factor_ = pnh_.param("navigation_timeout_factor", 3.0);
   blocked_timeout_ = pnh_.param("blocked_timeout", 15.0);
   wait_period_ = pnh_.param("wait_period", 3.0);
-  position_period_ = std::max(0.1, pnh_.param("position_period", 1.0));
-  edge_map_period_ = std::max(0.2, pnh_.param("edge_map_period", 2.0));
+  position_period_ = std::max(0.1, pnh_.param("position_period", 2.0));
+  edge_map_period_ = std::max(0.2, pnh_.param("edge_map_period", 4.0));
+  ack_refresh_ = std::max(1.0, pnh_.param("ack_refresh", 15.0));
+  reservation_timeout_ = pnh_.param("reservation_timeout", 60.0);
   task_spacing_ = pnh_.param("task_spacing", 3.0);
   early_arrival_radius_ = pnh_.param("early_arrival_radius", 0.6);
   slave_strategy_ = pnh_.param<std::string>("slave_strategy", "distributed");
@@ -394,6 +400,13 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
     return;
   }
   if (id != PositionId::MASTER_DESTINATION) return;
+  // The responder may re-order after a reschedule: only the newest acknowledgement counts.
+  if (!peer.ack_stamp.isZero() && p.header.stamp < peer.ack_stamp) {
+    ROS_INFO("master_explorer %s: stale acknowledgement from %s ignored", robot_.c_str(), source.c_str());
+    return;
+  }
+  peer.ack_stamp = p.header.stamp;
+  peer.ack_received = ros::Time::now();
   // Receive acknowledgement (Fig. 5.2 step 2a): the sender's next target; the E^cor exclusion
   // deletes it and every target in its sensor range from our list at the next evaluation.
   bool release = false;
@@ -407,11 +420,14 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   }
   applyEvents(events, source);
   if (release) {
+    ROS_INFO("master_explorer %s: %s holds no target now", robot_.c_str(), source.c_str());
     peer.has_target = false;
     return;
   }
   peer.has_target = true;
   peer.target = ex::Point2D{p.pose.x, p.pose.y};
+  ROS_INFO("master_explorer %s: %s acknowledged target (%.2f, %.2f)", robot_.c_str(), source.c_str(), p.pose.x,
+           p.pose.y);
   // both chose neighbouring targets at the same time: the larger name yields and replans
   if (has_target_ && (state_ == State::NAVIGATING || state_ == State::PLANNING) && robot_ > source &&
       ex::distance(peer.target, target_) <= coordination_range_) {
@@ -470,14 +486,16 @@ void MasterExplorer::onTeamStatus(const TeamStatus& s) {
 
 std::vector<ex::Reservation> MasterExplorer::reservations() const {
   std::vector<ex::Reservation> out;
+  const ros::Time now = ros::Time::now();
   for (const auto& kv : peer_state_)
-    if (kv.second.up && kv.second.has_target)
+    if (kv.second.up && kv.second.has_target && (now - kv.second.ack_received).toSec() <= reservation_timeout_)
       out.push_back(ex::Reservation{kv.first, kv.second.target, coordination_range_});
   return out;
 }
 
 void MasterExplorer::sendAcknowledgement(const std::vector<ex::StrategyEvent>& events) {
   if (!client_) return;
+  last_ack_sent_ = ros::Time::now();
   Position p;
   p.header.stamp = ros::Time::now();
   p.header.frame_id = map_frame_;
@@ -739,7 +757,10 @@ void MasterExplorer::plan() {
       setState(State::DONE, "no region left");
     } else {
       wait_until_ = ros::Time::now() + ros::Duration(wait_period_);
-      if (!was_done) setState(State::WAITING, std::to_string(last_plan_.reachable_regions) + " regions, none for us now");
+      std::string why;
+      for (const auto& r : in.reservations) why += " " + r.robot + "@(" + std::to_string(r.target.x) + "," + std::to_string(r.target.y) + ")";
+      if (!was_done)
+        setState(State::WAITING, std::to_string(last_plan_.reachable_regions) + " regions, none for us now; reserved:" + why);
     }
     return;
   }

@@ -52,6 +52,7 @@ class TeamTest : public ::testing::Test {
     union_ = pnh.param("union", false);
     kill_ = pnh.param<std::string>("kill", "");
     kill_after_ = pnh.param("kill_after", 60.0);
+    grace_ = pnh.param("grace", 5.0);
     for (const auto& r : robots_) {
       views_[r] = RobotView{};
       subs_.push_back(nh_.subscribe<nav_msgs::OccupancyGrid>(
@@ -80,6 +81,27 @@ class TeamTest : public ::testing::Test {
     if (!v.navigating) v.have_target = false;
     if (s.state == RobotStatus::STATE_DONE && v.done_since.isZero()) v.done_since = ros::Time::now();
     if (s.state != RobotStatus::STATE_DONE) v.done_since = ros::Time();
+  }
+
+  // A conflict counts when two masters hold targets closer than ~min_separation for longer
+  // than ~grace (sim s): the acknowledgement needs the responder's round trip to arrive, and
+  // the robot with the larger name yields when it does.
+  void checkPersistentConflicts() {
+    const ros::Time now = ros::Time::now();
+    for (auto a = views_.begin(); a != views_.end(); ++a)
+      for (auto b = std::next(a); b != views_.end(); ++b) {
+        const auto& va = a->second;
+        const auto& vb = b->second;
+        const std::string key = a->first + "|" + b->first;
+        const bool both = va.alive && vb.alive && va.navigating && vb.navigating && va.have_target && vb.have_target;
+        const double d = both ? std::hypot(va.tx - vb.tx, va.ty - vb.ty) : 1e9;
+        if (both && d <= min_separation_) {
+          if (!conflict_since_.count(key)) conflict_since_[key] = now;
+          if ((now - conflict_since_[key]).toSec() > grace_) min_held_separation_ = std::min(min_held_separation_, d);
+        } else {
+          conflict_since_.erase(key);
+        }
+      }
   }
 
   void checkSeparation(const std::string& r) {
@@ -195,6 +217,9 @@ class TeamTest : public ::testing::Test {
   std::map<std::string, RobotView> views_;
   std::vector<ros::Subscriber> subs_;
   double min_seen_separation_ = 1e9;
+  double min_held_separation_ = 1e9;
+  double grace_ = 5.0;
+  std::map<std::string, ros::Time> conflict_since_;
 };
 
 TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
@@ -213,6 +238,7 @@ TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
       killed = true;
       ROS_INFO("exploration_team_test: killed %s at t = %.1f s", kill_.c_str(), (ros::Time::now() - t0).toSec());
     }
+    checkPersistentConflicts();
     all_done = killed;
     for (const auto& kv : views_)
       if (kv.second.alive)
@@ -250,8 +276,9 @@ TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
     EXPECT_GE(cov, coverage_min_);
   }
   if (min_separation_ > 0.0) {
-    ROS_INFO("exploration_team_test: closest simultaneous targets %.2f m", min_seen_separation_);
-    EXPECT_GT(min_seen_separation_, min_separation_);
+    ROS_INFO("exploration_team_test: closest simultaneous targets %.2f m (at a new plan), closest held > %.1f s: %.2f m",
+             min_seen_separation_, grace_, min_held_separation_);
+    EXPECT_GT(min_held_separation_, min_separation_) << "two masters held neighbouring targets";
   }
 }
 

@@ -62,6 +62,8 @@ class MasterExplorer {
     bool has_pose = false;
     exploration::Pose2D pose;
     ros::Time pose_stamp;
+    ros::Time ack_stamp;     ///< sender's stamp of the newest acknowledgement applied
+    ros::Time ack_received;  ///< when it arrived (reservations expire without refresh)
   };
 
   bool readParameters();
@@ -116,7 +118,10 @@ class MasterExplorer {
   double nav_timeout_factor_ = 3.0;
   double blocked_timeout_ = 15.0;
   double wait_period_ = 3.0;
-  double position_period_ = 1.0;
+  double position_period_ = 2.0;
+  double ack_refresh_ = 15.0;
+  double reservation_timeout_ = 60.0;
+  ros::Time last_ack_sent_;
   double edge_map_period_ = 2.0;
   double task_spacing_ = 3.0;
   double early_arrival_radius_ = 0.6;
