@@ -64,6 +64,7 @@ include(cmake/slam.cmake)
 include(cmake/rosi.cmake)
 include(cmake/allocation.cmake)
 include(cmake/fusion.cmake)
+include(cmake/strategy_sim.cmake)
 include(cmake/scenario.cmake)
 
 # ---------------------------------------------------------------------------------------
