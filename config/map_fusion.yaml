@@ -23,6 +23,7 @@ registration_fine_max_iterations: 30
 registration_max_translation: 0.5  # m, bound on the sensor-pose change
 registration_max_rotation: 0.2     # rad
 registration_min_overlap: 0.2
+registration_min_observability: 0.01  # smallest eigenvalue of mean n n^T (corridor guard)
 # per-scan meshes (organized clouds are triangulated)
 build_mesh: true
 mesh_max_edge: 0.3

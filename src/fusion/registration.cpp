@@ -10,6 +10,7 @@
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 
@@ -149,20 +150,36 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
     return res;
   }
 
-  // Overlap and RMS error of the aligned source against the target.
+  // Overlap and RMS error of the aligned source against the target, and how well the matched
+  // surface normals constrain the three translation directions.
   pcl::KdTreeFLANN<pcl::PointXYZ> kd;
   kd.setInputCloud(tgt);
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  pcl::PointCloud<pcl::Normal> tn;
+  ne.setInputCloud(tgt);
+  ne.setKSearch(12);
+  ne.compute(tn);
   std::vector<int> idx(1);
   std::vector<float> d2(1);
-  size_t inl = 0;
+  size_t inl = 0, with_normal = 0;
   double se = 0;
+  Eigen::Matrix3d nnt = Eigen::Matrix3d::Zero();
   const double max_d2 = o.fine_max_correspondence * o.fine_max_correspondence;
   for (const auto& p : src->points) {
     const Eigen::Vector3f q = T.block<3, 3>(0, 0) * p.getVector3fMap() + T.block<3, 1>(0, 3);
     if (kd.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] < max_d2) {
       ++inl;
       se += d2[0];
+      const Eigen::Vector3d n = tn[idx[0]].getNormalVector3fMap().cast<double>();
+      if (n.allFinite()) {
+        nnt += n * n.transpose();
+        ++with_normal;
+      }
     }
+  }
+  if (with_normal > 0) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(nnt / static_cast<double>(with_normal));
+    res.observability = es.eigenvalues()(0);
   }
   res.overlap = static_cast<double>(inl) / src->size();
   res.rmse = inl ? std::sqrt(se / inl) : 0.0;
@@ -176,6 +193,9 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   if (dt > o.max_translation) why << "correction " << dt << " m exceeds " << o.max_translation;
   else if (da > o.max_rotation_rad) why << "rotation " << da << " rad exceeds " << o.max_rotation_rad;
   else if (res.overlap < o.min_overlap) why << "overlap " << res.overlap << " below " << o.min_overlap;
+  else if (res.observability < o.min_observability)
+    why << "ill-conditioned: observability " << res.observability << " below "
+        << o.min_observability << " (a direction is unconstrained)";
   res.message = why.str();
   res.accepted = res.message.empty();
   if (!res.accepted) res.correction = Eigen::Isometry3d::Identity();

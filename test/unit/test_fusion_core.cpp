@@ -158,6 +158,7 @@ TEST(FusionRegistration, RemovesInjected10cm3degError) {
   EXPECT_GT(r.registration.overlap, 0.5);
   EXPECT_NEAR(r.registration.origin_shift, 0.10, 0.01);
   EXPECT_NEAR(r.registration.rotation * 180 / M_PI, 3.0, 0.3);
+  EXPECT_GT(r.registration.observability, 0.05);
 
   // Control: without registration the error stays in the map.
   FusionOptions off;
@@ -183,6 +184,26 @@ TEST(FusionRegistration, ImplausibleCorrectionIsRejected) {
   EXPECT_FALSE(r.accepted);
   EXPECT_FALSE(r.message.empty());
   EXPECT_TRUE(r.correction.isApprox(Eigen::Isometry3d::Identity()));
+}
+
+TEST(FusionRegistration, CorridorWithoutEndsIsIllConditioned) {
+  // Floor, ceiling and two side walls along x only: nothing fixes x, so no correction.
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const float x = i * 0.05f, t = j * 0.05f;
+      pts.emplace_back(x, t, 0.0f);
+      pts.emplace_back(x, t, 2.5f);
+      pts.emplace_back(x, 0.0f, t * 1.25f);
+      pts.emplace_back(x, 2.0f, t * 1.25f);
+    }
+  std::vector<Eigen::Vector3f> shifted;
+  for (const auto& p : pts) shifted.push_back(p + Eigen::Vector3f(0.1f, 0.0f, 0.02f));
+  ScanRegistration reg;
+  const auto r = reg.align(shifted, pts, Eigen::Vector3d(5, 1, 1));
+  EXPECT_FALSE(r.accepted);
+  EXPECT_LT(r.observability, 0.01);
+  EXPECT_NE(r.message.find("ill-conditioned"), std::string::npos) << r.message;
 }
 
 TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {

@@ -32,8 +32,12 @@ struct RegistrationOptions {
   /// ... with at least this fraction of source points having a target point within
   /// fine_max_correspondence after alignment ...
   double min_overlap = 0.2;
-  /// ... and at least this many downsampled source and target points.
+  /// ... and at least this many downsampled source and target points ...
   int min_points = 100;
+  /// ... and only when the overlap constrains every direction: the smallest eigenvalue of the
+  /// mean n n^T of the matched target normals (0..1/3) must reach this, so a scan in a
+  /// featureless corridor is not slid along it (point-to-plane observability).
+  double min_observability = 0.01;
 };
 
 struct RegistrationResult {
@@ -44,6 +48,7 @@ struct RegistrationResult {
   double rotation = 0.0;      ///< rotation angle of the correction (rad)
   double overlap = 0.0;      ///< fraction of source points with a close target point
   double rmse = 0.0;         ///< RMS distance of those inlier correspondences (m)
+  double observability = 0.0;  ///< smallest eigenvalue of the mean n n^T of matched normals
   int iterations = 0;
   std::string message;       ///< why a result was rejected
 };
