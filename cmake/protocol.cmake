@@ -59,3 +59,11 @@ endif()
 coop_node(coordinator_bench
   SOURCES test/integration/coordinator_bench_node.cpp
   LIBS coop_ros_coordinator)
+
+# Multi-host test: robots as hosts in network namespaces, nftables cuts (root; fails loudly
+# without ip/nft/root). A shell script that writes its own JUnit file.
+if(CATKIN_ENABLE_TESTING)
+  catkin_run_tests_target(multihost coordinator_netns coordinator_netns.xml
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/integration/coordinator_netns.sh ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/coordinator_netns.xml"
+    DEPENDENCIES coordinator coordinator_echo)
+endif()

@@ -12,6 +12,25 @@ namespace p = protocol;
 
 namespace {
 int64_t ns(double s) { return static_cast<int64_t>(s * 1e9); }
+
+/// A list of names from a YAML list, or from a string "a, b" / "[a, b]" (what rosrun's
+/// _param:=value gives).
+bool readNames(const ros::NodeHandle& pnh, const std::string& key, std::vector<std::string>* out) {
+  if (pnh.getParam(key, *out)) return true;
+  std::string s;
+  if (!pnh.getParam(key, s)) return false;
+  out->clear();
+  std::string cur;
+  for (char c : s + ",") {
+    if (c == ',' || c == ' ' || c == '[' || c == ']' || c == '\'' || c == '"') {
+      if (!cur.empty()) out->push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  return true;
+}
 }  // namespace
 
 CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
@@ -19,7 +38,7 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   const std::string own_ns = nh.getNamespace();
   pnh.param<std::string>("team", cfg.name, own_ns.substr(own_ns.rfind('/') + 1));
   if (cfg.name.empty()) cfg.name = "team1";
-  if (!pnh.getParam("robots", cfg.robots) || cfg.robots.empty()) {
+  if (!readNames(pnh, "robots", &cfg.robots) || cfg.robots.empty()) {
     ROS_FATAL("coordinator %s: param ~robots (list of registered robot names) is missing or "
               "empty", cfg.name.c_str());
     return;
@@ -28,7 +47,7 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   if (!peer_ns_.empty() && peer_ns_.front() != '/') peer_ns_ = "/" + peer_ns_;
   while (peer_ns_.size() > 1 && peer_ns_.back() == '/') peer_ns_.pop_back();
   cfg.peer = peer_ns_.empty() ? "" : peer_ns_.substr(peer_ns_.rfind('/') + 1);
-  pnh.getParam("peer_robots", cfg.peer_robots);
+  readNames(pnh, "peer_robots", &cfg.peer_robots);
   double verify_period = 0.5, down_timeout = 3.0, ttl = 30.0, reply_timeout = 0.2,
          backoff_max = 2.0, status_period = 0.5, metrics_period = 1.0, tick_period = 0.01;
   int queue_bound = 1000, window = 256, chunk_bytes = 256 * 1024, max_bytes = 32 << 20;
