@@ -18,8 +18,8 @@ prior: 0.5
 max_insert_range: 8.0           # LMS200 returns beyond this are used as free space up to it
 
 # robot (frontier minimum size, obstacle inflation of eq. 4.1)
-robot_radius: 0.30
-robot_width: 0.60
+robot_radius: 0.42             # Odete2 collision cylinder r = 0.40 m (URDF)
+robot_width: 0.80
 
 # prospects (eq. 4.2-4.7)
 selection: prospect             # prospect (eq. 4.5/4.7) | nearest (Yamauchi) | burgard
@@ -48,11 +48,12 @@ max_linear: 0.3
 max_angular: 1.0
 lookahead: 0.6
 goal_tolerance: 0.3
-obstacle_stop: 0.35
-front_half_width: 0.30
+obstacle_stop: 0.55             # from base_link: the body reaches 0.40 m
+front_half_width: 0.40
 robot_stop: 1.0
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
+stuck_timeout: 20.0             # no 0.3 m of progress for this long: back up, count a failure
 max_failures: 2                 # a target that failed twice is blacklisted
 blacklist_radius: 0.6
 wait_period: 3.0

@@ -24,7 +24,9 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const Travers
     const float* l = lo.data() + static_cast<size_t>(y) * w;
     for (int x = 0; x < w; ++x) row[x] = l[x] > 0.0f ? 255 : 0;
   }
-  const int r = static_cast<int>(std::ceil(params.robot_radius / grid.resolution() - 1e-9));
+  // disc of radius round(robot_radius / cell) cells: ceil would add up to a whole cell of
+  // margin and close doors that the robot fits through
+  const int r = static_cast<int>(std::lround(params.robot_radius / grid.resolution()));
   if (r > 0) {
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
     cv::dilate(occ, occ, kernel);

@@ -159,8 +159,8 @@ bool MasterExplorer::readParameters() {
   max_insert_range_ = pnh_.param("max_insert_range", 8.0);
 
   // planner
-  planner_params_.traversability.robot_radius = pnh_.param("robot_radius", 0.30);
-  planner_params_.frontier.robot_width = pnh_.param("robot_width", 0.60);
+  planner_params_.traversability.robot_radius = pnh_.param("robot_radius", 0.42);
+  planner_params_.frontier.robot_width = pnh_.param("robot_width", 0.80);
   planner_params_.blacklist_radius = pnh_.param("blacklist_radius", 0.6);
   planner_params_.max_failures = pnh_.param("max_failures", 2);
 
@@ -204,6 +204,7 @@ bool MasterExplorer::readParameters() {
   stereo_captures_ = pnh_.param("stereo_captures", 4);
   nav_timeout_factor_ = pnh_.param("navigation_timeout_factor", 3.0);
   blocked_timeout_ = pnh_.param("blocked_timeout", 15.0);
+  stuck_timeout_ = pnh_.param("stuck_timeout", 20.0);
   wait_period_ = pnh_.param("wait_period", 3.0);
   position_period_ = std::max(0.1, pnh_.param("position_period", 2.0));
   edge_map_period_ = std::max(0.2, pnh_.param("edge_map_period", 4.0));
@@ -220,8 +221,8 @@ bool MasterExplorer::readParameters() {
   follower_params_.max_angular = pnh_.param("max_angular", 1.0);
   follower_params_.lookahead = pnh_.param("lookahead", 0.6);
   follower_params_.goal_tolerance = pnh_.param("goal_tolerance", 0.3);
-  follower_params_.obstacle_stop = pnh_.param("obstacle_stop", 0.35);
-  follower_params_.front_half_width = pnh_.param("front_half_width", 0.30);
+  follower_params_.obstacle_stop = pnh_.param("obstacle_stop", 0.55);
+  follower_params_.front_half_width = pnh_.param("front_half_width", 0.40);
   follower_params_.robot_stop = pnh_.param("robot_stop", 1.0);
   speed_ = follower_params_.max_linear;
   if (!(sweep_speed_ > 0.0) || !(follower_params_.max_linear > 0.0) || !(follower_params_.max_angular > 0.0)) {
@@ -704,6 +705,12 @@ void MasterExplorer::onControl(const ros::TimerEvent&) {
       break;
     }
     case State::PLANNING:
+      if (ros::Time::now() < backup_until_) {  // recovery after getting stuck: back off a little
+        geometry_msgs::Twist t;
+        t.linear.x = -0.1;
+        cmd_pub_.publish(t);
+        break;
+      }
       plan();
       break;
     case State::NAVIGATING:
@@ -771,6 +778,8 @@ void MasterExplorer::plan() {
   follower_.setPath(last_plan_.path);
   publishPlan(last_plan_.path);
   nav_start_ = ros::Time::now();
+  progress_time_ = nav_start_;
+  progress_pose_ = pose;
   blocked_since_ = ros::Time();
   last_progress_check_ = nav_start_;
   nav_budget_ = last_plan_.path_length_m / follower_params_.max_linear * nav_timeout_factor_ + 30.0;
@@ -836,6 +845,13 @@ void MasterExplorer::navigate() {
         return;
       }
     }
+  }
+  if (std::hypot(pose.x - progress_pose_.x, pose.y - progress_pose_.y) > 0.3 || cmd.blocked) {
+    progress_pose_ = pose;
+    progress_time_ = now;
+  } else if ((now - progress_time_).toSec() > stuck_timeout_) {
+    backup_until_ = now + ros::Duration(2.0);
+    return fail("stuck");
   }
   if (cmd.blocked) {
     if (blocked_since_.isZero()) blocked_since_ = now;

@@ -36,7 +36,7 @@ struct TraversabilityParams {
 };
 
 /// @brief Blocked mask (1 = the wave may not enter) from a grid: Occupied cells dilated by the
-/// robot radius (OpenCV, disc kernel), plus Unknown cells unless unknown_traversable.
+/// robot radius (OpenCV, disc kernel of round(radius / cell) cells), plus Unknown cells unless unknown_traversable.
 std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params);
 
 /// @brief Releases inflated cells around `start` (not the Occupied ones themselves), see

@@ -117,6 +117,7 @@ class MasterExplorer {
   int stereo_captures_ = 4;
   double nav_timeout_factor_ = 3.0;
   double blocked_timeout_ = 15.0;
+  double stuck_timeout_ = 20.0;
   double wait_period_ = 3.0;
   double position_period_ = 2.0;
   double ack_refresh_ = 15.0;
@@ -162,7 +163,8 @@ class MasterExplorer {
   bool has_target_ = false;
   exploration::Point2D target_;
   exploration::PlanResult last_plan_;
-  ros::Time nav_start_, blocked_since_, last_progress_check_;
+  ros::Time nav_start_, blocked_since_, last_progress_check_, progress_time_, backup_until_;
+  exploration::Pose2D progress_pose_;
   double nav_budget_ = 0.0;
   int step_ = 0;
   ros::Time wait_until_;
