@@ -2,8 +2,10 @@
 // accuracy on the simulated computer-centre loop (thesis 7.4).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "bench_main.h"
 #include "coop_mapping/slam/ekf_slam.h"
@@ -36,29 +38,39 @@ s::EkfSlam filterWith(size_t n, std::vector<s::Observation>* obs) {
 
 }  // namespace
 
+// The keys carry the unit before "_n500", so bench_main's unit-suffix rule does not apply:
+// the mean wall time per iteration is added as a figure (the last, longest run wins).
 static void ekf_update_ms_n500(benchmark::State& state) {
   std::vector<s::Observation> obs;
   s::EkfSlam ekf = filterWith(500, &obs);
   size_t k = 0;
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     const size_t i = (k++ * 37) % obs.size();
     benchmark::DoNotOptimize(ekf.update(i, obs[i]));
   }
+  const std::chrono::duration<double, std::milli> dt = std::chrono::steady_clock::now() - t0;
+  if (state.iterations() > 0)
+    coop_bench::addFigure("ekf_update_ms_n500", dt.count() / state.iterations());
 }
 BENCHMARK(ekf_update_ms_n500)->Unit(benchmark::kMillisecond);
 
 static void ekf_predict_us_n500(benchmark::State& state) {
   std::vector<s::Observation> obs;
   s::EkfSlam ekf = filterWith(500, &obs);
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     ekf.predict(0.01, 0.001, 0.05);
     benchmark::ClobberMemory();
   }
+  const std::chrono::duration<double, std::micro> dt = std::chrono::steady_clock::now() - t0;
+  if (state.iterations() > 0)
+    coop_bench::addFigure("ekf_predict_us_n500", dt.count() / state.iterations());
 }
 BENCHMARK(ekf_predict_us_n500)->Unit(benchmark::kMicrosecond);
 
 // Association of one observation against 500 landmarks (nearest neighbour, Mahalanobis gate).
-static void ekf_associate_us_n500(benchmark::State& state) {
+static void ekf_associate_n500_us(benchmark::State& state) {
   std::vector<s::Observation> obs;
   s::EkfSlam ekf = filterWith(500, &obs);
   for (auto _ : state) {
@@ -67,14 +79,31 @@ static void ekf_associate_us_n500(benchmark::State& state) {
     benchmark::DoNotOptimize(best);
   }
 }
-BENCHMARK(ekf_associate_us_n500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(ekf_associate_n500_us)->Unit(benchmark::kMicrosecond);
 
-// One loop of the default simulated corridor loop without ids (data association decides);
-// the accuracy figures are added once.
+// One loop of master1 in computer_center_60x20 (the world's doors, door corners and
+// extinguishers + wall point features, occlusion by the floor plan; as slam_loop.test)
+// without ids (data association decides); the accuracy figures are added once.
 static void _ekf_loop_run(benchmark::State& state) {
+  const std::string dir = std::string(COOP_SOURCE_DIR) + "/config/worlds/";
+  std::vector<s::MapLandmark> lms;
+  Eigen::Vector3d start;
+  std::string err;
   s::LoopSimConfig sc;
-  sc.seed = 7;
-  s::LoopSimulation sim(sc);
+  sc.seed = 3;
+  sc.sigma_v = 0.0015;
+  const bool world = s::loadWorldLandmarks(dir + "computer_center_60x20.world.yaml", "master1",
+                                           &lms, &start, &err);
+  if (world) {
+    sc.origin = Eigen::Vector2d(3, 3);
+    sc.length = 54;
+    sc.width = 14;
+    sc.add_point_features = true;
+    sc.has_start = true;
+    sc.start = start;
+  }
+  s::LoopSimulation sim(sc, lms);
+  if (world) sim.setFloorPlan(dir + "computer_center_60x20.yaml", &err);
   const auto steps = sim.run();
   for (auto _ : state) {
     s::EkfConfig cfg;

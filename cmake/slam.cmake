@@ -12,6 +12,9 @@ coop_gtest(test_slam_ekf
 coop_bench(slam
   SOURCES bench/bench_slam.cpp
   LIBS coop_slam)
+if(TARGET bench_slam)
+  target_compile_definitions(bench_slam PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # ROS glue: conversions + the ekf_slam node.
 coop_library(coop_ros_slam ROS
