@@ -38,7 +38,7 @@ coop_gtest(test_protocol_faults
 
 coop_gtest(test_protocol_edge_map
   SOURCES test/unit/test_protocol_edge_map.cpp
-  LIBS coop_protocol)
+  LIBS coop_ros_coordinator)
 
 coop_gtest(test_protocol_fuzz
   SOURCES test/unit/test_protocol_fuzz.cpp

@@ -69,6 +69,64 @@ ProtocolPacket toMsg(const p::Packet& pk) {
   return out;
 }
 
+p::GridMap fromMsg(const nav_msgs::OccupancyGrid& g) {
+  p::GridMap out;
+  out.width = static_cast<int>(g.info.width);
+  out.height = static_cast<int>(g.info.height);
+  out.resolution = g.info.resolution;
+  out.origin_x = g.info.origin.position.x;
+  out.origin_y = g.info.origin.position.y;
+  out.cells = g.data;
+  return out;
+}
+
+p::EdgeMapData fromMsg(const EdgeMap& e) {
+  p::EdgeMapData out;
+  out.resolution = e.resolution;
+  out.scan_x = e.scan_pose.x;
+  out.scan_y = e.scan_pose.y;
+  out.scan_theta = e.scan_pose.theta;
+  out.sensor_range = e.sensor_range;
+  for (const auto& q : e.obstacles) out.obstacles.push_back({q.x, q.y});
+  for (const auto& q : e.free_ends) out.free_ends.push_back({q.x, q.y});
+  return out;
+}
+
+EdgeMap toMsg(const p::EdgeMapData& e, const std_msgs::Header& header) {
+  EdgeMap out;
+  out.header = header;
+  out.resolution = static_cast<float>(e.resolution);
+  out.scan_pose.x = e.scan_x;
+  out.scan_pose.y = e.scan_y;
+  out.scan_pose.theta = e.scan_theta;
+  out.sensor_range = static_cast<float>(e.sensor_range);
+  auto pt = [](const p::Point2& q) {
+    geometry_msgs::Point32 r;
+    r.x = static_cast<float>(q.x);
+    r.y = static_cast<float>(q.y);
+    return r;
+  };
+  for (const auto& q : e.obstacles) out.obstacles.push_back(pt(q));
+  for (const auto& q : e.free_ends) out.free_ends.push_back(pt(q));
+  return out;
+}
+
+EdgeMap makeEdgeMap(const nav_msgs::OccupancyGrid& grid, const geometry_msgs::Pose2D& scan_pose,
+                    double sensor_range) {
+  p::EdgeMapOptions o;
+  o.sensor_range = sensor_range;
+  return toMsg(p::extractEdgeMap(fromMsg(grid), scan_pose.x, scan_pose.y, scan_pose.theta, o),
+               grid.header);
+}
+
+size_t fuseEdgeMap(const EdgeMap& edges, nav_msgs::OccupancyGrid* grid) {
+  if (!grid) return 0;
+  p::GridMap g = fromMsg(*grid);
+  const size_t n = p::reconstructEdgeMap(fromMsg(edges), &g);
+  grid->data = std::move(g.cells);
+  return n;
+}
+
 namespace {
 bool finite(double v) { return std::isfinite(v); }
 

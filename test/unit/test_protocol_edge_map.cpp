@@ -136,3 +136,38 @@ TEST(EdgeMap, BadInputGivesEmptyResult) {
   EXPECT_EQ(p::reconstructEdgeMap(e, &broken), 0u);
   EXPECT_EQ(p::reconstructEdgeMap(e, nullptr), 0u);
 }
+
+// The ROS-facing helpers other nodes use (coordinator_conversions.h) round-trip the same data.
+#include "coop_mapping/ros/coordinator_conversions.h"
+
+TEST(EdgeMap, RosHelpersRoundTrip) {
+  const p::GridMap g = room();
+  nav_msgs::OccupancyGrid msg;
+  msg.header.frame_id = "map";
+  msg.info.width = g.width;
+  msg.info.height = g.height;
+  msg.info.resolution = static_cast<float>(g.resolution);
+  msg.info.origin.position.x = g.origin_x;
+  msg.info.origin.position.y = g.origin_y;
+  msg.info.origin.orientation.w = 1.0;
+  msg.data = g.cells;
+  geometry_msgs::Pose2D scan;
+  scan.x = 3.0;
+  scan.y = 4.0;
+  const coop_mapping::EdgeMap e = coop_mapping::makeEdgeMap(msg, scan, 8.0);
+  EXPECT_EQ(e.header.frame_id, "map");
+  EXPECT_FALSE(coop_mapping::validatePayload(p::DataKind::MAP, 0, coop_mapping::serializePayload(e)));
+  EXPECT_GT(e.obstacles.size(), 400u);
+  nav_msgs::OccupancyGrid rec = msg;
+  std::fill(rec.data.begin(), rec.data.end(), -1);
+  EXPECT_GT(coop_mapping::fuseEdgeMap(e, &rec), 1000u);
+  // Nothing invented through the message path either (float32 points, float32 resolution).
+  size_t wrong = 0, known = 0;
+  for (size_t i = 0; i < rec.data.size(); ++i) {
+    if (rec.data[i] < 0) continue;
+    ++known;
+    wrong += (rec.data[i] == 100) != (msg.data[i] >= 65);
+  }
+  EXPECT_GT(known, 5000u);
+  EXPECT_LE(static_cast<double>(wrong), 0.002 * known);
+}

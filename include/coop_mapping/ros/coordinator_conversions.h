@@ -12,8 +12,13 @@
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/Pose2D.h>
+#include <nav_msgs/OccupancyGrid.h>
+
+#include "coop_mapping/EdgeMap.h"
 #include "coop_mapping/ProtocolMessage.h"
 #include "coop_mapping/ProtocolPacket.h"
+#include "coop_mapping/protocol/edge_map.h"
 #include "coop_mapping/protocol/link.h"
 
 namespace coop_mapping {
@@ -25,6 +30,19 @@ ProtocolMessage toMsg(const protocol::Frame& f);
 /// @brief Whole packets.
 protocol::Packet fromMsg(const ProtocolPacket& p);
 ProtocolPacket toMsg(const protocol::Packet& p);
+
+/// @brief nav_msgs/OccupancyGrid <-> protocol::GridMap (origin yaw is ignored: axis-aligned).
+protocol::GridMap fromMsg(const nav_msgs::OccupancyGrid& g);
+/// @brief coop_mapping/EdgeMap <-> protocol::EdgeMapData.
+protocol::EdgeMapData fromMsg(const EdgeMap& e);
+EdgeMap toMsg(const protocol::EdgeMapData& e, const std_msgs::Header& header);
+
+/// @brief Edge map (thesis 5.2.1) of a grid seen from the scanning position, as a message.
+EdgeMap makeEdgeMap(const nav_msgs::OccupancyGrid& grid, const geometry_msgs::Pose2D& scan_pose,
+                    double sensor_range = 8.0);
+/// @brief Reconstructs a received edge map into `grid` (ray casting from its scanning
+/// position; cells outside the grid are ignored). @return cells written.
+size_t fuseEdgeMap(const EdgeMap& edges, nav_msgs::OccupancyGrid* grid);
 
 /// @brief ROS serialization of a message into a byte vector (the protocol payload).
 template <typename T>
