@@ -5,7 +5,8 @@ map_anchor_robot: master1    # the map frame is this robot's start pose (thesis 
 # start_pose: [x, y, theta]  # world (floor-plan) coordinates; default from the world file
 publish_map_to_odom: false   # ekf_slam publishes map -> odom; true = the TRUE static map -> odom
 publish_tf: true             # odom -> base_link
-odom_rate: 50.0              # Hz (sim time): drive integration + odom + ground_truth/pose
+odom_rate: 50.0              # Hz (sim time): drive integration + odom + tf
+ground_truth_rate: 20.0      # Hz: ground_truth/pose (the other drivers use it for scans/collisions)
 cmd_timeout: 0.5             # s without cmd_vel -> stop
 max_speed: 1.2               # m/s (thesis 3.3.1)
 max_angular_speed: 1.5       # rad/s

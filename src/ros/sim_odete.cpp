@@ -112,6 +112,9 @@ bool OdeteSim::readParameters() {
   pnh_.param("publish_map_to_odom", publish_map_to_odom_, false);
   pnh_.param("publish_tf", publish_tf_, true);
   pnh_.param("cmd_timeout", cmd_timeout_, 0.5);
+  double gt_rate;
+  pnh_.param("ground_truth_rate", gt_rate, 20.0);
+  gt_period_ = gt_rate > 0.0 ? 1.0 / gt_rate : 0.0;
 
   if (!loadWorld(pnh_, &world_, &anchor_)) return false;
 
@@ -288,6 +291,9 @@ void OdeteSim::publishOdometry(const ros::Time& now) {
   odom.twist.twist.angular.z = drive_->odomW();
   odom_pub_.publish(odom);
   if (publish_tf_) tf_->sendTransform(toTf(o, odom_frame_, base_frame_, now));
+  // Ground truth at ~ground_truth_rate (the other robots' drivers subscribe to it).
+  if (!last_gt_.isZero() && now >= last_gt_ && (now - last_gt_).toSec() < gt_period_ - 1e-9) return;
+  last_gt_ = now;
   geometry_msgs::PoseStamped gt;
   gt.header.stamp = now;
   gt.header.frame_id = map_frame_;

@@ -72,6 +72,8 @@ class OdeteSim {
   ros::Time last_cmd_, last_step_;
   double cmd_timeout_ = 0.5;
   double scan_period_ = 0.1;
+  double gt_period_ = 0.05;
+  ros::Time last_gt_;
   bool in_collision_ = false;
   bool publish_map_to_odom_ = false;
   bool publish_tf_ = true;
