@@ -1,1 +1,16 @@
 # strategy_sim (issue 11): the ROS-free cooperative-strategy simulator coop_sim and the evaluation.
+coop_library(coop_strategy_sim
+  SOURCES src/strategy_sim/simulator.cpp
+  LIBS coop_sim coop_exploration coop_allocation nlohmann_json::nlohmann_json
+    opencv_core opencv_imgproc opencv_imgcodecs)
+
+# The CLI (not a ROS node). The target name coop_sim is the sim library's, hence coop_sim_cli.
+add_executable(coop_sim_cli src/nodes/coop_sim_main.cpp)
+target_compile_options(coop_sim_cli PRIVATE ${COOP_WARNINGS})
+target_link_libraries(coop_sim_cli coop_strategy_sim)
+if(CLI11_FOUND)
+  target_link_libraries(coop_sim_cli CLI11::CLI11)
+endif()
+set_target_properties(coop_sim_cli PROPERTIES OUTPUT_NAME coop_sim
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
+install(TARGETS coop_sim_cli RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,0 +1,79 @@
+// coop_sim: command-line cooperative-strategy simulator (thesis 5.4, 5.5, 7.1), no ROS.
+// Prints the run's JSON on stdout; exit 0 on success, 1 with one line on stderr otherwise.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "coop_mapping/strategy_sim/simulator.h"
+
+namespace ss = coop_mapping::strategy_sim;
+
+int main(int argc, char** argv) {
+  ss::SimConfig c;
+  std::string speeds, png;
+  int masters = 0;
+  CLI::App app{"coop_sim: cooperative-strategy simulator (thesis 5.4, 5.5, 7.1)"};
+  app.add_option("--world", c.world, "built-in world name or world/map YAML path");
+  app.add_option("--masters", masters, "number of masters 1-2 (default: 1 for single, else 2)");
+  app.add_option("--slaves", c.slaves, "number of slaves 0-20");
+  app.add_option("--master-strategy", c.master_strategy, "single|frontier|subareas|dynamic|nearest|utility");
+  app.add_option("--slave-strategy", c.slave_strategy, "centralized|distributed|centralized_v1|distributed_v1");
+  app.add_option("--speeds", speeds, "m/s per robot, masters first: v1,v2,...");
+  app.add_option("--sensor-range", c.sensor_range, "laser range (m)");
+  app.add_option("--feature-range", c.feature_range, "feature (stereo) range (m)");
+  app.add_option("--t-task", c.t_task, "feature extraction time per movement step (s)");
+  app.add_option("--scan-time", c.scan_time, "RoSi scan time per task (s)");
+  app.add_option("--max-step", c.max_step_m, "longest movement step (m)");
+  app.add_option("--subareas", c.subareas, "number of sub-areas (5.4.2)");
+  app.add_option("--resolution", c.resolution, "grid cell size (m)");
+  app.add_option("--loss", c.event_loss, "probability that a strategy event is lost");
+  app.add_option("--starts", c.starts, "auto|world|opposite");
+  app.add_option("--seed", c.seed, "random seed");
+  app.add_option("--png", png, "write a picture of the final partition and paths");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "coop_sim: " << e.what() << std::endl;
+    return 1;
+  }
+  c.masters = masters > 0 ? masters : (c.master_strategy == "single" ? 1 : 2);
+  if (masters < 0) c.masters = masters;
+  if (!speeds.empty()) {
+    std::stringstream ss(speeds);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        size_t used = 0;
+        c.speeds.push_back(std::stod(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        std::cerr << "coop_sim: bad --speeds '" << speeds << "': expected numbers like 0.2,0.3" << std::endl;
+        return 1;
+      }
+    }
+  }
+  std::string error = ss::validateConfig(c);
+  if (!error.empty()) {
+    std::cerr << "coop_sim: " << error << std::endl;
+    return 1;
+  }
+  auto world = coop_mapping::sim::World::load(c.world, &error);
+  if (!world) {
+    std::cerr << "coop_sim: bad world: " << error << std::endl;
+    return 1;
+  }
+  ss::SimResult result;
+  if (!ss::simulate(*world, c, &result, &error)) {
+    std::cerr << "coop_sim: " << error << std::endl;
+    return 1;
+  }
+  if (!png.empty() && !ss::writePng(*world, result, png, &error)) {
+    std::cerr << "coop_sim: " << error << std::endl;
+    return 1;
+  }
+  std::cout << ss::toJson(result, c) << std::endl;
+  return 0;
+}

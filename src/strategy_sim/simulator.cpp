@@ -1,0 +1,726 @@
+// Cooperative-strategy simulator (thesis 5.4, 5.5, 7.1): see simulator.h.
+#include "coop_mapping/strategy_sim/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "coop_mapping/allocation/allocation.h"
+#include "coop_mapping/exploration/distance_transform.h"
+#include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/planner.h"
+#include "coop_mapping/exploration/strategy.h"
+
+namespace coop_mapping {
+namespace strategy_sim {
+
+namespace ex = coop_mapping::exploration;
+namespace al = coop_mapping::allocation;
+
+namespace {
+
+const char* kMasterStrategies[] = {"single", "frontier", "subareas", "dynamic", "nearest", "utility"};
+
+bool knownMasterStrategy(const std::string& s) {
+  for (const char* k : kMasterStrategies)
+    if (s == k) return true;
+  return false;
+}
+
+double speedOf(const SimConfig& c, size_t index) {
+  if (c.speeds.empty()) return 0.2;  // Table 4.1
+  return index < c.speeds.size() ? c.speeds[index] : c.speeds.back();
+}
+
+enum class State { EXTRACT, PLAN, DRIVE, WAIT };
+
+struct Master {
+  std::string name;
+  double speed = 0.2;
+  std::unique_ptr<ex::ExplorationPlanner> planner;
+  std::unique_ptr<ex::OccupancyGrid> own;  ///< this robot's scans only (coverage, overlap)
+  ex::OccupancyGrid* map = nullptr;        ///< the grid it plans on (team grid or own)
+  ex::Pose2D pose;
+  State state = State::EXTRACT;
+  double next_time = 0.0;
+  double last_active = 0.0;
+  std::vector<ex::Point2D> waypoints;
+  size_t wp = 0;
+  bool has_target = false;
+  ex::Point2D target;
+  long failed_epoch = -1;
+  int zero_moves = 0;
+  std::vector<ex::Landmark2D> landmarks;  ///< features this robot knows (E^l)
+  RobotResult stats;
+};
+
+ex::LaserScan2D makeScan(const sim::World& world, const ex::Pose2D& p, double range) {
+  // 360 beams of 1 degree (the LMS200's 180 degrees front plus the backward half: the robot
+  // turns on the spot at every stop, a simplification that keeps steps uniform).
+  ex::LaserScan2D scan;
+  scan.angle_min = -M_PI;
+  scan.angle_increment = M_PI / 180.0;
+  scan.range_min = 0.05;
+  scan.range_max = range;
+  scan.ranges.resize(360);
+  for (int i = 0; i < 360; ++i) {
+    const double a = p.theta + scan.angle_min + i * scan.angle_increment;
+    const double r = world.castRay(p.x, p.y, a, range);
+    scan.ranges[i] = static_cast<float>(r >= range - 1e-6 ? std::numeric_limits<double>::infinity() : r);
+  }
+  return scan;
+}
+
+}  // namespace
+
+std::string validateConfig(const SimConfig& c) {
+  if (!knownMasterStrategy(c.master_strategy))
+    return "unknown master strategy '" + c.master_strategy +
+           "' (single | frontier | subareas | dynamic | nearest | utility)";
+  if (!al::parseStrategy(c.slave_strategy))
+    return "unknown slave strategy '" + c.slave_strategy +
+           "' (centralized | distributed | centralized_v1 | distributed_v1)";
+  if (c.masters < 1 || c.masters > 2) return "impossible team: --masters must be 1 or 2 (got " + std::to_string(c.masters) + ")";
+  if (c.master_strategy == "single" && c.masters != 1) return "impossible team: strategy 'single' needs --masters 1";
+  if (c.slaves < 0 || c.slaves > 20) return "impossible team: --slaves must be 0..20 (got " + std::to_string(c.slaves) + ")";
+  for (double v : c.speeds)
+    if (!(v > 0.0) || !std::isfinite(v)) return "bad --speeds: every speed must be > 0 m/s";
+  if (!(c.sensor_range > 0.5) || !std::isfinite(c.sensor_range)) return "bad --sensor-range: must be > 0.5 m";
+  if (!(c.t_task >= 0.0) || !std::isfinite(c.t_task)) return "bad --t-task: must be >= 0 s";
+  if (!(c.scan_time >= 0.0) || !std::isfinite(c.scan_time)) return "bad --scan-time: must be >= 0 s";
+  if (!(c.resolution >= 0.05 && c.resolution <= 1.0)) return "bad resolution: must be 0.05..1 m";
+  if (!(c.max_step_m > 0.0)) return "bad --max-step: must be > 0 m";
+  if (!(c.scan_spacing_m > 0.0)) return "bad scan spacing: must be > 0 m";
+  if (c.subareas < 1) return "bad --subareas: must be >= 1";
+  if (!(c.event_loss >= 0.0 && c.event_loss <= 1.0)) return "bad --loss: must be 0..1";
+  if (c.starts != "auto" && c.starts != "world" && c.starts != "opposite")
+    return "bad --starts '" + c.starts + "' (auto | world | opposite)";
+  return "";
+}
+
+bool simulate(const SimConfig& config, SimResult* result, std::string* error) {
+  std::string err = validateConfig(config);
+  if (!err.empty()) {
+    if (error) *error = err;
+    return false;
+  }
+  auto world = sim::World::load(config.world, &err);
+  if (!world) {
+    if (error) *error = "bad world: " + err;
+    return false;
+  }
+  return simulate(*world, config, result, error);
+}
+
+bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std::string* error) {
+  const std::string bad = validateConfig(cfg);
+  if (!bad.empty()) {
+    if (error) *error = bad;
+    return false;
+  }
+  *out = SimResult{};
+  out->world = world.name();
+  out->master_strategy = cfg.master_strategy;
+  out->slave_strategy = cfg.slave_strategy;
+  std::mt19937 rng(cfg.seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+
+  // ---------------------------------------------------------------- grid layout and truth
+  ex::GridParams gp;
+  gp.resolution = cfg.resolution;
+  gp.origin_x = world.origin().x();
+  gp.origin_y = world.origin().y();
+  gp.width = static_cast<int>(std::ceil(world.size().x() / cfg.resolution));
+  gp.height = static_cast<int>(std::ceil(world.size().y() / cfg.resolution));
+  if (gp.width < 4 || gp.height < 4) {
+    if (error) *error = "bad world: too small for the grid";
+    return false;
+  }
+  const int W = gp.width, H = gp.height, N = W * H;
+  ex::OccupancyGrid layout(gp);
+  const double robot_radius = 0.3;
+  std::vector<uint8_t> free_truth(N, 0), blocked_truth(N, 1);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const ex::Point2D c = layout.cellToWorld(ex::Cell{x, y});
+      free_truth[layout.index(x, y)] = world.isFree(c.x, c.y) ? 1 : 0;
+      blocked_truth[layout.index(x, y)] = world.isFreeDisc(c.x, c.y, robot_radius) ? 0 : 1;
+    }
+
+  // ---------------------------------------------------------------- start poses
+  const int n_masters = cfg.masters;
+  std::vector<ex::Pose2D> starts;
+  for (int m = 0; m < n_masters; ++m) {
+    const std::string name = "master" + std::to_string(m + 1);
+    auto s = world.startPose(name);
+    if (!s || !world.isFree(s->x, s->y)) {
+      if (error) *error = "bad world: no free start pose for " + name;
+      return false;
+    }
+    starts.push_back(ex::Pose2D{s->x, s->y, s->theta});
+  }
+  ex::DistanceTransform truth_dt;
+  {
+    const ex::Cell c0 = layout.worldToCell(ex::Point2D{starts[0].x, starts[0].y});
+    truth_dt.compute(W, H, blocked_truth, {c0});
+  }
+  // Truth for coverage: free cells within 0.6 m of a cell the robot can reach.
+  cv::Mat reach(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) reach.at<uint8_t>(y, x) = truth_dt.reachable(ex::Cell{x, y}) ? 1 : 0;
+  {
+    const int k = static_cast<int>(std::ceil(0.6 / cfg.resolution));
+    cv::dilate(reach, reach, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * k + 1, 2 * k + 1)));
+  }
+  std::vector<uint8_t> truth(N, 0);
+  size_t truth_count = 0;
+  ex::Area area{1e18, 1e18, -1e18, -1e18};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int i = layout.index(x, y);
+      truth[i] = free_truth[i] && reach.at<uint8_t>(y, x);
+      if (!truth[i]) continue;
+      ++truth_count;
+      const ex::Point2D c = layout.cellToWorld(ex::Cell{x, y});
+      area.min_x = std::min(area.min_x, c.x - 0.5 * cfg.resolution);
+      area.min_y = std::min(area.min_y, c.y - 0.5 * cfg.resolution);
+      area.max_x = std::max(area.max_x, c.x + 0.5 * cfg.resolution);
+      area.max_y = std::max(area.max_y, c.y + 0.5 * cfg.resolution);
+    }
+  if (truth_count == 0) {
+    if (error) *error = "bad world: master1's start reaches no free space";
+    return false;
+  }
+  const bool want_opposite =
+      n_masters == 2 && (cfg.starts == "opposite" || (cfg.starts == "auto" && cfg.master_strategy == "dynamic"));
+  if (want_opposite) {
+    // 5.4.3: "the robots start from opposite corners": master2 at the reachable cell with
+    // the most clearance among those furthest along the long axis from master1.
+    const int axis = area.longAxis();
+    const double c1 = axis == 0 ? starts[0].x : starts[0].y;
+    const double mid = 0.5 * ((axis == 0 ? area.min_x : area.min_y) + (axis == 0 ? area.max_x : area.max_y));
+    double best = -1e18;
+    ex::Pose2D p2 = starts[1];
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if (!truth_dt.reachable(ex::Cell{x, y})) continue;
+        const ex::Point2D c = layout.cellToWorld(ex::Cell{x, y});
+        if (world.clearance(c.x, c.y) < 0.6) continue;
+        const double along = (axis == 0 ? c.x : c.y);
+        const double score = (c1 < mid ? along : -along) - 0.3 * std::fabs((axis == 0 ? c.y - starts[0].y : c.x - starts[0].x));
+        if (score > best) {
+          best = score;
+          p2 = ex::Pose2D{c.x, c.y, c1 < mid ? M_PI : 0.0};
+        }
+      }
+    starts[1] = p2;
+  }
+
+  // ---------------------------------------------------------------- masters
+  const bool coordinated = cfg.master_strategy != "nearest";
+  ex::OccupancyGrid team_grid(gp);
+  std::vector<Master> masters(n_masters);
+  std::vector<ex::TeamMember> team;
+  for (int m = 0; m < n_masters; ++m) {
+    masters[m].name = "master" + std::to_string(m + 1);
+    masters[m].speed = speedOf(cfg, m);
+    team.push_back(ex::TeamMember{masters[m].name, starts[m], masters[m].speed, true});
+  }
+  for (int m = 0; m < n_masters; ++m) {
+    Master& r = masters[m];
+    ex::StrategyParams sp;
+    sp.name = (cfg.master_strategy == "subareas" || cfg.master_strategy == "dynamic") ? cfg.master_strategy : "frontier";
+    sp.area = area;
+    sp.subareas = cfg.subareas;
+    sp.t_task = cfg.t_task;
+    if (cfg.master_strategy == "nearest") {
+      sp.prospect.method = ex::SelectionMethod::NEAREST_FRONTIER;
+      sp.prospect.use_coordination = false;
+    } else if (cfg.master_strategy == "utility") {
+      sp.prospect.method = ex::SelectionMethod::BURGARD;
+    }
+    sp.prospect.localizability.visibility_range = cfg.feature_range;
+    std::string e;
+    auto strategy = ex::makeStrategy(sp, &e);
+    if (!strategy) {
+      if (error) *error = e;
+      return false;
+    }
+    strategy->reset(team, r.name);
+    ex::PlannerParams pp;
+    pp.traversability.robot_radius = robot_radius;
+    r.planner = std::make_unique<ex::ExplorationPlanner>(pp, std::move(strategy));
+    r.own = std::make_unique<ex::OccupancyGrid>(gp);
+    r.map = coordinated ? &team_grid : r.own.get();
+    r.pose = starts[m];
+    r.stats.name = r.name;
+    r.stats.role = "master";
+    r.stats.speed = r.speed;
+    r.stats.path.emplace_back(r.pose.x, r.pose.y);
+  }
+
+  // ---------------------------------------------------------------- helpers
+  out->grid_width = W;
+  out->grid_height = H;
+  out->origin_x = gp.origin_x;
+  out->origin_y = gp.origin_y;
+  out->first_seen.assign(N, 0);
+  for (int i = 0; i < N; ++i)
+    if (!free_truth[i]) out->first_seen[i] = 255;
+  long epoch = 0;
+  const int range_cells = static_cast<int>(std::ceil(cfg.sensor_range / cfg.resolution)) + 1;
+
+  auto scanAt = [&](int m) {
+    Master& r = masters[m];
+    const ex::LaserScan2D scan = makeScan(world, r.pose, cfg.sensor_range);
+    r.own->insertScan(r.pose, scan);
+    r.own->clearDisc(ex::Point2D{r.pose.x, r.pose.y}, robot_radius);
+    if (r.map != r.own.get()) {
+      r.map->insertScan(r.pose, scan);  // team grid: the edge map every master receives (5.2.1)
+      r.map->clearDisc(ex::Point2D{r.pose.x, r.pose.y}, robot_radius);
+    }
+    ++epoch;
+    const ex::Cell c = layout.worldToCell(ex::Point2D{r.pose.x, r.pose.y});
+    for (int y = std::max(0, c.y - range_cells); y <= std::min(H - 1, c.y + range_cells); ++y)
+      for (int x = std::max(0, c.x - range_cells); x <= std::min(W - 1, c.x + range_cells); ++x) {
+        const int i = layout.index(x, y);
+        if (out->first_seen[i] == 0 && r.own->logOdds()[i] < 0.0f) out->first_seen[i] = static_cast<uint8_t>(m + 1);
+      }
+  };
+  auto coverage = [&]() {
+    size_t seen = 0;
+    for (int i = 0; i < N; ++i) {
+      if (!truth[i]) continue;
+      for (const auto& r : masters)
+        if (r.own->logOdds()[i] < 0.0f) {
+          ++seen;
+          break;
+        }
+    }
+    return static_cast<double>(seen) / static_cast<double>(truth_count);
+  };
+  auto deliver = [&](int from, const ex::StrategyEvent& e) {
+    for (int k = 0; k < n_masters; ++k) {
+      if (k == from || !coordinated) continue;
+      ++out->events_sent;
+      if (cfg.event_loss > 0.0 && uni(rng) < cfg.event_loss) {
+        ++out->events_lost;
+        continue;
+      }
+      masters[k].planner->strategy().onEvent(e);
+      ++epoch;
+    }
+  };
+
+  // features: landmarks found by line of sight (5.4.1 "check the presence of natural landmarks")
+  const auto& lms = world.landmarks();
+  out->features_total = 0;
+  for (const auto& lm : lms)
+    if (!lm.isDistractor()) ++out->features_total;
+  std::vector<int> found_by(lms.size(), -1);
+  uint32_t next_task = 1;
+  auto extract = [&](int m, double t) {
+    Master& r = masters[m];
+    const int step_group = m * 100000 + r.stats.steps;
+    std::vector<ex::StrategyEvent> events;
+    for (size_t j = 0; j < lms.size(); ++j) {
+      const auto& lm = lms[j];
+      if (lm.isDistractor()) continue;
+      // uncoordinated masters do not know what the other found
+      if (found_by[j] >= 0 && (coordinated || found_by[j] == m)) continue;
+      const double dx = lm.position.x() - r.pose.x, dy = lm.position.y() - r.pose.y;
+      const double d = std::hypot(dx, dy);
+      if (d > cfg.feature_range || d < 1e-6) continue;
+      const double seen = world.castRay(r.pose.x, r.pose.y, std::atan2(dy, dx), d + 0.5);
+      if (seen < d - 0.3) continue;  // occluded (the feature sits on the wall face)
+      const bool first = found_by[j] < 0;
+      if (first) found_by[j] = m;
+      ++r.stats.tasks_done;
+      r.landmarks.push_back(ex::Landmark2D{lm.position.x(), lm.position.y(), 1.0});
+      if (coordinated)
+        for (auto& o : masters)
+          if (&o != &r) o.landmarks.push_back(r.landmarks.back());
+      events.push_back(ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, r.name,
+                                         ex::Point2D{lm.position.x(), lm.position.y()}, -1, t});
+      if (!first) continue;
+      // the task: a place 1 m in front of the feature, else where the master stood
+      double px = lm.position.x() + std::cos(lm.yaw), py = lm.position.y() + std::sin(lm.yaw);
+      const ex::Cell pc = layout.worldToCell(ex::Point2D{px, py});
+      if (!layout.inBounds(pc) || !truth_dt.reachable(pc)) {
+        px = r.pose.x;
+        py = r.pose.y;
+      }
+      out->tasks.push_back(SimTask{next_task++, px, py, m, static_cast<uint32_t>(step_group), t, -1});
+    }
+    for (const auto& e : events) {
+      r.planner->strategy().onEvent(e);  // dynamic strategy: own event, then to the other
+      deliver(m, e);
+    }
+  };
+
+  // ---------------------------------------------------------------- master phase (5.4)
+  for (int m = 0; m < n_masters; ++m) scanAt(m);
+  double next_sample = 0.0;
+  bool ended = false;
+  double t = 0.0;
+  const double retry_s = 2.0;
+  while (!ended) {
+    int m = 0;
+    for (int k = 1; k < n_masters; ++k)
+      if (masters[k].next_time < masters[m].next_time) m = k;
+    Master& r = masters[m];
+    t = r.next_time;
+    if (t > cfg.max_time_s) break;
+    while (next_sample <= t) {
+      out->coverage_over_time.emplace_back(next_sample, coverage());
+      next_sample += cfg.coverage_sample_s;
+    }
+    switch (r.state) {
+      case State::EXTRACT: {
+        extract(m, t);
+        r.stats.task_time_s += cfg.t_task;
+        r.next_time = t + cfg.t_task;
+        r.last_active = r.next_time;
+        r.state = State::PLAN;
+        break;
+      }
+      case State::WAIT:
+      case State::PLAN: {
+        for (const auto& o : masters)
+          if (&o != &r) r.planner->strategy().updateMember(ex::TeamMember{o.name, o.pose, o.speed, true});
+        ex::StrategyInput in;
+        in.self = r.name;
+        in.time = t;
+        in.pose = r.pose;
+        in.landmarks = &r.landmarks;
+        if (coordinated)
+          for (const auto& o : masters)
+            if (&o != &r && o.has_target)
+              in.reservations.push_back(ex::Reservation{o.name, o.target, cfg.sensor_range * 0.5});
+        ex::PlanResult plan = r.planner->plan(*r.map, in);
+        for (const auto& e : plan.decision.events) deliver(m, e);
+        if (plan.region >= 0 && plan.path_cells.size() >= 2) {
+          // a movement step: at most max_step_m of the path, waypoints every scan_spacing_m
+          std::vector<ex::Point2D> pts = ex::cellsToWorld(*r.map, plan.path_cells);
+          pts.front() = ex::Point2D{r.pose.x, r.pose.y};
+          r.waypoints.clear();
+          double done = 0.0, since = 0.0;
+          for (size_t i = 1; i < pts.size() && done < cfg.max_step_m - 1e-9; ++i) {
+            const double seg = ex::distance(pts[i - 1], pts[i]);
+            done += seg;
+            since += seg;
+            if (since >= cfg.scan_spacing_m - 1e-9 || i + 1 == pts.size() || done >= cfg.max_step_m - 1e-9) {
+              r.waypoints.push_back(pts[i]);
+              since = 0.0;
+            }
+          }
+          r.wp = 0;
+          r.has_target = true;
+          r.target = plan.target;
+          r.state = State::DRIVE;
+          ++r.stats.steps;
+          r.zero_moves = 0;
+          const ex::Point2D& w0 = r.waypoints.front();
+          r.next_time = t + ex::distance(ex::Point2D{r.pose.x, r.pose.y}, w0) / r.speed;
+        } else if (plan.region >= 0) {
+          // already at the target but the frontier stays: the planner's blacklist (4.3.1)
+          r.planner->reportFailure(plan.target);
+          if (++r.zero_moves > 50) r.planner->reportFailure(plan.target);
+          r.next_time = t + 1e-3;
+          r.state = State::PLAN;
+        } else {
+          r.has_target = false;
+          r.state = State::WAIT;
+          r.failed_epoch = epoch;
+          bool all = true;
+          for (const auto& o : masters) all = all && o.state == State::WAIT && o.failed_epoch == epoch;
+          if (all) ended = true;
+          r.next_time = t + retry_s;
+        }
+        break;
+      }
+      case State::DRIVE: {
+        const ex::Point2D w = r.waypoints[r.wp];
+        const double leg = ex::distance(ex::Point2D{r.pose.x, r.pose.y}, w);
+        // Physics: the map may be wrong (a thin wall cleared by grazing beams at the coarse
+        // grid); the robot cannot drive through a wall. It stops, the target counts as failed
+        // (blacklisted, 4.3.1) and it plans again.
+        if (leg > 1e-9 && (world.castRay(r.pose.x, r.pose.y, std::atan2(w.y - r.pose.y, w.x - r.pose.x), leg) < leg - 1e-6 ||
+                           !world.isFreeDisc(w.x, w.y, 0.5 * robot_radius))) {
+          r.planner->reportFailure(r.target);
+          r.planner->reportFailure(r.target);
+          r.has_target = false;
+          r.state = State::PLAN;
+          r.next_time = t + 1.0;
+          break;
+        }
+        r.stats.path_length_m += leg;
+        r.stats.navigation_time_s += leg / r.speed;
+        if (leg > 1e-9) r.pose.theta = std::atan2(w.y - r.pose.y, w.x - r.pose.x);
+        r.pose.x = w.x;
+        r.pose.y = w.y;
+        r.stats.path.emplace_back(w.x, w.y);
+        scanAt(m);
+        if (++r.wp < r.waypoints.size()) {
+          r.next_time = t + ex::distance(w, r.waypoints[r.wp]) / r.speed;
+        } else {
+          r.state = State::EXTRACT;  // arrived: the stop of this movement step
+          r.next_time = t;
+        }
+        r.last_active = t;
+        break;
+      }
+    }
+  }
+  double exploration = 0.0;
+  for (const auto& r : masters) exploration = std::max(exploration, r.last_active);
+  out->exploration_time_s = exploration;
+  const double cov = coverage();
+  while (next_sample <= exploration) {
+    out->coverage_over_time.emplace_back(next_sample, cov);
+    next_sample += cfg.coverage_sample_s;
+  }
+  out->coverage_over_time.emplace_back(exploration, cov);
+  out->coverage = cov;
+  {
+    size_t any = 0, multi = 0;
+    for (int i = 0; i < N; ++i) {
+      if (!truth[i]) continue;
+      int c = 0;
+      for (const auto& r : masters) c += r.own->logOdds()[i] < 0.0f ? 1 : 0;
+      any += c > 0;
+      multi += c > 1;
+    }
+    out->overlap_ratio = any ? static_cast<double>(multi) / static_cast<double>(any) : 0.0;
+  }
+  for (const auto& lm_found : found_by) out->features_found += lm_found >= 0 ? 1 : 0;
+  for (auto& r : masters) {
+    r.stats.finished_s = r.last_active;
+    r.stats.idle_time_s = std::max(0.0, exploration - r.stats.navigation_time_s - r.stats.task_time_s);
+    out->robots.push_back(r.stats);
+    std::vector<std::array<double, 4>> owned;
+    for (const auto& a : r.planner->strategy().ownedAreas(r.name)) owned.push_back({a.min_x, a.min_y, a.max_x, a.max_y});
+    out->owned_areas.push_back(owned);
+  }
+
+  // ---------------------------------------------------------------- slave phase (5.5)
+  double slave_makespan = 0.0;
+  if (cfg.slaves > 0) {
+    const al::Strategy strategy = *al::parseStrategy(cfg.slave_strategy);
+    const int teams = cfg.slaves >= n_masters ? n_masters : 1;
+    ex::TraversabilityParams tp;
+    tp.robot_radius = robot_radius;
+    tp.unknown_traversable = true;  // slaves navigate on the master's map (4.3.3)
+    std::vector<std::vector<uint8_t>> masks(teams);
+    for (int k = 0; k < teams; ++k) masks[k] = ex::traversabilityMask(*masters[k].map, tp);
+    std::vector<std::map<int, ex::DistanceTransform>> dts(teams);
+    auto dtFrom = [&](int team_i, const al::Point2& p) -> const ex::DistanceTransform& {
+      const ex::Cell c = layout.worldToCell(ex::Point2D{p.x, p.y});
+      const int key = layout.inBounds(c) ? layout.index(c.x, c.y) : -1;
+      auto it = dts[team_i].find(key);
+      if (it != dts[team_i].end()) return it->second;
+      ex::DistanceTransform& d = dts[team_i][key];
+      std::vector<uint8_t> mask = masks[team_i];
+      ex::releaseAround(*masters[team_i].map, c, 0.5, &mask);
+      d.compute(W, H, mask, {c});
+      return d;
+    };
+    std::vector<std::vector<al::AllocSlave>> team_slaves(teams);
+    std::vector<std::vector<int>> team_slave_index(teams);
+    for (int s = 0; s < cfg.slaves; ++s) {
+      const std::string name = "slave" + std::to_string(s + 1);
+      auto p = world.startPose(name);
+      ex::Pose2D pose = starts[0];
+      if (p && world.isFree(p->x, p->y)) pose = ex::Pose2D{p->x, p->y, p->theta};
+      RobotResult rr;
+      rr.name = name;
+      rr.role = "slave";
+      rr.speed = speedOf(cfg, n_masters + s);
+      rr.path.emplace_back(pose.x, pose.y);
+      const int team_i = s % teams;
+      team_slaves[team_i].push_back(al::AllocSlave{name, al::Point2{pose.x, pose.y}, rr.speed});
+      team_slave_index[team_i].push_back(static_cast<int>(out->robots.size()));
+      out->robots.push_back(rr);
+    }
+    for (int team_i = 0; team_i < teams; ++team_i) {
+      std::vector<al::AllocTask> tasks;
+      std::map<uint32_t, size_t> task_index;
+      for (size_t k = 0; k < out->tasks.size(); ++k) {
+        const SimTask& st = out->tasks[k];
+        if (teams > 1 && st.master != team_i) continue;
+        task_index[st.id] = k;
+        tasks.push_back(al::AllocTask{st.id, al::Point2{st.x, st.y}, st.group, st.time});
+      }
+      if (tasks.empty()) continue;
+      al::AllocationParams ap;
+      ap.exploration_start = al::Point2{starts[team_i].x, starts[team_i].y};
+      ap.cost = [&, team_i](const al::Point2& a, const al::Point2& b) {
+        const ex::DistanceTransform& d = dtFrom(team_i, a);
+        const ex::Cell cb = layout.worldToCell(ex::Point2D{b.x, b.y});
+        const double v = d.reachable(cb) ? d.cost(cb, cfg.resolution) : std::numeric_limits<double>::infinity();
+        return std::isfinite(v) ? v : 10.0 * al::euclidean(a, b) + 1000.0;
+      };
+      const al::Assignment asg = al::allocate(strategy, tasks, team_slaves[team_i], ap);
+      if (!asg.ok()) {
+        if (error) *error = "allocation failed: " + asg.error;
+        return false;
+      }
+      for (size_t i = 0; i < team_slaves[team_i].size(); ++i) {
+        RobotResult& rr = out->robots[team_slave_index[team_i][i]];
+        al::Point2 at = team_slaves[team_i][i].position;
+        const std::vector<uint32_t> route = al::orderRoute(at, tasks, asg.lists[i], ap.cost);
+        double time = 0.0;
+        for (uint32_t id : route) {
+          SimTask& st = out->tasks[task_index[id]];
+          st.slave = team_slave_index[team_i][i];
+          const ex::DistanceTransform& d = dtFrom(team_i, at);
+          const ex::Cell goal = layout.worldToCell(ex::Point2D{st.x, st.y});
+          std::vector<ex::Cell> cells = d.reachable(goal) ? d.pathTo(goal) : std::vector<ex::Cell>{};
+          double len = cells.empty() ? ap.cost(at, al::Point2{st.x, st.y}) : ex::pathLength(cells) * cfg.resolution;
+          for (const auto& c : ex::simplifyPath(cells)) {
+            const ex::Point2D w = layout.cellToWorld(c);
+            rr.path.emplace_back(w.x, w.y);
+          }
+          rr.path_length_m += len;
+          rr.navigation_time_s += len / rr.speed;
+          rr.task_time_s += cfg.scan_time;
+          time += len / rr.speed + cfg.scan_time;
+          ++rr.steps;
+          ++rr.tasks_done;
+          at = al::Point2{st.x, st.y};
+        }
+        rr.finished_s = time;
+        slave_makespan = std::max(slave_makespan, time);
+      }
+    }
+    for (auto& rr : out->robots)
+      if (rr.role == "slave") rr.idle_time_s = slave_makespan - rr.finished_s;
+  }
+  out->slave_time_s = slave_makespan;
+  out->total_time_s = out->exploration_time_s + slave_makespan;
+  return true;
+}
+
+std::string toJson(const SimResult& r, const SimConfig& c) {
+  nlohmann::json j;
+  j["world"] = r.world;
+  j["masters"] = c.masters;
+  j["slaves"] = c.slaves;
+  j["master_strategy"] = r.master_strategy;
+  j["slave_strategy"] = r.slave_strategy;
+  j["seed"] = c.seed;
+  j["t_task_s"] = c.t_task;
+  j["scan_time_s"] = c.scan_time;
+  j["sensor_range_m"] = c.sensor_range;
+  j["exploration_time_s"] = r.exploration_time_s;
+  j["slave_time_s"] = r.slave_time_s;
+  j["total_time_s"] = r.total_time_s;
+  j["coverage"] = r.coverage;
+  j["overlap_ratio"] = r.overlap_ratio;
+  j["features_total"] = r.features_total;
+  j["features_found"] = r.features_found;
+  j["tasks"] = r.tasks.size();
+  j["events_sent"] = r.events_sent;
+  j["events_lost"] = r.events_lost;
+  nlohmann::json robots = nlohmann::json::array();
+  for (const auto& rr : r.robots) {
+    robots.push_back({{"name", rr.name},
+                      {"role", rr.role},
+                      {"speed", rr.speed},
+                      {"path_length_m", rr.path_length_m},
+                      {"navigation_time_s", rr.navigation_time_s},
+                      {"task_time_s", rr.task_time_s},
+                      {"idle_time_s", rr.idle_time_s},
+                      {"finished_s", rr.finished_s},
+                      {"steps", rr.steps},
+                      {"tasks_done", rr.tasks_done}});
+  }
+  j["robots"] = robots;
+  nlohmann::json cov = nlohmann::json::array();
+  for (const auto& p : r.coverage_over_time) cov.push_back({p.first, p.second});
+  j["coverage_over_time"] = cov;
+  nlohmann::json parts = nlohmann::json::array();
+  for (const auto& owned : r.owned_areas) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& b : owned) a.push_back({b[0], b[1], b[2], b[3]});
+    parts.push_back(a);
+  }
+  j["final_partition"] = parts;
+  // share of the explored cells each master saw first (the "final partition" of Figs. 5.10-5.14)
+  std::vector<double> share(c.masters, 0.0);
+  double total = 0.0;
+  for (uint8_t v : r.first_seen)
+    if (v >= 1 && v <= c.masters) {
+      share[v - 1] += 1.0;
+      total += 1.0;
+    }
+  for (auto& s : share) s = total > 0 ? s / total : 0.0;
+  j["first_seen_share"] = share;
+  return j.dump(1);
+}
+
+bool writePng(const sim::World& world, const SimResult& r, const std::string& file, std::string* error) {
+  const int px = 4;  // pixels per grid cell
+  const int W = r.grid_width, H = r.grid_height;
+  if (W <= 0 || H <= 0) {
+    if (error) *error = "nothing to draw";
+    return false;
+  }
+  const double res = world.size().x() / W;
+  cv::Mat img(H * px, W * px, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Vec3b colours[] = {{240, 240, 240}, {255, 200, 170}, {170, 200, 255}};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const uint8_t v = r.first_seen[y * W + x];
+      const cv::Vec3b c = v == 255 ? cv::Vec3b(60, 60, 60) : colours[std::min<int>(v, 2)];
+      cv::rectangle(img, cv::Rect(x * px, (H - 1 - y) * px, px, px), cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+    }
+  auto toPx = [&](double wx, double wy) {
+    return cv::Point(static_cast<int>((wx - r.origin_x) / res * px), static_cast<int>((H - (wy - r.origin_y) / res) * px));
+  };
+  const cv::Scalar robot_col[] = {{200, 60, 0}, {0, 80, 220}, {0, 160, 0}, {160, 0, 160}, {0, 160, 160},
+                                  {100, 100, 0}, {0, 0, 0}};
+  for (size_t m = 0; m < r.owned_areas.size(); ++m)
+    for (const auto& a : r.owned_areas[m])
+      cv::rectangle(img, toPx(a[0], a[3]), toPx(a[2], a[1]), robot_col[m % 7], 1);
+  for (size_t i = 0; i < r.robots.size(); ++i) {
+    const auto& rr = r.robots[i];
+    std::vector<cv::Point> pts;
+    for (const auto& p : rr.path) pts.push_back(toPx(p.first, p.second));
+    const cv::Scalar col = rr.role == "master" ? robot_col[i % 2] : robot_col[2 + i % 5];
+    if (pts.size() >= 2) cv::polylines(img, pts, false, col, rr.role == "master" ? 2 : 1);
+    if (!pts.empty()) cv::circle(img, pts.front(), 6, col, cv::FILLED);
+  }
+  for (const auto& lm : world.landmarks())
+    if (!lm.isDistractor()) cv::circle(img, toPx(lm.position.x(), lm.position.y()), 4, cv::Scalar(0, 0, 255), cv::FILLED);
+  for (const auto& t : r.tasks) {
+    const cv::Scalar col = t.slave >= 0 ? robot_col[2 + t.slave % 5] : cv::Scalar(0, 0, 0);
+    cv::rectangle(img, toPx(t.x, t.y) - cv::Point(3, 3), toPx(t.x, t.y) + cv::Point(3, 3), col, cv::FILLED);
+  }
+  std::ostringstream title;
+  title << r.master_strategy << "  exploration " << static_cast<int>(r.exploration_time_s) << " s  coverage "
+        << static_cast<int>(100 * r.coverage) << "%  overlap " << static_cast<int>(100 * r.overlap_ratio) << "%";
+  if (r.slave_time_s > 0) title << "  slaves (" << r.slave_strategy << ") " << static_cast<int>(r.slave_time_s) << " s";
+  cv::putText(img, title.str(), cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  try {
+    if (!cv::imwrite(file, img)) {
+      if (error) *error = "cannot write " + file;
+      return false;
+    }
+  } catch (const cv::Exception& e) {
+    if (error) *error = "cannot write " + file + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace strategy_sim
+}  // namespace coop_mapping
