@@ -49,3 +49,16 @@ coop_rostest_gtest(test_features_stereo_node
   TEST test/integration/features_stereo.test
   SOURCES test/integration/features_stereo_test.cpp
   LIBS coop_features coop_sim)
+
+# Evaluation set (thesis 7.2) on the simulated stereo pair of coop_sim.
+coop_library(coop_features_eval
+  SOURCES src/features/evaluation.cpp
+  LIBS coop_features coop_sim)
+
+coop_node(features_eval
+  SOURCES src/features/features_eval_main.cpp
+  LIBS coop_features_eval)
+
+coop_bench(features
+  SOURCES bench/bench_features.cpp
+  LIBS coop_features_eval)

@@ -1,0 +1,60 @@
+// Evaluation set of the stereo feature extractor (thesis 7.2, Table 7.2): stereo pairs
+// rendered by the simulated Bumblebee (coop_sim's ROS-free StereoRig) over the built-in
+// worlds, by day and by night, with occluders, features partly or wholly out of view and
+// the worlds' distractors (red bins, blue panels), scored against the renderer's ground
+// truth: per-class precision and recall, 3D centre and door-corner errors. Deterministic for
+// a seed; nothing is stored unless an output directory is given.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/features/extractor.h"
+
+namespace coop_mapping {
+namespace features {
+
+struct EvaluationConfig {
+  int pairs = 200;
+  uint32_t seed = 1;
+  std::vector<std::string> worlds;  ///< empty: all built-in worlds
+  double night_fraction = 0.3;
+  double occluder_fraction = 0.2;
+  double out_of_view_fraction = 0.1;
+  // Ground-truth features that count for recall (issue targets): 2-8 m, >= 3/4 visible.
+  double min_range = 2.0, max_range = 8.0, min_visible = 0.75;
+  std::string output_dir;  ///< when set: left/right PNG and a truth YAML per pair
+};
+
+struct ClassScore {
+  int true_positives = 0, false_positives = 0, false_negatives = 0;
+  std::vector<double> centre_errors;  ///< m, true positives
+  double precision() const {
+    return true_positives + false_positives > 0
+               ? double(true_positives) / (true_positives + false_positives) : 1.0;
+  }
+  double recall() const {
+    return true_positives + false_negatives > 0
+               ? double(true_positives) / (true_positives + false_negatives) : 1.0;
+  }
+};
+
+struct EvaluationResult {
+  int pairs = 0;
+  std::map<std::string, ClassScore> classes;  ///< "door", "extinguisher"
+  ClassScore all;
+  std::vector<double> corner_errors;          ///< door corners, m
+  std::vector<double> corner_errors_5m;       ///< door corners 4.5-5.5 m away
+  double ms_per_pair = 0;                     ///< extractor time (wall clock)
+};
+
+/// @brief Generates the set and scores `extractor` on it; false + error when no world loads.
+bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& cfg,
+              EvaluationResult* out, std::string* error);
+
+/// @brief Median of a list (NaN when empty).
+double median(std::vector<double> v);
+
+}  // namespace features
+}  // namespace coop_mapping

@@ -1,0 +1,48 @@
+// features_eval: generates the evaluation set (thesis 7.2) with the simulated stereo pair
+// over the built-in worlds and prints per-class precision/recall and 3D errors.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <opencv2/core/utility.hpp>
+
+#include "coop_mapping/features/evaluation.h"
+
+using namespace coop_mapping::features;
+
+int main(int argc, char** argv) {
+  CLI::App app{"stereo feature extraction evaluation (thesis 7.2)"};
+  EvaluationConfig cfg;
+  std::string segmentation = "region_growing";
+  app.add_option("--pairs", cfg.pairs, "stereo pairs (>= 200 for the issue's figures)");
+  app.add_option("--seed", cfg.seed, "seed of poses, lighting, occluders and noise");
+  app.add_option("--worlds", cfg.worlds, "world names or files (default: all built-in)");
+  app.add_option("--segmentation", segmentation, "region_growing | mean_shift");
+  app.add_option("--night-fraction", cfg.night_fraction);
+  app.add_option("--output-dir", cfg.output_dir, "also write the pairs (PNG) and their truth (YAML)");
+  CLI11_PARSE(app, argc, argv);
+  if (segmentation != "region_growing" && segmentation != "mean_shift") {
+    std::cerr << "features_eval: --segmentation must be region_growing or mean_shift\n";
+    return 2;
+  }
+  cv::setNumThreads(1);
+  FeatureConfig fc = FeatureConfig::defaults();
+  fc.segmentation = segmentation;
+  EvaluationResult r;
+  std::string err;
+  if (!evaluate(StereoFeatureExtractor(fc), cfg, &r, &err)) {
+    std::cerr << "features_eval: " << err << "\n";
+    return 1;
+  }
+  std::printf("pairs: %d  (%s, %.1f ms per pair)\n", r.pairs, segmentation.c_str(), r.ms_per_pair);
+  std::printf("%-13s %5s %5s %5s %9s %7s %16s\n", "class", "TP", "FP", "FN", "precision", "recall", "median 3D err m");
+  for (const auto& kv : r.classes)
+    std::printf("%-13s %5d %5d %5d %9.3f %7.3f %16.3f\n", kv.first.c_str(), kv.second.true_positives,
+                kv.second.false_positives, kv.second.false_negatives, kv.second.precision(),
+                kv.second.recall(), median(kv.second.centre_errors));
+  std::printf("%-13s %5d %5d %5d %9.3f %7.3f %16.3f\n", "all", r.all.true_positives, r.all.false_positives,
+              r.all.false_negatives, r.all.precision(), r.all.recall(), median(r.all.centre_errors));
+  std::printf("door corners: %zu, median 3D error %.3f m; at 4.5-5.5 m: %zu, median %.3f m\n",
+              r.corner_errors.size(), median(r.corner_errors), r.corner_errors_5m.size(),
+              median(r.corner_errors_5m));
+  return 0;
+}
