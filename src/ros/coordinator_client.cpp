@@ -53,17 +53,18 @@ struct CoordinatorClient::Impl : public p::Transport {
   };
   std::vector<Failure> failures;
 
-  void send(const std::string& /*to*/, p::Packet packet) override { pub.publish(toMsg(packet)); }
+  void send(const std::string& /*to*/, p::Packet packet) override { pub.publish(toMsg(std::move(packet))); }
 
   void flushNow() {
     std::lock_guard<std::mutex> lock(mu);
     endpoint->flush();
   }
 
-  void onPacket(const ProtocolPacket::ConstPtr& msg) {
+  void onPacket(const boost::shared_ptr<ProtocolPacket>& msg) {
     {
+      p::Packet packet = fromMsg(std::move(*msg));
       std::lock_guard<std::mutex> lock(mu);
-      endpoint->onPacket(fromMsg(*msg), steadyNowNs());
+      endpoint->onPacket(packet, steadyNowNs());
     }
     flusher->request();
     dispatch();
@@ -138,14 +139,17 @@ struct CoordinatorClient::Impl : public p::Transport {
     }
   }
 
-  bool sendBytes(const std::string& dst, p::DataKind kind, uint8_t id, std::vector<uint8_t> bytes,
-                 std::string* error) {
-    if (auto why = validatePayload(kind, id, bytes)) {
+  template <typename T>
+  bool sendMessage(const std::string& dst, p::DataKind kind, uint8_t id, const T& msg,
+                   std::string* error) {
+    // The sender checks the typed message (no deserialization); the responder checks bytes.
+    if (auto why = checkMessage(msg)) {
       if (error) *error = *why;
       ROS_WARN("coordinator client %s: refused %s to %s: %s", self.c_str(),
                p::idTypeName(kind, id).c_str(), dst.c_str(), why->c_str());
       return false;
     }
+    std::vector<uint8_t> bytes = serializePayload(msg);
     std::string err;
     bool ok = false;
     {
@@ -214,34 +218,32 @@ const std::string& CoordinatorClient::self() const { return impl_->self; }
 
 bool CoordinatorClient::sendPosition(const std::string& destination, protocol::PositionId id,
                                      const Position& position, std::string* error) {
-  return impl_->sendBytes(destination, p::DataKind::POSITION, static_cast<uint8_t>(id),
-                          serializePayload(position), error);
+  return impl_->sendMessage(destination, p::DataKind::POSITION, static_cast<uint8_t>(id), position,
+                            error);
 }
 
 bool CoordinatorClient::sendEdgeMap(const std::string& destination, const EdgeMap& map,
                                     std::string* error) {
-  return impl_->sendBytes(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::EDGE),
-                          serializePayload(map), error);
+  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::EDGE), map,
+                            error);
 }
 
 bool CoordinatorClient::sendGrid(const std::string& destination,
                                  const nav_msgs::OccupancyGrid& grid, std::string* error) {
-  return impl_->sendBytes(destination, p::DataKind::MAP,
-                          static_cast<uint8_t>(p::MapId::OCCUPANCY_GRID), serializePayload(grid),
-                          error);
+  return impl_->sendMessage(destination, p::DataKind::MAP,
+                            static_cast<uint8_t>(p::MapId::OCCUPANCY_GRID), grid, error);
 }
 
 bool CoordinatorClient::sendFeatureMap(const std::string& destination, const FeatureMap& map,
                                        std::string* error) {
-  return impl_->sendBytes(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::FEATURE),
-                          serializePayload(map), error);
+  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::FEATURE), map,
+                            error);
 }
 
 bool CoordinatorClient::sendScan(const std::string& destination, const ScanResult& scan,
                                  std::string* error) {
-  return impl_->sendBytes(destination, p::DataKind::MAP,
-                          static_cast<uint8_t>(p::MapId::RANGE_IMAGE), serializePayload(scan),
-                          error);
+  return impl_->sendMessage(destination, p::DataKind::MAP,
+                            static_cast<uint8_t>(p::MapId::RANGE_IMAGE), scan, error);
 }
 
 void CoordinatorClient::onPosition(PositionCallback cb) { impl_->on_position = std::move(cb); }

@@ -53,6 +53,32 @@ ProtocolMessage toMsg(const p::Frame& f) {
   return m;
 }
 
+p::Packet fromMsg(ProtocolPacket&& pk) {
+  p::Packet out;
+  out.sender = std::move(pk.sender);
+  out.frames.reserve(pk.messages.size());
+  for (auto& m : pk.messages) {
+    std::vector<uint8_t> payload;
+    payload.swap(m.payload);
+    out.frames.push_back(fromMsg(m));
+    out.frames.back().payload = std::move(payload);
+  }
+  return out;
+}
+
+ProtocolPacket toMsg(p::Packet&& pk) {
+  ProtocolPacket out;
+  out.sender = std::move(pk.sender);
+  out.messages.reserve(pk.frames.size());
+  for (auto& f : pk.frames) {
+    std::vector<uint8_t> payload;
+    payload.swap(f.payload);
+    out.messages.push_back(toMsg(f));
+    out.messages.back().payload = std::move(payload);
+  }
+  return out;
+}
+
 p::Packet fromMsg(const ProtocolPacket& pk) {
   p::Packet out;
   out.sender = pk.sender;
@@ -314,6 +340,59 @@ std::optional<std::string> parse(const std::vector<uint8_t>& payload, T* msg, co
 }
 }  // namespace
 
+std::optional<std::string> checkMessage(const Position& pos) {
+  if (auto e = checkPose2D(pos.pose, "pose")) return e;
+  for (const auto& t : pos.tasks) {
+    if (auto e = checkPose2D(t.place, "task place")) return e;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> checkMessage(const EdgeMap& m) {
+  if (!(m.resolution > 0.0f) || !std::isfinite(m.resolution)) return std::string("edge map resolution must be > 0");
+  if (auto e = checkPose2D(m.scan_pose, "scanning position")) return e;
+  for (const auto* v : {&m.obstacles, &m.free_ends}) {
+    for (const auto& q : *v) {
+      if (!finite(q.x) || !finite(q.y) || !finite(q.z)) return std::string("NaN edge point");
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> checkMessage(const nav_msgs::OccupancyGrid& g) {
+  if (!(g.info.resolution > 0.0f) || !std::isfinite(g.info.resolution)) return std::string("grid resolution must be > 0");
+  const uint64_t n = static_cast<uint64_t>(g.info.width) * g.info.height;
+  if (n != g.data.size()) {
+    return "malformed grid: " + std::to_string(g.data.size()) + " cells for " +
+           std::to_string(g.info.width) + "x" + std::to_string(g.info.height);
+  }
+  return checkPose(g.info.origin, "grid origin");
+}
+
+std::optional<std::string> checkMessage(const FeatureMap& m) {
+  for (const auto& l : m.landmarks) {
+    if (!finite(l.position.x) || !finite(l.position.y) || !finite(l.position.z)) return "NaN landmark " + std::to_string(l.id);
+    for (double c : l.covariance) {
+      if (!finite(c)) return "NaN covariance of landmark " + std::to_string(l.id);
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> checkMessage(const ScanResult& s) {
+  if (auto e = checkPose(s.scan_pose, "scanning pose")) return e;
+  return checkCloud(s.cloud);
+}
+
+namespace {
+template <typename T>
+std::optional<std::string> parseAndCheck(const std::vector<uint8_t>& payload, const char* type) {
+  T msg;
+  if (auto e = parse(payload, &msg, type)) return e;
+  return checkMessage(msg);
+}
+}  // namespace
+
 std::optional<std::string> validatePayload(p::DataKind kind, uint8_t id,
                                            const std::vector<uint8_t>& payload) {
   if ((kind == p::DataKind::POSITION || kind == p::DataKind::MAP) && p::isKnownIdType(kind, id) &&
@@ -323,59 +402,16 @@ std::optional<std::string> validatePayload(p::DataKind kind, uint8_t id,
   }
   if (kind == p::DataKind::POSITION) {
     if (!p::isKnownIdType(kind, id)) return "unknown position ID " + std::to_string(id);
-    Position pos;
-    if (auto e = parse(payload, &pos, "coop_mapping/Position")) return e;
-    if (auto e = checkPose2D(pos.pose, "pose")) return e;
-    for (const auto& t : pos.tasks) {
-      if (auto e = checkPose2D(t.place, "task place")) return e;
-    }
-    return std::nullopt;
+    return parseAndCheck<Position>(payload, "coop_mapping/Position");
   }
   if (kind != p::DataKind::MAP || !p::isKnownIdType(kind, id)) {
     return "unknown data kind/ID " + std::to_string(static_cast<int>(kind)) + "/" + std::to_string(id);
   }
   switch (static_cast<p::MapId>(id)) {
-    case p::MapId::EDGE: {
-      EdgeMap m;
-      if (auto e = parse(payload, &m, "coop_mapping/EdgeMap")) return e;
-      if (!(m.resolution > 0.0f) || !std::isfinite(m.resolution)) return std::string("edge map resolution must be > 0");
-      if (auto e = checkPose2D(m.scan_pose, "scanning position")) return e;
-      for (const auto* v : {&m.obstacles, &m.free_ends}) {
-        for (const auto& q : *v) {
-          if (!finite(q.x) || !finite(q.y) || !finite(q.z)) return std::string("NaN edge point");
-        }
-      }
-      return std::nullopt;
-    }
-    case p::MapId::OCCUPANCY_GRID: {
-      nav_msgs::OccupancyGrid g;
-      if (auto e = parse(payload, &g, "nav_msgs/OccupancyGrid")) return e;
-      if (!(g.info.resolution > 0.0f) || !std::isfinite(g.info.resolution)) return std::string("grid resolution must be > 0");
-      const uint64_t n = static_cast<uint64_t>(g.info.width) * g.info.height;
-      if (n != g.data.size()) {
-        return "malformed grid: " + std::to_string(g.data.size()) + " cells for " +
-               std::to_string(g.info.width) + "x" + std::to_string(g.info.height);
-      }
-      if (auto e = checkPose(g.info.origin, "grid origin")) return e;
-      return std::nullopt;
-    }
-    case p::MapId::FEATURE: {
-      FeatureMap m;
-      if (auto e = parse(payload, &m, "coop_mapping/FeatureMap")) return e;
-      for (const auto& l : m.landmarks) {
-        if (!finite(l.position.x) || !finite(l.position.y) || !finite(l.position.z)) return "NaN landmark " + std::to_string(l.id);
-        for (double c : l.covariance) {
-          if (!finite(c)) return "NaN covariance of landmark " + std::to_string(l.id);
-        }
-      }
-      return std::nullopt;
-    }
-    case p::MapId::RANGE_IMAGE: {
-      ScanResult s;
-      if (auto e = parse(payload, &s, "coop_mapping/ScanResult")) return e;
-      if (auto e = checkPose(s.scan_pose, "scanning pose")) return e;
-      return checkCloud(s.cloud);
-    }
+    case p::MapId::EDGE: return parseAndCheck<EdgeMap>(payload, "coop_mapping/EdgeMap");
+    case p::MapId::OCCUPANCY_GRID: return parseAndCheck<nav_msgs::OccupancyGrid>(payload, "nav_msgs/OccupancyGrid");
+    case p::MapId::FEATURE: return parseAndCheck<FeatureMap>(payload, "coop_mapping/FeatureMap");
+    case p::MapId::RANGE_IMAGE: return parseAndCheck<ScanResult>(payload, "coop_mapping/ScanResult");
   }
   return std::string("unknown map ID");
 }

@@ -128,11 +128,11 @@ ros::Publisher& CoordinatorResponder::publisherFor(const std::string& hop) {
 
 void CoordinatorResponder::send(const std::string& to, p::Packet packet) {
   // Best-effort answers to unregistered senders go to their (unsubscribed) outbox too.
-  publisherFor(to).publish(toMsg(packet));
+  publisherFor(to).publish(toMsg(std::move(packet)));
 }
 
-void CoordinatorResponder::onPacket(const ProtocolPacket::ConstPtr& msg) {
-  responder_->onPacket(fromMsg(*msg), steadyNowNs());
+void CoordinatorResponder::onPacket(const boost::shared_ptr<ProtocolPacket>& msg) {
+  responder_->onPacket(fromMsg(std::move(*msg)), steadyNowNs());
   if (responder_->takeStatusChanged()) publishStatus();
   flusher_->request();
 }

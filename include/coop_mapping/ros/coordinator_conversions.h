@@ -16,7 +16,10 @@
 #include <nav_msgs/OccupancyGrid.h>
 
 #include "coop_mapping/EdgeMap.h"
+#include "coop_mapping/FeatureMap.h"
+#include "coop_mapping/Position.h"
 #include "coop_mapping/ProtocolMessage.h"
+#include "coop_mapping/ScanResult.h"
 #include "coop_mapping/ProtocolPacket.h"
 #include "coop_mapping/protocol/edge_map.h"
 #include "coop_mapping/protocol/link.h"
@@ -30,6 +33,9 @@ ProtocolMessage toMsg(const protocol::Frame& f);
 /// @brief Whole packets.
 protocol::Packet fromMsg(const ProtocolPacket& p);
 ProtocolPacket toMsg(const protocol::Packet& p);
+/// @brief Moving variants (large map chunks are not copied).
+protocol::Packet fromMsg(ProtocolPacket&& p);
+ProtocolPacket toMsg(protocol::Packet&& p);
 
 /// @brief nav_msgs/OccupancyGrid <-> protocol::GridMap (origin yaw is ignored: axis-aligned).
 protocol::GridMap fromMsg(const nav_msgs::OccupancyGrid& g);
@@ -77,6 +83,14 @@ bool deserializePayload(const std::vector<uint8_t>& bytes, T* msg, std::string* 
 /// the CoordinatorClient contract); returns the problem or nullopt.
 std::optional<std::string> validatePayload(protocol::DataKind kind, uint8_t id_type,
                                            const std::vector<uint8_t>& payload);
+
+/// @brief The semantic checks of validatePayload() on a typed message (the sender has it
+/// already; no deserialization needed).
+std::optional<std::string> checkMessage(const Position& m);
+std::optional<std::string> checkMessage(const EdgeMap& m);
+std::optional<std::string> checkMessage(const nav_msgs::OccupancyGrid& m);
+std::optional<std::string> checkMessage(const FeatureMap& m);
+std::optional<std::string> checkMessage(const ScanResult& m);
 
 /// Runs a function once after the callbacks already queued (batches the frames produced by a
 /// burst of callbacks into one packet per hop without adding a timer's delay).

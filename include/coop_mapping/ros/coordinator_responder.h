@@ -32,7 +32,7 @@ class CoordinatorResponder : public protocol::Transport {
 
  private:
   void send(const std::string& to, protocol::Packet packet) override;
-  void onPacket(const ProtocolPacket::ConstPtr& msg);
+  void onPacket(const boost::shared_ptr<ProtocolPacket>& msg);
   void onTick(const ros::SteadyTimerEvent&);
   void onStatusTimer(const ros::SteadyTimerEvent&);
   void onMetricsTimer(const ros::SteadyTimerEvent&);
