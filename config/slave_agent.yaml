@@ -32,3 +32,4 @@ front_half_width: 0.25        # m, half width of the stop box in front
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
 resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations
 quiet_time: 2.0               # s of silence before unowned tasks are claimed
+down_grace: 5.0               # wall s a peer must stay down (TeamStatus) before its tasks are taken over

@@ -33,8 +33,10 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
   }
   tasks_ = tasks;
   live_.clear();
+  team_.clear();
   for (const auto& s : team) {
     live_.insert(s.name);
+    team_.insert(s.name);
     positions_[s.name] = s.position;
   }
   self_position_ = me->position;
@@ -85,19 +87,38 @@ void Negotiator::claim(const std::vector<uint32_t>& ids, uint32_t epoch, double 
 
 void Negotiator::broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids,
                            uint32_t epoch, double now) {
-  for (const std::string& peer : live_) {
-    if (peer == self_) continue;
-    AllocationMessage m;
-    m.type = type;
-    m.from = self_;
-    m.to = peer;
-    m.seq = next_seq_++;
-    m.epoch = epoch;
-    m.position = self_position_;
-    m.task_ids = ids;
-    outbox_.push_back(Pending{m, -std::numeric_limits<double>::infinity()});
-  }
+  for (const std::string& peer : live_)
+    if (peer != self_) sendTo(peer, type, ids, epoch);
   (void)now;
+}
+
+void Negotiator::sendTo(const std::string& peer, AllocationMessage::Type type,
+                        const std::vector<uint32_t>& ids, uint32_t epoch) {
+  AllocationMessage m;
+  m.type = type;
+  m.from = self_;
+  m.to = peer;
+  m.seq = next_seq_++;
+  m.epoch = epoch;
+  m.position = self_position_;
+  m.task_ids = ids;
+  outbox_.push_back(Pending{m, -std::numeric_limits<double>::infinity()});
+}
+
+void Negotiator::peerUp(const std::string& peer, double now) {
+  if (peer == self_ || !team_.count(peer) || live_.count(peer)) return;
+  live_.insert(peer);
+  // Messages to it were dropped while it was down: send this slave's state again.
+  std::map<uint32_t, std::vector<uint32_t>> by_epoch;
+  for (const auto& kv : claims_)
+    for (const Claim& c : kv.second)
+      if (c.slave == self_) by_epoch[c.epoch].push_back(kv.first);
+  for (const auto& kv : by_epoch) sendTo(peer, AllocationMessage::Type::RESERVE, kv.second, kv.first);
+  std::vector<uint32_t> done;
+  for (const auto& kv : done_by_)
+    if (kv.second == self_) done.push_back(kv.first);
+  if (!done.empty()) sendTo(peer, AllocationMessage::Type::DONE, done, 0);
+  last_heard_ = now;
 }
 
 void Negotiator::receive(const AllocationMessage& m, double now) {

@@ -38,6 +38,7 @@ struct SlaveAgent::Params {
   double goal_search = 1.0;      ///< m around a place to find a reachable cell
   double robot_avoid_radius = 0.7;
   double back_off_time = 2.0;    ///< s of reversing at 0.1 m/s when stuck at an obstacle
+  double down_grace = 5.0;       ///< wall s a peer must stay down before its tasks are taken
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
@@ -145,6 +146,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("robot_stop", p.follower.robot_stop, p.follower.robot_stop);
   pnh.param("front_half_width", p.follower.front_half_width, p.follower.front_half_width);
   pnh.param("back_off_time", p.back_off_time, p.back_off_time);
+  pnh.param("down_grace", p.down_grace, p.down_grace);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
   pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
 
@@ -284,6 +286,9 @@ void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, 
                err.c_str());
       return;
     }
+    ROS_DEBUG("slave_agent %s: negotiation %d from %s seq %llu, %zu tasks", p_->self.c_str(),
+              static_cast<int>(m->type), source.c_str(), static_cast<unsigned long long>(m->seq),
+              m->task_ids.size());
     negotiator_->receive(*m, ros::Time::now().toSec());
     return;
   }
@@ -324,8 +329,24 @@ void SlaveAgent::onGrid(const std::string& source, const nav_msgs::OccupancyGrid
 
 void SlaveAgent::onTeamStatus(const TeamStatus& status) {
   if (!negotiator_->started()) return;
+  // A down report must hold for ~down_grace (wall time, like the coordinator's own timeouts)
+  // before the peer's tasks are taken over: an overloaded robot may miss a VERIFY or two.
+  const ros::WallTime now = ros::WallTime::now();
   for (const auto& r : status.robots) {
-    if (r.up || r.robot == p_->self || !negotiator_->live().count(r.robot)) continue;
+    if (r.robot == p_->self ||
+        std::find(p_->team.begin(), p_->team.end(), r.robot) == p_->team.end())
+      continue;
+    if (r.up) {
+      down_since_.erase(r.robot);
+      if (!negotiator_->live().count(r.robot)) {
+        ROS_WARN("slave_agent %s: %s is up again", p_->self.c_str(), r.robot.c_str());
+        negotiator_->peerUp(r.robot, ros::Time::now().toSec());
+      }
+      continue;
+    }
+    auto it = down_since_.emplace(r.robot, now).first;
+    if (!negotiator_->live().count(r.robot) || (now - it->second).toSec() < p_->down_grace)
+      continue;
     ROS_WARN("slave_agent %s: %s is down; taking over its open tasks", p_->self.c_str(),
              r.robot.c_str());
     negotiator_->peerDown(r.robot, ros::Time::now().toSec());
@@ -391,6 +412,9 @@ void SlaveAgent::flushNegotiator(double now) {
     protocol::PositionId id;
     const Position pos = toPosition(m, &id);
     std::string err;
+    ROS_DEBUG("slave_agent %s: negotiation %d to %s seq %llu, %zu tasks", p_->self.c_str(),
+              static_cast<int>(m.type), m.to.c_str(), static_cast<unsigned long long>(m.seq),
+              m.task_ids.size());
     if (!client_->sendPosition(m.to, id, pos, &err))
       ROS_WARN_THROTTLE(5.0, "slave_agent %s: send to %s refused: %s", p_->self.c_str(),
                         m.to.c_str(), err.c_str());

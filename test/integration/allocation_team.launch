@@ -13,7 +13,7 @@
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
     <arg name="robots" value="[master1, slave1, slave2, slave3]"/>
-    <arg name="down_timeout" value="1.5"/>
+    <arg name="down_timeout" value="3.0"/>
     <arg name="output" value="log"/>
   </include>
 

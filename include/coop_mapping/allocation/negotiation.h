@@ -81,6 +81,9 @@ class Negotiator {
   /// @brief `peer` was declared down: its open tasks are reassigned among the live slaves
   /// (reassignOpenTasks) and this slave claims its share.
   void peerDown(const std::string& peer, double now);
+  /// @brief `peer` is reachable again (a down report was wrong or it restarted): it counts
+  /// as live again (its claims revive) and gets this slave's claims and DONE reports anew.
+  void peerUp(const std::string& peer, double now);
   /// @brief Updates this slave's own position (sent with its messages).
   void setPosition(const Point2& p) { self_position_ = p; }
   /// @brief Latest known position of a peer (e.g. from its actual-position messages).
@@ -119,6 +122,8 @@ class Negotiator {
   void claim(const std::vector<uint32_t>& ids, uint32_t epoch, double now);
   void broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids, uint32_t epoch,
                  double now);
+  void sendTo(const std::string& peer, AllocationMessage::Type type,
+              const std::vector<uint32_t>& ids, uint32_t epoch);
   uint32_t nextEpoch(const std::vector<uint32_t>& ids) const;
   std::vector<uint32_t> unowned() const;
   void claimUnowned(double now);
@@ -132,6 +137,7 @@ class Negotiator {
   std::map<uint32_t, std::string> done_by_;
   std::vector<uint32_t> my_claim_order_;
   std::set<std::string> live_;
+  std::set<std::string> team_;  ///< every member named at start (live or not)
   std::map<std::string, Point2> positions_;
   std::vector<Pending> outbox_;
   std::vector<AllocationMessage> acks_;

@@ -109,6 +109,7 @@ class SlaveAgent {
   std::map<uint32_t, Task> tasks_;
   std::map<std::string, allocation::Point2> robot_positions_;  ///< actual positions (ID 0)
   std::map<std::string, ros::Time> robot_seen_;
+  std::map<std::string, ros::WallTime> down_since_;
 
   // Execution.
   State state_ = State::IDLE;
