@@ -75,7 +75,8 @@ static void ekf_associate_n500_us(benchmark::State& state) {
   s::EkfSlam ekf = filterWith(500, &obs);
   for (auto _ : state) {
     double best = 1e300;
-    for (size_t k = 0; k < ekf.numLandmarks(); ++k) best = std::min(best, ekf.mahalanobis2(k, obs[7]));
+    for (size_t k = 0; k < ekf.numLandmarks(); ++k)
+      best = std::min(best, ekf.mahalanobis2(k, obs[7]));
     benchmark::DoNotOptimize(best);
   }
 }

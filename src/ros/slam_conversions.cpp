@@ -121,7 +121,8 @@ visualization_msgs::MarkerArray toMarkers(const std::vector<slam::MapLandmark>& 
     m.pose.position.x = l.position.x();
     m.pose.position.y = l.position.y();
     m.pose.position.z = l.position.z();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (l.covariance + l.covariance.transpose()));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 *
+                                                      (l.covariance + l.covariance.transpose()));
     Eigen::Matrix3d V = es.eigenvectors();
     if (V.determinant() < 0) V.col(2) = -V.col(2);  // a proper rotation
     const Eigen::Quaterniond q(V);
@@ -137,10 +138,19 @@ visualization_msgs::MarkerArray toMarkers(const std::vector<slam::MapLandmark>& 
     // Colour per class: door blue, extinguisher red, corner cyan, point grey.
     m.color.a = 0.6f;
     switch (l.landmark_class) {
-      case slam::kClassDoor: m.color.b = 1.0f; break;
-      case slam::kClassExtinguisher: m.color.r = 1.0f; break;
-      case slam::kClassDoorCorner: m.color.g = 0.8f; m.color.b = 0.8f; break;
-      default: m.color.r = m.color.g = m.color.b = 0.7f; break;
+      case slam::kClassDoor:
+        m.color.b = 1.0f;
+        break;
+      case slam::kClassExtinguisher:
+        m.color.r = 1.0f;
+        break;
+      case slam::kClassDoorCorner:
+        m.color.g = 0.8f;
+        m.color.b = 0.8f;
+        break;
+      default:
+        m.color.r = m.color.g = m.color.b = 0.7f;
+        break;
     }
     arr.markers.push_back(m);
     visualization_msgs::Marker t = m;

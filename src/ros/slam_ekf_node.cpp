@@ -45,7 +45,8 @@ geometry_msgs::Quaternion yawToQuaternion(double yaw) {
 }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -62,7 +63,8 @@ EkfSlamNode::EkfSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
   save_srv_ = nh_.advertiseService("save_map", &EkfSlamNode::onSaveMap, this);
   load_srv_ = nh_.advertiseService("load_map", &EkfSlamNode::onLoadMap, this);
   if (map_publish_rate_ > 0)
-    map_timer_ = nh_.createTimer(ros::Duration(1.0 / map_publish_rate_), &EkfSlamNode::onMapTimer, this);
+    map_timer_ =
+        nh_.createTimer(ros::Duration(1.0 / map_publish_rate_), &EkfSlamNode::onMapTimer, this);
   ROS_INFO("%s: %s mode for %s, frames %s -> %s -> %s, D = %.3f m", nodeName().c_str(),
            ekf_.mode() == slam::Mode::kSlam ? "SLAM" : "localization", robot_.c_str(),
            map_frame_.c_str(), odom_frame_.c_str(), base_frame_.c_str(),
@@ -123,9 +125,10 @@ bool EkfSlamNode::readParameters() {
   cfg.visible_elevation = pnh_.param("visible_elevation", cfg.visible_elevation);
   if (!(cfg.wheel_distance > 0) || !(cfg.sigma_v >= 0) || !(cfg.sigma_range > 0) ||
       !(cfg.sigma_bearing > 0) || !(cfg.sigma_elevation > 0) || !(cfg.gate_chi2 > 0)) {
-    ROS_FATAL("%s: wheel_distance, sigma_range/bearing/elevation and gate_chi2 must be > 0, "
-              "sigma_v >= 0",
-              nodeName().c_str());
+    ROS_FATAL(
+        "%s: wheel_distance, sigma_range/bearing/elevation and gate_chi2 must be > 0, "
+        "sigma_v >= 0",
+        nodeName().c_str());
     return false;
   }
   ekf_ = slam::EkfSlam(cfg);
@@ -171,8 +174,10 @@ bool EkfSlamNode::loadMapFile(const std::string& path, std::string* message) {
     *message = "map file '" + path + "' is in frame '" + frame + "', expected '" + map_frame_ + "'";
     return false;
   }
-  if (ekf_.mode() == slam::Mode::kLocalization) ekf_.setKnownMap(map);
-  else ekf_.loadMapIntoState(map);
+  if (ekf_.mode() == slam::Mode::kLocalization)
+    ekf_.setKnownMap(map);
+  else
+    ekf_.loadMapIntoState(map);
   map_dirty_ = true;
   *message = "loaded " + std::to_string(map.size()) + " landmarks from '" + path + "'";
   return true;
@@ -205,8 +210,8 @@ void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   if (t < latest_odom_.t) {
     if ((latest_odom_.t - t).toSec() > 1.0) {
       // Time jumped back (bag restarted, simulation reset): re-anchor the odometry.
-      ROS_WARN("%s: odometry time jumped back by %.2f s; re-anchoring odometry",
-               nodeName().c_str(), (latest_odom_.t - t).toSec());
+      ROS_WARN("%s: odometry time jumped back by %.2f s; re-anchoring odometry", nodeName().c_str(),
+               (latest_odom_.t - t).toSec());
       odom_buf_.clear();
       pending_frames_.clear();
       filter_t_ = t;
@@ -293,13 +298,15 @@ bool EkfSlamNode::sensorOffset(const std::string& frame_id, Eigen::Vector3d* off
 void EkfSlamNode::processFrame(const LandmarkObservationArray& msg) {
   const ros::Time t = msg.header.stamp;
   if (t < filter_t_) {
-    ROS_WARN_THROTTLE(2.0, "%s: landmark frame %.3f s older than the filter (raise "
+    ROS_WARN_THROTTLE(2.0,
+                      "%s: landmark frame %.3f s older than the filter (raise "
                       "~obs_max_delay); fused at the current estimate",
                       nodeName().c_str(), (filter_t_ - t).toSec());
   } else {
     applyOdometryUntil(t);
   }
-  const std::string frame = msg.header.frame_id.empty() ? default_sensor_frame_ : msg.header.frame_id;
+  const std::string frame =
+      msg.header.frame_id.empty() ? default_sensor_frame_ : msg.header.frame_id;
   Eigen::Vector3d offset;
   if (!sensorOffset(frame, &offset)) {
     ROS_WARN_THROTTLE(2.0, "%s: landmark frame in '%s', which is not a link of the URDF; dropped",
@@ -340,9 +347,8 @@ void EkfSlamNode::processFrame(const LandmarkObservationArray& msg) {
 void EkfSlamNode::reportHealth() {
   const slam::FilterHealth& h = ekf_.health();
   if (h.innovation_not_pd > reported_health_.innovation_not_pd)
-    ROS_WARN("%s: innovation covariance not positive definite (%lu so far): %s",
-             nodeName().c_str(), static_cast<unsigned long>(h.innovation_not_pd),
-             h.last_error.c_str());
+    ROS_WARN("%s: innovation covariance not positive definite (%lu so far): %s", nodeName().c_str(),
+             static_cast<unsigned long>(h.innovation_not_pd), h.last_error.c_str());
   if (h.covariance_repairs > reported_health_.covariance_repairs)
     ROS_ERROR("%s: covariance lost positive semi-definiteness and was repaired (%lu so far)",
               nodeName().c_str(), static_cast<unsigned long>(h.covariance_repairs));
@@ -399,7 +405,8 @@ void EkfSlamNode::onFeatureMap(const FeatureMap::ConstPtr& msg) {
   }
   size_t skipped = 0;
   const auto map = slam_ros::fromFeatureMap(*msg, &skipped);
-  if (skipped) ROS_WARN("%s: %zu invalid landmarks of the feature map skipped", nodeName().c_str(), skipped);
+  if (skipped)
+    ROS_WARN("%s: %zu invalid landmarks of the feature map skipped", nodeName().c_str(), skipped);
   const bool first = ekf_.numLandmarks() == 0;
   ekf_.setKnownMap(map);
   publishMap(have_odom_ ? latest_odom_.t : ros::Time::now());

@@ -24,7 +24,8 @@ namespace slam_ros {
 namespace {
 
 bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 double yawOf(const geometry_msgs::Quaternion& q) {
@@ -47,8 +48,8 @@ struct Stamped {
 Eigen::Vector3d interpolate(const std::vector<Stamped>& s, double t) {
   if (t <= s.front().t) return s.front().pose;
   if (t >= s.back().t) return s.back().pose;
-  const auto it = std::lower_bound(s.begin(), s.end(), t,
-                                   [](const Stamped& a, double v) { return a.t < v; });
+  const auto it =
+      std::lower_bound(s.begin(), s.end(), t, [](const Stamped& a, double v) { return a.t < v; });
   const Stamped& b = *it;
   const Stamped& a = *(it - 1);
   const double u = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
@@ -183,15 +184,16 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
   auto by_t = [](const Stamped& a, const Stamped& b) { return a.t < b.t; };
   std::stable_sort(odom.begin(), odom.end(), by_t);
   std::stable_sort(gt.begin(), gt.end(), by_t);
-  std::stable_sort(frames.begin(), frames.end(), [](const auto& a, const auto& b) {
-    return a.header.stamp < b.header.stamp;
-  });
+  std::stable_sort(frames.begin(), frames.end(),
+                   [](const auto& a, const auto& b) { return a.header.stamp < b.header.stamp; });
   res->has_ground_truth = !gt.empty();
 
   slam::EkfSlam ekf(opt.config);
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
-  if (opt.has_start) start = opt.start;
-  else if (!gt.empty()) start = interpolate(gt, odom.front().t);
+  if (opt.has_start)
+    start = opt.start;
+  else if (!gt.empty())
+    start = interpolate(gt, odom.front().t);
   ekf.reset(start, opt.start_sigma.cwiseProduct(opt.start_sigma).asDiagonal());
   if (opt.config.mode == slam::Mode::kLocalization) {
     if (opt.truth_map.empty()) {
@@ -266,8 +268,10 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
       for (const auto& m : f.observations) {
         slam::Observation ob;
         std::string reason;
-        if (toObservation(m, so, &ob, &reason)) obs.push_back(ob);
-        else ++res->rejected;
+        if (toObservation(m, so, &ob, &reason))
+          obs.push_back(ob);
+        else
+          ++res->rejected;
       }
       res->observations += f.observations.size();
       ++res->frames;

@@ -2,7 +2,6 @@
 #include "coop_mapping/ros/slam_offline_cli.h"
 
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "coop_mapping/ros/slam_offline.h"
@@ -11,8 +10,9 @@ namespace coop_mapping {
 namespace slam_ros {
 
 int runOfflineCli(int argc, char** argv) {
-  CLI::App app{"ekf_offline: EKF-SLAM (thesis appendix A) over a rosbag of odometry + landmark "
-               "observations; writes feature_map.yaml, trajectory.csv and errors.json"};
+  CLI::App app{
+      "ekf_offline: EKF-SLAM (thesis appendix A) over a rosbag of odometry + landmark "
+      "observations; writes feature_map.yaml, trajectory.csv and errors.json"};
   OfflineOptions opt;
   std::string config = std::string(COOP_SOURCE_DIR) + "/config/ekf_slam.yaml";
   opt.urdf = std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_master.urdf";
@@ -43,9 +43,11 @@ int runOfflineCli(int argc, char** argv) {
   app.add_option("--seed", seed, "simulation seed")->capture_default_str();
   app.add_option("--world", world, "world YAML for --simulate (doors, extinguishers, start)");
   app.add_option("--floor-plan", floor_plan, "map_server YAML for occlusion in --simulate");
-  app.add_option("--robot", robot, "robot namespace of the simulated topics")->capture_default_str();
+  app.add_option("--robot", robot, "robot namespace of the simulated topics")
+      ->capture_default_str();
   app.add_flag("--with-ids", with_ids, "simulated observations carry the true landmark id");
-  app.add_option("--sim-sigma-v", sim_sigma_v, "simulated wheel speed noise")->capture_default_str();
+  app.add_option("--sim-sigma-v", sim_sigma_v, "simulated wheel speed noise")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,10 +106,11 @@ int runOfflineCli(int argc, char** argv) {
     std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
     return 1;
   }
-  std::printf("%zu odometry messages, %zu frames, %zu observations (%zu rejected), %zu landmarks, "
-              "%.2f s CPU\n",
-              res.odom_messages, res.frames, res.observations, res.rejected, res.landmarks,
-              res.cpu_seconds);
+  std::printf(
+      "%zu odometry messages, %zu frames, %zu observations (%zu rejected), %zu landmarks, "
+      "%.2f s CPU\n",
+      res.odom_messages, res.frames, res.observations, res.rejected, res.landmarks,
+      res.cpu_seconds);
   if (res.has_ground_truth)
     std::printf("final pose error %.4f m / %.4f rad, pose RMSE %.4f m\n", res.final_pose_error,
                 res.final_yaw_error, res.pose_rmse);

@@ -45,8 +45,10 @@ void EkfSlam::reset(const Eigen::Vector3d& start_pose, const Eigen::Matrix3d& P0
   meta_.clear();
   id_index_.clear();
   next_id_ = 1;
-  if (config_.mode == Mode::kSlam) known_.clear();
-  else rebuildIdIndex();
+  if (config_.mode == Mode::kSlam)
+    known_.clear();
+  else
+    rebuildIdIndex();
   health_ = FilterHealth();
 }
 
@@ -104,7 +106,8 @@ Eigen::MatrixXd EkfSlam::covariance() const {
 Eigen::MatrixX3d EkfSlam::robotColumns() const {
   Eigen::MatrixX3d c(dim_, 3);
   c.topRows<3>() = poseCovariance();
-  if (dim_ > kRobotDim) c.bottomRows(dim_ - kRobotDim) = P_.block(kRobotDim, 0, dim_ - kRobotDim, 3);
+  if (dim_ > kRobotDim)
+    c.bottomRows(dim_ - kRobotDim) = P_.block(kRobotDim, 0, dim_ - kRobotDim, 3);
   return c;
 }
 
@@ -137,7 +140,8 @@ void EkfSlam::rebuildIdIndex() {
 }
 
 Eigen::Matrix3d EkfSlam::noiseOf(const Observation& obs) const {
-  if (obs.R.allFinite() && obs.R != Eigen::Matrix3d::Zero()) return 0.5 * (obs.R + obs.R.transpose());
+  if (obs.R.allFinite() && obs.R != Eigen::Matrix3d::Zero())
+    return 0.5 * (obs.R + obs.R.transpose());
   // eq. A.19
   return Eigen::Vector3d(config_.sigma_range * config_.sigma_range,
                          config_.sigma_bearing * config_.sigma_bearing,
@@ -518,8 +522,7 @@ BatchResult EkfSlam::processObservations(const std::vector<Observation>& observa
         matches.emplace_back(i, idx);
         r.outcome = ObsOutcome::kMatched;
       }
-    } else if (config_.mode == Mode::kSlam &&
-               (best_idx < 0 || best > config_.new_landmark_chi2)) {
+    } else if (config_.mode == Mode::kSlam && (best_idx < 0 || best > config_.new_landmark_chi2)) {
       new_obs.push_back(i);
       r.outcome = ObsOutcome::kNewLandmark;
     } else {
@@ -565,8 +568,8 @@ BatchResult EkfSlam::processObservations(const std::vector<Observation>& observa
   return out;
 }
 
-void EkfSlam::countMisses(const std::vector<bool>& matched, const std::vector<Eigen::Vector3d>& offsets,
-                         BatchResult* out) {
+void EkfSlam::countMisses(const std::vector<bool>& matched,
+                          const std::vector<Eigen::Vector3d>& offsets, BatchResult* out) {
   if (offsets.empty()) return;
   const Eigen::Vector3d so = offsets.front();
   const Eigen::Vector3d pose = x_.head<3>();

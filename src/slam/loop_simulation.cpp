@@ -1,12 +1,12 @@
 #include "coop_mapping/slam/loop_simulation.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 namespace coop_mapping {
@@ -56,16 +56,18 @@ LoopSimulation::LoopSimulation(const LoopSimConfig& config,
   uint32_t id = 1;
   for (const auto& l : landmarks_) id = std::max(id, l.id + 1);
   // Each wall face that borders the corridor: start, end (xy), and inward normal.
-  struct Face { Eigen::Vector2d a, b, n; };
+  struct Face {
+    Eigen::Vector2d a, b, n;
+  };
   const std::vector<Face> faces = {
-      {{0.5, 0}, {L - 0.5, 0}, {0, 1}},             // outer bottom
-      {{L, 0.5}, {L, W - 0.5}, {-1, 0}},            // outer right
-      {{L - 0.5, W}, {0.5, W}, {0, -1}},            // outer top
-      {{0, W - 0.5}, {0, 0.5}, {1, 0}},             // outer left
-      {{w, w}, {L - w, w}, {0, -1}},                // block bottom
-      {{L - w, w}, {L - w, W - w}, {1, 0}},         // block right
-      {{L - w, W - w}, {w, W - w}, {0, 1}},         // block top
-      {{w, W - w}, {w, w}, {-1, 0}},                // block left
+      {{0.5, 0}, {L - 0.5, 0}, {0, 1}},      // outer bottom
+      {{L, 0.5}, {L, W - 0.5}, {-1, 0}},     // outer right
+      {{L - 0.5, W}, {0.5, W}, {0, -1}},     // outer top
+      {{0, W - 0.5}, {0, 0.5}, {1, 0}},      // outer left
+      {{w, w}, {L - w, w}, {0, -1}},         // block bottom
+      {{L - w, w}, {L - w, W - w}, {1, 0}},  // block right
+      {{L - w, W - w}, {w, W - w}, {0, 1}},  // block top
+      {{w, W - w}, {w, w}, {-1, 0}},         // block left
   };
   for (const auto& f : faces) {
     const double len = (f.b - f.a).norm();
@@ -231,7 +233,8 @@ std::vector<SimStep> LoopSimulation::run() const {
         // Stop short: landmarks on a wall face must not be occluded by their own wall.
         const Eigen::Vector2d ray = l.position.head<2>() - cam.head<2>();
         const double margin = grid_.empty() ? 0.03 : 1.5 * grid_res_;
-        if (!lineOfSight(cam.head<2>(), cam.head<2>() + ray * (1.0 - margin / ray.norm()))) continue;
+        if (!lineOfSight(cam.head<2>(), cam.head<2>() + ray * (1.0 - margin / ray.norm())))
+          continue;
         Observation o;
         o.z = z + Eigen::Vector3d(c.sigma_range * n01(rng), c.sigma_bearing * n01(rng),
                                   c.sigma_elevation * n01(rng));

@@ -18,8 +18,8 @@ bool saveMapYaml(const std::string& path, const std::vector<MapLandmark>& map,
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << l.id;
     out << YAML::Key << "class" << YAML::Value << static_cast<int>(l.landmark_class);
-    out << YAML::Key << "position" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << l.position(0) << l.position(1) << l.position(2) << YAML::EndSeq;
+    out << YAML::Key << "position" << YAML::Value << YAML::Flow << YAML::BeginSeq << l.position(0)
+        << l.position(1) << l.position(2) << YAML::EndSeq;
     out << YAML::Key << "covariance" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) out << l.covariance(r, c);

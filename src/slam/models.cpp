@@ -56,8 +56,7 @@ Eigen::Vector2d odometryIncrement(const Eigen::Vector3d& from, const Eigen::Vect
 
 Eigen::Vector3d sensorOrigin(const Eigen::Vector3d& pose, const Eigen::Vector3d& so) {
   const double c = std::cos(pose(2)), s = std::sin(pose(2));
-  return Eigen::Vector3d(pose(0) + so(0) * c - so(1) * s, pose(1) + so(0) * s + so(1) * c,
-                         so(2));
+  return Eigen::Vector3d(pose(0) + so(0) * c - so(1) * s, pose(1) + so(0) * s + so(1) * c, so(2));
 }
 
 Eigen::Vector3d observe(const Eigen::Vector3d& pose, const Eigen::Vector3d& f,

@@ -48,15 +48,17 @@ struct Fixture {
     odom_pub = nh.advertise<nav_msgs::Odometry>("master1/odom", 1000);
     lm_pub = nh.advertise<LandmarkObservationArray>("master1/landmarks", 100);
     pose_sub = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
-        "master1/slam/pose", 1000, [this](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
+        "master1/slam/pose", 1000,
+        [this](const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
           last_pose = *m;
           have_pose = true;
           ++pose_count;
         });
-    map_sub = nh.subscribe<FeatureMap>("master1/feature_map", 5, [this](const FeatureMap::ConstPtr& m) {
-      last_map = *m;
-      have_map = true;
-    });
+    map_sub =
+        nh.subscribe<FeatureMap>("master1/feature_map", 5, [this](const FeatureMap::ConstPtr& m) {
+          last_map = *m;
+          have_map = true;
+        });
   }
 
   // Spins until pred() or the wall-clock timeout.
@@ -122,7 +124,8 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
   // Truth in the map frame (anchored at master1's start pose, thesis 5.1).
   std::vector<s::MapLandmark> truth = sim.landmarks();
   for (auto& l : truth) {
-    const Eigen::Vector3d p = toMap(start_world, Eigen::Vector3d(l.position.x(), l.position.y(), 0));
+    const Eigen::Vector3d p =
+        toMap(start_world, Eigen::Vector3d(l.position.x(), l.position.y(), 0));
     l.position.head<2>() = p.head<2>();
   }
   if (mode == "localization") {
@@ -134,11 +137,13 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
   }
 
   // Wait for the node (it subscribes to odom and landmarks).
-  ASSERT_TRUE(fx.waitFor([&] {
-    return fx.odom_pub.getNumSubscribers() > 0 && fx.lm_pub.getNumSubscribers() > 0;
-  }, 30.0)) << "ekf_slam did not subscribe";
+  ASSERT_TRUE(fx.waitFor(
+      [&] { return fx.odom_pub.getNumSubscribers() > 0 && fx.lm_pub.getNumSubscribers() > 0; },
+      30.0))
+      << "ekf_slam did not subscribe";
   if (mode == "localization") {
-    ASSERT_TRUE(fx.waitFor([&] { return fx.have_map && fx.last_map.landmarks.size() == truth.size(); }, 20.0))
+    ASSERT_TRUE(fx.waitFor(
+        [&] { return fx.have_map && fx.last_map.landmarks.size() == truth.size(); }, 20.0))
         << "the node did not take the master's map";
   }
 
@@ -165,12 +170,14 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
     for (const auto& o : st.observations) arr.observations.push_back(toMsg(o));
     if (!injected_bad && frames == 100) {
       // Bad observations: NaN, negative range, unknown class. Rejected with a log line each.
-      LandmarkObservation nan_obs = toMsg(st.observations.empty() ? s::Observation() : st.observations[0]);
+      LandmarkObservation nan_obs =
+          toMsg(st.observations.empty() ? s::Observation() : st.observations[0]);
       nan_obs.point_base.x = std::nan("");
       LandmarkObservation neg;
       neg.landmark_class = LandmarkObservation::CLASS_DOOR;
       neg.range = -1.0;
-      LandmarkObservation unknown = toMsg(st.observations.empty() ? s::Observation() : st.observations[0]);
+      LandmarkObservation unknown =
+          toMsg(st.observations.empty() ? s::Observation() : st.observations[0]);
       unknown.landmark_class = LandmarkObservation::CLASS_UNKNOWN;
       arr.observations.push_back(nan_obs);
       arr.observations.push_back(neg);
@@ -203,21 +210,24 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
   const ros::Time t_end = t0 + ros::Duration(steps.back().t);
   // Keep the simulated clock running (the node publishes feature_map on a 1 Hz sim timer).
   int ticks = 0;
-  const bool got_map = fx.waitFor([&] {
-    if (++ticks % 20 == 0) fx.publishClock(t_end + ros::Duration(0.05 * ticks / 20));
-    return fx.have_map && fx.last_map.header.stamp >= t_end;
-  }, 30.0);
+  const bool got_map = fx.waitFor(
+      [&] {
+        if (++ticks % 20 == 0) fx.publishClock(t_end + ros::Duration(0.05 * ticks / 20));
+        return fx.have_map && fx.last_map.header.stamp >= t_end;
+      },
+      30.0);
   ASSERT_TRUE(got_map) << "no feature_map after the run (last stamp "
                        << fx.last_map.header.stamp.toSec() << ", end " << t_end.toSec() << ")";
   size_t skipped = 0;
   const auto est_map = coop_mapping::slam_ros::fromFeatureMap(fx.last_map, &skipped);
   EXPECT_EQ(skipped, 0u);
   const s::MapErrors e = s::compareMaps(est_map, truth, false);
-  std::printf("[%s] %zu frames, landmarks %zu (true %zu): rmse %.4f m (filter sqrt(mean tr P) "
-              "%.4f), unmatched %zu, duplicates %zu; final pose error %.4f m / %.4f rad (sigma_xy "
-              "%.4f)\n",
-              mode.c_str(), frames, est_map.size(), truth.size(), e.landmark_rmse,
-              std::sqrt(e.mean_trace_cov), e.unmatched, e.duplicates, pose_err, yaw_err, sxy);
+  std::printf(
+      "[%s] %zu frames, landmarks %zu (true %zu): rmse %.4f m (filter sqrt(mean tr P) "
+      "%.4f), unmatched %zu, duplicates %zu; final pose error %.4f m / %.4f rad (sigma_xy "
+      "%.4f)\n",
+      mode.c_str(), frames, est_map.size(), truth.size(), e.landmark_rmse,
+      std::sqrt(e.mean_trace_cov), e.unmatched, e.duplicates, pose_err, yaw_err, sxy);
 
   EXPECT_LE(pose_err, 0.10);
   EXPECT_LE(pose_err, 3.0 * sxy + 0.005);  // consistent with the filter's own covariance

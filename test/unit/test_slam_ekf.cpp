@@ -70,10 +70,10 @@ TEST(SlamModels, ObservationJacobiansMatchNumerical) {
     Eigen::Vector3d f(pose(0) + 2 + 4 * std::abs(u(rng)), pose(1) + 3 * u(rng), 2 * u(rng) + 1);
     Eigen::Matrix3d Hv, Hf;
     observe(pose, f, so, &Hv, &Hf);
-    const Eigen::Matrix3d Nv = numericJacobian(
-        [&](const Eigen::Vector3d& p) { return observe(p, f, so); }, pose, true);
-    const Eigen::Matrix3d Nf = numericJacobian(
-        [&](const Eigen::Vector3d& l) { return observe(pose, l, so); }, f, true);
+    const Eigen::Matrix3d Nv =
+        numericJacobian([&](const Eigen::Vector3d& p) { return observe(p, f, so); }, pose, true);
+    const Eigen::Matrix3d Nf =
+        numericJacobian([&](const Eigen::Vector3d& l) { return observe(pose, l, so); }, f, true);
     EXPECT_LE((Hv - Nv).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
     EXPECT_LE((Hf - Nf).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
   }
@@ -93,10 +93,10 @@ TEST(SlamModels, InverseObservationJacobiansAndRoundTrip) {
     EXPECT_NEAR(z2(0), z(0), 1e-9);
     EXPECT_NEAR(wrapAngle(z2(1) - z(1)), 0, 1e-9);
     EXPECT_NEAR(z2(2), z(2), 1e-9);
-    const Eigen::Matrix3d Nv = numericJacobian(
-        [&](const Eigen::Vector3d& p) { return inverseObserve(p, z, so); }, pose);
-    const Eigen::Matrix3d Nz = numericJacobian(
-        [&](const Eigen::Vector3d& zz) { return inverseObserve(pose, zz, so); }, z);
+    const Eigen::Matrix3d Nv =
+        numericJacobian([&](const Eigen::Vector3d& p) { return inverseObserve(p, z, so); }, pose);
+    const Eigen::Matrix3d Nz =
+        numericJacobian([&](const Eigen::Vector3d& zz) { return inverseObserve(pose, zz, so); }, z);
     EXPECT_LE((Gv - Nv).cwiseAbs().maxCoeff(), 1e-6);
     EXPECT_LE((Gz - Nz).cwiseAbs().maxCoeff(), 1e-6);
   }
@@ -111,7 +111,8 @@ TEST(SlamModels, ElevationUsesSensorHeight) {
   EXPECT_NEAR(z(1), 0.0, 1e-12);
   EXPECT_NEAR(z(2), 0.0, 1e-12);
   // 45 degrees up.
-  const Eigen::Vector3d z2 = observe(Eigen::Vector3d(0, 0, M_PI / 2), Eigen::Vector3d(0, 1.2, 2.1), so);
+  const Eigen::Vector3d z2 =
+      observe(Eigen::Vector3d(0, 0, M_PI / 2), Eigen::Vector3d(0, 1.2, 2.1), so);
   EXPECT_NEAR(z2(2), M_PI / 4, 1e-12);
   EXPECT_NEAR(z2(0), std::sqrt(2.0), 1e-12);
 }
@@ -181,8 +182,8 @@ TEST_F(SlamSmallMap, PredictEqualsDenseFormula) {
   Eigen::MatrixXd Fx = Eigen::MatrixXd::Identity(P.rows(), P.cols());
   Fx.topLeftCorner<3, 3>() = F;
   Eigen::MatrixXd expect = Fx * P * Fx.transpose();
-  expect.topLeftCorner<3, 3>() += processNoise(pose, ds, dth, dt, ekf.config().sigma_v,
-                                               ekf.config().wheel_distance);
+  expect.topLeftCorner<3, 3>() +=
+      processNoise(pose, ds, dth, dt, ekf.config().sigma_v, ekf.config().wheel_distance);
   ekf.predict(ds, dth, dt);
   EXPECT_LE((ekf.covariance() - expect).cwiseAbs().maxCoeff(), 1e-12);
 }
@@ -321,8 +322,8 @@ TEST(SlamConsistency, MonteCarloAverageNeesWithinChiSquareBounds) {
   }
   const size_t n = nees_sum.size() - first;
   mean /= n;
-  std::printf("ANEES mean %.3f, bounds [%.3f, %.3f], %zu/%zu frames inside\n", mean, lo, hi,
-              inside, n);
+  std::printf("ANEES mean %.3f, bounds [%.3f, %.3f], %zu/%zu frames inside\n", mean, lo, hi, inside,
+              n);
   EXPECT_GE(mean, lo);
   EXPECT_LE(mean, hi);
   EXPECT_GE(static_cast<double>(inside) / n, 0.85);
@@ -351,10 +352,11 @@ TEST(SlamLoop, ComputerCenterLoopWithoutIdsMeetsAccuracy) {
   const MapErrors e = compareMaps(ekf.landmarks(), sim.landmarks(), false);
   const Eigen::Vector3d final_truth = steps.back().true_pose;
   const double pose_err = (ekf.pose().head<2>() - final_truth.head<2>()).norm();
-  std::printf("landmarks %zu (true %zu), matched %zu, unmatched %zu, dup %zu, rmse %.4f m, "
-              "sqrt(mean tr P) %.4f, final pose err %.4f m, rejected %zu/%zu\n",
-              ekf.numLandmarks(), sim.landmarks().size(), e.matched, e.unmatched, e.duplicates,
-              e.landmark_rmse, std::sqrt(e.mean_trace_cov), pose_err, rejected, obs);
+  std::printf(
+      "landmarks %zu (true %zu), matched %zu, unmatched %zu, dup %zu, rmse %.4f m, "
+      "sqrt(mean tr P) %.4f, final pose err %.4f m, rejected %zu/%zu\n",
+      ekf.numLandmarks(), sim.landmarks().size(), e.matched, e.unmatched, e.duplicates,
+      e.landmark_rmse, std::sqrt(e.mean_trace_cov), pose_err, rejected, obs);
   EXPECT_LE(e.landmark_rmse, 0.05);
   EXPECT_LE(pose_err, 0.10);
   EXPECT_EQ(e.unmatched, 0u);
@@ -418,10 +420,10 @@ LocalizationRun runLocalization(double map_sigma) {
   out.final_err = (ekf.pose().head<2>() - steps.back().true_pose.head<2>()).norm();
   out.mean_nees = nees_sum / out.frames;
   out.map_size = ekf.numLandmarks();
-  std::printf("localization (map sigma %.3f): max err %.3f, final err %.3f, odometry-only err "
-              "%.3f, mean NEES %.2f, matched %d in %d frames\n",
-              map_sigma, out.max_err, out.final_err, out.odom_err, out.mean_nees, out.matched,
-              out.frames);
+  std::printf(
+      "localization (map sigma %.3f): max err %.3f, final err %.3f, odometry-only err "
+      "%.3f, mean NEES %.2f, matched %d in %d frames\n",
+      map_sigma, out.max_err, out.final_err, out.odom_err, out.mean_nees, out.matched, out.frames);
   out.map_size = ekf.numLandmarks();
   return out;
 }
@@ -461,9 +463,8 @@ TEST(SlamLocalization, UnknownLandmarksAreNotAdded) {
   l.covariance = Eigen::Matrix3d::Identity() * 1e-4;
   ekf.setKnownMap({l});
   ekf.reset(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-2);
-  const auto r = ekf.processObservations(
-      {obsOf(ekf.pose(), Eigen::Vector3d(3, 0, 1), kClassDoor),
-       obsOf(ekf.pose(), Eigen::Vector3d(2, 3, 1), kClassDoor)});
+  const auto r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(3, 0, 1), kClassDoor),
+                                          obsOf(ekf.pose(), Eigen::Vector3d(2, 3, 1), kClassDoor)});
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kMatched);
   EXPECT_EQ(r.results[0].landmark_id, 42u);
   EXPECT_EQ(r.results[1].outcome, ObsOutcome::kNoMatch);
@@ -499,14 +500,13 @@ TEST(SlamAssociation, AmbiguousMatchRejectedWrongClassNotMatched) {
   EXPECT_EQ(ekf.numLandmarks(), 4u);
   EXPECT_EQ(ekf.landmark(3).landmark_class, kClassExtinguisher);
   // A door near door 1 only: matched to door 1.
-  r = ekf.processObservations(
-      {obsOf(ekf.pose(), Eigen::Vector3d(4.0, 0.3, 1.0), kClassDoor)});
+  r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(4.0, 0.3, 1.0), kClassDoor)});
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kMatched);
   EXPECT_EQ(r.results[0].landmark_id, 1u);
   // Two observations of one landmark in one frame: the second is a duplicate.
-  r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(4, 2, 0.8), kClassExtinguisher),
-                               obsOf(ekf.pose(), Eigen::Vector3d(4, 2.01, 0.8),
-                                     kClassExtinguisher)});
+  r = ekf.processObservations(
+      {obsOf(ekf.pose(), Eigen::Vector3d(4, 2, 0.8), kClassExtinguisher),
+       obsOf(ekf.pose(), Eigen::Vector3d(4, 2.01, 0.8), kClassExtinguisher)});
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kMatched);
   EXPECT_EQ(r.results[1].outcome, ObsOutcome::kDuplicate);
 }
@@ -516,12 +516,15 @@ TEST(SlamAssociation, KnownIdMatchesAndGrossOutlierRejected) {
   cfg.max_misses = 0;
   EkfSlam ekf(cfg);
   ekf.reset(Eigen::Vector3d::Zero());
-  auto r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(3, 1, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
+  auto r = ekf.processObservations(
+      {obsOf(ekf.pose(), Eigen::Vector3d(3, 1, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
   ASSERT_EQ(r.results[0].outcome, ObsOutcome::kNewLandmark);
   EXPECT_EQ(r.results[0].landmark_id, 77u);
-  r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(3.01, 1, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
+  r = ekf.processObservations(
+      {obsOf(ekf.pose(), Eigen::Vector3d(3.01, 1, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kMatched);
-  r = ekf.processObservations({obsOf(ekf.pose(), Eigen::Vector3d(5, -2, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
+  r = ekf.processObservations(
+      {obsOf(ekf.pose(), Eigen::Vector3d(5, -2, 1), kClassDoor, Eigen::Vector3d::Zero(), 77)});
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kNoMatch);
   EXPECT_EQ(ekf.numLandmarks(), 1u);
 }
@@ -532,8 +535,8 @@ TEST(SlamAssociation, LandmarkFailingToBeReobservedIsDeleted) {
   EkfSlam ekf(cfg);
   ekf.reset(Eigen::Vector3d::Zero());
   const Eigen::Vector3d real(4, 0.5, 1), spurious(3, -0.3, 1.1);
-  ekf.processObservations({obsOf(ekf.pose(), real, kClassDoor),
-                           obsOf(ekf.pose(), spurious, kClassPoint)});
+  ekf.processObservations(
+      {obsOf(ekf.pose(), real, kClassDoor), obsOf(ekf.pose(), spurious, kClassPoint)});
   ASSERT_EQ(ekf.numLandmarks(), 2u);
   for (int i = 0; i < 3; ++i) ekf.processObservations({obsOf(ekf.pose(), real, kClassDoor)});
   EXPECT_EQ(ekf.numLandmarks(), 2u);  // 3 misses < 4
@@ -584,13 +587,14 @@ TEST(SlamRobustness, NonPositiveInnovationReportedAndRecovered) {
   ekf.setPose(ekf.pose(), &broken);
   const auto r = ekf.processObservations(
       {obsOf(ekf.pose(), Eigen::Vector3d(3.01, 0, 1), kClassDoor, Eigen::Vector3d::Zero(), 1)});
-  EXPECT_GE(ekf.health().innovation_not_pd, 1u);  // reported
-  EXPECT_GE(ekf.health().covariance_repairs, 1u);  // P repaired ...
+  EXPECT_GE(ekf.health().innovation_not_pd, 1u);          // reported
+  EXPECT_GE(ekf.health().covariance_repairs, 1u);         // P repaired ...
   EXPECT_EQ(r.results[0].outcome, ObsOutcome::kMatched);  // ... and the update retried
   EXPECT_TRUE(ekf.pose().allFinite());
   EXPECT_TRUE(ekf.checkCovariance(false));
   // A broken measurement covariance is refused as invalid input.
-  Observation bad = obsOf(ekf.pose(), Eigen::Vector3d(3, 0, 1), kClassDoor, Eigen::Vector3d::Zero(), 1);
+  Observation bad =
+      obsOf(ekf.pose(), Eigen::Vector3d(3, 0, 1), kClassDoor, Eigen::Vector3d::Zero(), 1);
   bad.R = -Eigen::Matrix3d::Identity() * 1e-4;
   const auto r2 = ekf.processObservations({bad});
   EXPECT_EQ(r2.results[0].outcome, ObsOutcome::kInvalid);

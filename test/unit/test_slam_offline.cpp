@@ -94,7 +94,8 @@ TEST(SlamOfflineErrors, MissingBagAndBadConfig) {
   EXPECT_FALSE(sr::runOffline(opt, &res, &err));
   EXPECT_NE(err.find("/nonexistent/x.bag"), std::string::npos);
   s::EkfConfig cfg;
-  EXPECT_TRUE(sr::loadEkfConfig(std::string(COOP_SOURCE_DIR) + "/config/ekf_slam.yaml", &cfg, &err)) << err;
+  EXPECT_TRUE(sr::loadEkfConfig(std::string(COOP_SOURCE_DIR) + "/config/ekf_slam.yaml", &cfg, &err))
+      << err;
   EXPECT_DOUBLE_EQ(cfg.gate_chi2, 11.345);
   const std::string bad = opt.out_dir + "/bad.yaml";
   std::ofstream(bad) << "sigma_v: [1, 2]\n";

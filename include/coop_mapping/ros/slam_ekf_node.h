@@ -84,9 +84,9 @@ class EkfSlamNode {
   bool have_odom_ = false;
   ros::Time filter_t_;
   Eigen::Vector3d filter_odom_ = Eigen::Vector3d::Zero();  ///< odom pose at filter_t_
-  std::deque<OdomSample> odom_buf_;                       ///< received, not yet applied
+  std::deque<OdomSample> odom_buf_;                        ///< received, not yet applied
   OdomSample latest_odom_;
-  std::deque<LandmarkObservationArray> pending_frames_;   ///< newer than the newest odom
+  std::deque<LandmarkObservationArray> pending_frames_;  ///< newer than the newest odom
   std::map<std::string, Eigen::Vector3d> sensor_offsets_;
   slam::FilterHealth reported_health_;
   bool map_dirty_ = true;

@@ -21,7 +21,7 @@ struct OfflineOptions {
   std::string urdf;                ///< sensor mounts (stereo_left_optical etc.)
   std::string truth_map;           ///< optional feature map YAML of the true landmarks
   std::string map_frame = "map";
-  bool has_start = false;          ///< else: first ground-truth pose, else the origin
+  bool has_start = false;  ///< else: first ground-truth pose, else the origin
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d start_sigma = Eigen::Vector3d::Zero();
   slam::EkfConfig config;
@@ -31,10 +31,10 @@ struct OfflineResult {
   size_t odom_messages = 0, frames = 0, observations = 0, rejected = 0;
   size_t landmarks = 0;
   bool has_ground_truth = false;
-  double final_pose_error = -1;    ///< m (xy), vs ground truth
-  double final_yaw_error = -1;     ///< rad
-  double pose_rmse = -1;           ///< m (xy) over all odometry steps
-  double landmark_rmse = -1;       ///< m: vs truth_map, else vs the ground-truth-pose map
+  double final_pose_error = -1;  ///< m (xy), vs ground truth
+  double final_yaw_error = -1;   ///< rad
+  double pose_rmse = -1;         ///< m (xy) over all odometry steps
+  double landmark_rmse = -1;     ///< m: vs truth_map, else vs the ground-truth-pose map
   size_t landmarks_compared = 0;
   double cpu_seconds = 0;
   std::string map_file, trajectory_file, errors_file;

@@ -28,10 +28,10 @@ namespace slam {
 
 /// One range/bearing/elevation measurement of a landmark (eq. A.10).
 struct Observation {
-  Eigen::Vector3d z = Eigen::Vector3d::Zero();        ///< range (m), bearing, elevation (rad)
-  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();        ///< noise (A.19); zero = config default
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();  ///< range (m), bearing, elevation (rad)
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();  ///< noise (A.19); zero = config default
   uint8_t landmark_class = kClassUnknown;
-  uint32_t landmark_id = 0;                           ///< 0 = unknown, data association decides
+  uint32_t landmark_id = 0;  ///< 0 = unknown, data association decides
   Eigen::Vector3d sensor_offset = Eigen::Vector3d::Zero();  ///< sensor origin in base frame
 };
 
@@ -48,14 +48,14 @@ enum class Mode { kSlam, kLocalization };
 
 struct EkfConfig {
   Mode mode = Mode::kSlam;
-  double wheel_distance = 0.50;   ///< D of eq. A.4/A.8 (from the URDF)
-  double sigma_v = 0.01;          ///< wheel speed noise (m/s), eq. A.8
-  double sigma_range = 0.03;      ///< defaults of R_l (A.19) when an observation has none
+  double wheel_distance = 0.50;  ///< D of eq. A.4/A.8 (from the URDF)
+  double sigma_v = 0.01;         ///< wheel speed noise (m/s), eq. A.8
+  double sigma_range = 0.03;     ///< defaults of R_l (A.19) when an observation has none
   double sigma_bearing = 0.005;
   double sigma_elevation = 0.005;
-  double min_range = 0.05;        ///< shorter (or non-finite) measurements are rejected
+  double min_range = 0.05;  ///< shorter (or non-finite) measurements are rejected
   double max_range = 30.0;
-  double gate_chi2 = 11.345;      ///< association gate, chi-square 3 dof, 99 %
+  double gate_chi2 = 11.345;          ///< association gate, chi-square 3 dof, 99 %
   double new_landmark_chi2 = 21.108;  ///< a new landmark needs d^2 > this to all (99.99 %)
   double ambiguity_margin = 4.0;  ///< 2nd-best d^2 - best d^2 below this inside the gate: ambiguous
   double id_outlier_chi2 = 25.902;  ///< matched by id but d^2 above this (99.999 %): rejected
@@ -63,7 +63,7 @@ struct EkfConfig {
   // the sensor's field of view (|bearing| <= visible_bearing, |elevation| <= visible_elevation,
   // range <= visible_range) for a frame without being matched gets a miss; after max_misses
   // consecutive misses it is deleted unless it was observed keep_after_observations times.
-  int max_misses = 6;             ///< 0 disables deletion by misses
+  int max_misses = 6;  ///< 0 disables deletion by misses
   int keep_after_observations = 8;
   double visible_range = 6.0;
   double visible_bearing = 0.45;
@@ -72,20 +72,20 @@ struct EkfConfig {
 
 /// Outcome of one observation in processObservations().
 enum class ObsOutcome {
-  kMatched,        ///< associated and used in an update
-  kNewLandmark,    ///< augmented the state (A.24-A.27)
-  kInvalid,        ///< NaN, range out of bounds, not a landmark class
-  kNoMatch,        ///< outside every gate (localization mode) or between gate and new threshold
-  kAmbiguous,      ///< two or more landmarks inside the gate and too close to decide
-  kDuplicate,      ///< its landmark was already matched by another observation of the frame
-  kUpdateFailed,   ///< innovation covariance not positive definite
+  kMatched,       ///< associated and used in an update
+  kNewLandmark,   ///< augmented the state (A.24-A.27)
+  kInvalid,       ///< NaN, range out of bounds, not a landmark class
+  kNoMatch,       ///< outside every gate (localization mode) or between gate and new threshold
+  kAmbiguous,     ///< two or more landmarks inside the gate and too close to decide
+  kDuplicate,     ///< its landmark was already matched by another observation of the frame
+  kUpdateFailed,  ///< innovation covariance not positive definite
 };
 
 struct ObsResult {
   ObsOutcome outcome = ObsOutcome::kInvalid;
-  uint32_t landmark_id = 0;   ///< matched / created landmark id (0 when none)
-  double mahalanobis2 = -1;   ///< d^2 of the chosen landmark (-1 when none)
-  std::string reason;         ///< human-readable reason for a rejection
+  uint32_t landmark_id = 0;  ///< matched / created landmark id (0 when none)
+  double mahalanobis2 = -1;  ///< d^2 of the chosen landmark (-1 when none)
+  std::string reason;        ///< human-readable reason for a rejection
 };
 
 struct BatchResult {
@@ -192,11 +192,11 @@ class EkfSlam {
                    const std::vector<Eigen::Vector3d>& offsets, BatchResult* out);
 
   EkfConfig config_;
-  Eigen::VectorXd x_;   ///< capacity-sized state
-  Eigen::MatrixXd P_;   ///< capacity-sized, lower triangle of the active block is valid
+  Eigen::VectorXd x_;  ///< capacity-sized state
+  Eigen::MatrixXd P_;  ///< capacity-sized, lower triangle of the active block is valid
   size_t dim_ = 3;
-  std::vector<LandmarkMeta> meta_;      ///< SLAM: per state landmark
-  std::vector<MapLandmark> known_;      ///< localization: known map
+  std::vector<LandmarkMeta> meta_;  ///< SLAM: per state landmark
+  std::vector<MapLandmark> known_;  ///< localization: known map
   std::unordered_map<uint32_t, size_t> id_index_;
   uint32_t next_id_ = 1;
   FilterHealth health_;

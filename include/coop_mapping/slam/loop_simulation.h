@@ -24,26 +24,26 @@ struct LoopSimConfig {
   double length = 60.0;
   double width = 20.0;
   double corridor_width = 2.5;
-  double landmark_spacing = 2.5;   ///< mean spacing of generated landmarks along each wall
+  double landmark_spacing = 2.5;  ///< mean spacing of generated landmarks along each wall
   /// With given landmarks (e.g. a world's doors): also generate wall point features (class
   /// POINT, Sojka corners of 6.4.3) at landmark_spacing.
   bool add_point_features = false;
   // Motion
-  double speed = 0.5;              ///< m/s along the corridors
-  double turn_rate = 0.5;          ///< rad/s, turning in place at the corners
-  double odom_rate = 20.0;         ///< Hz
-  double obs_rate = 5.0;           ///< Hz (stereo landmark frames)
+  double speed = 0.5;       ///< m/s along the corridors
+  double turn_rate = 0.5;   ///< rad/s, turning in place at the corners
+  double odom_rate = 20.0;  ///< Hz
+  double obs_rate = 5.0;    ///< Hz (stereo landmark frames)
   double wheel_distance = 0.50;
-  double sigma_v = 0.002;          ///< wheel speed noise, eq. A.8
+  double sigma_v = 0.002;  ///< wheel speed noise, eq. A.8
   // Sensor (stereo_left_optical mount of odete2_master.urdf by default)
   Eigen::Vector3d sensor_offset = Eigen::Vector3d(0.20, 0.06, 1.10);
   double sigma_range = 0.02;
-  double sigma_bearing = 0.001;    ///< ~0.5 px of the Bumblebee's 640 px / 66 deg
+  double sigma_bearing = 0.001;  ///< ~0.5 px of the Bumblebee's 640 px / 66 deg
   double sigma_elevation = 0.001;
   double max_range = 8.0;
-  double max_bearing = 0.57;       ///< half the Bumblebee's 66 deg field of view (Table B.1)
+  double max_bearing = 0.57;  ///< half the Bumblebee's 66 deg field of view (Table B.1)
   double max_elevation = 0.4;
-  bool with_ids = false;           ///< observations carry the true landmark id
+  bool with_ids = false;  ///< observations carry the true landmark id
   /// Start pose (world frame); default: 5 m along the lower corridor, heading +x. When it is
   /// outside the loop (e.g. a start hall), the robot first drives to the nearest corridor.
   bool has_start = false;
@@ -51,13 +51,13 @@ struct LoopSimConfig {
 };
 
 struct SimStep {
-  double t = 0;                         ///< seconds since start
-  Eigen::Vector3d true_pose;            ///< in the map (= world) frame
-  Eigen::Vector3d odom_pose;            ///< integrated measured odometry (odom frame = start)
-  double ds = 0, dtheta = 0, dt = 0;    ///< measured increment since the previous step
-  bool has_frame = false;               ///< a landmark frame was taken at this step
+  double t = 0;                       ///< seconds since start
+  Eigen::Vector3d true_pose;          ///< in the map (= world) frame
+  Eigen::Vector3d odom_pose;          ///< integrated measured odometry (odom frame = start)
+  double ds = 0, dtheta = 0, dt = 0;  ///< measured increment since the previous step
+  bool has_frame = false;             ///< a landmark frame was taken at this step
   std::vector<Observation> observations;
-  std::vector<uint32_t> true_ids;       ///< truth id of each observation
+  std::vector<uint32_t> true_ids;  ///< truth id of each observation
 };
 
 class LoopSimulation {
@@ -101,18 +101,17 @@ bool loadWorldLandmarks(const std::string& path, const std::string& robot,
 
 /// Landmark / pose accuracy of an estimated map against ground truth.
 struct MapErrors {
-  double landmark_rmse = 0;  ///< RMS 3D error of matched landmarks (m)
-  size_t matched = 0;        ///< estimated landmarks matched to a true one
-  size_t unmatched = 0;      ///< estimated landmarks with no true one within max_dist
-  size_t duplicates = 0;     ///< true landmarks matched by more than one estimate
-  double mean_trace_cov = 0; ///< mean trace of the matched landmarks' covariance (m^2)
+  double landmark_rmse = 0;   ///< RMS 3D error of matched landmarks (m)
+  size_t matched = 0;         ///< estimated landmarks matched to a true one
+  size_t unmatched = 0;       ///< estimated landmarks with no true one within max_dist
+  size_t duplicates = 0;      ///< true landmarks matched by more than one estimate
+  double mean_trace_cov = 0;  ///< mean trace of the matched landmarks' covariance (m^2)
 };
 
 /// @brief Matches estimates to truth (by id when use_ids, else nearest of the same class
 /// within max_dist) and returns the errors.
 MapErrors compareMaps(const std::vector<MapLandmark>& estimate,
-                      const std::vector<MapLandmark>& truth, bool use_ids,
-                      double max_dist = 0.5);
+                      const std::vector<MapLandmark>& truth, bool use_ids, double max_dist = 0.5);
 
 }  // namespace slam
 }  // namespace coop_mapping

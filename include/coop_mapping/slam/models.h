@@ -79,8 +79,8 @@ Eigen::Vector3d observe(const Eigen::Vector3d& pose, const Eigen::Vector3d& land
 /// @brief Feature initialisation eq. A.24-A.25 (corrected for the sensor mount): landmark
 /// from pose and measurement z; optional Jacobians Gv = df/dx_v and Gz = df/dz.
 Eigen::Vector3d inverseObserve(const Eigen::Vector3d& pose, const Eigen::Vector3d& z,
-                               const Eigen::Vector3d& sensor_offset,
-                               Eigen::Matrix3d* Gv = nullptr, Eigen::Matrix3d* Gz = nullptr);
+                               const Eigen::Vector3d& sensor_offset, Eigen::Matrix3d* Gv = nullptr,
+                               Eigen::Matrix3d* Gz = nullptr);
 
 /// @brief Range/bearing/elevation of a point p given in the base frame as seen from the
 /// sensor origin s, with its covariance propagated from the point covariance (J C J^T).
