@@ -14,3 +14,15 @@ endif()
 set_target_properties(coop_sim_cli PROPERTIES OUTPUT_NAME coop_sim
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
 install(TARGETS coop_sim_cli RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+coop_gtest(test_strategy_sim
+  SOURCES test/unit/test_strategy_sim.cpp
+  LIBS coop_strategy_sim)
+if(TARGET test_strategy_sim)
+  target_compile_definitions(test_strategy_sim PRIVATE COOP_SIM_BIN="$<TARGET_FILE:coop_sim_cli>")
+  add_dependencies(test_strategy_sim coop_sim_cli)
+endif()
+
+coop_bench(strategy_sim
+  SOURCES bench/bench_strategy_sim.cpp
+  LIBS coop_strategy_sim)

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   app.add_option("--subareas", c.subareas, "number of sub-areas (5.4.2)");
   app.add_option("--resolution", c.resolution, "grid cell size (m)");
   app.add_option("--loss", c.event_loss, "probability that a strategy event is lost");
+  bool no_loc = false;
+  app.add_flag("--no-localizability", no_loc, "E^l neutral (prospect = navigation cost only)");
   app.add_option("--starts", c.starts, "auto|world|opposite");
   app.add_option("--seed", c.seed, "random seed");
   app.add_option("--png", png, "write a picture of the final partition and paths");
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     std::cerr << "coop_sim: " << e.what() << std::endl;
     return 1;
   }
+  c.localizability = !no_loc;
   c.masters = masters > 0 ? masters : (c.master_strategy == "single" ? 1 : 2);
   if (masters < 0) c.masters = masters;
   if (!speeds.empty()) {

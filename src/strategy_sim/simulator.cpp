@@ -248,6 +248,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
       sp.prospect.method = ex::SelectionMethod::BURGARD;
     }
     sp.prospect.localizability.visibility_range = cfg.feature_range;
+    sp.prospect.use_localizability = cfg.localizability;
     std::string e;
     auto strategy = ex::makeStrategy(sp, &e);
     if (!strategy) {
@@ -292,7 +293,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     for (int y = std::max(0, c.y - range_cells); y <= std::min(H - 1, c.y + range_cells); ++y)
       for (int x = std::max(0, c.x - range_cells); x <= std::min(W - 1, c.x + range_cells); ++x) {
         const int i = layout.index(x, y);
-        if (out->first_seen[i] == 0 && r.own->logOdds()[i] < 0.0f) out->first_seen[i] = static_cast<uint8_t>(m + 1);
+        if (out->first_seen[i] == 0 && r.own->logOdds()[i] != 0.0f) out->first_seen[i] = static_cast<uint8_t>(m + 1);
       }
   };
   auto coverage = [&]() {
@@ -300,7 +301,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     for (int i = 0; i < N; ++i) {
       if (!truth[i]) continue;
       for (const auto& r : masters)
-        if (r.own->logOdds()[i] < 0.0f) {
+        if (r.own->logOdds()[i] != 0.0f) {  // explored: no longer at the prior
           ++seen;
           break;
         }
@@ -404,7 +405,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         if (coordinated)
           for (const auto& o : masters)
             if (&o != &r && o.has_target)
-              in.reservations.push_back(ex::Reservation{o.name, o.target, cfg.sensor_range * 0.5});
+              in.reservations.push_back(ex::Reservation{o.name, o.target, cfg.sensor_range});  // eq. 4.4
         ex::PlanResult plan = r.planner->plan(*r.map, in);
         for (const auto& e : plan.decision.events) deliver(m, e);
         if (plan.region >= 0 && plan.path_cells.size() >= 2) {
@@ -437,6 +438,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
           r.next_time = t + 1e-3;
           r.state = State::PLAN;
         } else {
+          if (r.has_target) ++epoch;  // its reservation is released: the others may plan again
           r.has_target = false;
           r.state = State::WAIT;
           r.failed_epoch = epoch;
@@ -495,7 +497,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     for (int i = 0; i < N; ++i) {
       if (!truth[i]) continue;
       int c = 0;
-      for (const auto& r : masters) c += r.own->logOdds()[i] < 0.0f ? 1 : 0;
+      for (const auto& r : masters) c += r.own->logOdds()[i] != 0.0f ? 1 : 0;
       any += c > 0;
       multi += c > 1;
     }
@@ -620,6 +622,7 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   j["t_task_s"] = c.t_task;
   j["scan_time_s"] = c.scan_time;
   j["sensor_range_m"] = c.sensor_range;
+  j["localizability"] = c.localizability;
   j["exploration_time_s"] = r.exploration_time_s;
   j["slave_time_s"] = r.slave_time_s;
   j["total_time_s"] = r.total_time_s;

@@ -53,6 +53,8 @@ struct SimConfig {
   double scan_spacing_m = 0.5;      ///< laser scans while driving
   int subareas = 7;                 ///< n of 5.4.2
   double event_loss = 0.0;          ///< probability that a strategy event is lost
+  /// E^l of eq. 4.3 from the features found so far (false: E^l neutral, pure navigation cost)
+  bool localizability = true;
   /// "world": start poses of the world file; "opposite": master2 starts at the far end of the
   /// long axis (5.4.3: the dynamic strategy needs opposite starts); "auto": opposite for
   /// dynamic, world otherwise.

@@ -1,0 +1,205 @@
+// coop_sim (issue 11): partitions of the master strategies on a tiny corridor, determinism,
+// the analytic times of thesis 5.4 on a corridor with uniform steps, bad arguments.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "coop_mapping/strategy_sim/simulator.h"
+
+namespace ss = coop_mapping::strategy_sim;
+
+namespace {
+// A straight corridor: `length` x 2 m of free space inside a 0.2 m wall, 0.05 m cells.
+std::string makeCorridor(const std::string& tag, double length, double x1, double x2) {
+  const std::string dir = "/tmp/coop_strategy_sim_test_" + std::to_string(::getpid()) + "_" + tag;
+  std::system(("mkdir -p " + dir).c_str());
+  const double res = 0.05;
+  const int w = static_cast<int>(std::lround((length + 0.4) / res)), h = static_cast<int>(std::lround(2.4 / res));
+  cv::Mat img(h, w, CV_8U, cv::Scalar(0));
+  img(cv::Rect(4, 4, w - 8, h - 8)).setTo(254);
+  cv::imwrite(dir + "/corridor.pgm", img);
+  std::ofstream(dir + "/corridor.yaml") << "image: corridor.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n"
+                                           "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  std::ofstream(dir + "/corridor.world.yaml")
+      << "name: corridor_test\nmap: corridor.yaml\nwall_height: 2.5\nstarts:\n  master1: [" << x1
+      << ", 1.2, 0.0]\n  master2: [" << x2 << ", 1.2, 3.14159]\nlandmarks: []\n";
+  return dir + "/corridor.world.yaml";
+}
+
+ss::SimConfig corridorConfig(const std::string& world, const std::string& strategy) {
+  ss::SimConfig c;
+  c.world = world;
+  c.master_strategy = strategy;
+  c.masters = strategy == "single" ? 1 : 2;
+  c.starts = "world";
+  c.sensor_range = 4.0;
+  c.max_step_m = 2.0;
+  c.t_task = 5.0;
+  c.speeds = {0.5, 0.5};
+  c.subareas = 4;
+  return c;
+}
+
+ss::SimResult run(const ss::SimConfig& c) {
+  ss::SimResult r;
+  std::string err;
+  EXPECT_TRUE(ss::simulate(c, &r, &err)) << err;
+  return r;
+}
+
+double share(const ss::SimResult& r, int m) {
+  double n = 0, all = 0;
+  for (uint8_t v : r.first_seen)
+    if (v >= 1 && v <= 2) {
+      all += 1;
+      n += v == m + 1;
+    }
+  return all > 0 ? n / all : 0.0;
+}
+}  // namespace
+
+// Optimal split of a corridor explored from both ends at equal speed: the middle.
+TEST(StrategySim, DynamicSplitsCorridorInTheMiddle) {
+  const auto r = run(corridorConfig(makeCorridor("dyn", 30.0, 1.0, 29.4), "dynamic"));
+  EXPECT_GT(r.coverage, 0.95);
+  EXPECT_NEAR(share(r, 0), 0.5, 0.12);
+  EXPECT_LT(r.overlap_ratio, 0.35);
+  ASSERT_EQ(r.owned_areas.size(), 2u);
+  ASSERT_EQ(r.owned_areas[0].size(), 1u);
+  const double split = r.owned_areas[0][0][2];  // master1 owns [min_x, split]
+  EXPECT_NEAR(split, 15.2, 3.0);
+}
+
+// Both masters in the middle, facing out: each explores its own half (5.4.1).
+TEST(StrategySim, FrontierSplitsCorridorAtTheStart) {
+  auto c = corridorConfig(makeCorridor("fr", 30.0, 14.6, 15.8), "frontier");
+  const auto r = run(c);
+  EXPECT_GT(r.coverage, 0.95);
+  EXPECT_NEAR(share(r, 0), 0.5, 0.15);
+  EXPECT_LT(r.overlap_ratio, 0.4);
+}
+
+// Sub-areas with speeds 2:1 from the same end: the faster master explores more (5.4.2, Fig. 5.12c).
+TEST(StrategySim, SubareasGivesTheFasterMasterMore) {
+  auto c = corridorConfig(makeCorridor("sub", 30.0, 1.0, 2.2), "subareas");
+  c.speeds = {0.6, 0.3};
+  const auto r = run(c);
+  EXPECT_GT(r.coverage, 0.95);
+  EXPECT_GT(share(r, 0), share(r, 1));
+  ASSERT_EQ(r.robots.size(), 2u);
+  EXPECT_GT(r.robots[0].path_length_m, r.robots[1].path_length_m);
+}
+
+// One robot explores everything alone; the uncoordinated pair sees almost everything twice.
+TEST(StrategySim, SingleAndNearestBaseline) {
+  const std::string w = makeCorridor("one", 30.0, 1.0, 2.2);
+  const auto single = run(corridorConfig(w, "single"));
+  EXPECT_GT(single.coverage, 0.95);
+  EXPECT_DOUBLE_EQ(single.overlap_ratio, 0.0);
+  EXPECT_DOUBLE_EQ(share(single, 0), 1.0);
+  const auto nearest = run(corridorConfig(w, "nearest"));
+  EXPECT_GT(nearest.overlap_ratio, 0.7);
+  // from one end of a corridor there is one frontier: the uncoordinated pair is no faster
+  EXPECT_GT(nearest.exploration_time_s, 0.9 * single.exploration_time_s);
+}
+
+TEST(StrategySim, SameSeedSameJson) {
+  ss::SimConfig c;
+  c.world = "lab_20x20";
+  c.master_strategy = "subareas";
+  c.slaves = 3;
+  c.event_loss = 0.2;
+  c.seed = 7;
+  const auto a = run(c), b = run(c);
+  EXPECT_EQ(ss::toJson(a, c), ss::toJson(b, c));
+  EXPECT_GT(a.exploration_time_s, 0.0);
+}
+
+// Thesis 5.4.1 case 2 on a corridor with uniform steps of L = 2 m: a robot that has to get
+// within sensor range R of the far wall needs N = ceil((D - R) / L) steps and
+// time = t_step * N + t_task * (N + 1), t_step = L / v.
+TEST(StrategySim, AnalyticTimesMatchOnUniformCorridor) {
+  const double R = 4.0, L = 2.0, t_task = 5.0;
+  {
+    auto c = corridorConfig(makeCorridor("an1", 40.0, 1.0, 2.2), "single");
+    c.speeds = {0.5};
+    const auto r = run(c);
+    const double D = 40.2 - 1.0;
+    const int N = static_cast<int>(std::ceil((D - R) / L));
+    const double analytic = (L / 0.5) * N + t_task * (N + 1);
+    EXPECT_NEAR(r.robots[0].steps, N, 2);
+    EXPECT_NEAR(r.exploration_time_s, analytic, 0.12 * analytic);
+  }
+  {
+    // two masters from the middle, speeds 0.5 and 0.25: max{t_A N_A + ..., t_B N_B + ...}
+    auto c = corridorConfig(makeCorridor("an2", 40.0, 19.6, 20.8), "frontier");
+    c.speeds = {0.5, 0.25};
+    const auto r = run(c);
+    const int NA = static_cast<int>(std::ceil((19.6 - 0.2 - R) / L));
+    const int NB = static_cast<int>(std::ceil((40.2 - 20.8 - R) / L));
+    const double analytic = std::max((L / 0.5) * NA + t_task * (NA + 1), (L / 0.25) * NB + t_task * (NB + 1));
+    EXPECT_NEAR(r.exploration_time_s, analytic, 0.15 * analytic);
+  }
+}
+
+TEST(StrategySim, BadArgumentsGiveClearErrors) {
+  ss::SimConfig c;
+  c.master_strategy = "spiral";
+  EXPECT_NE(ss::validateConfig(c).find("unknown master strategy 'spiral'"), std::string::npos);
+  c.master_strategy = "frontier";
+  c.slave_strategy = "auction";
+  EXPECT_NE(ss::validateConfig(c).find("unknown slave strategy"), std::string::npos);
+  c.slave_strategy = "centralized";
+  c.masters = 3;
+  EXPECT_NE(ss::validateConfig(c).find("impossible team"), std::string::npos);
+  c.masters = 2;
+  c.slaves = 21;
+  EXPECT_NE(ss::validateConfig(c).find("impossible team"), std::string::npos);
+  c.slaves = 2;
+  c.master_strategy = "single";
+  EXPECT_NE(ss::validateConfig(c).find("single"), std::string::npos);
+  c.master_strategy = "dynamic";
+  c.speeds = {0.2, -1.0};
+  EXPECT_NE(ss::validateConfig(c).find("speeds"), std::string::npos);
+  c.speeds.clear();
+  EXPECT_EQ(ss::validateConfig(c), "");
+  c.world = "/nonexistent/world.yaml";
+  ss::SimResult r;
+  std::string err;
+  EXPECT_FALSE(ss::simulate(c, &r, &err));
+  EXPECT_NE(err.find("bad world"), std::string::npos);
+}
+
+// The CLI: exit code 1 and one line on stderr.
+TEST(StrategySim, CliRejectsBadArguments) {
+  const std::string bin = COOP_SIM_BIN;
+  const std::string err = "/tmp/coop_strategy_sim_cli_" + std::to_string(::getpid()) + ".err";
+  auto status = [&](const std::string& args) {
+    const int rc = std::system((bin + " " + args + " >/dev/null 2>" + err).c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  auto text = [&] {
+    std::ifstream f(err);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(status("--master-strategy zigzag"), 1);
+  EXPECT_NE(text().find("unknown master strategy"), std::string::npos);
+  EXPECT_EQ(status("--masters 2 --master-strategy single"), 1);
+  EXPECT_NE(text().find("impossible team"), std::string::npos);
+  EXPECT_EQ(status("--world no_such_world"), 1);
+  EXPECT_NE(text().find("bad world"), std::string::npos);
+  EXPECT_EQ(status("--speeds 0.2,abc"), 1);
+  EXPECT_NE(text().find("--speeds"), std::string::npos);
+  EXPECT_EQ(status("--world lab_20x20 --master-strategy dynamic --slaves 2"), 0);
+  std::remove(err.c_str());
+}
