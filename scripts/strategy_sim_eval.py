@@ -1,0 +1,282 @@
+#!/usr/bin/env python3
+"""Chapter-7 evaluation with coop_sim (issue 11): CSV + PNG plots + README in out/eval/.
+
+Fig. 7.1 (two masters, equal speed), Fig. 7.2 (speeds 1:1.5 and 1:2), the analytic times of
+thesis 5.4 beside the simulated ones, Fig. 7.3 (three slaves, centralized vs distributed),
+Fig. 7.4 (1..20 slaves, both strategies and their v1 variants), baselines nearest / utility.
+Usage: strategy_sim_eval.py --bin PATH/coop_sim --out out/eval [--jobs 2]
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+WORLDS = ["computer_center_60x20", "technologie_fabrik"]
+MASTER = ["frontier", "subareas", "dynamic"]
+BASE = ["nearest", "utility"]
+SLAVE = ["centralized", "distributed", "centralized_v1", "distributed_v1"]
+SLAVE_COUNTS = [1, 2, 3, 4, 6, 9, 12, 16, 20]
+V = 0.2  # m/s, Table 4.1
+
+
+def run(binary, args):
+    t0 = time.time()
+    p = subprocess.run([binary] + args, capture_output=True, text=True)
+    wall = time.time() - t0
+    if p.returncode != 0:
+        return {"error": p.stderr.strip(), "args": args}
+    j = json.loads(p.stdout)
+    j["wall_s"] = wall
+    j["args"] = args
+    return j
+
+
+def masters_of(j):
+    return [r for r in j["robots"] if r["role"] == "master"]
+
+
+def analytic(j, t_task):
+    """5.4.1 case 2: max{t_A N_A + t_task (N_A + 1), t_B N_B + t_task (N_B + 1)} with the
+    simulated N and the mean movement-step time t = navigation time / N of each robot
+    (5.4.2 and 5.4.3 reduce to the same expression with their own N_A, N_B)."""
+    vals = []
+    for r in masters_of(j):
+        n = r["steps"]
+        t = r["navigation_time_s"] / n if n else 0.0
+        vals.append(t * n + t_task * (n + 1))
+    return max(vals) if vals else 0.0
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--out", default="out/eval")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--t-task", type=float, default=10.0)
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    common = ["--t-task", str(a.t_task), "--seed", "1"]
+
+    jobs = []  # (key, args)
+    for w in WORLDS:
+        jobs.append((("single", w, "1:1"), ["--world", w, "--master-strategy", "single"] + common))
+        for s in MASTER + BASE:
+            jobs.append(((s, w, "1:1"), ["--world", w, "--master-strategy", s, "--speeds", f"{V},{V}"] + common))
+        for ratio, f in (("1:1.5", 1.5), ("1:2", 2.0)):
+            for s in MASTER + BASE:
+                jobs.append(((s, w, ratio), ["--world", w, "--master-strategy", s, "--speeds", f"{V * f},{V}"] + common))
+        for st in ("centralized", "distributed"):
+            for n in (1, 3):
+                jobs.append((("slaves", w, st, n), ["--world", w, "--masters", "1", "--master-strategy", "single",
+                                                     "--slaves", str(n), "--slave-strategy", st] + common))
+    for st in SLAVE:
+        for n in SLAVE_COUNTS:
+            jobs.append((("sweep", WORLDS[1], st, n), ["--world", WORLDS[1], "--masters", "1", "--master-strategy",
+                                                        "single", "--slaves", str(n), "--slave-strategy", st] + common))
+    # pictures of the partitions (Figs. 5.10-5.16 analogues)
+    for s in MASTER + BASE:
+        jobs.append((("png", s), ["--world", WORLDS[0], "--master-strategy", s, "--slaves", "3",
+                                   "--png", os.path.join(a.out, f"partition_{s}.png")] + common))
+
+    t0 = time.time()
+    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        results = dict(zip([k for k, _ in jobs], ex.map(lambda kv: run(a.bin, kv[1]), jobs)))
+    errors = [(k, r["error"]) for k, r in results.items() if "error" in r]
+    for k, e in errors:
+        print(f"eval: run {k} failed: {e}", file=sys.stderr)
+
+    # ---------------------------------------------------------------- master CSV
+    rows = []
+    for k, r in results.items():
+        if k[0] in ("slaves", "sweep", "png") or "error" in r:
+            continue
+        ms = masters_of(r)
+        rows.append({
+            "world": k[1], "strategy": k[0], "speeds": k[2],
+            "exploration_time_s": round(r["exploration_time_s"], 1),
+            "analytic_time_s": round(analytic(r, a.t_task), 1),
+            "coverage": round(r["coverage"], 3), "overlap_ratio": round(r["overlap_ratio"], 3),
+            "steps": "/".join(str(m["steps"]) for m in ms),
+            "path_length_m": "/".join(str(round(m["path_length_m"])) for m in ms),
+            "navigation_time_s": "/".join(str(round(m["navigation_time_s"])) for m in ms),
+            "idle_time_s": "/".join(str(round(m["idle_time_s"])) for m in ms),
+            "wall_s": round(r["wall_s"], 2)})
+    with open(os.path.join(a.out, "masters.csv"), "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        wr.writeheader()
+        wr.writerows(rows)
+
+    def explo(s, w, sp="1:1"):
+        r = results.get((s, w, sp))
+        return r["exploration_time_s"] if r and "error" not in r else float("nan")
+
+    # non-cooperative time of 5.4.2: max{t_A, t_B} * N_total (N_total = one robot's steps)
+    noncoop = {}
+    for w in WORLDS:
+        r = results.get(("single", w, "1:1"))
+        if r and "error" not in r:
+            m = masters_of(r)[0]
+            t = m["navigation_time_s"] / max(1, m["steps"])
+            noncoop[w] = t * m["steps"] + a.t_task * (m["steps"] + 1)
+
+    # ---------------------------------------------------------------- slave CSV
+    srows = []
+    for k, r in results.items():
+        if k[0] not in ("slaves", "sweep") or "error" in r:
+            continue
+        srows.append({"world": k[1], "slave_strategy": k[2], "slaves": k[3], "tasks": r["tasks"],
+                      "slave_time_s": round(r["slave_time_s"], 1),
+                      "slave_path_m": round(sum(x["path_length_m"] for x in r["robots"] if x["role"] == "slave"))})
+    srows.sort(key=lambda x: (x["world"], x["slave_strategy"], x["slaves"]))
+    with open(os.path.join(a.out, "slaves.csv"), "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=list(srows[0].keys()))
+        wr.writeheader()
+        wr.writerows(srows)
+
+    def stime(kind, w, st, n):
+        r = results.get((kind, w, st, n))
+        return r["slave_time_s"] if r and "error" not in r else float("nan")
+
+    # ---------------------------------------------------------------- plots
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        for fig, sp_list, name in (("7.1", ["1:1"], "fig7_1_masters_equal_speed.png"),
+                                   ("7.2", ["1:1.5", "1:2"], "fig7_2_masters_different_speed.png")):
+            plt.figure(figsize=(9, 4))
+            labels = ["single"] + MASTER + BASE
+            width = 0.8 / (len(WORLDS) * len(sp_list))
+            i = 0
+            for w in WORLDS:
+                for sp in sp_list:
+                    ys = [explo("single", w) if s == "single" else explo(s, w, sp) for s in labels]
+                    plt.bar([x + i * width for x in range(len(labels))], ys, width, label=f"{w} {sp}")
+                    i += 1
+            plt.xticks([x + 0.4 - width / 2 for x in range(len(labels))], labels)
+            plt.ylabel("exploration time (s)")
+            plt.title(f"Fig. {fig} analogue: master strategies")
+            plt.legend(fontsize=7)
+            plt.tight_layout()
+            plt.savefig(os.path.join(a.out, name))
+            plt.close()
+        plt.figure(figsize=(6, 4))
+        for i, w in enumerate(WORLDS):
+            ys = [stime("slaves", w, st, 3) for st in ("centralized", "distributed")]
+            plt.bar([x + i * 0.4 for x in range(2)], ys, 0.4, label=w)
+        plt.xticks([0.2, 1.2], ["centralized", "distributed"])
+        plt.ylabel("slave time (s), 3 slaves")
+        plt.title("Fig. 7.3 analogue")
+        plt.legend(fontsize=7)
+        plt.tight_layout()
+        plt.savefig(os.path.join(a.out, "fig7_3_slaves_three.png"))
+        plt.close()
+        plt.figure(figsize=(7, 4))
+        for st in SLAVE:
+            plt.plot(SLAVE_COUNTS, [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS], marker="o", label=st)
+        plt.xlabel("slaves")
+        plt.ylabel("slave time (s)")
+        plt.title(f"Fig. 7.4 analogue ({WORLDS[1]})")
+        plt.legend()
+        plt.tight_layout()
+        plt.savefig(os.path.join(a.out, "fig7_4_slaves_sweep.png"))
+        plt.close()
+        plots = True
+    except ImportError:
+        print("eval: python3-matplotlib missing, no plots", file=sys.stderr)
+        plots = False
+
+    # ---------------------------------------------------------------- targets
+    w0 = WORLDS[0]
+    best = min(MASTER, key=lambda s: explo(s, w0))
+    best_t = explo(best, w0)
+    ratio_single = best_t / explo("single", w0)
+    ratio_nearest = best_t / explo("nearest", w0)
+    overlap_best = results[(best, w0, "1:1")]["overlap_ratio"]
+    three = stime("slaves", w0, "distributed", 3) / stime("slaves", w0, "distributed", 1)
+    wall_2m = results[("subareas", w0, "1:1")]["wall_s"]
+
+    def sat(st):
+        ys = [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS]
+        lo = min(ys)
+        for n, y in zip(SLAVE_COUNTS, ys):
+            if y <= 1.05 * lo:
+                return n
+        return SLAVE_COUNTS[-1]
+
+    targets = [
+        (f"two masters ({best}) / one master, {w0}", ratio_single, 0.5),
+        (f"two masters ({best}) / uncoordinated nearest pair, {w0}", ratio_nearest, 0.75),
+        (f"overlap_ratio of the coordinated pair ({best})", overlap_best, 0.3),
+        ("three distributed slaves / one slave, same task list", three, 0.4),
+        ("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0),
+    ]
+    lines = []
+    for name, v, lim in targets:
+        lines.append(f"| {name} | {v:.3f} | <= {lim} | {'met' if v <= lim else 'NOT met'} |")
+        print(f"target: {name}: {v:.3f} (<= {lim}: {'met' if v <= lim else 'NOT met'})")
+
+    # ---------------------------------------------------------------- README
+    def row_md(r):
+        return "| " + " | ".join(str(r[k]) for k in r) + " |"
+    md = ["# Strategy evaluation (coop_sim, thesis 7.1)", "",
+          f"Generated by scripts/strategy_sim_eval.py in {time.time() - t0:.0f} s ({len(jobs)} runs, "
+          f"t_task = {a.t_task} s, speed {V} m/s, sensor range 8 m, grid 0.2 m, seed 1).", "",
+          "## Targets (issue 11)", "", "| ratio | value | target | |", "|---|---|---|---|"] + lines + [
+          "", "## Master strategies (Fig. 7.1 / 7.2 analogues; masters.csv)", "",
+          "analytic_time_s = max{t_A N_A + t_task (N_A + 1), t_B N_B + t_task (N_B + 1)} with the simulated N and "
+          "mean step time per robot (5.4.1 case 2; 5.4.2/5.4.3 reduce to it with their own N). "
+          "Non-cooperative time of 5.4.2 (max{t_A,t_B} N_total + t_task (N_total + 1), one robot's N_total): " +
+          ", ".join(f"{w}: {v:.0f} s" for w, v in noncoop.items()) + ".", "",
+          "| " + " | ".join(rows[0].keys()) + " |", "|" + "---|" * len(rows[0])]
+    md += [row_md(r) for r in sorted(rows, key=lambda r: (r["world"], r["speeds"], r["strategy"]))]
+    md += ["", "## Slaves (Fig. 7.3 / 7.4 analogues; slaves.csv)", "",
+           "| " + " | ".join(srows[0].keys()) + " |", "|" + "---|" * len(srows[0])]
+    md += [row_md(r) for r in srows]
+    md += ["", "Saturation (first slave count within 5 % of the best time, " + WORLDS[1] + "): " +
+           ", ".join(f"{st}: {sat(st)}" for st in SLAVE) + " (thesis: 9 and 6 slaves in its two buildings).", ""]
+    # what matches the thesis
+    claims = []
+    for w in WORLDS:
+        half = all(explo(s, w) <= 0.5 * explo("single", w) for s in MASTER)
+        claims.append(f"- {w}: every two-master strategy <= half of one robot (7.1.1): {'yes' if half else 'no'} "
+                      f"(single {explo('single', w):.0f} s; " +
+                      ", ".join(f"{s} {explo(s, w):.0f} s" for s in MASTER) + ").")
+        eq_best = min(MASTER, key=lambda s: explo(s, w))
+        claims.append(f"- {w}: best at equal speed: {eq_best} (thesis: dynamic).")
+        for sp in ("1:1.5", "1:2"):
+            b = min(MASTER, key=lambda s: explo(s, w, sp))
+            claims.append(f"- {w}: best at speeds {sp}: {b} (thesis: sub-areas).")
+        c3, d3 = stime("slaves", w, "centralized", 3), stime("slaves", w, "distributed", 3)
+        claims.append(f"- {w}: three slaves distributed {d3:.0f} s vs centralized {c3:.0f} s "
+                      f"(ratio {d3 / c3:.2f}; thesis: distributed close to centralized).")
+    for st in ("centralized", "distributed"):
+        v1 = [stime("sweep", WORLDS[1], st + "_v1", n) for n in SLAVE_COUNTS]
+        v0 = [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS]
+        worse = sum(1 for x, y in zip(v1, v0) if x > y)
+        claims.append(f"- {st}_v1 slower than {st} in {worse} of {len(SLAVE_COUNTS)} team sizes (thesis: the weak "
+                      f"coordination is the worst).")
+    md += ["## Against the thesis", ""] + claims + [
+        "", "Notes: the simulator uses the exploration library's strategies unchanged; the frontier / sub-areas / dynamic "
+        "results therefore include its prospect function with E^l from the features found so far, which sends robots "
+        "back towards known features (longer paths than the nearest-frontier baseline). The baselines are not part of "
+        "the thesis. Slaves start after the exploration with the masters' task lists (one task per door / "
+        "extinguisher found, 1 m in front of it), scan 30 s per task.", ""]
+    if plots:
+        md += ["Plots: fig7_1_masters_equal_speed.png, fig7_2_masters_different_speed.png, fig7_3_slaves_three.png, "
+               "fig7_4_slaves_sweep.png; partitions: partition_<strategy>.png.", ""]
+    if errors:
+        md += ["Failed runs: " + "; ".join(f"{k}: {e}" for k, e in errors), ""]
+    with open(os.path.join(a.out, "README.md"), "w") as f:
+        f.write("\n".join(md))
+    print(f"eval: wrote {a.out}/README.md, masters.csv, slaves.csv ({time.time() - t0:.0f} s)")
+    return 1 if errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
