@@ -126,9 +126,11 @@ def main():
 
     # ---------------------------------------------------------------- slave CSV
     srows = []
+    seen = set()
     for k, r in results.items():
-        if k[0] not in ("slaves", "sweep") or "error" in r:
+        if k[0] not in ("slaves", "sweep") or "error" in r or k[1:] in seen:
             continue
+        seen.add(k[1:])
         srows.append({"world": k[1], "slave_strategy": k[2], "slaves": k[3], "tasks": r["tasks"],
                       "slave_time_s": round(r["slave_time_s"], 1),
                       "slave_path_m": round(sum(x["path_length_m"] for x in r["robots"] if x["role"] == "slave"))})
