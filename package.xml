@@ -45,6 +45,8 @@
   <depend>urdfdom</depend>
   <depend>yaml-cpp</depend>
 
+  <exec_depend>rviz</exec_depend>
+
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 
