@@ -29,8 +29,14 @@ TEST(SimTwoRobots, SeeEachOther) {
     s = x;
     ++ns;
   });
-  // The first scans may come before the other robot's pose arrived: wait for a few.
+  // The first scans may come before the other robot's pose arrived (at 10x sim time the
+  // ground-truth subscriptions connect after many scans): wait until both centre beams
+  // return something nearer than the corridor, then check the geometry exactly.
+  auto centre_near = [&](const sensor_msgs::LaserScan::ConstPtr& x) {
+    return x && !x->ranges.empty() && x->ranges[x->ranges.size() / 2] < 5.0f;
+  };
   ASSERT_TRUE(waitFor([&] { return nm >= 5 && ns >= 5; }, 60.0));
+  waitFor([&] { return centre_near(m) && centre_near(s); }, 30.0);
   // master1: laser at x = 3.30 facing +x; slave1's body (URDF box, base x -0.30..0.40)
   // turned to face -x spans x 4.60..5.30: the centre beam returns 1.30 m. Same for slave1
   // looking at master1 (laser at 4.70, master1's front at 3.40). Without the other robot
