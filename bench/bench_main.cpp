@@ -30,6 +30,10 @@ double unitScale(const std::string& name, bool* ok) {
   if (endsWith(name, "_us")) return 1e6;
   if (endsWith(name, "_ns")) return 1e9;
   if (endsWith(name, "_s")) return 1.0;
+  // Keys like "distance_transform_ms_1000x1000": the unit is a token inside the name.
+  if (name.find("_ms_") != std::string::npos) return 1e3;
+  if (name.find("_us_") != std::string::npos) return 1e6;
+  if (name.find("_ns_") != std::string::npos) return 1e9;
   *ok = false;
   return 1.0;
 }
