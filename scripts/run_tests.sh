@@ -34,5 +34,8 @@ if [ $make_rc -ne 0 ] && [ $rc -eq 0 ]; then
   rc=1
 fi
 echo "$passed passed, $failed failed"
-[ $rc -eq 0 ] || echo "test: failures above (full log: $log)" >&2
+if [ $rc -ne 0 ]; then
+  python3 "$COOP_ROOT/scripts/print_failures.py" "$COOP_BUILD/test_results" || true
+  echo "test: failures above (full log: $log)" >&2
+fi
 exit $rc

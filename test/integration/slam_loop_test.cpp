@@ -213,7 +213,11 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
   const bool got_map = fx.waitFor(
       [&] {
         if (++ticks % 20 == 0) fx.publishClock(t_end + ros::Duration(0.05 * ticks / 20));
-        return fx.have_map && fx.last_map.header.stamp >= t_end;
+        // In localization mode the map is the master's and never changes, so the node does
+        // not republish it (the 1 Hz timer only publishes a dirty map): the latched copy
+        // taken at the start is the final one. (Waiting for a fresh stamp raced with the
+        // timer and failed under load.)
+        return fx.have_map && (mode == "localization" || fx.last_map.header.stamp >= t_end);
       },
       30.0);
   ASSERT_TRUE(got_map) << "no feature_map after the run (last stamp "
