@@ -1,6 +1,6 @@
 #include "coop_mapping/common/robot_model.h"
 
-#include <urdf_parser/urdf_parser.h>
+#include "coop_mapping/common/urdf_util.h"
 
 #include <fstream>
 #include <set>
@@ -9,14 +9,6 @@
 namespace coop_mapping {
 namespace {
 
-Eigen::Isometry3d toEigen(const urdf::Pose& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  return t;
-}
 
 std::string jointTypeName(int type) {
   switch (type) {
@@ -33,17 +25,8 @@ std::string jointTypeName(int type) {
 }  // namespace
 
 std::optional<RobotModel> RobotModel::fromXml(const std::string& xml, std::string* error) {
-  urdf::ModelInterfaceSharedPtr model;
-  try {
-    model = urdf::parseURDF(xml);
-  } catch (const std::exception& e) {
-    if (error) *error = std::string("URDF parse error: ") + e.what();
-    return std::nullopt;
-  }
-  if (!model) {
-    if (error) *error = "URDF parse error (see urdfdom message above)";
-    return std::nullopt;
-  }
+  const urdf::ModelInterfaceSharedPtr model = parseUrdfXml(xml, error);
+  if (!model) return std::nullopt;
   RobotModel out;
   out.name_ = model->getName();
   if (!model->getRoot()) {
@@ -60,7 +43,7 @@ std::optional<RobotModel> RobotModel::fromXml(const std::string& xml, std::strin
     jt.parent = j->parent_link_name;
     jt.child = j->child_link_name;
     jt.type = jointTypeName(j->type);
-    jt.transform = toEigen(j->parent_to_joint_origin_transform);
+    jt.transform = urdfPoseToEigen(j->parent_to_joint_origin_transform);
     jt.axis = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
     out.parent_joint_of_[jt.child] = out.joints_.size();
     out.joints_.push_back(jt);

@@ -1,6 +1,6 @@
 #include "coop_mapping/sim/robot_shape.h"
 
-#include <urdf_parser/urdf_parser.h>
+#include "coop_mapping/common/urdf_util.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,14 +13,6 @@ namespace coop_mapping {
 namespace sim {
 
 namespace {
-Eigen::Isometry3d toEigen(const urdf::Pose& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  return t;
-}
 
 Material materialFor(const std::string& name) {
   if (name == "beacon") return Material::BEACON;
@@ -34,17 +26,8 @@ Material materialFor(const std::string& name) {
 std::optional<RobotShape> RobotShape::fromUrdf(const std::string& xml, std::string* error) {
   const auto model = RobotModel::fromXml(xml, error);
   if (!model) return std::nullopt;
-  urdf::ModelInterfaceSharedPtr urdf_model;
-  try {
-    urdf_model = urdf::parseURDF(xml);
-  } catch (const std::exception& e) {
-    if (error) *error = std::string("URDF parse error: ") + e.what();
-    return std::nullopt;
-  }
-  if (!urdf_model) {
-    if (error) *error = "URDF parse error";
-    return std::nullopt;
-  }
+  const urdf::ModelInterfaceSharedPtr urdf_model = parseUrdfXml(xml, error);
+  if (!urdf_model) return std::nullopt;
   RobotShape shape;
   shape.name = model->name();
   for (const auto& kv : urdf_model->links_) {
@@ -55,12 +38,12 @@ std::optional<RobotShape> RobotShape::fromUrdf(const std::string& xml, std::stri
         link->collision->geometry->type == urdf::Geometry::CYLINDER) {
       const auto* c = static_cast<const urdf::Cylinder*>(link->collision->geometry.get());
       shape.collision_radius = c->radius;
-      const Eigen::Isometry3d t = *mount * toEigen(link->collision->origin);
+      const Eigen::Isometry3d t = *mount * urdfPoseToEigen(link->collision->origin);
       shape.collision_offset = t.translation().head<2>();
     }
     for (const auto& vis : link->visual_array) {
       if (!vis || !vis->geometry) continue;
-      const Eigen::Isometry3d t = *mount * toEigen(vis->origin);
+      const Eigen::Isometry3d t = *mount * urdfPoseToEigen(vis->origin);
       Primitive p;
       p.centre = t.translation().head<2>();
       const Eigen::Vector3d xa = t.linear().col(0);

@@ -548,6 +548,23 @@ World World::fromGrid(const FloorPlan& plan, double wall_height) {
   return w;
 }
 
+namespace {
+// Parses a YAML file whose top level must be a map; one clear message on failure.
+bool loadYamlMap(const std::string& path, YAML::Node* out, std::string* error) {
+  try {
+    *out = YAML::LoadFile(path);
+  } catch (const std::exception& e) {
+    if (error) *error = path + ": YAML error: " + e.what();
+    return false;
+  }
+  if (!out->IsMap()) {
+    if (error) *error = path + ": expected a YAML map";
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
 std::optional<World> World::load(const std::string& path_or_name, std::string* error) {
   std::string path = path_or_name;
   if (path.find('/') == std::string::npos && !fileExists(path)) {
@@ -566,16 +583,7 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
     return std::nullopt;
   }
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const std::exception& e) {
-    if (error) *error = path + ": YAML error: " + e.what();
-    return std::nullopt;
-  }
-  if (!root.IsMap()) {
-    if (error) *error = path + ": expected a YAML map";
-    return std::nullopt;
-  }
+  if (!loadYamlMap(path, &root, error)) return std::nullopt;
   World w;
   w.path_ = path;
   w.name_ = baseName(path);
@@ -599,16 +607,7 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
       return std::nullopt;
     }
     YAML::Node map_root;
-    try {
-      map_root = YAML::LoadFile(map_path);
-    } catch (const std::exception& e) {
-      if (error) *error = map_path + ": YAML error: " + e.what();
-      return std::nullopt;
-    }
-    if (!map_root.IsMap()) {
-      if (error) *error = map_path + ": expected a YAML map";
-      return std::nullopt;
-    }
+    if (!loadYamlMap(map_path, &map_root, error)) return std::nullopt;
     if (!loadFloorPlan(map_path, map_root, &w.plan_, &image_path, error)) return std::nullopt;
     if (root["name"]) w.name_ = root["name"].as<std::string>();
     if (!readDouble(c, root, "wall_height", "wall_height", &w.wall_height_, false)) {

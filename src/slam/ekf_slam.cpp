@@ -203,6 +203,34 @@ double EkfSlam::mahalanobis2(size_t index, const Observation& obs,
   return nu.dot(llt.solve(nu));
 }
 
+bool EkfSlam::innovationOf(const Eigen::Vector3d& landmark, const Observation& obs,
+                           Eigen::Matrix3d* Hv, Eigen::Matrix3d* Hf, Eigen::Vector3d* nu) {
+  const Eigen::Vector3d zhat = observe(x_.head<3>(), landmark, obs.sensor_offset, Hv, Hf);
+  if (!zhat.allFinite() || !Hv->allFinite() || !Hf->allFinite()) {
+    ++health_.innovation_not_pd;
+    health_.last_error = "update: degenerate observation geometry (landmark above the sensor)";
+    return false;
+  }
+  *nu = obs.z - zhat;
+  (*nu)(1) = wrapAngle((*nu)(1));
+  return true;
+}
+
+EkfSlam::Factor EkfSlam::factorInnovation(Eigen::Matrix3d* S, Eigen::LLT<Eigen::Matrix3d>* llt) {
+  *S = 0.5 * (*S + S->transpose());
+  llt->compute(*S);
+  if (llt->info() == Eigen::Success && S->allFinite()) return Factor::kOk;
+  ++health_.innovation_not_pd;
+  health_.last_error = "update: innovation covariance S not positive definite";
+  // Recovery: a non-PSD P is the usual cause; repair it and let the caller retry once (the
+  // caller clears retrying_ after the retry).
+  if (!retrying_ && !checkCovariance(true)) {
+    retrying_ = true;
+    return Factor::kRetry;
+  }
+  return Factor::kFail;
+}
+
 // ---------------------------------------------------------------------------------------
 // Joint 3D update (A.15-A.23) with the sparse Jacobian of A.17.
 // ---------------------------------------------------------------------------------------
@@ -210,16 +238,9 @@ bool EkfSlam::update(size_t index, const Observation& obs, double* d2) {
   if (config_.mode != Mode::kSlam) return updateLocalization(index, obs, d2);
   ++health_.updates;
   const size_t li = offsetOf(index);
-  const Eigen::Vector3d pose = x_.head<3>();
   Eigen::Matrix3d Hv, Hf;
-  const Eigen::Vector3d zhat = observe(pose, x_.segment<3>(li), obs.sensor_offset, &Hv, &Hf);
-  if (!zhat.allFinite() || !Hv.allFinite() || !Hf.allFinite()) {
-    ++health_.innovation_not_pd;
-    health_.last_error = "update: degenerate observation geometry (landmark above the sensor)";
-    return false;
-  }
-  Eigen::Vector3d nu = obs.z - zhat;
-  nu(1) = wrapAngle(nu(1));
+  Eigen::Vector3d nu;
+  if (!innovationOf(x_.segment<3>(li), obs, &Hv, &Hf, &nu)) return false;
 
   // P H^T (dim x 3) = P(:, v) Hv^T + P(:, f) Hf^T, read from the lower triangle.
   auto P = P_.topLeftCorner(dim_, dim_);
@@ -233,19 +254,15 @@ bool EkfSlam::update(size_t index, const Observation& obs, double* d2) {
 
   // S = H P H^T + R (A.16/A.18)
   Eigen::Matrix3d S = Hv * PHt.topRows<3>() + Hf * PHt.middleRows<3>(li) + noiseOf(obs);
-  S = 0.5 * (S + S.transpose());
-  Eigen::LLT<Eigen::Matrix3d> llt(S);
-  if (llt.info() != Eigen::Success || !S.allFinite()) {
-    ++health_.innovation_not_pd;
-    health_.last_error = "update: innovation covariance S not positive definite";
-    // Recovery: a non-PSD P is the usual cause; repair it and retry once.
-    if (!retrying_ && !checkCovariance(true)) {
-      retrying_ = true;
+  Eigen::LLT<Eigen::Matrix3d> llt;
+  switch (factorInnovation(&S, &llt)) {
+    case Factor::kOk: break;
+    case Factor::kRetry: {
       const bool ok = update(index, obs, d2);
       retrying_ = false;
       return ok;
     }
-    return false;
+    case Factor::kFail: return false;
   }
   if (d2) *d2 = nu.dot(llt.solve(nu));
 
@@ -271,32 +288,22 @@ bool EkfSlam::update(size_t index, const Observation& obs, double* d2) {
 bool EkfSlam::updateLocalization(size_t index, const Observation& obs, double* d2) {
   ++health_.updates;
   const MapLandmark& lm = known_[index];
-  const Eigen::Vector3d pose = x_.head<3>();
   Eigen::Matrix3d Hv, Hf;
-  const Eigen::Vector3d zhat = observe(pose, lm.position, obs.sensor_offset, &Hv, &Hf);
-  if (!zhat.allFinite() || !Hv.allFinite() || !Hf.allFinite()) {
-    ++health_.innovation_not_pd;
-    health_.last_error = "update: degenerate observation geometry (landmark above the sensor)";
-    return false;
-  }
-  Eigen::Vector3d nu = obs.z - zhat;
-  nu(1) = wrapAngle(nu(1));
+  Eigen::Vector3d nu;
+  if (!innovationOf(lm.position, obs, &Hv, &Hf, &nu)) return false;
   const Eigen::Matrix3d Pvv = poseCovariance();
   // The map landmark's own uncertainty enters as extra measurement noise (it is not estimated).
   const Eigen::Matrix3d Reff = noiseOf(obs) + Hf * lm.covariance * Hf.transpose();
   Eigen::Matrix3d S = Hv * Pvv * Hv.transpose() + Reff;
-  S = 0.5 * (S + S.transpose());
-  Eigen::LLT<Eigen::Matrix3d> llt(S);
-  if (llt.info() != Eigen::Success || !S.allFinite()) {
-    ++health_.innovation_not_pd;
-    health_.last_error = "update: innovation covariance S not positive definite";
-    if (!retrying_ && !checkCovariance(true)) {
-      retrying_ = true;
+  Eigen::LLT<Eigen::Matrix3d> llt;
+  switch (factorInnovation(&S, &llt)) {
+    case Factor::kOk: break;
+    case Factor::kRetry: {
       const bool ok = updateLocalization(index, obs, d2);
       retrying_ = false;
       return ok;
     }
-    return false;
+    case Factor::kFail: return false;
   }
   if (d2) *d2 = nu.dot(llt.solve(nu));
   const Eigen::Matrix3d K = (llt.solve(Hv * Pvv)).transpose();  // Pvv Hv^T S^-1

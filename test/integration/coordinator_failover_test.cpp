@@ -15,6 +15,8 @@
 
 namespace p = coop_mapping::protocol;
 
+#include "coop_test/ros_wait.h"
+
 namespace {
 std::string selfDir() {
   char buf[4096];
@@ -53,13 +55,9 @@ class RobotProcess {
   pid_t pid_ = -1;
 };
 
-bool waitFor(const std::function<bool()>& pred, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (pred()) return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return pred();
+template <typename Pred>
+bool waitFor(Pred pred, double seconds) {
+  return coop_test::waitForAsync(pred, seconds);
 }
 
 struct Received {

@@ -13,14 +13,12 @@
 using coop_mapping::CoordinatorClient;
 namespace p = coop_mapping::protocol;
 
+#include "coop_test/ros_wait.h"
+
 namespace {
-bool waitFor(const std::function<bool()>& pred, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (pred()) return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return pred();
+template <typename Pred>
+bool waitFor(Pred pred, double seconds) {
+  return coop_test::waitForAsync(pred, seconds);
 }
 
 coop_mapping::ScanResult makeScan(size_t points) {

@@ -19,6 +19,8 @@
 
 using namespace coop_mapping;
 
+#include "coop_test/ros_wait.h"
+
 namespace {
 
 Eigen::Isometry3d pose(double x, double y, double z, double yaw) {
@@ -63,13 +65,7 @@ ScanResult toMsg(const fusion::Scan& s) {
 
 template <class Pred>
 bool waitFor(Pred pred, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.05).sleep();
-  }
-  return pred();
+  return coop_test::waitFor(pred, seconds, 0.05);
 }
 
 }  // namespace

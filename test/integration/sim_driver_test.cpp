@@ -16,6 +16,8 @@
 
 #include "coop_mapping/sim/world.h"
 
+#include "coop_test/ros_wait.h"
+
 namespace {
 
 template <class M>
@@ -31,15 +33,7 @@ struct Latest {
   }
 };
 
-bool waitFor(const std::function<bool()>& cond, double wall_seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (cond()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return cond();
-}
+using coop_test::waitFor;
 
 void spinSim(double sim_seconds) {
   const ros::Time end = ros::Time::now() + ros::Duration(sim_seconds);

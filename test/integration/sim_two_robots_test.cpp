@@ -5,16 +5,10 @@
 
 #include <cmath>
 
+#include "coop_test/ros_wait.h"
+
 namespace {
-bool waitFor(const std::function<bool()>& cond, double wall_seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (cond()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return cond();
-}
+using coop_test::waitFor;
 }  // namespace
 
 TEST(SimTwoRobots, SeeEachOther) {

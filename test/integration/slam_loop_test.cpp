@@ -30,6 +30,8 @@ using coop_mapping::FeatureMap;
 using coop_mapping::LandmarkObservation;
 using coop_mapping::LandmarkObservationArray;
 
+#include "coop_test/ros_wait.h"
+
 namespace {
 
 struct Fixture {
@@ -64,13 +66,7 @@ struct Fixture {
   // Spins until pred() or the wall-clock timeout.
   template <typename P>
   bool waitFor(P pred, double timeout) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      if (pred()) return true;
-      ros::WallDuration(0.0005).sleep();
-    }
-    return pred();
+    return coop_test::waitFor(pred, timeout, 0.0005);
   }
 
   void publishClock(const ros::Time& t) {

@@ -9,19 +9,12 @@
 
 #include "coop_mapping/sim/renderer.h"
 
+#include "coop_test/sim_plans.h"
+
 using namespace coop_mapping::sim;
 
 namespace {
-FloorPlan box20() {
-  FloorPlan p;
-  p.resolution = 0.05;
-  p.width = 400;
-  p.height = 200;
-  p.solid = cv::Mat::ones(p.height, p.width, CV_8U);
-  p.solid(cv::Rect(4, 4, 392, 192)).setTo(0);  // free x in [0.2, 19.8], y in [0.2, 9.8]
-  p.known = cv::Mat::ones(p.height, p.width, CV_8U);
-  return p;
-}
+using coop_test::box20;
 
 // Optical frame at (x, y, z) looking along world +x (x_o = -y, y_o = -z, z_o = +x).
 Eigen::Isometry3d cameraLookingX(double x, double y, double z) {

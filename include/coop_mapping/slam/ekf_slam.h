@@ -15,6 +15,7 @@
 // repaired (eigenvalue clipping of the symmetric P), never silently ignored.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -187,6 +188,14 @@ class EkfSlam {
   void ensureCapacity(size_t dim);
   void rebuildIdIndex();
   bool updateLocalization(size_t index, const Observation& obs, double* d2);
+  /// Shared by both updates: predicted observation of `landmark`, Jacobians and innovation
+  /// (bearing wrapped); false (counted in health) for a degenerate geometry.
+  bool innovationOf(const Eigen::Vector3d& landmark, const Observation& obs, Eigen::Matrix3d* Hv,
+                    Eigen::Matrix3d* Hf, Eigen::Vector3d* nu);
+  enum class Factor { kOk, kRetry, kFail };
+  /// Symmetrises S and factors it; on failure counts it, repairs P once (kRetry: call the
+  /// update again) or gives up (kFail).
+  Factor factorInnovation(Eigen::Matrix3d* S, Eigen::LLT<Eigen::Matrix3d>* llt);
   void repairCovariance();
   void countMisses(const std::vector<bool>& matched_this_frame,
                    const std::vector<Eigen::Vector3d>& offsets, BatchResult* out);
