@@ -18,6 +18,7 @@ reflection_margin: 0.25
 # Stage 3: feature detection
 frame_search: 6.0                # px beyond the region border searched for frame lines
 frame_min_coverage: 0.6
+frame_outer_min_step: 4.0        # grey levels: the frame's outer edge against the wall
 cylinder_min_score: 0.7
 # Stage 4: classification (Fig. 6.15b)
 epipolar_tolerance: 3.0          # px

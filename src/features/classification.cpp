@@ -47,6 +47,10 @@ std::vector<Correspondence> matchHypotheses(const std::vector<Hypothesis>& left,
       if (!clippedY(l) && !clippedY(r)) dy = std::fabs(l.region.centroid.y - r.region.centroid.y);
       if (!l.clipped_top && !r.clipped_top) dy = std::min(dy, std::fabs(l.y0() - r.y0()));
       if (!l.clipped_bottom && !r.clipped_bottom) dy = std::min(dy, std::fabs(l.y1() - r.y1()));
+      // A door within ~2.3 m fills the image height: the image cuts it at the top and the
+      // bottom in both views (the same rows); the centroid row is the remaining evidence.
+      if (dy > 1e8 && l.clipped_top && r.clipped_top && l.clipped_bottom && r.clipped_bottom)
+        dy = std::fabs(l.region.centroid.y - r.region.centroid.y);
       if (dy > cfg.epipolar_tolerance) continue;
       double dl, dr, d;
       if (borderDisparity(l, r, &dl, &dr)) {
@@ -155,16 +159,27 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
     // and the frame's outer edge beside at least two of them (one side of a door seen at a
     // grazing angle hides its frame behind the recess; a light frame on a light wall may
     // show a weak outer edge).
-    int sides = 0, outer = 0;
-    bool lines = true;
-    for (const auto& sf : {std::make_pair(l.clipped_left, &l.left), std::make_pair(l.clipped_right, &l.right),
-                           std::make_pair(l.clipped_top, &l.top)}) {
-      if (sf.first) continue;
-      ++sides;
-      lines = lines && sf.second->found;
-      outer += sf.second->found && sf.second->outer;
-    }
-    if (!lines || outer < std::min(2, sides)) return Rejection::NO_FRAME;
+    // Deviation (recall on the simulated set): the frame is counted in the image that shows
+    // more of it, and one outer edge suffices. The item shading of a door seen obliquely
+    // makes its light frame as bright as the wall, so its outer edge vanishes on the sides
+    // (measured: 2 of 3 outer edges failed on most doors beyond 35 deg); the inner border
+    // lines (left, right, top) stay mandatory in both images.
+    auto frame = [](const Hypothesis& h, int* sides, int* outer) {
+      bool lines = true;
+      *sides = *outer = 0;
+      for (const auto& sf : {std::make_pair(h.clipped_left, &h.left), std::make_pair(h.clipped_right, &h.right),
+                             std::make_pair(h.clipped_top, &h.top)}) {
+        if (sf.first) continue;
+        ++*sides;
+        lines = lines && sf.second->found;
+        *outer += sf.second->found && sf.second->outer;
+      }
+      return lines;
+    };
+    int sides_l, outer_l, sides_r, outer_r;
+    const bool lines = frame(l, &sides_l, &outer_l) && frame(r, &sides_r, &outer_r);
+    const int outer = std::max(outer_l, outer_r);
+    if (!lines || outer < std::min(1, std::min(sides_l, sides_r))) return Rejection::NO_FRAME;
   }
   if (prior.needs_knob && !(l.has_knob || r.has_knob)) return Rejection::NO_KNOB;
   if (prior.needs_cylinder && std::max(l.cylinder_score, r.cylinder_score) < cfg.cylinder_min_score)

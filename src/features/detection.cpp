@@ -45,6 +45,56 @@ int edgeCount(const cv::Mat& edges, bool vertical, int c) {
   return count;
 }
 
+/// Outer frame edge (6.4.2 stage 3, "frame lines"): the door frame is a strip of another
+/// colour between the leaf and the wall, so its outer edge is a step parallel to the leaf
+/// border `pos(t)`, 3..search px beyond it. Deviation from the first implementation (Canny
+/// with the leaf's thresholds): a light frame on a light wall is a step of ~30 grey levels by
+/// day and ~7-10 at night with sigma-6 noise, which Canny at 40/120 misses on most doors
+/// (recall 0.31). The step is measured on the grey image as the mean centred difference
+/// across the line; it must keep its sign along the whole line (>= min_coverage of 8
+/// segments with at least 0.35 of the mean step), so a partial edge does not count.
+/// Returns the offset (px) of the strongest such step, or -1.
+template <typename PosFn>
+double outerEdge(const cv::Mat& gray, bool vertical, PosFn pos, int t_lo, int t_hi, int out_dir,
+                 int search, double min_step, double min_coverage, double* step_out) {
+  const int n = t_hi - t_lo + 1;
+  const int extent = vertical ? gray.cols : gray.rows;
+  if (n < 8) return -1;
+  constexpr int kSeg = 8;
+  double best_k = -1, best_step = 0;
+  for (int k = 3; k <= search; ++k) {
+    double seg[kSeg] = {0};
+    int seg_n[kSeg] = {0};
+    double sum = 0;
+    int count = 0;
+    for (int t = t_lo; t <= t_hi; ++t) {
+      const int c = static_cast<int>(std::lround(pos(t) + out_dir * k));
+      if (c - 1 < 0 || c + 1 >= extent) continue;
+      const int a = c + out_dir, b = c - out_dir;
+      const double d = vertical ? double(gray.at<uint8_t>(t, a)) - gray.at<uint8_t>(t, b)
+                                : double(gray.at<uint8_t>(a, t)) - gray.at<uint8_t>(b, t);
+      const int sidx = std::min(kSeg - 1, (t - t_lo) * kSeg / n);
+      seg[sidx] += d;
+      ++seg_n[sidx];
+      sum += d;
+      ++count;
+    }
+    if (count < n / 2) continue;
+    const double mean = sum / count;
+    if (std::fabs(mean) < min_step) continue;
+    int good = 0;
+    for (int q = 0; q < kSeg; ++q)
+      good += seg_n[q] > 0 && seg[q] / seg_n[q] * mean > 0 && std::fabs(seg[q] / seg_n[q]) >= 0.35 * std::fabs(mean);
+    if (good < min_coverage * kSeg) continue;
+    if (std::fabs(mean) > best_step) {
+      best_step = std::fabs(mean);
+      best_k = k;
+    }
+  }
+  if (step_out) *step_out = best_step;
+  return best_k;
+}
+
 /// Frame lines next to one border of the region (6.4.2 stage 3): the inner line is the
 /// edge within 2 px of the region border (the leaf border, placed to subpixel precision);
 /// the outer line a parallel edge further out (the frame's outer edge against the wall).
@@ -90,20 +140,13 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   }
   line.position = pos.size() < static_cast<size_t>(n) / 3 + 1 ? best + 0.5 * out_dir : median(pos);
   line.found = true;
-  // Outer line: the strongest parallel edge at least 2 px beyond the inner one.
-  int ob = -1, ob_count = 0;
-  for (int k = 2; k <= search; ++k) {
-    const int c = best + out_dir * k;
-    if (c < lo_c || c > hi_c) break;
-    const int count = edgeCount(edges, vertical, c - (lo_c - 1));
-    if (count > ob_count) {
-      ob_count = count;
-      ob = c;
-    }
-  }
-  if (ob >= 0 && static_cast<double>(ob_count) / n >= cfg.frame_min_coverage) {
+  // Outer line: the frame's outer edge, a parallel step further out (on the grey image).
+  const double p0 = line.position;
+  const double k = outerEdge(pre.gray, vertical, [p0](int) { return p0; }, len_lo, len_hi, out_dir,
+                             search, cfg.frame_outer_min_step, cfg.frame_min_coverage, nullptr);
+  if (k > 0) {
     line.outer = true;
-    line.outer_position = ob;
+    line.outer_position = p0 + out_dir * k;
   }
   return line;
 }
@@ -188,15 +231,12 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
   line.ref = 0;
   line.position = a;
   line.slope = sl;
-  double best = 0;
-  for (int k = 2; k <= search; ++k) {
-    const double c = coverage(out_dir * k);
-    if (c > best) {
-      best = c;
-      line.outer_position = a + out_dir * k;
-    }
+  const double k = outerEdge(pre.gray, false, [a, sl](int x) { return a + sl * x; }, x_lo, x_hi, out_dir,
+                             search, cfg.frame_outer_min_step, cfg.frame_min_coverage, nullptr);
+  if (k > 0) {
+    line.outer = true;
+    line.outer_position = a + out_dir * k;
   }
-  line.outer = best >= cfg.frame_min_coverage;
   return line;
 }
 

@@ -196,6 +196,35 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       if (!g.eligible || g.matched) continue;
       ++out->classes[g.cls].false_negatives;
       ++out->all.false_negatives;
+      Miss m;
+      m.pair = i;
+      m.world = w.name();
+      m.cls = g.cls;
+      m.range = g.t->centre_camera.norm();
+      m.night = opt.night;
+      const sim::Landmark& lm = w.landmarks()[static_cast<size_t>(g.t->landmark_id)];
+      const Eigen::Vector3d to_cam = pose.translation() - lm.centre();
+      m.view_angle = std::acos(std::max(-1.0, std::min(1.0, (std::cos(lm.yaw) * to_cam.x() + std::sin(lm.yaw) * to_cam.y()) /
+                                                                  std::max(1e-9, to_cam.head<2>().norm()))));
+      m.visible = g.t->visible_fraction;
+      for (const sim::LandmarkTruth& r : R.landmarks)
+        if (r.landmark_id == g.t->landmark_id) m.visible = std::min(m.visible, r.visible_fraction);
+      m.reason = "no_region";
+      double best = 0.3;
+      for (const RejectedFeature& rf : res.rejected) {
+        const double v = iou(rf.bbox, g.t->bbox);
+        if (v > best) {
+          best = v;
+          m.reason = rejectionName(rf.reason);
+          m.width = rf.width;
+          m.height = rf.height;
+        }
+      }
+      if (m.reason == "no_region") {
+        for (const Hypothesis& h : res.left_hypotheses)
+          if (iou(h.region.bbox, g.t->bbox) > 0.05) m.reason = "region_bbox_mismatch";
+      }
+      out->misses.push_back(m);
     }
   }
   out->ms_per_pair = out->pairs > 0 ? total_ms / out->pairs : 0;

@@ -1,6 +1,7 @@
 // features_eval: generates the evaluation set (thesis 7.2) with the simulated stereo pair
 // over the built-in worlds and prints per-class precision/recall and 3D errors.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <opencv2/core/utility.hpp>
@@ -13,12 +14,14 @@ int main(int argc, char** argv) {
   CLI::App app{"stereo feature extraction evaluation (thesis 7.2)"};
   EvaluationConfig cfg;
   std::string segmentation = "region_growing";
+  bool verbose = false;
   app.add_option("--pairs", cfg.pairs, "stereo pairs (>= 200 for the issue's figures)");
   app.add_option("--seed", cfg.seed, "seed of poses, lighting, occluders and noise");
   app.add_option("--worlds", cfg.worlds, "world names or files (default: all built-in)");
   app.add_option("--segmentation", segmentation, "region_growing | mean_shift");
   app.add_option("--night-fraction", cfg.night_fraction);
   app.add_option("--output-dir", cfg.output_dir, "also write the pairs (PNG) and their truth (YAML)");
+  app.add_flag("--verbose", verbose, "list every missed feature with the reason");
   CLI11_PARSE(app, argc, argv);
   if (segmentation != "region_growing" && segmentation != "mean_shift") {
     std::cerr << "features_eval: --segmentation must be region_growing or mean_shift\n";
@@ -44,5 +47,12 @@ int main(int argc, char** argv) {
   std::printf("door corners: %zu, median 3D error %.3f m; at 4.5-5.5 m: %zu, median %.3f m\n",
               r.corner_errors.size(), median(r.corner_errors), r.corner_errors_5m.size(),
               median(r.corner_errors_5m));
+  if (verbose) {
+    std::printf("missed: pair world class range_m view_deg visible night reason [w h]\n");
+    for (const Miss& m : r.misses)
+      std::printf("  %4d %-16s %-12s %5.2f %5.1f %4.2f %d %s %.2f %.2f\n", m.pair, m.world.c_str(),
+                  m.cls.c_str(), m.range, m.view_angle * 180 / M_PI, m.visible, m.night ? 1 : 0,
+                  m.reason.c_str(), m.width, m.height);
+  }
   return 0;
 }

@@ -54,6 +54,7 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("reflection_margin", c->reflection_margin, c->reflection_margin);
   pnh.param("frame_search", c->frame_search, c->frame_search);
   pnh.param("frame_min_coverage", c->frame_min_coverage, c->frame_min_coverage);
+  pnh.param("frame_outer_min_step", c->frame_outer_min_step, c->frame_outer_min_step);
   pnh.param("cylinder_min_score", c->cylinder_min_score, c->cylinder_min_score);
   pnh.param("epipolar_tolerance", c->epipolar_tolerance, c->epipolar_tolerance);
   pnh.param("min_pixel_ratio", c->min_pixel_ratio, c->min_pixel_ratio);

@@ -108,6 +108,46 @@ TEST(FeaturesPipeline, CorrespondenceAlongEpipolarLines) {
   EXPECT_EQ(res.rejected[0].reason, Rejection::NO_CORRESPONDENCE);
 }
 
+TEST(FeaturesPipeline, DoorSizedBlueRectangleWithoutFrameIsRejected) {
+  // Fig. 6.13b: a door has a frame. The same blue leaf flush in the wall, without a frame,
+  // passes the size test but has no outer frame edge on any side in either image.
+  for (double frame : {0.08, 0.0}) {
+    sy::Scene s = wallScene(5.0);
+    sy::Door d = doorAt(5.0, 0.3);
+    d.frame = frame;
+    s.doors.push_back(d);
+    cv::Mat l, r;
+    sy::render(s, camera(), kPose, &l, &r);
+    const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
+    if (frame > 0) {
+      ASSERT_EQ(res.features.size(), 1u);
+      EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
+    } else {
+      EXPECT_TRUE(res.features.empty());
+      ASSERT_EQ(res.rejected.size(), 1u);
+      EXPECT_EQ(res.rejected[0].reason, Rejection::NO_FRAME);
+      EXPECT_NEAR(res.rejected[0].width, 1.0, 0.1);
+    }
+  }
+}
+
+TEST(FeaturesPipeline, CloseDoorCutAtTopAndBottomIsMatched) {
+  // Close up (here 1.7 m: rows cover +-0.82 m around the camera height of 1.1 m) the image
+  // cuts a door at the top and the bottom in both views; the correspondence then rests on
+  // the centroid rows (no usable border row).
+  sy::Scene s = wallScene(1.7);
+  s.doors.push_back(doorAt(1.7, 0.0));
+  cv::Mat l, r;
+  sy::render(s, camera(), kPose, &l, &r);
+  const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
+  ASSERT_EQ(res.left_hypotheses.size(), 1u);
+  ASSERT_TRUE(res.left_hypotheses[0].clipped_top && res.left_hypotheses[0].clipped_bottom);
+  ASSERT_EQ(res.features.size(), 1u) << (res.rejected.empty() ? "" : rejectionName(res.rejected[0].reason));
+  EXPECT_NEAR(res.features[0].point.z(), 1.692, 0.03);
+  EXPECT_NEAR(res.features[0].width, 1.0, 0.05);
+  EXPECT_GE(res.features[0].visible_fraction, 0.75);
+}
+
 TEST(FeaturesPipeline, ThreeQuartersVisibleRule) {
   StereoFeatureExtractor ex;
   // Door cut by the left image border, which sees the wall up to y = 319.5 * 4.992 / 500 =

@@ -40,6 +40,18 @@ struct ClassScore {
   }
 };
 
+/// An eligible ground-truth feature the extractor missed, with what became of it.
+struct Miss {
+  int pair = -1;
+  std::string world, cls;
+  double range = 0;        ///< m, face centre
+  double view_angle = 0;   ///< rad between the face normal and the line of sight
+  double visible = 0;      ///< min visible fraction of both images
+  bool night = false;
+  std::string reason;      ///< rejection reason, "no_correspondence", or "no_region"
+  double width = 0, height = 0;  ///< measured size when rejected for it
+};
+
 struct EvaluationResult {
   int pairs = 0;
   std::map<std::string, ClassScore> classes;  ///< "door", "extinguisher"
@@ -47,6 +59,7 @@ struct EvaluationResult {
   std::vector<double> corner_errors;          ///< door corners, m
   std::vector<double> corner_errors_5m;       ///< door corners 4.5-5.5 m away
   double ms_per_pair = 0;                     ///< extractor time (wall clock)
+  std::vector<Miss> misses;                   ///< false negatives, for diagnosis
 };
 
 /// @brief Generates the set and scores `extractor` on it; false + error when no world loads.

@@ -56,6 +56,7 @@ struct FeatureConfig {
   // Stage 3: feature detection.
   double frame_search = 6;        ///< px searched beyond the region border for frame lines
   double frame_min_coverage = 0.6;  ///< edge pixels along a frame line / line length
+  double frame_outer_min_step = 4;  ///< grey-level step of the frame's outer edge (light frame on a light wall)
   double cylinder_min_score = 0.7;  ///< fraction of rows with the median width (+-20%)
   // Stage 4: classification.
   double epipolar_tolerance = 3;  ///< max row difference of matched centroids (px)
