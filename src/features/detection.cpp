@@ -53,12 +53,12 @@ int edgeCount(const cv::Mat& edges, bool vertical, int c) {
 /// (recall 0.31). The step is measured on the grey image as the mean centred difference
 /// across the line; it must keep its sign along the whole line (>= min_coverage of 8
 /// segments with at least 0.35 of the mean step), so a partial edge does not count.
-/// Returns the offset (px) of the strongest such step, or -1.
-template <typename PosFn>
-double outerEdge(const cv::Mat& gray, bool vertical, PosFn pos, int t_lo, int t_hi, int out_dir,
-                 int search, double min_step, double min_coverage, double* step_out) {
+/// `value(row, col)` is the image; returns the offset (px) of the strongest step, or -1.
+template <typename PosFn, typename ValueFn>
+double outerEdgeIn(ValueFn value, int cols, int rows, bool vertical, PosFn pos, int t_lo, int t_hi,
+                   int out_dir, int search, double min_step, double min_coverage) {
   const int n = t_hi - t_lo + 1;
-  const int extent = vertical ? gray.cols : gray.rows;
+  const int extent = vertical ? cols : rows;
   if (n < 8) return -1;
   constexpr int kSeg = 8;
   double best_k = -1, best_step = 0;
@@ -71,8 +71,7 @@ double outerEdge(const cv::Mat& gray, bool vertical, PosFn pos, int t_lo, int t_
       const int c = static_cast<int>(std::lround(pos(t) + out_dir * k));
       if (c - 1 < 0 || c + 1 >= extent) continue;
       const int a = c + out_dir, b = c - out_dir;
-      const double d = vertical ? double(gray.at<uint8_t>(t, a)) - gray.at<uint8_t>(t, b)
-                                : double(gray.at<uint8_t>(a, t)) - gray.at<uint8_t>(b, t);
+      const double d = vertical ? value(t, a) - value(t, b) : value(a, t) - value(b, t);
       const int sidx = std::min(kSeg - 1, (t - t_lo) * kSeg / n);
       seg[sidx] += d;
       ++seg_n[sidx];
@@ -91,8 +90,25 @@ double outerEdge(const cv::Mat& gray, bool vertical, PosFn pos, int t_lo, int t_
       best_k = k;
     }
   }
-  if (step_out) *step_out = best_step;
   return best_k;
+}
+
+/// The outer edge on the grey image, else on the warm-cold chroma R - B (a neutral frame
+/// on a warm wall of the same brightness, as in the simulator's doors seen at 50 deg).
+template <typename PosFn>
+double outerEdge(const Preprocessed& pre, bool vertical, PosFn pos, int t_lo, int t_hi, int out_dir,
+                 int search, double min_step, double min_coverage) {
+  const cv::Mat& g = pre.gray;
+  const double k = outerEdgeIn([&g](int y, int x) { return double(g.at<uint8_t>(y, x)); }, g.cols, g.rows,
+                               vertical, pos, t_lo, t_hi, out_dir, search, min_step, min_coverage);
+  if (k > 0) return k;
+  const cv::Mat& bgr = pre.bgr;
+  return outerEdgeIn(
+      [&bgr](int y, int x) {
+        const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
+        return double(p[2]) - p[0];
+      },
+      g.cols, g.rows, vertical, pos, t_lo, t_hi, out_dir, search, min_step, min_coverage);
 }
 
 /// Frame lines next to one border of the region (6.4.2 stage 3): the inner line is the
@@ -142,8 +158,8 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   line.found = true;
   // Outer line: the frame's outer edge, a parallel step further out (on the grey image).
   const double p0 = line.position;
-  const double k = outerEdge(pre.gray, vertical, [p0](int) { return p0; }, len_lo, len_hi, out_dir,
-                             search, cfg.frame_outer_min_step, cfg.frame_min_coverage, nullptr);
+  const double k = outerEdge(pre, vertical, [p0](int) { return p0; }, len_lo, len_hi, out_dir, search,
+                             cfg.frame_outer_min_step, cfg.frame_min_coverage);
   if (k > 0) {
     line.outer = true;
     line.outer_position = p0 + out_dir * k;
@@ -231,8 +247,8 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
   line.ref = 0;
   line.position = a;
   line.slope = sl;
-  const double k = outerEdge(pre.gray, false, [a, sl](int x) { return a + sl * x; }, x_lo, x_hi, out_dir,
-                             search, cfg.frame_outer_min_step, cfg.frame_min_coverage, nullptr);
+  const double k = outerEdge(pre, false, [a, sl](int x) { return a + sl * x; }, x_lo, x_hi, out_dir, search,
+                             cfg.frame_outer_min_step, cfg.frame_min_coverage);
   if (k > 0) {
     line.outer = true;
     line.outer_position = a + out_dir * k;
