@@ -29,8 +29,13 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
   if (started_) {
     for (auto it = claims_.begin(); it != claims_.end();)
       it = done_by_.count(it->first) ? std::next(it) : claims_.erase(it);
+    for (auto it = floor_.begin(); it != floor_.end();)
+      it = done_by_.count(it->first) ? std::next(it) : floor_.erase(it);
     my_claim_order_.clear();
+    my_handovers_.clear();
   }
+  predicted_.clear();
+  handover_enabled_ = false;
   tasks_ = tasks;
   live_.clear();
   team_.clear();
@@ -56,8 +61,11 @@ bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<Al
   for (const auto& t : tasks_)
     if (!done_by_.count(t.id)) open.push_back(t);
   const Assignment a = allocate(s, open, team, params_.alloc);
-  for (size_t i = 0; i < team.size(); ++i)
+  for (size_t i = 0; i < team.size(); ++i) {
+    predicted_[team[i].name] = a.lists[i];
     if (team[i].name == self_) claim(a.lists[i], 0, now);
+  }
+  handover_enabled_ = params_.idle_handover;
   return true;
 }
 
@@ -93,7 +101,8 @@ void Negotiator::broadcast(AllocationMessage::Type type, const std::vector<uint3
 }
 
 void Negotiator::sendTo(const std::string& peer, AllocationMessage::Type type,
-                        const std::vector<uint32_t>& ids, uint32_t epoch) {
+                        const std::vector<uint32_t>& ids, uint32_t epoch,
+                        const std::string& assignee) {
   AllocationMessage m;
   m.type = type;
   m.from = self_;
@@ -102,6 +111,7 @@ void Negotiator::sendTo(const std::string& peer, AllocationMessage::Type type,
   m.epoch = epoch;
   m.position = self_position_;
   m.task_ids = ids;
+  m.assignee = assignee;
   outbox_.push_back(Pending{m, -std::numeric_limits<double>::infinity()});
 }
 
@@ -118,6 +128,11 @@ void Negotiator::peerUp(const std::string& peer, double now) {
   for (const auto& kv : done_by_)
     if (kv.second == self_) done.push_back(kv.first);
   if (!done.empty()) sendTo(peer, AllocationMessage::Type::DONE, done, 0);
+  for (const Handover& h : my_handovers_) {
+    const auto f = floor_.find(h.task);
+    sendTo(peer, AllocationMessage::Type::HANDOVER, {h.task}, f != floor_.end() ? f->second : 0,
+           h.to);
+  }
   last_heard_ = now;
 }
 
@@ -134,10 +149,19 @@ void Negotiator::receive(const AllocationMessage& m, double now) {
   // RESERVE / DONE: idempotent, always acknowledged (the ack may have been the lost part).
   if (std::isfinite(m.position.x) && std::isfinite(m.position.y)) positions_[m.from] = m.position;
   for (uint32_t id : m.task_ids) {
-    if (m.type == AllocationMessage::Type::RESERVE)
+    if (m.type == AllocationMessage::Type::RESERVE) {
       claims_[id].insert(Claim{m.epoch, m.from});
-    else if (!done_by_.count(id))
+    } else if (m.type == AllocationMessage::Type::HANDOVER) {
+      if (m.assignee.empty()) continue;
+      uint32_t& f = floor_[id];
+      f = std::max(f, m.epoch);
+      claims_[id].insert(Claim{m.epoch, m.assignee});
+      if (m.assignee == self_ &&
+          std::find(my_claim_order_.begin(), my_claim_order_.end(), id) == my_claim_order_.end())
+        my_claim_order_.push_back(id);
+    } else if (!done_by_.count(id)) {
       done_by_[id] = m.from;
+    }
   }
   AllocationMessage ack;
   ack.type = AllocationMessage::Type::ACK;
@@ -220,6 +244,81 @@ void Negotiator::peerDown(const std::string& peer, double now) {
     if (team[i].name == self_) claim(a.lists[i], epoch, now);
 }
 
+const AllocTask* Negotiator::task(uint32_t id) const {
+  for (const auto& t : tasks_)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+
+bool Negotiator::peerIdle(const std::string& peer) const {
+  // Idle: it owns no open task, and every task predicted for it at epoch 0 is done or owned
+  // by someone (an unowned predicted task may be one whose RESERVE has not arrived yet).
+  for (const auto& t : tasks_) {
+    if (isDone(t.id)) continue;
+    const auto o = owner(t.id);
+    if (o && *o == peer) return false;
+  }
+  const auto p = predicted_.find(peer);
+  if (p != predicted_.end())
+    for (uint32_t id : p->second)
+      if (!isDone(id) && !owner(id)) return false;
+  return true;
+}
+
+std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>& busy_with,
+                                                   double now) {
+  if (!started_ || !handover_enabled_ || !settled()) return std::nullopt;
+  // Open tasks per live slave; this slave must have the most (ties: smallest name), so that
+  // one slave at a time gives work to an idle peer.
+  std::map<std::string, size_t> load;
+  for (const std::string& s : live_) load[s] = 0;
+  for (const auto& t : tasks_) {
+    if (isDone(t.id)) continue;
+    const auto o = owner(t.id);
+    if (o && load.count(*o)) ++load[*o];
+  }
+  for (const auto& kv : load)
+    if (kv.second > load[self_] || (kv.second == load[self_] && kv.first < self_))
+      return std::nullopt;
+  std::vector<AllocTask> candidates;
+  for (uint32_t id : openTasks())
+    if (!busy_with || id != *busy_with)
+      if (const AllocTask* t = task(id)) candidates.push_back(*t);
+  if (candidates.empty()) return std::nullopt;
+  const AllocTask* busy = busy_with ? task(*busy_with) : nullptr;
+  const Point2 work_place = busy ? busy->place : self_position_;
+  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const double to_work = busy ? cost(self_position_, busy->place) : 0.0;
+  for (const std::string& peer : live_) {
+    if (peer == self_ || !positions_.count(peer) || !peerIdle(peer)) continue;
+    AllocSlave idle;
+    idle.name = peer;
+    idle.position = positions_.at(peer);
+    std::vector<AllocSlave> others;
+    for (const AllocSlave& s : liveTeam())
+      if (s.name != peer) others.push_back(s);
+    const std::vector<Point2> targets = busy ? std::vector<Point2>{busy->place}
+                                             : std::vector<Point2>{};
+    const auto id = assignIdleSlave(idle, candidates, others, targets, params_.alloc);
+    if (!id) continue;
+    const AllocTask* t = task(*id);
+    // Worth it only if the idle peer gets there about as soon as this slave would after its
+    // current place (travel costs in metres; the slack stands for the scan there).
+    if (!(cost(idle.position, t->place) <=
+          to_work + cost(work_place, t->place) + params_.handover_slack))
+      continue;
+    const uint32_t epoch = nextEpoch({*id});
+    floor_[*id] = epoch;
+    claims_[*id].insert(Claim{epoch, peer});
+    my_handovers_.push_back(Handover{*id, peer});
+    for (const std::string& p : live_)
+      if (p != self_) sendTo(p, AllocationMessage::Type::HANDOVER, {*id}, epoch, peer);
+    last_heard_ = now;
+    return Handover{*id, peer};
+  }
+  return std::nullopt;
+}
+
 uint32_t Negotiator::nextEpoch(const std::vector<uint32_t>& ids) const {
   uint32_t e = 0;
   for (uint32_t id : ids) {
@@ -235,8 +334,10 @@ std::optional<std::string> Negotiator::owner(uint32_t id) const {
   if (d != done_by_.end()) return d->second;
   auto it = claims_.find(id);
   if (it == claims_.end()) return std::nullopt;
+  const auto f = floor_.find(id);
+  const uint32_t floor = f != floor_.end() ? f->second : 0;
   for (const Claim& c : it->second)  // ordered by (epoch, name)
-    if (live_.count(c.slave)) return c.slave;
+    if (c.epoch >= floor && live_.count(c.slave)) return c.slave;
   return std::nullopt;
 }
 

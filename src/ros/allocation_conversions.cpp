@@ -29,9 +29,14 @@ Position toPosition(const a::AllocationMessage& m, protocol::PositionId* id) {
   for (uint32_t tid : m.task_ids) {
     Task t;
     t.id = tid;
-    t.assigned_slave = m.from;
     t.epoch = m.epoch;
-    t.state = m.type == a::AllocationMessage::Type::DONE ? Task::STATE_DONE : Task::STATE_RESERVED;
+    if (m.type == a::AllocationMessage::Type::HANDOVER) {
+      t.assigned_slave = m.assignee;
+      t.state = Task::STATE_ASSIGNED;
+    } else {
+      t.assigned_slave = m.from;
+      t.state = m.type == a::AllocationMessage::Type::DONE ? Task::STATE_DONE : Task::STATE_RESERVED;
+    }
     p.tasks.push_back(t);
   }
   return p;
@@ -60,16 +65,25 @@ std::optional<a::AllocationMessage> fromPosition(const std::string& source,
     return std::nullopt;
   }
   const uint8_t state = p.tasks.front().state;
-  if (state != Task::STATE_RESERVED && state != Task::STATE_DONE) {
+  if (state != Task::STATE_RESERVED && state != Task::STATE_DONE && state != Task::STATE_ASSIGNED) {
     if (error) *error = "reservation with task state " + std::to_string(state);
     return std::nullopt;
   }
-  m.type = state == Task::STATE_DONE ? a::AllocationMessage::Type::DONE
-                                     : a::AllocationMessage::Type::RESERVE;
+  m.type = state == Task::STATE_DONE       ? a::AllocationMessage::Type::DONE
+           : state == Task::STATE_ASSIGNED ? a::AllocationMessage::Type::HANDOVER
+                                           : a::AllocationMessage::Type::RESERVE;
   m.epoch = p.tasks.front().epoch;
+  if (m.type == a::AllocationMessage::Type::HANDOVER) {
+    m.assignee = p.tasks.front().assigned_slave;
+    if (m.assignee.empty()) {
+      if (error) *error = "handover without an assignee";
+      return std::nullopt;
+    }
+  }
   for (const Task& t : p.tasks) {
-    if (t.state != state || t.epoch != m.epoch) {
-      if (error) *error = "reservation mixes task states or epochs";
+    if (t.state != state || t.epoch != m.epoch ||
+        (m.type == a::AllocationMessage::Type::HANDOVER && t.assigned_slave != m.assignee)) {
+      if (error) *error = "reservation mixes task states, epochs or assignees";
       return std::nullopt;
     }
     m.task_ids.push_back(t.id);

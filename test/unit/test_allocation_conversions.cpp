@@ -11,13 +11,14 @@ namespace a = coop_mapping::allocation;
 
 TEST(AllocationConversions, ReserveDoneAckRoundTrip) {
   for (auto type : {a::AllocationMessage::Type::RESERVE, a::AllocationMessage::Type::DONE,
-                    a::AllocationMessage::Type::ACK}) {
+                    a::AllocationMessage::Type::ACK, a::AllocationMessage::Type::HANDOVER}) {
     a::AllocationMessage m;
     m.type = type;
     m.from = "slave2";
     m.to = "slave1";
     m.seq = 77;
-    m.epoch = type == a::AllocationMessage::Type::RESERVE ? 3 : 0;
+    m.epoch = type == a::AllocationMessage::Type::RESERVE || type == a::AllocationMessage::Type::HANDOVER ? 3 : 0;
+    if (type == a::AllocationMessage::Type::HANDOVER) m.assignee = "slave3";
     m.position = {1.5, -2.0};
     if (type != a::AllocationMessage::Type::ACK) m.task_ids = {4, 9};
     protocol::PositionId id;
@@ -34,6 +35,7 @@ TEST(AllocationConversions, ReserveDoneAckRoundTrip) {
     EXPECT_DOUBLE_EQ(back->position.x, 1.5);
     EXPECT_EQ(back->from, "slave2");
     EXPECT_EQ(back->to, "slave1");
+    EXPECT_EQ(back->assignee, m.assignee);
   }
 }
 
@@ -52,6 +54,19 @@ TEST(AllocationConversions, MalformedReservationsAreRejected) {
   t.state = Task::STATE_DONE;
   p.tasks.push_back(t);
   EXPECT_FALSE(fromPosition("s2", "s1", protocol::PositionId::SLAVE_DESTINATION, p, &err));
+  EXPECT_NE(err.find("mixes"), std::string::npos);
+  // A handover must name its assignee, the same one for every task.
+  Position h;
+  Task ht;
+  ht.id = 3;
+  ht.state = Task::STATE_ASSIGNED;
+  h.tasks.push_back(ht);
+  EXPECT_FALSE(fromPosition("s2", "s1", protocol::PositionId::SLAVE_DESTINATION, h, &err));
+  EXPECT_NE(err.find("assignee"), std::string::npos);
+  h.tasks[0].assigned_slave = "s1";
+  ht.assigned_slave = "s3";
+  h.tasks.push_back(ht);
+  EXPECT_FALSE(fromPosition("s2", "s1", protocol::PositionId::SLAVE_DESTINATION, h, &err));
   EXPECT_NE(err.find("mixes"), std::string::npos);
   EXPECT_FALSE(fromPosition("s2", "s1", protocol::PositionId::SCANNING, p, &err));
   EXPECT_NE(err.find("position id 3"), std::string::npos);

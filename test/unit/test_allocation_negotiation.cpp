@@ -4,7 +4,10 @@
 // taken over.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "allocation_instances.h"
@@ -268,4 +271,171 @@ TEST(Negotiation, AnUpdatedListFromTheMasterIsSharedAgainWithoutTheDoneTasks) {
     EXPECT_LE(n.openTasks().size(), 6u);
   }
   EXPECT_EQ(open, 17u);
+}
+
+// 4.3.3: a slave with nothing left gets a task from the busiest slave, chosen by
+// assignIdleSlave; the task it is driving to stays with it; a far idle slave gets nothing.
+TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
+  std::vector<AllocTask> tasks;
+  std::vector<AllocSlave> slaves;
+  corridorInstance(&tasks, &slaves);
+  tasks.resize(9);  // 3 each
+  const NegotiationParams p = params();
+  std::vector<Negotiator> negs;
+  for (const auto& s : slaves) negs.emplace_back(s.name, p);
+  Network net;
+  net.loss = 0.2;
+  for (size_t i = 0; i < negs.size(); ++i) {
+    net.nodes[slaves[i].name] = &negs[i];
+    ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
+  }
+  // Before the peers' reservations arrive nobody looks idle (their predicted tasks are unowned).
+  EXPECT_FALSE(negs[0].handOverToIdle(std::nullopt, 0.0).has_value());
+  double now = 0.0;
+  for (int k = 0; k < 40; ++k) net.step(now += 0.1);
+  for (auto& n : negs) {
+    ASSERT_EQ(n.openTasks().size(), 3u) << n.self();
+    EXPECT_FALSE(n.handOverToIdle(n.openTasks().front(), now).has_value()) << "nobody is idle";
+  }
+  // slave3 finishes its three tasks; slave1 has done one and drives to its second.
+  const auto three = negs[2].openTasks();
+  negs[2].setPosition(tasks[0].place);
+  for (uint32_t id : three) negs[2].markDone(id, now);
+  negs[0].markDone(negs[0].openTasks()[0], now);
+  for (int k = 0; k < 40; ++k) net.step(now += 0.1);
+  const uint32_t busy = negs[0].openTasks()[0];
+  const uint32_t spare = negs[0].openTasks()[1];
+  // slave2 (3 open) is the busiest, so slave1 (2 open) does not hand over; slave2 does.
+  EXPECT_FALSE(negs[0].handOverToIdle(busy, now).has_value());
+  const auto h2 = negs[1].handOverToIdle(negs[1].openTasks().front(), now);
+  ASSERT_TRUE(h2.has_value());
+  EXPECT_EQ(h2->to, "slave3");
+  EXPECT_NE(h2->task, negs[1].openTasks().front());
+  for (int k = 0; k < 40; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  EXPECT_EQ(negs[2].openTasks(), std::vector<uint32_t>{h2->task});
+  EXPECT_EQ(negs[1].openTasks().size(), 2u);
+  // slave3 does it; now slave1 and slave2 have 2 each: slave1 (smaller name) hands over its
+  // spare task, never the one it drives to.
+  negs[2].markDone(h2->task, now);
+  for (int k = 0; k < 40; ++k) net.step(now += 0.1);
+  EXPECT_FALSE(negs[1].handOverToIdle(std::nullopt, now).has_value());
+  const auto h1 = negs[0].handOverToIdle(busy, now);
+  ASSERT_TRUE(h1.has_value());
+  EXPECT_EQ(h1->task, spare);
+  EXPECT_EQ(h1->to, "slave3");
+  for (int k = 0; k < 40; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  EXPECT_EQ(negs[0].openTasks(), std::vector<uint32_t>{busy});
+  EXPECT_EQ(*negs[1].owner(spare), "slave3");
+  EXPECT_FALSE(negs[0].handOverToIdle(busy, now).has_value()) << "nothing spare left";
+
+  // A handover is only worth it when the idle slave is not much further away.
+  std::vector<Negotiator> far;
+  Network net2;
+  for (const auto& s : slaves) far.emplace_back(s.name, p);
+  for (size_t i = 0; i < far.size(); ++i) {
+    net2.nodes[slaves[i].name] = &far[i];
+    ASSERT_TRUE(far[i].start(tasks, slaves, 0.0));
+  }
+  now = 0.0;
+  for (int k = 0; k < 20; ++k) net2.step(now += 0.1);
+  far[2].setPosition({200.0, 0.0});
+  for (uint32_t id : far[2].openTasks()) far[2].markDone(id, now);
+  for (int k = 0; k < 20; ++k) net2.step(now += 0.1);
+  EXPECT_FALSE(far[0].handOverToIdle(far[0].openTasks().front(), now).has_value());
+  EXPECT_FALSE(far[1].handOverToIdle(far[1].openTasks().front(), now).has_value());
+  // No handovers in the centralized strategy: the master's lists stand.
+  std::vector<Negotiator> cen;
+  Network net3;
+  for (const auto& s : slaves) cen.emplace_back(s.name, p);
+  const Assignment c = allocateCentralized(tasks, slaves, p.alloc);
+  for (size_t i = 0; i < cen.size(); ++i) {
+    net3.nodes[slaves[i].name] = &cen[i];
+    ASSERT_TRUE(cen[i].startWithList(tasks, slaves, c.lists[i], 0.0));
+  }
+  for (int k = 0; k < 20; ++k) net3.step(now += 0.1);
+  for (uint32_t id : cen[2].openTasks()) cen[2].markDone(id, now);
+  for (int k = 0; k < 20; ++k) net3.step(now += 0.1);
+  for (auto& n : cen) EXPECT_FALSE(n.handOverToIdle(std::nullopt, now).has_value());
+}
+
+// Execution with handovers on random instances and 20 % message loss: each slave drives to
+// its tasks (1 m/s) and scans (5 s), giving work to idle peers on the way. Every task is
+// scanned exactly once, all agree, idle slaves got work, and the makespan is not worse than
+// without handovers on average.
+TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
+  std::mt19937 rng(5);
+  int handovers_total = 0;
+  double makespan_with = 0.0, makespan_without = 0.0;
+  for (int rep = 0; rep < 20; ++rep) {
+    std::vector<AllocTask> tasks;
+    std::vector<AllocSlave> slaves;
+    randomInstance(&rng, 6 + rep % 9, 2 + rep % 3, 20.0, 20.0, &tasks, &slaves);
+    for (bool handover : {true, false}) {
+      NegotiationParams p = params();
+      p.idle_handover = handover;
+      std::vector<Negotiator> negs;
+      negs.reserve(slaves.size());
+      for (const auto& s : slaves) negs.emplace_back(s.name, p);
+      Network net;
+      net.loss = 0.2;
+      net.rng.seed(100 + rep);
+      struct Work {
+        std::optional<uint32_t> busy;
+        double arrive = 0.0, finish = 0.0;
+        Point2 pos;
+      };
+      std::vector<Work> work(slaves.size());
+      for (size_t i = 0; i < negs.size(); ++i) {
+        net.nodes[slaves[i].name] = &negs[i];
+        work[i].pos = slaves[i].position;
+        ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
+      }
+      std::map<uint32_t, int> scanned;
+      double now = 0.0, makespan = 0.0;
+      for (int k = 0; k < 6000 && scanned.size() < tasks.size(); ++k) {
+        now += 0.1;
+        net.step(now);
+        for (size_t i = 0; i < negs.size(); ++i) {
+          Work& w = work[i];
+          Negotiator& n = negs[i];
+          if (w.busy) {
+            const auto o = n.owner(*w.busy);
+            if (now < w.arrive && (!o || *o != n.self())) {
+              w.busy.reset();  // handed away or taken while driving: turn to the next one
+            } else if (now >= w.finish) {
+              ++scanned[*w.busy];
+              n.markDone(*w.busy, now);
+              w.busy.reset();
+              makespan = now;
+            }
+          }
+          if (!w.busy) {
+            const auto open = n.openTasks();
+            if (!open.empty()) {
+              const auto route = orderRoute(w.pos, tasks, open);
+              const auto t = std::find_if(tasks.begin(), tasks.end(),
+                                          [&](const AllocTask& x) { return x.id == route.front(); });
+              w.busy = t->id;
+              w.arrive = now + euclidean(w.pos, t->place);
+              w.finish = w.arrive + 5.0;
+              w.pos = t->place;  // (teleports; only the times matter here)
+            }
+          }
+          n.setPosition(w.pos);
+          if (n.handOverToIdle(w.busy, now)) ++handovers_total;
+        }
+      }
+      ASSERT_EQ(scanned.size(), tasks.size()) << "rep " << rep;
+      for (const auto& kv : scanned) EXPECT_EQ(kv.second, 1) << "task " << kv.first;
+      for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+      expectFullAndAgreed(net, tasks);
+      (handover ? makespan_with : makespan_without) += makespan / 20.0;
+    }
+  }
+  EXPECT_GT(handovers_total, 10);
+  EXPECT_LE(makespan_with, makespan_without);
+  std::printf("mean makespan with handovers %.1f s, without %.1f s, %d handovers\n",
+              makespan_with, makespan_without, handovers_total);
 }

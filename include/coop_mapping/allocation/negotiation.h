@@ -11,6 +11,13 @@
 //     a DONE report is final;
 //   - every RESERVE / DONE is sent to each live peer and re-sent every resend_interval until
 //     that peer's ACK arrives, so lost messages and lost acks only delay convergence;
+//   - idle slave (4.3.3): when a live peer has nothing left to do while this slave has the
+//     most open tasks of the team, this slave hands one of its tasks that it is not working on
+//     to the idle peer, chosen with assignIdleSlave (eq. 4.2 / 4.4). A HANDOVER(task, assignee,
+//     epoch e) voids every claim on the task with an epoch below e and adds the claim
+//     (e, assignee); e is 1 + the highest epoch known for the task, so the assignee owns it.
+//     The thesis lets the master make this choice; the owner makes it here because only it
+//     knows which of its tasks it is already driving to, and it needs no master round trip;
 //   - once a slave is settled (all its messages acknowledged) and nothing was heard for
 //     quiet_time, tasks nobody owns are split among the live slaves with Alg. 5.3 (positions
 //     from the latest messages); if the same tasks are still unowned after another quiet
@@ -35,7 +42,7 @@ namespace coop_mapping {
 namespace allocation {
 
 struct AllocationMessage {
-  enum class Type : uint8_t { RESERVE = 0, DONE = 1, ACK = 2 };
+  enum class Type : uint8_t { RESERVE = 0, DONE = 1, ACK = 2, HANDOVER = 3 };
   Type type = Type::RESERVE;
   std::string from;
   std::string to;
@@ -43,6 +50,13 @@ struct AllocationMessage {
   uint32_t epoch = 0;  ///< claim epoch (RESERVE)
   Point2 position;     ///< sender's position when sending
   std::vector<uint32_t> task_ids;
+  std::string assignee;  ///< HANDOVER: the slave the tasks are handed to
+};
+
+/// A task handed from this slave to an idle peer (4.3.3).
+struct Handover {
+  uint32_t task = 0;
+  std::string to;
 };
 
 struct NegotiationParams {
@@ -51,6 +65,12 @@ struct NegotiationParams {
   double quiet_time = 2.0;       ///< s of silence before unowned tasks are claimed
   /// Strategy of the epoch-0 prediction: DISTRIBUTED (Alg. 5.3) or DISTRIBUTED_V1.
   Strategy strategy = Strategy::DISTRIBUTED;
+  /// Hand tasks to idle peers (4.3.3); only after start() (in the centralized strategy the
+  /// master's lists stand).
+  bool idle_handover = true;
+  /// A task is handed over only if the idle peer's travel cost to it is at most this slave's
+  /// (via the place it is working on) plus this slack (m of travel, ~ a scan's duration).
+  double handover_slack = 4.0;
 };
 
 class Negotiator {
@@ -84,6 +104,12 @@ class Negotiator {
   /// @brief `peer` is reachable again (a down report was wrong or it restarted): it counts
   /// as live again (its claims revive) and gets this slave's claims and DONE reports anew.
   void peerUp(const std::string& peer, double now);
+  /// @brief 4.3.3 idle slave: if a live peer has no task left, this slave has the most open
+  /// tasks of the team (ties: smallest name) and all its messages are acknowledged, hands
+  /// the idle peer one of its open tasks other than `busy_with` (the one it is driving to or
+  /// scanning), chosen by assignIdleSlave and worth it (handover_slack). At most one handover
+  /// per call.
+  std::optional<Handover> handOverToIdle(const std::optional<uint32_t>& busy_with, double now);
   /// @brief Updates this slave's own position (sent with its messages).
   void setPosition(const Point2& p) { self_position_ = p; }
   /// @brief Latest known position of a peer (e.g. from its actual-position messages).
@@ -123,7 +149,9 @@ class Negotiator {
   void broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids, uint32_t epoch,
                  double now);
   void sendTo(const std::string& peer, AllocationMessage::Type type,
-              const std::vector<uint32_t>& ids, uint32_t epoch);
+              const std::vector<uint32_t>& ids, uint32_t epoch, const std::string& assignee = "");
+  bool peerIdle(const std::string& peer) const;
+  const AllocTask* task(uint32_t id) const;
   uint32_t nextEpoch(const std::vector<uint32_t>& ids) const;
   std::vector<uint32_t> unowned() const;
   void claimUnowned(double now);
@@ -134,6 +162,10 @@ class Negotiator {
   Point2 self_position_;
   std::vector<AllocTask> tasks_;
   std::map<uint32_t, std::set<Claim>> claims_;
+  std::map<uint32_t, uint32_t> floor_;  ///< claims below this epoch are void (HANDOVER)
+  std::map<std::string, std::vector<uint32_t>> predicted_;  ///< epoch-0 lists of start()
+  std::vector<Handover> my_handovers_;  ///< re-sent to a peer that comes back up
+  bool handover_enabled_ = false;
   std::map<uint32_t, std::string> done_by_;
   std::vector<uint32_t> my_claim_order_;
   std::set<std::string> live_;

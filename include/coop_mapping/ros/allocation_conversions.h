@@ -3,6 +3,8 @@
 // Slave-to-slave messages of the distributed strategy travel as positions (Table 5.2):
 //   RESERVE -> id SLAVE_DESTINATION, tasks in state RESERVED (assigned_slave = sender, epoch)
 //   DONE    -> id SLAVE_DESTINATION, tasks in state DONE
+//   HANDOVER-> id SLAVE_DESTINATION, tasks in state ASSIGNED (assigned_slave = the idle slave
+//              the sender hands them to, epoch)
 //   ACK     -> id MASTER_DESTINATION ("acknowledgement"), no tasks
 // header.seq carries the sender's message number (the acknowledged one for an ACK) and pose
 // the sender's position.
