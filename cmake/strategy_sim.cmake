@@ -1,7 +1,7 @@
 # strategy_sim (issue 11): the ROS-free cooperative-strategy simulator coop_sim and the evaluation.
 coop_library(coop_strategy_sim
-  SOURCES src/strategy_sim/simulator.cpp
-  LIBS coop_sim coop_exploration coop_allocation nlohmann_json::nlohmann_json
+  SOURCES src/strategy_sim/simulator.cpp src/strategy_sim/sim_network.cpp
+  LIBS coop_sim coop_exploration coop_allocation coop_protocol nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs)
 
 # The CLI (not a ROS node). The target name coop_sim is the sim library's, hence coop_sim_cli.

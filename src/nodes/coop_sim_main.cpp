@@ -28,9 +28,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-step", c.max_step_m, "longest movement step (m)");
   app.add_option("--subareas", c.subareas, "number of sub-areas (5.4.2)");
   app.add_option("--resolution", c.resolution, "grid cell size (m)");
-  app.add_option("--loss", c.event_loss, "probability that a strategy event is lost");
+  app.add_option("--loss", c.event_loss, "probability that a network packet is lost (the protocol retransmits)");
+  app.add_option("--latency", c.latency_s, "one-way network delay per packet (s)");
   bool no_loc = false;
   app.add_flag("--no-localizability", no_loc, "E^l neutral (prospect = navigation cost only)");
+  app.add_option("--weight-a", c.weight_a, "exponent a of E^d (eq. 4.5)");
+  app.add_option("--weight-b", c.weight_b, "exponent b of E^l (eq. 4.5)");
+  bool raw_distance = false;
+  app.add_flag("--raw-distance", raw_distance, "E^d in metres (eq. 4.2) instead of normalised");
+  app.add_option("--l-min", c.l_min, "l_min of 4.2.3 on sum vis_j (0: off)");
+  app.add_option("--coordination-range", c.coordination_range, "eq. 4.4 radius (m, default: sensor range)");
   app.add_option("--starts", c.starts, "auto|world|opposite");
   app.add_option("--seed", c.seed, "random seed");
   app.add_option("--png", png, "write a picture of the final partition and paths");
@@ -42,6 +49,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   c.localizability = !no_loc;
+  c.normalize_distance = !raw_distance;
   c.masters = masters > 0 ? masters : (c.master_strategy == "single" ? 1 : 2);
   if (masters < 0) c.masters = masters;
   if (!speeds.empty()) {

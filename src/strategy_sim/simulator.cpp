@@ -8,6 +8,8 @@
 #include <memory>
 #include <random>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +20,7 @@
 #include "coop_mapping/exploration/occupancy_grid.h"
 #include "coop_mapping/exploration/planner.h"
 #include "coop_mapping/exploration/strategy.h"
+#include "coop_mapping/strategy_sim/sim_network.h"
 
 namespace coop_mapping {
 namespace strategy_sim {
@@ -46,8 +49,24 @@ struct Master {
   std::string name;
   double speed = 0.2;
   std::unique_ptr<ex::ExplorationPlanner> planner;
-  std::unique_ptr<ex::OccupancyGrid> own;  ///< this robot's scans only (coverage, overlap)
-  ex::OccupancyGrid* map = nullptr;        ///< the grid it plans on (team grid or own)
+  std::unique_ptr<ex::OccupancyGrid> own;    ///< this robot's scans only (coverage, overlap)
+  std::unique_ptr<ex::OccupancyGrid> fused;  ///< own scans + the others' edge maps (coordinated)
+  ex::OccupancyGrid* map = nullptr;          ///< the grid it plans on (fused or own)
+  /// What this robot heard from each other master (through the protocol).
+  struct Peer {
+    bool has_target = false;
+    ex::Point2D target;
+    bool acked = false;  ///< an acknowledgement arrived at least once
+    bool pose_known = false;
+    ex::Pose2D pose;
+  };
+  std::map<std::string, Peer> peers;
+  ex::Pose2D sent_pose{1e9, 1e9, 0.0};
+  bool replan = false;
+  ex::Point2D watch_target{1e9, 1e9};  ///< progress watchdog (see PLAN)
+  double watch_best = 0.0;
+  int watch_stale = 0;  ///< a peer acknowledged a conflicting target at the same time
+  std::vector<uint8_t> known;  ///< landmarks this robot knows (own or a peer's FEATURE_EXTRACTED)
   ex::Pose2D pose;
   State state = State::EXTRACT;
   double next_time = 0.0;
@@ -100,7 +119,8 @@ std::string validateConfig(const SimConfig& c) {
   if (!(c.max_step_m > 0.0)) return "bad --max-step: must be > 0 m";
   if (!(c.scan_spacing_m > 0.0)) return "bad scan spacing: must be > 0 m";
   if (c.subareas < 1) return "bad --subareas: must be >= 1";
-  if (!(c.event_loss >= 0.0 && c.event_loss <= 1.0)) return "bad --loss: must be 0..1";
+  if (!(c.event_loss >= 0.0 && c.event_loss < 1.0)) return "bad --loss: must be 0..1 (1 excluded)";
+  if (!(c.latency_s >= 0.0 && c.latency_s <= 10.0)) return "bad --latency: must be 0..10 s";
   if (c.starts != "auto" && c.starts != "world" && c.starts != "opposite")
     return "bad --starts '" + c.starts + "' (auto | world | opposite)";
   return "";
@@ -226,7 +246,6 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
 
   // ---------------------------------------------------------------- masters
   const bool coordinated = cfg.master_strategy != "nearest";
-  ex::OccupancyGrid team_grid(gp);
   std::vector<Master> masters(n_masters);
   std::vector<ex::TeamMember> team;
   for (int m = 0; m < n_masters; ++m) {
@@ -249,6 +268,10 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     }
     sp.prospect.localizability.visibility_range = cfg.feature_range;
     sp.prospect.use_localizability = cfg.localizability;
+    sp.prospect.a = cfg.weight_a;
+    sp.prospect.b = cfg.weight_b;
+    sp.prospect.normalize_distance = cfg.normalize_distance;
+    sp.prospect.l_min = cfg.l_min;
     std::string e;
     auto strategy = ex::makeStrategy(sp, &e);
     if (!strategy) {
@@ -260,7 +283,10 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     pp.traversability.robot_radius = robot_radius;
     r.planner = std::make_unique<ex::ExplorationPlanner>(pp, std::move(strategy));
     r.own = std::make_unique<ex::OccupancyGrid>(gp);
-    r.map = coordinated ? &team_grid : r.own.get();
+    if (coordinated) r.fused = std::make_unique<ex::OccupancyGrid>(gp);
+    r.map = coordinated ? r.fused.get() : r.own.get();
+    for (int k = 0; k < n_masters; ++k)
+      if (k != m) r.peers["master" + std::to_string(k + 1)] = Master::Peer{};
     r.pose = starts[m];
     r.stats.name = r.name;
     r.stats.role = "master";
@@ -277,7 +303,93 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   for (int i = 0; i < N; ++i)
     if (!free_truth[i]) out->first_seen[i] = 255;
   long epoch = 0;
+  const double coordination_range = cfg.coordination_range >= 0.0 ? cfg.coordination_range : cfg.sensor_range;
   const int range_cells = static_cast<int>(std::ceil(cfg.sensor_range / cfg.resolution)) + 1;
+
+  // ---------------------------------------------------------------- communication (5.2.2)
+  // Coordinated masters talk only through the protocol core (sim_network.h); "nearest"
+  // masters exchange nothing.
+  std::vector<std::string> names;
+  for (const auto& r : masters) names.push_back(r.name);
+  NetworkConfig ncfg;
+  ncfg.latency_s = cfg.latency_s;
+  ncfg.loss = cfg.event_loss;
+  ncfg.seed = cfg.seed;
+  SimNetwork net(names, ncfg);
+  std::string net_error;
+  auto sendAll = [&](int from, protocol::DataKind kind, uint8_t id, const std::vector<uint8_t>& payload) {
+    if (!coordinated || n_masters < 2) return;
+    for (int k = 0; k < n_masters; ++k) {
+      if (k == from) continue;
+      std::string err;
+      if (!net.send(masters[from].name, masters[k].name, kind, id, payload, net.now(), &err) && net_error.empty())
+        net_error = err;
+    }
+  };
+  // The acknowledgement of 4.3.2 (POSITION ID 1): current target + strategy events.
+  auto sendAck = [&](int from, const std::vector<ex::StrategyEvent>& events) {
+    Acknowledgement a;
+    a.has_target = masters[from].has_target;
+    a.target = masters[from].target;
+    a.events = events;
+    out->events_sent += static_cast<int>(events.size());
+    sendAll(from, protocol::DataKind::POSITION, static_cast<uint8_t>(protocol::PositionId::MASTER_DESTINATION),
+            encodeAcknowledgement(a));
+  };
+  const auto& lms = world.landmarks();
+  auto landmarkAt = [&](const ex::Point2D& q) {
+    for (size_t j = 0; j < lms.size(); ++j)
+      if (std::hypot(lms[j].position.x() - q.x, lms[j].position.y() - q.y) < 1e-3) return static_cast<int>(j);
+    return -1;
+  };
+  net.onDeliver([&](const std::string& to, const protocol::Message& msg, double) {
+    int k = 0;
+    while (k < n_masters && masters[k].name != to) ++k;
+    if (k == n_masters) return;
+    Master& r = masters[k];
+    auto peer = r.peers.find(msg.source);
+    if (peer == r.peers.end()) return;
+    ++epoch;  // news: a waiting robot plans again
+    if (msg.kind == protocol::DataKind::MAP && msg.id_type == static_cast<uint8_t>(protocol::MapId::EDGE)) {
+      if (auto e = decodeEdgeMap(msg.payload))
+      {
+        // reconstruction by ray casting from the scanning position (5.2.1); the sender stood
+        // there, so its footprint is free space too
+        r.fused->insertEdgeMap(ex::Point2D{e->scan_pose.x, e->scan_pose.y}, e->obstacles, e->free_ends);
+        r.fused->clearDisc(ex::Point2D{e->scan_pose.x, e->scan_pose.y}, robot_radius);
+      }
+    } else if (msg.kind == protocol::DataKind::POSITION &&
+               msg.id_type == static_cast<uint8_t>(protocol::PositionId::ACTUAL)) {
+      --epoch;  // a position alone opens no new target
+      if (auto q = decodePose(msg.payload)) {
+        peer->second.pose = *q;
+        peer->second.pose_known = true;
+      }
+    } else if (msg.kind == protocol::DataKind::POSITION &&
+               msg.id_type == static_cast<uint8_t>(protocol::PositionId::MASTER_DESTINATION)) {
+      if (auto a = decodeAcknowledgement(msg.payload, msg.source)) {
+        peer->second.has_target = a->has_target;
+        peer->second.target = a->target;
+        peer->second.acked = true;
+        // Both chose targets within each other's range at the same time (the messages crossed):
+        // the robot with the larger name gives way and re-plans at its next waypoint, as
+        // master_explorer does (doc/exploration.md).
+        if (a->has_target && r.has_target && r.state == State::DRIVE && r.name > msg.source &&
+            ex::distance(a->target, r.target) <= coordination_range)
+          r.replan = true;
+        for (const auto& e : a->events) {
+          r.planner->strategy().onEvent(e);
+          if (e.type != ex::StrategyEventType::FEATURE_EXTRACTED) continue;
+          const int j = landmarkAt(e.position);  // the team's feature map (E^l) grows
+          if (j >= 0 && !r.known[j]) {
+            r.known[j] = 1;
+            r.landmarks.push_back(ex::Landmark2D{e.position.x, e.position.y, 1.0});
+          }
+        }
+      }
+    }
+  });
+
 
   auto scanAt = [&](int m) {
     Master& r = masters[m];
@@ -285,8 +397,24 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     r.own->insertScan(r.pose, scan);
     r.own->clearDisc(ex::Point2D{r.pose.x, r.pose.y}, robot_radius);
     if (r.map != r.own.get()) {
-      r.map->insertScan(r.pose, scan);  // team grid: the edge map every master receives (5.2.1)
+      r.map->insertScan(r.pose, scan);
       r.map->clearDisc(ex::Point2D{r.pose.x, r.pose.y}, robot_radius);
+      // 5.2.1 / 4.3.2: the local map goes to the other masters as an edge map (map ID 0)
+      ex::EdgeMapData edges;
+      edges.scan_pose = r.pose;
+      edges.sensor_range = cfg.sensor_range;
+      // Every beam's end (no per-cell de-duplication as in appendScanToEdgeMap): deduplicated
+      // ends leave cells that only the dropped beams crossed unknown at the receiver, and those
+      // phantom frontiers sent a master 30 m back (at 2.9 kB per scan the link can afford it).
+      for (size_t i = 0; i < scan.ranges.size(); ++i) {
+        const double rg = scan.ranges[i];
+        const double ang = r.pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+        const bool hit = std::isfinite(rg) && rg < scan.range_max;
+        const double d = hit ? rg : scan.range_max;
+        const ex::Point2D q{r.pose.x + d * std::cos(ang), r.pose.y + d * std::sin(ang)};
+        (hit ? edges.obstacles : edges.free_ends).push_back(q);
+      }
+      sendAll(m, protocol::DataKind::MAP, static_cast<uint8_t>(protocol::MapId::EDGE), encodeEdgeMap(edges));
     }
     ++epoch;
     const ex::Cell c = layout.worldToCell(ex::Point2D{r.pose.x, r.pose.y});
@@ -308,25 +436,12 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     }
     return static_cast<double>(seen) / static_cast<double>(truth_count);
   };
-  auto deliver = [&](int from, const ex::StrategyEvent& e) {
-    for (int k = 0; k < n_masters; ++k) {
-      if (k == from || !coordinated) continue;
-      ++out->events_sent;
-      if (cfg.event_loss > 0.0 && uni(rng) < cfg.event_loss) {
-        ++out->events_lost;
-        continue;
-      }
-      masters[k].planner->strategy().onEvent(e);
-      ++epoch;
-    }
-  };
-
   // features: landmarks found by line of sight (5.4.1 "check the presence of natural landmarks")
-  const auto& lms = world.landmarks();
   out->features_total = 0;
   for (const auto& lm : lms)
     if (!lm.isDistractor()) ++out->features_total;
   std::vector<int> found_by(lms.size(), -1);
+  for (auto& r : masters) r.known.assign(lms.size(), 0);
   uint32_t next_task = 1;
   auto extract = [&](int m, double t) {
     Master& r = masters[m];
@@ -335,20 +450,20 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     for (size_t j = 0; j < lms.size(); ++j) {
       const auto& lm = lms[j];
       if (lm.isDistractor()) continue;
-      // uncoordinated masters do not know what the other found
-      if (found_by[j] >= 0 && (coordinated || found_by[j] == m)) continue;
+      // a master extracts what it does not know yet (its own finds and the peers' messages)
+      if (r.known[j]) continue;
       const double dx = lm.position.x() - r.pose.x, dy = lm.position.y() - r.pose.y;
       const double d = std::hypot(dx, dy);
       if (d > cfg.feature_range || d < 1e-6) continue;
       const double seen = world.castRay(r.pose.x, r.pose.y, std::atan2(dy, dx), d + 0.5);
       if (seen < d - 0.3) continue;  // occluded (the feature sits on the wall face)
+      // One task per feature: the first master to find it creates it (the other's later
+      // detection, before its message arrived, is an extraction but no second task).
       const bool first = found_by[j] < 0;
       if (first) found_by[j] = m;
+      r.known[j] = 1;
       ++r.stats.tasks_done;
       r.landmarks.push_back(ex::Landmark2D{lm.position.x(), lm.position.y(), 1.0});
-      if (coordinated)
-        for (auto& o : masters)
-          if (&o != &r) o.landmarks.push_back(r.landmarks.back());
       events.push_back(ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, r.name,
                                          ex::Point2D{lm.position.x(), lm.position.y()}, -1, t});
       if (!first) continue;
@@ -361,10 +476,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
       }
       out->tasks.push_back(SimTask{next_task++, px, py, m, static_cast<uint32_t>(step_group), t, -1});
     }
-    for (const auto& e : events) {
-      r.planner->strategy().onEvent(e);  // dynamic strategy: own event, then to the other
-      deliver(m, e);
-    }
+    for (const auto& e : events) r.planner->strategy().onEvent(e);  // dynamic strategy: own event
+    if (!events.empty()) sendAck(m, events);  // ... then to the other (5.4.3)
   };
 
   // ---------------------------------------------------------------- master phase (5.4)
@@ -380,6 +493,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     Master& r = masters[m];
     t = r.next_time;
     if (t > cfg.max_time_s) break;
+    net.advanceTo(t);  // messages due before this event are delivered first
     while (next_sample <= t) {
       out->coverage_over_time.emplace_back(next_sample, coverage());
       next_sample += cfg.coverage_sample_s;
@@ -395,20 +509,58 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
       }
       case State::WAIT:
       case State::PLAN: {
-        for (const auto& o : masters)
-          if (&o != &r) r.planner->strategy().updateMember(ex::TeamMember{o.name, o.pose, o.speed, true});
+        // 4.2.4's example: "The first one chooses the best region ...; now, the second robot
+        // uses a prospect value of 0 for this region": at the start the later masters choose
+        // after the first one's acknowledgement arrived (at most 5 s), not in the same instant.
+        if (coordinated && m > 0 && r.stats.steps == 0 && !r.peers[masters[0].name].acked && t < cfg.t_task + 5.0) {
+          r.next_time = t + 0.05;
+          break;
+        }
+        for (const auto& o : masters) {
+          if (&o == &r) continue;
+          const auto& pi = r.peers[o.name];  // last actual position received (POSITION ID 0)
+          if (pi.pose_known) r.planner->strategy().updateMember(ex::TeamMember{o.name, pi.pose, o.speed, true});
+        }
         ex::StrategyInput in;
         in.self = r.name;
         in.time = t;
         in.pose = r.pose;
         in.landmarks = &r.landmarks;
         if (coordinated)
-          for (const auto& o : masters)
-            if (&o != &r && o.has_target)
-              in.reservations.push_back(ex::Reservation{o.name, o.target, cfg.sensor_range});  // eq. 4.4
+          for (const auto& kv : r.peers)  // the acknowledged targets received (4.3.2)
+            if (kv.second.has_target)
+              in.reservations.push_back(ex::Reservation{kv.first, kv.second.target, coordination_range});  // eq. 4.4
         ex::PlanResult plan = r.planner->plan(*r.map, in);
-        for (const auto& e : plan.decision.events) deliver(m, e);
+        if (std::getenv("COOP_SIM_TRACE"))
+          std::fprintf(stderr, "t=%.2f %s at (%.1f,%.1f) res=%zu region=%d target=(%.1f,%.1f) regions=%zu\n", t, r.name.c_str(), r.pose.x, r.pose.y,
+                       in.reservations.size(), plan.region, plan.target.x, plan.target.y, plan.regions.size());
+        const bool had_target = r.has_target;
+        const ex::Point2D old_target = r.target;
+        if (ex::distance(ex::Point2D{r.pose.x, r.pose.y}, ex::Point2D{r.sent_pose.x, r.sent_pose.y}) > 1e-6 ||
+            r.stats.steps == 0) {
+          r.sent_pose = r.pose;  // actual position (POSITION ID 0) at every new stop
+          sendAll(m, protocol::DataKind::POSITION, static_cast<uint8_t>(protocol::PositionId::ACTUAL),
+                  encodePose(r.pose));
+        }
         if (plan.region >= 0 && plan.path_cells.size() >= 2) {
+          // Progress watchdog, as master_explorer's stuck_timeout ("no progress: count a
+          // failure"): heading for the same place (within 1.5 m) for 4 steps without getting
+          // 0.5 m closer means the map flips between two routes (a grazed thin wall); the
+          // target counts as failed and is blacklisted after the planner's max_failures.
+          if (ex::distance(plan.target, r.watch_target) <= 1.5) {
+            if (plan.path_length_m < r.watch_best - 0.5) {
+              r.watch_best = plan.path_length_m;
+              r.watch_stale = 0;
+            } else if (++r.watch_stale >= 4) {
+              r.planner->reportFailure(plan.target);
+              r.watch_stale = 0;
+              r.watch_best = std::numeric_limits<double>::infinity();
+            }
+          } else {
+            r.watch_target = plan.target;
+            r.watch_best = plan.path_length_m;
+            r.watch_stale = 0;
+          }
           // a movement step: at most max_step_m of the path, waypoints every scan_spacing_m
           std::vector<ex::Point2D> pts = ex::cellsToWorld(*r.map, plan.path_cells);
           pts.front() = ex::Point2D{r.pose.x, r.pose.y};
@@ -444,9 +596,12 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
           r.failed_epoch = epoch;
           bool all = true;
           for (const auto& o : masters) all = all && o.state == State::WAIT && o.failed_epoch == epoch;
-          if (all) ended = true;
+          if (all && net.inFlight() == 0) ended = true;  // nothing new can arrive
           r.next_time = t + retry_s;
         }
+        // 4.3.2: a new target (or none held any more) and the strategy's events go out
+        const bool changed = r.has_target != had_target || (r.has_target && ex::distance(r.target, old_target) > 1e-6);
+        if (changed || !plan.decision.events.empty()) sendAck(m, plan.decision.events);
         break;
       }
       case State::DRIVE: {
@@ -471,7 +626,11 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         r.pose.y = w.y;
         r.stats.path.emplace_back(w.x, w.y);
         scanAt(m);
-        if (++r.wp < r.waypoints.size()) {
+        if (r.replan) {
+          r.replan = false;
+          r.state = State::PLAN;
+          r.next_time = t;
+        } else if (++r.wp < r.waypoints.size()) {
           r.next_time = t + ex::distance(w, r.waypoints[r.wp]) / r.speed;
         } else {
           r.state = State::EXTRACT;  // arrived: the stop of this movement step
@@ -481,6 +640,22 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         break;
       }
     }
+  }
+  if (!net_error.empty()) {
+    if (error) *error = "protocol refused a message: " + net_error;
+    return false;
+  }
+  {
+    const NetworkStats& ns = net.stats();
+    out->messages_sent = ns.messages_sent;
+    out->messages_delivered = ns.messages_delivered;
+    out->messages_failed = ns.messages_failed;
+    out->events_lost = static_cast<int>(ns.messages_failed);
+    out->packets = ns.packets;
+    out->packets_lost = ns.packets_lost;
+    out->payload_bytes = ns.payload_bytes;
+    out->message_latency_mean_s = ns.latency_mean_s;
+    out->message_latency_max_s = ns.latency_max_s;
   }
   double exploration = 0.0;
   for (const auto& r : masters) exploration = std::max(exploration, r.last_active);
@@ -633,6 +808,14 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   j["tasks"] = r.tasks.size();
   j["events_sent"] = r.events_sent;
   j["events_lost"] = r.events_lost;
+  j["protocol"] = {{"messages_sent", r.messages_sent},         {"messages_delivered", r.messages_delivered},
+                   {"messages_failed", r.messages_failed},     {"packets", r.packets},
+                   {"packets_lost", r.packets_lost},           {"payload_bytes", r.payload_bytes},
+                   {"latency_mean_s", r.message_latency_mean_s}, {"latency_max_s", r.message_latency_max_s}};
+  j["prospect"] = {{"a", c.weight_a}, {"b", c.weight_b}, {"normalize_distance", c.normalize_distance},
+                   {"l_min", c.l_min}, {"coordination_range_m", c.coordination_range >= 0 ? c.coordination_range : c.sensor_range}};
+  j["loss"] = c.event_loss;
+  j["latency_s"] = c.latency_s;
   nlohmann::json robots = nlohmann::json::array();
   for (const auto& rr : r.robots) {
     robots.push_back({{"name", rr.name},

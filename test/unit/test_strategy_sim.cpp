@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "coop_mapping/strategy_sim/sim_network.h"
 #include "coop_mapping/strategy_sim/simulator.h"
 
 namespace ss = coop_mapping::strategy_sim;
@@ -202,4 +203,64 @@ TEST(StrategySim, CliRejectsBadArguments) {
   EXPECT_NE(text().find("--speeds"), std::string::npos);
   EXPECT_EQ(status("--world lab_20x20 --master-strategy dynamic --slaves 2"), 0);
   std::remove(err.c_str());
+}
+
+// The masters talk through the protocol core (responders + endpoints of 5.2.2): every
+// message sent is delivered; with 20 % packet loss the protocol retransmits, nothing fails and
+// the exploration still covers the corridor.
+TEST(StrategySim, MessagesTravelThroughTheProtocolCore) {
+  const std::string w = makeCorridor("proto", 30.0, 14.6, 15.8);
+  auto c = corridorConfig(w, "subareas");
+  const auto clean = run(c);
+  EXPECT_GT(clean.messages_sent, 20u);
+  EXPECT_EQ(clean.messages_delivered, clean.messages_sent);
+  EXPECT_EQ(clean.messages_failed, 0u);
+  EXPECT_EQ(clean.packets_lost, 0u);
+  EXPECT_GT(clean.events_sent, 0);
+  // handshake of 5.2.2 over two linked responders: several 20 ms hops per message
+  EXPECT_GT(clean.message_latency_mean_s, 0.04);
+  EXPECT_LT(clean.message_latency_mean_s, 1.0);
+  c.event_loss = 0.2;
+  const auto lossy = run(c);
+  EXPECT_GT(lossy.packets_lost, lossy.packets / 10);
+  EXPECT_EQ(lossy.messages_failed, 0u);
+  EXPECT_EQ(lossy.messages_delivered, lossy.messages_sent);
+  EXPECT_GT(lossy.message_latency_mean_s, clean.message_latency_mean_s);
+  EXPECT_GT(lossy.coverage, 0.95);
+  // nearest-frontier masters exchange nothing
+  const auto nearest = run(corridorConfig(w, "nearest"));
+  EXPECT_EQ(nearest.messages_sent, 0u);
+}
+
+TEST(StrategySim, PayloadCodecsRoundTripAndRejectGarbage) {
+  namespace ex = coop_mapping::exploration;
+  ss::Acknowledgement a;
+  a.has_target = true;
+  a.target = ex::Point2D{3.5, -2.25};
+  a.events.push_back(ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "x", ex::Point2D{1, 2}, 3, 7.5});
+  a.events.push_back(ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, "x", ex::Point2D{4, 5}, -1, 8.0});
+  auto bytes = ss::encodeAcknowledgement(a);
+  auto d = ss::decodeAcknowledgement(bytes, "master2");
+  ASSERT_TRUE(d.has_value());
+  EXPECT_TRUE(d->has_target);
+  EXPECT_DOUBLE_EQ(d->target.y, -2.25);
+  ASSERT_EQ(d->events.size(), 2u);
+  EXPECT_EQ(d->events[0].subarea, 3);
+  EXPECT_EQ(d->events[1].subarea, -1);
+  EXPECT_EQ(d->events[1].robot, "master2");
+  bytes.pop_back();
+  EXPECT_FALSE(ss::decodeAcknowledgement(bytes, "m").has_value());
+  EXPECT_FALSE(ss::decodeAcknowledgement({}, "m").has_value());
+  ex::EdgeMapData e;
+  e.scan_pose = ex::Pose2D{1.0, 2.0, 0.5};
+  e.obstacles = {{1.1, 2.2}, {3.3, 4.4}};
+  e.free_ends = {{9.0, 2.0}};
+  auto eb = ss::encodeEdgeMap(e);
+  auto ed = ss::decodeEdgeMap(eb);
+  ASSERT_TRUE(ed.has_value());
+  EXPECT_EQ(ed->obstacles.size(), 2u);
+  EXPECT_DOUBLE_EQ(ed->obstacles[1].x, 3.3);  // exact: float32 ends shifted rays into the next column
+  eb.resize(eb.size() - 3);
+  EXPECT_FALSE(ss::decodeEdgeMap(eb).has_value());
+  EXPECT_FALSE(ss::decodePose(std::vector<uint8_t>(5, 0)).has_value());
 }

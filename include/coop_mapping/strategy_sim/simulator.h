@@ -16,10 +16,12 @@
 // strategy (eq. 4.1-4.7 on its grid), drive along the distance-transform path at its speed (at
 // most max_step_m per movement step), inserting a 360-degree laser scan every scan_spacing_m.
 // Coordinated strategies share one team grid (instant edge-map exchange, 5.2.1) and each
-// master's acknowledged target (eq. 4.4 reservations); strategy events (sub-area reserved /
-// finished, feature extracted) are delivered to the other master directly, dropped with
-// probability event_loss (seeded). Uncoordinated "nearest" masters have private grids and no
-// messages. Features become visible by line of sight within feature_range; each found feature
+// master's acknowledged target (eq. 4.4 reservations) and strategy events (sub-area reserved /
+// finished, feature extracted); all of it travels through the project's protocol core
+// (sim_network.h: responders + endpoints of 5.2.2 over a simulated network with latency and
+// seeded packet loss, which the protocol's retransmissions turn into delay): each master plans
+// on its own scans fused with the edge maps it received, with the targets and events it
+// received. Uncoordinated "nearest" masters have private grids and no messages. Features become visible by line of sight within feature_range; each found feature
 // becomes a task (a place 1 m in front of it) of the finding master's step (Alg. 5.3 groups).
 //
 // Slave phase (5.5): after the exploration the task list of each master is allocated among its
@@ -52,9 +54,15 @@ struct SimConfig {
   double max_step_m = 3.0;          ///< longest movement step before re-planning (m)
   double scan_spacing_m = 0.5;      ///< laser scans while driving
   int subareas = 7;                 ///< n of 5.4.2
-  double event_loss = 0.0;          ///< probability that a strategy event is lost
+  double event_loss = 0.0;          ///< probability that a network packet is lost (protocol retransmits)
+  double latency_s = 0.02;          ///< one-way network delay of a packet (s)
   /// E^l of eq. 4.3 from the features found so far (false: E^l neutral, pure navigation cost)
   bool localizability = true;
+  double weight_a = 1.0;            ///< exponent a of E^d (eq. 4.5)
+  double weight_b = 1.0;            ///< exponent b of E^l (eq. 4.5)
+  bool normalize_distance = true;   ///< E^d / max E^d (false: metres, eq. 4.2 literally)
+  double l_min = 0.0;               ///< 4.2.3 l_min on sum vis_j (0: off)
+  double coordination_range = -1.0; ///< eq. 4.4 radius around the other's target (< 0: sensor range)
   /// "world": start poses of the world file; "opposite": master2 starts at the far end of the
   /// long axis (5.4.3: the dynamic strategy needs opposite starts); "auto": opposite for
   /// dynamic, world otherwise.
@@ -97,7 +105,11 @@ struct SimResult {
   double overlap_ratio = 0.0;  ///< cells seen by >= 2 masters / cells seen by any
   int features_total = 0;
   int features_found = 0;
-  int events_sent = 0, events_lost = 0;
+  int events_sent = 0, events_lost = 0;  ///< strategy events sent; lost = reported failed by the protocol
+  /// protocol traffic: messages sent / delivered / failed, packets, packets lost, payload bytes
+  uint64_t messages_sent = 0, messages_delivered = 0, messages_failed = 0;
+  uint64_t packets = 0, packets_lost = 0, payload_bytes = 0;
+  double message_latency_mean_s = 0.0, message_latency_max_s = 0.0;
   std::vector<RobotResult> robots;
   std::vector<SimTask> tasks;
   std::vector<std::pair<double, double>> coverage_over_time;  ///< (t, coverage)
