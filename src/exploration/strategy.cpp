@@ -70,34 +70,53 @@ void SubareasStrategy::reset(const std::vector<TeamMember>& team, const std::str
 void SubareasStrategy::ensureLayout(const OccupancyGrid& grid) {
   if (!area_.valid()) area_ = areaFor(grid);
   if (!reserved_by_.empty()) return;
-  const int n = std::max(1, params_.subareas);
+  const int n = std::max(1, params_.subareas) * rows();
   reserved_by_.assign(n, "");
   finished_.assign(n, 0);
   finished_by_.assign(n, "");
 }
 
+int SubareasStrategy::rows() const {
+  if (params_.subarea_rows >= 1) return params_.subarea_rows;
+  if (!area_.valid()) return 1;
+  const bool x_axis = area_.longAxis() == 0;
+  const double len = x_axis ? area_.max_x - area_.min_x : area_.max_y - area_.min_y;
+  const double wid = x_axis ? area_.max_y - area_.min_y : area_.max_x - area_.min_x;
+  const double cell = len / std::max(1, params_.subareas);
+  return std::max(1, static_cast<int>(std::lround(wid / cell)));
+}
+
+// Sub-area i = row * n + column: columns along the longer axis (the thesis' strips), rows
+// along the shorter one (1 row unless subarea_rows says otherwise).
 Area SubareasStrategy::subarea(int i) const {
   Area a = area_;
-  const int n = std::max(1, static_cast<int>(reserved_by_.size()));
-  if (area_.longAxis() == 0) {
-    const double w = (area_.max_x - area_.min_x) / n;
-    a.min_x = area_.min_x + i * w;
-    a.max_x = a.min_x + w;
-  } else {
-    const double h = (area_.max_y - area_.min_y) / n;
-    a.min_y = area_.min_y + i * h;
-    a.max_y = a.min_y + h;
-  }
+  const int total = std::max(1, static_cast<int>(reserved_by_.size()));
+  const int k = std::max(1, std::min(rows(), total));
+  const int n = std::max(1, total / k);
+  const int col = i % n, row = i / n;
+  const bool x_axis = area_.longAxis() == 0;
+  const double w = (area_.max_x - area_.min_x) / (x_axis ? n : k);
+  const double h = (area_.max_y - area_.min_y) / (x_axis ? k : n);
+  const int cx = x_axis ? col : row, cy = x_axis ? row : col;
+  a.min_x = area_.min_x + cx * w;
+  a.max_x = a.min_x + w;
+  a.min_y = area_.min_y + cy * h;
+  a.max_y = a.min_y + h;
   return a;
 }
 
 int SubareasStrategy::subareaOf(const Point2D& p) const {
-  const int n = std::max(1, static_cast<int>(reserved_by_.size()));
+  const int total = std::max(1, static_cast<int>(reserved_by_.size()));
+  const int k = std::max(1, std::min(rows(), total));
+  const int n = std::max(1, total / k);
   const bool x_axis = area_.longAxis() == 0;
-  const double lo = x_axis ? area_.min_x : area_.min_y, hi = x_axis ? area_.max_x : area_.max_y;
-  const double c = x_axis ? p.x : p.y;
-  const int i = static_cast<int>(std::floor((c - lo) / (hi - lo) * n));
-  return std::min(n - 1, std::max(0, i));
+  auto bin = [](double c, double lo, double hi, int count) {
+    const int i = static_cast<int>(std::floor((c - lo) / (hi - lo) * count));
+    return std::min(count - 1, std::max(0, i));
+  };
+  const int col = x_axis ? bin(p.x, area_.min_x, area_.max_x, n) : bin(p.y, area_.min_y, area_.max_y, n);
+  const int row = x_axis ? bin(p.y, area_.min_y, area_.max_y, k) : bin(p.x, area_.min_x, area_.max_x, k);
+  return row * n + col;
 }
 
 bool SubareasStrategy::touched(const OccupancyGrid& grid, int i) const {
@@ -222,7 +241,7 @@ void SubareasStrategy::onEvent(const StrategyEvent& e) {
   }
   if (e.robot == self_ || e.subarea < 0) return;
   if (reserved_by_.empty()) {
-    const int n = std::max(1, params_.subareas);
+    const int n = std::max(1, params_.subareas) * rows();
     reserved_by_.assign(n, "");
     finished_.assign(n, 0);
     finished_by_.assign(n, "");

@@ -119,6 +119,7 @@ std::string validateConfig(const SimConfig& c) {
   if (!(c.max_step_m > 0.0)) return "bad --max-step: must be > 0 m";
   if (!(c.scan_spacing_m > 0.0)) return "bad scan spacing: must be > 0 m";
   if (c.subareas < 1) return "bad --subareas: must be >= 1";
+  if (c.subarea_rows < 0) return "bad --subarea-rows: must be >= 0 (0: automatic)";
   if (!(c.event_loss >= 0.0 && c.event_loss < 1.0)) return "bad --loss: must be 0..1 (1 excluded)";
   if (!(c.latency_s >= 0.0 && c.latency_s <= 10.0)) return "bad --latency: must be 0..10 s";
   if (c.starts != "auto" && c.starts != "world" && c.starts != "opposite")
@@ -259,6 +260,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     sp.name = (cfg.master_strategy == "subareas" || cfg.master_strategy == "dynamic") ? cfg.master_strategy : "frontier";
     sp.area = area;
     sp.subareas = cfg.subareas;
+    sp.subarea_rows = cfg.subarea_rows;
     sp.t_task = cfg.t_task;
     if (cfg.master_strategy == "nearest") {
       sp.prospect.method = ex::SelectionMethod::NEAREST_FRONTIER;
@@ -798,6 +800,8 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   j["scan_time_s"] = c.scan_time;
   j["sensor_range_m"] = c.sensor_range;
   j["localizability"] = c.localizability;
+  j["subareas"] = c.subareas;
+  j["subarea_rows"] = c.subarea_rows;
   j["exploration_time_s"] = r.exploration_time_s;
   j["slave_time_s"] = r.slave_time_s;
   j["total_time_s"] = r.total_time_s;

@@ -264,3 +264,56 @@ TEST(StrategySim, PayloadCodecsRoundTripAndRejectGarbage) {
   EXPECT_FALSE(ss::decodeEdgeMap(eb).has_value());
   EXPECT_FALSE(ss::decodePose(std::vector<uint8_t>(5, 0)).has_value());
 }
+
+// Sub-area layout of the exploration library: 1 row = the thesis' strips; automatic rows make
+// cells close to square (60 x 20 m, n = 6 -> 10 x 10 m cells in 2 rows); strip-wise identical
+// indices for rows = 1.
+TEST(StrategySim, SubareaRowsLayout) {
+  namespace ex = coop_mapping::exploration;
+  ex::StrategyParams sp;
+  sp.name = "subareas";
+  sp.area = ex::Area{0.0, 0.0, 60.0, 20.0};
+  sp.subareas = 6;
+  ex::SubareasStrategy strips(sp);
+  strips.reset({}, "master1");
+  // a peer's event lays the sub-areas out (as decide() does)
+  strips.onEvent(ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "master2", {}, 0, 0.0});
+  EXPECT_EQ(strips.rows(), 1);
+  EXPECT_EQ(strips.subareaCount(), 6);
+  EXPECT_EQ(strips.subareaOf(ex::Point2D{15.0, 19.0}), 1);
+  EXPECT_EQ(strips.subareaOf(ex::Point2D{15.0, 1.0}), 1);
+  sp.subarea_rows = 0;
+  ex::SubareasStrategy cells(sp);
+  cells.reset({}, "master1");
+  cells.onEvent(ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "master2", {}, 0, 0.0});
+  EXPECT_EQ(cells.rows(), 2);
+  // the two sides of a ring-shaped building fall into different sub-areas
+  const int top = cells.subareaOf(ex::Point2D{15.0, 19.0}), bottom = cells.subareaOf(ex::Point2D{15.0, 1.0});
+  EXPECT_NE(top, bottom);
+  EXPECT_EQ(bottom, 1);
+  EXPECT_EQ(top, 7);
+  // every cell maps back to itself
+  ASSERT_EQ(cells.subareaCount(), 12);
+  for (int i = 0; i < 12; ++i) {
+    const ex::Area a = cells.subarea(i);
+    EXPECT_NEAR(a.max_x - a.min_x, 10.0, 1e-9);
+    EXPECT_NEAR(a.max_y - a.min_y, 10.0, 1e-9);
+    EXPECT_EQ(cells.subareaOf(a.center()), i);
+  }
+}
+
+// On the ring-shaped computer centre the automatic rows keep each sub-area on one corridor:
+// the sub-areas pair explores with little overlap, clearly faster than with strips.
+TEST(StrategySim, SubareaRowsHelpOnTheRing) {
+  ss::SimConfig c;
+  c.world = "computer_center_60x20";
+  c.master_strategy = "subareas";
+  c.localizability = false;
+  c.subarea_rows = 1;
+  const auto strips = run(c);
+  c.subarea_rows = 0;
+  const auto cells = run(c);
+  EXPECT_GT(cells.coverage, 0.98);
+  EXPECT_LT(cells.overlap_ratio, 0.35);
+  EXPECT_LT(cells.exploration_time_s, 0.5 * strips.exploration_time_s);
+}

@@ -74,7 +74,13 @@ struct StrategyEvent {
 struct StrategyParams {
   std::string name = "frontier";  ///< frontier | subareas | dynamic
   Area area;                      ///< area to share out; invalid: the grid's bounds
-  int subareas = 4;               ///< n of 5.4.2
+  int subareas = 4;               ///< n of 5.4.2 (strips along the longer axis)
+  /// Rows of sub-areas along the shorter axis: 1 = the thesis' n strips (default); k > 1 = an
+  /// n x k layout; 0 = automatic, as many rows as make the cells closest to square. A strip
+  /// across a ring-shaped building holds two corridors far apart by path (both sides of the
+  /// ring), which makes the reserving robot drive round the ring for every strip; rows keep
+  /// each sub-area on one corridor (the thesis does not fix the shape of its n sub-areas).
+  int subarea_rows = 1;
   double t_task = 10.0;           ///< seconds per feature extraction (5.4.1 case 2, 5.4.3)
   ProspectParams prospect;
 };
@@ -149,6 +155,8 @@ class SubareasStrategy : public MasterStrategy {
   std::vector<Area> ownedAreas(const std::string& robot) const override;
 
   int subareaCount() const { return static_cast<int>(reserved_by_.size()); }
+  /// @brief Rows of the layout (subarea_rows, resolved for 0 = automatic).
+  int rows() const;
   /// @brief Strip index a point belongs to (clamped into the area).
   int subareaOf(const Point2D& p) const;
   Area subarea(int i) const;

@@ -54,6 +54,7 @@ struct SimConfig {
   double max_step_m = 3.0;          ///< longest movement step before re-planning (m)
   double scan_spacing_m = 0.5;      ///< laser scans while driving
   int subareas = 7;                 ///< n of 5.4.2
+  int subarea_rows = 0;             ///< rows along the short axis (0: automatic, 1: thesis strips)
   double event_loss = 0.0;          ///< probability that a network packet is lost (protocol retransmits)
   double latency_s = 0.02;          ///< one-way network delay of a packet (s)
   /// E^l of eq. 4.3 from the features found so far (false: E^l neutral, pure navigation cost)
