@@ -5,6 +5,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "scratch.h"
+
 namespace coop_mapping {
 namespace features {
 
@@ -23,9 +25,26 @@ double median(std::vector<double> v) {
 }
 
 cv::Mat regionMask(const Region& r) {
-  cv::Mat m = cv::Mat::zeros(r.bbox.size(), CV_8U);
-  for (const cv::Point& p : r.points) m.at<uint8_t>(p.y - r.bbox.y, p.x - r.bbox.x) = 255;
+  cv::Mat m = detail::scratch(detail::kMask, r.bbox.height, r.bbox.width, CV_8U);
+  m.setTo(0);
+  for (const cv::Point& p : r.points) m.ptr<uint8_t>(p.y - r.bbox.y)[p.x - r.bbox.x] = 255;
   return m;
+}
+
+/// cannyEdges into this thread's scratch (valid until the next call).
+cv::Mat cannyScratch(const cv::Mat& gray, const cv::Rect& roi, double low, double high) {
+  const cv::Rect r = roi & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (r.area() == 0) return cv::Mat::zeros(roi.size(), CV_8U);
+  cv::Mat edges = detail::scratch(detail::kEdges, r.height, r.width, CV_8U);
+  cv::Canny(gray(r), edges, low, high, 3, true);
+  return edges;
+}
+
+/// Holes of a region mask (255 where the mask is 0) in scratch.
+cv::Mat holesOf(const cv::Mat& mask) {
+  cv::Mat h = detail::scratch(detail::kHoles, mask.rows, mask.cols, CV_8U);
+  cv::compare(mask, 0, h, cv::CMP_EQ);
+  return h;
 }
 
 /// Coverage of edge pixels (+-1 px) along column (vertical) or row `c` of the ROI edge image.
@@ -134,7 +153,7 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   if (hi_c <= lo_c) return line;
   const cv::Rect roi = vertical ? cv::Rect(lo_c - 1, len_lo, hi_c - lo_c + 3, len_hi - len_lo + 1)
                                 : cv::Rect(len_lo, lo_c - 1, len_hi - len_lo + 1, hi_c - lo_c + 3);
-  const cv::Mat edges = cannyEdges(img, roi, cfg.canny_low, cfg.canny_high);
+  const cv::Mat edges = cannyScratch(img, roi, cfg.canny_low, cfg.canny_high);
   const int n = len_hi - len_lo + 1;
   // Inner line: best coverage within +-2 px of the border, ties to the nearest.
   int best = -1, best_count = 0;
@@ -220,7 +239,7 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
   const cv::Rect roi = cv::Rect(x_lo, y_min, x_hi - x_lo + 1, y_max - y_min + 1) &
                        cv::Rect(0, 0, img.cols, img.rows);
   if (roi.area() == 0) return line;
-  const cv::Mat edges = cannyEdges(img, roi, cfg.canny_low, cfg.canny_high);
+  const cv::Mat edges = cannyScratch(img, roi, cfg.canny_low, cfg.canny_high);
   auto coverage = [&](double offset) {
     int count = 0;
     for (int x = x_lo; x <= x_hi; ++x) {
@@ -358,7 +377,13 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
   const int W = pre.gray.cols, H = pre.gray.rows;
   for (const Region& r : regions) {
     Hypothesis h;
-    h.region = r;
+    // The hypothesis keeps the region's statistics, not its pixel list (stages 3-4 need the
+    // pixels only here; copying 10^5 points per door and image cost more than stage 3).
+    h.region.class_index = r.class_index;
+    h.region.bbox = r.bbox;
+    h.region.pixels = r.pixels;
+    h.region.reflection_pixels = r.reflection_pixels;
+    h.region.centroid = r.centroid;
     const cv::Rect& b = r.bbox;
     h.clipped_left = b.x <= 1;
     h.clipped_top = b.y <= 1;
@@ -375,7 +400,8 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
       // Fill ratio (stage 3) with enclosed holes filled: sensor noise punches pinholes into
       // the colour segmentation, the knob a small hole; neither makes the surface less
       // rectangular.
-      cv::Mat holes = (mask == 0), lab;
+      const cv::Mat holes = holesOf(mask);
+      cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S);
       const int n = cv::connectedComponents(holes, lab, 4, CV_32S);
       std::vector<bool> border(n, false);
       for (int x = 0; x < lab.cols; ++x) border[lab.at<int>(0, x)] = border[lab.at<int>(lab.rows - 1, x)] = true;
@@ -393,7 +419,8 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
     if (prior.needs_knob || prior.needs_frame) {
       // Knob: a hole of the region that does not touch its box, small, on the side at
       // about mid height (Fig. 6.13b texture).
-      cv::Mat holes = (mask == 0), lab, stats, cents;
+      const cv::Mat holes = holesOf(mask);
+      cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S), stats, cents;
       const int n = cv::connectedComponentsWithStats(holes, lab, stats, cents, 8, CV_32S);
       for (int k = 1; k < n; ++k) {
         const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);

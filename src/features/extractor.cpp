@@ -1,5 +1,6 @@
 #include "coop_mapping/features/extractor.h"
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -44,15 +45,26 @@ ExtractionResult StereoFeatureExtractor::process(const cv::Mat& left_bgr, const 
     if (error) *error = "no feature classes configured";
     return res;
   }
-  // Stage 1.
-  const Preprocessed pl = preprocess(left_bgr), pr = preprocess(right_bgr);
-  // Stage 2.
+  // Stage-1 images of this thread, reused from frame to frame (a fresh 640x480 image costs
+  // ~1 ms of page faults here, more than computing it).
+  thread_local Preprocessed tl_pre[2];
+  Preprocessed* pre = tl_pre;  // the caller's buffers, also when a worker thread runs a task
+  const cv::Mat* input[2] = {&left_bgr, &right_bgr};
+  std::vector<Hypothesis>* hyps[2] = {&res.left_hypotheses, &res.right_hypotheses};
   const bool mean_shift = cfg_.segmentation == "mean_shift";
-  const std::vector<Region> rl = mean_shift ? segmentRegionsMeanShift(pl, cfg_) : segmentRegions(pl, cfg_);
-  const std::vector<Region> rr = mean_shift ? segmentRegionsMeanShift(pr, cfg_) : segmentRegions(pr, cfg_);
-  // Stage 3 (edges of the original images in both variants).
-  res.left_hypotheses = detectFeatures(pl, rl, cfg_);
-  res.right_hypotheses = detectFeatures(pr, rr, cfg_);
+  // Stages 1-3 of the two images are independent: one task per image (two cores in
+  // parallel; serial when OpenCV is limited to one thread, as in the benchmark).
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) {
+      preprocess(*input[k], &pre[k]);
+      const std::vector<Region> regions =
+          mean_shift ? segmentRegionsMeanShift(pre[k], cfg_) : segmentRegions(pre[k], cfg_);
+      // Stage 3 (edges of the original images in both variants).
+      *hyps[k] = detectFeatures(pre[k], regions, cfg_);
+    }
+  });
+  const Preprocessed& pl = pre[0];
+  const Preprocessed& pr = pre[1];
   // Stage 4.
   const std::vector<Correspondence> matches =
       matchHypotheses(res.left_hypotheses, res.right_hypotheses, cam, cfg_);
@@ -74,6 +86,8 @@ ExtractionResult StereoFeatureExtractor::process(const cv::Mat& left_bgr, const 
     if (!matched[i])
       res.rejected.push_back({res.left_hypotheses[i].region.class_index,
                               res.left_hypotheses[i].region.bbox, Rejection::NO_CORRESPONDENCE, 0, 0});
+  pre[0].bgr.release();  // do not keep the caller's images alive
+  pre[1].bgr.release();
   return res;
 }
 

@@ -5,20 +5,27 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
+#include "scratch.h"
+
 namespace coop_mapping {
 namespace features {
 
 Preprocessed preprocess(const cv::Mat& bgr) {
   Preprocessed p;
-  p.bgr = bgr;
+  preprocess(bgr, &p);
+  p.smooth.release();
+  return p;
+}
+
+void preprocess(const cv::Mat& bgr, Preprocessed* p) {
+  p->bgr = bgr;
   // The HSV image of a lightly smoothed copy: sensor noise (night: sigma ~6 grey levels on a
   // dim surface) would otherwise scatter hue and saturation; edges use the sharp planes.
-  cv::Mat smooth;
-  cv::GaussianBlur(bgr, smooth, cv::Size(3, 3), 0.8);
-  cv::cvtColor(smooth, p.hsv, cv::COLOR_BGR2HSV);
-  cv::cvtColor(bgr, p.gray, cv::COLOR_BGR2GRAY);
-  cv::split(bgr, p.channel);
-  return p;
+  // Every output goes into the existing buffers (cv::Mat::create is a no-op for the size).
+  cv::GaussianBlur(bgr, p->smooth, cv::Size(3, 3), 0.8);
+  cv::cvtColor(p->smooth, p->hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(bgr, p->gray, cv::COLOR_BGR2GRAY);
+  cv::split(bgr, p->channel);
 }
 
 cv::Mat cannyEdges(const cv::Mat& gray, const cv::Rect& roi, double low, double high) {
@@ -62,36 +69,35 @@ bool matchesColour(const cv::Vec3b& hsv, const HsvReference& ref) {
 }
 
 cv::Mat colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes) {
-  // O1(x, y) of 6.4.2 with tolerances: one cv::inRange per class (two when the hue
-  // interval wraps around 0/180); the first matching class wins.
-  cv::Mat o1 = cv::Mat::zeros(hsv.size(), CV_8U);
-  cv::Mat mask, mask2;
+  cv::Mat o1;
+  colourSegmentation(hsv, classes, &o1);
+  return o1;
+}
+
+void colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes, cv::Mat* o1) {
+  CV_Assert(hsv.type() == CV_8UC3 && classes.size() <= 32);
+  // O1(x, y) of 6.4.2 with tolerances (matchesColour): the three conditions are separable,
+  // so per class one bit in a hue, a saturation and a value table; a pixel's class is the
+  // lowest set bit of the AND of its three entries (first match wins). One pass, no masks.
+  uint32_t th[256] = {0}, ts[256] = {0}, tv[256] = {0};
   for (size_t k = 0; k < classes.size(); ++k) {
     const HsvReference& c = classes[k].colour;
-    const double s_lo = std::max(0.0, c.s - c.tol_s), s_hi = std::min(255.0, c.s + c.tol_s);
-    const double v_lo = std::max(0.0, c.v - c.tol_v), v_hi = std::min(255.0, c.v + c.tol_v);
-    const double h_lo = c.h - c.tol_h, h_hi = c.h + c.tol_h;
-    auto range = [&](double lo, double hi, cv::Mat* out) {
-      cv::inRange(hsv, cv::Scalar(std::ceil(lo), s_lo, v_lo), cv::Scalar(std::floor(hi), s_hi, v_hi),
-                  *out);
-    };
-    if (h_lo >= 0 && h_hi < 180) {
-      range(h_lo, h_hi, &mask);
-    } else if (h_lo < 0) {
-      range(0, h_hi, &mask);
-      range(180 + h_lo, 179, &mask2);
-      mask |= mask2;
-    } else {
-      range(h_lo, 179, &mask);
-      range(0, h_hi - 180, &mask2);
-      mask |= mask2;
+    const uint32_t bit = 1u << k;
+    for (int x = 0; x < 256; ++x) {
+      if (x < 180 && hueDistance(x, c.h) <= c.tol_h) th[x] |= bit;
+      if (std::fabs(x - c.s) <= c.tol_s) ts[x] |= bit;
+      if (std::fabs(x - c.v) <= c.tol_v) tv[x] |= bit;
     }
-    // First match wins: only pixels still unlabelled.
-    cv::Mat free = (o1 == 0);
-    mask &= free;
-    o1.setTo(static_cast<int>(k + 1), mask);
   }
-  return o1;
+  o1->create(hsv.size(), CV_8U);
+  for (int y = 0; y < hsv.rows; ++y) {
+    const uint8_t* p = hsv.ptr<uint8_t>(y);
+    uint8_t* o = o1->ptr<uint8_t>(y);
+    for (int x = 0; x < hsv.cols; ++x, p += 3) {
+      const uint32_t m = th[p[0]] & ts[p[1]] & tv[p[2]];
+      o[x] = m ? static_cast<uint8_t>(__builtin_ctz(m) + 1) : 0;
+    }
+  }
 }
 
 void updateRegionStats(Region* r) {
@@ -118,10 +124,12 @@ void updateRegionStats(Region* r) {
 
 namespace {
 
-/// HSV distance used by the growing criterion of Alg. 6.1 (hue in degrees, i.e. x2).
-inline double hsvDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
-  return 2.0 * hueDistance(a[0], b[0]) + 0.5 * std::abs(int(a[1]) - int(b[1])) +
-         0.25 * std::abs(int(a[2]) - int(b[2]));
+/// HSV distance used by the growing criterion of Alg. 6.1 (hue in degrees, i.e. x2), times
+/// 4 so that it is an integer: 4 * (2 dh + |ds| / 2 + |dv| / 4).
+inline int hsvDistance4(const uint8_t* a, const uint8_t* b) {
+  int dh = std::abs(int(a[0]) - int(b[0]));
+  dh = std::min(dh, 180 - dh);
+  return 8 * dh + 2 * std::abs(int(a[1]) - int(b[1])) + std::abs(int(a[2]) - int(b[2]));
 }
 
 const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
@@ -147,10 +155,14 @@ struct DisjointSet {
 std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
                                 cv::Mat* labels_out) {
   CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
-  cv::Mat labels(o1.size(), CV_32S, cv::Scalar(-1));
+  cv::Mat local;
+  cv::Mat& labels = labels_out ? *labels_out : local;
+  labels.create(o1.size(), CV_32S);
+  labels.setTo(cv::Scalar(-1));
   std::vector<Region> regions;
-  std::vector<cv::Point> stack;
+  thread_local std::vector<cv::Point> stack;
   const int W = o1.cols, H = o1.rows;
+  const double eps4 = 4.0 * epsilon;
   // Alg. 6.1, line 1: while an unclassified seed pixel exists (raster order, 6.4.2 step 1).
   for (int y = 0; y < H; ++y) {
     const uint8_t* orow = o1.ptr<uint8_t>(y);
@@ -173,14 +185,14 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
       while (!stack.empty()) {
         const cv::Point c = stack.back();
         stack.pop_back();
-        const cv::Vec3b& hc = hsv.at<cv::Vec3b>(c.y, c.x);
+        const uint8_t* hc = hsv.ptr<uint8_t>(c.y) + 3 * c.x;
         for (int k = 0; k < 8; ++k) {
           const int qx = c.x + kDx[k], qy = c.y + kDy[k];
           if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
-          if (o1.at<uint8_t>(qy, qx) != cls) continue;
-          int& lq = labels.at<int>(qy, qx);
+          if (o1.ptr<uint8_t>(qy)[qx] != cls) continue;
+          int& lq = labels.ptr<int>(qy)[qx];
           if (lq >= 0) continue;
-          if (hsvDistance(hsv.at<cv::Vec3b>(qy, qx), hc) >= epsilon) continue;
+          if (hsvDistance4(hsv.ptr<uint8_t>(qy) + 3 * qx, hc) >= eps4) continue;
           lq = id;
           r.points.push_back(cv::Point(qx, qy));
           stack.push_back(cv::Point(qx, qy));
@@ -190,21 +202,52 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
       regions.push_back(std::move(r));
     }
   }
-  if (labels_out) *labels_out = labels;
   return regions;
 }
 
-std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
-                                         const Preprocessed& pre,
-                                         const std::vector<ClassPrior>& classes,
-                                         const FeatureConfig& cfg, cv::Mat* labels) {
-  if (regions.empty()) return regions;
+namespace {
+
+/// gradientMagnitude of a colour image into this thread's scratch (valid until the next call).
+cv::Mat gradientScratch(const cv::Mat& img, const cv::Rect& roi) {
+  const cv::Rect r = roi & cv::Rect(0, 0, img.cols, img.rows);
+  cv::Mat mag = detail::scratch(detail::kGradMag, std::max(1, r.height), std::max(1, r.width), CV_32F);
+  if (r.area() == 0 || img.type() != CV_8UC3) {
+    if (r.area() > 0) gradientMagnitude(img, r).copyTo(mag);
+    return mag;
+  }
+  const cv::Rect big = cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2) &
+                       cv::Rect(0, 0, img.cols, img.rows);
+  cv::Mat gx = detail::scratch(detail::kGradX, big.height, big.width, CV_32FC3);
+  cv::Mat gy = detail::scratch(detail::kGradY, big.height, big.width, CV_32FC3);
+  cv::Sobel(img(big), gx, CV_32F, 1, 0, 3, 0.125);
+  cv::Sobel(img(big), gy, CV_32F, 0, 1, 3, 0.125);
+  // Largest magnitude of the three planes, as gradientMagnitude.
+  const int ox = r.x - big.x, oy = r.y - big.y;
+  for (int y = 0; y < r.height; ++y) {
+    const float* px = gx.ptr<float>(y + oy) + 3 * ox;
+    const float* py = gy.ptr<float>(y + oy) + 3 * ox;
+    float* m = mag.ptr<float>(y);
+    for (int x = 0; x < r.width; ++x, px += 3, py += 3) {
+      float best = 0;
+      for (int c = 0; c < 3; ++c) best = std::max(best, px[c] * px[c] + py[c] * py[c]);
+      m[x] = std::sqrt(best);
+    }
+  }
+  return mag;
+}
+
+/// eliminateReflections on `regions` in place (their pixel lists are moved, not copied).
+void eliminateReflectionsInPlace(std::vector<Region>* regions_io, const Preprocessed& pre,
+                                 const std::vector<ClassPrior>& classes, const FeatureConfig& cfg,
+                                 cv::Mat* labels) {
+  std::vector<Region>& regions = *regions_io;
+  if (regions.empty()) return;
   const int W = pre.hsv.cols, H = pre.hsv.rows;
   const cv::Rect image(0, 0, W, H);
   DisjointSet sets(regions.size());
   std::vector<std::vector<cv::Point>> added(regions.size());
   // Pixels taken by the reflection pass carry the (pre-merge) region id in `labels`.
-  std::vector<cv::Point> stack;
+  thread_local std::vector<cv::Point> stack;
   for (size_t i = 0; i < regions.size(); ++i) {
     const Region& r = regions[i];
     if (r.pixels < cfg.min_region_pixels / 4 + 1) continue;  // specks: post-processing
@@ -213,8 +256,8 @@ std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
     const int my = static_cast<int>(std::ceil(cfg.reflection_margin * r.bbox.height)) + 2;
     const cv::Rect box = cv::Rect(r.bbox.x - mx, r.bbox.y - my, r.bbox.width + 2 * mx,
                                   r.bbox.height + 2 * my) & image;
-    // The gradient image of stage 1, computed where it is needed.
-    const cv::Mat grad = gradientMagnitude(pre.bgr, box);
+    // The gradient image of stage 1, computed where it is needed (into scratch).
+    const cv::Mat grad = gradientScratch(pre.bgr, box);
     // Mean value V of the region: a highlight is brighter than the surface it lies on.
     double mean_v = 0;
     const size_t step = std::max<size_t>(1, r.points.size() / 256);
@@ -232,8 +275,7 @@ std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
       const bool white_core = p[1] < 40 && p[2] > std::max(200.0, mean_v + 40);
       return same_hue || white_core;
     };
-    stack.clear();
-    for (const cv::Point& p : r.points) stack.push_back(p);
+    stack.assign(r.points.begin(), r.points.end());
     while (!stack.empty()) {
       const cv::Point c = stack.back();
       stack.pop_back();
@@ -273,27 +315,51 @@ std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
       out.push_back(m);
     }
     Region& m = out[new_index[root]];
-    m.points.insert(m.points.end(), regions[i].points.begin(), regions[i].points.end());
+    if (m.points.empty()) {
+      m.points = std::move(regions[i].points);  // the root comes first: same order as a copy
+    } else {
+      m.points.insert(m.points.end(), regions[i].points.begin(), regions[i].points.end());
+    }
     m.points.insert(m.points.end(), added[i].begin(), added[i].end());
     m.reflection_pixels += regions[i].reflection_pixels + static_cast<int>(added[i].size());
   }
-  for (size_t i = 0; i < regions.size(); ++i) {
-    const int id = new_index[sets.find(static_cast<int>(i))];
-    for (const cv::Point& p : regions[i].points) labels->at<int>(p.y, p.x) = id;
-    for (const cv::Point& p : added[i]) labels->at<int>(p.y, p.x) = id;
-  }
+  for (size_t id = 0; id < out.size(); ++id)
+    for (const cv::Point& p : out[id].points) labels->ptr<int>(p.y)[p.x] = static_cast<int>(id);
   for (Region& m : out) updateRegionStats(&m);
-  return out;
+  regions = std::move(out);
+}
+
+/// postProcessRegions in place (pixel lists moved).
+void postProcessInPlace(std::vector<Region>* regions_io, const FeatureConfig& cfg);
+
+}  // namespace
+
+std::vector<Region> eliminateReflections(const std::vector<Region>& regions,
+                                         const Preprocessed& pre,
+                                         const std::vector<ClassPrior>& classes,
+                                         const FeatureConfig& cfg, cv::Mat* labels) {
+  std::vector<Region> r = regions;
+  eliminateReflectionsInPlace(&r, pre, classes, cfg, labels);
+  return r;
 }
 
 std::vector<Region> postProcessRegions(const std::vector<Region>& regions,
                                        const FeatureConfig& cfg) {
+  std::vector<Region> r = regions;
+  postProcessInPlace(&r, cfg);
+  return r;
+}
+
+namespace {
+
+void postProcessInPlace(std::vector<Region>* regions_io, const FeatureConfig& cfg) {
+  std::vector<Region>& regions = *regions_io;
   std::vector<int> big, small;
   for (size_t i = 0; i < regions.size(); ++i)
     (regions[i].pixels >= cfg.min_region_pixels ? big : small).push_back(static_cast<int>(i));
   std::vector<Region> out;
   out.reserve(big.size());
-  for (int i : big) out.push_back(regions[i]);
+  for (int i : big) out.push_back(std::move(regions[i]));
   for (int s : small) {
     const Region& r = regions[s];
     // Merge into the nearest same-class big region within merge_gap of its box.
@@ -317,15 +383,19 @@ std::vector<Region> postProcessRegions(const std::vector<Region>& regions,
     m.reflection_pixels += r.reflection_pixels;
     updateRegionStats(&m);
   }
-  return out;
+  regions = std::move(out);
 }
 
+}  // namespace
+
 std::vector<Region> segmentRegions(const Preprocessed& pre, const FeatureConfig& cfg) {
-  const cv::Mat o1 = colourSegmentation(pre.hsv, cfg.classes);
-  cv::Mat labels;
+  // Scratch images of this thread, reused from call to call (no page faults per frame).
+  thread_local cv::Mat o1, labels;
+  colourSegmentation(pre.hsv, cfg.classes, &o1);
   std::vector<Region> regions = growRegions(o1, pre.hsv, cfg.grow_epsilon, &labels);
-  regions = eliminateReflections(regions, pre, cfg.classes, cfg, &labels);
-  return postProcessRegions(regions, cfg);
+  eliminateReflectionsInPlace(&regions, pre, cfg.classes, cfg, &labels);
+  postProcessInPlace(&regions, cfg);
+  return regions;
 }
 
 }  // namespace features

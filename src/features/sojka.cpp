@@ -96,13 +96,13 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
   const int pad = R + 3;
   const cv::Rect big = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad,
                                 roi.height + 2 * pad) & image;
-  cv::Mat b, gx, gy;
+  // Scratch of this thread (the ROI sizes repeat: no allocation after the first frames).
+  thread_local cv::Mat b, gx, gy, mag, phi, corr, appar, angle, mean_dir;
   gray(big).convertTo(b, CV_32F);
   if (p.smoothing > 0) cv::GaussianBlur(b, b, cv::Size(0, 0), p.smoothing);
   // Sobel / 8 = brightness change per pixel.
   cv::Sobel(b, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
   cv::Sobel(b, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
-  cv::Mat mag, phi;
   cv::cartToPolar(gx, gy, mag, phi);  // phi in [0, 2pi)
 
   // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2).
@@ -116,13 +116,25 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
     }
 
   const int rx0 = roi.x - big.x, ry0 = roi.y - big.y;
-  cv::Mat corr(roi.size(), CV_32F, cv::Scalar(0));
-  cv::Mat appar(roi.size(), CV_32F, cv::Scalar(0));
-  cv::Mat angle(roi.size(), CV_32F, cv::Scalar(0));
-  cv::Mat mean_dir(roi.size(), CV_32F, cv::Scalar(0));
+  for (cv::Mat* m : {&corr, &appar, &angle, &mean_dir}) {
+    m->create(roi.size(), CV_32F);
+    m->setTo(cv::Scalar(0));
+  }
   std::vector<double> wbuf(offs.size()), pbuf(offs.size());
-  for (int y = 0; y < roi.height; ++y) {
-    for (int x = 0; x < roi.width; ++x) {
+  // Candidates Q: the whole ROI, or only the window around its centre when the caller
+  // looks for the corner near a predicted point (`candidate_window`, plus the 2 px of the
+  // local-maximum test).
+  int cx0 = 0, cx1 = roi.width - 1, cy0 = 0, cy1 = roi.height - 1;
+  if (p.candidate_window > 0) {
+    const int ccx = roi_in.x + roi_in.width / 2 - roi.x, ccy = roi_in.y + roi_in.height / 2 - roi.y;
+    const int h = p.candidate_window + 2;
+    cx0 = std::max(cx0, ccx - h);
+    cx1 = std::min(cx1, ccx + h);
+    cy0 = std::max(cy0, ccy - h);
+    cy1 = std::min(cy1, ccy + h);
+  }
+  for (int y = cy0; y <= cy1; ++y) {
+    for (int x = cx0; x <= cx1; ++x) {
       const int qx = x + rx0, qy = y + ry0;
       const double gq = mag.at<float>(qy, qx);
       if (gq < p.min_gradient) continue;
@@ -142,13 +154,15 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
         // Spread: 0.7 px for the position, plus the direction uncertainty times distance.
         const double s_dir = p.noise / g;
         const double s2 = 0.5 + (s_dir * o.dist) * (s_dir * o.dist);
-        const double psg = std::exp(-(d_iso * d_iso + d_tan * d_tan) / (2.0 * s2));
+        const double e = (d_iso * d_iso + d_tan * d_tan) / (2.0 * s2);
+        if (e > 30) continue;  // P_sg < 1e-13: X is irrelevant (area C of Fig. 6.22)
+        const double psg = std::exp(-e);
         const double w = psg * g * o.wr;
         wbuf[k] = w;
         pbuf[k] = phi.at<float>(yy, xx);
         sw += w;
-        sc += w * std::cos(pbuf[k]);
-        ss += w * std::sin(pbuf[k]);
+        sc += w * nx;  // cos(phi(X)) = gx / |g|
+        ss += w * ny;  // sin(phi(X)) = gy / |g|
         app += w;
         sw2_noise += w * w * s_dir * s_dir;
       }

@@ -18,12 +18,16 @@ struct Preprocessed {
   cv::Mat hsv;   ///< CV_8UC3, OpenCV scale (h in [0,180))
   cv::Mat gray;  ///< CV_8U
   cv::Mat channel[3];  ///< B, G, R planes (edges of a colour region are sharpest in one)
+  cv::Mat smooth;      ///< scratch: the 3x3-smoothed copy the HSV image is computed from
   /// @brief The plane (0-2) or grey (3) image.
   const cv::Mat& plane(int k) const { return k < 3 ? channel[k] : gray; }
 };
 
 /// @brief Stage 1: HSV and grey images of a BGR image (Fig. 6.16c/6.17c).
 Preprocessed preprocess(const cv::Mat& bgr);
+/// @brief The same into *out, reusing its buffers (no allocation when the size is unchanged:
+/// on this platform every fresh 1 MB image costs ~1 ms of page faults).
+void preprocess(const cv::Mat& bgr, Preprocessed* out);
 
 /// @brief Canny edge image (Fig. 6.16b) of `roi` of the grey image (CV_8U, 255 = edge).
 cv::Mat cannyEdges(const cv::Mat& gray, const cv::Rect& roi, double low, double high);
@@ -41,11 +45,13 @@ bool matchesColour(const cv::Vec3b& hsv, const HsvReference& ref);
 /// @brief Colour segmentation O1 (6.4.2): CV_8U label image, value k+1 where the pixel
 /// matches classes[k] (first match wins), 0 elsewhere.
 cv::Mat colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes);
+/// @brief The same into *o1 (buffer reused): one pass with per-class H, S, V lookup tables.
+void colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes, cv::Mat* o1);
 
 /// @brief Region growing (6.2.2, Alg. 6.1) on O1: seeds in raster order, 8-connected
 /// growth to pixels of the same class whose HSV distance to the current pixel is below
 /// epsilon. Iterative (explicit stack), never recursive. `labels` (CV_32S, -1 = none)
-/// receives the region index of every pixel.
+/// receives the region index of every pixel (its buffer is reused when it has the size).
 std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
                                 cv::Mat* labels);
 

@@ -30,6 +30,7 @@ struct SojkaParams {
   double min_apparency = 40;   ///< apparency threshold
   double min_angle_dev = 0.35; ///< min |pi - alpha| (rad)
   double noise = 2.0;          ///< brightness noise (grey levels) for the angle precision
+  int candidate_window = 0;    ///< > 0: candidates only within this many px of the ROI centre
 };
 
 struct SojkaCorner {

@@ -132,7 +132,7 @@ struct FrameLine {
 
 /// A feature hypothesis of one image (stage 3 output).
 struct Hypothesis {
-  Region region;
+  Region region;  ///< statistics of the region (bbox, counts, centroid); `points` stays empty
   int edge_plane = 3;  ///< image plane with the best border contrast (0-2 B,G,R; 3 grey)
   FrameLine left, right, top, bottom;
   bool has_knob = false;
