@@ -11,7 +11,7 @@ coop_library(coop_exploration
     src/exploration/path_follower.cpp
   LIBS opencv_core opencv_imgproc)
 
-foreach(t grid frontier dt prospect strategy)
+foreach(t grid frontier dt prospect strategy follower)
   coop_gtest(test_exploration_${t}
     SOURCES test/unit/test_exploration_${t}.cpp
     LIBS coop_exploration)

@@ -16,8 +16,8 @@ scan_timeout: 120.0           # s (sim time) to wait for rosi/scan_done
 task_timeout: 300.0           # s (sim time) to reach a place before giving it up
 replan_after: 3.0             # s blocked before replanning around the other robots
 goal_search: 1.0              # m around a place searched for a reachable cell
-robot_avoid_radius: 0.7       # m blocked around other robots when replanning
-robot_radius: 0.55            # m, obstacle inflation of the distance transform (robot + margin)
+robot_avoid_radius: 0.9       # m blocked around other robots when replanning (their body r 0.40 + front box 0.25 + margin)
+robot_radius: 0.65            # m, inflation: body r 0.40 + corner cut of the follower (lookahead / 2 sqrt 2 = 0.14) + 0.1
 unknown_traversable: false    # let paths cross unknown cells of the master's grid
 control_rate: 10.0            # Hz
 status_rate: 2.0              # Hz
@@ -26,10 +26,13 @@ max_linear: 0.4               # m/s
 max_angular: 1.0              # rad/s
 lookahead: 0.4                # m
 goal_tolerance: 0.25          # m
-obstacle_stop: 0.35           # m, laser return in front
+obstacle_stop: 0.50           # m from base_link, laser return in front (body radius 0.40 + margin)
 robot_stop: 1.0               # m, higher-priority robot ahead
-front_half_width: 0.25        # m, half width of the stop box in front
+front_half_width: 0.25        # m, half width of the stop box in front (< robot_avoid_radius - 0.40, so a detour passes)
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
+stuck_time: 6.0               # s (sim) without progress while driving before backing off and replanning
 resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations
 quiet_time: 2.0               # s of silence before unowned tasks are claimed
+idle_handover: true           # hand a spare task to an idle peer (4.3.3; distributed strategy only)
+handover_slack: 4.0           # m: only if the idle peer gets there no later than we would + this
 down_grace: 5.0               # wall s a peer must stay down (TeamStatus) before its tasks are taken over

@@ -3,20 +3,69 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace coop_mapping {
 namespace exploration {
 
 void PathFollower::setPath(const std::vector<Point2D>& path) {
   path_ = path;
+  cumulative_.assign(path_.size(), 0.0);
+  for (size_t i = 1; i < path_.size(); ++i)
+    cumulative_[i] = cumulative_[i - 1] + distance(path_[i - 1], path_[i]);
   index_ = 0;
+  fraction_ = 0.0;
+  progress_ = 0.0;
+}
+
+Point2D PathFollower::pointAt(double arc) const {
+  if (path_.empty()) return Point2D{};
+  if (arc <= 0.0) return path_.front();
+  if (arc >= cumulative_.back()) return path_.back();
+  // First point with cumulative arc >= arc; the point lies on the segment ending there.
+  const size_t j = static_cast<size_t>(
+      std::lower_bound(cumulative_.begin(), cumulative_.end(), arc) - cumulative_.begin());
+  const size_t i = j == 0 ? 0 : j - 1;
+  const double len = cumulative_[j] - cumulative_[i];
+  const double f = len > 0.0 ? (arc - cumulative_[i]) / len : 0.0;
+  return Point2D{path_[i].x + f * (path_[j].x - path_[i].x),
+                 path_[i].y + f * (path_[j].y - path_[i].y)};
+}
+
+void PathFollower::project(const Point2D& p) {
+  if (path_.size() < 2) return;
+  // Segments starting within this arc length ahead of the current projection are searched.
+  // The old follower searched the closest path *point* among the next 15 points, which
+  // assumed dense (one per cell) paths: with sparse turning points the closest point could
+  // lie behind the robot on a long straight run and the pursuit target went backwards.
+  const double window = std::max(1.5, 3.0 * params_.lookahead);
+  double best = std::numeric_limits<double>::infinity();
+  size_t best_i = index_;
+  double best_t = fraction_;
+  for (size_t i = index_; i + 1 < path_.size() && cumulative_[i] <= progress_ + window; ++i) {
+    const Point2D& a = path_[i];
+    const Point2D& b = path_[i + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double len2 = dx * dx + dy * dy;
+    double t = len2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2 : 0.0;
+    t = std::max(0.0, std::min(1.0, t));
+    if (i == index_) t = std::max(t, fraction_);  // progress never goes backwards
+    const double d = std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y);
+    if (d < best - 1e-9) {
+      best = d;
+      best_i = i;
+      best_t = t;
+    }
+  }
+  index_ = best_i;
+  fraction_ = best_t;
+  progress_ = cumulative_[index_] + fraction_ * (cumulative_[index_ + 1] - cumulative_[index_]);
 }
 
 double PathFollower::remaining(const Pose2D& pose) const {
   if (path_.empty()) return 0.0;
-  double len = distance(Point2D{pose.x, pose.y}, path_[std::min(index_, path_.size() - 1)]);
-  for (size_t i = index_ + 1; i < path_.size(); ++i) len += distance(path_[i - 1], path_[i]);
-  return len;
+  const Point2D here = pointAt(progress_);
+  return distance(Point2D{pose.x, pose.y}, here) + (cumulative_.back() - progress_);
 }
 
 FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point2D>& obstacles,
@@ -33,20 +82,9 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     clear();
     return cmd;
   }
-  // Progress: the closest path point in a forward window.
-  const size_t window = std::min(path_.size(), index_ + 15);
-  double best = distance(p, path_[index_]);
-  for (size_t i = index_ + 1; i < window; ++i) {
-    const double d = distance(p, path_[i]);
-    if (d < best) {
-      best = d;
-      index_ = i;
-    }
-  }
-  // Lookahead point.
-  size_t t = index_;
-  while (t + 1 < path_.size() && distance(p, path_[t]) < params_.lookahead) ++t;
-  const Point2D& target = path_[t];
+  // Progress: the projection onto the path; pursuit point: lookahead metres of arc past it.
+  project(p);
+  const Point2D target = pointAt(progress_ + params_.lookahead);
   const double err = normalizeAngle(std::atan2(target.y - p.y, target.x - p.x) - pose.theta);
   if (std::fabs(err) > params_.turn_in_place) {
     cmd.angular = std::copysign(params_.max_angular, err);

@@ -38,6 +38,7 @@ struct SlaveAgent::Params {
   double goal_search = 1.0;      ///< m around a place to find a reachable cell
   double robot_avoid_radius = 0.7;
   double back_off_time = 2.0;    ///< s of reversing at 0.1 m/s when stuck at an obstacle
+  double stuck_time = 6.0;       ///< s without progress while driving = stuck (back off, replan)
   double down_grace = 5.0;       ///< wall s a peer must stay down before its tasks are taken
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
@@ -146,9 +147,12 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("robot_stop", p.follower.robot_stop, p.follower.robot_stop);
   pnh.param("front_half_width", p.follower.front_half_width, p.follower.front_half_width);
   pnh.param("back_off_time", p.back_off_time, p.back_off_time);
+  pnh.param("stuck_time", p.stuck_time, p.stuck_time);
   pnh.param("down_grace", p.down_grace, p.down_grace);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
   pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
+  pnh.param("idle_handover", p.negotiation.idle_handover, p.negotiation.idle_handover);
+  pnh.param("handover_slack", p.negotiation.handover_slack, p.negotiation.handover_slack);
 
   std::string err;
   if (init.size() != 3 || !std::isfinite(init[0]) || !std::isfinite(init[1]) ||
@@ -158,6 +162,10 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
     err = "~control_rate, ~status_rate and ~position_period must be > 0";
   else if (!(p.sensor_range >= 0) || !(p.scan_timeout > 0) || !(p.task_timeout > 0))
     err = "~sensor_range >= 0, ~scan_timeout > 0 and ~task_timeout > 0 required";
+  else if (!(p.stuck_time > 0) || !(p.back_off_time >= 0))
+    err = "~stuck_time > 0 and ~back_off_time >= 0 required";
+  else if (!(p.negotiation.handover_slack >= 0))
+    err = "~handover_slack must be >= 0 (m)";
   else if (!a::parseStrategy(p.distributed_variant) ||
            (p.distributed_variant != "distributed" && p.distributed_variant != "distributed_v1"))
     err = "~distributed_variant must be distributed or distributed_v1, not '" +
@@ -290,6 +298,11 @@ void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, 
               static_cast<int>(m->type), source.c_str(), static_cast<unsigned long long>(m->seq),
               m->task_ids.size());
     negotiator_->receive(*m, ros::Time::now().toSec());
+    if (m->type == a::AllocationMessage::Type::HANDOVER && m->assignee == p_->self)
+      for (uint32_t tid : m->task_ids)
+        if (handed_to_me_.insert(tid).second)
+          ROS_INFO("slave_agent %s: %s handed me task %u (I was idle)", p_->self.c_str(),
+                   source.c_str(), tid);
     return;
   }
   ROS_WARN("slave_agent %s: unexpected position id %d from %s ignored", p_->self.c_str(),
@@ -515,19 +528,8 @@ bool SlaveAgent::planTo(const ex::Pose2D& pose, const a::Point2& goal, bool avoi
     if (!g) return false;
     const auto cells = ex::simplifyPath(dt.pathTo(*g, pose.theta));
     if (cells.empty()) return false;
-    // The turning points, resampled every 0.2 m: the follower tracks progress by the
-    // closest path point, which needs points along the straight runs too.
-    const auto turns = ex::cellsToWorld(*grid_, cells);
-    path.push_back(turns.front());
-    for (size_t i = 1; i < turns.size(); ++i) {
-      const double len = ex::distance(turns[i - 1], turns[i]);
-      const int n = std::max(1, static_cast<int>(std::ceil(len / 0.2)));
-      for (int k = 1; k <= n; ++k) {
-        const double f = static_cast<double>(k) / n;
-        path.push_back({turns[i - 1].x + f * (turns[i].x - turns[i - 1].x),
-                        turns[i - 1].y + f * (turns[i].y - turns[i - 1].y)});
-      }
-    }
+    // The turning points: the follower projects onto the polyline, so no resampling.
+    path = ex::cellsToWorld(*grid_, cells);
   }
   follower_.setPath(path);
   nav_msgs::Path msg;
@@ -598,6 +600,8 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   current_ = id;
   goal_ = {it->second.place.x, it->second.place.y};
   task_start_ = ros::Time::now();
+  progress_time_ = task_start_;
+  progress_pose_ = pose;
   blocked_ = false;
   scan_attempts_ = 0;
   if (!planTo(pose, goal_, false) && !planTo(pose, goal_, true)) {
@@ -677,6 +681,18 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
   const bool have_pose = currentPose(&pose);
   if (have_pose) negotiator_->setPosition({pose.x, pose.y});
 
+  // 4.3.3: an idle peer gets one of our tasks we are not working on.
+  if (have_pose && negotiator_->started()) {
+    if (const auto h = negotiator_->handOverToIdle(current_, now.toSec())) {
+      const auto it = tasks_.find(h->task);
+      ROS_INFO("slave_agent %s: %s is idle; handing it task %u at (%.2f, %.2f)",
+               p_->self.c_str(), h->to.c_str(), h->task,
+               it != tasks_.end() ? it->second.place.x : 0.0,
+               it != tasks_.end() ? it->second.place.y : 0.0);
+      ++handovers_;
+    }
+  }
+
   switch (state_) {
     case State::IDLE:
     case State::DONE:
@@ -705,6 +721,8 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
         geometry_msgs::Twist tw;
         tw.linear.x = -0.1;
         cmd_pub_.publish(tw);
+        progress_time_ = now;
+        progress_pose_ = pose;
         break;
       }
       if (replan_pending_) {
@@ -725,6 +743,22 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
         startScan();
         break;
       }
+      // No progress although we command motion (e.g. a wall grazed at the side, outside the
+      // front stop box, or a body the laser does not see): reverse, then replan around the
+      // robots. Turning on the spot counts as progress; waiting for a robot does not count.
+      if (cmd.blocked || std::hypot(pose.x - progress_pose_.x, pose.y - progress_pose_.y) > 0.15 ||
+          std::fabs(ex::normalizeAngle(pose.theta - progress_pose_.theta)) > 0.5) {
+        progress_time_ = now;
+        progress_pose_ = pose;
+      } else if ((now - progress_time_).toSec() > p_->stuck_time) {
+        ROS_INFO("slave_agent %s: no progress for %.1f s at (%.2f, %.2f); reversing, then "
+                 "replanning", p_->self.c_str(), (now - progress_time_).toSec(), pose.x, pose.y);
+        back_off_until_ = now + ros::Duration(p_->back_off_time);
+        replan_pending_ = true;
+        progress_time_ = now;
+        stop();
+        break;
+      }
       if (cmd.blocked) {
         if (!blocked_) blocked_since_ = now;
         blocked_ = true;
@@ -737,9 +771,10 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
             if (o.x > 0.0 && o.x < p_->follower.obstacle_stop &&
                 std::fabs(o.y) < p_->follower.front_half_width)
               obstacle = true;
-          ROS_INFO("slave_agent %s: blocked for %.1f s by %s; %sreplanning around the robots",
-                   p_->self.c_str(), (now - blocked_since_).toSec(),
-                   obstacle ? "an obstacle" : "a robot", obstacle ? "reversing, then " : "");
+          ROS_INFO("slave_agent %s: blocked for %.1f s at (%.2f, %.2f) by %s (front %.2f m); "
+                   "%sreplanning around the robots",
+                   p_->self.c_str(), (now - blocked_since_).toSec(), pose.x, pose.y,
+                   obstacle ? "an obstacle" : "a robot", front, obstacle ? "reversing, then " : "");
           if (obstacle) {
             back_off_until_ = now + ros::Duration(p_->back_off_time);
             replan_pending_ = true;
@@ -795,7 +830,8 @@ void SlaveAgent::publishStatus() {
   s.tasks_done = tasks_done_;
   s.tasks_total = tasks_done_ + static_cast<uint32_t>(negotiator_->openTasks().size());
   s.detail = std::string(stateName(static_cast<int>(state_))) +
-             (detail_.empty() ? "" : ": " + detail_);
+             (detail_.empty() ? "" : ": " + detail_) + "; handed over " +
+             std::to_string(handovers_) + ", received " + std::to_string(handed_to_me_.size());
   status_pub_.publish(s);
 }
 

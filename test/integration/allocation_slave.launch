@@ -24,6 +24,9 @@
       <param name="scan_resolution_deg" value="1.0"/>
       <rosparam param="start_pose" subst_value="true">$(arg start)</rosparam>
       <rosparam param="other_robots" subst_value="true">$(arg others)</rosparam>
+      <!-- allocation and navigation are tested with exact odometry (the EKF localization
+           against the master's feature map is tested on its own, slam_localization.test) -->
+      <param name="wheel_sigma" value="0.0"/>
     </node>
   </group>
   <include if="$(arg rosi)" file="$(find coop_mapping)/test/integration/allocation_rosi.launch">

@@ -3,7 +3,9 @@
      RoSi driver and capture) and their slave_agents. The test node plays master1. -->
 <launch>
   <arg name="world" default="lab_20x20"/>
-  <arg name="real_time_factor" default="8.0"/>
+  <!-- 5x: fast enough (a run is ~60-100 s of sim time), slow enough that the slaves' 10 Hz
+       control and the coordinator keep up on a loaded 2-core machine -->
+  <arg name="real_time_factor" default="5.0"/>
   <arg name="rosi" default="true" doc="start rosi_sim + rosi_capture on every slave"/>
   <arg name="team" value="[slave1, slave2, slave3]"/>
 

@@ -3,13 +3,17 @@
 // checks that every task's range image (map ID 3) reaches the master exactly once with a
 // DONE acknowledgement (position ID 1) from the slave that sent the scan. With ~kill_slave
 // set, that slave's slave_agent is shut down (the XML-RPC "shutdown" of rosnode kill) after
-// its first scan, and its remaining tasks must be done by the others.
+// its first scan, and its remaining tasks must be done by the others. With ~expect_handover
+// the places are such that one slave's Alg. 5.3 list holds two places in opposite directions
+// while another finishes early: the idle one must get a task handed over (4.3.3), read from
+// the slaves' status ("handed over N").
 #include <gtest/gtest.h>
 #include <ros/master.h>
 #include <ros/network.h>
 #include <ros/ros.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
@@ -29,6 +33,7 @@ struct Master {
   std::map<uint32_t, std::vector<std::string>> scans;  // task -> slaves that sent a scan
   std::map<uint32_t, std::string> done_acks;
   std::map<std::string, geometry_msgs::Pose2D> positions;
+  std::map<std::string, int> handed_over, received;  // from the slaves' status detail
   std::vector<std::string> bad;
 };
 
@@ -81,6 +86,8 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   pnh.param<std::string>("strategy", strategy, "distributed");
   pnh.param<std::string>("kill_slave", kill_slave, "");
   pnh.param<std::string>("world", world_name, "lab_20x20");
+  bool expect_handover = false;
+  pnh.param("expect_handover", expect_handover, expect_handover);
   double timeout = 600.0;
   pnh.param("timeout", timeout, timeout);  // sim seconds
   // Places in the map frame (master1 starts at world (2, 2)): pairs [x, y, ...].
@@ -109,6 +116,17 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
       for (const auto& t : p.tasks)
         if (t.state == Task::STATE_DONE) m.done_acks[t.id] = src;
   });
+  std::vector<ros::Subscriber> status_subs;
+  for (const auto& s : slaves)
+    status_subs.push_back(nh.subscribe<RobotStatus>(
+        "/" + s + "/status", 10, [&m, s](const RobotStatus::ConstPtr& st) {
+          const auto k = st->detail.find("handed over ");
+          const auto r = st->detail.find("received ");
+          if (k == std::string::npos || r == std::string::npos) return;
+          std::lock_guard<std::mutex> l(m.mu);
+          m.handed_over[s] = std::max(m.handed_over[s], std::atoi(st->detail.c_str() + k + 12));
+          m.received[s] = std::max(m.received[s], std::atoi(st->detail.c_str() + r + 9));
+        }));
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
@@ -163,10 +181,15 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
 
   const ros::Time t0 = ros::Time::now();
   bool killed = false;
+  ros::WallTime all_in;
   while (ros::ok() && (ros::Time::now() - t0).toSec() < timeout) {
     {
       std::lock_guard<std::mutex> l(m.mu);
-      if (m.scans.size() >= tasks.size() && m.done_acks.size() >= tasks.size()) break;
+      if (m.scans.size() >= tasks.size() && m.done_acks.size() >= tasks.size()) {
+        // Let the last statuses (2 Hz) arrive before checking them.
+        if (all_in.isZero()) all_in = ros::WallTime::now();
+        if ((ros::WallTime::now() - all_in).toSec() > 1.0) break;
+      }
       if (!kill_slave.empty() && !killed) {
         for (const auto& kv : m.scans)
           if (!kv.second.empty() && kv.second.front() == kill_slave) killed = true;
@@ -193,7 +216,30 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
     for (const auto& t : tasks) EXPECT_EQ(m.scans[t.id].front(), t.assigned_slave);
   }
   // Work was shared: with the kill, the killed slave did 1 task and the others the rest.
-  for (const auto& s : slaves) ROS_INFO("test: %s scanned %d places", s.c_str(), per_slave[s]);
+  int handovers = 0;
+  for (const auto& s : slaves) {
+    ROS_INFO("test: %s scanned %d places, handed over %d, received %d", s.c_str(), per_slave[s],
+             m.handed_over[s], m.received[s]);
+    handovers += m.handed_over[s];
+  }
+  ROS_INFO("test: all %zu places scanned after %.1f s (sim)", tasks.size(),
+           (ros::Time::now() - t0).toSec());
+  if (strategy == "centralized") {
+    EXPECT_EQ(handovers, 0) << "the master's lists stand";
+  }
+  if (expect_handover) {
+    // The Alg. 5.3 prediction gives one slave two places and the others one each; the slave
+    // idle first gets the spare place of the busy one: it scans its own and the handed one.
+    EXPECT_GE(handovers, 1) << "no idle slave got work";
+    int received = 0;
+    for (const auto& s : slaves) {
+      received += m.received[s];
+      if (m.received[s] > 0) {
+        EXPECT_GE(per_slave[s], 1 + m.received[s]) << s;
+      }
+    }
+    EXPECT_EQ(received, handovers);
+  }
   if (killed) {
     int others = 0;
     for (const auto& kv : per_slave) others += kv.second;

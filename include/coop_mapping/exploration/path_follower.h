@@ -3,6 +3,11 @@
 // heading, slows near the goal and stops for obstacles in front (laser) and for other robots
 // (their actual positions, position ID 0). ROS-free: the node feeds poses / ranges and
 // publishes the command on cmd_vel.
+//
+// The path is a polyline: progress is the robot's projection onto its segments (searched a
+// bounded arc length ahead, so a path folding back on itself is not short-cut), and the
+// pursuit point lies `lookahead` metres of arc past that projection. Dense cell paths and
+// sparse turning-point paths (simplifyPath) are followed alike.
 #pragma once
 
 #include <vector>
@@ -37,21 +42,40 @@ class PathFollower {
   void setPath(const std::vector<Point2D>& path);
   const std::vector<Point2D>& path() const { return path_; }
   bool active() const { return !path_.empty(); }
-  /// @brief Index of the path point the robot is closest to (progress along the path).
+  /// @brief Index of the first point of the path segment the robot is on (its projection);
+  /// points before it are behind the robot.
   size_t progressIndex() const { return index_; }
-  void clear() { path_.clear(); index_ = 0; }
+  /// @brief Arc length (m) from the path start to the robot's projection onto the path.
+  double progress() const { return progress_; }
+  void clear() {
+    path_.clear();
+    cumulative_.clear();
+    index_ = 0;
+    fraction_ = 0.0;
+    progress_ = 0.0;
+  }
 
   /// @brief One control step. `obstacles` are laser end points in the robot frame (x forward);
   /// `other_robots` are positions in the world frame.
   FollowerCommand update(const Pose2D& pose, const std::vector<Point2D>& obstacles,
                          const std::vector<Point2D>& other_robots);
-  /// @brief Remaining path length from `pose` (m).
+  /// @brief Remaining path length from `pose` (m): to its projection onto the path, then
+  /// along the path to the end.
   double remaining(const Pose2D& pose) const;
+  /// @brief The point `arc` metres along the path from its start (clamped to the ends).
+  Point2D pointAt(double arc) const;
 
  private:
+  /// Moves the projection (index_, fraction_, progress_) to the closest point of the path
+  /// within a bounded arc length ahead of the current one (never backwards).
+  void project(const Point2D& p);
+
   FollowerParams params_;
   std::vector<Point2D> path_;
-  size_t index_ = 0;
+  std::vector<double> cumulative_;  ///< arc length at each path point
+  size_t index_ = 0;                ///< segment [index_, index_ + 1] holding the projection
+  double fraction_ = 0.0;           ///< position of the projection on that segment, [0, 1]
+  double progress_ = 0.0;           ///< arc length at the projection
 };
 
 }  // namespace exploration

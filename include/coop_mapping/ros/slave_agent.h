@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -115,12 +116,15 @@ class SlaveAgent {
   State state_ = State::IDLE;
   std::optional<uint32_t> current_;
   allocation::Point2 goal_;
-  ros::Time task_start_, scan_start_, blocked_since_;
+  ros::Time task_start_, scan_start_, blocked_since_, progress_time_;
+  exploration::Pose2D progress_pose_;  ///< pose at the last progress (stuck detection)
   bool blocked_ = false;
   ros::Time back_off_until_;
   bool replan_pending_ = false;
   int scan_attempts_ = 0;
   uint32_t tasks_done_ = 0;
+  uint32_t handovers_ = 0;  ///< tasks handed to idle peers (4.3.3)
+  std::set<uint32_t> handed_to_me_;  ///< tasks idle-me got from a busy peer
   std::vector<uint32_t> failed_;
   std::string detail_;
 };

@@ -1,0 +1,177 @@
+// Pure-pursuit path follower (Fig. 4.6 "navigate to the target"): progress by projection onto
+// the path polyline, so sparse turning-point paths (simplifyPath) are followed like dense
+// cell paths. The robot is a unicycle integrated at 10 Hz (the nodes' control rate).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "coop_mapping/exploration/path_follower.h"
+
+using namespace coop_mapping::exploration;
+
+namespace {
+
+/// Distance from p to the polyline.
+double distanceToPath(const Point2D& p, const std::vector<Point2D>& path) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const Point2D& a = path[i];
+    const Point2D& b = path[i + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2 : 0.0;
+    t = std::max(0.0, std::min(1.0, t));
+    best = std::min(best, std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y));
+  }
+  return best;
+}
+
+/// Same polyline with a point every `step` metres (what a cell path looks like).
+std::vector<Point2D> densify(const std::vector<Point2D>& path, double step) {
+  std::vector<Point2D> out{path.front()};
+  for (size_t i = 1; i < path.size(); ++i) {
+    const int n = std::max(1, static_cast<int>(std::ceil(distance(path[i - 1], path[i]) / step)));
+    for (int k = 1; k <= n; ++k) {
+      const double f = static_cast<double>(k) / n;
+      out.push_back({path[i - 1].x + f * (path[i].x - path[i - 1].x),
+                     path[i - 1].y + f * (path[i].y - path[i - 1].y)});
+    }
+  }
+  return out;
+}
+
+struct DriveRun {
+  bool reached = false;
+  double time = 0.0;
+  double max_deviation = 0.0;
+  bool progress_monotonic = true;
+  std::vector<Pose2D> trajectory;
+};
+
+/// Drives a unicycle along `path` from `start` for at most `max_time` s (10 Hz).
+DriveRun drive(PathFollower& f, const std::vector<Point2D>& path, Pose2D pose, double max_time) {
+  DriveRun r;
+  f.setPath(path);
+  const double dt = 0.1;
+  double last_progress = 0.0;
+  for (double t = 0.0; t < max_time; t += dt) {
+    const FollowerCommand cmd = f.update(pose, {}, {});
+    if (cmd.reached) {
+      r.reached = true;
+      r.time = t;
+      break;
+    }
+    if (f.progress() < last_progress - 1e-9) r.progress_monotonic = false;
+    last_progress = f.progress();
+    pose.theta = normalizeAngle(pose.theta + cmd.angular * dt);
+    pose.x += cmd.linear * dt * std::cos(pose.theta);
+    pose.y += cmd.linear * dt * std::sin(pose.theta);
+    r.max_deviation = std::max(r.max_deviation, distanceToPath({pose.x, pose.y}, path));
+    r.trajectory.push_back(pose);
+  }
+  return r;
+}
+
+FollowerParams params() {
+  FollowerParams p;
+  p.max_linear = 0.4;
+  p.lookahead = 0.6;
+  p.goal_tolerance = 0.25;
+  return p;
+}
+
+}  // namespace
+
+// The bug of the point-based follower: halfway along a long sparse segment the closest path
+// *point* is the segment start behind the robot, which became the pursuit target.
+TEST(PathFollower, SparseStraightRunKeepsGoingForward) {
+  PathFollower f(params());
+  f.setPath({{0.0, 0.0}, {10.0, 0.0}});
+  const FollowerCommand cmd = f.update({4.9, 0.0, 0.0}, {}, {});
+  EXPECT_FALSE(cmd.reached);
+  EXPECT_NEAR(cmd.linear, params().max_linear, 1e-9);
+  EXPECT_NEAR(cmd.angular, 0.0, 1e-9);
+  EXPECT_NEAR(f.progress(), 4.9, 1e-9);
+  EXPECT_EQ(f.progressIndex(), 0u);
+  EXPECT_NEAR(f.remaining({4.9, 0.0, 0.0}), 5.1, 1e-9);
+  // Off the path by 0.3 m: steers back towards the path ahead, not backwards.
+  const FollowerCommand back = f.update({6.0, 0.3, 0.0}, {}, {});
+  EXPECT_GT(back.linear, 0.0);
+  EXPECT_LT(back.angular, 0.0);
+  EXPECT_NEAR(f.remaining({6.0, 0.3, 0.0}), 4.0 + 0.3, 1e-9);
+}
+
+// An L-shaped corridor path given by its three turning points: the robot reaches the goal and
+// never strays further from the polyline than the pure-pursuit corner cut allows. The
+// pursuit point is `lookahead` of arc past the projection, so the chord at a right-angle
+// corner passes at most lookahead / (2 sqrt 2) = 0.21 m from the corner; the bound leaves
+// 0.1 m for the turning lag.
+TEST(PathFollower, SparseTurningPointsReachTheGoal) {
+  PathFollower f(params());
+  const std::vector<Point2D> path{{0.0, 0.0}, {5.0, 0.0}, {5.0, 5.0}};
+  const DriveRun r = drive(f, path, {0.0, 0.0, 0.0}, 120.0);
+  ASSERT_TRUE(r.reached);
+  EXPECT_TRUE(r.progress_monotonic);
+  EXPECT_LT(r.max_deviation, params().lookahead / (2.0 * std::sqrt(2.0)) + 0.1);
+  // 10 m at 0.4 m/s = 25 s, less the goal tolerance and the corner cut (< 2 x 0.6 m of
+  // arc), plus the slow-down near the goal and at the corner.
+  EXPECT_GT(r.time, (10.0 - params().goal_tolerance - 2.0 * params().lookahead) / params().max_linear);
+  EXPECT_LT(r.time, 10.0 / params().max_linear + 10.0);
+  EXPECT_FALSE(f.active());
+}
+
+// The same polyline as dense cell-like points gives the same trajectory: progress and pursuit
+// point depend on the polyline only, not on how it is sampled.
+TEST(PathFollower, DenseAndSparsePathsAreFollowedAlike) {
+  const std::vector<Point2D> sparse{{0.0, 0.0}, {3.0, 0.0}, {3.0, 2.0}, {6.0, 4.0}};
+  PathFollower a(params()), b(params());
+  const DriveRun ra = drive(a, sparse, {0.0, 0.0, 0.3}, 120.0);
+  const DriveRun rb = drive(b, densify(sparse, 0.1), {0.0, 0.0, 0.3}, 120.0);
+  ASSERT_TRUE(ra.reached);
+  ASSERT_TRUE(rb.reached);
+  EXPECT_NEAR(ra.time, rb.time, 0.15);
+  const size_t n = std::min(ra.trajectory.size(), rb.trajectory.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    worst = std::max(worst, std::hypot(ra.trajectory[i].x - rb.trajectory[i].x,
+                                       ra.trajectory[i].y - rb.trajectory[i].y));
+  EXPECT_LT(worst, 0.01);
+}
+
+// A path folding back on itself 0.8 m away (a U-turn in a corridor): the projection is only
+// searched a bounded arc ahead, so the robot does not jump to the return leg at the start.
+TEST(PathFollower, FoldedPathIsNotShortCut) {
+  PathFollower f(params());
+  const std::vector<Point2D> path{{0.0, 0.0}, {4.0, 0.0}, {4.0, 0.8}, {0.0, 0.8}};
+  const DriveRun r = drive(f, path, {0.0, 0.0, 0.0}, 120.0);
+  ASSERT_TRUE(r.reached);
+  double max_x_before_return = 0.0;
+  for (const auto& p : r.trajectory) {
+    if (p.y > 0.4) break;
+    max_x_before_return = std::max(max_x_before_return, p.x);
+  }
+  EXPECT_GT(max_x_before_return, 3.5);
+  EXPECT_LT(r.max_deviation, 0.35);
+}
+
+TEST(PathFollower, SinglePointEmptyPathAndStops) {
+  PathFollower f(params());
+  // A one-point path: drive to it.
+  const DriveRun r = drive(f, {{2.0, 1.0}}, {0.0, 0.0, 0.0}, 60.0);
+  EXPECT_TRUE(r.reached);
+  // No path: nothing to do.
+  PathFollower g(params());
+  EXPECT_TRUE(g.update({0.0, 0.0, 0.0}, {}, {}).reached);
+  // An obstacle 0.2 m ahead inside the front box stops the robot; one to the side does not.
+  g.setPath({{0.0, 0.0}, {5.0, 0.0}});
+  FollowerCommand c = g.update({0.5, 0.0, 0.0}, {{0.2, 0.0}}, {});
+  EXPECT_TRUE(c.blocked);
+  EXPECT_EQ(c.linear, 0.0);
+  c = g.update({0.5, 0.0, 0.0}, {{0.2, 1.0}}, {});
+  EXPECT_FALSE(c.blocked);
+  EXPECT_GT(c.linear, 0.0);
+  // Another robot 0.8 m ahead (world frame) stops it too.
+  c = g.update({0.5, 0.0, 0.0}, {}, {{1.3, 0.1}});
+  EXPECT_TRUE(c.blocked);
+  EXPECT_EQ(c.linear, 0.0);
+}
