@@ -13,6 +13,7 @@
   <arg name="master_strategy" default="dynamic"/>
   <arg name="slave_strategy" default="distributed"/>
   <arg name="perception" default="true" doc="stereo features + EKF-SLAM (false: true map->odom)"/>
+  <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver = the EKF's sigma_v"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -26,6 +27,7 @@
     <arg name="publish_map_to_odom" value="$(eval not arg('perception'))"/>
   </include>
 
+  <param name="$(arg ns)/odete_sim/wheel_sigma" value="$(arg wheel_sigma)"/>
   <group if="$(arg perception)">
     <include file="$(find coop_mapping)/launch/stereo_features.launch">
       <arg name="ns" value="$(arg ns)"/>
@@ -34,6 +36,7 @@
       <arg name="ns" value="$(arg ns)"/>
       <arg name="world" value="$(arg world)"/>
     </include>
+    <param name="$(arg ns)/ekf_slam/sigma_v" value="$(arg wheel_sigma)"/>
   </group>
 
   <include file="$(find coop_mapping)/launch/master_explorer.launch">

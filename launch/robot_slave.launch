@@ -8,6 +8,7 @@
   <arg name="team" default="[slave1]" doc="the master's slaves in priority order"/>
   <arg name="other_robots" default="[]"/>
   <arg name="slave_strategy" default="distributed" doc="distributed | distributed_v1 | centralized"/>
+  <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -20,6 +21,7 @@
     <arg name="stereo" value="false"/>
     <arg name="publish_map_to_odom" value="true"/>
   </include>
+  <param name="$(arg ns)/odete_sim/wheel_sigma" value="$(arg wheel_sigma)"/>
   <include file="$(find coop_mapping)/launch/rosi_sim.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="world" value="$(arg world)"/>

@@ -16,9 +16,18 @@
   <arg name="seed" default="1"/>
   <arg name="out_dir" default="$(find coop_mapping)/out/demo"/>
   <arg name="real_time_factor" default="30.0"/>
+  <arg name="clock_step" default="0.02"
+       doc="sim s per /clock message: every node receives each one (0.02 = the 50 Hz odometry)"/>
   <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
   <arg name="output" default="log"/>
   <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
+  <arg name="wheel_sigma" default="$(eval 0.02 if arg('perception') else 0.0)"
+       doc="odometry noise of every driver (eq. A.8) and the EKF's sigma_v; 0 without perception
+            (nothing would correct the drift of the masters' maps)"/>
+  <arg name="down_timeout" default="10.0"
+       doc="wall s a robot may stay silent before its responder declares it down: the simulated
+            robots share the machine's cores and a busy node answers VERIFY late"/>
+  <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
 
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
@@ -27,16 +36,28 @@
   <param name="/use_sim_time" value="true"/>
   <include file="$(find coop_mapping)/launch/sim_clock.launch">
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="step" value="$(arg clock_step)"/>
   </include>
+  <!-- The clock stands at its start until every node of the run has subscribed to /clock
+       (starting ~25 processes takes tens of wall seconds on a loaded machine): sim_clock
+       itself, 2 responders, 3 nodes per master (+2 with perception), 5 per slave, map_fusion,
+       the monitor, and rosbag / rviz when on. Extra subscribers (a rostest node) do not hurt. -->
+  <param name="/sim_clock/wait_for_subscribers"
+         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 10 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0))"/>
+  <param name="/sim_clock/wait_timeout" value="90.0"/>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
+    <arg name="down_timeout" value="$(arg down_timeout)"/>
+    <arg name="message_ttl" value="$(arg message_ttl)"/>
     <arg name="robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
     <arg name="peer_ns" value="/team2"/>
     <arg name="peer_robots" value="$(eval ['[master2]', '[master2, slave2]', '[master2, slave3, slave4]', '[master2, slave4, slave5, slave6]', '[master2, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
   </include>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team2"/>
+    <arg name="down_timeout" value="$(arg down_timeout)"/>
+    <arg name="message_ttl" value="$(arg message_ttl)"/>
     <arg name="robots" value="$(eval ['[master2]', '[master2, slave2]', '[master2, slave3, slave4]', '[master2, slave4, slave5, slave6]', '[master2, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
     <arg name="peer_ns" value="/team1"/>
     <arg name="peer_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
@@ -53,6 +74,7 @@
     <arg name="master_strategy" value="$(arg master_strategy)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
     <arg name="perception" value="$(arg perception)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -67,6 +89,7 @@
     <arg name="master_strategy" value="$(arg master_strategy)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
     <arg name="perception" value="$(arg perception)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 2)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -79,6 +102,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 11)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -90,6 +114,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 12)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -101,6 +126,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 13)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -112,6 +138,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 14)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -123,6 +150,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 21)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -134,6 +162,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 22)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -145,6 +174,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 23)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -156,6 +186,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 24)"/>
     <arg name="output" value="$(arg output)"/>
   </include>

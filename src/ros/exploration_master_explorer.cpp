@@ -463,7 +463,10 @@ void MasterExplorer::onTeamStatus(const TeamStatus& s) {
     auto it = peer_state_.find(r.robot);
     if (it == peer_state_.end()) continue;
     Peer& peer = it->second;
-    if (peer.up && !r.up) {
+    if (r.up) peer.seen_up = true;
+    // A peer that was never up has not started yet (a large launch takes a while): only one
+    // that was up and went silent is taken over.
+    if (peer.up && !r.up && peer.seen_up) {
       // 3.2: the survivor explores what is left, including the other's share, and takes over
       // its slaves.
       ROS_WARN("master_explorer %s: coordinator declared %s down: taking over its share and slaves", robot_.c_str(),

@@ -2,6 +2,9 @@
 
 #include <rosgraph_msgs/Clock.h>
 
+#include <algorithm>
+#include <string>
+
 namespace coop_mapping {
 namespace sim_ros {
 
@@ -11,6 +14,9 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) {
   pnh.param("step", step, 0.01);
   pnh.param("start_time", start, 1.0);
   pnh.param("duration", duration, 0.0);
+  double wait_timeout = 60.0;
+  pnh.param("wait_for_subscribers", wait_subscribers_, 0);
+  pnh.param("wait_timeout", wait_timeout, wait_timeout);
   if (!(rtf > 0.0 && rtf <= 10000.0) || !(step > 0.0 && step <= 1.0) || !(start >= 0.0)) {
     ROS_FATAL("sim_clock: need 0 < ~real_time_factor <= 10000, 0 < ~step <= 1, ~start_time >= 0 "
               "(got %g, %g, %g)", rtf, step, start);
@@ -22,8 +28,15 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) {
   now_ = ros::Time(start);
   step_ = ros::Duration(step);
   end_ = duration > 0.0 ? now_ + ros::Duration(duration) : ros::Time();
+  // A large launch (the two-master scenario: ~25 nodes) takes many wall seconds to start on a
+  // loaded machine; at 10-30 x real time the first nodes would have run minutes of sim time
+  // before the last (map_fusion, the monitor) subscribe. Hold the clock at start_time until
+  // every node of the run subscribes to /clock (each node with use_sim_time does).
+  wait_until_ = ros::WallTime::now() + ros::WallDuration(std::max(0.0, wait_timeout));
+  started_ = wait_subscribers_ <= 0;
   timer_ = nh.createWallTimer(ros::WallDuration(step / rtf), &SimClock::onTick, this);
-  ROS_INFO("sim_clock: %g x real time, step %g s, from t = %g s", rtf, step, start);
+  ROS_INFO("sim_clock: %g x real time, step %g s, from t = %g s%s", rtf, step, start,
+           started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
   ok_ = true;
 }
 
@@ -35,6 +48,21 @@ void SimClock::onTick(const ros::WallTimerEvent&) {
   }
   rosgraph_msgs::Clock c;
   c.clock = now_;
+  if (!started_) {
+    const int n = static_cast<int>(pub_.getNumSubscribers());
+    if (n >= wait_subscribers_ || ros::WallTime::now() > wait_until_) {
+      started_ = true;
+      if (n >= wait_subscribers_)
+        ROS_INFO("sim_clock: %d subscribers, starting the clock", n);
+      else
+        ROS_WARN("sim_clock: only %d of %d expected subscribers after ~wait_timeout; starting the "
+                 "clock anyway", n, wait_subscribers_);
+    } else {
+      // Valid but standing time: nodes initialise, their timers do not fire yet.
+      if (++held_ticks_ % 64 == 0) pub_.publish(c);
+      return;
+    }
+  }
   pub_.publish(c);
   now_ += step_;
 }

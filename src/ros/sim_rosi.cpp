@@ -232,6 +232,10 @@ void RosiSim::onIdle(const ros::TimerEvent&) {
 
 void RosiSim::publishJoint(const ros::Time& stamp, double beta) {
   if (!publish_joint_) return;
+  // A timer catching up under load, or the first line of a scan started in the idle tick,
+  // would repeat a stamp: tf2 warns TF_REPEATED_DATA and ignores it, so send each stamp once.
+  if (!last_joint_stamp_.isZero() && stamp <= last_joint_stamp_) return;
+  last_joint_stamp_ = stamp;
   geometry_msgs::TransformStamped t;
   t.header.stamp = stamp;
   t.header.frame_id = rosi_frame_;

@@ -57,6 +57,7 @@ class MasterExplorer {
   struct Peer {
     std::string name;
     bool up = true;
+    bool seen_up = false;  ///< reported up once: a peer not started yet is not "down" (3.2)
     bool has_target = false;
     exploration::Point2D target;
     bool has_pose = false;

@@ -21,6 +21,10 @@ class SimClock {
   ros::Time now_;
   ros::Duration step_;
   ros::Time end_;
+  int wait_subscribers_ = 0;   ///< hold the clock at start_time until /clock has this many
+  ros::WallTime wait_until_;   ///< ... or until this wall time (then start anyway, warned)
+  bool started_ = false;
+  uint64_t held_ticks_ = 0;
 };
 
 }  // namespace sim_ros

@@ -64,6 +64,7 @@ class RosiSim {
   double speed_ = 0.0;  ///< rotation speed of the running scan
   double beta0_ = 0.0, beta_ = 0.0;
   ros::Time scan_start_;
+  ros::Time last_joint_stamp_;  ///< newest rotation tf sent (tf2 refuses a repeated stamp)
   bool publish_joint_ = true;
 
   ros::Subscriber pose_sub_;
