@@ -12,7 +12,7 @@ namespace coop_mapping {
 namespace features {
 namespace detail {
 
-enum ScratchSlot { kMask = 0, kHoles, kHoleLabels, kEdges, kGradX, kGradY, kGradMag, kSlots };
+enum ScratchSlot { kMask = 0, kHoles, kHoleLabels, kEdges, kSlots };
 
 /// @brief A rows x cols header of `type` into this thread's buffer `slot`; contents undefined.
 inline cv::Mat scratch(int slot, int rows, int cols, int type) {

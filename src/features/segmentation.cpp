@@ -207,33 +207,23 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
 
 namespace {
 
-/// gradientMagnitude of a colour image into this thread's scratch (valid until the next call).
-cv::Mat gradientScratch(const cv::Mat& img, const cv::Rect& roi) {
-  const cv::Rect r = roi & cv::Rect(0, 0, img.cols, img.rows);
-  cv::Mat mag = detail::scratch(detail::kGradMag, std::max(1, r.height), std::max(1, r.width), CV_32F);
-  if (r.area() == 0 || img.type() != CV_8UC3) {
-    if (r.area() > 0) gradientMagnitude(img, r).copyTo(mag);
-    return mag;
+/// gradientMagnitude of a BGR image at one pixel (3x3 Sobel / 8, largest of the planes; the
+/// image border reflected as cv::BORDER_REFLECT_101, as gradientMagnitude does).
+float gradientAt(const cv::Mat& img, int x, int y) {
+  auto refl = [](int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i); };
+  const int xm = refl(x - 1, img.cols), xp = refl(x + 1, img.cols);
+  const uint8_t* rm = img.ptr<uint8_t>(refl(y - 1, img.rows));
+  const uint8_t* r0 = img.ptr<uint8_t>(y);
+  const uint8_t* rp = img.ptr<uint8_t>(refl(y + 1, img.rows));
+  int best = 0;
+  for (int c = 0; c < 3; ++c) {
+    const int gx = (rm[3 * xp + c] - rm[3 * xm + c]) + 2 * (r0[3 * xp + c] - r0[3 * xm + c]) +
+                   (rp[3 * xp + c] - rp[3 * xm + c]);
+    const int gy = (rp[3 * xm + c] - rm[3 * xm + c]) + 2 * (rp[3 * x + c] - rm[3 * x + c]) +
+                   (rp[3 * xp + c] - rm[3 * xp + c]);
+    best = std::max(best, gx * gx + gy * gy);
   }
-  const cv::Rect big = cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2) &
-                       cv::Rect(0, 0, img.cols, img.rows);
-  cv::Mat gx = detail::scratch(detail::kGradX, big.height, big.width, CV_32FC3);
-  cv::Mat gy = detail::scratch(detail::kGradY, big.height, big.width, CV_32FC3);
-  cv::Sobel(img(big), gx, CV_32F, 1, 0, 3, 0.125);
-  cv::Sobel(img(big), gy, CV_32F, 0, 1, 3, 0.125);
-  // Largest magnitude of the three planes, as gradientMagnitude.
-  const int ox = r.x - big.x, oy = r.y - big.y;
-  for (int y = 0; y < r.height; ++y) {
-    const float* px = gx.ptr<float>(y + oy) + 3 * ox;
-    const float* py = gy.ptr<float>(y + oy) + 3 * ox;
-    float* m = mag.ptr<float>(y);
-    for (int x = 0; x < r.width; ++x, px += 3, py += 3) {
-      float best = 0;
-      for (int c = 0; c < 3; ++c) best = std::max(best, px[c] * px[c] + py[c] * py[c]);
-      m[x] = std::sqrt(best);
-    }
-  }
-  return mag;
+  return 0.125f * std::sqrt(static_cast<float>(best));
 }
 
 /// eliminateReflections on `regions` in place (their pixel lists are moved, not copied).
@@ -256,8 +246,6 @@ void eliminateReflectionsInPlace(std::vector<Region>* regions_io, const Preproce
     const int my = static_cast<int>(std::ceil(cfg.reflection_margin * r.bbox.height)) + 2;
     const cv::Rect box = cv::Rect(r.bbox.x - mx, r.bbox.y - my, r.bbox.width + 2 * mx,
                                   r.bbox.height + 2 * my) & image;
-    // The gradient image of stage 1, computed where it is needed (into scratch).
-    const cv::Mat grad = gradientScratch(pre.bgr, box);
     // Mean value V of the region: a highlight is brighter than the surface it lies on.
     double mean_v = 0;
     const size_t step = std::max<size_t>(1, r.points.size() / 256);
@@ -267,13 +255,15 @@ void eliminateReflectionsInPlace(std::vector<Region>* regions_io, const Preproce
     mean_v /= std::max<size_t>(1, nv);
     auto reflectionLike = [&](int x, int y) {
       const cv::Vec3b& p = pre.hsv.at<cv::Vec3b>(y, x);
-      if (grad.at<float>(y - box.y, x - box.x) >= cfg.reflection_gradient) return false;
       // A highlight blends the surface colour with white: the hue stays, saturation drops,
       // value rises; its core is near white.
       const bool same_hue = p[1] >= 40 && p[2] >= mean_v + 10 &&
                             hueDistance(p[0], prior.colour.h) <= 1.5 * prior.colour.tol_h;
       const bool white_core = p[1] < 40 && p[2] > std::max(200.0, mean_v + 40);
-      return same_hue || white_core;
+      if (!same_hue && !white_core) return false;
+      // The gradient image of stage 1 at this pixel only: the flood examines the region's
+      // border ring, a small part of the box.
+      return gradientAt(pre.bgr, x, y) < cfg.reflection_gradient;
     };
     stack.assign(r.points.begin(), r.points.end());
     while (!stack.empty()) {
