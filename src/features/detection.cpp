@@ -142,8 +142,9 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   const int search = static_cast<int>(std::max(cfg.frame_search, 0.15 * (vertical ? b.width : b.height)));
   const int border = side == 0 ? b.x : side == 1 ? b.x + b.width - 1 : side == 2 ? b.y : b.y + b.height - 1;
   const int out_dir = (side == 0 || side == 2) ? -1 : +1;
-  const int lo = std::min(border + out_dir * search, border - out_dir * 2);
-  const int hi = std::max(border + out_dir * search, border - out_dir * 2);
+  // Canny only where the inner line is searched (border +-2, +-1 of coverage, margin); the
+  // outer frame edge is found on the grey image below.
+  const int lo = border - 4, hi = border + 4;
   const int len_lo = vertical ? b.y + b.height / 10 : b.x + b.width / 10;
   const int len_hi = vertical ? b.y + b.height - 1 - b.height / 10 : b.x + b.width - 1 - b.width / 10;
   const cv::Mat& img = pre.plane(plane);
@@ -234,8 +235,8 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
   // Canny support along the line and along parallel lines further out.
   const int search = static_cast<int>(std::max(cfg.frame_search, 0.15 * b.height));
   const double y_at_lo = a + sl * x_lo, y_at_hi = a + sl * x_hi;
-  const int y_min = static_cast<int>(std::floor(std::min(y_at_lo, y_at_hi))) - search - 2;
-  const int y_max = static_cast<int>(std::ceil(std::max(y_at_lo, y_at_hi))) + search + 2;
+  const int y_min = static_cast<int>(std::floor(std::min(y_at_lo, y_at_hi))) - 5;
+  const int y_max = static_cast<int>(std::ceil(std::max(y_at_lo, y_at_hi))) + 5;
   const cv::Rect roi = cv::Rect(x_lo, y_min, x_hi - x_lo + 1, y_max - y_min + 1) &
                        cv::Rect(0, 0, img.cols, img.rows);
   if (roi.area() == 0) return line;
