@@ -39,7 +39,7 @@ coop_gtest(test_allocation_conversions
 
 # rostests: a test node plays master1 for three simulated slaves in lab_20x20. They need the
 # simulated drivers, RoSi capture and the coordinator. COOP_ALLOCATION_DEBUG (cache option)
-# registers a navigation-only variant without RoSi for local debugging.
+# registers a navigation-only variant without RoSi for local debugging (when RoSi is absent).
 option(COOP_ALLOCATION_DEBUG "register the slave_agent debug rostest (no RoSi)" OFF)
 if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coordinator
    AND TARGET coop_sim)
@@ -58,9 +58,10 @@ if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coord
     if(TARGET slave_agent_team_test)
       add_dependencies(slave_agent_team_test ${_alloc_rt_deps})
     endif()
-    # Not yet reliable (robots crossing each other's path on the same line time out), so only
-    # registered with COOP_ALLOCATION_DEBUG for now.
-    if(TARGET rosi_sim AND TARGET rosi_capture AND COOP_ALLOCATION_DEBUG)
+    # Centralized lists (Alg. 5.2 by the master) and a slave killed mid-list (its open tasks
+    # done by the others); the first test above is the distributed split with an idle-slave
+    # handover (4.3.3). Each passed 3 runs in a row at load 11-19 on 2 cores.
+    if(TARGET rosi_sim AND TARGET rosi_capture)
       coop_rostest(test/integration/slave_agent_centralized.test
         DEPENDENCIES slave_agent_team_test)
       coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)

@@ -13,6 +13,7 @@
 #include <ros/ros.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -20,6 +21,7 @@
 
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/ScanResult.h"
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/sim/world.h"
@@ -85,6 +87,7 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   std::string strategy, kill_slave, world_name;
   pnh.param<std::string>("strategy", strategy, "distributed");
   pnh.param<std::string>("kill_slave", kill_slave, "");
+  const std::string victim = kill_slave;
   pnh.param<std::string>("world", world_name, "lab_20x20");
   bool expect_handover = false;
   pnh.param("expect_handover", expect_handover, expect_handover);
@@ -173,10 +176,36 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   command.header.frame_id = "map";
   command.tasks = tasks;
   const auto grid = worldGrid(*world, anchor->x, anchor->y, 0.1);
-  for (const auto& s : slaves) {
+  // Bad input the sender side refuses with a reason: a NaN place, a malformed grid.
+  {
+    Position bad = command;
+    bad.tasks.front().place.x = std::nan("");
+    EXPECT_FALSE(client.sendPosition(slaves.front(), protocol::PositionId::SLAVE_DESTINATION, bad,
+                                     &err));
+    EXPECT_NE(err.find("NaN"), std::string::npos) << err;
+    nav_msgs::OccupancyGrid g = grid;
+    g.data.resize(g.data.size() / 2);
+    EXPECT_FALSE(client.sendGrid(slaves.front(), g, &err));
+    EXPECT_NE(err.find("malformed"), std::string::npos) << err;
+  }
+  std::vector<ros::Publisher> bogus_pubs;
+  for (const auto& s : slaves)
+    bogus_pubs.push_back(nh.advertise<ScanResult>("/" + s + "/rosi/scan_done", 1, true));
+  for (size_t i = 0; i < slaves.size(); ++i) {
+    const std::string& s = slaves[i];
     ASSERT_TRUE(client.sendPosition(s, protocol::PositionId::SLAVE_DESTINATION, command, &err)) << err;
     ASSERT_TRUE(client.sendFeatureMap(s, FeatureMap(), &err)) << err;
     ASSERT_TRUE(client.sendGrid(s, grid, &err)) << err;
+    // Bad input that reaches the node: a position id that means nothing to a slave, and a
+    // RoSi result for a task it is not scanning (latched, so it arrives at once). Each is
+    // one WARN line and ignored; the slave carries on.
+    Position odd;
+    odd.header.frame_id = "map";
+    ASSERT_TRUE(client.sendPosition(s, protocol::PositionId::SCANNING, odd, &err)) << err;
+    ScanResult junk;
+    junk.task_id = 999;
+    junk.slave = s;
+    bogus_pubs[i].publish(junk);
   }
 
   const ros::Time t0 = ros::Time::now();
@@ -204,6 +233,8 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   }
   std::lock_guard<std::mutex> l(m.mu);
   EXPECT_TRUE(m.bad.empty()) << m.bad.front();
+  EXPECT_EQ(m.scans.count(999), 0u) << "a bogus RoSi result was forwarded";
+  EXPECT_EQ(m.done_acks.count(999), 0u) << "a bogus RoSi result was acknowledged";
   std::map<std::string, int> per_slave;
   for (const auto& t : tasks) {
     ASSERT_TRUE(m.scans.count(t.id)) << "no scan of task " << t.id << " reached the master";
@@ -240,10 +271,18 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
     }
     EXPECT_EQ(received, handovers);
   }
-  if (killed) {
+  if (!victim.empty()) {
+    ASSERT_TRUE(killed) << victim << " never scanned";
+    // The victim scanned once (its other places were open when it died); the live slaves
+    // scanned all the rest, and each of them worked.
+    EXPECT_EQ(per_slave[victim], 1);
     int others = 0;
-    for (const auto& kv : per_slave) others += kv.second;
-    EXPECT_GE(others, static_cast<int>(tasks.size()));
+    for (const auto& s : slaves)
+      if (s != victim) {
+        others += per_slave[s];
+        EXPECT_GE(per_slave[s], 1) << s << " did nothing";
+      }
+    EXPECT_EQ(others, static_cast<int>(tasks.size()) - 1);
   } else {
     for (const auto& s : slaves) EXPECT_GE(per_slave[s], 1) << s << " did nothing";
   }
