@@ -210,8 +210,9 @@ bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pr
   sp.min_gradient = cfg.sojka_min_gradient;
   sp.min_apparency = cfg.sojka_min_apparency;
   sp.min_angle_dev = cfg.sojka_min_angle_dev;
-  // Only corners within 0.6 r of the predicted intersection are used below.
-  sp.candidate_window = static_cast<int>(std::ceil(0.6 * r));
+  // Candidates only near the predicted intersection of the subpixel border lines (within
+  // ~1 px of the corner; 5 px leaves margin for a rounded or noisy apex).
+  sp.candidate_window = std::min(5, static_cast<int>(std::ceil(0.6 * r)));
   const cv::Mat& img = pre.plane(h.edge_plane);
   const std::vector<SojkaCorner> corners = detectSojkaCorners(img, roi, sp);
   // Strongest corner near the predicted intersection.
