@@ -26,3 +26,20 @@ endif()
 coop_bench(strategy_sim
   SOURCES bench/bench_strategy_sim.cpp
   LIBS coop_strategy_sim)
+
+# Table 7.2 analogue: the stereo feature extractor at the capture positions of three
+# experiments (feature_stability.h).
+if(TARGET coop_features)
+  coop_library(coop_strategy_sim_features
+    SOURCES src/strategy_sim/feature_stability.cpp
+    LIBS coop_strategy_sim coop_features coop_sim)
+  add_executable(coop_feature_stability src/nodes/coop_feature_stability_main.cpp)
+  target_compile_options(coop_feature_stability PRIVATE ${COOP_WARNINGS})
+  target_link_libraries(coop_feature_stability coop_strategy_sim_features)
+  if(CLI11_FOUND)
+    target_link_libraries(coop_feature_stability CLI11::CLI11)
+  endif()
+  set_target_properties(coop_feature_stability PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
+  install(TARGETS coop_feature_stability RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()

@@ -3,8 +3,15 @@
 
 Fig. 7.1 (two masters, equal speed), Fig. 7.2 (speeds 1:1.5 and 1:2), the analytic times of
 thesis 5.4 beside the simulated ones, Fig. 7.3 (three slaves, centralized vs distributed),
-Fig. 7.4 (1..20 slaves, both strategies and their v1 variants), baselines nearest / utility.
+Fig. 7.4 (1..20 slaves, both strategies and their v1 variants), baselines nearest / utility,
+Table 7.1 / 7.2 analogues (features_eval, coop_feature_stability).
+
+Two prospect modes for the masters (same for the single-master reference and the pairs):
+  thesis: eq. 4.5 / 4.7 with E^l from the features found so far (the thesis' prospect function);
+  nav:    --no-localizability, E^l neutral: navigation cost + E^cor only, the same information the
+          nearest-frontier baseline uses (a fair comparison against that baseline).
 Usage: strategy_sim_eval.py --bin PATH/coop_sim --out out/eval [--jobs 2]
+       [--features-eval PATH] [--stability PATH]
 """
 import argparse
 import csv
@@ -58,26 +65,46 @@ def main():
     ap.add_argument("--out", default="out/eval")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--t-task", type=float, default=10.0)
+    ap.add_argument("--features-eval", default="", help="features_eval binary (Table 7.1)")
+    ap.add_argument("--stability", default="", help="coop_feature_stability binary (Table 7.2)")
+    ap.add_argument("--feature-pairs", type=int, default=100)
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     common = ["--t-task", str(a.t_task), "--seed", "1"]
+    MODES = {"thesis": [], "nav": ["--no-localizability"]}
 
-    jobs = []  # (key, args)
-    for w in WORLDS:
-        jobs.append((("single", w, "1:1"), ["--world", w, "--master-strategy", "single"] + common))
-        for s in MASTER + BASE:
-            jobs.append(((s, w, "1:1"), ["--world", w, "--master-strategy", s, "--speeds", f"{V},{V}"] + common))
-        for ratio, f in (("1:1.5", 1.5), ("1:2", 2.0)):
+    jobs = []  # (key, args); master keys: (strategy, world, speeds, mode[, starts])
+    for mode, margs in MODES.items():
+        for w in WORLDS:
+            jobs.append((("single", w, "1:1", mode), ["--world", w, "--master-strategy", "single"] + margs + common))
             for s in MASTER + BASE:
-                jobs.append(((s, w, ratio), ["--world", w, "--master-strategy", s, "--speeds", f"{V * f},{V}"] + common))
+                jobs.append(((s, w, "1:1", mode), ["--world", w, "--master-strategy", s, "--speeds", f"{V},{V}"] +
+                             margs + common))
+            for ratio, f in (("1:1.5", 1.5), ("1:2", 2.0)):
+                for s in MASTER + BASE:
+                    jobs.append(((s, w, ratio, mode), ["--world", w, "--master-strategy", s, "--speeds",
+                                                       f"{V * f},{V}"] + margs + common))
+        # two entrances (5.4.3's setting) for every strategy: master2 starts at the far end
+        for s in MASTER + BASE:
+            jobs.append(((s, WORLDS[0], "1:1", mode, "opposite"),
+                         ["--world", WORLDS[0], "--master-strategy", s, "--starts", "opposite"] + margs + common))
+    # The slave experiments: the task list of one master's plain sweep (nav mode), so the
+    # slaves' figures do not depend on the master's E^l detours.
+    nav = MODES["nav"]
+    for w in WORLDS:
         for st in ("centralized", "distributed"):
             for n in (1, 3):
                 jobs.append((("slaves", w, st, n), ["--world", w, "--masters", "1", "--master-strategy", "single",
-                                                     "--slaves", str(n), "--slave-strategy", st] + common))
+                                                     "--slaves", str(n), "--slave-strategy", st] + nav + common))
     for st in SLAVE:
         for n in SLAVE_COUNTS:
             jobs.append((("sweep", WORLDS[1], st, n), ["--world", WORLDS[1], "--masters", "1", "--master-strategy",
-                                                        "single", "--slaves", str(n), "--slave-strategy", st] + common))
+                                                        "single", "--slaves", str(n), "--slave-strategy", st] +
+                         nav + common))
+    # communication through the protocol core with packet loss (retransmitted: delay, not loss)
+    for loss in (0.0, 0.1, 0.3):
+        jobs.append((("loss", loss), ["--world", WORLDS[0], "--master-strategy", "subareas", "--loss", str(loss)] +
+                     common))
     # pictures of the partitions (Figs. 5.10-5.16 analogues)
     for s in MASTER + BASE:
         jobs.append((("png", s), ["--world", WORLDS[0], "--master-strategy", s, "--slaves", "3",
@@ -93,11 +120,12 @@ def main():
     # ---------------------------------------------------------------- master CSV
     rows = []
     for k, r in results.items():
-        if k[0] in ("slaves", "sweep", "png") or "error" in r:
+        if k[0] in ("slaves", "sweep", "png", "loss") or "error" in r:
             continue
         ms = masters_of(r)
         rows.append({
-            "world": k[1], "strategy": k[0], "speeds": k[2],
+            "world": k[1], "strategy": k[0], "speeds": k[2], "prospect": k[3],
+            "starts": k[4] if len(k) > 4 else ("opposite" if k[0] == "dynamic" else "world"),
             "exploration_time_s": round(r["exploration_time_s"], 1),
             "analytic_time_s": round(analytic(r, a.t_task), 1),
             "coverage": round(r["coverage"], 3), "overlap_ratio": round(r["overlap_ratio"], 3),
@@ -105,20 +133,26 @@ def main():
             "path_length_m": "/".join(str(round(m["path_length_m"])) for m in ms),
             "navigation_time_s": "/".join(str(round(m["navigation_time_s"])) for m in ms),
             "idle_time_s": "/".join(str(round(m["idle_time_s"])) for m in ms),
+            "messages": r["protocol"]["messages_sent"],
+            "msg_latency_ms": round(1000 * r["protocol"]["latency_mean_s"], 1),
             "wall_s": round(r["wall_s"], 2)})
     with open(os.path.join(a.out, "masters.csv"), "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         wr.writeheader()
         wr.writerows(rows)
 
-    def explo(s, w, sp="1:1"):
-        r = results.get((s, w, sp))
+    def explo(s, w, sp="1:1", mode="thesis", starts=None):
+        key = (s, w, sp, mode) if starts is None else (s, w, sp, mode, starts)
+        r = results.get(key)
         return r["exploration_time_s"] if r and "error" not in r else float("nan")
+
+    def res(s, w, sp="1:1", mode="thesis", starts=None):
+        return results.get((s, w, sp, mode) if starts is None else (s, w, sp, mode, starts), {})
 
     # non-cooperative time of 5.4.2: max{t_A, t_B} * N_total (N_total = one robot's steps)
     noncoop = {}
     for w in WORLDS:
-        r = results.get(("single", w, "1:1"))
+        r = results.get(("single", w, "1:1", "thesis"))
         if r and "error" not in r:
             m = masters_of(r)[0]
             t = m["navigation_time_s"] / max(1, m["steps"])
@@ -144,6 +178,53 @@ def main():
         r = results.get((kind, w, st, n))
         return r["slave_time_s"] if r and "error" not in r else float("nan")
 
+    # ---------------------------------------------------------------- Tables 7.1 / 7.2
+    t71, t72 = [], []
+    if a.features_eval and os.path.exists(a.features_eval):
+        thesis_s = {"mean_shift": 2.0, "region_growing": 0.50}
+        for seg in ("region_growing", "mean_shift"):
+            p = subprocess.run([a.features_eval, "--pairs", str(a.feature_pairs), "--segmentation", seg],
+                               capture_output=True, text=True)
+            if p.returncode != 0:
+                errors.append((("table7.1", seg), p.stderr.strip()))
+                continue
+            row = {"method": seg, "pairs": a.feature_pairs, "thesis_time_s": thesis_s[seg]}
+            for line in p.stdout.splitlines():
+                if line.startswith("pairs:"):
+                    row["time_ms_per_pair"] = float(line.split("(")[1].split(",")[1].split("ms")[0])
+                if line.startswith("all "):
+                    f = line.split()
+                    row.update({"tp": int(f[1]), "fp": int(f[2]), "fn": int(f[3]), "precision": float(f[4]),
+                                "recall": float(f[5]), "median_3d_err_m": float(f[6])})
+            t71.append(row)
+        if t71:
+            with open(os.path.join(a.out, "table7_1.csv"), "w", newline="") as f:
+                wr = csv.DictWriter(f, fieldnames=list(t71[0].keys()))
+                wr.writeheader()
+                wr.writerows(t71)
+    if a.stability and os.path.exists(a.stability):
+        p = subprocess.run([a.stability, "--world", WORLDS[0]], capture_output=True, text=True)
+        if p.returncode != 0:
+            errors.append((("table7.2",), p.stderr.strip()))
+        else:
+            thesis72 = {"A": (76, 6, 18), "B": (94, 6, 0), "C": (85, 15, 0)}
+            for r in csv.DictReader(p.stdout.splitlines()):
+                n = max(1, int(r["features"]))
+                th = thesis72[r["experiment"]]
+                t72.append({"experiment": r["experiment"], "description": r["description"],
+                            "positions": int(r["positions"]), "captures": int(r["captures"]),
+                            "features": int(r["features"]),
+                            "correct_pct": round(100 * int(r["correct"]) / n, 1),
+                            "occlusion_pct": round(100 * int(r["occlusion"]) / n, 1),
+                            "out_of_view_pct": round(100 * int(r["out_of_view"]) / n, 1),
+                            "false_detections": int(r["false_detections"]),
+                            "thesis_correct_pct": th[0], "thesis_occlusion_pct": th[1],
+                            "thesis_out_of_view_pct": th[2]})
+            with open(os.path.join(a.out, "table7_2.csv"), "w", newline="") as f:
+                wr = csv.DictWriter(f, fieldnames=list(t72[0].keys()))
+                wr.writeheader()
+                wr.writerows(t72)
+
     # ---------------------------------------------------------------- plots
     try:
         import matplotlib
@@ -157,7 +238,7 @@ def main():
             i = 0
             for w in WORLDS:
                 for sp in sp_list:
-                    ys = [explo("single", w) if s == "single" else explo(s, w, sp) for s in labels]
+                    ys = [explo("single", w) if s == "single" else explo(s, w, sp) for s in labels]  # thesis mode
                     plt.bar([x + i * width for x in range(len(labels))], ys, width, label=f"{w} {sp}")
                     i += 1
             plt.xticks([x + 0.4 - width / 2 for x in range(len(labels))], labels)
@@ -166,6 +247,20 @@ def main():
             plt.legend(fontsize=7)
             plt.tight_layout()
             plt.savefig(os.path.join(a.out, name))
+            plt.close()
+        if t71:
+            plt.figure(figsize=(6, 4))
+            xs = range(len(t71))
+            plt.bar([x - 0.2 for x in xs], [r.get("time_ms_per_pair", 0) / 1000 for r in t71], 0.4,
+                    label="this project (s per pair)")
+            plt.bar([x + 0.2 for x in xs], [r["thesis_time_s"] for r in t71], 0.4, label="thesis Table 7.1 (s)")
+            plt.xticks(list(xs), [r["method"] for r in t71])
+            plt.yscale("log")
+            plt.ylabel("execution time (s)")
+            plt.title("Table 7.1 analogue")
+            plt.legend(fontsize=7)
+            plt.tight_layout()
+            plt.savefig(os.path.join(a.out, "table7_1_time.png"))
             plt.close()
         plt.figure(figsize=(6, 4))
         for i, w in enumerate(WORLDS):
@@ -195,13 +290,42 @@ def main():
 
     # ---------------------------------------------------------------- targets
     w0 = WORLDS[0]
-    best = min(MASTER, key=lambda s: explo(s, w0))
-    best_t = explo(best, w0)
-    ratio_single = best_t / explo("single", w0)
-    ratio_nearest = best_t / explo("nearest", w0)
-    overlap_best = results[(best, w0, "1:1")]["overlap_ratio"]
     three = stime("slaves", w0, "distributed", 3) / stime("slaves", w0, "distributed", 1)
-    wall_2m = results[("subareas", w0, "1:1")]["wall_s"]
+    wall_2m = res("subareas", w0)["wall_s"]
+    target_rows = []  # (name, value, limit)
+    summary = {}
+    for mode, starts, label in (("thesis", None, "thesis prospects (E^l on), common start"),
+                                ("nav", None, "E^l neutral (as the baseline), common start"),
+                                ("thesis", "opposite", "thesis prospects, two entrances (5.4.3)"),
+                                ("nav", "opposite", "E^l neutral, two entrances (5.4.3)")):
+        best = min(MASTER, key=lambda s: explo(s, w0, mode=mode, starts=starts))
+        bt = explo(best, w0, mode=mode, starts=starts)
+        r1 = bt / explo("single", w0, mode=mode)
+        r2 = bt / explo("nearest", w0, mode=mode, starts=starts)
+        ov = res(best, w0, mode=mode, starts=starts)["overlap_ratio"]
+        summary[(mode, starts)] = (best, r1, r2, ov)
+        target_rows += [(f"[{label}] two masters ({best}) / one master, {w0}", r1, 0.5),
+                        (f"[{label}] two masters ({best}) / uncoordinated nearest pair", r2, 0.75),
+                        (f"[{label}] overlap_ratio of the coordinated pair ({best})", ov, 0.3)]
+    target_rows += [("three distributed slaves / one slave, same task list", three, 0.4),
+                    ("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0)]
+    with open(os.path.join(a.out, "targets.csv"), "w", newline="") as f:
+        wr = csv.writer(f)
+        wr.writerow(["ratio", "value", "target", "met"])
+        for name, v, lim in target_rows:
+            wr.writerow([name, round(v, 3), lim, v <= lim])
+    lines = []
+    for name, v, lim in target_rows:
+        lines.append(f"| {name} | {v:.3f} | <= {lim} | {'met' if v <= lim else 'NOT met'} |")
+        print(f"target: {name}: {v:.3f} (<= {lim}: {'met' if v <= lim else 'NOT met'})")
+    with open(os.path.join(a.out, "figures.json"), "w") as f:
+        json.dump({"two_masters_vs_one_ratio": summary[("thesis", None)][1],
+                   "two_masters_vs_nearest_ratio": summary[("thesis", None)][2],
+                   "overlap_ratio": summary[("thesis", None)][3],
+                   "nav_two_masters_vs_one_ratio": summary[("nav", None)][1],
+                   "nav_two_masters_vs_nearest_ratio": summary[("nav", None)][2],
+                   "nav_overlap_ratio": summary[("nav", None)][3],
+                   "three_slaves_vs_one_ratio": three}, f, indent=1)
 
     def sat(st):
         ys = [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS]
@@ -210,18 +334,6 @@ def main():
             if y <= 1.05 * lo:
                 return n
         return SLAVE_COUNTS[-1]
-
-    targets = [
-        (f"two masters ({best}) / one master, {w0}", ratio_single, 0.5),
-        (f"two masters ({best}) / uncoordinated nearest pair, {w0}", ratio_nearest, 0.75),
-        (f"overlap_ratio of the coordinated pair ({best})", overlap_best, 0.3),
-        ("three distributed slaves / one slave, same task list", three, 0.4),
-        ("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0),
-    ]
-    lines = []
-    for name, v, lim in targets:
-        lines.append(f"| {name} | {v:.3f} | <= {lim} | {'met' if v <= lim else 'NOT met'} |")
-        print(f"target: {name}: {v:.3f} (<= {lim}: {'met' if v <= lim else 'NOT met'})")
 
     # ---------------------------------------------------------------- README
     def row_md(r):
@@ -236,7 +348,27 @@ def main():
           "Non-cooperative time of 5.4.2 (max{t_A,t_B} N_total + t_task (N_total + 1), one robot's N_total): " +
           ", ".join(f"{w}: {v:.0f} s" for w, v in noncoop.items()) + ".", "",
           "| " + " | ".join(rows[0].keys()) + " |", "|" + "---|" * len(rows[0])]
-    md += [row_md(r) for r in sorted(rows, key=lambda r: (r["world"], r["speeds"], r["strategy"]))]
+    md += [row_md(r) for r in sorted(rows, key=lambda r: (r["world"], r["prospect"], r["starts"], r["speeds"],
+                                                          r["strategy"]))]
+    lrows = []
+    for loss in (0.0, 0.1, 0.3):
+        r = results.get(("loss", loss), {})
+        if "error" in r or not r:
+            continue
+        pr = r["protocol"]
+        lrows.append({"loss": loss, "exploration_time_s": round(r["exploration_time_s"], 1),
+                      "overlap_ratio": round(r["overlap_ratio"], 3), "messages": pr["messages_sent"],
+                      "delivered": pr["messages_delivered"], "failed": pr["messages_failed"],
+                      "packets": pr["packets"], "packets_lost": pr["packets_lost"],
+                      "latency_mean_ms": round(1000 * pr["latency_mean_s"], 1),
+                      "latency_max_ms": round(1000 * pr["latency_max_s"], 1)})
+    if lrows:
+        md += ["", f"## Communication through the protocol core ({WORLDS[0]}, sub-areas, thesis prospects)", "",
+               "Acknowledgements with the strategy events (POSITION ID 1), actual positions (ID 0) and the edge map "
+               "of every scan (MAP ID 0) go through the responders and endpoints of 5.2.2 over a simulated network "
+               "(20 ms per packet); lost packets are retransmitted by the protocol.", "",
+               "| " + " | ".join(lrows[0].keys()) + " |", "|" + "---|" * len(lrows[0])]
+        md += [row_md(r) for r in lrows]
     md += ["", "## Slaves (Fig. 7.3 / 7.4 analogues; slaves.csv)", "",
            "| " + " | ".join(srows[0].keys()) + " |", "|" + "---|" * len(srows[0])]
     md += [row_md(r) for r in srows]
@@ -263,11 +395,37 @@ def main():
         worse = sum(1 for x, y in zip(v1, v0) if x > y)
         claims.append(f"- {st}_v1 slower than {st} in {worse} of {len(SLAVE_COUNTS)} team sizes (thesis: the weak "
                       f"coordination is the worst).")
+    if t71:
+        md += ["## Table 7.1 analogue (features_eval, table7_1.csv)", "",
+               f"Execution time of the feature extraction per stereo pair (640x480, this machine, one OpenCV thread) "
+               f"and detection quality on {a.feature_pairs} simulated pairs, beside the thesis' times (Pentium III "
+               "1 GHz). The thesis' third method (Hough transform / ISSA) is not implemented.", "",
+               "| " + " | ".join(t71[0].keys()) + " |", "|" + "---|" * len(t71[0])]
+        md += [row_md(r) for r in t71]
+        if len(t71) == 2 and t71[0].get("time_ms_per_pair"):
+            md += ["", f"Mean shift / region growing time ratio: "
+                       f"{t71[1]['time_ms_per_pair'] / t71[0]['time_ms_per_pair']:.1f} (thesis: 2.0 / 0.50 = 4).", ""]
+    if t72:
+        md += ["## Table 7.2 analogue (coop_feature_stability, table7_2.csv)", "",
+               f"Region-growing extractor on {WORLDS[0]}: every feature that some capture position sees within 8 m "
+               "by line of sight counts once; correct = detected and classified in some capture, occlusion = in an "
+               "image but never extracted, out of view = never in a camera's field of view. A: the single master's "
+               "exploration path, a front view every 5 m; B: 4 m in front of every feature, facing it; C: the "
+               "exploration's stops with a 4-view sweep. Thesis values beside.", "",
+               "| " + " | ".join(t72[0].keys()) + " |", "|" + "---|" * len(t72[0])]
+        md += [row_md(r) for r in t72]
+        md += [""]
     md += ["## Against the thesis", ""] + claims + [
-        "", "Notes: the simulator uses the exploration library's strategies unchanged; the frontier / sub-areas / dynamic "
-        "results therefore include its prospect function with E^l from the features found so far, which sends robots "
-        "back towards known features (longer paths than the nearest-frontier baseline). The baselines are not part of "
-        "the thesis. Slaves start after the exploration with the masters' task lists (one task per door / "
+        "", "Notes. The simulator runs the exploration library's strategies; sub-areas use the automatic layout "
+        "(--subarea-rows 0: near-square cells, 2 rows on the 60 x 20 m ring) because a strip across the ring holds "
+        "both of its corridors. Prospect modes: 'thesis' uses E^l from the features found so far; with "
+        "no_feature_cost 10 against a normalised E^d in [0, 1], E^l dominates eq. 4.5, so a single robot skips "
+        "featureless frontiers (rooms) and comes back for them later (1957 s vs 1063 s with E^l neutral on the "
+        "computer centre); the coordinated pairs lose less to it because E^cor / the sub-areas keep each robot on "
+        "its own part. 'nav' (E^l neutral) compares against the nearest-frontier baseline with the same information. "
+        "With a common start on the ring the best pair is bounded near 0.5 of one robot: the (N + 1) extraction "
+        "term of 5.4.1 alone gives (N/2 + 1)/(N + 1) > 0.5 for a perfect split. The baselines are not part of the "
+        "thesis. Slaves start after the exploration with one master's task list (nav mode; one task per door / "
         "extinguisher found, 1 m in front of it), scan 30 s per task.", ""]
     if plots:
         md += ["Plots: fig7_1_masters_equal_speed.png, fig7_2_masters_different_speed.png, fig7_3_slaves_three.png, "

@@ -502,6 +502,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     }
     switch (r.state) {
       case State::EXTRACT: {
+        r.stats.stops.push_back({r.pose.x, r.pose.y, r.pose.theta});
         extract(m, t);
         r.stats.task_time_s += cfg.t_task;
         r.next_time = t + cfg.t_task;

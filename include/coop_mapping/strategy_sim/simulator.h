@@ -85,6 +85,7 @@ struct RobotResult {
   int tasks_done = 0;              ///< features extracted (masters) / places scanned (slaves)
   double finished_s = 0.0;
   std::vector<std::pair<double, double>> path;  ///< world points driven
+  std::vector<std::array<double, 3>> stops;     ///< masters: x, y, heading of every stop (feature extraction)
 };
 
 struct SimTask {
