@@ -2,7 +2,9 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <string>
 #include <memory>
 
 #include "bench_main.h"
@@ -41,4 +43,58 @@ void coop_sim_ms_60x20(benchmark::State& state) {
   coop_bench::addFigure("coop_sim_sim_time_s_60x20", explo);
 }
 BENCHMARK(coop_sim_ms_60x20)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// The issue-11 target ratios on computer_center_60x20 (as make eval computes them), common
+// start: "thesis" = eq. 4.5/4.7 with E^l, "nav" = E^l neutral (the baseline's information).
+double run(const std::string& strategy, bool localizability, int slaves = 0, int masters = 2) {
+  ss::SimConfig c;
+  c.world = "computer_center_60x20";
+  c.master_strategy = strategy;
+  c.masters = strategy == "single" ? 1 : masters;
+  c.localizability = localizability;
+  c.slaves = slaves;
+  c.slave_strategy = "distributed";
+  ss::SimResult r;
+  std::string err;
+  if (!ss::simulate(computerCenter(), c, &r, &err)) {
+    std::fprintf(stderr, "bench_strategy_sim: %s\n", err.c_str());
+    return std::nan("");
+  }
+  if (slaves > 0) return r.slave_time_s;
+  return r.exploration_time_s;
+}
+
+double overlapOf(const std::string& strategy, bool localizability) {
+  ss::SimConfig c;
+  c.world = "computer_center_60x20";
+  c.master_strategy = strategy;
+  c.localizability = localizability;
+  ss::SimResult r;
+  std::string err;
+  return ss::simulate(computerCenter(), c, &r, &err) ? r.overlap_ratio : std::nan("");
+}
+
+void _coop_sim_target_ratios(benchmark::State& state) {
+  for (auto _ : state) {
+    for (bool loc : {true, false}) {
+      const std::string p = loc ? "coop_sim_" : "coop_sim_nav_";
+      const double single = run("single", loc), nearest = run("nearest", loc);
+      std::string best;
+      double best_t = 1e18;
+      for (const char* s : {"frontier", "subareas", "dynamic"}) {
+        const double t = run(s, loc);
+        if (t < best_t) {
+          best_t = t;
+          best = s;
+        }
+      }
+      coop_bench::addFigure(p + "two_masters_vs_one_ratio", best_t / single);
+      coop_bench::addFigure(p + "two_masters_vs_nearest_ratio", best_t / nearest);
+      coop_bench::addFigure(p + "overlap_ratio", overlapOf(best, loc));
+    }
+    coop_bench::addFigure("coop_sim_three_slaves_vs_one_ratio",
+                          run("single", false, 3, 1) / run("single", false, 1, 1));
+  }
+}
+BENCHMARK(_coop_sim_target_ratios)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
