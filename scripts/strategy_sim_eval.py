@@ -136,6 +136,10 @@ def main():
             "messages": r["protocol"]["messages_sent"],
             "msg_latency_ms": round(1000 * r["protocol"]["latency_mean_s"], 1),
             "wall_s": round(r["wall_s"], 2)})
+    uniq = {}
+    for r in rows:  # dynamic starts opposite by default: its explicit opposite-start run is the same
+        uniq.setdefault((r["world"], r["strategy"], r["speeds"], r["prospect"], r["starts"]), r)
+    rows = list(uniq.values())
     with open(os.path.join(a.out, "masters.csv"), "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         wr.writeheader()
