@@ -9,6 +9,8 @@
   <arg name="other_robots" default="[]"/>
   <arg name="slave_strategy" default="distributed" doc="distributed | distributed_v1 | centralized"/>
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver"/>
+  <arg name="goal_search" default="1.5" doc="m around a task place searched for a reachable scan place"/>
+  <arg name="scan_timeout_margin" default="30.0" doc="sim s rosi_capture waits beyond a scan's duration for its lines"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -39,4 +41,12 @@
     <arg name="distributed_variant" value="$(eval 'distributed' if arg('slave_strategy') == 'centralized' else arg('slave_strategy'))"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <!-- A task place is where a master stood for its sweep: the master's own body is unknown or
+       occupied in the grids, and with the inflation (robot_radius 0.65) no cell within
+       0.40 + 0.65 m of the place is traversable. Search 1.5 m around it for the scan place. -->
+  <param name="$(arg ns)/slave_agent/goal_search" value="$(arg goal_search)"/>
+  <!-- The sim clock runs on while a starved rosi_sim computes its lines: on a loaded machine the
+       last lines of a 6 s scan arrived after the default 2 s margin and the scan was refused
+       as partial. Wait longer (sim s) for them. -->
+  <param name="$(arg ns)/rosi_capture/timeout_margin" value="$(arg scan_timeout_margin)"/>
 </launch>

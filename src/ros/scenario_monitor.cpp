@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/LandmarkObservation.h"
 #include "coop_mapping/SaveMap.h"
@@ -85,6 +87,16 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   pnh_.param("timeout", timeout_s_, 3600.0);
   pnh_.param("progress_period", progress_period_s_, 5.0);
   pnh_.param("settle_time", settle_s_, 2.0);
+  // The other robots stand in the slaves' scans (rosi_sim renders them): a fused point inside
+  // the bounding cylinder of a robot that was there during a scan lies on a true surface.
+  // Odete2 (URDF): body box 0.70 x 0.55 m / cylinder r 0.40 m, cubes up to 1.25 m.
+  pnh_.param("robot_body_radius", body_radius_, 0.5);
+  pnh_.param("robot_body_height", body_height_, 1.35);
+  pnh_.param("scan_window", scan_window_, 15.0);
+  // This run's summary is written at its end: drop one of an earlier run in the same out_dir.
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir_, ec);
+  std::filesystem::remove(out_dir_ + "/summary.json", ec);
   if (masters.empty()) {
     ROS_FATAL("scenario_monitor: ~masters is empty");
     return;
@@ -102,6 +114,24 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     return;
   }
   anchor_ = *a;
+  // The explorable area: free floor-plan cells 4-connected to a start pose. Free cells enclosed
+  // by solid outlines (the lab's bench interiors) can be neither reached nor seen by the planar
+  // laser, so counting them would cap coverage below 1 for any explorer.
+  {
+    const auto& plan = world_->plan();
+    cv::Mat f = world_->freeCells();
+    for (const auto& m : masters) {
+      const auto sp = world_->startPose(m);
+      if (!sp) continue;
+      const int cx = static_cast<int>(std::floor((sp->x - plan.origin.x()) / plan.resolution));
+      const int cy = static_cast<int>(std::floor((sp->y - plan.origin.y()) / plan.resolution));
+      if (cx < 0 || cy < 0 || cx >= f.cols || cy >= f.rows || f.at<uint8_t>(cy, cx) != 1) continue;
+      cv::floodFill(f, cv::Point(cx, cy), cv::Scalar(2), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+    }
+    cv::compare(f, 2, reachable_, cv::CMP_EQ);
+    ROS_INFO("scenario_monitor: %d of %zu free cells are reachable from the starts",
+             cv::countNonZero(reachable_), world_->freeCellCount());
+  }
 
   auto addRobot = [&](const std::string& name, bool master) {
     RobotInfo& r = robots_[name];
@@ -120,6 +150,10 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
           std::lock_guard<std::mutex> lock(mutex_);
           auto& path = robots_[name].path;
           if (path.empty() || (path.back() - p).norm() > 0.05) path.push_back(p);
+          auto& track = robots_[name].track;
+          const double t = m->header.stamp.toSec();
+          if (track.empty() || (track.back().second - p).norm() > 0.05 || t - track.back().first > 1.0)
+            track.emplace_back(t, p);
         });
     if (master) {
       r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
@@ -146,6 +180,7 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
             std::lock_guard<std::mutex> lock(mutex_);
             if (scanned_.insert({name, m->task_id}).second) {
               scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
+              scan_starts_.push_back(m->header.stamp.toSec());  // rosi_capture: the scan start
               ++tasks_per_slave_[m->slave];
             }
           });
@@ -181,7 +216,20 @@ Eigen::Vector2d ScenarioMonitor::mapToWorld(const Eigen::Vector2d& p) const {
   return {w.x, w.y};
 }
 
-double ScenarioMonitor::coverage(const scenario::Grid2D& g) const {
+double ScenarioMonitor::coverage(const scenario::Grid2D& g, double threshold) const {
+  // Explored = known to a master's grid. A truth-free cell the 20 cm grid marks occupied
+  // (cells straddling a wall face, the other robots' bodies) has been observed too; with
+  // threshold 50 only the cells classified free count (coverage_free_ratio).
+  const auto& plan = world_->plan();
+  return scenario::coverageRatio(g, [this, &plan](double x, double y) {
+    const int cx = static_cast<int>(std::floor((x - plan.origin.x()) / plan.resolution));
+    const int cy = static_cast<int>(std::floor((y - plan.origin.y()) / plan.resolution));
+    return cx >= 0 && cy >= 0 && cx < reachable_.cols && cy < reachable_.rows &&
+           reachable_.at<uint8_t>(cy, cx) != 0;
+  }, threshold);
+}
+
+double ScenarioMonitor::coverageAllFree(const scenario::Grid2D& g) const {
   return scenario::coverageRatio(g, [this](double x, double y) { return world_->isFree(x, y); });
 }
 
@@ -249,7 +297,7 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     double cov = 0.0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      cov = coverage(mergedGrid());
+      cov = coverage(mergedGrid(), 101.0);
     }
     ROS_INFO("scenario_monitor: explored %.1f%%, tasks %zu / %zu, sim %.0f s, wall %.0f s, "
              "sim-time factor %.1f",
@@ -313,7 +361,11 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   // Coverage of the masters' maps, and each master's own coverage (ray cast from its true
   // path with the laser's sensing radius) for the overlap ratio.
   const scenario::Grid2D merged = mergedGrid();
-  j["coverage_ratio"] = coverage(merged);
+  // Of the explorable (reachable) free area: known to the masters / classified free by them;
+  // and classified free over every free cell of the floor plan.
+  j["coverage_ratio"] = coverage(merged, 101.0);
+  j["coverage_free_ratio"] = coverage(merged, 50.0);
+  j["coverage_free_ratio_all_free"] = coverageAllFree(merged);
   double sensor_range = 4.0;
   pnh_.param("coverage_sensor_range", sensor_range, 4.0);
   const cv::Mat truth_free = world_->freeCells();
@@ -416,6 +468,23 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   std::vector<scenario::ColoredPoint> pts;
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   double err_sum = 0.0;
+  // Floor-plan cells covered by a robot body during a scan (window: 2 s before a scan's
+  // start to scan_window after it).
+  const auto& plan = world_->plan();
+  cv::Mat bodies = cv::Mat::zeros(plan.height, plan.width, CV_8U);
+  for (const auto& kv : robots_) {
+    for (const auto& tp : kv.second.track) {
+      bool in_scan = false;
+      for (double t0 : scan_starts_) in_scan |= tp.first >= t0 - 2.0 && tp.first <= t0 + scan_window_;
+      if (!in_scan) continue;
+      const Eigen::Vector2d w = mapToWorld(tp.second);
+      const cv::Point c(static_cast<int>(std::floor((w.x() - plan.origin.x()) / plan.resolution)),
+                        static_cast<int>(std::floor((w.y() - plan.origin.y()) / plan.resolution)));
+      cv::circle(bodies, c, static_cast<int>(std::ceil(body_radius_ / plan.resolution)),
+                 cv::Scalar(1), cv::FILLED);
+    }
+  }
+  size_t on_robots = 0;
   if (pcl::io::loadPCDFile(out_dir_ + "/global_map.pcd", cloud) == 0) {
     const double h = world_->wallHeight();
     for (const auto& p : cloud.points) {
@@ -425,6 +494,13 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
       double d = std::min<double>(std::abs(p.z), std::abs(p.z - h));
       d = std::min(d, world_->isFree(w.x(), w.y()) ? world_->clearance(w.x(), w.y()) : 0.0);
       for (const auto& l : world_->landmarks()) d = std::min(d, distanceToBox(pw, l.bounds()));
+      const int bx = static_cast<int>(std::floor((w.x() - plan.origin.x()) / plan.resolution));
+      const int by = static_cast<int>(std::floor((w.y() - plan.origin.y()) / plan.resolution));
+      if (d > 0.0 && p.z <= body_height_ && bx >= 0 && by >= 0 && bx < bodies.cols &&
+          by < bodies.rows && bodies.at<uint8_t>(by, bx)) {
+        d = 0.0;
+        ++on_robots;
+      }
       err_sum += d;
       scenario::ColoredPoint cp;
       cp.x = static_cast<float>(w.x());
@@ -441,6 +517,7 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   }
   j["fused_points"] = pts.size();
   j["model_error_mean_m"] = pts.empty() ? 0.0 : err_sum / pts.size();
+  j["fused_points_on_robots"] = on_robots;
   size_t voxels = 0;
   octomap::OcTree tree(0.05);
   if (tree.readBinary(out_dir_ + "/global_map.bt")) {

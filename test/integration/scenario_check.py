@@ -18,10 +18,15 @@ class ScenarioCheck(unittest.TestCase):
     def test_summary(self):
         path = rospy.get_param("~summary")
         timeout = float(rospy.get_param("~timeout", 600.0))
-        deadline = time.time() + timeout
-        while not os.path.exists(path) and time.time() < deadline and not rospy.is_shutdown():
+        start = time.time()
+        deadline = start + timeout
+
+        def fresh():  # a summary of an earlier run in the same out_dir does not count
+            return os.path.exists(path) and os.path.getmtime(path) >= start - 1.0
+
+        while not fresh() and time.time() < deadline and not rospy.is_shutdown():
             time.sleep(1.0)
-        self.assertTrue(os.path.exists(path), "no summary.json after %.0f s: %s" % (timeout, path))
+        self.assertTrue(fresh(), "no summary.json after %.0f s: %s" % (timeout, path))
         time.sleep(1.0)  # the monitor writes the file in one go; let it finish
         with open(path) as f:
             s = json.load(f)

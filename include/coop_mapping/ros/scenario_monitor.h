@@ -41,6 +41,7 @@ class ScenarioMonitor {
     RobotStatus status;
     bool has_status = false;
     std::vector<Eigen::Vector2d> path;  ///< ground truth, map frame
+    std::vector<std::pair<double, Eigen::Vector2d>> track;  ///< (sim s, map position)
     ros::Subscriber status_sub, pose_sub, grid_sub, fmap_sub, tasks_sub, scans_sub;
   };
 
@@ -49,7 +50,8 @@ class ScenarioMonitor {
   void writeSummary(bool completed, const std::string& reason);
   Eigen::Vector2d mapToWorld(const Eigen::Vector2d& p) const;
   scenario::Grid2D mergedGrid() const;
-  double coverage(const scenario::Grid2D& g) const;
+  double coverage(const scenario::Grid2D& g, double threshold) const;
+  double coverageAllFree(const scenario::Grid2D& g) const;
 
   ros::NodeHandle nh_, pnh_;
   bool ok_ = false;
@@ -58,12 +60,15 @@ class ScenarioMonitor {
   std::mutex mutex_;
   std::shared_ptr<sim::World> world_;
   sim::Pose2 anchor_;  ///< master1's start pose in world coordinates (the map frame origin)
+  cv::Mat reachable_;  ///< CV_8U on the floor plan (row = bottom): free and connected to a start
   std::map<std::string, RobotInfo> robots_;
   std::map<std::string, nav_msgs::OccupancyGrid> grids_;
   std::map<std::string, FeatureMap> feature_maps_;
   std::map<std::string, TaskList> task_lists_;
   std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (master, task id)
   std::vector<Eigen::Vector2d> scan_places_;
+  std::vector<double> scan_starts_;  ///< sim s: the robots present then are true surfaces too
+  double body_radius_ = 0.5, body_height_ = 1.35, scan_window_ = 15.0;
   std::map<std::string, size_t> tasks_per_slave_;
   std::map<std::string, ProtocolMetrics> metrics_;
   std::map<std::string, bool> down_;
