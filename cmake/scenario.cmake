@@ -15,3 +15,9 @@ coop_library(coop_ros_scenario ROS
 coop_node(scenario_monitor
   SOURCES src/nodes/scenario_monitor_node.cpp
   LIBS coop_ros_scenario)
+
+# The end-to-end run (issue 10): lab_20x20, 2 masters x 1 slave, every node of the scenario.
+# Passed 3 times in a row on the 2-core machine loaded by builds (77-155 s wall each).
+coop_rostest(test/integration/scenario_lab.test
+  DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
+    odete_sim sim_clock coordinator robot_description_publisher)
