@@ -12,7 +12,7 @@ sensor_range: 3.0             # m, CheckCoordination / eq. 4.4
 grid_wait: 3.0                # s to wait for the OG map after the task list
 peer_wait: 1.0                # s to wait for the other slaves' positions before allocating
 scan_duration: 0.0            # s, 0 = RoSi default
-scan_timeout: 120.0           # s (sim time) to wait for rosi/scan_done
+scan_timeout: 60.0            # s (sim) to wait for rosi/scan_done before scanning again (3 attempts)
 task_timeout: 300.0           # s (sim time) to reach a place before giving it up
 replan_after: 3.0             # s blocked before replanning around the other robots
 goal_search: 1.0              # m around a place searched for a reachable cell

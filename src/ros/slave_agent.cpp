@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/RosiScanStatus.h"
 #include "coop_mapping/StartScan.h"
 #include "coop_mapping/ros/allocation_conversions.h"
 
@@ -32,7 +33,7 @@ struct SlaveAgent::Params {
   double grid_wait = 3.0;        ///< s to wait for the OG map after the task list
   double peer_wait = 1.0;        ///< s to wait for the peers' positions before allocating
   double scan_duration = 0.0;    ///< 0 = RoSi default
-  double scan_timeout = 120.0;   ///< s to wait for rosi/scan_done
+  double scan_timeout = 60.0;    ///< s to wait for rosi/scan_done (then scan again)
   double task_timeout = 300.0;   ///< s from leaving for a task until it is given up
   double replan_after = 3.0;     ///< s blocked before replanning around the other robots
   double goal_search = 1.0;      ///< m around a place to find a reachable cell
@@ -99,6 +100,7 @@ SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_sub_ = nh_.subscribe("odom", 20, &SlaveAgent::onOdom, this);
   laser_sub_ = nh_.subscribe("scan", 5, &SlaveAgent::onLaser, this);
   scan_done_sub_ = nh_.subscribe("rosi/scan_done", 5, &SlaveAgent::onScanDone, this);
+  scan_status_sub_ = nh_.subscribe("rosi/scan_status", 5, &SlaveAgent::onScanStatus, this);
   scan_client_ = nh_.serviceClient<StartScan>("rosi/scan");
   control_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->control_rate), &SlaveAgent::onControl, this);
   status_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->status_rate), &SlaveAgent::onStatusTimer, this);
@@ -604,6 +606,7 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   progress_pose_ = pose;
   blocked_ = false;
   scan_attempts_ = 0;
+  scan_retry_at_ = ros::Time();
   if (!planTo(pose, goal_, false) && !planTo(pose, goal_, true)) {
     finishTask(false, "no path");
     return;
@@ -620,11 +623,34 @@ void SlaveAgent::startScan() {
   if (!scan_client_.exists() || !scan_client_.call(srv) || !srv.response.accepted) {
     ROS_WARN("slave_agent %s: rosi/scan for task %u failed (attempt %d): %s", p_->self.c_str(),
              *current_, scan_attempts_, srv.response.message.c_str());
-    if (scan_attempts_ >= 3) finishTask(false, "RoSi scan refused");
+    if (scan_attempts_ >= 3)
+      finishTask(false, "RoSi scan refused");
+    else
+      scan_retry_at_ = ros::Time::now() + ros::Duration(2.0);  // e.g. the scanner still busy
     return;
   }
   scan_start_ = ros::Time::now();
+  scan_id_ = srv.response.scan_id;
   state_ = State::SCANNING;
+}
+
+void SlaveAgent::onScanStatus(const RosiScanStatus::ConstPtr& msg) {
+  // rosi_capture publishes a partial or failed scan only here (not on rosi/scan_done): scan
+  // again right away instead of waiting for scan_timeout.
+  if (state_ != State::SCANNING || !current_ || msg->complete || msg->task_id != *current_ ||
+      msg->scan_id != scan_id_)
+    return;
+  ROS_WARN("slave_agent %s: RoSi scan %u of task %u incomplete (%s)%s", p_->self.c_str(),
+           msg->scan_id, msg->task_id, msg->message.c_str(),
+           scan_attempts_ < 3 ? "; scanning again" : "; giving the task up");
+  if (scan_attempts_ < 3) {
+    // At the place (the follower has no path left): the control loop scans again once the
+    // scanner had a moment to finish its turn.
+    state_ = State::NAVIGATING;
+    scan_retry_at_ = ros::Time::now() + ros::Duration(2.0);
+  } else {
+    finishTask(false, "RoSi scan incomplete");
+  }
 }
 
 void SlaveAgent::onScanDone(const ScanResult::ConstPtr& msg) {
@@ -668,6 +694,9 @@ void SlaveAgent::finishTask(bool success, const std::string& why) {
     negotiator_->markDone(id, ros::Time::now().toSec());  // reported; nobody retries it
     ROS_WARN("slave_agent %s: task %u failed: %s", p_->self.c_str(), id, why.c_str());
   }
+  // The DONE report leaves right behind the scan, not at the next control tick: a slave that
+  // dies just after its scan reached the master must not leave the task open for the others.
+  flushNegotiator(ros::Time::now().toSec());
   detail_ = success ? "" : why;
   current_.reset();
   state_ = State::IDLE;
@@ -681,8 +710,11 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
   const bool have_pose = currentPose(&pose);
   if (have_pose) negotiator_->setPosition({pose.x, pose.y});
 
-  // 4.3.3: an idle peer gets one of our tasks we are not working on.
-  if (have_pose && negotiator_->started()) {
+  // 4.3.3: an idle peer gets one of our tasks we are not working on. Checked once a second
+  // (each check may cost a distance transform from our position).
+  if (have_pose && negotiator_->started() &&
+      (now < last_handover_check_ || (now - last_handover_check_).toSec() >= 1.0)) {
+    last_handover_check_ = now;
     if (const auto h = negotiator_->handOverToIdle(current_, now.toSec())) {
       const auto it = tasks_.find(h->task);
       ROS_INFO("slave_agent %s: %s is idle; handing it task %u at (%.2f, %.2f)",
@@ -740,7 +772,7 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
                          cmd.blocked ? " blocked" : "", front, higherPriorityRobots().size());
       if (cmd.reached) {
         stop();
-        startScan();
+        if (now >= scan_retry_at_) startScan();
         break;
       }
       // No progress although we command motion (e.g. a wall grazed at the side, outside the
@@ -793,7 +825,16 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
       break;
     }
     case State::SCANNING:
-      if ((now - scan_start_).toSec() > p_->scan_timeout) finishTask(false, "scan timeout");
+      if ((now - scan_start_).toSec() > p_->scan_timeout) {
+        if (scan_attempts_ < 3) {  // the result was lost: scan again from here
+          ROS_WARN("slave_agent %s: no RoSi result for task %u after %.0f s; scanning again",
+                   p_->self.c_str(), *current_, p_->scan_timeout);
+          state_ = State::NAVIGATING;
+          scan_retry_at_ = now;
+        } else {
+          finishTask(false, "scan timeout");
+        }
+      }
       break;
   }
 }

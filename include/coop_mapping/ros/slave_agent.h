@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "coop_mapping/Position.h"
+#include "coop_mapping/RosiScanStatus.h"
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/TeamStatus.h"
 #include "coop_mapping/allocation/negotiation.h"
@@ -59,6 +60,7 @@ class SlaveAgent {
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onLaser(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onScanDone(const ScanResult::ConstPtr& msg);
+  void onScanStatus(const RosiScanStatus::ConstPtr& msg);
   // Timers.
   void onControl(const ros::TimerEvent&);
   void onStatusTimer(const ros::TimerEvent&);
@@ -85,7 +87,7 @@ class SlaveAgent {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher cmd_pub_, status_pub_, plan_pub_;
-  ros::Subscriber odom_sub_, laser_sub_, scan_done_sub_;
+  ros::Subscriber odom_sub_, laser_sub_, scan_done_sub_, scan_status_sub_;
   ros::ServiceClient scan_client_;
   ros::Timer control_timer_, status_timer_, position_timer_;
 
@@ -122,8 +124,11 @@ class SlaveAgent {
   ros::Time back_off_until_;
   bool replan_pending_ = false;
   int scan_attempts_ = 0;
+  uint32_t scan_id_ = 0;  ///< RoSi scan id of the current attempt
+  ros::Time scan_retry_at_;  ///< no new scan attempt before this
   uint32_t tasks_done_ = 0;
   uint32_t handovers_ = 0;  ///< tasks handed to idle peers (4.3.3)
+  ros::Time last_handover_check_;
   std::set<uint32_t> handed_to_me_;  ///< tasks idle-me got from a busy peer
   std::vector<uint32_t> failed_;
   std::string detail_;
