@@ -44,7 +44,7 @@
        the monitor, and rosbag / rviz when on. Extra subscribers (a rostest node) do not hurt. -->
   <param name="/sim_clock/wait_for_subscribers"
          value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 10 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0))"/>
-  <param name="/sim_clock/wait_timeout" value="90.0"/>
+  <param name="/sim_clock/wait_timeout" value="300.0"/>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>

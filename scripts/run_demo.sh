@@ -10,14 +10,20 @@ export ROS_PACKAGE_PATH="$COOP_ROOT:${ROS_PACKAGE_PATH:-}"
 out="${DEMO_OUT:-$COOP_ROOT/out/demo}"
 rm -rf "$out"
 mkdir -p "$out"
-echo "demo: roslaunch coop_mapping two_masters.launch ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
+# Perception (stereo rendering + features + EKF on both masters) cannot keep 30x real time on
+# two cores: the demo runs without it (true map -> odom, exact odometry; doc/scenario.md) and
+# with a coarser clock (0.05 s steps: 600 /clock messages a second instead of 1500 to each of
+# ~31 nodes). DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true".
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05}"
+echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
+demo_start=$(date +%s)
 set +e
 # A free port so a demo does not collide with another ROS master on 11311.
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI="http://${ROS_HOSTNAME:-localhost}:$port"
 # shellcheck disable=SC2086
 timeout --signal=INT --kill-after=20 "${DEMO_TIMEOUT:-900}" \
-  roslaunch -p "$port" coop_mapping two_masters.launch out_dir:="$out" ${DEMO_ARGS:-} "$@" \
+  roslaunch -p "$port" coop_mapping two_masters.launch out_dir:="$out" $demo_defaults ${DEMO_ARGS:-} "$@" \
   >"$out/roslaunch.log" 2>&1 &
 pid=$!
 # Progress lines of the scenario monitor while it runs.
@@ -27,6 +33,7 @@ wait $pid
 rc=$?
 kill $tailpid 2>/dev/null
 set -e
+echo "demo: roslaunch exit $rc after $(( $(date +%s) - demo_start )) s wall (start-up included)"
 if [ ! -f "$out/summary.json" ]; then
   echo "demo: no summary.json written (roslaunch exit $rc; see $out/roslaunch.log)" >&2
   exit 1

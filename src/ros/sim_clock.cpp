@@ -8,7 +8,7 @@
 namespace coop_mapping {
 namespace sim_ros {
 
-SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) {
+SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   double rtf, step, start, duration;
   pnh.param("real_time_factor", rtf, 20.0);
   pnh.param("step", step, 0.01);
@@ -34,7 +34,11 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) {
   // every node of the run subscribes to /clock (each node with use_sim_time does).
   wait_until_ = ros::WallTime::now() + ros::WallDuration(std::max(0.0, wait_timeout));
   started_ = wait_subscribers_ <= 0;
-  timer_ = nh.createWallTimer(ros::WallDuration(step / rtf), &SimClock::onTick, this);
+  period_ = ros::WallDuration(step / rtf);
+  if (started_)
+    timer_ = nh.createWallTimer(period_, &SimClock::onTick, this);
+  else  // a slow check while waiting: ticking at 1500 Hz would load the machine that starts up
+    wait_timer_ = nh.createWallTimer(ros::WallDuration(0.1), &SimClock::onWait, this);
   ROS_INFO("sim_clock: %g x real time, step %g s, from t = %g s%s", rtf, step, start,
            started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
   ok_ = true;
@@ -48,23 +52,27 @@ void SimClock::onTick(const ros::WallTimerEvent&) {
   }
   rosgraph_msgs::Clock c;
   c.clock = now_;
-  if (!started_) {
-    const int n = static_cast<int>(pub_.getNumSubscribers());
-    if (n >= wait_subscribers_ || ros::WallTime::now() > wait_until_) {
-      started_ = true;
-      if (n >= wait_subscribers_)
-        ROS_INFO("sim_clock: %d subscribers, starting the clock", n);
-      else
-        ROS_WARN("sim_clock: only %d of %d expected subscribers after ~wait_timeout; starting the "
-                 "clock anyway", n, wait_subscribers_);
-    } else {
-      // Valid but standing time: nodes initialise, their timers do not fire yet.
-      if (++held_ticks_ % 64 == 0) pub_.publish(c);
-      return;
-    }
-  }
   pub_.publish(c);
   now_ += step_;
+}
+
+void SimClock::onWait(const ros::WallTimerEvent&) {
+  if (started_) return;
+  rosgraph_msgs::Clock c;
+  c.clock = now_;
+  const int n = static_cast<int>(pub_.getNumSubscribers());
+  if (n < wait_subscribers_ && ros::WallTime::now() <= wait_until_) {
+    pub_.publish(c);  // valid but standing time: nodes initialise, their timers do not fire yet
+    return;
+  }
+  started_ = true;
+  wait_timer_.stop();
+  if (n >= wait_subscribers_)
+    ROS_INFO("sim_clock: %d subscribers, starting the clock", n);
+  else
+    ROS_WARN("sim_clock: only %d of %d expected subscribers after ~wait_timeout; starting the "
+             "clock anyway", n, wait_subscribers_);
+  timer_ = nh_.createWallTimer(period_, &SimClock::onTick, this);
 }
 
 }  // namespace sim_ros

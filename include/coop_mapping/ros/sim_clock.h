@@ -15,6 +15,10 @@ class SimClock {
 
  private:
   void onTick(const ros::WallTimerEvent& e);
+  void onWait(const ros::WallTimerEvent& e);
+  ros::NodeHandle nh_;
+  ros::WallTimer wait_timer_;
+  ros::WallDuration period_;
   bool ok_ = false;
   ros::Publisher pub_;
   ros::WallTimer timer_;
@@ -24,7 +28,6 @@ class SimClock {
   int wait_subscribers_ = 0;   ///< hold the clock at start_time until /clock has this many
   ros::WallTime wait_until_;   ///< ... or until this wall time (then start anyway, warned)
   bool started_ = false;
-  uint64_t held_ticks_ = 0;
 };
 
 }  // namespace sim_ros
