@@ -607,6 +607,7 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   blocked_ = false;
   scan_attempts_ = 0;
   scan_retry_at_ = ros::Time();
+  scan_first_try_ = ros::Time();
   if (!planTo(pose, goal_, false) && !planTo(pose, goal_, true)) {
     finishTask(false, "no path");
     return;
@@ -619,16 +620,20 @@ void SlaveAgent::startScan() {
   StartScan srv;
   srv.request.task_id = *current_;
   srv.request.duration = p_->scan_duration;
-  ++scan_attempts_;
+  const ros::Time now = ros::Time::now();
+  if (scan_first_try_.isZero()) scan_first_try_ = now;
   if (!scan_client_.exists() || !scan_client_.call(srv) || !srv.response.accepted) {
-    ROS_WARN("slave_agent %s: rosi/scan for task %u failed (attempt %d): %s", p_->self.c_str(),
-             *current_, scan_attempts_, srv.response.message.c_str());
-    if (scan_attempts_ >= 3)
+    // Refused (e.g. the scanner still finishing a lagging turn): ask again every 2 s for up
+    // to scan_timeout; only accepted scans count as attempts.
+    ROS_WARN("slave_agent %s: rosi/scan for task %u refused: %s", p_->self.c_str(), *current_,
+             srv.response.message.c_str());
+    if ((now - scan_first_try_).toSec() > p_->scan_timeout)
       finishTask(false, "RoSi scan refused");
     else
-      scan_retry_at_ = ros::Time::now() + ros::Duration(2.0);  // e.g. the scanner still busy
+      scan_retry_at_ = now + ros::Duration(2.0);
     return;
   }
+  ++scan_attempts_;
   scan_start_ = ros::Time::now();
   scan_id_ = srv.response.scan_id;
   state_ = State::SCANNING;

@@ -125,7 +125,8 @@ class SlaveAgent {
   bool replan_pending_ = false;
   int scan_attempts_ = 0;
   uint32_t scan_id_ = 0;  ///< RoSi scan id of the current attempt
-  ros::Time scan_retry_at_;  ///< no new scan attempt before this
+  ros::Time scan_retry_at_;   ///< no new scan attempt before this
+  ros::Time scan_first_try_;  ///< first rosi/scan request at the current place
   uint32_t tasks_done_ = 0;
   uint32_t handovers_ = 0;  ///< tasks handed to idle peers (4.3.3)
   ros::Time last_handover_check_;
