@@ -42,4 +42,7 @@ if(TARGET coop_features)
   set_target_properties(coop_feature_stability PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
   install(TARGETS coop_feature_stability RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  coop_gtest(test_strategy_sim_features
+    SOURCES test/unit/test_strategy_sim_features.cpp
+    LIBS coop_strategy_sim_features)
 endif()
