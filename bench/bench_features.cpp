@@ -1,6 +1,7 @@
 // Stereo feature extraction speed and quality (thesis 7.2, Table 7.1 / 7.2).
 //   stereo_features_ms_per_pair    region growing pipeline, 640x480 pair, one core (CPU time)
 //   meanshift_features_ms_per_pair the mean-shift variant on the same pair
+//   hough_features_ms_per_pair     region growing with the Hough border lines (7.2 comparison)
 //   stereo_detection_precision / _recall  on the evaluation set (200 simulated pairs)
 // Times are process CPU time per pair (OpenCV limited to one thread), so a loaded machine
 // does not inflate them.
@@ -50,10 +51,12 @@ const Pair& pair() {
   return p;
 }
 
-void run(benchmark::State& state, const std::string& segmentation, const char* key) {
+void run(benchmark::State& state, const std::string& segmentation, const char* key,
+         const std::string& frame_lines = "coverage") {
   cv::setNumThreads(1);
   f::FeatureConfig cfg = f::FeatureConfig::defaults();
   cfg.segmentation = segmentation;
+  cfg.frame_lines = frame_lines;
   const f::StereoFeatureExtractor ex(cfg);
   const Pair& p = pair();
   double ms = 0;
@@ -71,6 +74,9 @@ void run(benchmark::State& state, const std::string& segmentation, const char* k
 
 void features_region_growing_pair(benchmark::State& state) { run(state, "region_growing", "stereo_features_ms_per_pair"); }
 void features_mean_shift_pair(benchmark::State& state) { run(state, "mean_shift", "meanshift_features_ms_per_pair"); }
+void features_hough_pair(benchmark::State& state) {
+  run(state, "region_growing", "hough_features_ms_per_pair", "hough");
+}
 
 void features_evaluation_set(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -92,5 +98,6 @@ void features_evaluation_set(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(features_region_growing_pair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(features_hough_pair)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(features_mean_shift_pair)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(features_evaluation_set)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -17,6 +17,7 @@ reflection_gradient: 30.0        # grey levels per px
 reflection_margin: 0.25
 # Stage 3: feature detection
 frame_search: 6.0                # px beyond the region border searched for frame lines
+frame_lines: coverage            # coverage | hough (border lines by a Hough transform, 7.2 comparison)
 frame_min_coverage: 0.6
 frame_outer_min_step: 4.0        # grey levels: the frame's outer edge against the wall
 cylinder_min_score: 0.7

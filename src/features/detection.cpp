@@ -130,6 +130,70 @@ double outerEdge(const Preprocessed& pre, bool vertical, PosFn pos, int t_lo, in
       g.cols, g.rows, vertical, pos, t_lo, t_hi, out_dir, search, min_step, min_coverage);
 }
 
+/// Hough transform (1 px, 1 deg) of a strip's edge image; lines as (rho, theta, votes). The
+/// edges are first thickened by 1 px across the line direction (`across_x`: the line runs
+/// vertically), the +-1 px tolerance of the coverage method: Canny lines wander by a pixel.
+std::vector<cv::Vec3f> houghLines(const cv::Mat& edges, double min_theta, double max_theta, bool across_x) {
+  thread_local cv::Mat thick;
+  cv::dilate(edges, thick, cv::getStructuringElement(cv::MORPH_RECT, across_x ? cv::Size(3, 1) : cv::Size(1, 3)));
+  std::vector<cv::Vec3f> lines;
+  cv::HoughLines(thick, lines, 1, CV_PI / 180, 3, 0, 0, min_theta, max_theta);
+  // Votes of the thickened line count each row (column) at most about once more: clamp to
+  // the line's length in the caller.
+  return lines;
+}
+
+/// Border by Hough: the line with most votes within +-2 px of `border` at the strip's
+/// middle (within 3 deg of the strip direction: the level camera keeps verticals vertical).
+void houghBorder(const cv::Mat& edges, bool vertical, int offset, int border, int* best, int* votes) {
+  *best = -1;
+  *votes = 0;
+  const double mid = 0.5 * ((vertical ? edges.rows : edges.cols) - 1);
+  const double tol = 3 * CV_PI / 180;
+  // OpenCV's normal form x cos(theta) + y sin(theta) = rho: a vertical line has theta near 0
+  // or pi, a horizontal one near pi/2.
+  const std::vector<std::pair<double, double>> ranges =
+      vertical ? std::vector<std::pair<double, double>>{{0.0, tol}, {CV_PI - tol, CV_PI}}
+               : std::vector<std::pair<double, double>>{{0.5 * CV_PI - tol, 0.5 * CV_PI + tol}};
+  for (const auto& range : ranges) {
+    for (const cv::Vec3f& l : houghLines(edges, range.first, range.second, vertical)) {
+      const double ct = std::cos(l[1]), st = std::sin(l[1]);
+      const double den = vertical ? ct : st;
+      if (std::fabs(den) < 0.5) continue;
+      const double pos = (l[0] - mid * (vertical ? st : ct)) / den + offset;
+      const int c = static_cast<int>(std::lround(pos));
+      if (std::abs(c - border) > 2) continue;
+      if (l[2] > *votes || (l[2] == *votes && *best >= 0 && std::abs(c - border) < std::abs(*best - border))) {
+        *votes = static_cast<int>(l[2]);
+        *best = c;
+      }
+    }
+  }
+}
+
+/// Top/bottom border by Hough: among the lines of the strip (theta 90 +- 35 deg) the one
+/// with most votes within 2 px of the coarse line y = a + s x at mid x; returns votes /
+/// length and the line in image coordinates.
+double houghHorizontal(const cv::Mat& edges, const cv::Rect& roi, double a, double s, int x_lo,
+                       int x_hi, double* out_a, double* out_s) {
+  const double xm = 0.5 * (x_lo + x_hi);
+  double best = 0;
+  for (const cv::Vec3f& l : houghLines(edges, 0.5 * CV_PI - 0.61, 0.5 * CV_PI + 0.61, false)) {
+    const double ct = std::cos(l[1]), st = std::sin(l[1]);
+    if (std::fabs(st) < 0.5) continue;
+    // In the strip: x' cos + y' sin = rho, x' = x - roi.x, y' = y - roi.y.
+    const double slope = -ct / st;
+    const double ia = l[0] / st + roi.y - slope * roi.x;
+    if (std::fabs((ia + slope * xm) - (a + s * xm)) > 2.0) continue;
+    if (l[2] > best) {
+      best = l[2];
+      *out_a = ia;
+      *out_s = slope;
+    }
+  }
+  return std::min(1.0, best / (x_hi - x_lo + 1));
+}
+
 /// Frame lines next to one border of the region (6.4.2 stage 3): the inner line is the
 /// edge within 2 px of the region border (the leaf border, placed to subpixel precision);
 /// the outer line a parallel edge further out (the frame's outer edge against the wall).
@@ -158,15 +222,21 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   const int n = len_hi - len_lo + 1;
   // Inner line: best coverage within +-2 px of the border, ties to the nearest.
   int best = -1, best_count = 0;
-  for (int c = std::max(lo_c, border - 2); c <= std::min(hi_c, border + 2); ++c) {
-    const int count = edgeCount(edges, vertical, c - (lo_c - 1));
-    if (count > best_count ||
-        (count == best_count && best >= 0 && std::abs(c - border) < std::abs(best - border))) {
-      best_count = count;
-      best = c;
+  if (cfg.frame_lines == "hough") {
+    // Hough variant (7.2 comparison; Rous et al. start from a Hough transform): the
+    // straightest line of the strip's edge image, its votes as the coverage.
+    houghBorder(edges, vertical, lo_c - 1, border, &best, &best_count);
+  } else {
+    for (int c = std::max(lo_c, border - 2); c <= std::min(hi_c, border + 2); ++c) {
+      const int count = edgeCount(edges, vertical, c - (lo_c - 1));
+      if (count > best_count ||
+          (count == best_count && best >= 0 && std::abs(c - border) < std::abs(best - border))) {
+        best_count = count;
+        best = c;
+      }
     }
   }
-  line.coverage = static_cast<double>(best_count) / n;
+  line.coverage = std::min(1.0, static_cast<double>(best_count) / n);
   if (best < 0 || line.coverage < cfg.frame_min_coverage) return line;
   // Subpixel position of the region border: median over the line.
   std::vector<double> pos;
@@ -254,7 +324,18 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
     }
     return static_cast<double>(count) / (x_hi - x_lo + 1);
   };
-  line.coverage = coverage(0);
+  if (cfg.frame_lines == "hough") {
+    // Hough variant: the line of the strip's edge image nearest to the mask border fit
+    // (slanted up to ~35 deg), its votes as the coverage.
+    double ha = a, hs = sl;
+    line.coverage = houghHorizontal(edges, roi, a, sl, x_lo, x_hi, &ha, &hs);
+    if (line.coverage >= cfg.frame_min_coverage) {
+      a = ha;
+      sl = hs;
+    }
+  } else {
+    line.coverage = coverage(0);
+  }
   if (line.coverage < cfg.frame_min_coverage) return line;
   // Subpixel: the area method on every column, then the line refitted.
   double fa, fb;

@@ -15,28 +15,36 @@ int main(int argc, char** argv) {
   EvaluationConfig cfg;
   std::string segmentation = "region_growing";
   bool verbose = false;
+  std::string frame_lines = "coverage";
   app.add_option("--pairs", cfg.pairs, "stereo pairs (>= 200 for the issue's figures)");
   app.add_option("--seed", cfg.seed, "seed of poses, lighting, occluders and noise");
   app.add_option("--worlds", cfg.worlds, "world names or files (default: all built-in)");
   app.add_option("--segmentation", segmentation, "region_growing | mean_shift");
   app.add_option("--night-fraction", cfg.night_fraction);
   app.add_option("--output-dir", cfg.output_dir, "also write the pairs (PNG) and their truth (YAML)");
+  app.add_option("--frame-lines", frame_lines, "coverage | hough (stage-3 border lines)");
   app.add_flag("--verbose", verbose, "list every missed feature with the reason");
   CLI11_PARSE(app, argc, argv);
   if (segmentation != "region_growing" && segmentation != "mean_shift") {
     std::cerr << "features_eval: --segmentation must be region_growing or mean_shift\n";
     return 2;
   }
+  if (frame_lines != "coverage" && frame_lines != "hough") {
+    std::cerr << "features_eval: --frame-lines must be coverage or hough\n";
+    return 2;
+  }
   cv::setNumThreads(1);
   FeatureConfig fc = FeatureConfig::defaults();
   fc.segmentation = segmentation;
+  fc.frame_lines = frame_lines;
   EvaluationResult r;
   std::string err;
   if (!evaluate(StereoFeatureExtractor(fc), cfg, &r, &err)) {
     std::cerr << "features_eval: " << err << "\n";
     return 1;
   }
-  std::printf("pairs: %d  (%s, %.1f ms per pair)\n", r.pairs, segmentation.c_str(), r.ms_per_pair);
+  std::printf("pairs: %d  (%s, %s frame lines, %.1f ms per pair)\n", r.pairs, segmentation.c_str(),
+              frame_lines.c_str(), r.ms_per_pair);
   std::printf("%-13s %5s %5s %5s %9s %7s %16s\n", "class", "TP", "FP", "FN", "precision", "recall", "median 3D err m");
   for (const auto& kv : r.classes)
     std::printf("%-13s %5d %5d %5d %9.3f %7.3f %16.3f\n", kv.first.c_str(), kv.second.true_positives,

@@ -53,6 +53,11 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("reflection_gradient", c->reflection_gradient, c->reflection_gradient);
   pnh.param("reflection_margin", c->reflection_margin, c->reflection_margin);
   pnh.param("frame_search", c->frame_search, c->frame_search);
+  pnh.param("frame_lines", c->frame_lines, c->frame_lines);
+  if (c->frame_lines != "coverage" && c->frame_lines != "hough") {
+    *error = "~frame_lines must be coverage or hough, got '" + c->frame_lines + "'";
+    return false;
+  }
   pnh.param("frame_min_coverage", c->frame_min_coverage, c->frame_min_coverage);
   pnh.param("frame_outer_min_step", c->frame_outer_min_step, c->frame_outer_min_step);
   pnh.param("cylinder_min_score", c->cylinder_min_score, c->cylinder_min_score);

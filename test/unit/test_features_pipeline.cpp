@@ -131,6 +131,23 @@ TEST(FeaturesPipeline, DoorSizedBlueRectangleWithoutFrameIsRejected) {
   }
 }
 
+TEST(FeaturesPipeline, HoughFrameLinesVariantFindsTheDoorToo) {
+  // The 7.2 alternative: stage-3 border lines from a Hough transform of the edge strips.
+  sy::Scene s = wallScene(5.0);
+  s.doors.push_back(doorAt(5.0, 0.3));
+  cv::Mat l, r;
+  sy::render(s, camera(), kPose, &l, &r);
+  FeatureConfig cfg = FeatureConfig::defaults();
+  cfg.frame_lines = "hough";
+  const ExtractionResult res = StereoFeatureExtractor(cfg).process(l, r, camera());
+  ASSERT_EQ(res.features.size(), 1u) << (res.rejected.empty() ? "" : rejectionName(res.rejected[0].reason));
+  EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
+  EXPECT_NEAR(res.features[0].width, 1.0, 0.05);
+  EXPECT_NEAR(res.features[0].height, 2.0, 0.06);
+  EXPECT_NEAR(res.features[0].point.z(), 4.992, 0.08);
+  EXPECT_EQ(res.features[0].corners.size(), 2u);
+}
+
 TEST(FeaturesPipeline, CloseDoorCutAtTopAndBottomIsMatched) {
   // Close up (here 1.7 m: rows cover +-0.82 m around the camera height of 1.1 m) the image
   // cuts a door at the top and the bottom in both views; the correspondence then rests on

@@ -55,6 +55,10 @@ struct FeatureConfig {
   double reflection_margin = 0.25;  ///< bbox growth (fraction) searched for reflection gaps
   // Stage 3: feature detection.
   double frame_search = 6;        ///< px searched beyond the region border for frame lines
+  /// Border lines of stage 3: "coverage" (edge pixels counted along each candidate line
+  /// next to the region border) or "hough" (Hough transform of the same edge strip, the
+  /// line-based alternative of the 7.2 comparison).
+  std::string frame_lines = "coverage";
   double frame_min_coverage = 0.6;  ///< edge pixels along a frame line / line length
   double frame_outer_min_step = 4;  ///< grey-level step of the frame's outer edge (light frame on a light wall)
   double cylinder_min_score = 0.7;  ///< fraction of rows with the median width (+-20%)
