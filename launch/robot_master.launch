@@ -14,6 +14,7 @@
   <arg name="slave_strategy" default="distributed"/>
   <arg name="perception" default="true" doc="stereo features + EKF-SLAM (false: true map->odom)"/>
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver = the EKF's sigma_v"/>
+  <arg name="grid_size" default="80.0" doc="m, side of the explorer's grid (centred on the map origin)"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -48,6 +49,8 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <group ns="$(arg ns)">
+    <param name="master_explorer/size_x" value="$(arg grid_size)"/>
+    <param name="master_explorer/size_y" value="$(arg grid_size)"/>
     <rosparam param="master_explorer/peer_slaves" subst_value="true">$(arg peer_slaves)</rosparam>
     <param name="master_explorer/slave_strategy" value="$(arg slave_strategy)"/>
   </group>

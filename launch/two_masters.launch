@@ -28,6 +28,9 @@
        doc="wall s a robot may stay silent before its responder declares it down: the simulated
             robots share the machine's cores and a busy node answers VERIFY late"/>
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
+  <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"
+       doc="m, side of the masters' square grids centred on master1's start: at least twice the
+            farthest world edge from it (80 m cut the east end of computer_center_60x20)"/>
 
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
@@ -75,6 +78,7 @@
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
     <arg name="perception" value="$(arg perception)"/>
     <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
+    <arg name="grid_size" value="$(arg grid_size)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -90,6 +94,7 @@
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
     <arg name="perception" value="$(arg perception)"/>
     <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
+    <arg name="grid_size" value="$(arg grid_size)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 2)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
