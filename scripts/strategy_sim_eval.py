@@ -187,8 +187,11 @@ def main():
     if a.features_eval and os.path.exists(a.features_eval):
         thesis_s = {"mean_shift": 2.0, "region_growing": 0.50}
         for seg in ("region_growing", "mean_shift"):
-            p = subprocess.run([a.features_eval, "--pairs", str(a.feature_pairs), "--segmentation", seg],
-                               capture_output=True, text=True)
+            for _attempt in range(2):  # once more after a failure (seen: bad_alloc on a loaded machine)
+                p = subprocess.run([a.features_eval, "--pairs", str(a.feature_pairs), "--segmentation", seg],
+                                   capture_output=True, text=True)
+                if p.returncode == 0:
+                    break
             if p.returncode != 0:
                 errors.append((("table7.1", seg), p.stderr.strip()))
                 continue
