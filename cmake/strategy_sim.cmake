@@ -32,7 +32,7 @@ coop_bench(strategy_sim
 if(TARGET coop_features)
   coop_library(coop_strategy_sim_features
     SOURCES src/strategy_sim/feature_stability.cpp
-    LIBS coop_strategy_sim coop_features coop_sim)
+    LIBS coop_strategy_sim coop_features_eval coop_features coop_sim)
   add_executable(coop_feature_stability src/nodes/coop_feature_stability_main.cpp)
   target_compile_options(coop_feature_stability PRIVATE ${COOP_WARNINGS})
   target_link_libraries(coop_feature_stability coop_strategy_sim_features)

@@ -20,9 +20,7 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-namespace {
-
-Eigen::Isometry3d opticalAt(double x, double y, double yaw) {
+Eigen::Isometry3d bumblebeeOpticalAt(double x, double y, double yaw) {
   Eigen::Matrix3d R;
   R.col(0) = Eigen::Vector3d(std::sin(yaw), -std::cos(yaw), 0);
   R.col(1) = Eigen::Vector3d(0, 0, -1);
@@ -33,13 +31,11 @@ Eigen::Isometry3d opticalAt(double x, double y, double yaw) {
   return T;
 }
 
-double iou(const cv::Rect& a, const cv::Rect& b) {
+double rectIou(const cv::Rect& a, const cv::Rect& b) {
   const double i = (a & b).area();
   const double u = a.area() + b.area() - i;
   return u > 0 ? i / u : 0;
 }
-
-}  // namespace
 
 bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& cfg,
               EvaluationResult* out, std::string* error) {
@@ -90,7 +86,7 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       if (!w.isFreeDisc(x, y, 0.4)) continue;
       double yaw = std::atan2(c.y() - y, c.x() - x) + (U(rng) - 0.5) * 0.5;
       if (U(rng) < cfg.out_of_view_fraction) yaw += (U(rng) < 0.5 ? -1 : 1) * (0.5 + 0.4 * U(rng));
-      pose = opticalAt(x, y, yaw);
+      pose = bumblebeeOpticalAt(x, y, yaw);
       found = true;
     }
     if (!found) continue;
@@ -160,7 +156,7 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       double best_iou = 0;
       for (GT& g : gts) {
         if (g.t->bbox.area() == 0) continue;
-        const double v = iou(f.left.region.bbox, g.t->bbox);
+        const double v = rectIou(f.left.region.bbox, g.t->bbox);
         if (v > best_iou) {
           best_iou = v;
           best = &g;
@@ -212,7 +208,7 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       m.reason = "no_region";
       double best = 0.3;
       for (const RejectedFeature& rf : res.rejected) {
-        const double v = iou(rf.bbox, g.t->bbox);
+        const double v = rectIou(rf.bbox, g.t->bbox);
         if (v > best) {
           best = v;
           m.reason = rejectionName(rf.reason);
@@ -222,7 +218,7 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       }
       if (m.reason == "no_region") {
         for (const Hypothesis& h : res.left_hypotheses)
-          if (iou(h.region.bbox, g.t->bbox) > 0.05) m.reason = "region_bbox_mismatch";
+          if (rectIou(h.region.bbox, g.t->bbox) > 0.05) m.reason = "region_bbox_mismatch";
       }
       out->misses.push_back(m);
     }

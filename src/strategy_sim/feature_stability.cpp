@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "coop_mapping/features/evaluation.h"
 #include "coop_mapping/features/extractor.h"
 #include "coop_mapping/sim/renderer.h"
 #include "coop_mapping/sim/world.h"
@@ -18,23 +19,8 @@ struct Capture {
   double x, y, yaw;
 };
 
-// Left optical frame of the Bumblebee at (x, y) looking along yaw (as features_eval does).
-Eigen::Isometry3d opticalAt(double x, double y, double yaw) {
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d(std::sin(yaw), -std::cos(yaw), 0);
-  R.col(1) = Eigen::Vector3d(0, 0, -1);
-  R.col(2) = Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = Eigen::Vector3d(x, y, 1.1);  // Bumblebee height (odete2_master.urdf)
-  return T;
-}
-
-double iou(const cv::Rect& a, const cv::Rect& b) {
-  const double i = (a & b).area();
-  const double u = a.area() + b.area() - i;
-  return u > 0 ? i / u : 0;
-}
+using features::bumblebeeOpticalAt;
+using features::rectIou;
 
 bool sees(const sim::World& w, double x, double y, const sim::Landmark& lm, double range) {
   const double dx = lm.position.x() - x, dy = lm.position.y() - y;
@@ -79,7 +65,7 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
       opt.noise_seed = seed * 7919u + static_cast<uint32_t>(row.captures);
       opt.ground_truth = true;
       sim::RenderOutput L, R;
-      rig.renderPair(opticalAt(s.x, s.y, yaw), opt, nullptr, &L, &R);
+      rig.renderPair(bumblebeeOpticalAt(s.x, s.y, yaw), opt, nullptr, &L, &R);
       const auto t0 = std::chrono::steady_clock::now();
       const features::ExtractionResult res = ex.process(L.image, R.image, cam);
       ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -94,7 +80,7 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
         double best_iou = 0.0;
         for (const auto& t : L.landmarks) {
           if (t.bbox.area() == 0) continue;
-          const double v2 = iou(f.left.region.bbox, t.bbox);
+          const double v2 = rectIou(f.left.region.bbox, t.bbox);
           if (v2 > best_iou) {
             best_iou = v2;
             best = t.landmark_id;

@@ -6,7 +6,9 @@
 // a seed; nothing is stored unless an output directory is given.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <map>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -68,6 +70,13 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
 
 /// @brief Median of a list (NaN when empty).
 double median(std::vector<double> v);
+
+/// @brief Left optical frame of the Bumblebee at (x, y) on the floor looking along yaw
+/// (z forward, x right, y down; 1.1 m high as in odete2_master.urdf).
+Eigen::Isometry3d bumblebeeOpticalAt(double x, double y, double yaw);
+
+/// @brief Intersection over union of two image rectangles (0 when both are empty).
+double rectIou(const cv::Rect& a, const cv::Rect& b);
 
 }  // namespace features
 }  // namespace coop_mapping
