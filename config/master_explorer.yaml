@@ -53,6 +53,7 @@ front_half_width: 0.40
 robot_stop: 1.0
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
+max_blocked_replans: 4        # replans of one target (within 2 m) whose path hit a new obstacle before it is blacklisted
 stuck_timeout: 20.0             # no 0.3 m of progress for this long: back up, count a failure
 max_failures: 2                 # a target that failed twice is blacklisted
 blacklist_radius: 0.6

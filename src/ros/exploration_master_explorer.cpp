@@ -205,6 +205,7 @@ bool MasterExplorer::readParameters() {
   nav_timeout_factor_ = pnh_.param("navigation_timeout_factor", 3.0);
   blocked_timeout_ = pnh_.param("blocked_timeout", 15.0);
   stuck_timeout_ = pnh_.param("stuck_timeout", 20.0);
+  max_blocked_replans_ = std::max(1, pnh_.param("max_blocked_replans", 4));
   wait_period_ = pnh_.param("wait_period", 3.0);
   position_period_ = std::max(0.1, pnh_.param("position_period", 2.0));
   edge_map_period_ = std::max(0.2, pnh_.param("edge_map_period", 4.0));
@@ -814,6 +815,7 @@ void MasterExplorer::navigate() {
       others.push_back(ex::Point2D{kv.second.pose.x, kv.second.pose.y});
   const ex::FollowerCommand cmd = follower_.update(pose, obstacles_base_, others);
   if (cmd.reached) {
+    has_blocked_target_ = false;
     stop();
     startSweep();
     return;
@@ -829,6 +831,7 @@ void MasterExplorer::navigate() {
       for (int dx = -r; dx <= r && !frontier_left; ++dx)
         if (grid_->inBounds(tc.x + dx, tc.y + dy)) frontier_left = mask[grid_->index(tc.x + dx, tc.y + dy)] != 0;
     if (!frontier_left) {
+      has_blocked_target_ = false;
       stop();
       follower_.clear();
       setState(State::PLANNING, "target region explored on the way");
@@ -842,6 +845,22 @@ void MasterExplorer::navigate() {
       const ex::Cell c = grid_->worldToCell(path[k]);
       if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
       if (grid_->inBounds(c) && blocked[grid_->index(c.x, c.y)] && grid_->classify(c.x, c.y) != ex::CellClass::UNKNOWN) {
+        // Beyond the thesis: a target whose every new path runs into an obstacle (typically a
+        // frontier behind a gap narrower than the robot) is given up after a few replans.
+        if (has_blocked_target_ &&
+            std::hypot(target_.x - blocked_target_.x, target_.y - blocked_target_.y) <= 2.0) {
+          ++blocked_replans_;
+        } else {
+          blocked_replans_ = 1;
+        }
+        has_blocked_target_ = true;
+        blocked_target_ = target_;
+        if (blocked_replans_ >= max_blocked_replans_) {
+          blocked_replans_ = 0;
+          has_blocked_target_ = false;
+          while (!planner_->isBlacklisted(target_)) planner_->reportFailure(target_);
+          return fail("path blocked " + std::to_string(max_blocked_replans_) + " times in a row");
+        }
         stop();
         follower_.clear();
         setState(State::PLANNING, "path blocked by a new obstacle");

@@ -119,6 +119,13 @@ class MasterExplorer {
   double nav_timeout_factor_ = 3.0;
   double blocked_timeout_ = 15.0;
   double stuck_timeout_ = 20.0;
+  // Replans of one target because its path ran into a newly seen obstacle: after
+  // max_blocked_replans_ in a row (targets within 2 m count as the same) the target is
+  // blacklisted, so a frontier that is never reachable cannot hold a master forever.
+  int max_blocked_replans_ = 4;
+  int blocked_replans_ = 0;
+  bool has_blocked_target_ = false;
+  exploration::Point2D blocked_target_{0, 0};
   double wait_period_ = 3.0;
   double position_period_ = 2.0;
   double ack_refresh_ = 15.0;
