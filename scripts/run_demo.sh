@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# make demo: builds, runs launch/two_masters.launch headless (by default lab_20x20, 2 masters x
-# 1 slave, see below) until the scenario monitor ends it, and checks out/demo/summary.json.
+# make demo: builds, runs launch/two_masters.launch headless on the default world (2 masters x
+# 2 slaves) until the scenario monitor ends it, and checks out/demo/summary.json.
 # Extra roslaunch args may be given: make demo DEMO_ARGS="world:=lab_20x20 slaves_per_master:=1"
 set -eo pipefail
 source "$(dirname "$0")/env.sh"
@@ -14,11 +14,9 @@ mkdir -p "$out"
 # two cores: the demo runs without it (true map -> odom, exact odometry; doc/scenario.md) and
 # with a coarser clock (0.05 s steps: 600 /clock messages a second instead of 1500 to each of
 # ~31 nodes). DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true".
-# The default demo is the scenario that completes reliably on 2 cores today (the registered
-# rostest scenario_lab): lab_20x20, 2 masters x 1 slave, 5x real time. The issue's full demo
-# (computer_center_60x20, 2 x 2 slaves) does not finish yet (doc/scenario.md "Known limits");
-# run it with DEMO_ARGS="world:=computer_center_60x20 slaves_per_master:=2 real_time_factor:=10".
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05 world:=lab_20x20 slaves_per_master:=1 real_time_factor:=5}"
+# Default: the launch's default world (computer_center_60x20, 2 masters x 2 slaves) at 10x real
+# time (at 30x the ~31 nodes cannot keep up with the clock on 2 cores: doc/scenario.md).
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05 real_time_factor:=10}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
 demo_start=$(date +%s)
 set +e
