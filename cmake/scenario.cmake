@@ -21,3 +21,13 @@ coop_node(scenario_monitor
 coop_rostest(test/integration/scenario_lab.test
   DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
     odete_sim sim_clock coordinator robot_description_publisher)
+
+# Multi-machine (issue 10): the same small run with every robot a host of its own (network
+# namespaces, <machine> tags, roslaunch over SSH to a test-run sshd per host). Root + sshd +
+# paramiko (scripts/install_deps.sh); a shell script that writes its own JUnit file.
+if(CATKIN_ENABLE_TESTING)
+  catkin_run_tests_target(multihost scenario_netns scenario_netns.xml
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/integration/scenario_netns.sh ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scenario_netns.xml"
+    DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
+      odete_sim sim_clock coordinator robot_description_publisher)
+endif()

@@ -32,11 +32,34 @@
        doc="m, side of the masters' square grids centred on master1's start: at least twice the
             farthest world edge from it (80 m cut the east end of computer_center_60x20)"/>
 
+  <!-- Multi-machine (README "Running on several machines"): with machines:=true every robot's
+       nodes run on its own host through <machine> tags (roslaunch starts them over SSH;
+       a host whose address is this machine's runs locally). master1's host also runs the
+       clock, team1's responder, map fusion and the monitor; master2's host team2's responder. -->
+  <arg name="machines" default="false"/>
+  <arg name="default_host" default="localhost"/>
+  <arg name="master1_host" default="$(arg default_host)"/>
+  <arg name="master2_host" default="$(arg default_host)"/>
+  <arg name="slave1_host" default="$(arg default_host)"/>
+  <arg name="slave2_host" default="$(arg default_host)"/>
+  <arg name="slave3_host" default="$(arg default_host)"/>
+  <arg name="slave4_host" default="$(arg default_host)"/>
+  <arg name="slave5_host" default="$(arg default_host)"/>
+  <arg name="slave6_host" default="$(arg default_host)"/>
+  <arg name="slave7_host" default="$(arg default_host)"/>
+  <arg name="slave8_host" default="$(arg default_host)"/>
+  <arg name="ssh_user" default="" doc="user on the robots' hosts (empty: the current user)"/>
+  <arg name="env_loader" default="$(find coop_mapping)/scripts/machine_env.sh"
+       doc="run on each remote host before its nodes: sources ROS and this package's devel space"/>
+  <arg name="machine_timeout" default="30.0" doc="s a remote host may take to start its roslaunch"/>
+
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
   <arg name="all_robots" value="$(eval ['[master1, master2]', '[master1, master2, slave1, slave2]', '[master1, master2, slave1, slave2, slave3, slave4]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
 
   <param name="/use_sim_time" value="true"/>
+  <group if="$(arg machines)"><machine name="master1" address="$(arg master1_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/sim_clock.launch">
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="step" value="$(arg clock_step)"/>
@@ -57,6 +80,8 @@
     <arg name="peer_ns" value="/team2"/>
     <arg name="peer_robots" value="$(eval ['[master2]', '[master2, slave2]', '[master2, slave3, slave4]', '[master2, slave4, slave5, slave6]', '[master2, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
   </include>
+  <group if="$(arg machines)"><machine name="master2" address="$(arg master2_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team2"/>
     <arg name="down_timeout" value="$(arg down_timeout)"/>
@@ -66,6 +91,8 @@
     <arg name="peer_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   </include>
 
+  <group if="$(arg machines)"><machine name="master1" address="$(arg master1_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
     <arg name="ns" value="master1"/>
     <arg name="world" value="$(arg world)"/>
@@ -82,6 +109,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="master2" address="$(arg master2_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
     <arg name="ns" value="master2"/>
     <arg name="world" value="$(arg world)"/>
@@ -99,6 +128,8 @@
     <arg name="output" value="$(arg output)"/>
   </include>
 
+  <group if="$(arg machines)"><machine name="slave1" address="$(arg slave1_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="slave1"/>
     <arg name="master" value="master1"/>
@@ -111,6 +142,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 11)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="slave2" address="$(arg slave2_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="slave2"/>
     <arg name="master" value="master1"/>
@@ -123,6 +156,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 12)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="slave3" address="$(arg slave3_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="slave3"/>
     <arg name="master" value="master1"/>
@@ -135,6 +170,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 13)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="slave4" address="$(arg slave4_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="slave4"/>
     <arg name="master" value="master1"/>
@@ -147,6 +184,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 14)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 1) + '_host'))" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))"/>
     <arg name="master" value="master2"/>
@@ -159,6 +198,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 21)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 2) + '_host'))" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))"/>
     <arg name="master" value="master2"/>
@@ -171,6 +212,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 22)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 3) + '_host'))" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))"/>
     <arg name="master" value="master2"/>
@@ -183,6 +226,8 @@
     <arg name="seed" value="$(eval int(arg('seed')) + 23)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
+  <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 4) + '_host'))" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))"/>
     <arg name="master" value="master2"/>
@@ -196,6 +241,8 @@
     <arg name="output" value="$(arg output)"/>
   </include>
 
+  <group if="$(arg machines)"><machine name="master1" address="$(arg master1_host)" user="$(arg ssh_user)"
+    env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/map_fusion.launch">
     <arg name="ns" value="fusion"/>
     <arg name="out_dir" value="$(arg out_dir)"/>

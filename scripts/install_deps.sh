@@ -26,8 +26,9 @@ PKGS=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   python3-matplotlib python3-numpy python3-yaml
   catkin-lint
-  # multi-host tests
-  iproute2 nftables procps
+  # multi-host tests; roslaunch starts a <machine>'s nodes over SSH (paramiko); the
+  # scenario_netns test runs its own sshd inside each robot's network namespace
+  iproute2 nftables procps openssh-server python3-paramiko
 )
 
 # roslaunch always calls the local machine "localhost"; a bare system (debootstrap minbase)
@@ -58,6 +59,13 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 
 echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+# openssh-server's postinst would start a system-wide sshd on port 22: the tests start their
+# own, inside their network namespaces, so keep the package scripts from starting services.
+policy=/usr/sbin/policy-rc.d
+if [ ! -e "$policy" ]; then
+  printf '#!/bin/sh\nexit 101\n' >"$policy" && chmod +x "$policy"
+  trap 'rm -f "$policy"' EXIT
+fi
 stamp=/var/lib/apt/periodic/coop_mapping_update_stamp
 if [ ! -f "$stamp" ] || [ -n "$(find "$stamp" -mmin +360 2>/dev/null)" ]; then
   apt-get update -qq

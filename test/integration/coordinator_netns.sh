@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Multi-host test of the coordinator (issue 4): robots as separate hosts in network namespaces
 # created here (ip netns + veth + a bridge in its own namespace), one ROS master.
-#   host m1 (10.231.N.2): roscore, coordinator /team1, master1 (sends 300 positions to slave1)
-#   host s1 (10.231.N.3): slave1
+#   host h2 (10.231.N.2): roscore, coordinator /team1, master1 (sends 300 positions to slave1)
+#   host h3 (10.231.N.3): slave1
 # 1. slave1 is cut off with nftables for 10 s while master1 sends: it is declared down, then up,
 #    and receives every position exactly once, in order; nothing is reported failed.
 # 2. slave1 is cut off for good: declared down within down_timeout (+ one VERIFY period).
@@ -11,44 +11,17 @@
 set -u
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 XML="${1:-${COOP_BUILD:-$ROOT/build}/test_results/coop_mapping/coordinator_netns.xml}"
-mkdir -p "$(dirname "$XML")"
-START=$(date +%s.%N)
-declare -a CASES=()  # "name|failure message or empty"
-report() {
-  local n=0 f=0 body="" name msg
-  for c in "${CASES[@]}"; do
-    name="${c%%|*}"; msg="${c#*|}"; n=$((n + 1))
-    if [ -n "$msg" ]; then
-      f=$((f + 1))
-      msg=$(printf '%s' "$msg" | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g; s/"/\&quot;/g')
-      body+="  <testcase classname=\"coordinator_netns\" name=\"$name\"><failure message=\"$msg\">$msg</failure></testcase>"$'\n'
-    else
-      body+="  <testcase classname=\"coordinator_netns\" name=\"$name\"/>"$'\n'
-    fi
-  done
-  local t; t=$(awk -v a="$(date +%s.%N)" -v b="$START" 'BEGIN {printf "%.3f", a - b}')
-  printf '<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name="coordinator_netns" tests="%d" failures="%d" errors="0" time="%s">\n%s</testsuite>\n' \
-    "$n" "$f" "$t" "$body" >"$XML"
-  echo "coordinator_netns: $((n - f)) of $n passed ($XML)"
-  [ "$f" -eq 0 ]
-}
-check() { CASES+=("$1|$2"); [ -z "$2" ] && echo "ok   $1" || echo "FAIL $1: $2" >&2; }
-abort() { check "${1}" "${2}"; cleanup; trap - EXIT; report; echo "coordinator_netns: logs kept in $WORK" >&2; exit 1; }
+# shellcheck source=netns_lib.sh
+source "$ROOT/test/integration/netns_lib.sh"
+netns_init coordinator_netns "$XML"
+abort() { check "${1}" "${2}"; netns_cleanup; trap - EXIT; report; echo "coordinator_netns: logs kept in $WORK" >&2; exit 1; }
 
 ID=$(( $$ % 200 + 20 ))
-NS_M="cm${ID}m1"; NS_S="cm${ID}s1"; NS_B="cm${ID}br"
+TAG="cm${ID}"
+NS_M="${TAG}h2"; NS_S="${TAG}h3"  # master1's host, slave1's host
 NET="10.231.$ID"
 WORK=$(mktemp -d /tmp/coordinator_netns.XXXXXX)
-PIDS=()
-cleanup() {
-  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
-  sleep 1
-  for ns in "$NS_M" "$NS_S" "$NS_B"; do
-    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null; done
-    ip netns del "$ns" 2>/dev/null
-  done
-}
-trap 'cleanup' EXIT
+trap 'netns_cleanup' EXIT
 trap 'abort interrupted "killed by a signal"' INT TERM
 
 [ "$(id -u)" = 0 ] || abort setup "needs root for ip netns (running as uid $(id -u))"
@@ -59,17 +32,7 @@ BIN="$COOP_BUILD/devel/lib/coop_mapping"
 [ -f "$COOP_BUILD/devel/setup.bash" ] || abort setup "no devel space in $COOP_BUILD"
 
 # --- network: bridge in its own namespace, one veth per host ------------------------------
-ip netns add "$NS_B" && ip netns add "$NS_M" && ip netns add "$NS_S" || abort setup "ip netns add failed"
-ip -n "$NS_B" link add br0 type bridge && ip -n "$NS_B" link set br0 up && ip -n "$NS_B" link set lo up || abort setup "bridge"
-i=2
-for ns in "$NS_M" "$NS_S"; do
-  ip link add "v${ID}h$i" netns "$ns" type veth peer name "v${ID}b$i" netns "$NS_B" || abort setup "veth for $ns"
-  ip -n "$NS_B" link set "v${ID}b$i" master br0 up
-  ip -n "$ns" addr add "$NET.$i/24" dev "v${ID}h$i"
-  ip -n "$ns" link set "v${ID}h$i" up
-  ip -n "$ns" link set lo up
-  i=$((i + 1))
-done
+netns_add_hosts "$TAG" "$NET" 2 || abort setup "ip netns / veth setup failed"
 
 # --- processes ---------------------------------------------------------------------------
 MASTER_URI="http://$NET.2:11311"
@@ -78,7 +41,7 @@ run_on() {  # run_on <ns> <ip> <log> <cmd...>
   ip netns exec "$ns" env -u ROS_HOSTNAME ROS_IP="$addr" ROS_MASTER_URI="$MASTER_URI" \
     ROS_HOME="$WORK/ros_$ns" ROS_LOG_DIR="$WORK/log_$ns" PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH" \
     bash -c "source '$COOP_BUILD/devel/setup.bash'; exec \"\$@\"" _ "$@" >"$log" 2>&1 &
-  PIDS+=($!)
+  NETNS_PIDS+=($!)
   disown $!
 }
 run_on "$NS_M" "$NET.2" "$WORK/roscore.log" roscore -p 11311
@@ -97,11 +60,6 @@ run_on "$NS_M" "$NET.2" "$WORK/master1.out" "$BIN/coordinator_echo" __ns:=/maste
   _send_to:=slave1 _send_count:=300 _send_period:=0.05
 
 count() { local c; c=$(grep -c "$1" "$2" 2>/dev/null); echo "${c:-0}"; }
-wait_for() {  # wait_for <seconds> <shell condition>
-  local end=$(( $(date +%s) + $1 ))
-  while [ "$(date +%s)" -lt "$end" ]; do eval "$2" && return 0; sleep 0.1; done
-  eval "$2"
-}
 cut() { ip netns exec "$NS_S" nft -f - <<NFT
 table inet coopcut {
   chain input { type filter hook input priority 0; policy drop; iif "lo" accept; }
@@ -162,7 +120,7 @@ else
     check permanent_cut_declared_down "declared down after $dt s, more than $limit s"
   fi
 fi
-cleanup
+netns_cleanup
 trap - EXIT
 if report; then
   rm -rf "$WORK"
