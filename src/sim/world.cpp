@@ -455,34 +455,35 @@ bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, 
   if (!v.IsMap()) return c.fail(field, "expected a map");
   if (!v["type"]) return c.fail(field + ".type", "missing");
   const std::string type = v["type"].as<std::string>();
-  if (type == "door") {
-    lm->type = LandmarkType::DOOR;
-    lm->width = 1.0;
-    lm->height = 2.0;
-    lm->depth = 0.04;
-    lm->colour = Rgb{30, 60, 190};
-  } else if (type == "extinguisher") {
-    lm->type = LandmarkType::EXTINGUISHER;
-    lm->radius = 0.075;
-    lm->height = 0.40;
-    lm->z_min = 0.80;
-    lm->colour = Rgb{200, 25, 25};
-  } else if (type == "bin") {
-    lm->type = LandmarkType::BIN;
-    lm->radius = 0.20;
-    lm->height = 0.60;
-    lm->colour = Rgb{200, 25, 25};
-  } else if (type == "panel") {
-    lm->type = LandmarkType::PANEL;
-    lm->width = 0.50;
-    lm->height = 0.35;
-    lm->z_min = 1.0;
-    lm->depth = 0.02;
-    lm->colour = Rgb{30, 60, 190};
-  } else {
+  // Prior knowledge of each class (thesis 6.3: door ~1 x 2 m, extinguisher ~0.15 x 0.40 m;
+  // the red bin and the blue panel are the same-colour distractors of Fig. 6.20).
+  struct ClassDefaults {
+    const char* name;
+    LandmarkType type;
+    double width, height, depth, radius, z_min;
+    Rgb colour;
+  };
+  static const ClassDefaults kClasses[] = {
+      {"door", LandmarkType::DOOR, 1.0, 2.0, 0.04, 0.0, 0.0, Rgb{30, 60, 190}},
+      {"extinguisher", LandmarkType::EXTINGUISHER, 1.0, 0.40, 0.04, 0.075, 0.80, Rgb{200, 25, 25}},
+      {"bin", LandmarkType::BIN, 1.0, 0.60, 0.04, 0.20, 0.0, Rgb{200, 25, 25}},
+      {"panel", LandmarkType::PANEL, 0.50, 0.35, 0.02, 0.0, 1.0, Rgb{30, 60, 190}},
+  };
+  const ClassDefaults* cls = nullptr;
+  for (const auto& k : kClasses) {
+    if (type == k.name) cls = &k;
+  }
+  if (cls == nullptr) {
     return c.fail(field + ".type", "unknown landmark type '" + type +
                                        "' (door, extinguisher, bin, panel)");
   }
+  lm->type = cls->type;
+  lm->width = cls->width;
+  lm->height = cls->height;
+  lm->depth = cls->depth;
+  lm->radius = cls->radius;
+  lm->z_min = cls->z_min;
+  lm->colour = cls->colour;
   std::vector<double> pos;
   if (!v["position"]) return c.fail(field + ".position", "missing");
   if (!readVec(c, v["position"], field + ".position", 2, 3, &pos)) return false;
