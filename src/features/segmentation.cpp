@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -153,6 +154,122 @@ struct DisjointSet {
 }  // namespace
 
 std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
+                                cv::Mat* labels_out) {
+  CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
+  // Alg. 6.1 by raster-scan union-find labelling (the same regions as growRegionsFlood,
+  // ~3x faster). The growing criterion links two 8-neighbours p, q of the same class with
+  // |img(p) - img(q)| < epsilon; it is symmetric, so the region grown from a seed is the
+  // connected component of the seed in that neighbour graph, whatever the visiting order,
+  // and the seeds in raster order are the components' first pixels in raster order. Pass 1
+  // links every pixel to its W, NW, N and NE neighbours (the other four link to it later)
+  // with provisional labels whose root is the smallest (= first created) one; pass 2 numbers
+  // the roots in creation order (= raster order of the seeds) and lists the pixels (raster
+  // order within a region, where the flood gives stack order).
+  cv::Mat local;
+  cv::Mat& labels = labels_out ? *labels_out : local;
+  labels.create(o1.size(), CV_32S);
+  const int W = o1.cols, H = o1.rows;
+  const double eps4 = 4.0 * epsilon;
+  thread_local std::vector<int> parent, count;
+  thread_local std::vector<cv::Vec2i> span;  // first and last class pixel of every row
+  span.resize(H);
+  parent.clear();
+  count.clear();
+  auto find = [](std::vector<int>& par, int i) {
+    while (par[i] != i) i = par[i] = par[par[i]];
+    return i;
+  };
+  auto link = [&](int a, int b) {  // union; the smaller label stays the root
+    a = find(parent, a);
+    b = find(parent, b);
+    if (a < b) parent[b] = a;
+    else if (b < a) parent[a] = b;
+  };
+  auto close = [eps4](const uint8_t* a, const uint8_t* b) { return hsvDistance4(a, b) < eps4; };
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* orow = o1.ptr<uint8_t>(y);
+    const uint8_t* oup = y > 0 ? o1.ptr<uint8_t>(y - 1) : nullptr;
+    const uint8_t* hrow = hsv.ptr<uint8_t>(y);
+    const uint8_t* hup = y > 0 ? hsv.ptr<uint8_t>(y - 1) : nullptr;
+    int* lrow = labels.ptr<int>(y);
+    const int* lup = y > 0 ? labels.ptr<int>(y - 1) : nullptr;
+    std::fill(lrow, lrow + W, -1);
+    span[y] = cv::Vec2i(W, -1);
+    for (int x = 0; x < W; ++x) {
+      // Most of an image is no class: skip 8 such pixels at a time.
+      if ((x & 7) == 0 && x + 8 <= W) {
+        uint64_t word;
+        std::memcpy(&word, orow + x, 8);
+        if (word == 0) {
+          x += 7;
+          continue;
+        }
+      }
+      const uint8_t cls = orow[x];
+      if (cls == 0) continue;
+      span[y][0] = std::min(span[y][0], x);
+      span[y][1] = x;
+      const uint8_t* hc = hrow + 3 * x;
+      int l = -1;
+      auto consider = [&](int ln, const uint8_t* hn) {
+        if (!close(hc, hn)) return;
+        if (l < 0) {
+          l = ln;
+        } else if (ln != l) {
+          link(l, ln);
+        }
+      };
+      if (x > 0 && orow[x - 1] == cls) consider(lrow[x - 1], hc - 3);
+      if (oup) {
+        if (x > 0 && oup[x - 1] == cls) consider(lup[x - 1], hup + 3 * (x - 1));
+        if (oup[x] == cls) consider(lup[x], hup + 3 * x);
+        if (x + 1 < W && oup[x + 1] == cls) consider(lup[x + 1], hup + 3 * (x + 1));
+      }
+      if (l < 0) {
+        l = static_cast<int>(parent.size());
+        parent.push_back(l);
+        count.push_back(0);
+      }
+      lrow[x] = l;
+      ++count[l];
+    }
+  }
+  // Roots in creation order -> region index; pixel counts summed per root.
+  const int n = static_cast<int>(parent.size());
+  thread_local std::vector<int> index;
+  index.assign(n, -1);
+  std::vector<Region> regions;
+  for (int i = 0; i < n; ++i) {
+    const int root = find(parent, i);
+    if (root == i) {
+      index[i] = static_cast<int>(regions.size());
+      regions.emplace_back();
+    } else {
+      count[root] += count[i];
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const int root = find(parent, i);
+    index[i] = index[root];
+    if (root == i) regions[index[i]].points.reserve(count[i]);
+  }
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* orow = o1.ptr<uint8_t>(y);
+    int* lrow = labels.ptr<int>(y);
+    for (int x = span[y][0]; x <= span[y][1]; ++x) {
+      if (lrow[x] < 0) continue;
+      const int id = index[lrow[x]];
+      lrow[x] = id;
+      Region& r = regions[id];
+      if (r.class_index < 0) r.class_index = orow[x] - 1;
+      r.points.emplace_back(x, y);
+    }
+  }
+  for (Region& r : regions) updateRegionStats(&r);
+  return regions;
+}
+
+std::vector<Region> growRegionsFlood(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
                                 cv::Mat* labels_out) {
   CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
   cv::Mat local;

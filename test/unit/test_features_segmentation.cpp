@@ -71,6 +71,38 @@ TEST(FeaturesSegmentation, RegionGrowingGivesTheExactRegionSet) {
   EXPECT_EQ(static_cast<int>(total), cv::countNonZero(labels >= 0));
 }
 
+TEST(FeaturesSegmentation, UnionFindLabellingEqualsTheAlgorithm61Flood) {
+  // growRegions (raster union-find) against the literal stack flood of Alg. 6.1 on noisy
+  // images with touching shades, specks and both classes: the same regions, in the same
+  // order, with the same pixel sets and the same label image.
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 6; ++trial) {
+    cv::Mat hsv(120, 160, CV_8UC3);
+    rng.fill(hsv, cv::RNG::UNIFORM, cv::Scalar(95, 120, 60), cv::Scalar(122, 255, 255));
+    cv::Mat o1(hsv.size(), CV_8U);
+    rng.fill(o1, cv::RNG::UNIFORM, 0, 3);  // classes 0 (none), 1, 2 interleaved
+    cv::rectangle(o1, cv::Rect(10 + trial, 20, 60, 70), cv::Scalar(1), cv::FILLED);
+    cv::rectangle(o1, cv::Rect(90, 10 + trial, 40, 90), cv::Scalar(2), cv::FILLED);
+    for (const double eps : {6.0, 15.0, 40.0}) {
+      cv::Mat la, lb;
+      const std::vector<Region> a = growRegions(o1, hsv, eps, &la);
+      const std::vector<Region> b = growRegionsFlood(o1, hsv, eps, &lb);
+      ASSERT_EQ(a.size(), b.size()) << "trial " << trial << " eps " << eps;
+      EXPECT_EQ(cv::countNonZero(la != lb), 0);
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].class_index, b[i].class_index);
+        EXPECT_EQ(a[i].bbox, b[i].bbox);
+        EXPECT_EQ(a[i].pixels, b[i].pixels);
+        auto less = [](const cv::Point& p, const cv::Point& q) { return std::make_pair(p.y, p.x) < std::make_pair(q.y, q.x); };
+        std::vector<cv::Point> pa = a[i].points, pb = b[i].points;
+        std::sort(pa.begin(), pa.end(), less);
+        std::sort(pb.begin(), pb.end(), less);
+        EXPECT_TRUE(pa == pb);
+      }
+    }
+  }
+}
+
 TEST(FeaturesSegmentation, GrowingCriterionSplitsDifferentShadesOfOneClass) {
   // Two touching blue patches whose hues differ by more than epsilon allows: two regions.
   cv::Mat hsv(40, 80, CV_8UC3, cv::Scalar(108, 200, 150));

@@ -50,10 +50,17 @@ void colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& class
 
 /// @brief Region growing (6.2.2, Alg. 6.1) on O1: seeds in raster order, 8-connected
 /// growth to pixels of the same class whose HSV distance to the current pixel is below
-/// epsilon. Iterative (explicit stack), never recursive. `labels` (CV_32S, -1 = none)
-/// receives the region index of every pixel (its buffer is reused when it has the size).
+/// epsilon. Computed by a raster-scan union-find labelling (never recursive); the regions
+/// equal growRegionsFlood's (the criterion is symmetric), pixels listed in raster order.
+/// `labels` (CV_32S, -1 = none) receives the region index of every pixel (its buffer is
+/// reused when it has the size).
 std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
                                 cv::Mat* labels);
+
+/// @brief Alg. 6.1 literally: the seed's region grown pixel by pixel with an explicit
+/// stack (the reference growRegions is tested against).
+std::vector<Region> growRegionsFlood(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
+                                     cv::Mat* labels);
 
 /// @brief Reflection elimination (6.4.2): a specular reflection splits a surface or
 /// punches holes into it with soft borders. Pixels next to a region with low gradient
