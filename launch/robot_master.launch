@@ -35,7 +35,6 @@
     </include>
     <include file="$(find coop_mapping)/launch/ekf_slam.launch">
       <arg name="ns" value="$(arg ns)"/>
-      <arg name="world" value="$(arg world)"/>
     </include>
     <param name="$(arg ns)/ekf_slam/sigma_v" value="$(arg wheel_sigma)"/>
   </group>
