@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/allocation/allocation.h"
+#include "coop_mapping/allocation/negotiation.h"
 #include "coop_mapping/exploration/distance_transform.h"
 #include "coop_mapping/exploration/occupancy_grid.h"
 #include "coop_mapping/exploration/planner.h"
@@ -96,6 +98,278 @@ ex::LaserScan2D makeScan(const sim::World& world, const ex::Pose2D& p, double ra
     scan.ranges[i] = static_cast<float>(r >= range - 1e-6 ? std::numeric_limits<double>::infinity() : r);
   }
   return scan;
+}
+
+// ---------------------------------------------------------------- slave phase (5.5)
+// The slaves run as slave_agent runs them: every slave holds an allocation::Negotiator (the
+// reservation / acknowledgement layer of negotiation.h). Distributed strategies: each slave
+// predicts the Alg. 5.3 (or v1) split and reserves its share (Negotiator::start);
+// centralized ones: the master computes Alg. 5.2 (or v1) and every slave starts with its
+// list (startWithList), which stands. Messages travel with the simulated latency and seeded
+// loss (the negotiator re-sends). Once a second (slave_agent's idle-handover check) a slave
+// with the most open tasks hands an idle peer one it is not working on (4.3.3,
+// handOverToIdle: distributed strategies only, as in the node). At every place a slave orders
+// its open tasks from where it stands (orderRoute) and drives to the first: a
+// distance-transform path on its master's final map, then a RoSi scan of scan_time s.
+// Slave time = makespan (the end of the last scan); slaves start together when the
+// exploration has ended (all tasks known).
+struct SlaveRun {
+  size_t robot = 0;  ///< index into SimResult::robots
+  int team = 0;
+  std::unique_ptr<al::Negotiator> negotiator;
+  enum class Phase { IDLE, DRIVE, SCAN } phase = Phase::IDLE;
+  std::optional<uint32_t> current;
+  al::Point2 pos;                ///< where it stood when the drive began / where it stands
+  al::Point2 goal;
+  double until = 0.0;            ///< end of the drive / of the scan
+  double drive_start = 0.0, drive_len = 0.0;
+  std::vector<ex::Point2D> pts;  ///< drive path (world)
+  std::vector<double> cum;       ///< arc length at pts[i], scaled to drive_len
+  double last_done = 0.0;
+};
+
+al::Point2 slavePosition(const SlaveRun& s, double t, double speed) {
+  if (s.phase != SlaveRun::Phase::DRIVE || s.pts.size() < 2) return s.pos;
+  const double d = std::min(s.drive_len, std::max(0.0, (t - s.drive_start) * speed));
+  size_t i = 1;
+  while (i + 1 < s.cum.size() && s.cum[i] < d) ++i;
+  const double seg = s.cum[i] - s.cum[i - 1];
+  const double f = seg > 1e-9 ? std::min(1.0, std::max(0.0, (d - s.cum[i - 1]) / seg)) : 1.0;
+  return al::Point2{s.pts[i - 1].x + f * (s.pts[i].x - s.pts[i - 1].x), s.pts[i - 1].y + f * (s.pts[i].y - s.pts[i - 1].y)};
+}
+
+bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::OccupancyGrid& layout,
+                   const std::vector<const ex::OccupancyGrid*>& maps, const std::vector<ex::Pose2D>& starts,
+                   double robot_radius, SimResult* out, double* makespan, std::string* error) {
+  const int n_masters = static_cast<int>(maps.size());
+  const int W = layout.params().width, H = layout.params().height;
+  const al::Strategy strategy = *al::parseStrategy(cfg.slave_strategy);
+  const bool distributed = strategy == al::Strategy::DISTRIBUTED || strategy == al::Strategy::DISTRIBUTED_V1;
+  const int teams = cfg.slaves >= n_masters ? n_masters : 1;
+  ex::TraversabilityParams tp;
+  tp.robot_radius = robot_radius;
+  tp.unknown_traversable = true;  // slaves navigate on the master's map (4.3.3)
+  std::vector<std::vector<uint8_t>> masks(teams);
+  for (int k = 0; k < teams; ++k) masks[k] = ex::traversabilityMask(*maps[k], tp);
+  std::vector<std::map<int, ex::DistanceTransform>> dts(teams);
+  auto dtFrom = [&](int team_i, const al::Point2& p) -> const ex::DistanceTransform& {
+    const ex::Cell c = layout.worldToCell(ex::Point2D{p.x, p.y});
+    const int key = layout.inBounds(c) ? layout.index(c.x, c.y) : -1;
+    auto it = dts[team_i].find(key);
+    if (it != dts[team_i].end()) return it->second;
+    ex::DistanceTransform& d = dts[team_i][key];
+    std::vector<uint8_t> mask = masks[team_i];
+    ex::releaseAround(*maps[team_i], c, 0.5, &mask);
+    d.compute(W, H, mask, {c});
+    return d;
+  };
+  std::vector<al::TravelCost> costs(teams);
+  for (int team_i = 0; team_i < teams; ++team_i)
+    costs[team_i] = [&, team_i](const al::Point2& a, const al::Point2& b) {
+      const ex::DistanceTransform& d = dtFrom(team_i, a);
+      const ex::Cell cb = layout.worldToCell(ex::Point2D{b.x, b.y});
+      const double v = d.reachable(cb) ? d.cost(cb, cfg.resolution) : std::numeric_limits<double>::infinity();
+      return std::isfinite(v) ? v : 10.0 * al::euclidean(a, b) + 1000.0;
+    };
+
+  std::vector<SlaveRun> slaves(cfg.slaves);
+  std::vector<std::vector<al::AllocSlave>> team_slaves(teams);
+  std::vector<std::vector<int>> members(teams);  ///< indices into slaves
+  std::map<std::string, int> by_name;
+  for (int s = 0; s < cfg.slaves; ++s) {
+    const std::string name = "slave" + std::to_string(s + 1);
+    auto p = world.startPose(name);
+    ex::Pose2D pose = starts[0];
+    if (p && world.isFree(p->x, p->y)) pose = ex::Pose2D{p->x, p->y, p->theta};
+    RobotResult rr;
+    rr.name = name;
+    rr.role = "slave";
+    rr.speed = speedOf(cfg, static_cast<size_t>(n_masters + s));
+    rr.path.emplace_back(pose.x, pose.y);
+    SlaveRun& sr = slaves[s];
+    sr.robot = out->robots.size();
+    sr.team = s % teams;
+    sr.pos = al::Point2{pose.x, pose.y};
+    team_slaves[sr.team].push_back(al::AllocSlave{name, sr.pos, rr.speed});
+    members[sr.team].push_back(s);
+    by_name[name] = s;
+    out->robots.push_back(rr);
+  }
+  std::map<uint32_t, size_t> task_index;
+  size_t total = 0;
+  for (int team_i = 0; team_i < teams; ++team_i) {
+    std::vector<al::AllocTask> tasks;
+    for (size_t k = 0; k < out->tasks.size(); ++k) {
+      const SimTask& st = out->tasks[k];
+      if (teams > 1 && st.master != team_i) continue;
+      task_index[st.id] = k;
+      tasks.push_back(al::AllocTask{st.id, al::Point2{st.x, st.y}, st.group, st.time});
+    }
+    total += tasks.size();
+    al::NegotiationParams np;
+    np.alloc.exploration_start = al::Point2{starts[team_i].x, starts[team_i].y};
+    np.alloc.cost = costs[team_i];
+    np.strategy = strategy == al::Strategy::DISTRIBUTED_V1 ? al::Strategy::DISTRIBUTED_V1 : al::Strategy::DISTRIBUTED;
+    al::Assignment asg;
+    if (!distributed && !tasks.empty()) {
+      asg = al::allocate(strategy, tasks, team_slaves[team_i], np.alloc);  // the master's lists
+      if (!asg.ok()) {
+        if (error) *error = "allocation failed: " + asg.error;
+        return false;
+      }
+    }
+    for (size_t i = 0; i < members[team_i].size(); ++i) {
+      SlaveRun& sr = slaves[members[team_i][i]];
+      const std::string& name = team_slaves[team_i][i].name;
+      sr.negotiator = std::make_unique<al::Negotiator>(name, np);
+      if (tasks.empty()) continue;
+      std::string err;
+      const bool ok = distributed ? sr.negotiator->start(tasks, team_slaves[team_i], 0.0, &err)
+                                  : sr.negotiator->startWithList(tasks, team_slaves[team_i], asg.lists[i], 0.0, &err);
+      if (!ok) {
+        if (error) *error = "allocation failed: " + err;
+        return false;
+      }
+    }
+  }
+
+  // messages in flight: (delivery time, order) -> message
+  std::map<std::pair<double, uint64_t>, al::AllocationMessage> queue;
+  uint64_t order = 0;
+  std::mt19937 rng(cfg.seed ^ 0x5a5eu);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  auto flush = [&](SlaveRun& s, double t) {
+    for (auto& m : s.negotiator->poll(t)) {
+      if (cfg.event_loss > 0.0 && uni(rng) < cfg.event_loss) continue;  // lost: re-sent later
+      queue.emplace(std::make_pair(t + cfg.latency_s, order++), std::move(m));
+    }
+  };
+  auto speedOfSlave = [&](const SlaveRun& s) { return out->robots[s.robot].speed; };
+  auto startNext = [&](SlaveRun& s, double t) {
+    const std::vector<uint32_t> open = s.negotiator->openTasks();
+    if (open.empty()) return;
+    // "The slaves perform the tasks in an order taking into account the navigation cost".
+    const std::vector<uint32_t> route = al::orderRoute(s.pos, s.negotiator->tasks(), open, costs[s.team]);
+    const SimTask& st = out->tasks[task_index[route.front()]];
+    s.current = route.front();
+    s.goal = al::Point2{st.x, st.y};
+    const ex::DistanceTransform& d = dtFrom(s.team, s.pos);
+    const ex::Cell goal = layout.worldToCell(ex::Point2D{st.x, st.y});
+    const std::vector<ex::Cell> cells = d.reachable(goal) ? d.pathTo(goal) : std::vector<ex::Cell>{};
+    s.drive_len = cells.empty() ? costs[s.team](s.pos, s.goal) : ex::pathLength(cells) * cfg.resolution;
+    s.pts = {ex::Point2D{s.pos.x, s.pos.y}};
+    for (const auto& c : ex::simplifyPath(cells)) s.pts.push_back(layout.cellToWorld(c));
+    s.pts.push_back(ex::Point2D{st.x, st.y});
+    s.cum.assign(1, 0.0);
+    for (size_t i = 1; i < s.pts.size(); ++i) s.cum.push_back(s.cum.back() + ex::distance(s.pts[i - 1], s.pts[i]));
+    const double scale = s.cum.back() > 1e-9 ? s.drive_len / s.cum.back() : 1.0;
+    for (auto& c : s.cum) c *= scale;
+    s.phase = SlaveRun::Phase::DRIVE;
+    s.drive_start = t;
+    s.until = t + s.drive_len / speedOfSlave(s);
+  };
+  auto endDrive = [&](SlaveRun& s, double t, bool arrived) {
+    RobotResult& rr = out->robots[s.robot];
+    const double len = arrived ? s.drive_len : std::min(s.drive_len, (t - s.drive_start) * speedOfSlave(s));
+    const al::Point2 at = arrived ? s.goal : slavePosition(s, t, speedOfSlave(s));
+    for (size_t i = 1; i < s.pts.size(); ++i) {
+      if (s.cum[i] > len + 1e-9) {
+        rr.path.emplace_back(at.x, at.y);
+        break;
+      }
+      rr.path.emplace_back(s.pts[i].x, s.pts[i].y);
+    }
+    rr.path_length_m += len;
+    rr.navigation_time_s += len / speedOfSlave(s);
+    s.pos = at;
+  };
+
+  size_t done = 0;
+  double t = 0.0, next_tick = 0.0, last_progress = 0.0;
+  const double tick = 1.0;  // slave_agent's idle-handover check (1 Hz)
+  while (done < total) {
+    double te = next_tick;
+    for (const auto& s : slaves)
+      if (s.phase != SlaveRun::Phase::IDLE) te = std::min(te, s.until);
+    if (!queue.empty()) te = std::min(te, queue.begin()->first.first);
+    t = te;
+    if (t > cfg.max_time_s || t > last_progress + 600.0) {
+      if (error) *error = "slave phase stalled: " + std::to_string(total - done) + " tasks left at t = " + std::to_string(t) + " s";
+      return false;
+    }
+    while (!queue.empty() && queue.begin()->first.first <= t) {
+      const al::AllocationMessage m = queue.begin()->second;
+      queue.erase(queue.begin());
+      auto it = by_name.find(m.to);
+      if (it == by_name.end()) continue;
+      slaves[it->second].negotiator->receive(m, t);
+      flush(slaves[it->second], t);  // acknowledgements go out right away
+    }
+    for (auto& s : slaves) {
+      if (s.phase == SlaveRun::Phase::DRIVE && s.until <= t) {
+        endDrive(s, t, true);
+        s.phase = SlaveRun::Phase::SCAN;
+        s.until = t + cfg.scan_time;
+        RobotResult& rr = out->robots[s.robot];
+        rr.task_time_s += cfg.scan_time;
+        ++rr.steps;
+      } else if (s.phase == SlaveRun::Phase::SCAN && s.until <= t) {
+        s.negotiator->markDone(*s.current, t);
+        RobotResult& rr = out->robots[s.robot];
+        ++rr.tasks_done;
+        out->tasks[task_index[*s.current]].slave = static_cast<int>(s.robot);
+        ++done;
+        s.last_done = t;
+        last_progress = t;
+        s.current.reset();
+        s.phase = SlaveRun::Phase::IDLE;
+        flush(s, t);  // the DONE report leaves right behind the scan
+        startNext(s, t);
+      }
+    }
+    if (t >= next_tick) {
+      next_tick += tick;
+      for (auto& s : slaves) {  // actual positions (1 Hz) and the negotiation's re-sends / acks
+        s.negotiator->setPosition(slavePosition(s, t, speedOfSlave(s)));
+        for (int k : members[s.team])
+          if (&slaves[k] != &s)
+            s.negotiator->setPeerPosition(out->robots[slaves[k].robot].name, slavePosition(slaves[k], t, speedOfSlave(slaves[k])));
+        flush(s, t);
+      }
+      for (int team_i = 0; team_i < teams && distributed; ++team_i) {
+        bool someone_idle = false;  // only then can handOverToIdle do anything (saves its cost)
+        for (int k : members[team_i])
+          someone_idle = someone_idle || (slaves[k].phase == SlaveRun::Phase::IDLE && slaves[k].negotiator->openTasks().empty());
+        if (!someone_idle) continue;
+        for (int k : members[team_i]) {
+          SlaveRun& s = slaves[k];
+          if (s.negotiator->handOverToIdle(s.current, t)) {
+            flush(s, t);
+            last_progress = t;
+          }
+        }
+      }
+      for (auto& s : slaves) {
+        if (s.phase == SlaveRun::Phase::DRIVE) {
+          const auto owner = s.negotiator->owner(*s.current);  // taken over meanwhile: drop it
+          if (!owner || *owner != out->robots[s.robot].name) {
+            endDrive(s, t, false);
+            s.current.reset();
+            s.phase = SlaveRun::Phase::IDLE;
+          }
+        }
+        if (s.phase == SlaveRun::Phase::IDLE) startNext(s, t);
+      }
+    }
+  }
+  *makespan = 0.0;
+  for (const auto& s : slaves) *makespan = std::max(*makespan, s.last_done);
+  for (const auto& s : slaves) {
+    RobotResult& rr = out->robots[s.robot];
+    rr.finished_s = s.last_done;
+    rr.idle_time_s = std::max(0.0, *makespan - rr.navigation_time_s - rr.task_time_s);
+  }
+  return true;
 }
 
 }  // namespace
@@ -692,98 +966,11 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   }
 
   // ---------------------------------------------------------------- slave phase (5.5)
+  std::vector<const ex::OccupancyGrid*> team_maps;
+  for (const auto& r : masters) team_maps.push_back(r.map);
   double slave_makespan = 0.0;
-  if (cfg.slaves > 0) {
-    const al::Strategy strategy = *al::parseStrategy(cfg.slave_strategy);
-    const int teams = cfg.slaves >= n_masters ? n_masters : 1;
-    ex::TraversabilityParams tp;
-    tp.robot_radius = robot_radius;
-    tp.unknown_traversable = true;  // slaves navigate on the master's map (4.3.3)
-    std::vector<std::vector<uint8_t>> masks(teams);
-    for (int k = 0; k < teams; ++k) masks[k] = ex::traversabilityMask(*masters[k].map, tp);
-    std::vector<std::map<int, ex::DistanceTransform>> dts(teams);
-    auto dtFrom = [&](int team_i, const al::Point2& p) -> const ex::DistanceTransform& {
-      const ex::Cell c = layout.worldToCell(ex::Point2D{p.x, p.y});
-      const int key = layout.inBounds(c) ? layout.index(c.x, c.y) : -1;
-      auto it = dts[team_i].find(key);
-      if (it != dts[team_i].end()) return it->second;
-      ex::DistanceTransform& d = dts[team_i][key];
-      std::vector<uint8_t> mask = masks[team_i];
-      ex::releaseAround(*masters[team_i].map, c, 0.5, &mask);
-      d.compute(W, H, mask, {c});
-      return d;
-    };
-    std::vector<std::vector<al::AllocSlave>> team_slaves(teams);
-    std::vector<std::vector<int>> team_slave_index(teams);
-    for (int s = 0; s < cfg.slaves; ++s) {
-      const std::string name = "slave" + std::to_string(s + 1);
-      auto p = world.startPose(name);
-      ex::Pose2D pose = starts[0];
-      if (p && world.isFree(p->x, p->y)) pose = ex::Pose2D{p->x, p->y, p->theta};
-      RobotResult rr;
-      rr.name = name;
-      rr.role = "slave";
-      rr.speed = speedOf(cfg, n_masters + s);
-      rr.path.emplace_back(pose.x, pose.y);
-      const int team_i = s % teams;
-      team_slaves[team_i].push_back(al::AllocSlave{name, al::Point2{pose.x, pose.y}, rr.speed});
-      team_slave_index[team_i].push_back(static_cast<int>(out->robots.size()));
-      out->robots.push_back(rr);
-    }
-    for (int team_i = 0; team_i < teams; ++team_i) {
-      std::vector<al::AllocTask> tasks;
-      std::map<uint32_t, size_t> task_index;
-      for (size_t k = 0; k < out->tasks.size(); ++k) {
-        const SimTask& st = out->tasks[k];
-        if (teams > 1 && st.master != team_i) continue;
-        task_index[st.id] = k;
-        tasks.push_back(al::AllocTask{st.id, al::Point2{st.x, st.y}, st.group, st.time});
-      }
-      if (tasks.empty()) continue;
-      al::AllocationParams ap;
-      ap.exploration_start = al::Point2{starts[team_i].x, starts[team_i].y};
-      ap.cost = [&, team_i](const al::Point2& a, const al::Point2& b) {
-        const ex::DistanceTransform& d = dtFrom(team_i, a);
-        const ex::Cell cb = layout.worldToCell(ex::Point2D{b.x, b.y});
-        const double v = d.reachable(cb) ? d.cost(cb, cfg.resolution) : std::numeric_limits<double>::infinity();
-        return std::isfinite(v) ? v : 10.0 * al::euclidean(a, b) + 1000.0;
-      };
-      const al::Assignment asg = al::allocate(strategy, tasks, team_slaves[team_i], ap);
-      if (!asg.ok()) {
-        if (error) *error = "allocation failed: " + asg.error;
-        return false;
-      }
-      for (size_t i = 0; i < team_slaves[team_i].size(); ++i) {
-        RobotResult& rr = out->robots[team_slave_index[team_i][i]];
-        al::Point2 at = team_slaves[team_i][i].position;
-        const std::vector<uint32_t> route = al::orderRoute(at, tasks, asg.lists[i], ap.cost);
-        double time = 0.0;
-        for (uint32_t id : route) {
-          SimTask& st = out->tasks[task_index[id]];
-          st.slave = team_slave_index[team_i][i];
-          const ex::DistanceTransform& d = dtFrom(team_i, at);
-          const ex::Cell goal = layout.worldToCell(ex::Point2D{st.x, st.y});
-          std::vector<ex::Cell> cells = d.reachable(goal) ? d.pathTo(goal) : std::vector<ex::Cell>{};
-          double len = cells.empty() ? ap.cost(at, al::Point2{st.x, st.y}) : ex::pathLength(cells) * cfg.resolution;
-          for (const auto& c : ex::simplifyPath(cells)) {
-            const ex::Point2D w = layout.cellToWorld(c);
-            rr.path.emplace_back(w.x, w.y);
-          }
-          rr.path_length_m += len;
-          rr.navigation_time_s += len / rr.speed;
-          rr.task_time_s += cfg.scan_time;
-          time += len / rr.speed + cfg.scan_time;
-          ++rr.steps;
-          ++rr.tasks_done;
-          at = al::Point2{st.x, st.y};
-        }
-        rr.finished_s = time;
-        slave_makespan = std::max(slave_makespan, time);
-      }
-    }
-    for (auto& rr : out->robots)
-      if (rr.role == "slave") rr.idle_time_s = slave_makespan - rr.finished_s;
-  }
+  if (cfg.slaves > 0 && !runSlavePhase(world, cfg, layout, team_maps, starts, robot_radius, out, &slave_makespan, error))
+    return false;
   out->slave_time_s = slave_makespan;
   out->total_time_s = out->exploration_time_s + slave_makespan;
   return true;

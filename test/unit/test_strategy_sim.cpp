@@ -317,3 +317,43 @@ TEST(StrategySim, SubareaRowsHelpOnTheRing) {
   EXPECT_LT(cells.overlap_ratio, 0.35);
   EXPECT_LT(cells.exploration_time_s, 0.5 * strips.exploration_time_s);
 }
+
+// Slave phase (5.5) through the allocation negotiator: every task is scanned exactly once,
+// every slave's time adds up (driving + scanning + idle = makespan), and the 4.3.3 idle
+// handover of the distributed strategy beats the centralized lists that stand (Alg. 5.2) on
+// the computer centre, where the equal-count split leaves the slave sent round the ring with
+// the longest walk. Bounds from the model: makespan >= scans / slaves, <= one slave's time.
+TEST(StrategySim, SlavePhaseThroughTheNegotiator) {
+  ss::SimConfig c;
+  c.world = "computer_center_60x20";
+  c.masters = 1;
+  c.master_strategy = "single";
+  c.localizability = false;
+  c.slaves = 1;
+  c.slave_strategy = "distributed";
+  const auto one = run(c);
+  ASSERT_GT(one.tasks.size(), 20u);
+  c.slaves = 3;
+  const auto dist = run(c);
+  c.slave_strategy = "centralized";
+  const auto cent = run(c);
+  c.slave_strategy = "distributed";
+  c.event_loss = 0.3;  // lost negotiation messages are re-sent: same work, little delay
+  const auto lossy = run(c);
+  for (const auto* r : {&one, &dist, &cent, &lossy}) {
+    int done = 0;
+    for (const auto& rr : r->robots) {
+      if (rr.role != "slave") continue;
+      done += rr.tasks_done;
+      EXPECT_NEAR(rr.navigation_time_s + rr.task_time_s + rr.idle_time_s, r->slave_time_s, 1e-6) << rr.name;
+      EXPECT_NEAR(rr.navigation_time_s * rr.speed, rr.path_length_m, 1e-6);
+    }
+    EXPECT_EQ(done, static_cast<int>(r->tasks.size()));
+    for (const auto& t : r->tasks) EXPECT_GE(t.slave, 0);
+    EXPECT_GE(r->slave_time_s, r->tasks.size() * c.scan_time / (r == &one ? 1 : 3) - 1e-6);
+    EXPECT_LE(r->slave_time_s, one.slave_time_s + 1e-6);
+  }
+  EXPECT_LT(dist.slave_time_s, 0.95 * cent.slave_time_s);
+  EXPECT_LT(dist.slave_time_s, 0.43 * one.slave_time_s);
+  EXPECT_LT(lossy.slave_time_s, 1.05 * dist.slave_time_s);
+}
