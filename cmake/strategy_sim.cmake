@@ -4,16 +4,26 @@ coop_library(coop_strategy_sim
   LIBS coop_sim coop_exploration coop_allocation coop_protocol nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs)
 
+# A ROS-free command-line tool in lib/coop_mapping (CLI11 when found), installed:
+#   strategy_sim_cli(<target> SOURCE <main.cpp> LIBS ... [OUTPUT_NAME <binary>])
+function(strategy_sim_cli target)
+  cmake_parse_arguments(A "" "SOURCE;OUTPUT_NAME" "LIBS" ${ARGN})
+  add_executable(${target} ${A_SOURCE})
+  target_compile_options(${target} PRIVATE ${COOP_WARNINGS})
+  target_link_libraries(${target} ${A_LIBS})
+  if(CLI11_FOUND)
+    target_link_libraries(${target} CLI11::CLI11)
+  endif()
+  if(NOT A_OUTPUT_NAME)
+    set(A_OUTPUT_NAME ${target})
+  endif()
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${A_OUTPUT_NAME}
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
+  install(TARGETS ${target} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
+
 # The CLI (not a ROS node). The target name coop_sim is the sim library's, hence coop_sim_cli.
-add_executable(coop_sim_cli src/nodes/coop_sim_main.cpp)
-target_compile_options(coop_sim_cli PRIVATE ${COOP_WARNINGS})
-target_link_libraries(coop_sim_cli coop_strategy_sim)
-if(CLI11_FOUND)
-  target_link_libraries(coop_sim_cli CLI11::CLI11)
-endif()
-set_target_properties(coop_sim_cli PROPERTIES OUTPUT_NAME coop_sim
-  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
-install(TARGETS coop_sim_cli RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+strategy_sim_cli(coop_sim_cli SOURCE src/nodes/coop_sim_main.cpp LIBS coop_strategy_sim OUTPUT_NAME coop_sim)
 
 coop_gtest(test_strategy_sim
   SOURCES test/unit/test_strategy_sim.cpp
@@ -33,15 +43,8 @@ if(TARGET coop_features)
   coop_library(coop_strategy_sim_features
     SOURCES src/strategy_sim/feature_stability.cpp
     LIBS coop_strategy_sim coop_features_eval coop_features coop_sim)
-  add_executable(coop_feature_stability src/nodes/coop_feature_stability_main.cpp)
-  target_compile_options(coop_feature_stability PRIVATE ${COOP_WARNINGS})
-  target_link_libraries(coop_feature_stability coop_strategy_sim_features)
-  if(CLI11_FOUND)
-    target_link_libraries(coop_feature_stability CLI11::CLI11)
-  endif()
-  set_target_properties(coop_feature_stability PROPERTIES
-    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
-  install(TARGETS coop_feature_stability RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  strategy_sim_cli(coop_feature_stability SOURCE src/nodes/coop_feature_stability_main.cpp
+    LIBS coop_strategy_sim_features)
   coop_gtest(test_strategy_sim_features
     SOURCES test/unit/test_strategy_sim_features.cpp
     LIBS coop_strategy_sim_features)
