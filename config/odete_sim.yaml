@@ -4,6 +4,7 @@ map_anchor_robot: master1    # the map frame is this robot's start pose (thesis 
 # robot: (default: the namespace, e.g. master1); robot_type: master | slave (from the name)
 # start_pose: [x, y, theta]  # world (floor-plan) coordinates; default from the world file
 publish_map_to_odom: false   # ekf_slam publishes map -> odom; true = the TRUE static map -> odom
+publish_initial_pose: false  # latched initialpose (PoseWithCovarianceStamped): the start pose in map, for ekf_slam
 publish_tf: true             # odom -> base_link
 odom_rate: 50.0              # Hz (sim time): drive integration + odom + tf
 ground_truth_rate: 20.0      # Hz: ground_truth/pose (the other drivers use it for scans/collisions)

@@ -1,6 +1,7 @@
 #include "coop_mapping/ros/sim_odete.h"
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
@@ -62,6 +63,16 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
     static_tf_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
     static_tf_->sendTransform(toTf(anchor_.toMap(start_pose_), map_frame_, odom_frame_, ros::Time(0)));
   }
+  if (publish_initial_pose_) {
+    // The known start pose (position tracking: the robot knows where it starts) for a
+    // localizer (ekf_slam ~initial_pose_topic), in the amcl/rviz `initialpose` convention.
+    initial_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("initialpose", 1, true);
+    geometry_msgs::PoseWithCovarianceStamped ip;
+    ip.header.frame_id = map_frame_;
+    ip.header.stamp = ros::Time::now();
+    ip.pose.pose = toPoseMsg(anchor_.toMap(start_pose_));
+    initial_pub_.publish(ip);
+  }
   double odom_rate, scan_rate;
   pnh_.param("odom_rate", odom_rate, 50.0);
   pnh_.param("scan_rate", scan_rate, 10.0);
@@ -110,6 +121,7 @@ bool OdeteSim::readParameters() {
   pnh_.param<std::string>("base_frame", base_frame_, prefixed(prefix, "base_link"));
   pnh_.param<std::string>("laser_frame", laser_frame_, prefixed(prefix, "laser"));
   pnh_.param("publish_map_to_odom", publish_map_to_odom_, false);
+  pnh_.param("publish_initial_pose", publish_initial_pose_, false);
   pnh_.param("publish_tf", publish_tf_, true);
   pnh_.param("cmd_timeout", cmd_timeout_, 0.5);
   double gt_rate;

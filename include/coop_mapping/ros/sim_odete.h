@@ -76,10 +76,11 @@ class OdeteSim {
   ros::Time last_gt_;
   bool in_collision_ = false;
   bool publish_map_to_odom_ = false;
+  bool publish_initial_pose_ = false;  ///< latched `initialpose`: the start pose in the map frame
   bool publish_tf_ = true;
 
   ros::Subscriber cmd_sub_;
-  ros::Publisher odom_pub_, gt_pub_, scan_pub_, collision_pub_;
+  ros::Publisher odom_pub_, gt_pub_, scan_pub_, collision_pub_, initial_pub_;
   ros::Publisher left_pub_, right_pub_, left_info_pub_, right_info_pub_;
   ros::ServiceServer capture_srv_;
   ros::Timer step_timer_, scan_timer_, stereo_timer_;
