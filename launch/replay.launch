@@ -7,10 +7,12 @@
   <arg name="delay" default="1.0" doc="wall seconds to wait for subscribers before playing"/>
   <arg name="prefix" default="" doc="prefix for all replayed topics (e.g. /replay), '' = none"/>
   <arg name="loop" default="false"/>
+  <arg name="clock" default="true" doc="publish /clock from the bag (false: another clock runs, e.g. a live sim_clock)"/>
+  <arg name="clock_opt" value="$(eval '--clock' if arg('clock') else '')"/>
   <arg name="prefix_opt" value="$(eval '--prefix=' + arg('prefix') if arg('prefix') else '')"/>
   <arg name="loop_opt" value="$(eval '--loop' if arg('loop') else '')"/>
   <arg name="required" value="$(eval not arg('loop'))"/>
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="sim_replay" output="log" required="$(arg required)"
-        args="--clock -r $(arg rate) -d $(arg delay) $(arg prefix_opt) $(arg loop_opt) $(arg bag)"/>
+        args="$(arg clock_opt) -r $(arg rate) -d $(arg delay) $(arg prefix_opt) $(arg loop_opt) $(arg bag)"/>
 </launch>

@@ -13,6 +13,12 @@
   <arg name="timeout" default="3600"/>
   <arg name="output" default="log"/>
   <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
+  <arg name="clock_step" default="0.02" doc="sim s per /clock message"/>
+  <arg name="wheel_sigma" default="$(eval 0.02 if arg('perception') else 0.0)"
+       doc="odometry noise of every driver and the EKF's sigma_v; 0 without perception (as two_masters.launch)"/>
+  <arg name="down_timeout" default="10.0" doc="wall s a robot may stay silent before it is declared down"/>
+  <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
+  <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"/>
 
   <arg name="team_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
   <arg name="all_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
@@ -20,9 +26,17 @@
   <param name="/use_sim_time" value="true"/>
   <include file="$(find coop_mapping)/launch/sim_clock.launch">
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="step" value="$(arg clock_step)"/>
   </include>
+  <!-- The clock waits for every node of the run (see two_masters.launch): sim_clock, the
+       responder, 3 master nodes (+2 with perception), 5 per slave, map_fusion, the monitor. -->
+  <param name="/sim_clock/wait_for_subscribers"
+         value="$(eval 2 + (5 if arg('perception') else 3) + 5 * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0))"/>
+  <param name="/sim_clock/wait_timeout" value="300.0"/>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
+    <arg name="down_timeout" value="$(arg down_timeout)"/>
+    <arg name="message_ttl" value="$(arg message_ttl)"/>
     <arg name="robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
   </include>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
@@ -34,6 +48,8 @@
     <arg name="master_strategy" value="frontier"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
     <arg name="perception" value="$(arg perception)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
+    <arg name="grid_size" value="$(arg grid_size)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -45,6 +61,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 11)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -56,6 +73,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 12)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -67,6 +85,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 13)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -78,6 +97,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg all_robots)"/>
     <arg name="slave_strategy" value="$(arg slave_strategy)"/>
+    <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 14)"/>
     <arg name="output" value="$(arg output)"/>
   </include>

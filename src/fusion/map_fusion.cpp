@@ -152,21 +152,25 @@ MapFusion::MapFusion(const FusionOptions& options) : impl_(new Impl(options)) {}
 MapFusion::~MapFusion() = default;
 const FusionOptions& MapFusion::options() const { return impl_->options; }
 
-static std::string scanKey(const std::string& source, uint32_t task_id) {
-  return source + "#" + std::to_string(task_id);
+// The task's identity: its owner master and id (the slave that scanned it does not matter).
+static std::string scanKey(const std::string& owner, uint32_t task_id) {
+  return owner + "#" + std::to_string(task_id);
 }
 
-bool MapFusion::hasScan(const std::string& source, uint32_t task_id) const {
-  return impl_->fused.count(scanKey(source, task_id)) != 0;
+static const std::string& scanOwner(const Scan& s) { return s.master.empty() ? s.source : s.master; }
+
+bool MapFusion::hasScan(const std::string& owner, uint32_t task_id) const {
+  return impl_->fused.count(scanKey(owner, task_id)) != 0;
 }
 
 FuseReport MapFusion::addScan(const Scan& scan) {
   Impl& m = *impl_;
   FuseReport rep;
   rep.pose = scan.pose;
-  const std::string key = scanKey(scan.source, scan.task_id);
+  const std::string key = scanKey(scanOwner(scan), scan.task_id);
   std::ostringstream what;
-  what << "scan of task " << scan.task_id << (scan.source.empty() ? "" : " from " + scan.source);
+  what << "scan of task " << scan.task_id << (scan.master.empty() ? "" : " of " + scan.master)
+       << (scan.source.empty() ? "" : " from " + scan.source);
   if (m.fused.count(key)) {
     rep.status = FuseStatus::DUPLICATE;
     rep.message = what.str() + " already fused; ignored";

@@ -45,6 +45,7 @@ bool scanFromMsg(const ScanResult& msg, fusion::Scan* scan, std::string* error) 
     if (f.offset + 4 > c.point_step) return fail("cloud field '" + f.name + "' exceeds point_step");
 
   scan->source = msg.slave;
+  scan->master = msg.master;
   scan->task_id = msg.task_id;
   Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   q.normalize();

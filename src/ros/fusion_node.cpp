@@ -84,6 +84,14 @@ void MapFusionNode::onScan(const ScanResult::ConstPtr& msg, const std::string& t
     return;
   }
   if (scan.source.empty()) scan.source = topic;
+  // The task's owner: named by the scan (slave_agent copies Task.master), else the master
+  // whose scan_results topic relayed it ("/master1/scan_results" -> "master1").
+  if (scan.master.empty()) {
+    const size_t b = topic.find_first_not_of('/');
+    const size_t e = topic.find('/', b);
+    scan.master = b == std::string::npos ? topic
+                  : topic.substr(b, e == std::string::npos ? std::string::npos : e - b);
+  }
   const fusion::FuseReport r = fusion_->addScan(scan);
   switch (r.status) {
     case fusion::FuseStatus::DUPLICATE:

@@ -178,7 +178,11 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
       r.scans_sub = nh_.subscribe<ScanResult>(
           ns + "scan_results", 20, [this, name](const ScanResult::ConstPtr& m) {
             std::lock_guard<std::mutex> lock(mutex_);
-            if (scanned_.insert({name, m->task_id}).second) {
+            // The task's identity is (owner master, id): after a takeover the survivor relays
+            // the scans of the failed master's tasks (ScanResult.master names the owner).
+            const std::string owner = m->master.empty() ? name : m->master;
+            if (scanned_.insert({owner, m->task_id}).second) {
+              scanned_by_[{owner, m->task_id}] = m->slave;
               scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
               scan_starts_.push_back(m->header.stamp.toSec());  // rosi_capture: the scan start
               ++tasks_per_slave_[m->slave];
@@ -195,9 +199,10 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
                                                      metrics_[c] = *m;
                                                    }));
     subs_.push_back(nh_.subscribe<TeamStatus>(c + "/team_status", 5,
-                                              [this](const TeamStatus::ConstPtr& m) {
+                                              [this, c](const TeamStatus::ConstPtr& m) {
                                                 std::lock_guard<std::mutex> lock(mutex_);
-                                                for (const auto& r : m->robots) down_[r.robot] = !r.up;
+                                                auto& d = down_[c];
+                                                for (const auto& r : m->robots) d[r.robot] = !r.up;
                                               }));
   }
   wall_start_ = ros::WallTime::now();
@@ -214,6 +219,15 @@ Eigen::Vector2d ScenarioMonitor::mapToWorld(const Eigen::Vector2d& p) const {
   m.y = p.y();
   const sim::Pose2 w = compose(anchor_, m);
   return {w.x, w.y};
+}
+
+std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::allTasks() const {
+  // Every task of every master's last task list (a master that went down keeps its last,
+  // latched list: its tasks still count), by identity (owner master, id).
+  std::set<std::pair<std::string, uint32_t>> all;
+  for (const auto& kv : task_lists_)
+    for (const auto& t : kv.second.tasks) all.insert({t.master.empty() ? kv.first : t.master, t.id});
+  return all;
 }
 
 double ScenarioMonitor::coverage(const scenario::Grid2D& g, double threshold) const {
@@ -277,14 +291,14 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& kv : robots_) {
       if (!kv.second.master) continue;
-      const bool down = down_.count(kv.first) && down_.at(kv.first);
+      // A master its coordinator (or the peer's) declares down has finished: the survivor
+      // takes over its share and slaves, and its recorded tasks still count.
+      bool down = false;
+      for (const auto& c : down_) down |= c.second.count(kv.first) && c.second.at(kv.first);
       const bool done = kv.second.has_status && kv.second.status.state == RobotStatus::STATE_DONE;
       if (!done && !down) masters_done = false;
     }
-    std::set<std::pair<std::string, uint32_t>> all;
-    for (const auto& kv : task_lists_) {
-      for (const auto& t : kv.second.tasks) all.insert({kv.first, t.id});
-    }
+    const auto all = allTasks();
     tasks_total = all.size();
     for (const auto& t : all) tasks_done += scanned_.count(t);
   }
@@ -403,9 +417,7 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   j["path_length_m"] = path_len;
 
   // Tasks.
-  std::set<std::pair<std::string, uint32_t>> all;
-  for (const auto& kv : task_lists_)
-    for (const auto& t : kv.second.tasks) all.insert({kv.first, t.id});
+  const auto all = allTasks();
   size_t done = 0;
   for (const auto& t : all) done += scanned_.count(t);
   j["tasks_total"] = all.size();
@@ -415,6 +427,25 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     if (!kv.second.master) per_slave[kv.first] = 0;
   for (const auto& kv : tasks_per_slave_) per_slave[kv.first] = kv.second;
   j["tasks_per_slave"] = per_slave;
+  // Robots a coordinator declared down at the end (a killed master / slave), and the tasks of
+  // each owner master with how many of them were scanned.
+  std::set<std::string> down;
+  for (const auto& c : down_)
+    for (const auto& r : c.second)
+      if (r.second) down.insert(r.first);
+  j["robots_down"] = std::vector<std::string>(down.begin(), down.end());
+  nlohmann::json per_master = nlohmann::json::object();
+  for (const auto& t : all) {
+    auto& e = per_master[t.first];
+    if (e.is_null()) e = {{"total", 0}, {"done", 0}};
+    e["total"] = e["total"].get<int>() + 1;
+    e["done"] = e["done"].get<int>() + static_cast<int>(scanned_.count(t));
+  }
+  j["tasks_per_master"] = per_master;
+  nlohmann::json scanned = nlohmann::json::array();
+  for (const auto& kv : scanned_by_)
+    scanned.push_back({{"master", kv.first.first}, {"id", kv.first.second}, {"slave", kv.second}});
+  j["tasks_scanned"] = scanned;
 
   // Landmarks: true ones (not distractors) matched by mapped ones of the same family.
   std::vector<scenario::MapLandmark> mapped_world;

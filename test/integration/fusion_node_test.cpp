@@ -47,6 +47,7 @@ ScanResult toMsg(const fusion::Scan& s) {
   m.header.stamp = ros::Time::now();
   m.task_id = s.task_id;
   m.slave = s.source;
+  m.master = s.master;
   m.cloud = cloudToMsg(s.points, s.source + "/rosi");
   m.cloud.width = s.width;
   m.cloud.height = s.height;
@@ -109,13 +110,19 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   ASSERT_EQ(expected.addScan(a).status, fusion::FuseStatus::FUSED);
   ASSERT_TRUE(waitFor([&] { return cloud_width == expected.pointCount(); }, 40))
       << cloud_width << " vs " << expected.pointCount();
-  fusion::Scan b = scan(pose(5.0, 2.6, 1.1, 0.6), "slave2", 1);  // same task id, other slave
+  fusion::Scan b = scan(pose(5.0, 2.6, 1.1, 0.6), "slave2", 1);  // same task id, another master's task
   b.pose.translation() += Eigen::Vector3d(0.06, -0.07, 0.0387);
   b.pose.linear() =
       Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, -0.3, 1).normalized())
           .toRotationMatrix() *
       b.pose.linear();
   m1.publish(toMsg(a));
+  // After a takeover: slave2 scans master1's task 1 again and master2 relays it; the scan names
+  // its owner (ScanResult.master), so it is the same task as A (relayed by master1, which the
+  // node takes as A's owner): not fused again. Sent before B on the same topic (FIFO).
+  fusion::Scan rescan = scan(pose(4.0, 3.4, 1.0, -0.5), "slave2", 1);
+  rescan.master = "master1";
+  m2.publish(toMsg(rescan));
   m2.publish(toMsg(b));
   const auto rb = expected.addScan(b);
   ASSERT_EQ(rb.status, fusion::FuseStatus::FUSED);
@@ -170,7 +177,7 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   std::ifstream js(dir + "/fusion_stats.json");
   const nlohmann::json stats = nlohmann::json::parse(js);
   EXPECT_EQ(stats["scans_fused"].get<int>(), 2);
-  EXPECT_EQ(stats["scans_duplicate"].get<int>(), 1);
+  EXPECT_EQ(stats["scans_duplicate"].get<int>(), 2);  // A again, A re-scanned after a takeover
   EXPECT_EQ(stats["scans_rejected"].get<int>(), 3);
   EXPECT_EQ(stats["fused_points"].get<size_t>(), expected.pointCount());
   std::filesystem::remove_all(dir);

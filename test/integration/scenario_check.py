@@ -2,7 +2,14 @@
 """rostest node: waits for the scenario monitor's summary.json and checks it against bounds.
 
 Params (private): summary (path), timeout (wall s), min_coverage, max_model_error,
-require_all_tasks (bool), max_lost (int), min_tasks (int).
+require_all_tasks (bool), max_lost (int), min_tasks (int), files (outputs that must exist).
+Robustness runs (scenario_kill.py killed a node mid-run):
+  expect_killed (bool)   the kill happened (/scenario_kill/killed set)
+  expect_down (list)     robots the coordinators declared down at the end (summary robots_down)
+  master_tasks (dict)    owner master -> minimum number of its tasks; all of them scanned
+  killed_slave (string)  the task that slave ("auto": /scenario_kill/robot) was on when
+                         killed (/scenario_kill/task, of killed_task_master) was scanned by
+                         another slave
 """
 import json
 import os
@@ -41,6 +48,28 @@ class ScenarioCheck(unittest.TestCase):
         if s["tasks_total"] > 0:
             self.assertGreater(s["fused_points"], 0)
             self.assertLessEqual(s["model_error_mean_m"], max_err)
+        if rospy.get_param("~expect_killed", False):
+            self.assertTrue(rospy.has_param("/scenario_kill/killed"), "the kill did not happen")
+            rospy.loginfo("scenario_check: %s was killed at %.1f s sim",
+                          rospy.get_param("/scenario_kill/killed"),
+                          rospy.get_param("/scenario_kill/killed_at"))
+        for r in rospy.get_param("~expect_down", []):
+            self.assertIn(r, s.get("robots_down", []), "%s not declared down" % r)
+        for m, n in rospy.get_param("~master_tasks", {}).items():
+            per = s["tasks_per_master"].get(m, {"total": 0, "done": 0})
+            self.assertGreaterEqual(per["total"], int(n), "%s recorded too few tasks" % m)
+            self.assertEqual(per["done"], per["total"], "tasks of %s not all scanned" % m)
+        victim = rospy.get_param("~killed_slave", "")
+        if victim == "auto":
+            victim = rospy.get_param("/scenario_kill/robot", "")
+            self.assertTrue(victim, "no robot was killed")
+        if victim:
+            task = int(rospy.get_param("/scenario_kill/task", 0))
+            owner = rospy.get_param("~killed_task_master", "master1")
+            self.assertGreater(task, 0, "%s was not on a task when killed" % victim)
+            by = [t["slave"] for t in s["tasks_scanned"] if t["master"] == owner and t["id"] == task]
+            self.assertEqual(len(by), 1, "task %d of %s (left by %s) not scanned" % (task, owner, victim))
+            self.assertNotEqual(by[0], victim, "task %d scanned by the killed %s" % (task, victim))
         for f in rospy.get_param("~files", []):
             full = os.path.join(os.path.dirname(path), f)
             self.assertTrue(os.path.exists(full), "missing output " + full)

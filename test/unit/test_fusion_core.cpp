@@ -101,6 +101,37 @@ TEST(FusionDuplicates, SameTaskFusedOnce) {
   EXPECT_EQ(f.scanCount(), 2u);
 }
 
+TEST(FusionDuplicates, TaskIdentityIsOwnerMasterAndId) {
+  // After a takeover / reassignment another slave may scan the same task again (relayed by
+  // another master): fused once. Two masters' tasks with the same id are two tasks.
+  FusionOptions fo;
+  fo.registration = false;
+  MapFusion f(fo);
+  Scan a = roomScan(pose(3.0, 3.0, 1.0, 0.0), 3, 1, smallScan(1));
+  a.master = "master2";
+  ASSERT_EQ(f.addScan(a).status, FuseStatus::FUSED);
+  const size_t pts = f.pointCount(), vox = f.occupiedVoxelCount();
+  Scan again = roomScan(pose(3.2, 2.9, 1.0, 0.4), 3, 2, smallScan(2));
+  again.source = "slave1";  // another slave, the same task of master2
+  again.master = "master2";
+  const auto r = f.addScan(again);
+  EXPECT_EQ(r.status, FuseStatus::DUPLICATE);
+  EXPECT_NE(r.message.find("master2"), std::string::npos) << r.message;
+  EXPECT_EQ(f.scanCount(), 1u);
+  EXPECT_EQ(f.pointCount(), pts);
+  EXPECT_EQ(f.occupiedVoxelCount(), vox);
+  // master1's task 3, scanned by the slave that did master2's task 3: another task.
+  Scan other = roomScan(pose(5.0, 2.6, 1.1, 0.6), 3, 3, smallScan(3));
+  other.master = "master1";
+  EXPECT_EQ(f.addScan(other).status, FuseStatus::FUSED);
+  EXPECT_EQ(f.scanCount(), 2u);
+  EXPECT_GT(f.inputPointCount(), 0u);
+  EXPECT_TRUE(f.hasScan("master1", 3));
+  EXPECT_TRUE(f.hasScan("master2", 3));
+  EXPECT_FALSE(f.hasScan("slave1", 3));  // the slave is not part of the identity
+  EXPECT_FALSE(f.hasScan("master1", 4));
+}
+
 TEST(FusionBadInput, RejectedWithMessageAndMapUnchanged) {
   MapFusion f;
   Scan nan_pose = roomScan(pose(3.0, 3.0, 1.0, 0.0), 1, 1, smallScan(1));

@@ -77,10 +77,13 @@ class MapFusion {
 
   const FusionOptions& options() const;
 
-  /// @brief Fuses one scan (6.5.4 steps 1-3 + registration). A scan whose (source, task_id)
-  /// was fused before is reported DUPLICATE and ignored; bad input is REJECTED with a message.
+  /// @brief Fuses one scan (6.5.4 steps 1-3 + registration). A scan of a task (identity
+  /// (master, task_id), or (source, task_id) when the master is unknown) fused before is
+  /// reported DUPLICATE and ignored; bad input is REJECTED with a message.
   FuseReport addScan(const Scan& scan);
-  bool hasScan(const std::string& source, uint32_t task_id) const;
+  /// @brief Whether the task (owner, task_id) is fused; owner = the scan's master, or its
+  /// source when the scan named no master.
+  bool hasScan(const std::string& owner, uint32_t task_id) const;
 
   size_t scanCount() const;
   size_t inputPointCount() const;  ///< finite points of all fused scans

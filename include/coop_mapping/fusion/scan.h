@@ -27,8 +27,13 @@ struct TriangleMesh {
 
 /// One slave scan: range image cloud in the sensor frame + the sensor pose in the map frame.
 struct Scan {
-  /// Source robot (slave name); with task_id it identifies the scan (duplicates fused once).
+  /// Source robot (the slave that scanned).
   std::string source;
+  /// Owner of the task (the master that recorded it). The task's identity is (master, task_id):
+  /// a task scanned again after a takeover / reassignment (another slave, relayed by another
+  /// master) is fused once, and two masters' tasks with the same id are both fused. Empty
+  /// (unknown owner): the identity is (source, task_id).
+  std::string master;
   uint32_t task_id = 0;
   /// Scanning pose of the sensor frame in the map frame (the T of 6.5.4).
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

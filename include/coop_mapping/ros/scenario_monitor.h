@@ -50,6 +50,8 @@ class ScenarioMonitor {
   void writeSummary(bool completed, const std::string& reason);
   Eigen::Vector2d mapToWorld(const Eigen::Vector2d& p) const;
   scenario::Grid2D mergedGrid() const;
+  /// Every task of the masters' task lists by identity (owner master, id); mutex_ held.
+  std::set<std::pair<std::string, uint32_t>> allTasks() const;
   double coverage(const scenario::Grid2D& g, double threshold) const;
   double coverageAllFree(const scenario::Grid2D& g) const;
 
@@ -65,13 +67,14 @@ class ScenarioMonitor {
   std::map<std::string, nav_msgs::OccupancyGrid> grids_;
   std::map<std::string, FeatureMap> feature_maps_;
   std::map<std::string, TaskList> task_lists_;
-  std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (master, task id)
+  std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (owner master, task id)
+  std::map<std::pair<std::string, uint32_t>, std::string> scanned_by_;  ///< task -> slave
   std::vector<Eigen::Vector2d> scan_places_;
   std::vector<double> scan_starts_;  ///< sim s: the robots present then are true surfaces too
   double body_radius_ = 0.5, body_height_ = 1.35, scan_window_ = 15.0;
   std::map<std::string, size_t> tasks_per_slave_;
   std::map<std::string, ProtocolMetrics> metrics_;
-  std::map<std::string, bool> down_;
+  std::map<std::string, std::map<std::string, bool>> down_;  ///< coordinator -> robot -> down
   std::vector<ros::Subscriber> subs_;
   ros::WallTimer timer_;
   ros::WallTime wall_start_;
