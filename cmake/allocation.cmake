@@ -2,7 +2,7 @@
 # benchmark. The slave_agent node is added below once its sources exist.
 coop_library(coop_allocation
   SOURCES src/allocation/allocation.cpp src/allocation/baselines.cpp
-          src/allocation/negotiation.cpp)
+          src/allocation/negotiation.cpp src/allocation/scan_heading.cpp)
 
 coop_gtest(test_allocation_strategies
   SOURCES test/unit/test_allocation_strategies.cpp
@@ -27,10 +27,11 @@ coop_library(coop_ros_allocation ROS
   SOURCES src/ros/allocation_conversions.cpp
   LIBS coop_allocation)
 
-if(TARGET coop_exploration AND TARGET coop_ros_coordinator)
+if(TARGET coop_ros_exploration AND TARGET coop_ros_coordinator)
   coop_node(slave_agent
     SOURCES src/nodes/slave_agent_node.cpp src/ros/slave_agent.cpp
-    LIBS coop_ros_allocation coop_exploration coop_ros_coordinator)
+            src/ros/allocation_localization.cpp
+    LIBS coop_ros_allocation coop_ros_exploration coop_exploration coop_ros_coordinator)
 endif()
 
 coop_gtest(test_allocation_conversions
@@ -65,6 +66,19 @@ if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coord
       coop_rostest(test/integration/slave_agent_centralized.test
         DEPENDENCIES slave_agent_team_test)
       coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)
+    endif()
+    # EKF localization-only mode (ekf_slam on odometry + RoSi features against the master's
+    # feature map) of one slave with noisy odometry, from robot_slave.launch.
+    option(COOP_ALLOCATION_LOCALIZATION_TEST "register slave_agent_localization.test" OFF)
+    if(COOP_ALLOCATION_LOCALIZATION_TEST AND TARGET rosi_sim AND TARGET rosi_capture
+       AND TARGET ekf_slam)
+      coop_rostest_gtest(slave_agent_localization_test
+        TEST test/integration/slave_agent_localization.test
+        SOURCES test/integration/slave_agent_localization_test.cpp
+        LIBS coop_ros_coordinator coop_sim coop_slam coop_common)
+      if(TARGET slave_agent_localization_test)
+        add_dependencies(slave_agent_localization_test ${_alloc_rt_deps} ekf_slam)
+      endif()
     endif()
   endif()
 endif()

@@ -26,6 +26,10 @@ coop_node(ekf_slam
   SOURCES src/nodes/ekf_slam_node.cpp
   LIBS coop_ros_slam)
 
+coop_gtest(test_slam_conversions
+  SOURCES test/unit/test_slam_conversions.cpp
+  LIBS coop_ros_slam ${catkin_LIBRARIES})
+
 # Offline filter over a rosbag (rosbag C++ API) + its CLI.
 coop_library(coop_ros_slam_offline ROS
   SOURCES src/ros/slam_offline.cpp src/ros/slam_offline_cli.cpp

@@ -7,7 +7,11 @@ masters: [master1, master2]   # robots a slave always gives way to
 distributed_variant: distributed   # distributed (Alg. 5.3) | distributed_v1 (weak, 7.1.2)
 map_frame: map
 # base_frame: <robot_name>/base_link
-initial_pose: [0.0, 0.0, 0.0] # odom origin in the map frame, used only without map -> base_link tf
+initial_pose: [0.0, 0.0, 0.0] # odom origin in the map frame, used only without map -> base_link tf and without initialpose
+frame_pose_topic: slam/frame_pose  # ekf_slam's pose per fused landmark frame: the scanning pose ("" = rosi_capture's tf pose)
+face_landmark: true           # turn on the spot to face a known door / extinguisher 2.5-7 m away before a scan (RoSi features for the EKF)
+face_timeout: 15.0            # s (sim) at most spent turning
+scan_pose_wait: 3.0           # s (sim) a RoSi result waits for its EKF pose before it is sent with the tf pose
 sensor_range: 3.0             # m, CheckCoordination / eq. 4.4
 grid_wait: 3.0                # s to wait for the OG map after the task list
 peer_wait: 1.0                # s to wait for the other slaves' positions before allocating

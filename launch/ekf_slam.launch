@@ -12,8 +12,9 @@
   <arg name="sensor_frame" default="$(arg ns)/stereo_left_optical"/>
   <arg name="output_dir" default="."/>
   <arg name="config" default="$(find coop_mapping)/config/ekf_slam.yaml"/>
+  <arg name="output" default="screen"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="ekf_slam" name="ekf_slam" output="screen">
+    <node pkg="coop_mapping" type="ekf_slam" name="ekf_slam" output="$(arg output)">
       <rosparam command="load" file="$(arg config)"/>
       <param name="mode" value="$(arg mode)"/>
       <param name="urdf" value="$(arg urdf)"/>

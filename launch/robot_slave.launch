@@ -1,5 +1,6 @@
 <!-- One slave robot (thesis 3.3.3): simulated Odete2 with laser + RoSi, its description,
-     RoSi capture and the slave agent. Include once per slave. -->
+     RoSi capture, the EKF in localization-only mode (thesis 3.5.2: the slave matches its RoSi
+     features with the master's feature map) and the slave agent. Include once per slave. -->
 <launch>
   <arg name="ns" default="slave1"/>
   <arg name="world" default="computer_center_60x20"/>
@@ -11,6 +12,10 @@
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver"/>
   <arg name="goal_search" default="1.5" doc="m around a task place searched for a reachable scan place"/>
   <arg name="scan_timeout_margin" default="30.0" doc="sim s rosi_capture waits beyond a scan's duration for its lines"/>
+  <arg name="localization" default="true"
+       doc="ekf_slam in localization mode on odometry + RoSi features against the master's
+            feature map (forwarded by slave_agent), started at the known start pose
+            (odete_sim's initialpose); false: odete_sim's true static map -> odom + odometry"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -21,9 +26,29 @@
     <arg name="other_robots" value="$(arg other_robots)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="stereo" value="false"/>
-    <arg name="publish_map_to_odom" value="true"/>
+    <arg name="publish_map_to_odom" value="$(eval not arg('localization'))"/>
   </include>
   <param name="$(arg ns)/odete_sim/wheel_sigma" value="$(arg wheel_sigma)"/>
+  <param name="$(arg ns)/odete_sim/publish_initial_pose" value="$(arg localization)"/>
+  <group if="$(arg localization)">
+    <!-- the EKF's landmark frames are the RoSi features of each scan -->
+    <remap from="landmarks" to="rosi/features"/>
+    <include file="$(find coop_mapping)/launch/ekf_slam.launch">
+      <arg name="ns" value="$(arg ns)"/>
+      <arg name="mode" value="localization"/>
+      <arg name="map_topic" value="master_feature_map"/>
+      <arg name="sensor_frame" value="$(arg ns)/rosi"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
+    <group ns="$(arg ns)/ekf_slam">
+      <param name="initial_pose_topic" value="initialpose"/>
+      <!-- the filter's wheel noise = the driver's (eq. A.8) -->
+      <param name="sigma_v" value="$(arg wheel_sigma)"/>
+      <!-- RoSi features are stamped at the scan start and published at its end (6 s + the
+           lines' lag): keep odometry that long so they are fused at the scanning pose -->
+      <param name="obs_max_delay" value="12.0"/>
+    </group>
+  </group>
   <include file="$(find coop_mapping)/launch/rosi_sim.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="world" value="$(arg world)"/>

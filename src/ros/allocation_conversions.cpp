@@ -1,5 +1,6 @@
 #include "coop_mapping/ros/allocation_conversions.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace coop_mapping {
@@ -89,6 +90,47 @@ std::optional<a::AllocationMessage> fromPosition(const std::string& source,
     m.task_ids.push_back(t.id);
   }
   return m;
+}
+
+std::optional<std::array<double, 3>> planarPose(const geometry_msgs::Pose& pose,
+                                                std::string* error) {
+  const auto& q = pose.orientation;
+  const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (!std::isfinite(pose.position.x) || !std::isfinite(pose.position.y) || !std::isfinite(n)) {
+    if (error) *error = "non-finite pose";
+    return std::nullopt;
+  }
+  if (!(n > 0.5 && n < 1.5)) {
+    if (error) *error = "quaternion of norm " + std::to_string(n) + " is not a rotation";
+    return std::nullopt;
+  }
+  const double yaw =
+      std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  return std::array<double, 3>{pose.position.x, pose.position.y, yaw};
+}
+
+geometry_msgs::Pose sensorPoseInMap(const std::array<double, 3>& base_in_map,
+                                    const geometry_msgs::Transform& base_to_sensor) {
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = Eigen::Vector3d(base_in_map[0], base_in_map[1], 0.0);
+  base.linear() = Eigen::AngleAxisd(base_in_map[2], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto& r = base_to_sensor.rotation;
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  mount.translation() = Eigen::Vector3d(base_to_sensor.translation.x,
+                                        base_to_sensor.translation.y,
+                                        base_to_sensor.translation.z);
+  mount.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+  const Eigen::Isometry3d s = base * mount;
+  const Eigen::Quaterniond q(s.linear());
+  geometry_msgs::Pose out;
+  out.position.x = s.translation().x();
+  out.position.y = s.translation().y();
+  out.position.z = s.translation().z();
+  out.orientation.x = q.x();
+  out.orientation.y = q.y();
+  out.orientation.z = q.z();
+  out.orientation.w = q.w();
+  return out;
 }
 
 }  // namespace coop_mapping

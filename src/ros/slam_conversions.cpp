@@ -167,5 +167,51 @@ visualization_msgs::MarkerArray toMarkers(const std::vector<slam::MapLandmark>& 
   return arr;
 }
 
+geometry_msgs::PoseWithCovariance toPoseWithCovariance(const Eigen::Vector3d& pose,
+                                                       const Eigen::Matrix3d& cov) {
+  geometry_msgs::PoseWithCovariance p;
+  p.pose.position.x = pose(0);
+  p.pose.position.y = pose(1);
+  p.pose.orientation.z = std::sin(0.5 * pose(2));
+  p.pose.orientation.w = std::cos(0.5 * pose(2));
+  const int idx[3] = {0, 1, 5};  // x, y, yaw in the 6x6 (x, y, z, roll, pitch, yaw)
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) p.covariance[idx[r] * 6 + idx[c]] = cov(r, c);
+  return p;
+}
+
+bool fromPoseWithCovariance(const geometry_msgs::PoseWithCovariance& msg, Eigen::Vector3d* pose,
+                            Eigen::Matrix3d* cov, std::string* reason) {
+  const auto& q = msg.pose.orientation;
+  const double qn = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  const Eigen::Vector3d p(msg.pose.position.x, msg.pose.position.y,
+                          std::atan2(2.0 * (q.w * q.z + q.x * q.y),
+                                     1.0 - 2.0 * (q.y * q.y + q.z * q.z)));
+  if (!p.allFinite() || !std::isfinite(qn)) {
+    if (reason) *reason = "non-finite pose";
+    return false;
+  }
+  if (!(qn > 0.5 && qn < 1.5)) {
+    if (reason) *reason = "quaternion of norm " + std::to_string(qn) + " (not a rotation)";
+    return false;
+  }
+  Eigen::Matrix3d C;
+  const int idx[3] = {0, 1, 5};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) C(r, c) = msg.covariance[idx[r] * 6 + idx[c]];
+  if (!C.allFinite()) {
+    if (reason) *reason = "non-finite covariance";
+    return false;
+  }
+  C = 0.5 * (C + C.transpose());
+  if (C(0, 0) < 0 || C(1, 1) < 0 || C(2, 2) < 0) {
+    if (reason) *reason = "negative variance in the covariance";
+    return false;
+  }
+  *pose = p;
+  *cov = C;
+  return true;
+}
+
 }  // namespace slam_ros
 }  // namespace coop_mapping

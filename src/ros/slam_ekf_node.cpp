@@ -56,6 +56,7 @@ EkfSlamNode::EkfSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
   if (!ok_) return;
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("slam/pose", 20);
+  frame_pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("slam/frame_pose", 10);
   map_pub_ = nh_.advertise<FeatureMap>("feature_map", 2, true);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("feature_map_markers", 2, true);
   odom_sub_ = nh_.subscribe("odom", 200, &EkfSlamNode::onOdom, this);
@@ -152,6 +153,9 @@ bool EkfSlamNode::readParameters() {
     }
     ROS_INFO("%s: %s", nodeName().c_str(), msg.c_str());
   }
+  const std::string initial_topic = pnh_.param<std::string>("initial_pose_topic", "");
+  if (!initial_topic.empty())
+    initial_sub_ = nh_.subscribe(initial_topic, 2, &EkfSlamNode::onInitialPose, this);
   const std::string map_topic = pnh_.param<std::string>("map_topic", "");
   if (!map_topic.empty()) {
     if (cfg.mode != slam::Mode::kLocalization) {
@@ -225,7 +229,10 @@ void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   latest_odom_ = OdomSample{t, pose};
   odom_buf_.push_back(latest_odom_);
   processPendingFrames();
-  applyOdometryUntil(t - ros::Duration(std::max(0.0, obs_max_delay_)));
+  // Keep obs_max_delay of odometry for late observations; near the clock's start t - delay
+  // would be negative, which ros::Time cannot hold (it throws).
+  const double keep_until = t.toSec() - std::max(0.0, obs_max_delay_);
+  if (keep_until > 0.0) applyOdometryUntil(ros::Time(keep_until));
   publishPose(t);
 }
 
@@ -342,6 +349,13 @@ void EkfSlamNode::processFrame(const LandmarkObservationArray& msg) {
   ++frames_;
   map_dirty_ = true;
   reportHealth();
+  // The corrected pose at the frame (at the filter time when the frame came later than
+  // ~obs_max_delay; a slave stands still while it scans): its scanning pose.
+  geometry_msgs::PoseWithCovarianceStamped fp;
+  fp.header.stamp = t;
+  fp.header.frame_id = map_frame_;
+  fp.pose = slam_ros::toPoseWithCovariance(ekf_.pose(), ekf_.poseCovariance());
+  frame_pose_pub_.publish(fp);
 }
 
 void EkfSlamNode::reportHealth() {
@@ -375,13 +389,7 @@ void EkfSlamNode::publishPose(const ros::Time& stamp) {
   geometry_msgs::PoseWithCovarianceStamped p;
   p.header.stamp = stamp;
   p.header.frame_id = map_frame_;
-  p.pose.pose.position.x = pose(0);
-  p.pose.pose.position.y = pose(1);
-  p.pose.pose.orientation = yawToQuaternion(pose(2));
-  const Eigen::Matrix3d P = ekf_.poseCovariance();
-  const int idx[3] = {0, 1, 5};
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) p.pose.covariance[idx[r] * 6 + idx[c]] = P(r, c);
+  p.pose = slam_ros::toPoseWithCovariance(pose, ekf_.poseCovariance());
   pose_pub_.publish(p);
 }
 
@@ -408,9 +416,41 @@ void EkfSlamNode::onFeatureMap(const FeatureMap::ConstPtr& msg) {
   if (skipped)
     ROS_WARN("%s: %zu invalid landmarks of the feature map skipped", nodeName().c_str(), skipped);
   const bool first = ekf_.numLandmarks() == 0;
+  if (map.empty()) {
+    // E.g. a master without perception: the pose is odometry from the initial pose only.
+    if (first)
+      ROS_WARN_ONCE("%s: feature map without landmarks; localizing by odometry only until one "
+                    "with landmarks arrives", nodeName().c_str());
+    else
+      ROS_WARN("%s: empty feature map ignored; keeping the %zu known landmarks",
+               nodeName().c_str(), ekf_.numLandmarks());
+    if (!first) return;
+  }
   ekf_.setKnownMap(map);
   publishMap(have_odom_ ? latest_odom_.t : ros::Time::now());
-  if (first) ROS_INFO("%s: localizing against %zu landmarks", nodeName().c_str(), map.size());
+  if (first && !map.empty())
+    ROS_INFO("%s: localizing against %zu landmarks", nodeName().c_str(), map.size());
+}
+
+void EkfSlamNode::onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != map_frame_) {
+    ROS_WARN("%s: initial pose in frame '%s' ignored (expected '%s')", nodeName().c_str(),
+             msg->header.frame_id.c_str(), map_frame_.c_str());
+    return;
+  }
+  Eigen::Vector3d pose;
+  Eigen::Matrix3d cov;
+  std::string reason;
+  if (!slam_ros::fromPoseWithCovariance(msg->pose, &pose, &cov, &reason)) {
+    ROS_WARN("%s: initial pose rejected: %s", nodeName().c_str(), reason.c_str());
+    return;
+  }
+  // Like amcl's initialpose: the robot is at `pose` now (at the filter time, the odometry
+  // since then is extrapolated as usual).
+  ekf_.setPose(pose, &cov);
+  ROS_INFO("%s: pose initialised to (%.3f, %.3f, %.3f) in %s", nodeName().c_str(), pose(0),
+           pose(1), pose(2), map_frame_.c_str());
+  if (have_odom_) publishPose(latest_odom_.t);
 }
 
 bool EkfSlamNode::onSaveMap(SaveMap::Request& req, SaveMap::Response& res) {

@@ -88,3 +88,47 @@ TEST(AllocationConversions, TaskToAllocTask) {
   t.place.x = std::nan("");
   EXPECT_FALSE(toAllocTask(t).has_value());
 }
+
+TEST(AllocationConversions, PlanarPoseRefusesBadPoses) {
+  geometry_msgs::Pose p;
+  p.position.x = 2.0;
+  p.position.y = -1.0;
+  p.orientation.z = std::sin(0.5 * 1.2);
+  p.orientation.w = std::cos(0.5 * 1.2);
+  std::string err;
+  const auto ok = planarPose(p, &err);
+  ASSERT_TRUE(ok.has_value()) << err;
+  EXPECT_DOUBLE_EQ((*ok)[0], 2.0);
+  EXPECT_NEAR((*ok)[2], 1.2, 1e-12);
+  geometry_msgs::Pose nan = p;
+  nan.position.y = std::nan("");
+  EXPECT_FALSE(planarPose(nan, &err).has_value());
+  EXPECT_NE(err.find("non-finite"), std::string::npos) << err;
+  geometry_msgs::Pose zero = p;
+  zero.orientation = geometry_msgs::Quaternion();
+  zero.orientation.w = 0.0;
+  EXPECT_FALSE(planarPose(zero, &err).has_value());
+  EXPECT_NE(err.find("quaternion"), std::string::npos) << err;
+}
+
+TEST(AllocationConversions, SensorPoseInMapComposesTheMount) {
+  // Base at (1, 2) facing +y; the RoSi frame 0.3 m ahead and 0.6 m up, rotated 10 deg in yaw.
+  geometry_msgs::Transform mount;
+  mount.translation.x = 0.3;
+  mount.translation.z = 0.6;
+  mount.rotation.z = std::sin(0.5 * 0.1745);
+  mount.rotation.w = std::cos(0.5 * 0.1745);
+  const auto s = sensorPoseInMap({1.0, 2.0, M_PI / 2}, mount);
+  EXPECT_NEAR(s.position.x, 1.0, 1e-12);
+  EXPECT_NEAR(s.position.y, 2.3, 1e-12);
+  EXPECT_NEAR(s.position.z, 0.6, 1e-12);
+  const auto yaw = planarPose(s);
+  ASSERT_TRUE(yaw.has_value());
+  EXPECT_NEAR((*yaw)[2], M_PI / 2 + 0.1745, 1e-9);
+  // Identity mount: the base pose itself.
+  geometry_msgs::Transform id;
+  id.rotation.w = 1.0;
+  const auto b = sensorPoseInMap({-3.0, 0.5, -2.0}, id);
+  EXPECT_NEAR(b.position.x, -3.0, 1e-12);
+  EXPECT_NEAR((*planarPose(b))[2], -2.0, 1e-12);
+}

@@ -46,6 +46,37 @@ struct Network {
   }
 };
 
+/// The slaves' negotiators joined by one lossy Network (not copyable: the network points at
+/// the negotiators).
+struct Team {
+  std::vector<Negotiator> negs;
+  Network net;
+  Team(const std::vector<AllocSlave>& slaves, const NegotiationParams& p, double loss = 0.0,
+       unsigned seed = 7) {
+    negs.reserve(slaves.size());
+    for (const auto& s : slaves) negs.emplace_back(s.name, p);
+    for (size_t i = 0; i < negs.size(); ++i) net.nodes[slaves[i].name] = &negs[i];
+    net.loss = loss;
+    net.rng.seed(seed);
+  }
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+  /// Every slave runs Alg. 5.3 with the same view; false when one refuses.
+  bool start(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& slaves,
+             double now = 0.0) {
+    for (auto& n : negs)
+      if (!n.start(tasks, slaves, now)) return false;
+    return true;
+  }
+  /// Every slave takes its list of the master's Alg. 5.2 assignment.
+  bool startWithLists(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& slaves,
+                      const Assignment& a, double now = 0.0) {
+    for (size_t i = 0; i < negs.size(); ++i)
+      if (!negs[i].startWithList(tasks, slaves, a.lists[i], now)) return false;
+    return true;
+  }
+};
+
 NegotiationParams params() {
   NegotiationParams p;
   p.alloc.sensor_range = 1.0;
@@ -93,13 +124,10 @@ TEST(Negotiation, ConsistentViewsNoLossReproduceAlg53) {
   std::vector<AllocSlave> slaves;
   corridorInstance(&tasks, &slaves);
   const NegotiationParams p = params();
-  std::vector<Negotiator> negs;
-  for (const auto& s : slaves) negs.emplace_back(s.name, p);
-  Network net;
-  for (size_t i = 0; i < negs.size(); ++i) {
-    net.nodes[slaves[i].name] = &negs[i];
-    ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
-  }
+  Team team(slaves, p);
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.start(tasks, slaves));
   double now = 0.0;
   for (int k = 0; k < 4; ++k) net.step(now += 0.1);
   const Assignment a = allocateDistributed(tasks, slaves, p.alloc);
@@ -120,15 +148,10 @@ TEST(Negotiation, LostAcksAndInconsistentViewsStillEndFullAndConflictFree) {
     std::vector<AllocTask> tasks;
     std::vector<AllocSlave> slaves;
     randomInstance(&rng, 10 + rep, 2 + rep % 5, 20.0, 20.0, &tasks, &slaves);
-    NegotiationParams p = params();
-    std::vector<Negotiator> negs;
-    negs.reserve(slaves.size());
-    for (const auto& s : slaves) negs.emplace_back(s.name, p);
-    Network net;
-    net.loss = 0.3;
-    net.rng.seed(rep);
+    Team team(slaves, params(), 0.3, static_cast<unsigned>(rep));
+    auto& negs = team.negs;
+    auto& net = team.net;
     for (size_t i = 0; i < negs.size(); ++i) {
-      net.nodes[slaves[i].name] = &negs[i];
       // Each slave sees the others' positions with a few metres of error: the predictions
       // differ, so some tasks are claimed twice and some by nobody.
       std::vector<AllocSlave> view = slaves;
@@ -156,15 +179,10 @@ TEST(Negotiation, DownSlaveOpenTasksAreTakenOver) {
   std::vector<AllocTask> tasks;
   std::vector<AllocSlave> slaves;
   corridorInstance(&tasks, &slaves);
-  const NegotiationParams p = params();
-  std::vector<Negotiator> negs;
-  for (const auto& s : slaves) negs.emplace_back(s.name, p);
-  Network net;
-  net.loss = 0.2;
-  for (size_t i = 0; i < negs.size(); ++i) {
-    net.nodes[slaves[i].name] = &negs[i];
-    ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
-  }
+  Team team(slaves, params(), 0.2);
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.start(tasks, slaves));
   double now = 0.0;
   for (int k = 0; k < 50; ++k) net.step(now += 0.1);
   // Every slave scans two of its tasks, then slave2 dies.
@@ -221,14 +239,10 @@ TEST(Negotiation, CentralizedListsAreAnnouncedAndADownSlavesTasksTakenOver) {
   NegotiationParams p = params();
   p.alloc.exploration_start = {0.0, 0.0};
   const Assignment c = allocateCentralized(tasks, slaves, p.alloc);  // the master's Alg. 5.2
-  std::vector<Negotiator> negs;
-  for (const auto& s : slaves) negs.emplace_back(s.name, p);
-  Network net;
-  net.loss = 0.25;
-  for (size_t i = 0; i < negs.size(); ++i) {
-    net.nodes[slaves[i].name] = &negs[i];
-    ASSERT_TRUE(negs[i].startWithList(tasks, slaves, c.lists[i], 0.0));
-  }
+  Team team(slaves, p, 0.25);
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.startWithLists(tasks, slaves, c));
   double now = 0.0;
   for (int k = 0; k < 60; ++k) net.step(now += 0.1);
   for (size_t i = 0; i < negs.size(); ++i) EXPECT_EQ(negs[i].openTasks(), c.lists[i]);
@@ -247,20 +261,16 @@ TEST(Negotiation, AnUpdatedListFromTheMasterIsSharedAgainWithoutTheDoneTasks) {
   std::vector<AllocSlave> slaves;
   corridorInstance(&tasks, &slaves);
   std::vector<AllocTask> first(tasks.begin(), tasks.begin() + 9);
-  const NegotiationParams p = params();
-  std::vector<Negotiator> negs;
-  for (const auto& s : slaves) negs.emplace_back(s.name, p);
-  Network net;
-  for (size_t i = 0; i < negs.size(); ++i) {
-    net.nodes[slaves[i].name] = &negs[i];
-    ASSERT_TRUE(negs[i].start(first, slaves, 0.0));
-  }
+  Team team(slaves, params());
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.start(first, slaves));
   double now = 0.0;
   for (int k = 0; k < 20; ++k) net.step(now += 0.1);
   for (auto& n : negs) n.markDone(n.openTasks().front(), now);  // 3 of 9 done
   for (int k = 0; k < 20; ++k) net.step(now += 0.1);
   // The master found 11 more places: the whole list again.
-  for (size_t i = 0; i < negs.size(); ++i) ASSERT_TRUE(negs[i].start(tasks, slaves, now));
+  ASSERT_TRUE(team.start(tasks, slaves, now));
   for (int k = 0; k < 60; ++k) net.step(now += 0.1);
   expectFullAndAgreed(net, tasks);
   size_t open = 0;
@@ -281,14 +291,10 @@ TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
   corridorInstance(&tasks, &slaves);
   tasks.resize(9);  // 3 each
   const NegotiationParams p = params();
-  std::vector<Negotiator> negs;
-  for (const auto& s : slaves) negs.emplace_back(s.name, p);
-  Network net;
-  net.loss = 0.2;
-  for (size_t i = 0; i < negs.size(); ++i) {
-    net.nodes[slaves[i].name] = &negs[i];
-    ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
-  }
+  Team team(slaves, p, 0.2);
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.start(tasks, slaves));
   // Before the peers' reservations arrive nobody looks idle (their predicted tasks are unowned).
   EXPECT_FALSE(negs[0].handOverToIdle(std::nullopt, 0.0).has_value());
   double now = 0.0;
@@ -331,13 +337,10 @@ TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
   EXPECT_FALSE(negs[0].handOverToIdle(busy, now).has_value()) << "nothing spare left";
 
   // A handover is only worth it when the idle slave is not much further away.
-  std::vector<Negotiator> far;
-  Network net2;
-  for (const auto& s : slaves) far.emplace_back(s.name, p);
-  for (size_t i = 0; i < far.size(); ++i) {
-    net2.nodes[slaves[i].name] = &far[i];
-    ASSERT_TRUE(far[i].start(tasks, slaves, 0.0));
-  }
+  Team far_team(slaves, p);
+  auto& far = far_team.negs;
+  auto& net2 = far_team.net;
+  ASSERT_TRUE(far_team.start(tasks, slaves));
   now = 0.0;
   for (int k = 0; k < 20; ++k) net2.step(now += 0.1);
   far[2].setPosition({200.0, 0.0});
@@ -346,14 +349,11 @@ TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
   EXPECT_FALSE(far[0].handOverToIdle(far[0].openTasks().front(), now).has_value());
   EXPECT_FALSE(far[1].handOverToIdle(far[1].openTasks().front(), now).has_value());
   // No handovers in the centralized strategy: the master's lists stand.
-  std::vector<Negotiator> cen;
-  Network net3;
-  for (const auto& s : slaves) cen.emplace_back(s.name, p);
+  Team cen_team(slaves, p);
+  auto& cen = cen_team.negs;
+  auto& net3 = cen_team.net;
   const Assignment c = allocateCentralized(tasks, slaves, p.alloc);
-  for (size_t i = 0; i < cen.size(); ++i) {
-    net3.nodes[slaves[i].name] = &cen[i];
-    ASSERT_TRUE(cen[i].startWithList(tasks, slaves, c.lists[i], 0.0));
-  }
+  ASSERT_TRUE(cen_team.startWithLists(tasks, slaves, c));
   for (int k = 0; k < 20; ++k) net3.step(now += 0.1);
   for (uint32_t id : cen[2].openTasks()) cen[2].markDone(id, now);
   for (int k = 0; k < 20; ++k) net3.step(now += 0.1);
@@ -375,23 +375,17 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
     for (bool handover : {true, false}) {
       NegotiationParams p = params();
       p.idle_handover = handover;
-      std::vector<Negotiator> negs;
-      negs.reserve(slaves.size());
-      for (const auto& s : slaves) negs.emplace_back(s.name, p);
-      Network net;
-      net.loss = 0.2;
-      net.rng.seed(100 + rep);
+      Team team(slaves, p, 0.2, static_cast<unsigned>(100 + rep));
+      auto& negs = team.negs;
+      auto& net = team.net;
       struct Work {
         std::optional<uint32_t> busy;
         double arrive = 0.0, finish = 0.0;
         Point2 pos;
       };
       std::vector<Work> work(slaves.size());
-      for (size_t i = 0; i < negs.size(); ++i) {
-        net.nodes[slaves[i].name] = &negs[i];
-        work[i].pos = slaves[i].position;
-        ASSERT_TRUE(negs[i].start(tasks, slaves, 0.0));
-      }
+      for (size_t i = 0; i < negs.size(); ++i) work[i].pos = slaves[i].position;
+      ASSERT_TRUE(team.start(tasks, slaves));
       std::map<uint32_t, int> scanned;
       double now = 0.0, makespan = 0.0;
       for (int k = 0; k < 6000 && scanned.size() < tasks.size(); ++k) {

@@ -13,6 +13,7 @@
 #include "allocation_instances.h"
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/allocation/baselines.h"
+#include "coop_mapping/allocation/scan_heading.h"
 
 using namespace coop_mapping::allocation;
 using coop_mapping::allocation::testing::corridorInstance;
@@ -330,4 +331,26 @@ TEST(AllocationRoute, OrderRouteFindsTheShortestOpenPath) {
   std::vector<uint32_t> sorted(14);
   for (uint32_t k = 0; k < 14; ++k) sorted[k] = k;
   EXPECT_EQ(orderRoute({-1, 0}, tasks, many), sorted);  // NN + 2-opt branch
+}
+
+// Before a scan the slave turns to face a known landmark in the RoSi window (scan_heading.h).
+TEST(ScanHeading, TurnsToTheLandmarkNeedingTheSmallestTurn) {
+  using coop_mapping::allocation::Point2;
+  using coop_mapping::allocation::scanHeading;
+  const auto all = [](const Point2&, const Point2&) { return true; };
+  // Facing +x; landmarks at +y (4 m) and -x (5 m): turn to +y (pi/2 < pi).
+  auto h = scanHeading({0, 0}, 0.0, {{0, 4}, {-5, 0}}, all);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(*h, M_PI / 2, 1e-12);
+  // One already in the cone (0.3 rad off the heading): no turn.
+  EXPECT_FALSE(scanHeading({0, 0}, 0.0, {{0, 4}, {4, 4 * std::tan(0.3)}}, all).has_value());
+  // Out of the 2.5-7 m window or not in line of sight: ignored.
+  EXPECT_FALSE(scanHeading({0, 0}, 0.0, {{0, 1.0}, {0, 9.0}}, all).has_value());
+  const auto no_y = [](const Point2&, const Point2& b) { return std::fabs(b.y) < 1e-9; };
+  h = scanHeading({0, 0}, 0.0, {{0, 4}, {-5, 0}}, no_y);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(std::fabs(*h), M_PI, 1e-12);
+  // Bad input: a NaN pose turns nowhere; no landmarks, no turn.
+  EXPECT_FALSE(scanHeading({std::nan(""), 0}, 0.0, {{0, 4}}, all).has_value());
+  EXPECT_FALSE(scanHeading({0, 0}, 0.0, {}, all).has_value());
 }

@@ -10,6 +10,10 @@
 // the sender's position.
 #pragma once
 
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,5 +38,15 @@ std::optional<allocation::AllocationMessage> fromPosition(const std::string& sou
                                                           const std::string& self,
                                                           protocol::PositionId id,
                                                           const Position& p, std::string* error);
+
+/// @brief Planar pose (x, y, yaw) of a pose message; nullopt (with *error) for a non-finite
+/// pose or a quaternion far from unit length.
+std::optional<std::array<double, 3>> planarPose(const geometry_msgs::Pose& pose,
+                                                std::string* error = nullptr);
+
+/// @brief Pose of a sensor in the map from the robot's planar pose (x, y, yaw; base on the
+/// floor) and the base -> sensor mount (e.g. the RoSi frame: the scanning pose of 4.3.3).
+geometry_msgs::Pose sensorPoseInMap(const std::array<double, 3>& base_in_map,
+                                    const geometry_msgs::Transform& base_to_sensor);
 
 }  // namespace coop_mapping

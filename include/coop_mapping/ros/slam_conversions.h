@@ -2,6 +2,7 @@
 // NodeHandle; tested without a master).
 #pragma once
 
+#include <geometry_msgs/PoseWithCovariance.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <string>
@@ -40,6 +41,17 @@ std::vector<slam::MapLandmark> fromFeatureMap(const FeatureMap& msg, size_t* ski
 visualization_msgs::MarkerArray toMarkers(const std::vector<slam::MapLandmark>& map,
                                           const std::string& frame, const ros::Time& stamp,
                                           double n_sigma = 3.0);
+
+/// @brief Planar pose (x, y, yaw) and its 3x3 covariance (rows/columns x, y, yaw of the 6x6
+/// ROS covariance) -> PoseWithCovariance (z = 0, roll = pitch = 0).
+geometry_msgs::PoseWithCovariance toPoseWithCovariance(const Eigen::Vector3d& pose,
+                                                       const Eigen::Matrix3d& cov);
+
+/// @brief PoseWithCovariance -> planar pose (x, y, yaw) and 3x3 covariance; the inverse of
+/// toPoseWithCovariance. False with *reason on a non-finite pose or covariance, a quaternion
+/// far from unit length, or a negative variance (e.g. a bad `initialpose`).
+bool fromPoseWithCovariance(const geometry_msgs::PoseWithCovariance& msg, Eigen::Vector3d* pose,
+                            Eigen::Matrix3d* cov, std::string* reason = nullptr);
 
 }  // namespace slam_ros
 }  // namespace coop_mapping

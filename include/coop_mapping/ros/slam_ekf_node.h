@@ -2,8 +2,12 @@
 // slam::EkfSlam; reads its parameters once (~, defaults in config/ekf_slam.yaml).
 //
 // Subscribes: odom (nav_msgs/Odometry), landmarks (coop_mapping/LandmarkObservationArray),
-//             in localization mode optionally ~map_topic (coop_mapping/FeatureMap).
+//             in localization mode optionally ~map_topic (coop_mapping/FeatureMap);
+//             optionally ~initial_pose_topic (PoseWithCovarianceStamped in the map frame, the
+//             amcl / rviz `initialpose` convention): re-initialises the pose estimate.
 // Publishes:  tf map -> <ns>/odom, slam/pose (PoseWithCovarianceStamped, map frame),
+//             slam/frame_pose (PoseWithCovarianceStamped stamped with each fused landmark
+//             frame's stamp: the corrected pose at that frame, e.g. a slave's scanning pose),
 //             feature_map (coop_mapping/FeatureMap, latched), feature_map_markers (MarkerArray).
 // Services:   save_map, load_map (coop_mapping/SaveMap; YAML files, slam/map_io.h).
 //
@@ -49,6 +53,7 @@ class EkfSlamNode {
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);
   void onLandmarks(const LandmarkObservationArray::ConstPtr& msg);
   void onFeatureMap(const FeatureMap::ConstPtr& msg);
+  void onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
   bool onSaveMap(SaveMap::Request& req, SaveMap::Response& res);
   bool onLoadMap(SaveMap::Request& req, SaveMap::Response& res);
   void onMapTimer(const ros::TimerEvent&);
@@ -68,8 +73,8 @@ class EkfSlamNode {
   slam::EkfSlam ekf_;
   std::unique_ptr<RobotModel> model_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
-  ros::Subscriber odom_sub_, landmarks_sub_, map_sub_;
-  ros::Publisher pose_pub_, map_pub_, marker_pub_;
+  ros::Subscriber odom_sub_, landmarks_sub_, map_sub_, initial_sub_;
+  ros::Publisher pose_pub_, frame_pose_pub_, map_pub_, marker_pub_;
   ros::ServiceServer save_srv_, load_srv_;
   ros::Timer map_timer_;
 
