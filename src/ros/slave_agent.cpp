@@ -13,7 +13,10 @@
 #include "coop_mapping/RobotStatus.h"
 #include "coop_mapping/RosiScanStatus.h"
 #include "coop_mapping/StartScan.h"
+#include "coop_mapping/allocation/scan_heading.h"
 #include "coop_mapping/ros/allocation_conversions.h"
+#include "coop_mapping/ros/coordinator_conversions.h"
+#include "coop_mapping/ros/exploration_conversions.h"
 
 namespace coop_mapping {
 namespace a = allocation;
@@ -41,6 +44,10 @@ struct SlaveAgent::Params {
   double back_off_time = 2.0;    ///< s of reversing at 0.1 m/s when stuck at an obstacle
   double stuck_time = 6.0;       ///< s without progress while driving = stuck (back off, replan)
   double down_grace = 5.0;       ///< wall s a peer must stay down before its tasks are taken
+  std::string frame_pose_topic = "slam/frame_pose";  ///< EKF pose per fused frame ("" = none)
+  double scan_pose_wait = 3.0;   ///< s (sim) a scan waits for its EKF pose
+  bool face_landmark = true;     ///< turn to a known landmark before scanning (scan_heading.h)
+  double face_timeout = 15.0;    ///< s (sim) at most spent turning
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
@@ -77,6 +84,13 @@ SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
   negotiator_ = std::make_unique<a::Negotiator>(p_->self, p_->negotiation);
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  SlaveLocalization::Params lp;
+  lp.self = p_->self;
+  lp.map_frame = p_->map_frame;
+  lp.base_frame = p_->base_frame;
+  lp.frame_pose_topic = p_->frame_pose_topic;
+  lp.scan_pose_wait = p_->scan_pose_wait;
+  localization_ = std::make_unique<SlaveLocalization>(nh_, lp, tf_buffer_.get());
 
   client_ = std::make_unique<CoordinatorClient>(nh_, p_->self, p_->coordinator_ns);
   client_->onPosition([this](const std::string& s, protocol::PositionId id, const Position& p) {
@@ -84,9 +98,13 @@ SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
   });
   client_->onGrid([this](const std::string& s, const nav_msgs::OccupancyGrid& g) { onGrid(s, g); });
   client_->onFeatureMap([this](const std::string& s, const FeatureMap& m) {
-    // The FB map is for the EKF in localization mode (ekf_slam's load_map); we only note it.
-    ROS_INFO("slave_agent %s: feature map with %zu landmarks from %s", p_->self.c_str(),
-             m.landmarks.size(), s.c_str());
+    // The FB map is for the EKF in localization mode: forwarded to ekf_slam.
+    if (s != p_->master) {
+      ROS_WARN("slave_agent %s: feature map from %s (not my master) ignored", p_->self.c_str(),
+               s.c_str());
+      return;
+    }
+    localization_->onFeatureMap(s, m);
   });
   client_->onTeamStatus([this](const TeamStatus& s) { onTeamStatus(s); });
   client_->onDeliveryFailed([this](const std::string& d, uint64_t seq, const std::string& why) {
@@ -106,6 +124,7 @@ SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
   status_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->status_rate), &SlaveAgent::onStatusTimer, this);
   position_timer_ =
       nh_.createTimer(ros::Duration(p_->position_period), &SlaveAgent::onPositionTimer, this);
+  p_master_name_ = p_->master;
   ok_ = true;
   ROS_INFO("slave_agent %s: master %s, team [%zu slaves], coordinator %s", p_->self.c_str(),
            p_->master.c_str(), p_->team.size(), p_->coordinator_ns.c_str());
@@ -151,6 +170,10 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("back_off_time", p.back_off_time, p.back_off_time);
   pnh.param("stuck_time", p.stuck_time, p.stuck_time);
   pnh.param("down_grace", p.down_grace, p.down_grace);
+  pnh.param<std::string>("frame_pose_topic", p.frame_pose_topic, p.frame_pose_topic);
+  pnh.param("scan_pose_wait", p.scan_pose_wait, p.scan_pose_wait);
+  pnh.param("face_landmark", p.face_landmark, p.face_landmark);
+  pnh.param("face_timeout", p.face_timeout, p.face_timeout);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
   pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
   pnh.param("idle_handover", p.negotiation.idle_handover, p.negotiation.idle_handover);
@@ -168,6 +191,8 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
     err = "~stuck_time > 0 and ~back_off_time >= 0 required";
   else if (!(p.negotiation.handover_slack >= 0))
     err = "~handover_slack must be >= 0 (m)";
+  else if (!(p.scan_pose_wait >= 0))
+    err = "~scan_pose_wait must be >= 0 (s)";
   else if (!a::parseStrategy(p.distributed_variant) ||
            (p.distributed_variant != "distributed" && p.distributed_variant != "distributed_v1"))
     err = "~distributed_variant must be distributed or distributed_v1, not '" +
@@ -206,12 +231,15 @@ bool SlaveAgent::currentPose(ex::Pose2D* pose) {
     source = "tf";
   } catch (const tf2::TransformException&) {
     if (!odom_) return false;
+    // The odom origin in the map: the known start pose (initialpose) or ~initial_pose.
+    double ix = p_->initial_x, iy = p_->initial_y, ith = p_->initial_theta;
+    const bool known = localization_->initialPose(&ix, &iy, &ith);
     const auto& o = odom_->pose.pose;
-    const double c = std::cos(p_->initial_theta), s = std::sin(p_->initial_theta);
-    pose->x = p_->initial_x + c * o.position.x - s * o.position.y;
-    pose->y = p_->initial_y + s * o.position.x + c * o.position.y;
-    pose->theta = ex::normalizeAngle(p_->initial_theta + yawOf(o.orientation));
-    source = "odom";
+    const double c = std::cos(ith), s = std::sin(ith);
+    pose->x = ix + c * o.position.x - s * o.position.y;
+    pose->y = iy + s * o.position.x + c * o.position.y;
+    pose->theta = ex::normalizeAngle(ith + yawOf(o.orientation));
+    source = known ? "odom+initialpose" : "odom";
   }
   if (!finitePose(*pose)) return false;
   if (source != pose_source_) {
@@ -219,10 +247,9 @@ bool SlaveAgent::currentPose(ex::Pose2D* pose) {
       ROS_INFO("slave_agent %s: localization from tf %s -> %s (EKF localization mode)",
                p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str());
     else
-      ROS_WARN("slave_agent %s: no tf %s -> %s; localizing by odometry from ~initial_pose "
-               "(%.2f, %.2f, %.2f) -- no EKF correction",
-               p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str(), p_->initial_x,
-               p_->initial_y, p_->initial_theta);
+      ROS_WARN("slave_agent %s: no tf %s -> %s; localizing by odometry from %s -- no EKF "
+               "correction", p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str(),
+               source == "odom" ? "~initial_pose" : "the initialpose");
     pose_source_ = source;
   }
   return true;
@@ -316,37 +343,64 @@ void SlaveAgent::onGrid(const std::string& source, const nav_msgs::OccupancyGrid
     ROS_WARN("slave_agent %s: grid from %s (not my master) ignored", p_->self.c_str(), source.c_str());
     return;
   }
-  const size_t n = static_cast<size_t>(g.info.width) * g.info.height;
-  if (g.info.width == 0 || g.info.height == 0 || g.data.size() != n ||
-      !(g.info.resolution > 0.0f) || !std::isfinite(g.info.origin.position.x)) {
-    ROS_WARN("slave_agent %s: malformed grid (%ux%u, %zu cells, resolution %.3f) ignored",
-             p_->self.c_str(), g.info.width, g.info.height, g.data.size(), g.info.resolution);
+  // The coordinator's message check (sizes, finite origin) and the exploration conversion.
+  std::string err;
+  auto grid = checkMessage(g) ? std::nullopt : exploration_ros::fromGridMsg(g, &err);
+  if (!grid) {
+    const auto why = checkMessage(g);
+    ROS_WARN("slave_agent %s: grid from %s (%ux%u, %zu cells) ignored: %s", p_->self.c_str(),
+             source.c_str(), g.info.width, g.info.height, g.data.size(),
+             why ? why->c_str() : err.c_str());
     return;
   }
-  if (std::fabs(yawOf(g.info.origin.orientation)) > 1e-3)
-    ROS_WARN("slave_agent %s: rotated grid origin not supported; rotation ignored", p_->self.c_str());
-  ex::GridParams gp;
-  gp.width = static_cast<int>(g.info.width);
-  gp.height = static_cast<int>(g.info.height);
-  gp.resolution = g.info.resolution;
-  gp.origin_x = g.info.origin.position.x;
-  gp.origin_y = g.info.origin.position.y;
-  ex::OccupancyGrid grid(gp);
-  if (!grid.fromInt8(g.data)) {
-    ROS_WARN("slave_agent %s: grid data rejected", p_->self.c_str());
-    return;
-  }
-  grid_ = std::move(grid);
+  const ex::GridParams gp = grid->params();
+  grid_ = std::move(*grid);
   dt_cache_.clear();
   ROS_INFO("slave_agent %s: grid %dx%d at %.2f m from %s", p_->self.c_str(), gp.width, gp.height,
            gp.resolution, source.c_str());
 }
 
 void SlaveAgent::onTeamStatus(const TeamStatus& status) {
-  if (!negotiator_->started()) return;
   // A down report must hold for ~down_grace (wall time, like the coordinator's own timeouts)
   // before the peer's tasks are taken over: an overloaded robot may miss a VERIFY or two.
   const ros::WallTime now = ros::WallTime::now();
+  // Our master declared down (3.2): the surviving master takes over its slaves; our results
+  // go to it. A master never seen up has not started yet.
+  for (const auto& r : status.robots) {
+    if (r.robot != p_->master) continue;
+    if (r.up) {
+      master_seen_up_ = true;
+      master_down_since_ = ros::WallTime();
+      if (!relay_master_.empty()) {
+        ROS_WARN("slave_agent %s: master %s is up again; results go to it", p_->self.c_str(),
+                 p_->master.c_str());
+        relay_master_.clear();
+      }
+      continue;
+    }
+    if (!master_seen_up_ || !relay_master_.empty()) continue;
+    if (master_down_since_.isZero()) master_down_since_ = now;
+    if ((now - master_down_since_).toSec() < p_->down_grace) continue;
+    std::string survivor;
+    for (const auto& m : p_->masters) {
+      if (m == p_->master) continue;
+      const bool up = std::any_of(status.robots.begin(), status.robots.end(),
+                                  [&](const RobotLiveness& l) { return l.robot == m && l.up; });
+      if (up || survivor.empty()) survivor = m;
+      if (up) break;
+    }
+    if (survivor.empty()) continue;
+    relay_master_ = survivor;
+    ROS_WARN("slave_agent %s: master %s is down; results go to %s now (%zu recent scans again)",
+             p_->self.c_str(), p_->master.c_str(), survivor.c_str(), recent_scans_.size());
+    for (const auto& sc : recent_scans_) {
+      std::string err;
+      if (!client_->sendScan(survivor, sc, &err))
+        ROS_ERROR("slave_agent %s: sending scan of task %u to %s refused: %s", p_->self.c_str(),
+                  sc.task_id, survivor.c_str(), err.c_str());
+    }
+  }
+  if (!negotiator_->started()) return;
   for (const auto& r : status.robots) {
     if (r.robot == p_->self ||
         std::find(p_->team.begin(), p_->team.end(), r.robot) == p_->team.end())
@@ -606,6 +660,8 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   progress_pose_ = pose;
   blocked_ = false;
   scan_attempts_ = 0;
+  faced_ = false;
+  face_heading_.reset();
   scan_retry_at_ = ros::Time();
   scan_first_try_ = ros::Time();
   if (!planTo(pose, goal_, false) && !planTo(pose, goal_, true)) {
@@ -614,6 +670,52 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   }
   state_ = State::NAVIGATING;
   ROS_INFO("slave_agent %s: task %u at (%.2f, %.2f)", p_->self.c_str(), id, goal_.x, goal_.y);
+}
+
+bool SlaveAgent::turnToLandmark(const ex::Pose2D& pose, const ros::Time& now) {
+  // RoSi sees features 2-8 m away in a 100 deg cone ahead (Alg. 6.4): face a known landmark
+  // so the EKF gets a correction from this scan (scan_heading.h). True while turning.
+  if (!p_->face_landmark || localization_->landmarks().empty() || !grid_) {
+    faced_ = true;
+    return false;
+  }
+  if (!face_heading_ && face_start_ != task_start_) {
+    face_start_ = task_start_;  // once per place
+    const auto& g = *grid_;
+    const auto visible = [&g](const a::Point2& from, const a::Point2& to) {
+      // Free cells along the ray, up to 0.3 m short of the landmark (it sits in a wall).
+      const double d = std::hypot(to.x - from.x, to.y - from.y);
+      const double step = 0.5 * g.resolution();
+      for (double s = 0.0; s < d - 0.3; s += step) {
+        const ex::Cell c = g.worldToCell(
+            {from.x + (to.x - from.x) * s / d, from.y + (to.y - from.y) * s / d});
+        if (!g.inBounds(c) || g.classify(c.x, c.y) == ex::CellClass::OCCUPIED) return false;
+      }
+      return true;
+    };
+    face_heading_ = a::scanHeading({pose.x, pose.y}, pose.theta, localization_->landmarks(),
+                                   visible);
+    if (face_heading_)
+      ROS_INFO("slave_agent %s: turning from %.2f to %.2f rad to face a known landmark before "
+               "the scan", p_->self.c_str(), pose.theta, *face_heading_);
+    face_turn_start_ = now;
+  }
+  if (!face_heading_) {
+    faced_ = true;
+    return false;
+  }
+  const double err = ex::normalizeAngle(*face_heading_ - pose.theta);
+  if (std::fabs(err) < 0.08 || (now - face_turn_start_).toSec() > p_->face_timeout) {
+    faced_ = true;
+    face_heading_.reset();
+    return false;
+  }
+  geometry_msgs::Twist tw;
+  const double w = std::min(p_->follower.max_angular, std::max(0.25, 1.5 * std::fabs(err)));
+  tw.angular.z = err > 0 ? w : -w;
+  cmd_pub_.publish(tw);
+  progress_time_ = now;  // turning on the spot is progress
+  return true;
 }
 
 void SlaveAgent::startScan() {
@@ -664,18 +766,47 @@ void SlaveAgent::onScanDone(const ScanResult::ConstPtr& msg) {
              msg->task_id);
     return;
   }
-  ScanResult out = *msg;
+  if (pending_scan_) return;  // a second result of the same scan
+  pending_scan_ = *msg;
+  pending_scan_since_ = ros::Time::now();
+  sendPendingScan(pending_scan_since_);
+}
+
+void SlaveAgent::sendPendingScan(const ros::Time& now) {
+  // The scanning pose is the EKF pose corrected by this scan's own RoSi features (ekf_slam's
+  // frame pose at the scan stamp); without an EKF, the tf pose rosi_capture took at the start.
+  if (!pending_scan_) return;
+  geometry_msgs::Pose ekf_pose;
+  const auto how = localization_->scanPose(*pending_scan_, pending_scan_since_, now, &ekf_pose);
+  if (how == SlaveLocalization::ScanPose::kWait) return;
+  ScanResult out = std::move(*pending_scan_);
+  pending_scan_.reset();
+  if (how == SlaveLocalization::ScanPose::kEkf) {
+    ROS_INFO("slave_agent %s: scan of task %u at (%.3f, %.3f) by the EKF (tf at the scan start: "
+             "(%.3f, %.3f))", p_->self.c_str(), out.task_id, ekf_pose.position.x,
+             ekf_pose.position.y, out.scan_pose.position.x, out.scan_pose.position.y);
+    out.scan_pose = ekf_pose;
+  }
   if (out.slave.empty()) out.slave = p_->self;
+  // The task's owner: with the task id its identity, whoever relays the scan.
+  if (out.master.empty()) out.master = tasks_.count(out.task_id) && !tasks_[out.task_id].master.empty()
+                                           ? tasks_[out.task_id].master
+                                           : p_->master;
   std::string err;
-  if (!client_->sendScan(p_->master, out, &err))
+  if (!client_->sendScan(masterNow(), out, &err))
     ROS_ERROR("slave_agent %s: sending scan of task %u refused: %s", p_->self.c_str(), out.task_id,
               err.c_str());
+  if (relay_master_.empty()) {
+    recent_scans_.push_back(out);
+    if (recent_scans_.size() > 4) recent_scans_.erase(recent_scans_.begin());
+  }
   finishTask(true, "");
 }
 
 void SlaveAgent::finishTask(bool success, const std::string& why) {
   stop();
   follower_.clear();
+  pending_scan_.reset();
   if (!current_) return;
   const uint32_t id = *current_;
   // The acknowledgement to the master (position ID 1), naming the task and its outcome.
@@ -689,7 +820,7 @@ void SlaveAgent::finishTask(bool success, const std::string& why) {
   t.assigned_slave = p_->self;
   t.state = success ? Task::STATE_DONE : Task::STATE_FAILED;
   ack.tasks.push_back(t);
-  client_->sendPosition(p_->master, protocol::PositionId::MASTER_DESTINATION, ack);
+  client_->sendPosition(masterNow(), protocol::PositionId::MASTER_DESTINATION, ack);
   if (success) {
     negotiator_->markDone(id, ros::Time::now().toSec());
     ++tasks_done_;
@@ -776,6 +907,7 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
                          p_->self.c_str(), pose.x, pose.y, pose.theta, cmd.linear, cmd.angular,
                          cmd.blocked ? " blocked" : "", front, higherPriorityRobots().size());
       if (cmd.reached) {
+        if (!faced_ && turnToLandmark(pose, now)) break;
         stop();
         if (now >= scan_retry_at_) startScan();
         break;
@@ -830,6 +962,10 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
       break;
     }
     case State::SCANNING:
+      if (pending_scan_) {  // the result is in; waiting for its EKF pose
+        sendPendingScan(now);
+        break;
+      }
       if ((now - scan_start_).toSec() > p_->scan_timeout) {
         if (scan_attempts_ < 3) {  // the result was lost: scan again from here
           ROS_WARN("slave_agent %s: no RoSi result for task %u after %.0f s; scanning again",

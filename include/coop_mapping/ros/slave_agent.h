@@ -30,6 +30,7 @@
 #include "coop_mapping/exploration/distance_transform.h"
 #include "coop_mapping/exploration/occupancy_grid.h"
 #include "coop_mapping/exploration/path_follower.h"
+#include "coop_mapping/ros/allocation_localization.h"
 #include "coop_mapping/ros/coordinator_client.h"
 
 namespace tf2_ros {
@@ -72,6 +73,8 @@ class SlaveAgent {
   void startNextTask(const exploration::Pose2D& pose);
   bool planTo(const exploration::Pose2D& pose, const allocation::Point2& goal, bool avoid_robots);
   void startScan();
+  void sendPendingScan(const ros::Time& now);
+  bool turnToLandmark(const exploration::Pose2D& pose, const ros::Time& now);
   void finishTask(bool success, const std::string& why);
   double travelCost(const allocation::Point2& a, const allocation::Point2& b);
   const exploration::DistanceTransform* transformFrom(const exploration::Cell& c);
@@ -91,7 +94,8 @@ class SlaveAgent {
   ros::ServiceClient scan_client_;
   ros::Timer control_timer_, status_timer_, position_timer_;
 
-  // Localization.
+  // Localization (EKF in localization mode via tf; scan poses from its frame poses).
+  std::unique_ptr<SlaveLocalization> localization_;
   std::optional<nav_msgs::Odometry> odom_;
   std::string pose_source_;  ///< "tf" or "odom" (logged when it changes)
   // Obstacles from the laser, robot frame.
@@ -113,6 +117,15 @@ class SlaveAgent {
   std::map<std::string, allocation::Point2> robot_positions_;  ///< actual positions (ID 0)
   std::map<std::string, ros::Time> robot_seen_;
   std::map<std::string, ros::WallTime> down_since_;
+  // Master failure (3.2): once our master, seen up before, stays declared down for down_grace,
+  // scans and acknowledgements go to the surviving master (relay_master_), which took over its
+  // slaves; the scans sent to the failed master lately are sent again (ScanResult.master keeps
+  // naming the owner, so map_fusion fuses each task once).
+  std::string masterNow() const { return relay_master_.empty() ? p_master_name_ : relay_master_; }
+  std::string p_master_name_, relay_master_;
+  bool master_seen_up_ = false;
+  ros::WallTime master_down_since_;
+  std::vector<ScanResult> recent_scans_;  ///< the last few scans sent to the own master
 
   // Execution.
   State state_ = State::IDLE;
@@ -123,6 +136,12 @@ class SlaveAgent {
   bool blocked_ = false;
   ros::Time back_off_until_;
   bool replan_pending_ = false;
+  bool faced_ = false;                 ///< turned towards a known landmark at this place
+  std::optional<double> face_heading_;  ///< heading to turn to before the scan
+  ros::Time face_start_;       ///< task_start_ of the place the heading was chosen for
+  ros::Time face_turn_start_;
+  std::optional<ScanResult> pending_scan_;  ///< RoSi result waiting for its EKF scan pose
+  ros::Time pending_scan_since_;
   int scan_attempts_ = 0;
   uint32_t scan_id_ = 0;  ///< RoSi scan id of the current attempt
   ros::Time scan_retry_at_;   ///< no new scan attempt before this
