@@ -376,7 +376,11 @@ void EkfSlamNode::publishPose(const ros::Time& stamp) {
   // map -> odom from the estimate at filter time; the pose extrapolated with newer odometry.
   const Eigen::Vector3d map_to_odom = compose(ekf_.pose(), inverse(filter_odom_));
   const Eigen::Vector3d pose = compose(map_to_odom, latest_odom_.pose);
-  if (publish_tf_) {
+  // One transform per stamp: a re-publication after a landmark frame or an initial pose with
+  // the same odometry stamp is ignored by tf2 listeners with a TF_REPEATED_DATA warning; the
+  // correction goes out with the next odometry message.
+  if (publish_tf_ && stamp != last_tf_stamp_) {
+    last_tf_stamp_ = stamp;
     geometry_msgs::TransformStamped tf;
     tf.header.stamp = stamp;
     tf.header.frame_id = map_frame_;

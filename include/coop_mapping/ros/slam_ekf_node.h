@@ -87,6 +87,7 @@ class EkfSlamNode {
 
   // Filter timing
   bool have_odom_ = false;
+  ros::Time last_tf_stamp_;  ///< stamp of the last map -> odom sent
   ros::Time filter_t_;
   Eigen::Vector3d filter_odom_ = Eigen::Vector3d::Zero();  ///< odom pose at filter_t_
   std::deque<OdomSample> odom_buf_;                        ///< received, not yet applied
