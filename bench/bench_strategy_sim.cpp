@@ -46,22 +46,38 @@ BENCHMARK(coop_sim_ms_60x20)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 // The issue-11 target ratios on computer_center_60x20 (as make eval computes them), common
 // start: "thesis" = eq. 4.5/4.7 with E^l, "nav" = E^l neutral (the baseline's information).
-double run(const std::string& strategy, bool localizability, int slaves = 0, int masters = 2) {
+ss::SimResult simulateOn(const std::string& strategy, bool localizability, int slaves = 0,
+                         const std::string& slave_strategy = "distributed") {
   ss::SimConfig c;
   c.world = "computer_center_60x20";
   c.master_strategy = strategy;
-  c.masters = strategy == "single" ? 1 : masters;
+  c.masters = strategy == "single" ? 1 : 2;
   c.localizability = localizability;
   c.slaves = slaves;
-  c.slave_strategy = "distributed";
+  c.slave_strategy = slave_strategy;
   ss::SimResult r;
   std::string err;
   if (!ss::simulate(computerCenter(), c, &r, &err)) {
     std::fprintf(stderr, "bench_strategy_sim: %s\n", err.c_str());
-    return std::nan("");
+    r.exploration_time_s = r.slave_time_s = std::nan("");
   }
-  if (slaves > 0) return r.slave_time_s;
-  return r.exploration_time_s;
+  return r;
+}
+
+double run(const std::string& strategy, bool localizability, int slaves = 0,
+           const std::string& slave_strategy = "distributed") {
+  const ss::SimResult r = simulateOn(strategy, localizability, slaves, slave_strategy);
+  return slaves > 0 ? r.slave_time_s : r.exploration_time_s;
+}
+
+// 5.4.1 case 2 for a perfect split of the single robot's walk between two masters from the
+// same start: (T_nav / 2 + t_task (N / 2 + 1)) / T_1 = 0.5 + t_task / (2 T_1).
+double perfectSplitBound(bool localizability) {
+  const ss::SimResult r = simulateOn("single", localizability);
+  if (r.robots.empty()) return std::nan("");
+  const ss::SimConfig c;
+  const auto& m = r.robots[0];
+  return (0.5 * m.navigation_time_s + c.t_task * (0.5 * m.steps + 1)) / r.exploration_time_s;
 }
 
 double overlapOf(const std::string& strategy, bool localizability) {
@@ -92,8 +108,11 @@ void _coop_sim_target_ratios(benchmark::State& state) {
       coop_bench::addFigure(p + "two_masters_vs_nearest_ratio", best_t / nearest);
       coop_bench::addFigure(p + "overlap_ratio", overlapOf(best, loc));
     }
-    coop_bench::addFigure("coop_sim_three_slaves_vs_one_ratio",
-                          run("single", false, 3, 1) / run("single", false, 1, 1));
+    coop_bench::addFigure("coop_sim_nav_perfect_split_bound", perfectSplitBound(false));
+    const double one = run("single", false, 1);
+    coop_bench::addFigure("coop_sim_three_slaves_vs_one_ratio", run("single", false, 3) / one);
+    coop_bench::addFigure("coop_sim_three_centralized_slaves_vs_one_ratio",
+                          run("single", false, 3, "centralized") / run("single", false, 1, "centralized"));
   }
 }
 BENCHMARK(_coop_sim_target_ratios)->Unit(benchmark::kMillisecond)->Iterations(1);

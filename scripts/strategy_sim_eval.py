@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -41,6 +42,24 @@ def run(binary, args):
     j["wall_s"] = wall
     j["args"] = args
     return j
+
+
+def write_csv(path, rows):
+    """One CSV with the keys of the first row as header (nothing written for no rows)."""
+    if not rows:
+        return
+    with open(path, "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        wr.writeheader()
+        wr.writerows(rows)
+
+
+def md_table(rows):
+    """Markdown table lines of a list of dicts (keys of the first row as header)."""
+    if not rows:
+        return []
+    return (["| " + " | ".join(str(k) for k in rows[0]) + " |", "|" + "---|" * len(rows[0])] +
+            ["| " + " | ".join(str(r[k]) for k in rows[0]) + " |" for r in rows])
 
 
 def masters_of(j):
@@ -140,10 +159,7 @@ def main():
     for r in rows:  # dynamic starts opposite by default: its explicit opposite-start run is the same
         uniq.setdefault((r["world"], r["strategy"], r["speeds"], r["prospect"], r["starts"]), r)
     rows = list(uniq.values())
-    with open(os.path.join(a.out, "masters.csv"), "w", newline="") as f:
-        wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        wr.writeheader()
-        wr.writerows(rows)
+    write_csv(os.path.join(a.out, "masters.csv"), rows)
 
     def explo(s, w, sp="1:1", mode="thesis", starts=None):
         key = (s, w, sp, mode) if starts is None else (s, w, sp, mode, starts)
@@ -173,10 +189,7 @@ def main():
                       "slave_time_s": round(r["slave_time_s"], 1),
                       "slave_path_m": round(sum(x["path_length_m"] for x in r["robots"] if x["role"] == "slave"))})
     srows.sort(key=lambda x: (x["world"], x["slave_strategy"], x["slaves"]))
-    with open(os.path.join(a.out, "slaves.csv"), "w", newline="") as f:
-        wr = csv.DictWriter(f, fieldnames=list(srows[0].keys()))
-        wr.writeheader()
-        wr.writerows(srows)
+    write_csv(os.path.join(a.out, "slaves.csv"), srows)
 
     def stime(kind, w, st, n):
         r = results.get((kind, w, st, n))
@@ -197,18 +210,15 @@ def main():
                 continue
             row = {"method": seg, "pairs": a.feature_pairs, "thesis_time_s": thesis_s[seg]}
             for line in p.stdout.splitlines():
-                if line.startswith("pairs:"):
-                    row["time_ms_per_pair"] = float(line.split("(")[1].split(",")[1].split("ms")[0])
+                m = re.search(r"([0-9.]+) ms per pair", line) if line.startswith("pairs:") else None
+                if m:  # "pairs: N  (method, ..., T ms per pair)"
+                    row["time_ms_per_pair"] = float(m.group(1))
                 if line.startswith("all "):
                     f = line.split()
                     row.update({"tp": int(f[1]), "fp": int(f[2]), "fn": int(f[3]), "precision": float(f[4]),
                                 "recall": float(f[5]), "median_3d_err_m": float(f[6])})
             t71.append(row)
-        if t71:
-            with open(os.path.join(a.out, "table7_1.csv"), "w", newline="") as f:
-                wr = csv.DictWriter(f, fieldnames=list(t71[0].keys()))
-                wr.writeheader()
-                wr.writerows(t71)
+        write_csv(os.path.join(a.out, "table7_1.csv"), t71)
     if a.stability and os.path.exists(a.stability):
         p = subprocess.run([a.stability, "--world", WORLDS[0]], capture_output=True, text=True)
         if p.returncode != 0:
@@ -227,16 +237,23 @@ def main():
                             "false_detections": int(r["false_detections"]),
                             "thesis_correct_pct": th[0], "thesis_occlusion_pct": th[1],
                             "thesis_out_of_view_pct": th[2]})
-            with open(os.path.join(a.out, "table7_2.csv"), "w", newline="") as f:
-                wr = csv.DictWriter(f, fieldnames=list(t72[0].keys()))
-                wr.writeheader()
-                wr.writerows(t72)
+            write_csv(os.path.join(a.out, "table7_2.csv"), t72)
 
     # ---------------------------------------------------------------- plots
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+
+        def finish_plot(name, ylabel, title, xlabel=None, legend_size=7):
+            if xlabel:
+                plt.xlabel(xlabel)
+            plt.ylabel(ylabel)
+            plt.title(title)
+            plt.legend(fontsize=legend_size)
+            plt.tight_layout()
+            plt.savefig(os.path.join(a.out, name))
+            plt.close()
         for fig, sp_list, name in (("7.1", ["1:1"], "fig7_1_masters_equal_speed.png"),
                                    ("7.2", ["1:1.5", "1:2"], "fig7_2_masters_different_speed.png")):
             plt.figure(figsize=(9, 4))
@@ -249,12 +266,7 @@ def main():
                     plt.bar([x + i * width for x in range(len(labels))], ys, width, label=f"{w} {sp}")
                     i += 1
             plt.xticks([x + 0.4 - width / 2 for x in range(len(labels))], labels)
-            plt.ylabel("exploration time (s)")
-            plt.title(f"Fig. {fig} analogue: master strategies")
-            plt.legend(fontsize=7)
-            plt.tight_layout()
-            plt.savefig(os.path.join(a.out, name))
-            plt.close()
+            finish_plot(name, "exploration time (s)", f"Fig. {fig} analogue: master strategies")
         if t71:
             plt.figure(figsize=(6, 4))
             xs = range(len(t71))
@@ -263,33 +275,18 @@ def main():
             plt.bar([x + 0.2 for x in xs], [r["thesis_time_s"] for r in t71], 0.4, label="thesis Table 7.1 (s)")
             plt.xticks(list(xs), [r["method"] for r in t71])
             plt.yscale("log")
-            plt.ylabel("execution time (s)")
-            plt.title("Table 7.1 analogue")
-            plt.legend(fontsize=7)
-            plt.tight_layout()
-            plt.savefig(os.path.join(a.out, "table7_1_time.png"))
-            plt.close()
+            finish_plot("table7_1_time.png", "execution time (s)", "Table 7.1 analogue")
         plt.figure(figsize=(6, 4))
         for i, w in enumerate(WORLDS):
             ys = [stime("slaves", w, st, 3) for st in ("centralized", "distributed")]
             plt.bar([x + i * 0.4 for x in range(2)], ys, 0.4, label=w)
         plt.xticks([0.2, 1.2], ["centralized", "distributed"])
-        plt.ylabel("slave time (s), 3 slaves")
-        plt.title("Fig. 7.3 analogue")
-        plt.legend(fontsize=7)
-        plt.tight_layout()
-        plt.savefig(os.path.join(a.out, "fig7_3_slaves_three.png"))
-        plt.close()
+        finish_plot("fig7_3_slaves_three.png", "slave time (s), 3 slaves", "Fig. 7.3 analogue")
         plt.figure(figsize=(7, 4))
         for st in SLAVE:
             plt.plot(SLAVE_COUNTS, [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS], marker="o", label=st)
-        plt.xlabel("slaves")
-        plt.ylabel("slave time (s)")
-        plt.title(f"Fig. 7.4 analogue ({WORLDS[1]})")
-        plt.legend()
-        plt.tight_layout()
-        plt.savefig(os.path.join(a.out, "fig7_4_slaves_sweep.png"))
-        plt.close()
+        finish_plot("fig7_4_slaves_sweep.png", "slave time (s)", f"Fig. 7.4 analogue ({WORLDS[1]})", xlabel="slaves",
+                    legend_size=None)
         plots = True
     except ImportError:
         print("eval: python3-matplotlib missing, no plots", file=sys.stderr)
@@ -299,8 +296,23 @@ def main():
     w0 = WORLDS[0]
     three = stime("slaves", w0, "distributed", 3) / stime("slaves", w0, "distributed", 1)
     wall_2m = res("subareas", w0)["wall_s"]
-    target_rows = []  # (name, value, limit)
+    cent3 = stime("slaves", w0, "centralized", 3) / stime("slaves", w0, "centralized", 1)
+
+    def split_bound(mode):
+        """5.4.1 case 2 for a perfect split of one robot's walk between two masters from the same start:
+        (T_nav / 2 + t_task (N / 2 + 1)) / (T_nav + t_task (N + 1)) = 0.5 + t_task / (2 T_1) > 0.5."""
+        r = results.get(("single", w0, "1:1", mode))
+        if not r or "error" in r:
+            return float("nan")
+        m = masters_of(r)[0]
+        return (m["navigation_time_s"] / 2 + a.t_task * (m["steps"] / 2 + 1)) / r["exploration_time_s"]
+
+    target_rows = []  # dicts: ratio, value, target, met, note
     summary = {}
+
+    def target(name, v, lim, note=""):
+        target_rows.append({"ratio": name, "value": round(v, 3), "target": lim, "met": v <= lim, "note": note})
+
     for mode, starts, label in (("thesis", None, "thesis prospects (E^l on), common start"),
                                 ("nav", None, "E^l neutral (as the baseline), common start"),
                                 ("thesis", "opposite", "thesis prospects, two entrances (5.4.3)"),
@@ -311,20 +323,20 @@ def main():
         r2 = bt / explo("nearest", w0, mode=mode, starts=starts)
         ov = res(best, w0, mode=mode, starts=starts)["overlap_ratio"]
         summary[(mode, starts)] = (best, r1, r2, ov)
-        target_rows += [(f"[{label}] two masters ({best}) / one master, {w0}", r1, 0.5),
-                        (f"[{label}] two masters ({best}) / uncoordinated nearest pair", r2, 0.75),
-                        (f"[{label}] overlap_ratio of the coordinated pair ({best})", ov, 0.3)]
-    target_rows += [("three distributed slaves / one slave, same task list", three, 0.4),
-                    ("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0)]
-    with open(os.path.join(a.out, "targets.csv"), "w", newline="") as f:
-        wr = csv.writer(f)
-        wr.writerow(["ratio", "value", "target", "met"])
-        for name, v, lim in target_rows:
-            wr.writerow([name, round(v, 3), lim, v <= lim])
+        note = "" if starts else f"perfect split of the single robot's walk: {split_bound(mode):.3f}"
+        target(f"[{label}] two masters ({best}) / one master, {w0}", r1, 0.5, note)
+        target(f"[{label}] two masters ({best}) / uncoordinated nearest pair", r2, 0.75)
+        target(f"[{label}] overlap_ratio of the coordinated pair ({best})", ov, 0.3)
+    target("three distributed slaves / one slave, same task list", three, 0.4,
+           f"centralized (Alg. 5.2, no handover): {cent3:.3f}")
+    target("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0,
+           "make eval runs jobs in parallel; bench.json coop_sim_ms_60x20 is the measure")
+    write_csv(os.path.join(a.out, "targets.csv"), target_rows)
     lines = []
-    for name, v, lim in target_rows:
-        lines.append(f"| {name} | {v:.3f} | <= {lim} | {'met' if v <= lim else 'NOT met'} |")
-        print(f"target: {name}: {v:.3f} (<= {lim}: {'met' if v <= lim else 'NOT met'})")
+    for t in target_rows:
+        verdict = "met" if t["met"] else "NOT met"
+        lines.append(f"| {t['ratio']} | {t['value']:.3f} | <= {t['target']} | {verdict} | {t['note']} |")
+        print(f"target: {t['ratio']}: {t['value']:.3f} (<= {t['target']}: {verdict})")
     with open(os.path.join(a.out, "figures.json"), "w") as f:
         json.dump({"two_masters_vs_one_ratio": summary[("thesis", None)][1],
                    "two_masters_vs_nearest_ratio": summary[("thesis", None)][2],
@@ -332,7 +344,9 @@ def main():
                    "nav_two_masters_vs_one_ratio": summary[("nav", None)][1],
                    "nav_two_masters_vs_nearest_ratio": summary[("nav", None)][2],
                    "nav_overlap_ratio": summary[("nav", None)][3],
-                   "three_slaves_vs_one_ratio": three}, f, indent=1)
+                   "nav_perfect_split_bound": split_bound("nav"),
+                   "three_slaves_vs_one_ratio": three,
+                   "three_centralized_slaves_vs_one_ratio": cent3}, f, indent=1)
 
     def sat(st):
         ys = [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS]
@@ -343,20 +357,16 @@ def main():
         return SLAVE_COUNTS[-1]
 
     # ---------------------------------------------------------------- README
-    def row_md(r):
-        return "| " + " | ".join(str(r[k]) for k in r) + " |"
     md = ["# Strategy evaluation (coop_sim, thesis 7.1)", "",
           f"Generated by scripts/strategy_sim_eval.py in {time.time() - t0:.0f} s ({len(jobs)} runs, "
           f"t_task = {a.t_task} s, speed {V} m/s, sensor range 8 m, grid 0.2 m, seed 1).", "",
-          "## Targets (issue 11)", "", "| ratio | value | target | |", "|---|---|---|---|"] + lines + [
+          "## Targets (issue 11)", "", "| ratio | value | target | | note |", "|---|---|---|---|---|"] + lines + [
           "", "## Master strategies (Fig. 7.1 / 7.2 analogues; masters.csv)", "",
           "analytic_time_s = max{t_A N_A + t_task (N_A + 1), t_B N_B + t_task (N_B + 1)} with the simulated N and "
           "mean step time per robot (5.4.1 case 2; 5.4.2/5.4.3 reduce to it with their own N). "
           "Non-cooperative time of 5.4.2 (max{t_A,t_B} N_total + t_task (N_total + 1), one robot's N_total): " +
           ", ".join(f"{w}: {v:.0f} s" for w, v in noncoop.items()) + ".", "",
-          "| " + " | ".join(rows[0].keys()) + " |", "|" + "---|" * len(rows[0])]
-    md += [row_md(r) for r in sorted(rows, key=lambda r: (r["world"], r["prospect"], r["starts"], r["speeds"],
-                                                          r["strategy"]))]
+          ] + md_table(sorted(rows, key=lambda r: (r["world"], r["prospect"], r["starts"], r["speeds"], r["strategy"])))
     lrows = []
     for loss in (0.0, 0.1, 0.3):
         r = results.get(("loss", loss), {})
@@ -373,12 +383,8 @@ def main():
         md += ["", f"## Communication through the protocol core ({WORLDS[0]}, sub-areas, thesis prospects)", "",
                "Acknowledgements with the strategy events (POSITION ID 1), actual positions (ID 0) and the edge map "
                "of every scan (MAP ID 0) go through the responders and endpoints of 5.2.2 over a simulated network "
-               "(20 ms per packet); lost packets are retransmitted by the protocol.", "",
-               "| " + " | ".join(lrows[0].keys()) + " |", "|" + "---|" * len(lrows[0])]
-        md += [row_md(r) for r in lrows]
-    md += ["", "## Slaves (Fig. 7.3 / 7.4 analogues; slaves.csv)", "",
-           "| " + " | ".join(srows[0].keys()) + " |", "|" + "---|" * len(srows[0])]
-    md += [row_md(r) for r in srows]
+               "(20 ms per packet); lost packets are retransmitted by the protocol.", ""] + md_table(lrows)
+    md += ["", "## Slaves (Fig. 7.3 / 7.4 analogues; slaves.csv)", ""] + md_table(srows)
     md += ["", "Saturation (first slave count within 5 % of the best time, " + WORLDS[1] + "): " +
            ", ".join(f"{st}: {sat(st)}" for st in SLAVE) + " (thesis: 9 and 6 slaves in its two buildings).", ""]
     # what matches the thesis
@@ -406,9 +412,7 @@ def main():
         md += ["## Table 7.1 analogue (features_eval, table7_1.csv)", "",
                f"Execution time of the feature extraction per stereo pair (640x480, this machine, one OpenCV thread) "
                f"and detection quality on {a.feature_pairs} simulated pairs, beside the thesis' times (Pentium III "
-               "1 GHz). The thesis' third method (Hough transform / ISSA) is not implemented.", "",
-               "| " + " | ".join(t71[0].keys()) + " |", "|" + "---|" * len(t71[0])]
-        md += [row_md(r) for r in t71]
+               "1 GHz). The thesis' third method (Hough transform / ISSA) is not implemented.", ""] + md_table(t71)
         if len(t71) == 2 and t71[0].get("time_ms_per_pair"):
             md += ["", f"Mean shift / region growing time ratio: "
                        f"{t71[1]['time_ms_per_pair'] / t71[0]['time_ms_per_pair']:.1f} (thesis: 2.0 / 0.50 = 4).", ""]
@@ -418,22 +422,26 @@ def main():
                "by line of sight counts once; correct = detected and classified in some capture, occlusion = in an "
                "image but never extracted, out of view = never in a camera's field of view. A: the single master's "
                "exploration path, a front view every 5 m; B: 4 m in front of every feature, facing it; C: the "
-               "exploration's stops with a 4-view sweep. Thesis values beside.", "",
-               "| " + " | ".join(t72[0].keys()) + " |", "|" + "---|" * len(t72[0])]
-        md += [row_md(r) for r in t72]
-        md += [""]
+               "exploration's stops with a 4-view sweep. Thesis values beside.", ""] + md_table(t72) + [""]
     md += ["## Against the thesis", ""] + claims + [
         "", "Notes. The simulator runs the exploration library's strategies; sub-areas use the automatic layout "
         "(--subarea-rows 0: near-square cells, 2 rows on the 60 x 20 m ring) because a strip across the ring holds "
         "both of its corridors. Prospect modes: 'thesis' uses E^l from the features found so far; with "
         "no_feature_cost 10 against a normalised E^d in [0, 1], E^l dominates eq. 4.5, so a single robot skips "
-        "featureless frontiers (rooms) and comes back for them later (1957 s vs 1063 s with E^l neutral on the "
-        "computer centre); the coordinated pairs lose less to it because E^cor / the sub-areas keep each robot on "
-        "its own part. 'nav' (E^l neutral) compares against the nearest-frontier baseline with the same information. "
-        "With a common start on the ring the best pair is bounded near 0.5 of one robot: the (N + 1) extraction "
-        "term of 5.4.1 alone gives (N/2 + 1)/(N + 1) > 0.5 for a perfect split. The baselines are not part of the "
-        "thesis. Slaves start after the exploration with one master's task list (nav mode; one task per door / "
-        "extinguisher found, 1 m in front of it), scan 30 s per task.", ""]
+        f"featureless frontiers (rooms) and comes back for them later ({explo('single', w0):.0f} s vs "
+        f"{explo('single', w0, mode='nav'):.0f} s with E^l neutral on the computer centre); the coordinated pairs "
+        "lose less to it because E^cor / the sub-areas keep each robot on its own part. 'nav' (E^l neutral) compares "
+        "against the nearest-frontier baseline with the same information. With a common start the best pair cannot "
+        "reach 0.5 of one robot in 'nav' mode: even a perfect split of the single robot's walk costs "
+        "(T_nav/2 + t_task (N/2 + 1)) / (T_nav + t_task (N + 1)) = 0.5 + t_task / (2 T_1) = "
+        f"{split_bound('nav'):.3f} (5.4.1 case 2, the extraction at the common start is paid by both); from two "
+        "entrances it is reached. The baselines are not part of the thesis. Slaves start together after the "
+        "exploration (all tasks known) with one master's task list (nav mode; one task per door / extinguisher "
+        "found, 1 m in front of it), scan 30 s per task, 0.2 m/s (Table 7.3). Each slave runs the allocation "
+        "library's negotiator as slave_agent does: distributed = the Alg. 5.3 prediction plus the 4.3.3 idle "
+        "handover (checked once a second), centralized = the Alg. 5.2 lists, which stand; routes are re-ordered at "
+        "every place. Both algorithms split by task count (ThresholdTask), so on the ring the slave sent to the far "
+        "side carries the longest walk; the handover moves some of its tasks to the first peer that runs dry.", ""]
     if plots:
         md += ["Plots: fig7_1_masters_equal_speed.png, fig7_2_masters_different_speed.png, fig7_3_slaves_three.png, "
                "fig7_4_slaves_sweep.png; partitions: partition_<strategy>.png.", ""]

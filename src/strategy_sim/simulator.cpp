@@ -264,6 +264,9 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     for (size_t i = 1; i < s.pts.size(); ++i) s.cum.push_back(s.cum.back() + ex::distance(s.pts[i - 1], s.pts[i]));
     const double scale = s.cum.back() > 1e-9 ? s.drive_len / s.cum.back() : 1.0;
     for (auto& c : s.cum) c *= scale;
+    if (std::getenv("COOP_SIM_TRACE"))
+      std::fprintf(stderr, "t=%.2f %s at (%.1f,%.1f) open=%zu -> task %u at (%.1f,%.1f) %.1f m\n", t,
+                   out->robots[s.robot].name.c_str(), s.pos.x, s.pos.y, open.size(), route.front(), st.x, st.y, s.drive_len);
     s.phase = SlaveRun::Phase::DRIVE;
     s.drive_start = t;
     s.until = t + s.drive_len / speedOfSlave(s);
@@ -343,7 +346,10 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
         if (!someone_idle) continue;
         for (int k : members[team_i]) {
           SlaveRun& s = slaves[k];
-          if (s.negotiator->handOverToIdle(s.current, t)) {
+          if (const auto h = s.negotiator->handOverToIdle(s.current, t)) {
+            if (std::getenv("COOP_SIM_TRACE"))
+              std::fprintf(stderr, "t=%.2f %s hands task %u to idle %s\n", t, out->robots[s.robot].name.c_str(), h->task,
+                           h->to.c_str());
             flush(s, t);
             last_progress = t;
           }
