@@ -31,3 +31,9 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
       odete_sim sim_clock coordinator robot_description_publisher)
 endif()
+
+# Replay (issue 10): a short recorded one-slave run (record.launch results:=true) replayed
+# (replay.launch) through a second map_fusion gives the same model (points, voxels, mesh).
+# Passed 3 times in a row on the loaded 2-core machine (60-160 s wall).
+coop_rostest(test/integration/scenario_replay.test
+  DEPENDENCIES map_fusion rosi_capture rosi_sim odete_sim sim_clock robot_description_publisher)
