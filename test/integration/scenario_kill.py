@@ -5,17 +5,16 @@ The victim is shut down (rosnode kill, as a crash of the robot's brain: its body
 stood) once the run is far enough for the kill to matter, so that the test asserts something:
 
   ~node          node to kill, e.g. /master2/master_explorer or /slave2/slave_agent
-  ~min_sim_time  sim s after the clock started before the kill (default 30)
+  ~min_sim_time  sim time (s; the sim clock starts at 0) before the kill (default 30)
   ~wait_master   if set: wait until that master's task_list holds >= ~min_tasks tasks
                  (so the failed master leaves recorded tasks for the others)
-  ~wait_busy     robot or list of robots: wait until one's status is NAVIGATING with a
-                 current task (a slave killed on its way to a task leaves it
+  ~wait_busy     robot or list of robots: wait until one's status is in ~busy_states
+                 (default [NAVIGATING]) with a current task (a slave killed on its way to a task leaves it
                  unfinished); "{robot}" in ~node is replaced by that robot's name
   ~delay         sim s to wait after the conditions hold (default 5)
-  ~deadline      sim s after which it kills anyway (default 600)
+  ~deadline      sim time (s) at which it kills anyway (default 600)
 
-It sets the parameters /scenario_kill/killed (node name), /scenario_kill/killed_at (sim s after
-the clock started) and /scenario_kill/task (the task ~wait_busy was on, 0 if none), read by
+It sets the parameters /scenario_kill/killed (node name), /scenario_kill/killed_at (sim time) and /scenario_kill/task (the task ~wait_busy was on, 0 if none), read by
 scenario_check.py.
 """
 import time
@@ -34,6 +33,8 @@ class Killer(object):
         self.min_tasks = int(rospy.get_param("~min_tasks", 1))
         wb = rospy.get_param("~wait_busy", [])
         self.wait_busy = [wb] if isinstance(wb, str) and wb else list(wb)
+        names = rospy.get_param("~busy_states", ["NAVIGATING"])
+        self.busy_states = [getattr(RobotStatus, "STATE_" + n) for n in names]
         self.delay = float(rospy.get_param("~delay", 5.0))
         self.deadline = float(rospy.get_param("~deadline", 600.0))
         self.tasks = 0
@@ -53,9 +54,9 @@ class Killer(object):
         self.tasks = max(self.tasks, len(m.tasks))
 
     def on_status(self, m):
-        # on its way to a task: killed now, the task stays unfinished (a scan in progress
-        # might still be sent before the kill lands)
-        busy = m.state == RobotStatus.STATE_NAVIGATING and m.current_task != 0
+        # on its way to a task (NAVIGATING): killed now, the task stays unfinished (a scan in
+        # progress might still be sent before the kill lands)
+        busy = m.state in self.busy_states and m.current_task != 0
         if self.frozen or (self.robot and self.robot != m.robot):
             return  # the victim and its task are chosen once the conditions hold
         self.busy = busy
@@ -72,10 +73,9 @@ class Killer(object):
     def run(self):
         while not rospy.is_shutdown() and rospy.Time.now().is_zero():
             time.sleep(0.1)  # waiting for /clock
-        start = rospy.Time.now()
         ready_at = None
         while not rospy.is_shutdown():
-            t = (rospy.Time.now() - start).to_sec()
+            t = rospy.Time.now().to_sec()  # sim_clock starts at 0
             if ready_at is None and t >= self.min_sim and self.ready():
                 ready_at = t
                 self.frozen = True
