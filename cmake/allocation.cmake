@@ -68,10 +68,9 @@ if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coord
       coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)
     endif()
     # EKF localization-only mode (ekf_slam on odometry + RoSi features against the master's
-    # feature map) of one slave with noisy odometry, from robot_slave.launch.
-    option(COOP_ALLOCATION_LOCALIZATION_TEST "register slave_agent_localization.test" OFF)
-    if(COOP_ALLOCATION_LOCALIZATION_TEST AND TARGET rosi_sim AND TARGET rosi_capture
-       AND TARGET ekf_slam)
+    # feature map) of one slave with noisy odometry, from robot_slave.launch. Passed 5 runs in a
+    # row at the first attempt at load 12-33 on 2 cores (2-3 min wall each).
+    if(TARGET rosi_sim AND TARGET rosi_capture AND TARGET ekf_slam)
       coop_rostest_gtest(slave_agent_localization_test
         TEST test/integration/slave_agent_localization.test
         SOURCES test/integration/slave_agent_localization_test.cpp
