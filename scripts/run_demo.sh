@@ -4,7 +4,8 @@
 # Extra roslaunch args may be given: make demo DEMO_ARGS="world:=lab_20x20 slaves_per_master:=1"
 set -eo pipefail
 source "$(dirname "$0")/env.sh"
-bash "$COOP_ROOT/scripts/build.sh"
+# DEMO_BUILD=0 skips the build (repeated runs of an already built tree).
+if [ "${DEMO_BUILD:-1}" != 0 ]; then bash "$COOP_ROOT/scripts/build.sh"; fi
 source "$COOP_BUILD/devel/setup.bash"
 export ROS_PACKAGE_PATH="$COOP_ROOT:${ROS_PACKAGE_PATH:-}"
 out="${DEMO_OUT:-$COOP_ROOT/out/demo}"

@@ -3,6 +3,7 @@
 #include <rosgraph_msgs/Clock.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <string>
 
 namespace coop_mapping {
@@ -33,14 +34,51 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // before the last (map_fusion, the monitor) subscribe. Hold the clock at start_time until
   // every node of the run subscribes to /clock (each node with use_sim_time does).
   wait_until_ = ros::WallTime::now() + ros::WallDuration(std::max(0.0, wait_timeout));
+  // Lock-step (adaptive real-time factor): heartbeat topics of the nodes that must keep up.
+  std::vector<std::string> topics;
+  double max_lag = 0.45;
+  pnh.param("heartbeat_topics", topics, topics);
+  pnh.param("max_lag", max_lag, max_lag);
+  pnh.param("heartbeat_timeout", heartbeat_timeout_, heartbeat_timeout_);
+  if (!(max_lag > 0.0) || !(heartbeat_timeout_ > 0.0)) {
+    ROS_FATAL("sim_clock: need ~max_lag > 0 and ~heartbeat_timeout > 0 (got %g, %g)", max_lag, heartbeat_timeout_);
+    return;
+  }
+  for (const auto& entry : topics) {
+    // "topic" or "topic:max_lag" (a ROS name has no ':'); the lag must exceed the topic's
+    // period plus one step, else the held clock would wait for a message that only a later
+    // time brings (until ~heartbeat_timeout).
+    Heartbeat h;
+    h.topic = entry;
+    h.max_lag = max_lag;
+    const auto colon = entry.rfind(':');
+    if (colon != std::string::npos) {
+      h.topic = entry.substr(0, colon);
+      char* end = nullptr;
+      const std::string num = entry.substr(colon + 1);
+      h.max_lag = std::strtod(num.c_str(), &end);
+      if (num.empty() || *end != '\0' || !(h.max_lag > 0.0)) {
+        ROS_ERROR("sim_clock: heartbeat '%s' is not 'topic' or 'topic:max_lag' with max_lag > 0: ignored",
+                  entry.c_str());
+        continue;
+      }
+    }
+    if (h.topic.empty()) continue;
+    heartbeats_.push_back(h);
+  }
+  for (size_t i = 0; i < heartbeats_.size(); ++i)
+    heartbeat_subs_.push_back(root.subscribe<topic_tools::ShapeShifter>(
+        heartbeats_[i].topic, 1, [this, i](const topic_tools::ShapeShifter::ConstPtr& m) { onHeartbeat(i, m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
   started_ = wait_subscribers_ <= 0;
   period_ = ros::WallDuration(step / rtf);
   if (started_)
     timer_ = nh.createWallTimer(period_, &SimClock::onTick, this);
   else  // a slow check while waiting: ticking at 1500 Hz would load the machine that starts up
     wait_timer_ = nh.createWallTimer(ros::WallDuration(0.1), &SimClock::onWait, this);
-  ROS_INFO("sim_clock: %g x real time, step %g s, from t = %g s%s", rtf, step, start,
-           started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
+  ROS_INFO("sim_clock: %g x real time%s, step %g s, from t = %g s%s", rtf,
+           heartbeats_.empty() ? "" : (" at most, lock-step on " + std::to_string(heartbeats_.size()) + " heartbeats").c_str(),
+           step, start, started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
   ok_ = true;
 }
 
@@ -50,10 +88,60 @@ void SimClock::onTick(const ros::WallTimerEvent&) {
     ROS_INFO("sim_clock: reached the end time %.3f s", end_.toSec());
     return;
   }
+  const ros::WallTime wall = ros::WallTime::now();
+  if (!heartbeats_.empty() && lagging(wall)) {
+    held_wall_ += period_.toSec();
+    return;  // hold: the lagging node catches up first (same time, no message)
+  }
+  ++ticks_;
   rosgraph_msgs::Clock c;
   c.clock = now_;
   pub_.publish(c);
   now_ += step_;
+}
+
+void SimClock::onHeartbeat(size_t i, const topic_tools::ShapeShifter::ConstPtr&) {
+  if (i >= heartbeats_.size()) return;
+  // Any message type (cmd_vel has no header): the heartbeat is the clock value current when
+  // the message arrives here, i.e. the node published it at most one step before.
+  Heartbeat& h = heartbeats_[i];
+  h.stamp = now_;
+  h.received = ros::WallTime::now();
+}
+
+bool SimClock::lagging(const ros::WallTime& wall) {
+  Heartbeat* worst = nullptr;
+  double worst_lag = 0.0;
+  for (auto& h : heartbeats_) {
+    // Not heard yet, or silent for heartbeat_timeout wall s (a dead or stopped node, a run
+    // that kills a robot): it does not hold the clock. Wall-clock liveness stays wall-clock.
+    if (h.received.isZero() || (wall - h.received).toSec() > heartbeat_timeout_) continue;
+    const double lag = (now_ - h.stamp).toSec();
+    if (lag > h.max_lag && lag - h.max_lag > worst_lag) {
+      worst_lag = lag - h.max_lag;
+      worst = &h;
+    }
+  }
+  if (last_hold_log_.isZero()) last_hold_log_ = wall;
+  const double since = (wall - last_hold_log_).toSec();
+  if (since >= 30.0) {
+    if (held_wall_ > 0.0) {
+      size_t most = 0;
+      for (size_t i = 1; i < heartbeats_.size(); ++i)
+        if (heartbeats_[i].holds > heartbeats_[most].holds) most = i;
+      ROS_INFO("sim_clock: held %.0f %% of the last %.0f wall s for lagging nodes, most for %s (%.1f x real time)",
+               100.0 * held_wall_ / since, since, heartbeats_[most].topic.c_str(), ticks_ * step_.toSec() / since);
+    }
+    for (auto& h : heartbeats_) h.holds = 0;
+    held_wall_ = 0.0;
+    ticks_ = 0;
+    last_hold_log_ = wall;
+  }
+  if (worst) ++worst->holds;
+  if (worst)
+    ROS_DEBUG_THROTTLE(5.0, "sim_clock: holding at %.2f s: %s lags %.2f s", now_.toSec(), worst->topic.c_str(),
+                       (now_ - worst->stamp).toSec());
+  return worst != nullptr;
 }
 
 void SimClock::onWait(const ros::WallTimerEvent&) {
