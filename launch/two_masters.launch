@@ -21,6 +21,8 @@
   <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
   <arg name="output" default="log"/>
   <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
+  <arg name="extra_clock_subscribers" default="0"
+       doc="nodes of a rostest that also subscribe to /clock (test, kill node): the clock waits for them too, or it starts before the last robot is up"/>
   <arg name="wheel_sigma" default="$(eval 0.02 if arg('perception') else 0.0)"
        doc="odometry noise of every driver (eq. A.8) and the EKF's sigma_v; 0 without perception
             (nothing would correct the drift of the masters' maps)"/>
@@ -66,10 +68,11 @@
   </include>
   <!-- The clock stands at its start until every node of the run has subscribed to /clock
        (starting ~25 processes takes tens of wall seconds on a loaded machine): sim_clock
-       itself, 2 responders, 3 nodes per master (+2 with perception), 5 per slave, map_fusion,
-       the monitor, and rosbag / rviz when on. Extra subscribers (a rostest node) do not hurt. -->
+       itself, 2 responders, 3 nodes per master (+2 with perception), 6 per slave (with the localization EKF), map_fusion,
+       the monitor, rosbag / rviz when on, and extra_clock_subscribers (a rostest's nodes: uncounted,
+       they would make the clock start before the last robot is up). -->
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 10 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0))"/>
+         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 12 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
