@@ -13,6 +13,8 @@
   <arg name="timeout" default="3600"/>
   <arg name="output" default="log"/>
   <arg name="monitor_required" default="true" doc="the run ends when the monitor exits (rostests: false)"/>
+  <arg name="extra_clock_subscribers" default="0"
+       doc="nodes of a rostest that also subscribe to /clock (test, kill node): the clock waits for them too, or it starts before the last robot is up"/>
   <arg name="clock_step" default="0.02" doc="sim s per /clock message"/>
   <arg name="wheel_sigma" default="$(eval 0.02 if arg('perception') else 0.0)"
        doc="odometry noise of every driver and the EKF's sigma_v; 0 without perception (as two_masters.launch)"/>
@@ -29,9 +31,10 @@
     <arg name="step" value="$(arg clock_step)"/>
   </include>
   <!-- The clock waits for every node of the run (see two_masters.launch): sim_clock, the
-       responder, 3 master nodes (+2 with perception), 5 per slave, map_fusion, the monitor. -->
+       responder, 3 master nodes (+2 with perception), 6 per slave (with the localization EKF),
+       map_fusion, the monitor. -->
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 2 + (5 if arg('perception') else 3) + 5 * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0))"/>
+         value="$(eval 2 + (5 if arg('perception') else 3) + 6 * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>

@@ -15,7 +15,10 @@
   <arg name="record" default="false" doc="record the run to out_dir/run.bag"/>
   <arg name="seed" default="1"/>
   <arg name="out_dir" default="$(find coop_mapping)/out/demo"/>
-  <arg name="real_time_factor" default="30.0"/>
+  <arg name="real_time_factor" default="30.0" doc="with lock_step the maximum"/>
+  <arg name="lock_step" default="true"
+       doc="the clock holds while a robot's cmd_vel is more than 0.45 sim s late (sim_clock ~heartbeat_topics):
+            a loaded machine slows the run down instead of the drivers stopping on stale commands"/>
   <arg name="clock_step" default="0.02"
        doc="sim s per /clock message: every node receives each one (0.02 = the 50 Hz odometry)"/>
   <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
@@ -74,6 +77,7 @@
   <param name="/sim_clock/wait_for_subscribers"
          value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 12 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
+  <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')]) + ']')</rosparam>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
