@@ -78,7 +78,6 @@
          value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 12 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')]) + ']')</rosparam>
-  <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')]) + ']')</rosparam>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
