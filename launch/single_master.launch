@@ -5,6 +5,8 @@
   <arg name="slaves" default="2" doc="0..4"/>
   <arg name="slave_strategy" default="distributed" doc="centralized | distributed"/>
   <arg name="perception" default="true"/>
+  <arg name="slave_localization" default="$(arg perception)"
+       doc="slaves localize with the EKF against the master's feature map (as two_masters.launch)"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="seed" default="1"/>
@@ -31,10 +33,10 @@
     <arg name="step" value="$(arg clock_step)"/>
   </include>
   <!-- The clock waits for every node of the run (see two_masters.launch): sim_clock, the
-       responder, 3 master nodes (+2 with perception), 6 per slave (with the localization EKF),
+       responder, 3 master nodes (+2 with perception), 5 per slave (+1 with slave_localization),
        map_fusion, the monitor. -->
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 2 + (5 if arg('perception') else 3) + 6 * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+         value="$(eval 2 + (5 if arg('perception') else 3) + (6 if arg('slave_localization') else 5) * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>
@@ -57,6 +59,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -69,6 +72,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -81,6 +85,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -93,6 +98,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -124,6 +130,7 @@
   </node>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find coop_mapping)/config/rviz/two_masters.rviz"/>
+  <!-- rviz with config/rviz/two_masters.rviz, its view framed on the world (scripts/rviz_scenario.py) -->
+  <node if="$(arg rviz)" pkg="coop_mapping" type="rviz_scenario.py" name="rviz"
+        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir)"/>
 </launch>

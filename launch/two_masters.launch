@@ -11,7 +11,11 @@
   <arg name="master_strategy" default="dynamic" doc="frontier | subareas | dynamic"/>
   <arg name="slave_strategy" default="distributed" doc="centralized | distributed"/>
   <arg name="perception" default="true" doc="stereo features + EKF-SLAM on the masters"/>
+  <arg name="slave_localization" default="$(arg perception)"
+       doc="slaves localize with the EKF against their master's feature map (robot_slave.launch
+            localization); without perception there is no feature map: true map -> odom"/>
   <arg name="rviz" default="false"/>
+  <arg name="rviz_fps" default="30" doc="rviz frame rate (a headless render check uses less)"/>
   <arg name="record" default="false" doc="record the run to out_dir/run.bag"/>
   <arg name="seed" default="1"/>
   <arg name="out_dir" default="$(find coop_mapping)/out/demo"/>
@@ -71,11 +75,11 @@
   </include>
   <!-- The clock stands at its start until every node of the run has subscribed to /clock
        (starting ~25 processes takes tens of wall seconds on a loaded machine): sim_clock
-       itself, 2 responders, 3 nodes per master (+2 with perception), 6 per slave (with the localization EKF), map_fusion,
+       itself, 2 responders, 3 nodes per master (+2 with perception), 5 per slave (+1 with slave_localization), map_fusion,
        the monitor, rosbag / rviz when on, and extra_clock_subscribers (a rostest's nodes: uncounted,
        they would make the clock start before the last robot is up). -->
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 12 * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 2 * (6 if arg('slave_localization') else 5) * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')]) + ']')</rosparam>
 
@@ -138,6 +142,7 @@
   <group if="$(arg machines)"><machine name="slave1" address="$(arg slave1_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -152,6 +157,7 @@
   <group if="$(arg machines)"><machine name="slave2" address="$(arg slave2_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -166,6 +172,7 @@
   <group if="$(arg machines)"><machine name="slave3" address="$(arg slave3_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -180,6 +187,7 @@
   <group if="$(arg machines)"><machine name="slave4" address="$(arg slave4_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>
     <arg name="master" value="master1"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -194,6 +202,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 1) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))"/>
     <arg name="master" value="master2"/>
     <arg name="coordinator_ns" value="/team2"/>
@@ -208,6 +217,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 2) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))"/>
     <arg name="master" value="master2"/>
     <arg name="coordinator_ns" value="/team2"/>
@@ -222,6 +232,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 3) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))"/>
     <arg name="master" value="master2"/>
     <arg name="coordinator_ns" value="/team2"/>
@@ -236,6 +247,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 4) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))"/>
     <arg name="master" value="master2"/>
     <arg name="coordinator_ns" value="/team2"/>
@@ -271,6 +283,7 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find coop_mapping)/config/rviz/two_masters.rviz"/>
+  <!-- rviz with config/rviz/two_masters.rviz, its view framed on the world (scripts/rviz_scenario.py) -->
+  <node if="$(arg rviz)" pkg="coop_mapping" type="rviz_scenario.py" name="rviz"
+        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir) --fps $(arg rviz_fps)"/>
 </launch>
