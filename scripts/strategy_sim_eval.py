@@ -198,17 +198,21 @@ def main():
     # ---------------------------------------------------------------- Tables 7.1 / 7.2
     t71, t72 = [], []
     if a.features_eval and os.path.exists(a.features_eval):
-        thesis_s = {"mean_shift": 2.0, "region_growing": 0.50}
-        for seg in ("region_growing", "mean_shift"):
+        # (method, features_eval arguments, thesis Table 7.1 seconds); "hough" is region growing with the
+        # Hough-line variant of the stage-3 border lines, our stand-in for the Hough-based ISSA (0.56 s)
+        methods = (("region_growing", ["--segmentation", "region_growing"], 0.50),
+                   ("mean_shift", ["--segmentation", "mean_shift"], 2.0),
+                   ("hough", ["--segmentation", "region_growing", "--frame-lines", "hough"], 0.56))
+        for seg, seg_args, thesis_time in methods:
             for _attempt in range(2):  # once more after a failure (seen: bad_alloc on a loaded machine)
-                p = subprocess.run([a.features_eval, "--pairs", str(a.feature_pairs), "--segmentation", seg],
+                p = subprocess.run([a.features_eval, "--pairs", str(a.feature_pairs)] + seg_args,
                                    capture_output=True, text=True)
                 if p.returncode == 0:
                     break
             if p.returncode != 0:
                 errors.append((("table7.1", seg), p.stderr.strip()))
                 continue
-            row = {"method": seg, "pairs": a.feature_pairs, "thesis_time_s": thesis_s[seg]}
+            row = {"method": seg, "pairs": a.feature_pairs, "thesis_time_s": thesis_time}
             for line in p.stdout.splitlines():
                 m = re.search(r"([0-9.]+) ms per pair", line) if line.startswith("pairs:") else None
                 if m:  # "pairs: N  (method, ..., T ms per pair)"
@@ -412,10 +416,13 @@ def main():
         md += ["## Table 7.1 analogue (features_eval, table7_1.csv)", "",
                f"Execution time of the feature extraction per stereo pair (640x480, this machine, one OpenCV thread) "
                f"and detection quality on {a.feature_pairs} simulated pairs, beside the thesis' times (Pentium III "
-               "1 GHz). The thesis' third method (Hough transform / ISSA) is not implemented.", ""] + md_table(t71)
-        if len(t71) == 2 and t71[0].get("time_ms_per_pair"):
+               "1 GHz). The thesis' third method, ISSA (Hough transform, Rous), is not implemented; 'hough' is region "
+               "growing with Hough-transform border lines (features_eval --frame-lines hough) in its place.", ""] + \
+            md_table(t71)
+        by = {r["method"]: r.get("time_ms_per_pair") for r in t71}
+        if by.get("region_growing") and by.get("mean_shift"):
             md += ["", f"Mean shift / region growing time ratio: "
-                       f"{t71[1]['time_ms_per_pair'] / t71[0]['time_ms_per_pair']:.1f} (thesis: 2.0 / 0.50 = 4).", ""]
+                       f"{by['mean_shift'] / by['region_growing']:.1f} (thesis: 2.0 / 0.50 = 4).", ""]
     if t72:
         md += ["## Table 7.2 analogue (coop_feature_stability, table7_2.csv)", "",
                f"Region-growing extractor on {WORLDS[0]}: every feature that some capture position sees within 8 m "
