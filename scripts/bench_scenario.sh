@@ -4,7 +4,8 @@
 #   sim_speed_factor_demo   sim_time_total_s / wall_time_s of the run (summary.json)
 #   demo_wall_time_s        wall seconds of the whole run
 #   demo_sim_time_s         simulated seconds of the whole run
-#   demo_coverage_ratio, demo_tasks_done, demo_tasks_total, demo_completed (1/0)
+#   demo_coverage_ratio, demo_tasks_done, demo_tasks_total, demo_completed (1/0),
+#   demo_model_error_mean_m, demo_protocol_lost
 # Run by scripts/run_bench.sh after the build. DEMO_ARGS / DEMO_TIMEOUT pass through.
 set -eo pipefail
 out="${1:?usage: bench_scenario.sh OUT.json}"
@@ -29,6 +30,8 @@ fig = {
     "demo_tasks_done": s.get("tasks_done", 0),
     "demo_tasks_total": s.get("tasks_total", 0),
     "demo_completed": 1 if s.get("completed") else 0,
+    "demo_model_error_mean_m": s.get("model_error_mean_m", 0.0),
+    "demo_protocol_lost": s.get("protocol", {}).get("lost", 0),
 }
 json.dump(fig, open(sys.argv[2], "w"), indent=1)
 PY

@@ -11,13 +11,15 @@ export ROS_PACKAGE_PATH="$COOP_ROOT:${ROS_PACKAGE_PATH:-}"
 out="${DEMO_OUT:-$COOP_ROOT/out/demo}"
 rm -rf "$out"
 mkdir -p "$out"
-# Perception (stereo rendering + features + EKF on both masters) cannot keep 30x real time on
-# two cores: the demo runs without it (true map -> odom, exact odometry; doc/scenario.md) and
-# with a coarser clock (0.05 s steps: 600 /clock messages a second instead of 1500 to each of
-# ~31 nodes). DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true".
-# Default: the launch's default world (computer_center_60x20, 2 masters x 2 slaves) at 10x real
-# time (at 30x the ~31 nodes cannot keep up with the clock on 2 cores: doc/scenario.md).
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05 real_time_factor:=10}"
+# Perception (stereo rendering + features + EKF on both masters) cannot keep 20x real time on
+# two cores: the demo runs without it (true map -> odom, exact odometry; doc/scenario.md).
+# The clock: 0.1 s steps (every node wakes for each /clock message: 400 a second at 40x instead
+# of 800 with 0.05 s; the drivers, the masters' control and the laser all run at 10 Hz sim) and
+# lock-step (two_masters.launch lock_step:=true): real_time_factor 40 is a maximum, sim_clock
+# holds while a robot's cmd_vel is late, so a loaded machine slows the run instead of the
+# drivers stopping on stale commands (at a fixed 20x the masters got "stuck": doc/scenario.md).
+# DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true real_time_factor:=5".
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
 demo_start=$(date +%s)
 set +e
@@ -45,8 +47,9 @@ python3 - "$out/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 keys = ["world", "coverage_ratio", "tasks_done", "tasks_total", "landmarks_mapped",
-        "landmarks_true", "fused_points", "sim_time_total_s", "wall_time_s", "sim_speed_factor"]
-print("demo: " + ", ".join(f"{k}={s.get(k)}" for k in keys))
+        "landmarks_true", "fused_points", "model_error_mean_m", "sim_time_total_s", "wall_time_s",
+        "sim_speed_factor"]
+print("demo: " + ", ".join(f"{k}={s.get(k)}" for k in keys) + f", lost={s.get('protocol', {}).get('lost')}")
 if not s.get("completed"):
     print("demo: run incomplete: " + str(s.get("reason")), file=sys.stderr)
     sys.exit(2)
