@@ -37,6 +37,32 @@ double rectIou(const cv::Rect& a, const cv::Rect& b) {
   return u > 0 ? i / u : 0;
 }
 
+Eigen::Vector3d apparentDoorCorner(const sim::Landmark& door, int k, const Eigen::Vector3d& eye) {
+  const auto corners = door.corners();
+  const Eigen::Vector3d leaf = corners[k];
+  const Eigen::Vector2d a = door.alongWall();
+  const Eigen::Vector2d n(std::cos(door.yaw), std::sin(door.yaw));
+  const double s_edge = k == 2 ? 0.5 * door.width : -0.5 * door.width;
+  const Eigen::Vector2d c = eye.head<2>();
+  const double s_eye = (c - door.position).dot(a);
+  if (s_edge * (s_eye - s_edge) <= 0) return leaf;  // the leaf's edge is in view
+  // The opening edge W on the wall face; the column plane through W meets the leaf's top
+  // edge (the line position - n depth + a s at the leaf's top) at Lp; the image row of the
+  // corner is Lp's, its disparity W's: the point of the edge at height
+  // eye_z + (z_top - eye_z) |W - c| / |Lp - c|.
+  const Eigen::Vector2d w = door.position + a * s_edge;
+  const Eigen::Vector2d l0 = door.position - n * door.depth;
+  const Eigen::Vector2d d = w - c;
+  // c + t d = l0 + s a  ->  t from the 2x2 system.
+  const double den = d.x() * (-a.y()) - d.y() * (-a.x());
+  if (std::abs(den) < 1e-12) return leaf;
+  const Eigen::Vector2d r = l0 - c;
+  const double t = (r.x() * (-a.y()) - r.y() * (-a.x())) / den;
+  if (!(t > 0)) return leaf;
+  const double z_top = leaf.z();
+  return Eigen::Vector3d(w.x(), w.y(), eye.z() + (z_top - eye.z()) / t);
+}
+
 bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& cfg,
               EvaluationResult* out, std::string* error) {
   std::vector<std::string> names = cfg.worlds.empty() ? sim::World::builtinNames() : cfg.worlds;
@@ -177,14 +203,27 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       if (f.cls == FeatureClass::DOOR) {
         // Upper leaf corners (Landmark::corners(): 2 = top-right, 3 = top-left seen from
         // the front) in the left optical frame.
-        const auto corners = w.landmarks()[best->t->landmark_id].corners();
+        const sim::Landmark& door = w.landmarks()[best->t->landmark_id];
+        const auto corners = door.corners();
         for (const Corner& c : f.corners) {
           double e = 1e9;
-          for (int k : {2, 3}) e = std::min(e, (c.point - cam_T_world * corners[k]).norm());
+          int kk = 2;
+          for (int k : {2, 3}) {
+            const double ek = (c.point - cam_T_world * corners[k]).norm();
+            if (ek < e) {
+              e = ek;
+              kk = k;
+            }
+          }
           if (e > 0.5) continue;  // not one of the two upper corners
+          const double ev = (c.point - cam_T_world * apparentDoorCorner(door, kk, pose.translation())).norm();
           out->corner_errors.push_back(e);
+          out->visible_corner_errors.push_back(ev);
           const double z = c.point.norm();
-          if (z >= 4.5 && z <= 5.5) out->corner_errors_5m.push_back(e);
+          if (z >= 4.5 && z <= 5.5) {
+            out->corner_errors_5m.push_back(e);
+            out->visible_corner_errors_5m.push_back(ev);
+          }
         }
       }
     }

@@ -56,7 +56,13 @@ ExtractionResult StereoFeatureExtractor::process(const cv::Mat& left_bgr, const 
   // parallel; serial when OpenCV is limited to one thread, as in the benchmark).
   cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
-      preprocess(*input[k], &pre[k]);
+      // Region growing needs HSV and O1 only where a class colour can be (sparse stage 1,
+      // the same regions); mean shift filters the whole image.
+      if (mean_shift) {
+        preprocess(*input[k], &pre[k]);
+      } else {
+        preprocessSparse(*input[k], cfg_.classes, &pre[k]);
+      }
       const std::vector<Region> regions =
           mean_shift ? segmentRegionsMeanShift(pre[k], cfg_) : segmentRegions(pre[k], cfg_);
       // Stage 3 (edges of the original images in both variants).

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   std::printf("door corners: %zu, median 3D error %.3f m; at 4.5-5.5 m: %zu, median %.3f m\n",
               r.corner_errors.size(), median(r.corner_errors), r.corner_errors_5m.size(),
               median(r.corner_errors_5m));
+  std::printf("door corners as seen (apparent corner where the opening hides the leaf's edge): "
+              "median %.3f m; at 4.5-5.5 m: median %.3f m\n",
+              median(r.visible_corner_errors), median(r.visible_corner_errors_5m));
   if (verbose) {
     std::printf("missed: pair world class range_m view_deg visible night reason [w h]\n");
     for (const Miss& m : r.misses)

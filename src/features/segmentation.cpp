@@ -11,6 +11,40 @@
 namespace coop_mapping {
 namespace features {
 
+namespace {
+
+/// 3x3 Gaussian (sigma 0.8: weights 58, 140, 58 / 256 per axis) of rectangle r of a BGR
+/// image into dst (r.size()), in exact integer arithmetic, so any rectangle gives the same
+/// pixels as the whole image (OpenCV's GaussianBlur rounds differently for a ROI than for
+/// the whole image). The image border is reflected (BORDER_REFLECT_101).
+void smooth3x3(const cv::Mat& src, const cv::Rect& r, cv::Mat& dst) {
+  const int W = src.cols, H = src.rows;
+  auto refl = [](int i, int n) { return i < 0 ? std::min(1, n - 1) : (i >= n ? std::max(0, n - 2) : i); };
+  thread_local std::vector<uint16_t> col;
+  const int n = 3 * (r.width + 2);
+  col.resize(n);
+  const int xl = refl(r.x - 1, W), xr = refl(r.x + r.width, W);
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const uint8_t* a = src.ptr<uint8_t>(refl(y - 1, H));
+    const uint8_t* b = src.ptr<uint8_t>(y);
+    const uint8_t* c = src.ptr<uint8_t>(refl(y + 1, H));
+    // Vertical pass over columns r.x - 1 .. r.x + width (reflected at the image border).
+    uint16_t* t = col.data();
+    for (int ch = 0; ch < 3; ++ch) {
+      t[ch] = static_cast<uint16_t>(58 * a[3 * xl + ch] + 140 * b[3 * xl + ch] + 58 * c[3 * xl + ch]);
+      t[n - 3 + ch] = static_cast<uint16_t>(58 * a[3 * xr + ch] + 140 * b[3 * xr + ch] + 58 * c[3 * xr + ch]);
+    }
+    const int o = 3 * r.x, m = 3 * r.width;
+    for (int i = 0; i < m; ++i)
+      t[3 + i] = static_cast<uint16_t>(58 * a[o + i] + 140 * b[o + i] + 58 * c[o + i]);
+    uint8_t* d = dst.ptr<uint8_t>(y - r.y);
+    for (int i = 0; i < m; ++i)
+      d[i] = static_cast<uint8_t>((58u * t[i] + 140u * t[i + 3] + 58u * t[i + 6] + 32768u) >> 16);
+  }
+}
+
+}  // namespace
+
 Preprocessed preprocess(const cv::Mat& bgr) {
   Preprocessed p;
   preprocess(bgr, &p);
@@ -20,10 +54,12 @@ Preprocessed preprocess(const cv::Mat& bgr) {
 
 void preprocess(const cv::Mat& bgr, Preprocessed* p) {
   p->bgr = bgr;
+  p->o1.release();
   // The HSV image of a lightly smoothed copy: sensor noise (night: sigma ~6 grey levels on a
   // dim surface) would otherwise scatter hue and saturation; edges use the sharp planes.
   // Every output goes into the existing buffers (cv::Mat::create is a no-op for the size).
-  cv::GaussianBlur(bgr, p->smooth, cv::Size(3, 3), 0.8);
+  p->smooth.create(bgr.size(), CV_8UC3);
+  smooth3x3(bgr, cv::Rect(0, 0, bgr.cols, bgr.rows), p->smooth);
   cv::cvtColor(p->smooth, p->hsv, cv::COLOR_BGR2HSV);
   cv::cvtColor(bgr, p->gray, cv::COLOR_BGR2GRAY);
   cv::split(bgr, p->channel);
@@ -75,28 +111,112 @@ cv::Mat colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& cl
   return o1;
 }
 
+namespace {
+
+/// Per-class bit tables of O1 (6.4.2): bit k of th[h] & ts[s] & tv[v] is set when (h, s, v)
+/// matches classes[k] with its tolerances widened by (wh, ws, wv).
+struct O1Tables {
+  uint32_t th[256] = {0}, ts[256] = {0}, tv[256] = {0};
+  O1Tables(const std::vector<ClassPrior>& classes, double wh, double ws, double wv) {
+    CV_Assert(classes.size() <= 32);
+    for (size_t k = 0; k < classes.size(); ++k) {
+      const HsvReference& c = classes[k].colour;
+      const uint32_t bit = 1u << k;
+      for (int x = 0; x < 256; ++x) {
+        if (x < 180 && hueDistance(x, c.h) <= c.tol_h + wh) th[x] |= bit;
+        if (std::fabs(x - c.s) <= c.tol_s + ws) ts[x] |= bit;
+        if (std::fabs(x - c.v) <= c.tol_v + wv) tv[x] |= bit;
+      }
+    }
+  }
+  /// O1 of `hsv` into `o1` (same size): the class of the lowest set bit (first match wins).
+  void apply(const cv::Mat& hsv, cv::Mat& o1) const {
+    for (int y = 0; y < hsv.rows; ++y) {
+      const uint8_t* p = hsv.ptr<uint8_t>(y);
+      uint8_t* o = o1.ptr<uint8_t>(y);
+      for (int x = 0; x < hsv.cols; ++x, p += 3) {
+        const uint32_t m = th[p[0]] & ts[p[1]] & tv[p[2]];
+        o[x] = m ? static_cast<uint8_t>(__builtin_ctz(m) + 1) : 0;
+      }
+    }
+  }
+};
+
+}  // namespace
+
 void colourSegmentation(const cv::Mat& hsv, const std::vector<ClassPrior>& classes, cv::Mat* o1) {
   CV_Assert(hsv.type() == CV_8UC3 && classes.size() <= 32);
   // O1(x, y) of 6.4.2 with tolerances (matchesColour): the three conditions are separable,
   // so per class one bit in a hue, a saturation and a value table; a pixel's class is the
   // lowest set bit of the AND of its three entries (first match wins). One pass, no masks.
-  uint32_t th[256] = {0}, ts[256] = {0}, tv[256] = {0};
-  for (size_t k = 0; k < classes.size(); ++k) {
-    const HsvReference& c = classes[k].colour;
-    const uint32_t bit = 1u << k;
-    for (int x = 0; x < 256; ++x) {
-      if (x < 180 && hueDistance(x, c.h) <= c.tol_h) th[x] |= bit;
-      if (std::fabs(x - c.s) <= c.tol_s) ts[x] |= bit;
-      if (std::fabs(x - c.v) <= c.tol_v) tv[x] |= bit;
+  const O1Tables t(classes, 0, 0, 0);
+  o1->create(hsv.size(), CV_8U);
+  t.apply(hsv, *o1);
+}
+
+void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes, Preprocessed* p) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  p->bgr = bgr;
+  cv::cvtColor(bgr, p->gray, cv::COLOR_BGR2GRAY);
+  cv::split(bgr, p->channel);
+  const int W = bgr.cols, H = bgr.rows;
+  p->smooth.create(H, W, CV_8UC3);
+  p->hsv.create(H, W, CV_8UC3);
+  p->o1.create(H, W, CV_8U);
+  p->hsv.setTo(cv::Scalar::all(0));
+  p->o1.setTo(cv::Scalar(0));
+  // Candidate tiles: a 4 x 4 sampling of the raw (unsmoothed, so noisier) image tested with
+  // widened tolerances; a hit marks its tile and the 8 around it.
+  constexpr int kTile = 16, kStep = 4;
+  const int tw = (W + kTile - 1) / kTile, th = (H + kTile - 1) / kTile;
+  thread_local std::vector<uint8_t> hit, cand;
+  hit.assign(static_cast<size_t>(tw) * th, 0);
+  cand.assign(static_cast<size_t>(tw) * th, 0);
+  const O1Tables wide(classes, 8, 40, 40);
+  for (int y = kStep / 2; y < H; y += kStep) {
+    const uint8_t* row = bgr.ptr<uint8_t>(y);
+    uint8_t* hrow = hit.data() + static_cast<size_t>(y / kTile) * tw;
+    for (int x = kStep / 2; x < W; x += kStep) {
+      const int b = row[3 * x], g = row[3 * x + 1], r = row[3 * x + 2];
+      const int v = std::max({b, g, r}), diff = v - std::min({b, g, r});
+      const int s = v > 0 ? 255 * diff / v : 0;
+      if (!(wide.ts[s] & wide.tv[v])) continue;
+      int h = 0;
+      if (diff > 0) {
+        h = v == r ? 60 * (g - b) / diff : v == g ? 120 + 60 * (b - r) / diff : 240 + 60 * (r - g) / diff;
+        if (h < 0) h += 360;
+      }
+      if (wide.th[std::min(179, h / 2)] & wide.ts[s] & wide.tv[v]) hrow[x / kTile] = 1;
     }
   }
-  o1->create(hsv.size(), CV_8U);
-  for (int y = 0; y < hsv.rows; ++y) {
-    const uint8_t* p = hsv.ptr<uint8_t>(y);
-    uint8_t* o = o1->ptr<uint8_t>(y);
-    for (int x = 0; x < hsv.cols; ++x, p += 3) {
-      const uint32_t m = th[p[0]] & ts[p[1]] & tv[p[2]];
-      o[x] = m ? static_cast<uint8_t>(__builtin_ctz(m) + 1) : 0;
+  for (int ty = 0; ty < th; ++ty)
+    for (int tx = 0; tx < tw; ++tx) {
+      if (!hit[static_cast<size_t>(ty) * tw + tx]) continue;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int yy = ty + dy, xx = tx + dx;
+          if (yy >= 0 && yy < th && xx >= 0 && xx < tw) cand[static_cast<size_t>(yy) * tw + xx] = 1;
+        }
+    }
+  // Per tile row, each run of candidate tiles: 3x3 smoothing, HSV and O1 of that rectangle
+  // (`smooth` serves as scratch).
+  const O1Tables exact(classes, 0, 0, 0);
+  for (int ty = 0; ty < th; ++ty) {
+    const uint8_t* crow = cand.data() + static_cast<size_t>(ty) * tw;
+    for (int tx = 0; tx < tw;) {
+      if (!crow[tx]) {
+        ++tx;
+        continue;
+      }
+      int te = tx;
+      while (te < tw && crow[te]) ++te;
+      const cv::Rect image(0, 0, W, H);
+      const cv::Rect r = cv::Rect(tx * kTile, ty * kTile, (te - tx) * kTile, kTile) & image;
+      cv::Mat sm = p->smooth(r), hs = p->hsv(r), o = p->o1(r);
+      smooth3x3(bgr, r, sm);
+      cv::cvtColor(sm, hs, cv::COLOR_BGR2HSV);
+      exact.apply(hs, o);
+      tx = te;
     }
   }
 }
@@ -497,8 +617,10 @@ void postProcessInPlace(std::vector<Region>* regions_io, const FeatureConfig& cf
 
 std::vector<Region> segmentRegions(const Preprocessed& pre, const FeatureConfig& cfg) {
   // Scratch images of this thread, reused from call to call (no page faults per frame).
-  thread_local cv::Mat o1, labels;
-  colourSegmentation(pre.hsv, cfg.classes, &o1);
+  thread_local cv::Mat o1_buf, labels;
+  const bool have_o1 = !pre.o1.empty() && pre.o1.size() == pre.hsv.size();
+  if (!have_o1) colourSegmentation(pre.hsv, cfg.classes, &o1_buf);
+  const cv::Mat& o1 = have_o1 ? pre.o1 : o1_buf;
   std::vector<Region> regions = growRegions(o1, pre.hsv, cfg.grow_epsilon, &labels);
   eliminateReflectionsInPlace(&regions, pre, cfg.classes, cfg, &labels);
   postProcessInPlace(&regions, cfg);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <random>
@@ -49,6 +50,7 @@ struct Item {
   uint16_t id = 0;
   double group_key = 0.0;  ///< distance of the group (landmark / robot), drawn far to near
   double item_key = 0.0;   ///< order inside the group (larger first)
+  double cs = 1.0, sn = 0.0;  ///< cos / sin of prim.yaw
 };
 
 // Shared Gaussian noise table (N(0,1) * 8 in int8), built once.
@@ -66,8 +68,8 @@ const std::vector<int8_t>& noiseTable() {
 inline uint8_t sat(float v) { return static_cast<uint8_t>(v < 0.f ? 0.f : (v > 255.f ? 255.f : v)); }
 
 // 2D entry/exit depths of the column ray c + t d (d unnormalised) through a footprint.
-bool intersect2d(const Primitive& p, const Eigen::Vector2d& c, const Eigen::Vector2d& d,
-                 double* t_in, double* t_out, Eigen::Vector2d* normal) {
+bool intersect2d(const Primitive& p, double cs, double sn, const Eigen::Vector2d& c,
+                 const Eigen::Vector2d& d, double* t_in, double* t_out, Eigen::Vector2d* normal) {
   if (p.kind == Primitive::CYLINDER) {
     const Eigen::Vector2d r = c - p.centre;
     const double a = d.squaredNorm(), b = 2.0 * r.dot(d), cc = r.squaredNorm() - p.radius * p.radius;
@@ -79,7 +81,6 @@ bool intersect2d(const Primitive& p, const Eigen::Vector2d& c, const Eigen::Vect
     *normal = (r + *t_in * d) / p.radius;
     return true;
   }
-  const double cs = std::cos(p.yaw), sn = std::sin(p.yaw);
   const Eigen::Vector2d r = c - p.centre;
   const double lo[2] = {cs * r.x() + sn * r.y(), -sn * r.x() + cs * r.y()};
   const double ld[2] = {cs * d.x() + sn * d.y(), -sn * d.x() + cs * d.y()};
@@ -160,65 +161,81 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
                      : gain / static_cast<float>(1.0 + 0.012 * Z);
   };
 
-  // Walls: one 2D ray per column.
-  std::vector<double> zw(W);
-  std::vector<Eigen::Vector2d> dirs(W);
-  std::vector<Colour> wall_col(W);
+  // Floor and ceiling depend on the row only.
+  struct RowTerms {
+    double yv, zf;
+    bool far_floor;
+    Colour fa, fb, cc;
+  };
+  std::vector<RowTerms> rows(H);
+  const Colour floor_a{120, 130, 140}, floor_b{100, 110, 118}, ceil_base{225, 228, 230};
+  for (int v = 0; v < H; ++v) {
+    RowTerms& r = rows[v];
+    r.yv = (v - K.cy) / K.fy;
+    r.zf = r.yv > 1e-9 ? hc / r.yv : kInf;
+    const double zcl = r.yv < -1e-9 ? (Hw - hc) / -r.yv : kInf;
+    const float af = atten(r.zf), ac = atten(zcl);
+    r.far_floor = r.zf > 12.0;
+    r.fa = Colour{floor_a.b * af, floor_a.g * af, floor_a.r * af};
+    r.fb = Colour{floor_b.b * af, floor_b.g * af, floor_b.r * af};
+    if (r.far_floor)
+      r.fa = r.fb = Colour{0.5f * (r.fa.b + r.fb.b), 0.5f * (r.fa.g + r.fb.g), 0.5f * (r.fa.r + r.fb.r)};
+    r.cc = Colour{ceil_base.b * ac, ceil_base.g * ac, ceil_base.r * ac};
+  }
+
+  // The wall seen along the vertical plane of image column u (fractional for sub-columns).
+  struct ColumnRay {
+    Eigen::Vector2d dir;
+    double zw;
+    Colour wall;
+    uint64_t face_key;  ///< which wall face (axis and position): changes at a corner
+    int64_t panel;      ///< wall panel along that face
+    int axis;           ///< of the wall face (-1: none)
+    double face;        ///< its coordinate along that axis
+  };
   const Colour wall_base{185, 200, 208};
-  for (int u = 0; u < W; ++u) {
-    const Eigen::Vector2d d = fwd + ((u - K.cx) / K.fx) * right;
-    dirs[u] = d;
+  // Wall colour and keys from the hit point p on a face of `axis`.
+  auto shadeWall = [&](ColumnRay* cr, const Eigen::Vector2d& p, int axis) {
+    const double s = axis == 0 ? p.y() : p.x();
+    // Wall panels of 1.2 m with slightly different shades (texture for stereo matching).
+    const int64_t panel_index = static_cast<int64_t>(std::floor(s / 1.2));
+    const uint32_t panel = static_cast<uint32_t>(panel_index * 2654435761u);
+    const float tex = 0.96f + 0.08f * static_cast<float>((panel >> 16) & 0xff) / 255.0f;
+    const float shade = (axis == 0 ? 0.80f : 1.0f) * tex * atten(cr->zw);
+    cr->wall = Colour{wall_base.b * shade, wall_base.g * shade, wall_base.r * shade};
+    cr->axis = axis;
+    cr->face = axis == 0 ? p.x() : p.y();
+    cr->panel = panel_index;
+    const int64_t face = axis < 0 ? 0 : std::llround(cr->face / 0.05);
+    cr->face_key = (static_cast<uint64_t>(axis + 2) * 0x9E3779B97F4A7C15ull) ^
+                   (static_cast<uint64_t>(face) * 0x165667B19E3779F9ull);
+  };
+  auto castColumn = [&](double u) {
+    ColumnRay cr;
+    cr.dir = fwd + ((u - K.cx) / K.fx) * right;
+    const Eigen::Vector2d& d = cr.dir;
     const double n = d.norm();
     int axis = -1;
     const double t = world_.castRay(c.x(), c.y(), std::atan2(d.y(), d.x()), opt.max_range, &axis);
-    zw[u] = axis >= 0 ? t / n : kInf;
-    if (t == 0.0) zw[u] = 0.0;
-    const Eigen::Vector2d p = c + (t / n) * d;
-    const double s = axis == 0 ? p.y() : p.x();
-    // Wall panels of 1.2 m with slightly different shades (texture for stereo matching).
-    const uint32_t panel = static_cast<uint32_t>(static_cast<int64_t>(std::floor(s / 1.2)) * 2654435761u);
-    const float tex = 0.96f + 0.08f * static_cast<float>((panel >> 16) & 0xff) / 255.0f;
-    const float shade = (axis == 0 ? 0.80f : 1.0f) * tex * atten(zw[u]);
-    wall_col[u] = Colour{wall_base.b * shade, wall_base.g * shade, wall_base.r * shade};
-  }
-
-  // Background: floor / wall / ceiling, row-major.
-  const Colour floor_a{120, 130, 140}, floor_b{100, 110, 118}, ceil_base{225, 228, 230};
-  for (int v = 0; v < H; ++v) {
-    const double yv = (v - K.cy) / K.fy;
-    uint8_t* row = out->image.ptr<uint8_t>(v);
-    // Floor and ceiling depths depend on the row only.
-    const double zf = yv > 1e-9 ? hc / yv : kInf;
-    const double zcl = yv < -1e-9 ? (Hw - hc) / -yv : kInf;
-    const float af = atten(zf), ac = atten(zcl);
-    const bool far_floor = zf > 12.0;
-    Colour fa{floor_a.b * af, floor_a.g * af, floor_a.r * af};
-    Colour fb{floor_b.b * af, floor_b.g * af, floor_b.r * af};
-    if (far_floor) fa = fb = Colour{0.5f * (fa.b + fb.b), 0.5f * (fa.g + fb.g), 0.5f * (fa.r + fb.r)};
-    const Colour cc{ceil_base.b * ac, ceil_base.g * ac, ceil_base.r * ac};
-    for (int u = 0; u < W; ++u) {
-      const double z = hc - yv * zw[u];
-      Colour col;
-      if (z < 0.0) {
-        if (far_floor) {
-          col = fa;
-        } else {
-          const Eigen::Vector2d q = c + zf * dirs[u];
-          const int parity = (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) & 1;
-          col = parity ? fa : fb;
-        }
-      } else if (z > Hw) {
-        col = cc;
-      } else if (z < 0.10) {
-        col = Colour{wall_col[u].b * 0.35f, wall_col[u].g * 0.35f, wall_col[u].r * 0.35f};  // baseboard
-      } else {
-        col = wall_col[u];
-      }
-      row[3 * u] = sat(col.b);
-      row[3 * u + 1] = sat(col.g);
-      row[3 * u + 2] = sat(col.r);
-    }
-  }
+    cr.zw = axis >= 0 ? t / n : kInf;
+    if (t == 0.0) cr.zw = 0.0;
+    shadeWall(&cr, c + (t / n) * d, axis);
+    return cr;
+  };
+  // The same for a column u near a column that sees the same wall face (an item or panel
+  // edge between them): the face plane intersected directly, no ray cast.
+  auto castColumnOnFace = [&](double u, const ColumnRay& ref) {
+    if (ref.axis < 0 || !std::isfinite(ref.zw) || ref.zw <= 0.0) return castColumn(u);
+    ColumnRay cr;
+    cr.dir = fwd + ((u - K.cx) / K.fx) * right;
+    const double den = ref.axis == 0 ? cr.dir.x() : cr.dir.y();
+    if (std::abs(den) < 1e-12) return castColumn(u);
+    cr.zw = (ref.face - (ref.axis == 0 ? c.x() : c.y())) / den;
+    Eigen::Vector2d p = c + cr.zw * cr.dir;
+    (ref.axis == 0 ? p.x() : p.y()) = ref.face;
+    shadeWall(&cr, p, ref.axis);
+    return cr;
+  };
 
   // Items: landmark parts, door frames and leaves, other robots.
   std::vector<Item> items;
@@ -302,73 +319,315 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     return a.item_key > b.item_key;
   });
 
+  // Column range of every item from its projected footprint (conservative: the bounding
+  // square); empty when entirely behind the camera.
   const double near = 0.05;
-  for (const auto& it : items) {
-    const Primitive& p = it.prim;
-    // Column range from the projected footprint (conservative: the bounding square).
+  const int n_items = static_cast<int>(items.size());
+  std::vector<std::pair<double, double>> span(items.size());
+  for (int k = 0; k < n_items; ++k) {
+    Item& item = items[k];
+    item.cs = std::cos(item.prim.yaw);
+    item.sn = std::sin(item.prim.yaw);
+    const Primitive& p = item.prim;
     const double ext = p.kind == Primitive::CYLINDER ? p.radius : std::hypot(p.half_x, p.half_y);
-    int u0 = W, u1 = -1;
+    double u0 = W, u1 = -1;
     bool behind = false;
-    for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector2d q = p.centre + ext * Eigen::Vector2d(k & 1 ? 1 : -1, k & 2 ? 1 : -1) - c;
-      const double Z = q.dot(fwd), X = q.dot(right);
+    for (int q = 0; q < 4; ++q) {
+      const Eigen::Vector2d d = p.centre + ext * Eigen::Vector2d(q & 1 ? 1 : -1, q & 2 ? 1 : -1) - c;
+      const double Z = d.dot(fwd), X = d.dot(right);
       if (Z <= near) {
         behind = true;
         continue;
       }
       const double u = K.fx * X / Z + K.cx;
-      u0 = std::min(u0, static_cast<int>(std::floor(u)));
-      u1 = std::max(u1, static_cast<int>(std::ceil(u)));
+      u0 = std::min(u0, std::floor(u));
+      u1 = std::max(u1, std::ceil(u));
     }
     if (behind) {
-      if ((p.centre - c).dot(fwd) + ext <= near) continue;  // entirely behind
+      if ((p.centre - c).dot(fwd) + ext <= near) {
+        span[k] = {1.0, 0.0};  // entirely behind
+        continue;
+      }
       u0 = 0;
       u1 = W - 1;
     }
-    u0 = std::max(u0, 0);
-    u1 = std::min(u1, W - 1);
-    for (int u = u0; u <= u1; ++u) {
+    span[k] = {std::max(u0, -0.5), std::min(u1, W - 0.5)};
+  }
+
+  // Is item k drawn in the column of ray cr (hit in front of the near plane and not behind
+  // the wall, or a recessed door part seen through its opening)?
+  auto itemHit = [&](int k, const ColumnRay& cr, double u, double* t_in, double* t_out,
+                     Eigen::Vector2d* n2) {
+    if (u < span[k].first || u > span[k].second) return false;
+    const Item& it = items[k];
+    if (!intersect2d(it.prim, it.cs, it.sn, c, cr.dir, t_in, t_out, n2)) return false;
+    if (*t_in <= near) return false;
+    if (*t_in > cr.zw + it.tolerance) {
+      // Recessed door parts: visible where the ray enters the wall inside the opening
+      // (the reveal of the recess is not modelled).
+      if (it.door < 0) return false;
+      const Landmark& lm = world_.landmarks()[static_cast<size_t>(it.door)];
+      const Eigen::Vector2d hit = c + cr.zw * cr.dir - lm.position;
+      const Eigen::Vector2d nn(std::cos(lm.yaw), std::sin(lm.yaw));
+      if (std::abs(hit.dot(lm.alongWall())) > it.door_half ||
+          std::abs(hit.dot(nn)) > world_.resolution() + 0.01) {
+        return false;
+      }
+    }
+    return true;
+  };
+
+  // Floor, wall and ceiling at row v of column ray cr.
+  auto background = [&](int v, const ColumnRay& cr) -> Colour {
+    const RowTerms& rt = rows[v];
+    const double z = hc - rt.yv * cr.zw;
+    if (z < 0.0) {
+      if (rt.far_floor) return rt.fa;
+      const Eigen::Vector2d q = c + rt.zf * cr.dir;
+      const int parity = (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) & 1;
+      return parity ? rt.fa : rt.fb;
+    }
+    if (z > Hw) return rt.cc;
+    if (z < 0.10) return Colour{cr.wall.b * 0.35f, cr.wall.g * 0.35f, cr.wall.r * 0.35f};  // baseboard
+    return cr.wall;
+  };
+
+  // The items of one image column, far to near. `col` points at row 0 of the column, `step`
+  // bytes per row; ids (may be null) likewise; rows outside [v_lo, v_hi] are left alone.
+  // Appends the drawn items to *drawn (may be null) and widens [*r_lo, *r_hi] to the rows
+  // they touch. Anti-aliasing (opt.anti_aliasing): a part's vertical span covers its first
+  // and last pixel partly; those get the coverage-weighted mix (area sampling along v).
+  const bool aa = opt.anti_aliasing;
+  auto drawItems = [&](double u, const ColumnRay& cr, uint8_t* col, size_t step, uint16_t* ids,
+                       size_t id_step, int v_lo, int v_hi, std::vector<int>* drawn, int* r_lo,
+                       int* r_hi) {
+    for (int k = 0; k < n_items; ++k) {
       double t_in, t_out;
       Eigen::Vector2d n2;
-      if (!intersect2d(p, c, dirs[u], &t_in, &t_out, &n2)) continue;
-      if (t_in <= near) continue;
-      if (t_in > zw[u] + it.tolerance) {
-        // Recessed door parts: visible where the ray enters the wall inside the opening
-        // (the reveal of the recess is not modelled).
-        if (it.door < 0) continue;
-        const Landmark& lm = world_.landmarks()[static_cast<size_t>(it.door)];
-        const Eigen::Vector2d hit = c + zw[u] * dirs[u] - lm.position;
-        const Eigen::Vector2d nn(std::cos(lm.yaw), std::sin(lm.yaw));
-        if (std::abs(hit.dot(lm.alongWall())) > it.door_half ||
-            std::abs(hit.dot(nn)) > world_.resolution() + 0.01) {
-          continue;
-        }
-      }
-      const Eigen::Vector2d vd = dirs[u].normalized();
+      if (!itemHit(k, cr, u, &t_in, &t_out, &n2)) continue;
+      if (drawn) drawn->push_back(k);
+      const Item& it = items[k];
+      const Primitive& p = it.prim;
+      const Eigen::Vector2d vd = cr.dir.normalized();
       const float shade = 0.55f + 0.45f * static_cast<float>(std::abs(n2.dot(vd)));
       const float a = atten(t_in) * shade;
-      const Colour body{it.colour.b * a, it.colour.g * a, it.colour.r * a};
-      const uint8_t bb = sat(body.b), bg = sat(body.g), br = sat(body.r);
+      const uint8_t body[3] = {sat(it.colour.b * a), sat(it.colour.g * a), sat(it.colour.r * a)};
       const float at = atten(t_in);
-      const uint8_t tb = sat(it.top.b * at), tg = sat(it.top.g * at), tr = sat(it.top.r * at);
+      const uint8_t top[3] = {sat(it.top.b * at), sat(it.top.g * at), sat(it.top.r * at)};
       auto rowOf = [&](double z, double Z) { return K.cy + K.fy * (hc - z) / Z; };
-      auto fill = [&](double va, double vb, uint8_t b, uint8_t g, uint8_t r) {
-        // Pixel v (centre at v) is covered when va <= v <= vb.
-        const int r0 = std::max(0, static_cast<int>(std::ceil(va)));
-        const int r1 = std::min(H - 1, static_cast<int>(std::floor(vb)));
+      // Spans [a, m] in colour X and [m, b] in colour Y (either may be empty). Pixel v
+      // (centre at v) covers [v - 0.5, v + 0.5]; its id is set when its centre is covered.
+      auto fill = [&](double sa, double sm, double sb, const uint8_t* X, const uint8_t* Y) {
+        if (!(sb > sa)) return;
+        if (!aa) {
+          for (int part = 0; part < 2; ++part) {
+            const double va = part ? sm : sa, vb = part ? sb : sm;
+            const uint8_t* cl = part ? Y : X;
+            const int r0 = std::max(v_lo, static_cast<int>(std::ceil(va)));
+            const int r1 = std::min(v_hi, static_cast<int>(std::floor(vb)));
+            for (int v = r0; v <= r1; ++v) {
+              uint8_t* px = col + v * step;
+              px[0] = cl[0];
+              px[1] = cl[1];
+              px[2] = cl[2];
+              if (ids) *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
+            }
+          }
+          return;
+        }
+        const int f0 = static_cast<int>(std::floor(sa + 0.5)), f1 = static_cast<int>(std::ceil(sb - 0.5));
+        if (r_lo) *r_lo = std::min(*r_lo, f0);
+        if (r_hi) *r_hi = std::max(*r_hi, f1);
+        const int r0 = std::max(v_lo, f0), r1 = std::min(v_hi, f1);
         for (int v = r0; v <= r1; ++v) {
-          uint8_t* px = out->image.ptr<uint8_t>(v) + 3 * u;
-          px[0] = b;
-          px[1] = g;
-          px[2] = r;
-          if (gt) out->ids.ptr<uint16_t>(v)[u] = it.id;
+          const double lo = v - 0.5, hi = v + 0.5;
+          const double cx = std::max(0.0, std::min(sm, hi) - std::max(sa, lo));
+          const double cy = std::max(0.0, std::min(sb, hi) - std::max(sm, lo));
+          uint8_t* px = col + v * step;
+          if (cx + cy >= 1.0 - 1e-9) {
+            if (cy <= 1e-9 || cx <= 1e-9) {
+              const uint8_t* cl = cx >= cy ? X : Y;
+              px[0] = cl[0];
+              px[1] = cl[1];
+              px[2] = cl[2];
+            } else {
+              for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + 0.5);
+            }
+          } else {
+            const double rest = 1.0 - cx - cy;
+            for (int ch = 0; ch < 3; ++ch)
+              px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + rest * px[ch] + 0.5);
+          }
+          if (ids && v >= sa && v <= sb)
+            *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
         }
       };
       const double vb0 = rowOf(p.z1, t_in), vb1 = rowOf(p.z0, t_in);
-      fill(vb0, vb1, bb, bg, br);
-      const double t_far = std::min(t_out, std::max(t_in, zw[u] + it.tolerance));
-      if (hc > p.z1 && t_far > t_in) fill(rowOf(p.z1, t_far), vb0, tb, tg, tr);
-      if (hc < p.z0 && t_far > t_in) fill(vb1, rowOf(p.z0, t_far), tb, tg, tr);
+      const double t_far = std::min(t_out, std::max(t_in, cr.zw + it.tolerance));
+      if (hc > p.z1 && t_far > t_in) {
+        fill(std::min(rowOf(p.z1, t_far), vb0), vb0, vb1, top, body);  // top face, then body
+      } else if (hc < p.z0 && t_far > t_in) {
+        fill(vb0, vb1, std::max(vb1, rowOf(p.z0, t_far)), body, top);  // body, then bottom face
+      } else {
+        fill(vb0, vb1, vb1, body, body);
+      }
+    }
+  };
+
+  // Every pixel column at its centre: the background row by row, then the items per column.
+  std::vector<ColumnRay> rays(W);
+  for (int u = 0; u < W; ++u) rays[u] = castColumn(u);
+  for (int v = 0; v < H; ++v) {
+    uint8_t* row = out->image.ptr<uint8_t>(v);
+    for (int u = 0; u < W; ++u) {
+      const Colour cl = background(v, rays[u]);
+      row[3 * u] = sat(cl.b);
+      row[3 * u + 1] = sat(cl.g);
+      row[3 * u + 2] = sat(cl.r);
+    }
+  }
+  uint8_t* img0 = out->image.ptr<uint8_t>(0);
+  const size_t img_step = out->image.step[0];
+  uint16_t* ids0 = gt ? out->ids.ptr<uint16_t>(0) : nullptr;
+  const size_t ids_step = gt ? out->ids.step[0] : 0;
+  std::vector<int> drawn;               // items drawn per column, column u at [first[u], first[u + 1])
+  std::vector<int> first(W + 1, 0);
+  std::vector<int> r_lo(W, H), r_hi(W, -1);  // rows the items touch per column
+  for (int u = 0; u < W; ++u) {
+    first[u] = static_cast<int>(drawn.size());
+    drawItems(u, rays[u], img0 + 3 * u, img_step, ids0 ? ids0 + u : nullptr, ids_step, 0, H - 1,
+              aa ? &drawn : nullptr, &r_lo[u], &r_hi[u]);
+  }
+  first[W] = static_cast<int>(drawn.size());
+
+  // Anti-aliasing along u (area sampling of the vertical edges): the level camera keeps
+  // every silhouette edge of the extruded scene vertical, so a pixel column is split by the
+  // edges crossing it into parts that each show one column image. Between two neighbouring
+  // columns that differ in their wall face/panel or in an item drawn, each such edge is
+  // located by bisection (1/256 px) on that wall key or on that item's visibility; the pixel
+  // it falls in becomes the length-weighted mix of its centre column and one column
+  // rendered in each other part (only the rows of the items when the wall is the same).
+  // The ids stay those of the centre.
+  if (aa) {
+    std::vector<std::pair<int, double>> edges;  // (pixel, edge position)
+    auto locate = [&](int u, const std::function<bool(const ColumnRay&, double)>& like_u, bool same_wall) {
+      double lo = u, hi = u + 1;
+      for (int it = 0; it < 8; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const ColumnRay cr = same_wall ? castColumnOnFace(mid, rays[u]) : castColumn(mid);
+        (like_u(cr, mid) ? lo : hi) = mid;
+      }
+      const double e = 0.5 * (lo + hi);
+      edges.emplace_back(e < u + 0.5 ? u : u + 1, e);
+    };
+    for (int u = 0; u + 1 < W; ++u) {
+      const bool same_wall = rays[u].face_key == rays[u + 1].face_key;
+      if (!same_wall) {
+        const uint64_t key = rays[u].face_key;
+        locate(u, [key](const ColumnRay& cr, double) { return cr.face_key == key; }, false);
+      } else if (std::abs(rays[u + 1].panel - rays[u].panel) == 1 && rays[u].axis >= 0) {
+        // A panel edge on one face: where the face coordinate s crosses 1.2 k (projected
+        // directly). Farther away, where several panels fall into one pixel, they stay
+        // aliased.
+        Eigen::Vector2d q;
+        const int ax = rays[u].axis;
+        (ax == 0 ? q.x() : q.y()) = rays[u].face;
+        (ax == 0 ? q.y() : q.x()) = 1.2 * static_cast<double>(std::max(rays[u].panel, rays[u + 1].panel));
+        const Eigen::Vector2d d = q - c;
+        const double Z = d.dot(fwd);
+        if (Z > near) {
+          const double e = K.fx * d.dot(right) / Z + K.cx;
+          if (e > u && e < u + 1) edges.emplace_back(e < u + 0.5 ? u : u + 1, e);
+        }
+      }
+      // Items drawn in one of the two columns only (both lists ascending).
+      const int* a = drawn.data() + first[u];
+      const int* ae = drawn.data() + first[u + 1];
+      const int* b = ae;
+      const int* be = drawn.data() + first[u + 2 <= W ? u + 2 : W];
+      while (a != ae || b != be) {
+        int k;
+        bool in_u;
+        if (b == be || (a != ae && *a < *b)) {
+          k = *a++;
+          in_u = true;
+        } else if (a == ae || *b < *a) {
+          k = *b++;
+          in_u = false;
+        } else {
+          ++a;
+          ++b;
+          continue;
+        }
+        locate(u, [&, k, in_u](const ColumnRay& cr, double um) {
+          double t0, t1;
+          Eigen::Vector2d n2;
+          return itemHit(k, cr, um, &t0, &t1, &n2) == in_u;
+        }, same_wall);
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<float> acc(static_cast<size_t>(H) * 3);
+    std::vector<uint8_t> sub(static_cast<size_t>(H) * 3);
+    std::vector<double> bounds;
+    for (size_t i = 0; i < edges.size();) {
+      const int u = edges[i].first;
+      bounds.assign(1, u - 0.5);
+      for (; i < edges.size() && edges[i].first == u; ++i)
+        bounds.push_back(std::min(u + 0.5, std::max(u - 0.5, edges[i].second)));
+      bounds.push_back(u + 0.5);
+      std::sort(bounds.begin(), bounds.end());
+      // Rows to mix: all when a part sees another wall, else those of the items nearby.
+      int v0 = H, v1 = -1;
+      double w_centre = 0;
+      struct Part {
+        double u, w;
+        bool same_face;
+      };
+      std::vector<Part> parts;
+      for (size_t s = 0; s + 1 < bounds.size(); ++s) {
+        const double w = bounds[s + 1] - bounds[s];
+        if (w <= 0) continue;
+        if (bounds[s] <= u && u < bounds[s + 1]) {
+          w_centre += w;
+          continue;
+        }
+        const double um = 0.5 * (bounds[s] + bounds[s + 1]);
+        const int nb = um < u ? u - 1 : u + 1;
+        const bool sw = nb >= 0 && nb < W && rays[nb].face_key == rays[u].face_key;
+        parts.push_back({um, w, sw});
+        if (sw && rays[nb].panel == rays[u].panel) {
+          v0 = std::min({v0, r_lo[u], r_lo[nb]});
+          v1 = std::max({v1, r_hi[u], r_hi[nb]});
+        } else {
+          v0 = 0;
+          v1 = H - 1;
+        }
+      }
+      if (parts.empty()) continue;
+      v0 = std::max(0, v0 - 2);
+      v1 = std::min(H - 1, v1 + 2);
+      if (v1 < v0) continue;
+      for (int v = v0; v <= v1; ++v) {
+        const uint8_t* px = img0 + v * img_step + 3 * u;
+        for (int ch = 0; ch < 3; ++ch) acc[3 * v + ch] = static_cast<float>(w_centre) * px[ch];
+      }
+      for (const Part& part : parts) {
+        const ColumnRay cr = part.same_face ? castColumnOnFace(part.u, rays[u]) : castColumn(part.u);
+        for (int v = v0; v <= v1; ++v) {
+          const Colour cl = background(v, cr);
+          sub[3 * v] = sat(cl.b);
+          sub[3 * v + 1] = sat(cl.g);
+          sub[3 * v + 2] = sat(cl.r);
+        }
+        drawItems(part.u, cr, sub.data(), 3, nullptr, 0, v0, v1, nullptr, nullptr, nullptr);
+        const float w = static_cast<float>(part.w);
+        for (int j = 3 * v0; j < 3 * (v1 + 1); ++j) acc[j] += w * sub[j];
+      }
+      for (int v = v0; v <= v1; ++v) {
+        uint8_t* px = img0 + v * img_step + 3 * u;
+        for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(std::min(255.f, acc[3 * v + ch] + 0.5f));
+      }
     }
   }
 

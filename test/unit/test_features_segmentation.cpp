@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/features/segmentation.h"
+#include "coop_mapping/features/synthetic_scene.h"
 
 using namespace coop_mapping::features;
 
@@ -147,4 +148,53 @@ TEST(FeaturesSegmentation, ReflectionIsEliminatedWithTheGradientImage) {
   EXPECT_GE(r[0].pixels + r[0].reflection_pixels, 0.99 * door.area());
   EXPECT_LE(r[0].pixels + r[0].reflection_pixels, door.area());
   EXPECT_GT(r[0].reflection_pixels, 0);
+}
+
+TEST(FeaturesSegmentation, SparseStageOneGivesTheSameRegionsAsTheFullImages) {
+  // preprocessSparse (HSV and O1 only around sampled class colours) against preprocess +
+  // colourSegmentation: O1 equal everywhere, HSV equal wherever O1 is set, and the same
+  // regions after reflections and post-processing, by day and by night with noise.
+  namespace sy = coop_mapping::features::synth;
+  const FeatureConfig cfg = FeatureConfig::defaults();
+  for (const bool night : {false, true}) {
+    sy::Scene s;
+    s.walls.push_back({Eigen::Vector2d(6, -10), Eigen::Vector2d(6, 10), 2.8, cv::Scalar(205, 215, 220)});
+    for (const double y : {-2.0, 0.6, 2.5}) {
+      sy::Door d;
+      d.centre = Eigen::Vector2d(6.0, y);
+      d.normal_yaw = M_PI;
+      d.highlight = y > 0 && y < 1;
+      s.doors.push_back(d);
+    }
+    sy::Cylinder ext;
+    ext.centre = Eigen::Vector2d(5.9, -0.8);
+    s.cylinders.push_back(ext);
+    s.night = night;
+    s.noise_sigma = night ? 6 : 2;
+    s.seed = night ? 3 : 4;
+    cv::Mat l, r;
+    sy::render(s, StereoCamera(), sy::opticalPose(0, 0, 1.1, 0.1), &l, &r);
+    const Preprocessed full = preprocess(l);
+    const cv::Mat o1 = colourSegmentation(full.hsv, cfg.classes);
+    Preprocessed sparse;
+    preprocessSparse(l, cfg.classes, &sparse);
+    ASSERT_GT(cv::countNonZero(o1), 1000);
+    EXPECT_EQ(cv::countNonZero(o1 != sparse.o1), 0) << "night " << night;
+    cv::Mat diff;
+    cv::absdiff(full.hsv, sparse.hsv, diff);
+    int bad = 0;
+    for (int y = 0; y < o1.rows; ++y)
+      for (int x = 0; x < o1.cols; ++x)
+        bad += o1.at<uint8_t>(y, x) != 0 && diff.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0);
+    EXPECT_EQ(bad, 0);
+    EXPECT_EQ(cv::countNonZero(full.gray != sparse.gray), 0);
+    const std::vector<Region> a = sorted(segmentRegions(full, cfg)), b = sorted(segmentRegions(sparse, cfg));
+    ASSERT_EQ(a.size(), b.size()) << "night " << night;
+    ASSERT_GE(a.size(), 4u);
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].bbox, b[i].bbox);
+      EXPECT_EQ(a[i].pixels, b[i].pixels);
+      EXPECT_EQ(a[i].reflection_pixels, b[i].reflection_pixels);
+    }
+  }
 }

@@ -15,6 +15,12 @@
 #include "coop_mapping/features/extractor.h"
 
 namespace coop_mapping {
+namespace sim {
+struct Landmark;
+}  // namespace sim
+}  // namespace coop_mapping
+
+namespace coop_mapping {
 namespace features {
 
 struct EvaluationConfig {
@@ -60,6 +66,10 @@ struct EvaluationResult {
   ClassScore all;
   std::vector<double> corner_errors;          ///< door corners, m
   std::vector<double> corner_errors_5m;       ///< door corners 4.5-5.5 m away
+  /// The same against the corner the images show (apparentDoorCorner): where the opening's
+  /// edge on the wall face hides the recessed leaf's edge, the corner seen is that edge at
+  /// the leaf's top, up to the recess depth (4 cm) in front of the leaf's corner.
+  std::vector<double> visible_corner_errors, visible_corner_errors_5m;
   double ms_per_pair = 0;                     ///< extractor time (wall clock)
   std::vector<Miss> misses;                   ///< false negatives, for diagnosis
 };
@@ -67,6 +77,13 @@ struct EvaluationResult {
 /// @brief Generates the set and scores `extractor` on it; false + error when no world loads.
 bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& cfg,
               EvaluationResult* out, std::string* error);
+
+/// @brief The upper door corner k (2 top-right, 3 top-left as in sim::Landmark::corners) as
+/// a camera at `eye` sees it (world frame): the leaf's corner, or, where the edge of the
+/// opening on the wall face hides the leaf's edge (the eye beyond that edge along the wall),
+/// the apparent corner of that opening edge and the leaf's top edge: the point of the
+/// opening edge whose image lies on the image of the leaf's top edge.
+Eigen::Vector3d apparentDoorCorner(const sim::Landmark& door, int k, const Eigen::Vector3d& eye);
 
 /// @brief Median of a list (NaN when empty).
 double median(std::vector<double> v);

@@ -19,6 +19,9 @@ struct Preprocessed {
   cv::Mat gray;  ///< CV_8U
   cv::Mat channel[3];  ///< B, G, R planes (edges of a colour region are sharpest in one)
   cv::Mat smooth;      ///< scratch: the 3x3-smoothed copy the HSV image is computed from
+  /// O1 when preprocessSparse computed it with the HSV image (segmentRegions then uses it);
+  /// empty after preprocess().
+  cv::Mat o1;
   /// @brief The plane (0-2) or grey (3) image.
   const cv::Mat& plane(int k) const { return k < 3 ? channel[k] : gray; }
 };
@@ -28,6 +31,13 @@ Preprocessed preprocess(const cv::Mat& bgr);
 /// @brief The same into *out, reusing its buffers (no allocation when the size is unchanged:
 /// on this platform every fresh 1 MB image costs ~1 ms of page faults).
 void preprocess(const cv::Mat& bgr, Preprocessed* out);
+
+/// @brief Stage 1 and O1 restricted to where a class colour can be (the extractor's fast
+/// path): grey and planes in full; the smoothed copy, HSV and O1 only in the 16 x 16 tiles
+/// (and their neighbours) where a pixel of a 4 x 4 sampling of the raw image is within
+/// widened tolerances of a class; HSV and O1 are 0 elsewhere. Within those tiles the images
+/// equal preprocess()'s and colourSegmentation()'s.
+void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes, Preprocessed* out);
 
 /// @brief Canny edge image (Fig. 6.16b) of `roi` of the grey image (CV_8U, 255 = edge).
 cv::Mat cannyEdges(const cv::Mat& gray, const cv::Rect& roi, double low, double high);

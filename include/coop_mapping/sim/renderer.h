@@ -44,6 +44,10 @@ struct RenderOptions {
   double noise_sigma = 2.0;    ///< sensor noise, grey levels (night: x3)
   uint32_t noise_seed = 1;     ///< seed of this frame's noise (vary it per frame)
   bool ground_truth = false;   ///< also fill the id buffer and RenderOutput::landmarks
+  /// Area sampling of the edges of landmarks, robots and wall panels/corners (a pixel cut
+  /// by an edge shows the coverage-weighted mix, as a real camera integrates its pixel
+  /// area); off: one sample at every pixel centre (whole-pixel edges).
+  bool anti_aliasing = true;
   double max_range = 80.0;
 };
 
