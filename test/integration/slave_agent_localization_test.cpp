@@ -25,6 +25,7 @@
 #include "coop_mapping/common/robot_model.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/sim/world.h"
+#include "allocation_world_grid.h"
 #include "coop_mapping/slam/loop_simulation.h"
 
 using namespace coop_mapping;
@@ -57,29 +58,6 @@ bool at(const std::deque<Stamped>& h, const ros::Time& t, Eigen::Vector3d* p) {
   return true;
 }
 
-/// Occupancy grid of the world's floor plan in the map frame (master1's start).
-nav_msgs::OccupancyGrid worldGrid(const sim::World& w, double map_x, double map_y) {
-  const auto& plan = w.plan();
-  const int f = 2;  // 0.05 m floor plan -> 0.1 m grid
-  nav_msgs::OccupancyGrid g;
-  g.header.frame_id = "map";
-  g.info.resolution = static_cast<float>(plan.resolution * f);
-  g.info.width = static_cast<uint32_t>(plan.width / f);
-  g.info.height = static_cast<uint32_t>(plan.height / f);
-  g.info.origin.position.x = plan.origin.x() - map_x;
-  g.info.origin.position.y = plan.origin.y() - map_y;
-  g.info.origin.orientation.w = 1.0;
-  g.data.assign(static_cast<size_t>(g.info.width) * g.info.height, 0);
-  for (int y = 0; y < static_cast<int>(g.info.height); ++y)
-    for (int x = 0; x < static_cast<int>(g.info.width); ++x) {
-      bool solid = false;
-      for (int dy = 0; dy < f && !solid; ++dy)
-        for (int dx = 0; dx < f && !solid; ++dx)
-          solid = plan.solid.at<uint8_t>(y * f + dy, x * f + dx) != 0;
-      g.data[static_cast<size_t>(y) * g.info.width + x] = solid ? 100 : 0;
-    }
-  return g;
-}
 
 }  // namespace
 
@@ -240,7 +218,8 @@ TEST(SlaveAgentLocalization, EkfBeatsOdometryAtTheScanPlaces) {
   ASSERT_TRUE(client.sendFeatureMap(slave, FeatureMap(), &err)) << err;  // empty: odometry only
   ASSERT_TRUE(client.sendFeatureMap(slave, other_frame, &err)) << err;   // refused by the slave
   ASSERT_TRUE(client.sendFeatureMap(slave, fb, &err)) << err;
-  ASSERT_TRUE(client.sendGrid(slave, worldGrid(*world, anchor->x, anchor->y), &err)) << err;
+  const auto grid = allocation_test::worldGrid(*world, anchor->x, anchor->y, 0.1);
+  ASSERT_TRUE(client.sendGrid(slave, grid, &err)) << err;
 
   const ros::Time t0 = ros::Time::now();
   while (ros::ok() && (ros::Time::now() - t0).toSec() < timeout) {
