@@ -331,8 +331,12 @@ def main():
         target(f"[{label}] two masters ({best}) / one master, {w0}", r1, 0.5, note)
         target(f"[{label}] two masters ({best}) / uncoordinated nearest pair", r2, 0.75)
         target(f"[{label}] overlap_ratio of the coordinated pair ({best})", ov, 0.3)
-    target("three distributed slaves / one slave, same task list", three, 0.4,
+    target(f"three distributed slaves / one slave, same task list, {w0}", three, 0.4,
            f"centralized (Alg. 5.2, no handover): {cent3:.3f}")
+    w1 = WORLDS[1]
+    target(f"three distributed slaves / one slave, same task list, {w1} (the issue names no world)",
+           stime("slaves", w1, "distributed", 3) / stime("slaves", w1, "distributed", 1), 0.4,
+           f"centralized: {stime('slaves', w1, 'centralized', 3) / stime('slaves', w1, 'centralized', 1):.3f}")
     target("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0,
            "make eval runs jobs in parallel; bench.json coop_sim_ms_60x20 is the measure")
     write_csv(os.path.join(a.out, "targets.csv"), target_rows)

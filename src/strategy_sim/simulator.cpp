@@ -296,7 +296,10 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
       if (s.phase != SlaveRun::Phase::IDLE) te = std::min(te, s.until);
     if (!queue.empty()) te = std::min(te, queue.begin()->first.first);
     t = te;
-    if (t > cfg.max_time_s || t > last_progress + 600.0) {
+    bool all_idle = queue.empty();
+    for (const auto& s : slaves) all_idle = all_idle && s.phase == SlaveRun::Phase::IDLE;
+    // nobody drives or scans and nothing is in flight for 10 min: the negotiation is stuck
+    if (t > cfg.max_time_s || (all_idle && t > last_progress + 600.0)) {
       if (error) *error = "slave phase stalled: " + std::to_string(total - done) + " tasks left at t = " + std::to_string(t) + " s";
       return false;
     }
@@ -311,6 +314,7 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     for (auto& s : slaves) {
       if (s.phase == SlaveRun::Phase::DRIVE && s.until <= t) {
         endDrive(s, t, true);
+        last_progress = t;
         s.phase = SlaveRun::Phase::SCAN;
         s.until = t + cfg.scan_time;
         RobotResult& rr = out->robots[s.robot];
