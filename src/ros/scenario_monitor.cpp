@@ -291,10 +291,17 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& kv : robots_) {
       if (!kv.second.master) continue;
-      // A master its coordinator (or the peer's) declares down has finished: the survivor
-      // takes over its share and slaves, and its recorded tasks still count.
-      bool down = false;
-      for (const auto& c : down_) down |= c.second.count(kv.first) && c.second.at(kv.first);
+      // A master declared down has finished: the survivor takes over its share and slaves,
+      // and its recorded tasks still count. Down only once EVERY coordinator that reports on
+      // it says so: the survivor learns it from its own coordinator, and until then it may
+      // still be DONE with the failed master's share reserved (the run would end too early).
+      bool down = false, listed = false;
+      for (const auto& c : down_) {
+        const auto it = c.second.find(kv.first);
+        if (it == c.second.end()) continue;
+        down = listed ? down && it->second : it->second;
+        listed = true;
+      }
       const bool done = kv.second.has_status && kv.second.status.state == RobotStatus::STATE_DONE;
       if (!done && !down) masters_done = false;
     }
