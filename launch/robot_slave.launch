@@ -12,10 +12,13 @@
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver"/>
   <arg name="goal_search" default="1.5" doc="m around a task place searched for a reachable scan place"/>
   <arg name="scan_timeout_margin" default="30.0" doc="sim s rosi_capture waits beyond a scan's duration for its lines"/>
-  <arg name="localization" default="true"
+  <arg name="localization" default="$(eval float(arg('wheel_sigma')) &gt; 0.0)"
        doc="ekf_slam in localization mode on odometry + RoSi features against the master's
             feature map (forwarded by slave_agent), started at the known start pose
-            (odete_sim's initialpose); false: odete_sim's true static map -> odom + odometry"/>
+            (odete_sim's initialpose); false: odete_sim's true static map -> odom + odometry.
+            Default: on with noisy odometry (wheel_sigma > 0, as two_masters.launch sets it with
+            perception on); with exact odometry (perception off) there is nothing to correct and
+            the masters send no landmarks"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
