@@ -3,6 +3,9 @@
 //   meanshift_features_ms_per_pair the mean-shift variant on the same pair
 //   hough_features_ms_per_pair     region growing with the Hough border lines (7.2 comparison)
 //   stereo_detection_precision / _recall  on the evaluation set (200 simulated pairs)
+//   stereo_door_corner_error_5m_m          median 3D error of the upper door corners 4.5-5.5 m
+//                                          away against the leaf's corner; _seen_ against the
+//                                          corner the images show (evaluation.h)
 // Times are process CPU time per pair (OpenCV limited to one thread), so a loaded machine
 // does not inflate them.
 #include <benchmark/benchmark.h>
@@ -92,6 +95,10 @@ void features_evaluation_set(benchmark::State& state) {
     coop_bench::addFigure("stereo_detection_precision", r.all.precision());
     coop_bench::addFigure("stereo_detection_recall", r.all.recall());
     coop_bench::addFigure("stereo_door_corner_error_5m_m", f::median(r.corner_errors_5m));
+    // Against the corner the images show (the recessed leaf's edge hidden by the opening's
+    // edge on the wall face: up to the 4 cm recess in front of the leaf's corner).
+    coop_bench::addFigure("stereo_door_corner_seen_error_5m_m", f::median(r.visible_corner_errors_5m));
+    coop_bench::addFigure("stereo_door_corners_5m", static_cast<double>(r.corner_errors_5m.size()));
   }
 }
 

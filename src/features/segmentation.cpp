@@ -165,18 +165,18 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
   p->o1.create(H, W, CV_8U);
   p->hsv.setTo(cv::Scalar::all(0));
   p->o1.setTo(cv::Scalar(0));
-  // Candidate tiles: a 4 x 4 sampling of the raw (unsmoothed, so noisier) image tested with
+  // Candidate tiles: a 2 x 4 sampling of the raw (unsmoothed, so noisier) image tested with
   // widened tolerances; a hit marks its tile and the 8 around it.
-  constexpr int kTile = 16, kStep = 4;
+  constexpr int kTile = 16, kStepX = 2, kStepY = 4;  // a door at a grazing angle is narrow
   const int tw = (W + kTile - 1) / kTile, th = (H + kTile - 1) / kTile;
   thread_local std::vector<uint8_t> hit, cand;
   hit.assign(static_cast<size_t>(tw) * th, 0);
   cand.assign(static_cast<size_t>(tw) * th, 0);
   const O1Tables wide(classes, 8, 40, 40);
-  for (int y = kStep / 2; y < H; y += kStep) {
+  for (int y = kStepY / 2; y < H; y += kStepY) {
     const uint8_t* row = bgr.ptr<uint8_t>(y);
     uint8_t* hrow = hit.data() + static_cast<size_t>(y / kTile) * tw;
-    for (int x = kStep / 2; x < W; x += kStep) {
+    for (int x = 0; x < W; x += kStepX) {
       const int b = row[3 * x], g = row[3 * x + 1], r = row[3 * x + 2];
       const int v = std::max({b, g, r}), diff = v - std::min({b, g, r});
       const int s = v > 0 ? 255 * diff / v : 0;

@@ -33,11 +33,42 @@ sy::Door doorAt(double dist, double y) {
 
 const Eigen::Isometry3d kPose = sy::opticalPose(0, 0, 1.1, 0);
 
+/// A back wall at x = `dist` with one door on it at lateral offset y.
+sy::Scene oneDoorScene(double dist, double y) {
+  sy::Scene s = wallScene(dist);
+  s.doors.push_back(doorAt(dist, y));
+  return s;
+}
+
+/// The pair of `s` seen from kPose.
+struct Pair {
+  cv::Mat left, right;
+  explicit Pair(const sy::Scene& s) { sy::render(s, camera(), kPose, &left, &right); }
+};
+
+/// Renders `s` from kPose and runs the extractor with `cfg` on the pair.
+ExtractionResult extract(const sy::Scene& s, const FeatureConfig& cfg = FeatureConfig::defaults()) {
+  const Pair p(s);
+  return StereoFeatureExtractor(cfg).process(p.left, p.right, camera());
+}
+
+/// One classified feature, a door whose centre lies `depth` +- tol ahead (the reason of the
+/// first rejection otherwise).
+::testing::AssertionResult oneDoorAt(const ExtractionResult& res, double depth, double tol) {
+  if (res.features.size() != 1)
+    return ::testing::AssertionFailure() << res.features.size() << " features, first rejection: "
+                                         << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
+  const StereoFeature& f = res.features[0];
+  if (f.cls != FeatureClass::DOOR) return ::testing::AssertionFailure() << "class " << className(f.cls);
+  if (std::fabs(f.point.z() - depth) > tol)
+    return ::testing::AssertionFailure() << "depth " << f.point.z() << ", expected " << depth << " +- " << tol;
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace
 
 TEST(FeaturesPipeline, AcceptsDoorRejectsRedBinAcceptsExtinguisher) {
-  sy::Scene s = wallScene(5.0);
-  s.doors.push_back(doorAt(5.0, 0.8));
+  sy::Scene s = oneDoorScene(5.0, 0.8);
   sy::Cylinder ext;
   ext.centre = Eigen::Vector2d(4.9, -0.6);
   s.cylinders.push_back(ext);
@@ -48,11 +79,9 @@ TEST(FeaturesPipeline, AcceptsDoorRejectsRedBinAcceptsExtinguisher) {
   bin.z0 = 0;
   bin.cls = FeatureClass::UNKNOWN;
   s.cylinders.push_back(bin);
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
-  StereoFeatureExtractor ex;
+  const Pair p(s);
   std::string err;
-  const ExtractionResult res = ex.process(l, r, camera(), &err);
+  const ExtractionResult res = StereoFeatureExtractor().process(p.left, p.right, camera(), &err);
   EXPECT_TRUE(err.empty()) << err;
   int doors = 0, exts = 0;
   for (const StereoFeature& f : res.features) {
@@ -80,13 +109,12 @@ TEST(FeaturesPipeline, AcceptsDoorRejectsRedBinAcceptsExtinguisher) {
 TEST(FeaturesPipeline, CorrespondenceAlongEpipolarLines) {
   // Two doors side by side: each left hypothesis pairs with its own right one (the
   // disparity of a door at 5 m is f B / Z = 12 px), never with the neighbour.
-  sy::Scene s = wallScene(5.0);
-  s.doors.push_back(doorAt(5.0, 1.2));
+  sy::Scene s = oneDoorScene(5.0, 1.2);
   s.doors.push_back(doorAt(5.0, -0.6));
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
+  const Pair p(s);
+  const cv::Mat& l = p.left;
   const FeatureConfig cfg = FeatureConfig::defaults();
-  const Preprocessed pl = preprocess(l), pr = preprocess(r);
+  const Preprocessed pl = preprocess(l), pr = preprocess(p.right);
   const auto hl = detectFeatures(pl, segmentRegions(pl, cfg), cfg);
   const auto hr = detectFeatures(pr, segmentRegions(pr, cfg), cfg);
   ASSERT_EQ(hl.size(), 2u);
@@ -112,16 +140,11 @@ TEST(FeaturesPipeline, DoorSizedBlueRectangleWithoutFrameIsRejected) {
   // Fig. 6.13b: a door has a frame. The same blue leaf flush in the wall, without a frame,
   // passes the size test but has no outer frame edge on any side in either image.
   for (double frame : {0.08, 0.0}) {
-    sy::Scene s = wallScene(5.0);
-    sy::Door d = doorAt(5.0, 0.3);
-    d.frame = frame;
-    s.doors.push_back(d);
-    cv::Mat l, r;
-    sy::render(s, camera(), kPose, &l, &r);
-    const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
+    sy::Scene s = oneDoorScene(5.0, 0.3);
+    s.doors[0].frame = frame;
+    const ExtractionResult res = extract(s);
     if (frame > 0) {
-      ASSERT_EQ(res.features.size(), 1u);
-      EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
+      EXPECT_TRUE(oneDoorAt(res, 4.992, 0.08));
     } else {
       EXPECT_TRUE(res.features.empty());
       ASSERT_EQ(res.rejected.size(), 1u);
@@ -133,18 +156,12 @@ TEST(FeaturesPipeline, DoorSizedBlueRectangleWithoutFrameIsRejected) {
 
 TEST(FeaturesPipeline, HoughFrameLinesVariantFindsTheDoorToo) {
   // The 7.2 alternative: stage-3 border lines from a Hough transform of the edge strips.
-  sy::Scene s = wallScene(5.0);
-  s.doors.push_back(doorAt(5.0, 0.3));
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
   FeatureConfig cfg = FeatureConfig::defaults();
   cfg.frame_lines = "hough";
-  const ExtractionResult res = StereoFeatureExtractor(cfg).process(l, r, camera());
-  ASSERT_EQ(res.features.size(), 1u) << (res.rejected.empty() ? "" : rejectionName(res.rejected[0].reason));
-  EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
+  const ExtractionResult res = extract(oneDoorScene(5.0, 0.3), cfg);
+  ASSERT_TRUE(oneDoorAt(res, 4.992, 0.08));
   EXPECT_NEAR(res.features[0].width, 1.0, 0.05);
   EXPECT_NEAR(res.features[0].height, 2.0, 0.06);
-  EXPECT_NEAR(res.features[0].point.z(), 4.992, 0.08);
   EXPECT_EQ(res.features[0].corners.size(), 2u);
 }
 
@@ -152,30 +169,21 @@ TEST(FeaturesPipeline, CloseDoorCutAtTopAndBottomIsMatched) {
   // Close up (here 1.7 m: rows cover +-0.82 m around the camera height of 1.1 m) the image
   // cuts a door at the top and the bottom in both views; the correspondence then rests on
   // the centroid rows (no usable border row).
-  sy::Scene s = wallScene(1.7);
-  s.doors.push_back(doorAt(1.7, 0.0));
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
-  const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
+  const ExtractionResult res = extract(oneDoorScene(1.7, 0.0));
   ASSERT_EQ(res.left_hypotheses.size(), 1u);
   ASSERT_TRUE(res.left_hypotheses[0].clipped_top && res.left_hypotheses[0].clipped_bottom);
-  ASSERT_EQ(res.features.size(), 1u) << (res.rejected.empty() ? "" : rejectionName(res.rejected[0].reason));
-  EXPECT_NEAR(res.features[0].point.z(), 1.692, 0.03);
+  ASSERT_TRUE(oneDoorAt(res, 1.692, 0.03));
   EXPECT_NEAR(res.features[0].width, 1.0, 0.05);
   EXPECT_GE(res.features[0].visible_fraction, 0.75);
 }
 
 TEST(FeaturesPipeline, ThreeQuartersVisibleRule) {
-  StereoFeatureExtractor ex;
   // Door cut by the left image border, which sees the wall up to y = 319.5 * 4.992 / 500 =
   // 3.19 m; the leaf spans y - 0.5 .. y + 0.5: y = 2.70 shows about 90 % of the width in the
   // left image (less in the right one), y = 3.15 about 55 %.
   for (double y : {2.70, 3.15}) {
-    sy::Scene s = wallScene(5.0);
-    s.doors.push_back(doorAt(5.0, y));
-    cv::Mat l, r;
-    sy::render(s, camera(), kPose, &l, &r);
-    const ExtractionResult res = ex.process(l, r, camera());
+    const sy::Scene s = oneDoorScene(5.0, y);
+    const ExtractionResult res = extract(s);
     const auto truth = sy::groundTruth(s, camera(), kPose);
     ASSERT_EQ(truth.size(), 1u);
     const double vis = std::min(truth[0].visible_left, truth[0].visible_right);
@@ -193,12 +201,9 @@ TEST(FeaturesPipeline, ThreeQuartersVisibleRule) {
 }
 
 TEST(FeaturesPipeline, UpperDoorCornersIn3DWithin2cmAt5m) {
-  sy::Scene s = wallScene(5.0);
-  s.doors.push_back(doorAt(5.0, 0.3));
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
-  const ExtractionResult res = StereoFeatureExtractor().process(l, r, camera());
-  ASSERT_EQ(res.features.size(), 1u);
+  const sy::Scene s = oneDoorScene(5.0, 0.3);
+  const ExtractionResult res = extract(s);
+  ASSERT_TRUE(oneDoorAt(res, 4.992, 0.08));
   const StereoFeature& f = res.features[0];
   ASSERT_EQ(f.corners.size(), 2u);
   const auto truth = sy::groundTruth(s, camera(), kPose);
@@ -216,16 +221,9 @@ TEST(FeaturesPipeline, UpperDoorCornersIn3DWithin2cmAt5m) {
 }
 
 TEST(FeaturesPipeline, MeanShiftVariantFindsTheDoorToo) {
-  sy::Scene s = wallScene(4.0);
-  s.doors.push_back(doorAt(4.0, 0.0));
-  cv::Mat l, r;
-  sy::render(s, camera(), kPose, &l, &r);
   FeatureConfig cfg = FeatureConfig::defaults();
   cfg.segmentation = "mean_shift";
-  const ExtractionResult res = StereoFeatureExtractor(cfg).process(l, r, camera());
-  ASSERT_EQ(res.features.size(), 1u);
-  EXPECT_EQ(res.features[0].cls, FeatureClass::DOOR);
-  EXPECT_NEAR(res.features[0].point.z(), 3.992, 0.1);
+  EXPECT_TRUE(oneDoorAt(extract(oneDoorScene(4.0, 0.0), cfg), 3.992, 0.1));
 }
 
 TEST(FeaturesPipeline, BadInputIsRejectedWithAReason) {

@@ -34,9 +34,10 @@ void preprocess(const cv::Mat& bgr, Preprocessed* out);
 
 /// @brief Stage 1 and O1 restricted to where a class colour can be (the extractor's fast
 /// path): grey and planes in full; the smoothed copy, HSV and O1 only in the 16 x 16 tiles
-/// (and their neighbours) where a pixel of a 4 x 4 sampling of the raw image is within
-/// widened tolerances of a class; HSV and O1 are 0 elsewhere. Within those tiles the images
-/// equal preprocess()'s and colourSegmentation()'s.
+/// (and their neighbours) where a pixel of a 2 x 4 (x, y) sampling of the raw image is
+/// within widened tolerances of a class; HSV and O1 are 0 elsewhere. Within those tiles the
+/// images equal preprocess()'s and colourSegmentation()'s (a class patch the sampling
+/// misses, narrower than 2 px or lower than 4, is lost: too small to be a feature).
 void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes, Preprocessed* out);
 
 /// @brief Canny edge image (Fig. 6.16b) of `roi` of the grey image (CV_8U, 255 = edge).
