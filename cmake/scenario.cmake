@@ -20,7 +20,7 @@ coop_node(scenario_monitor
 # Passed 3 times in a row on the 2-core machine loaded by builds (77-155 s wall each).
 coop_rostest(test/integration/scenario_lab.test
   DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
-    odete_sim sim_clock coordinator robot_description_publisher)
+    odete_sim sim_clock coordinator robot_description_publisher ekf_slam)
 
 # Multi-machine (issue 10): the same small run with every robot a host of its own (network
 # namespaces, <machine> tags, roslaunch over SSH to a test-run sshd per host). Root + sshd +
@@ -37,3 +37,11 @@ endif()
 # Passed 3 times in a row on the loaded 2-core machine (60-160 s wall).
 coop_rostest(test/integration/scenario_replay.test
   DEPENDENCIES map_fusion rosi_capture rosi_sim odete_sim sim_clock robot_description_publisher)
+
+# Master failure (issue 10, thesis 3.2): lab_20x20, 2 x 1; master2 is killed while slave2 scans
+# its task; master1 takes over, slave2's scan reaches fusion through master1, the run completes
+# (coverage >= 0.95, every task of both masters, model error <= 5 cm). Passed 3 of 3 in a row
+# on the loaded machine (97-254 s wall with start-up, load 22-33).
+coop_rostest(test/integration/scenario_kill_master.test
+  DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
+    odete_sim sim_clock coordinator robot_description_publisher ekf_slam)
