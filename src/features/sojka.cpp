@@ -94,8 +94,17 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
   if (roi.area() == 0) return out;
   const int R = std::max(2, p.radius);
   const int pad = R + 3;
-  const cv::Rect big = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad,
-                                roi.height + 2 * pad) & image;
+  cv::Rect big = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad,
+                          roi.height + 2 * pad) & image;
+  if (p.candidate_window > 0) {
+    // Only the candidates' window is evaluated: it needs its Omega(Q) (R, R + 1 for the
+    // refinement) plus the smoothing and Sobel support (4 + 1 px for sigma 1), so the
+    // images are computed on that square only (the values there are the same).
+    const int ccx = roi_in.x + roi_in.width / 2, ccy = roi_in.y + roi_in.height / 2;
+    const int support = static_cast<int>(std::ceil(4 * std::max(0.0, p.smoothing))) + 1;
+    const int h = p.candidate_window + 2 + R + 1 + support;
+    big &= cv::Rect(ccx - h, ccy - h, 2 * h + 1, 2 * h + 1);
+  }
   // Scratch of this thread (the ROI sizes repeat: no allocation after the first frames).
   thread_local cv::Mat b, gx, gy, mag, phi, corr, appar, angle, mean_dir;
   gray(big).convertTo(b, CV_32F);
