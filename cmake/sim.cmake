@@ -53,3 +53,6 @@ coop_rostest_gtest(test_sim_rosi_node
 coop_rostest_gtest(test_sim_record_replay
   TEST test/integration/sim_record_replay.test
   SOURCES test/integration/sim_record_replay_test.cpp)
+# sim_clock lock-step (~heartbeat_topics): holds for a silent heartbeat, resumes after
+# ~heartbeat_timeout (python test node). Passed 3 of 3 on the loaded 2-core machine.
+coop_rostest(test/integration/sim_clock_lockstep.test DEPENDENCIES sim_clock)
