@@ -45,3 +45,12 @@ coop_rostest(test/integration/scenario_replay.test
 coop_rostest(test/integration/scenario_kill_master.test
   DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
     odete_sim sim_clock coordinator robot_description_publisher ekf_slam)
+
+# rviz render check (issue 10): the small run with rviz on a virtual display (xvfb), screenshots
+# compared (scenario_rviz_{first,last}.png kept beside the JUnit file).
+if(CATKIN_ENABLE_TESTING)
+  catkin_run_tests_target(rviz scenario_rviz scenario_rviz.xml
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/integration/scenario_rviz.sh ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scenario_rviz.xml"
+    DEPENDENCIES scenario_monitor map_fusion master_explorer slave_agent rosi_capture rosi_sim
+      odete_sim sim_clock coordinator robot_description_publisher ekf_slam)
+endif()

@@ -37,6 +37,11 @@
       <arg name="ns" value="$(arg ns)"/>
     </include>
     <param name="$(arg ns)/ekf_slam/sigma_v" value="$(arg wheel_sigma)"/>
+    <!-- The EKF starts at the robot's known start pose in the map frame (master1's start),
+         not at the origin: master2's feature map must be in the same frame as master1's
+         (its slaves localize against it, map fusion merges both). -->
+    <param name="$(arg ns)/odete_sim/publish_initial_pose" value="true"/>
+    <param name="$(arg ns)/ekf_slam/initial_pose_topic" value="initialpose"/>
   </group>
 
   <include file="$(find coop_mapping)/launch/master_explorer.launch">

@@ -132,5 +132,5 @@
         args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
   <!-- rviz with config/rviz/two_masters.rviz, its view framed on the world (scripts/rviz_scenario.py) -->
   <node if="$(arg rviz)" pkg="coop_mapping" type="rviz_scenario.py" name="rviz"
-        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir)"/>
+        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir) --slaves $(arg slaves)"/>
 </launch>

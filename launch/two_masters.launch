@@ -62,6 +62,7 @@
        doc="run on each remote host before its nodes: sources ROS and this package's devel space"/>
   <arg name="machine_timeout" default="30.0" doc="s a remote host may take to start its roslaunch"/>
 
+  <arg name="slaves_total" value="$(eval 2 * int(arg('slaves_per_master')))"/>
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
   <arg name="all_robots" value="$(eval ['[master1, master2]', '[master1, master2, slave1, slave2]', '[master1, master2, slave1, slave2, slave3, slave4]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6]', '[master1, master2, slave1, slave2, slave3, slave4, slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
@@ -285,5 +286,5 @@
         args="-a -x '(.*)/image_raw(.*)' -O $(arg out_dir)/run.bag"/>
   <!-- rviz with config/rviz/two_masters.rviz, its view framed on the world (scripts/rviz_scenario.py) -->
   <node if="$(arg rviz)" pkg="coop_mapping" type="rviz_scenario.py" name="rviz"
-        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir) --fps $(arg rviz_fps)"/>
+        args="--world $(arg world) --perception $(arg perception) --template $(find coop_mapping)/config/rviz/two_masters.rviz --out $(arg out_dir) --slaves $(arg slaves_total) --fps $(arg rviz_fps)"/>
 </launch>

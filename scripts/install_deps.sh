@@ -29,6 +29,8 @@ PKGS=(
   # multi-host tests; roslaunch starts a <machine>'s nodes over SSH (paramiko); the
   # scenario_netns test runs its own sshd inside each robot's network namespace
   iproute2 nftables procps openssh-server python3-paramiko
+  # rviz (two_masters.launch rviz:=true) and its headless render check (scenario_rviz)
+  rviz xvfb xauth imagemagick libgl1-mesa-dri python3-pil
 )
 
 # roslaunch always calls the local machine "localhost"; a bare system (debootstrap minbase)

@@ -62,8 +62,13 @@ def world_frame(world, worlds_dir):
     return c * cx - s * cy, s * cx + c * cy, max(width, height) * res
 
 
-def frame_config(cfg, world, worlds_dir, perception, fps=None):
+def frame_config(cfg, world, worlds_dir, perception, fps=None, slaves=None):
     vm = cfg["Visualization Manager"]
+    if slaves is not None:  # the displays of slaves that are not in the run would show errors
+        absent = ["slave%d " % i for i in range(slaves + 1, 9)]
+        for d in vm["Displays"]:
+            if any(d.get("Name", "").startswith(a) for a in absent):
+                d["Enabled"] = False
     if fps:
         vm.setdefault("Global Options", {})["Frame Rate"] = int(fps)
     if not perception:
@@ -88,6 +93,7 @@ def main(argv):
     ap.add_argument("--template", required=True)
     ap.add_argument("--worlds-dir", default=None)
     ap.add_argument("--fps", type=int, default=None, help="rviz frame rate (template: 30)")
+    ap.add_argument("--slaves", type=int, default=None, help="slaves in the run (slave1..N)")
     ap.add_argument("--out", default=os.environ.get("ROS_HOME", "/tmp"))
     ap.add_argument("--dry-run", action="store_true", help="write the config, print its path")
     args, rest = ap.parse_known_args(argv)
@@ -96,7 +102,7 @@ def main(argv):
     with open(args.template) as f:
         cfg = yaml.safe_load(f)
     cfg = frame_config(cfg, args.world, worlds_dir, args.perception.lower() in ("1", "true", "yes"),
-                       args.fps)
+                       args.fps, args.slaves)
     os.makedirs(args.out, exist_ok=True)
     out = os.path.join(args.out, "rviz_%s.rviz" % os.path.splitext(os.path.basename(args.world))[0])
     with open(out, "w") as f:
