@@ -13,13 +13,17 @@ rm -rf "$out"
 mkdir -p "$out"
 # Perception (stereo rendering + features + EKF on both masters) cannot keep 20x real time on
 # two cores: the demo runs without it (true map -> odom, exact odometry; doc/scenario.md).
-# The clock: 0.1 s steps (every node wakes for each /clock message: 400 a second at 40x instead
+# The fast setting: 0.1 s steps (every node wakes for each /clock message: 400 a second at 40x instead
 # of 800 with 0.05 s; the drivers, the masters' control and the laser all run at 10 Hz sim) and
 # lock-step (two_masters.launch lock_step:=true): real_time_factor 40 is a maximum, sim_clock
 # holds while a robot's cmd_vel is late, so a loaded machine slows the run instead of the
 # drivers stopping on stale commands (at a fixed 20x the masters got "stuck": doc/scenario.md).
 # DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true real_time_factor:=5".
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40}"
+# The fast setting (DEMO_ARGS="clock_step:=0.1 real_time_factor:=40") ran at 12-22x but in 3 of 7
+# runs both masters reported "no frontier region left" at coverage 0.57-0.71 (doc/scenario.md):
+# the default stays at the 10x / 0.05 s setting that covered 0.98 (lock-step on: it only holds
+# when a controller is late).
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05 real_time_factor:=10}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
 demo_start=$(date +%s)
 set +e
