@@ -16,14 +16,19 @@ fi
 # shellcheck disable=SC2086
 make -C "$COOP_BUILD" -j"$JOBS" --no-print-directory ${COOP_TARGETS:-all} "$@"
 # catkin writes the test environment (catkin_generated/setup_cached.sh, which every rostest
-# runs in) at configure time, with the devel space's Python path only if that existed before
-# the configure: after a first build its PYTHONPATH is empty, and rostest nodes that import
-# coop_mapping.msg fail. Configure once more when the path is missing (about 5 s).
+# runs in) at configure time as the difference the devel setup makes to the environment. On a
+# first build the devel space has no Python packages yet, so it records PYTHONPATH='' and
+# rostest nodes that import coop_mapping.msg fail. Configure once more when it sets a
+# PYTHONPATH without the devel space's (about 5 s).
 cached="$COOP_BUILD/catkin_generated/setup_cached.sh"
-if [ -d "$COOP_BUILD/devel/lib/python3/dist-packages/coop_mapping" ] && [ -f "$cached" ] &&
-   ! grep -q "^export PYTHONPATH=.*$COOP_BUILD/devel/lib/python3/dist-packages" "$cached"; then
+bad_pythonpath() {
+  grep -q "^export PYTHONPATH=" "$cached" &&
+    ! grep -q "^export PYTHONPATH=.*$COOP_BUILD/devel/lib/python3/dist-packages" "$cached"
+}
+if [ -d "$COOP_BUILD/devel/lib/python3/dist-packages/coop_mapping" ] && [ -f "$cached" ] && bad_pythonpath; then
   cmake -S "$COOP_ROOT" -B "$COOP_BUILD" >>"$COOP_BUILD.cmake.log" 2>&1 \
     || { cat "$COOP_BUILD.cmake.log" >&2; echo "build: cmake re-configure failed" >&2; exit 1; }
-  grep -q "^export PYTHONPATH=.*$COOP_BUILD/devel/lib/python3/dist-packages" "$cached" ||
-    echo "build: warning: $cached has no PYTHONPATH to the generated messages" >&2
+  if bad_pythonpath; then
+    echo "build: warning: $cached sets PYTHONPATH without the generated messages" >&2
+  fi
 fi
