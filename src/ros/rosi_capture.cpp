@@ -52,9 +52,13 @@ RosiCapture::RosiCapture(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   image_sub_ = nh_.subscribe("rosi/camera/image_raw", 2, &RosiCapture::onImage, this);
   info_sub_ = nh_.subscribe("rosi/camera/camera_info", 2, &RosiCapture::onCameraInfo, this);
   scan_srv_ = nh_.advertiseService("rosi/scan", &RosiCapture::onScan, this);
+  if (replay_) {
+    finished_sub_ = nh_.subscribe("rosi/scan_finished", 5, &RosiCapture::onScanFinished, this);
+  }
   timer_ = nh_.createTimer(ros::Duration(0.05), &RosiCapture::onTimer, this);
-  ROS_INFO("rosi_capture: ready (%s, %d points per line, %.1f s scans)", rosi_frame_.c_str(),
-           geometry_.points_per_line, scan_time_);
+  ROS_INFO("rosi_capture: ready (%s, %d points per line, %.1f s scans%s)", rosi_frame_.c_str(),
+           geometry_.points_per_line, scan_time_,
+           replay_ ? "; replay mode: scans from recorded lines" : "");
 }
 
 RosiCapture::~RosiCapture() = default;
@@ -74,6 +78,7 @@ bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
   pnh.param("publish_mesh", publish_mesh_, true);
   pnh.param("detect_master", detect_master_, true);
   pnh.param("wait_for_camera", wait_for_camera_, true);
+  pnh.param("replay", replay_, false);
   pnh.param("points_per_line", geometry_.points_per_line, 401);
   pnh.param("min_range", geometry_.min_range, 0.05);
   pnh.param("max_range", geometry_.max_range, 0.0);
@@ -175,6 +180,13 @@ bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
 
 bool RosiCapture::onScan(coop_mapping::StartScan::Request& req,
                          coop_mapping::StartScan::Response& res) {
+  if (replay_) {
+    res.accepted = false;
+    res.message = "replay mode: scans come from recorded lines, not on request";
+    ROS_WARN("rosi_capture: scan request for task %u refused: %s", req.task_id,
+             res.message.c_str());
+    return true;
+  }
   if (scan_.active) {
     res.accepted = false;
     res.scan_id = scan_.scan_id;
@@ -227,9 +239,19 @@ bool RosiCapture::onScan(coop_mapping::StartScan::Request& req,
   scan_.deadline = scan_.start + ros::Duration(duration + timeout_margin_);
   scan_.last_line = scan_.start;
   scan_.expected_lines = static_cast<uint32_t>(std::floor(duration * line_rate_ + 1e-6));
+  lookupScanPose(ros::Time(0));
+  res.accepted = true;
+  res.scan_id = scan_.scan_id;
+  res.message = "scan " + std::to_string(scan_.scan_id) + " started, expecting " +
+                std::to_string(scan_.expected_lines) + " lines";
+  ROS_INFO("rosi_capture: task %u: %s", req.task_id, res.message.c_str());
+  return true;
+}
+
+void RosiCapture::lookupScanPose(const ros::Time& stamp) {
   // Scanning pose: the rosi frame in the map frame at the start of the scan.
   try {
-    const auto t = tf_buffer_->lookupTransform(map_frame_, rosi_frame_, ros::Time(0));
+    const auto t = tf_buffer_->lookupTransform(map_frame_, rosi_frame_, stamp);
     scan_.scan_pose.position.x = t.transform.translation.x;
     scan_.scan_pose.position.y = t.transform.translation.y;
     scan_.scan_pose.position.z = t.transform.translation.z;
@@ -240,15 +262,56 @@ bool RosiCapture::onScan(coop_mapping::StartScan::Request& req,
     ROS_WARN("rosi_capture: no scanning pose (%s -> %s) at the scan start: %s",
              map_frame_.c_str(), rosi_frame_.c_str(), e.what());
   }
-  res.accepted = true;
-  res.scan_id = scan_.scan_id;
-  res.message = "scan " + std::to_string(scan_.scan_id) + " started, expecting " +
-                std::to_string(scan_.expected_lines) + " lines";
-  ROS_INFO("rosi_capture: task %u: %s", req.task_id, res.message.c_str());
-  return true;
+}
+
+void RosiCapture::beginReplayedScan(uint32_t scan_id, const ros::Time& stamp) {
+  if (scan_.active) {
+    ROS_WARN("rosi_capture: replay: scan %u began before scan %u finished; that one is dropped",
+             scan_id, scan_.scan_id);
+  }
+  scan_ = ActiveScan();
+  scan_.active = true;
+  scan_.task_id = scan_id;
+  scan_.scan_id = scan_id;
+  scan_.start = stamp;
+  // Ends with rosi/scan_finished; the timer's partial-scan check still guards a bag that
+  // stops inside a scan.
+  scan_.deadline = ros::Time::now() + ros::Duration(scan_time_ + timeout_margin_);
+  scan_.last_line = ros::Time::now();
+  scan_.expected_lines = static_cast<uint32_t>(std::floor(scan_time_ * line_rate_ + 1e-6));
+  last_replayed_scan_ = scan_id;
+  // The robot stands while it scans: the latest transform is the one at the scan start (as
+  // live, which looks up the latest at the request).
+  lookupScanPose(ros::Time(0));
+  ROS_INFO("rosi_capture: replay: scan %u begins", scan_id);
+}
+
+void RosiCapture::onScanFinished(const std_msgs::UInt32::ConstPtr& msg) {
+  if (!scan_.active || msg->data != scan_.scan_id) {
+    ROS_WARN("rosi_capture: replay: scan_finished for scan %u, which is not being collected",
+             msg->data);
+    return;
+  }
+  // The driver has sent all its lines. A bag orders messages by their arrival at the recorder,
+  // so the last line may come just after this: finish now when the nominal count is in, else
+  // shortly (onTimer), expecting every index up to the highest one seen then, so a line lost
+  // on the way still makes the scan partial.
+  if (scan_.lines.size() >= scan_.expected_lines) {
+    finish(false);
+  } else {
+    scan_.finish_after = ros::Time::now() + ros::Duration(0.5);
+  }
+}
+
+void RosiCapture::finishReplayedScan() {
+  if (!scan_.lines.empty()) scan_.expected_lines = scan_.lines.rbegin()->first + 1;
+  finish(false);
 }
 
 void RosiCapture::onLine(const coop_mapping::RosiLine::ConstPtr& msg) {
+  if (replay_ && msg->scan_id != scan_.scan_id && msg->scan_id != last_replayed_scan_) {
+    beginReplayedScan(msg->scan_id, msg->header.stamp);
+  }
   if (!scan_.active || msg->scan_id != scan_.scan_id) {
     ROS_DEBUG("rosi_capture: line %u of scan %u outside an active scan ignored", msg->line_index,
               msg->scan_id);
@@ -272,7 +335,9 @@ void RosiCapture::onLine(const coop_mapping::RosiLine::ConstPtr& msg) {
     }
   }
   scan_.lines[line.line_index] = std::move(line);
-  if (scan_.lines.size() >= scan_.expected_lines) finish(false);
+  if (scan_.lines.size() >= scan_.expected_lines && (!replay_ || !scan_.finish_after.isZero())) {
+    finish(false);
+  }
 }
 
 void RosiCapture::onImage(const sensor_msgs::Image::ConstPtr& msg) {
@@ -314,6 +379,10 @@ void RosiCapture::onTimer(const ros::TimerEvent&) {
   // Partial when the nominal scan time plus the margin is over and the scanner has been
   // silent for the margin (a slow but working scanner is waited for).
   const ros::Time now = ros::Time::now();
+  if (scan_.active && !scan_.finish_after.isZero() && now >= scan_.finish_after) {
+    finishReplayedScan();
+    return;
+  }
   if (scan_.active && now > scan_.deadline &&
       now > scan_.last_line + ros::Duration(timeout_margin_)) {
     finish(true);

@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
-"""rostest (issue 10): a recorded run replayed through map fusion gives the same model.
+"""rostest (issue 10): a recorded run replayed through perception and map fusion gives the same
+model.
 
 1. Records the run with record.launch (results:=true) while the slave ~robot takes ~scans
    RoSi scans (rosi_capture's rosi/scan), turning ~turn rad in place between them; the live
    map_fusion (/live) fuses them as they come.
 2. Stops the recorder and checks the bag holds every scan.
 3. Plays the bag with replay.launch (prefix /replay, clock:=false: the live sim clock runs on)
-   into the second map_fusion (/replay).
-4. Compares the two models: scans fused, fused point count (equal within ~max_count_diff),
+   into the second map_fusion (/replay), and through a rosi_capture in replay mode that
+   assembles the bag's raw RoSi lines, camera images and tf into scans again, into the third
+   map_fusion (/perception).
+4. Compares the replayed models with the live one: scans fused, fused point count (equal within ~max_count_diff),
    mean nearest-point distance of the replayed cloud to the live one (<= ~max_mean_dist),
    occupied OctoMap voxels (both counts, and the voxel sets: symmetric difference
-   <= ~max_voxel_diff of the live set), mesh triangles.
+   <= ~max_voxel_diff of the live set), mesh triangles; the re-assembled scans are byte-equal
+   to the live ones (points, texture) with the same scanning poses.
 """
 import json
 import math
@@ -131,18 +135,22 @@ class ScenarioReplay(unittest.TestCase):
         done = {}
         scan_sub = rospy.Subscriber("/%s/rosi/scan_done" % robot, ScanResult,
                                     lambda m: done.__setitem__(m.task_id, m), queue_size=10)
-        live, replay = Model("/live"), Model("/replay")
+        redone = []  # scans rosi_capture assembled again from the bag (replay mode)
+        redone_sub = rospy.Subscriber("/perception/%s/rosi/scan_done" % robot, ScanResult,
+                                      redone.append, queue_size=10)
+        live, replay, percept = Model("/live"), Model("/replay"), Model("/perception")
         cmd = rospy.Publisher("/%s/cmd_vel" % robot, Twist, queue_size=10)
-        for s in ("/%s/rosi/scan" % robot, "/live/save", "/replay/save"):
+        for s in ("/%s/rosi/scan" % robot, "/live/save", "/replay/save", "/perception/save"):
             rospy.wait_for_service(s, timeout=90.0)
         scan = rospy.ServiceProxy("/%s/rosi/scan" % robot, StartScan)
         live_save = rospy.ServiceProxy("/live/save", SaveMap)
         replay_save = rospy.ServiceProxy("/replay/save", SaveMap)
+        percept_save = rospy.ServiceProxy("/perception/save", SaveMap)
         self.assertTrue(wait_for(lambda: not rospy.Time.now().is_zero(), 60.0), "no /clock")
 
         # 1. Record while the slave scans.
         rec = subprocess.Popen(["roslaunch", "coop_mapping", "record.launch", "bag:=" + bag,
-                                "images:=false", "results:=true"])
+                                "images:=true", "results:=true"])
         try:
             self.assertTrue(wait_for(lambda: os.path.exists(bag + ".active"), 60.0),
                             "record.launch did not open " + bag)
@@ -187,7 +195,24 @@ class ScenarioReplay(unittest.TestCase):
         self.assertTrue(wait_for(lambda: (stats(replay_save, replay_dir) or {}).get("scans_fused") ==
                                  n_scans, 60.0, 1.0), "replayed map_fusion did not fuse every scan")
 
-        # 4. The same model.
+        percept_dir = os.path.join(work, "perception")
+        self.assertTrue(wait_for(lambda: (stats(percept_save, percept_dir) or {}).get("scans_fused") ==
+                                 n_scans, 60.0, 1.0),
+                        "map_fusion of the scans re-assembled from the bag did not fuse every scan")
+
+        # 4. The same scans out of perception (replay mode: task id = scan id, in scan order).
+        self.assertEqual(len(redone), n_scans)
+        for k, m in enumerate(sorted(redone, key=lambda r: r.task_id), start=1):
+            l = done[k]
+            self.assertEqual(m.cloud.width * m.cloud.height, l.cloud.width * l.cloud.height)
+            self.assertEqual(m.cloud.data, l.cloud.data, "re-assembled scan %d differs" % k)
+            dp = math.sqrt((m.scan_pose.position.x - l.scan_pose.position.x) ** 2 +
+                           (m.scan_pose.position.y - l.scan_pose.position.y) ** 2 +
+                           (m.scan_pose.position.z - l.scan_pose.position.z) ** 2)
+            self.assertLess(dp, 1e-3, "scan %d: scanning pose %.4f m from the live one" % (k, dp))
+        redone_sub.unregister()
+
+        # 5. The same model.
         a, b = stats(live_save, live_dir), stats(replay_save, replay_dir)
         rospy.loginfo("scenario_replay: live %s", json.dumps(a, sort_keys=True))
         rospy.loginfo("scenario_replay: replay %s", json.dumps(b, sort_keys=True))
@@ -201,22 +226,37 @@ class ScenarioReplay(unittest.TestCase):
                              max_voxel_diff * a["octomap_occupied_voxels"])
         self.assertLessEqual(abs(a["mesh_triangles"] - b["mesh_triangles"]),
                              max_count_diff * max(1, a["mesh_triangles"]))
-        # the published clouds and voxel sets (latched; the latest version of each)
+        c = stats(percept_save, percept_dir)
+        rospy.loginfo("scenario_replay: perception %s", json.dumps(c, sort_keys=True))
+        self.assertEqual(a["scans_fused"], c["scans_fused"])
+        self.assertEqual(a["input_points"], c["input_points"])
+        self.assertLessEqual(abs(a["fused_points"] - c["fused_points"]),
+                             max_count_diff * a["fused_points"])
+        self.assertLessEqual(abs(a["octomap_occupied_voxels"] - c["octomap_occupied_voxels"]),
+                             max_voxel_diff * a["octomap_occupied_voxels"])
+                # the published clouds and voxel sets (latched; the latest version of each)
         self.assertTrue(wait_for(lambda: live.cloud is not None and replay.cloud is not None and
                                  len(live.cloud) == a["fused_points"] and
                                  len(replay.cloud) == b["fused_points"], 30.0),
                         "global clouds not received")
         self.assertTrue(wait_for(lambda: live.voxels and replay.voxels, 30.0),
                         "occupied voxels not received")
-        with live.lock, replay.lock:
-            lc, rc, lv, rv = list(live.cloud), list(replay.cloud), set(live.voxels), set(replay.voxels)
-        d_rl, d_lr = mean_nn_distance(rc, lc), mean_nn_distance(lc, rc)
-        diff = len(lv.symmetric_difference(rv))
-        rospy.loginfo("scenario_replay: %d / %d points, mean distance %.6f / %.6f m, %d / %d marker "
-                      "voxels, %d differ", len(lc), len(rc), d_rl, d_lr, len(lv), len(rv), diff)
-        self.assertLessEqual(d_rl, max_mean_dist)
-        self.assertLessEqual(d_lr, max_mean_dist)
-        self.assertLessEqual(diff, max_voxel_diff * len(lv))
+        self.assertTrue(wait_for(lambda: percept.cloud is not None and percept.voxels and
+                                 len(percept.cloud) == c["fused_points"], 30.0),
+                        "the perception replay's cloud / voxels not received")
+        with live.lock, replay.lock, percept.lock:
+            lc, lv = list(live.cloud), set(live.voxels)
+            others = [("replay", list(replay.cloud), set(replay.voxels)),
+                      ("perception", list(percept.cloud), set(percept.voxels))]
+        for name, rc, rv in others:
+            d_rl, d_lr = mean_nn_distance(rc, lc), mean_nn_distance(lc, rc)
+            diff = len(lv.symmetric_difference(rv))
+            rospy.loginfo("scenario_replay: %s: %d / %d points, mean distance %.6f / %.6f m, "
+                          "%d / %d marker voxels, %d differ", name, len(lc), len(rc), d_rl, d_lr,
+                          len(lv), len(rv), diff)
+            self.assertLessEqual(d_rl, max_mean_dist, name)
+            self.assertLessEqual(d_lr, max_mean_dist, name)
+            self.assertLessEqual(diff, max_voxel_diff * len(lv), name)
         scan_sub.unregister()
         shutil.rmtree(work, ignore_errors=True)
 

@@ -11,6 +11,11 @@
 //   pub     rosi/points (PointCloud2 x,y,z,intensity,rgb in <ns>/rosi), rosi/mesh (Marker),
 //           rosi/features (LandmarkObservationArray), rosi/master_pose (RobotPoseDetection),
 //           rosi/scan_done (ScanResult), rosi/scan_status (RosiScanStatus; also partial scans)
+//
+// Replay mode (~replay: true, for a bag written by record.launch): no scanner to start; a scan
+// begins with the first line of a new scan_id and ends with the driver's rosi/scan_finished
+// (std_msgs/UInt32) that the bag holds, so recorded raw lines go through the same assembly,
+// texture and feature extraction as live (the task id is then the scan id).
 #pragma once
 
 #include <coop_mapping/RosiLine.h>
@@ -19,6 +24,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <std_msgs/UInt32.h>
 
 #include <Eigen/Geometry>
 #include <map>
@@ -55,6 +61,7 @@ class RosiCapture {
     ros::Time start;
     ros::Time deadline;   // start + duration + margin
     ros::Time last_line;  // arrival of the latest line
+    ros::Time finish_after;  // replay mode: scan_finished came before all lines; finish then
     uint32_t expected_lines = 0;
     uint32_t rejected = 0;
     std::map<uint32_t, rosi::LineData> lines;  // by line_index
@@ -68,13 +75,19 @@ class RosiCapture {
   void onImage(const sensor_msgs::Image::ConstPtr& msg);
   void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void onTimer(const ros::TimerEvent&);
+  void onScanFinished(const std_msgs::UInt32::ConstPtr& msg);
+  /// @brief Replay mode: starts collecting scan_id's lines (pose from tf at the line's stamp).
+  void beginReplayedScan(uint32_t scan_id, const ros::Time& stamp);
+  /// @brief Scanning pose: rosi frame in the map frame at @p stamp (zero = latest).
+  void lookupScanPose(const ros::Time& stamp);
+  void finishReplayedScan();
   void finish(bool timed_out);
   void publishStatus(bool complete, uint32_t points, uint32_t features, const std::string& msg);
 
   ros::NodeHandle nh_;
   ros::ServiceServer scan_srv_;
   ros::ServiceClient start_client_;
-  ros::Subscriber line_sub_, image_sub_, info_sub_;
+  ros::Subscriber line_sub_, image_sub_, info_sub_, finished_sub_;
   ros::Publisher points_pub_, mesh_pub_, features_pub_, master_pub_, done_pub_, status_pub_;
   ros::Timer timer_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
@@ -84,7 +97,7 @@ class RosiCapture {
   bool ok_ = true;
   std::string robot_, rosi_frame_, base_frame_, map_frame_, ply_dir_, detected_robot_;
   double scan_time_ = 6.0, line_rate_ = 20.0, timeout_margin_ = 2.0, range_sigma_ = 0.005;
-  bool publish_mesh_ = true, detect_master_ = true, wait_for_camera_ = true;
+  bool publish_mesh_ = true, detect_master_ = true, wait_for_camera_ = true, replay_ = false;
   rosi::GeometryConfig geometry_;
   rosi::TextureConfig texture_;
   rosi::TriangulationConfig triangulation_;
@@ -98,6 +111,7 @@ class RosiCapture {
   // State.
   ActiveScan scan_;
   uint32_t next_local_scan_id_ = 1;
+  uint32_t last_replayed_scan_ = 0;  // replay mode: the latest scan_id begun
   cv::Mat image_;  // latest bgr8 camera image
   ros::Time image_stamp_;
   bool have_info_ = false;
