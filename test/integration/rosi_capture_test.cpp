@@ -1,7 +1,8 @@
 // rostest of rosi_capture: a scan of a known scene is assembled, published with its scanning
 // pose from tf, its doors found at their true places and the red bin not; the master's
 // beacons give its pose; malformed lines, a stalled scanner and wrong camera images are
-// reported as such and never published as a complete scan.
+// reported as such and never published as a complete scan. In replay mode the node assembles
+// the same lines into the same scan once the driver's scan_finished comes, and refuses requests.
 #include <coop_mapping/LandmarkObservationArray.h>
 #include <coop_mapping/RobotPoseDetection.h>
 #include <coop_mapping/RosiScanStatus.h>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/UInt32.h>
 #include <visualization_msgs/Marker.h>
 
 #include <cmath>
@@ -139,6 +141,79 @@ TEST(RosiCapture, ScanIsAssembledAndItsDoorsFound) {
   EXPECT_GT(l.mesh[0].points.size(), 3u * 80000u);
   EXPECT_EQ(l.mesh[0].points.size() % 3, 0u);
   EXPECT_EQ(l.mesh[0].colors.size(), l.mesh[0].points.size());
+}
+
+TEST(RosiCapture, ReplayModeAssemblesTheSameScanFromTheLines) {
+  ros::NodeHandle nh;
+  Listener l(nh);
+  std::vector<coop_mapping::ScanResult> replayed;
+  std::vector<coop_mapping::RosiScanStatus> replay_status;
+  auto rs = nh.subscribe<coop_mapping::ScanResult>(
+      "replay1/rosi/scan_done", 5, [&](const auto& m) { replayed.push_back(*m); });
+  auto rst = nh.subscribe<coop_mapping::RosiScanStatus>(
+      "replay1/rosi/scan_status", 5, [&](const auto& m) { replay_status.push_back(*m); });
+  auto finished = nh.advertise<std_msgs::UInt32>("replay1/rosi/scan_finished", 5);
+  settle(l, 1.0);
+  ASSERT_GT(finished.getNumSubscribers(), 0u) << "the replay-mode node does not listen";
+
+  // A request to the replay-mode node is refused: it has no scanner to start.
+  auto replay_scan = nh.serviceClient<coop_mapping::StartScan>("replay1/rosi/scan");
+  ASSERT_TRUE(replay_scan.waitForExistence(ros::Duration(20.0)));
+  coop_mapping::StartScan srv;
+  srv.request.task_id = 7;
+  ASSERT_TRUE(replay_scan.call(srv));
+  EXPECT_FALSE(srv.response.accepted);
+  EXPECT_NE(srv.response.message.find("replay"), std::string::npos) << srv.response.message;
+
+  // scan_finished for a scan it never saw: a warning, nothing published.
+  std_msgs::UInt32 stray;
+  stray.data = 4242;
+  finished.publish(stray);
+  settle(l, 0.5);
+  EXPECT_TRUE(replayed.empty());
+
+  // A live scan of 20 lines; the replay-mode node collects the same lines and publishes the
+  // same scan when the driver's scan_finished comes (task id = scan id).
+  const auto res = scan(nh, 43, 1.0);
+  ASSERT_TRUE(res.accepted) << res.message;
+  ASSERT_GE(waitStatus(l, 43, 20.0), 0);
+  settle(l, 0.3);
+  ASSERT_EQ(l.done.size(), 1u);
+  EXPECT_TRUE(replayed.empty()) << "replay mode published before scan_finished";
+  std_msgs::UInt32 fin;
+  fin.data = res.scan_id;
+  finished.publish(fin);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
+  while (replayed.empty() && ros::WallTime::now() < end) settle(l, 0.05);
+  ASSERT_EQ(replayed.size(), 1u);
+  EXPECT_EQ(replayed[0].task_id, res.scan_id);
+  EXPECT_EQ(replayed[0].cloud.width * replayed[0].cloud.height, 20u * 401u);
+  EXPECT_EQ(replayed[0].cloud.data, l.done[0].cloud.data);
+  EXPECT_NEAR(replayed[0].scan_pose.position.x, l.done[0].scan_pose.position.x, 1e-9);
+  EXPECT_NEAR(replayed[0].scan_pose.position.y, l.done[0].scan_pose.position.y, 1e-9);
+
+  // Lines lost on the way (task 900 rejects every 10th line): partial, not published.
+  replayed.clear();
+  replay_status.clear();
+  const auto bad = scan(nh, 900, 1.0);
+  ASSERT_TRUE(bad.accepted) << bad.message;
+  ASSERT_GE(waitStatus(l, 900, 20.0), 0);
+  settle(l, 0.3);
+  fin.data = bad.scan_id;
+  finished.publish(fin);
+  const ros::WallTime end2 = ros::WallTime::now() + ros::WallDuration(10.0);
+  auto statusOfBad = [&]() -> const coop_mapping::RosiScanStatus* {
+    for (const auto& st : replay_status)
+      if (st.scan_id == bad.scan_id) return &st;
+    return nullptr;
+  };
+  while (!statusOfBad() && ros::WallTime::now() < end2) settle(l, 0.05);
+  const auto* st = statusOfBad();
+  ASSERT_NE(st, nullptr) << "no replay status for scan " << bad.scan_id;
+  EXPECT_FALSE(st->complete) << st->message;
+  EXPECT_NE(st->message.find("partial"), std::string::npos) << st->message;
+  EXPECT_TRUE(replayed.empty());
+  settle(l, 0.5);
 }
 
 TEST(RosiCapture, BadInputIsReportedAndNeverPublishedAsComplete) {
