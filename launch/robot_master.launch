@@ -37,6 +37,12 @@
       <arg name="ns" value="$(arg ns)"/>
     </include>
     <param name="$(arg ns)/ekf_slam/sigma_v" value="$(arg wheel_sigma)"/>
+    <!-- Stereo landmark frames reach the filter 2-7 sim s after their images under a loaded
+         simulation (render, transport and extraction at 5-10x real time); fused at the
+         current estimate instead of their own time they turned a master's heading while it
+         turned (a perception-on lab run mapped walls 45 degrees off). Keep 10 s of odometry
+         so they are fused at the pose they were taken from. -->
+    <param name="$(arg ns)/ekf_slam/obs_max_delay" value="10.0"/>
     <!-- The EKF starts at the robot's known start pose in the map frame (master1's start),
          not at the origin: master2's feature map must be in the same frame as master1's
          (its slaves localize against it, map fusion merges both). -->
