@@ -319,6 +319,35 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
   return std::nullopt;
 }
 
+std::optional<Handover> Negotiator::handBack(uint32_t id, const std::set<std::string>& exclude,
+                                             double now) {
+  if (!started_ || isDone(id) || !task(id)) return std::nullopt;
+  const auto o = owner(id);
+  if (!o || *o != self_) return std::nullopt;
+  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const Point2 place = task(id)->place;
+  std::optional<std::string> best;
+  double best_cost = 0.0;
+  for (const std::string& peer : live_) {  // ordered: ties go to the smallest name
+    if (peer == self_ || exclude.count(peer)) continue;
+    const auto pos = positions_.find(peer);
+    const double c = pos != positions_.end() ? cost(pos->second, place) : 1e9;
+    if (!best || c < best_cost) {
+      best = peer;
+      best_cost = c;
+    }
+  }
+  if (!best) return std::nullopt;
+  const uint32_t epoch = nextEpoch({id});
+  floor_[id] = epoch;
+  claims_[id].insert(Claim{epoch, *best});
+  my_handovers_.push_back(Handover{id, *best});
+  for (const std::string& p : live_)
+    if (p != self_) sendTo(p, AllocationMessage::Type::HANDOVER, {id}, epoch, *best);
+  last_heard_ = now;
+  return Handover{id, *best};
+}
+
 uint32_t Negotiator::nextEpoch(const std::vector<uint32_t>& ids) const {
   uint32_t e = 0;
   for (uint32_t id : ids) {

@@ -48,6 +48,8 @@ struct SlaveAgent::Params {
   double scan_pose_wait = 3.0;   ///< s (sim) a scan waits for its EKF pose
   bool face_landmark = true;     ///< turn to a known landmark before scanning (scan_heading.h)
   double face_timeout = 15.0;    ///< s (sim) at most spent turning
+  int max_task_attempts = 3;     ///< failed attempts before a task is handed back / reported
+  double retry_interval = 30.0;  ///< s (sim) before a failed task is retried without a new grid
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
@@ -174,6 +176,8 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("scan_pose_wait", p.scan_pose_wait, p.scan_pose_wait);
   pnh.param("face_landmark", p.face_landmark, p.face_landmark);
   pnh.param("face_timeout", p.face_timeout, p.face_timeout);
+  pnh.param("max_task_attempts", p.max_task_attempts, p.max_task_attempts);
+  pnh.param("retry_interval", p.retry_interval, p.retry_interval);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
   pnh.param("quiet_time", p.negotiation.quiet_time, p.negotiation.quiet_time);
   pnh.param("idle_handover", p.negotiation.idle_handover, p.negotiation.idle_handover);
@@ -193,6 +197,8 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
     err = "~handover_slack must be >= 0 (m)";
   else if (!(p.scan_pose_wait >= 0))
     err = "~scan_pose_wait must be >= 0 (s)";
+  else if (p.max_task_attempts < 1 || !(p.retry_interval >= 0))
+    err = "~max_task_attempts >= 1 and ~retry_interval >= 0 (s) required";
   else if (!a::parseStrategy(p.distributed_variant) ||
            (p.distributed_variant != "distributed" && p.distributed_variant != "distributed_v1"))
     err = "~distributed_variant must be distributed or distributed_v1, not '" +
@@ -356,6 +362,7 @@ void SlaveAgent::onGrid(const std::string& source, const nav_msgs::OccupancyGrid
   const ex::GridParams gp = grid->params();
   grid_ = std::move(*grid);
   dt_cache_.clear();
+  ++grid_seq_;  // a map update: failed tasks may be reachable now (startNextTask)
   ROS_INFO("slave_agent %s: grid %dx%d at %.2f m from %s", p_->self.c_str(), gp.width, gp.height,
            gp.resolution, source.c_str());
 }
@@ -580,7 +587,7 @@ bool SlaveAgent::planTo(const ex::Pose2D& pose, const a::Point2& goal, bool avoi
     }
     if (grid_->inBounds(start)) blocked[grid_->index(start.x, start.y)] = 0;
     dt.compute(grid_->width(), grid_->height(), blocked, {start});
-    const auto g = reachableNear(*grid_, dt, grid_->worldToCell({goal.x, goal.y}), p_->goal_search);
+    const auto g = reachableNear(*grid_, dt, grid_->worldToCell({goal.x, goal.y}), goal_radius_);
     if (!g) return false;
     const auto cells = ex::simplifyPath(dt.pathTo(*g, pose.theta));
     if (cells.empty()) return false;
@@ -632,13 +639,36 @@ std::vector<ex::Point2D> SlaveAgent::higherPriorityRobots() const {
 void SlaveAgent::stop() { cmd_pub_.publish(geometry_msgs::Twist()); }
 
 void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
-  std::vector<uint32_t> open = negotiator_->openTasks();
-  open.erase(std::remove_if(open.begin(), open.end(),
-                            [&](uint32_t id) {
-                              return std::find(failed_.begin(), failed_.end(), id) != failed_.end();
-                            }),
-             open.end());
+  const ros::Time now = ros::Time::now();
+  // Own open tasks: never tried (fresh), failed and due for a retry, failed and waiting.
+  std::vector<uint32_t> fresh, due;
+  std::optional<uint32_t> waiting;
+  for (uint32_t id : negotiator_->openTasks()) {
+    if (std::find(failed_.begin(), failed_.end(), id) != failed_.end()) continue;
+    if (given_up_.count(id)) {
+      // Handed back to us after we gave it up (the peer could not do it either): final.
+      giveUp(id, "handed back again");
+      continue;
+    }
+    const auto r = retries_.find(id);
+    if (r == retries_.end()) {
+      fresh.push_back(id);
+    } else if (r->second.grid_seq != grid_seq_ || now < r->second.failed_at ||
+               (now - r->second.failed_at).toSec() >= p_->retry_interval) {
+      due.push_back(id);
+    } else if (!waiting) {
+      waiting = id;
+    }
+  }
+  // Retries come after the other tasks.
+  const std::vector<uint32_t>& open = fresh.empty() ? due : fresh;
   if (open.empty()) {
+    if (waiting) {
+      detail_ = "waiting to retry task " + std::to_string(*waiting) + " (" +
+                retries_[*waiting].why + ")";
+      if (state_ == State::DONE) state_ = State::IDLE;
+      return;
+    }
     if (negotiator_->started() && state_ != State::DONE && negotiator_->settled()) {
       ROS_INFO("slave_agent %s: no task left (%u done)", p_->self.c_str(), tasks_done_);
       state_ = State::DONE;
@@ -653,8 +683,21 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   const uint32_t id = route.front();
   const auto it = tasks_.find(id);
   if (it == tasks_.end()) return;
+  if (const auto r = retries_.find(id); r != retries_.end()) {
+    ++retries_started_;
+    ROS_WARN("slave_agent %s: retrying task %u (attempt %d of %d, goal within %.1f m; last "
+             "failure: %s; %s)", p_->self.c_str(), id, r->second.attempts + 1,
+             p_->max_task_attempts, p_->goal_search * (r->second.attempts + 1),
+             r->second.why.c_str(),
+             r->second.grid_seq != grid_seq_ ? "the map was updated since"
+                                             : "retry_interval passed");
+  }
   current_ = id;
   goal_ = {it->second.place.x, it->second.place.y};
+  // Attempt k searches k x goal_search around the place for a reachable cell: the place may
+  // lie in cells the first grid has as unknown or blocked (where the master stood, a robot
+  // parked on it); a scan from nearby still covers it (RoSi sees 8 m).
+  goal_radius_ = p_->goal_search * (retries_.count(id) ? retries_[id].attempts + 1 : 1);
   task_start_ = ros::Time::now();
   progress_time_ = task_start_;
   progress_pose_ = pose;
@@ -809,6 +852,25 @@ void SlaveAgent::finishTask(bool success, const std::string& why) {
   pending_scan_.reset();
   if (!current_) return;
   const uint32_t id = *current_;
+  if (!success) {
+    Retry& r = retries_[id];
+    ++r.attempts;
+    r.failed_at = ros::Time::now();
+    r.grid_seq = grid_seq_;
+    r.why = why;
+    current_.reset();
+    state_ = State::IDLE;
+    if (r.attempts < p_->max_task_attempts) {
+      // Not final: the task stays ours (the peers keep seeing our claim) and is tried again.
+      ROS_WARN("slave_agent %s: task %u failed: %s (attempt %d of %d); retrying it after the "
+               "other tasks, on a map update or after %.0f s", p_->self.c_str(), id, why.c_str(),
+               r.attempts, p_->max_task_attempts, p_->retry_interval);
+      detail_ = "task " + std::to_string(id) + " failed (" + why + "), will retry";
+      return;
+    }
+    giveUp(id, why);
+    return;
+  }
   // The acknowledgement to the master (position ID 1), naming the task and its outcome.
   Position ack;
   ack.header.stamp = ros::Time::now();
@@ -818,24 +880,59 @@ void SlaveAgent::finishTask(bool success, const std::string& why) {
   Task t = tasks_.count(id) ? tasks_[id] : Task();
   t.id = id;
   t.assigned_slave = p_->self;
-  t.state = success ? Task::STATE_DONE : Task::STATE_FAILED;
+  t.state = Task::STATE_DONE;
   ack.tasks.push_back(t);
   client_->sendPosition(masterNow(), protocol::PositionId::MASTER_DESTINATION, ack);
-  if (success) {
-    negotiator_->markDone(id, ros::Time::now().toSec());
-    ++tasks_done_;
+  negotiator_->markDone(id, ros::Time::now().toSec());
+  ++tasks_done_;
+  if (retries_.count(id))
+    ROS_INFO("slave_agent %s: task %u done at attempt %d (%u so far)", p_->self.c_str(), id,
+             retries_[id].attempts + 1, tasks_done_);
+  else
     ROS_INFO("slave_agent %s: task %u done (%u so far)", p_->self.c_str(), id, tasks_done_);
-  } else {
-    failed_.push_back(id);
-    negotiator_->markDone(id, ros::Time::now().toSec());  // reported; nobody retries it
-    ROS_WARN("slave_agent %s: task %u failed: %s", p_->self.c_str(), id, why.c_str());
-  }
   // The DONE report leaves right behind the scan, not at the next control tick: a slave that
   // dies just after its scan reached the master must not leave the task open for the others.
   flushNegotiator(ros::Time::now().toSec());
-  detail_ = success ? "" : why;
+  detail_ = "";
   current_.reset();
   state_ = State::IDLE;
+}
+
+void SlaveAgent::giveUp(uint32_t id, const std::string& why) {
+  const double now = ros::Time::now().toSec();
+  const int attempts = retries_.count(id) ? retries_[id].attempts : 0;
+  // Hand it to a live peer that has not given it up (it may reach the place from elsewhere or
+  // see it on a later map); each slave gives a task up at most once, so this ends.
+  if (!given_up_.count(id)) {
+    given_up_.insert(id);
+    if (const auto h = negotiator_->handBack(id, {}, now)) {
+      ROS_WARN("slave_agent %s: giving task %u up after %d failed attempts (%s); handed to %s",
+               p_->self.c_str(), id, attempts, why.c_str(), h->to.c_str());
+      flushNegotiator(now);
+      detail_ = "task " + std::to_string(id) + " handed to " + h->to + " (" + why + ")";
+      return;
+    }
+  }
+  // Final: the acknowledgement to the master (position ID 1) says FAILED; the peers hear it
+  // as finished (nobody retries it).
+  Position ack;
+  ack.header.stamp = ros::Time::now();
+  ack.header.frame_id = p_->map_frame;
+  Task t = tasks_.count(id) ? tasks_[id] : Task();
+  ack.pose.x = t.place.x;
+  ack.pose.y = t.place.y;
+  t.id = id;
+  t.assigned_slave = p_->self;
+  t.state = Task::STATE_FAILED;
+  ack.tasks.push_back(t);
+  client_->sendPosition(masterNow(), protocol::PositionId::MASTER_DESTINATION, ack);
+  failed_.push_back(id);
+  negotiator_->markDone(id, now);
+  flushNegotiator(now);
+  ROS_ERROR("slave_agent %s: task %u failed for good after %d attempts (%s); no live peer to "
+            "take it: reported failed to %s", p_->self.c_str(), id, attempts, why.c_str(),
+            masterNow().c_str());
+  detail_ = "task " + std::to_string(id) + " failed: " + why;
 }
 
 void SlaveAgent::onControl(const ros::TimerEvent&) {
@@ -1013,7 +1110,8 @@ void SlaveAgent::publishStatus() {
   s.tasks_total = tasks_done_ + static_cast<uint32_t>(negotiator_->openTasks().size());
   s.detail = std::string(stateName(static_cast<int>(state_))) +
              (detail_.empty() ? "" : ": " + detail_) + "; handed over " +
-             std::to_string(handovers_) + ", received " + std::to_string(handed_to_me_.size());
+             std::to_string(handovers_) + ", received " + std::to_string(handed_to_me_.size()) +
+             ", retries " + std::to_string(retries_started_);
   status_pub_.publish(s);
 }
 

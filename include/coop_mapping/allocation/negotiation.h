@@ -110,6 +110,12 @@ class Negotiator {
   /// scanning), chosen by assignIdleSlave and worth it (handover_slack). At most one handover
   /// per call.
   std::optional<Handover> handOverToIdle(const std::optional<uint32_t>& busy_with, double now);
+  /// @brief This slave gives up `id` for good (it owns it, has not done it and could not
+  /// reach or scan it after its retries): hands it to the live peer with the lowest travel
+  /// cost from its last known position, skipping the peers in `exclude` (e.g. those that gave
+  /// it back already), with a HANDOVER as handOverToIdle (4.3.3 handover used as a hand-back;
+  /// the thesis has no rule for an unreachable place). nullopt: no live peer to take it.
+  std::optional<Handover> handBack(uint32_t id, const std::set<std::string>& exclude, double now);
   /// @brief Updates this slave's own position (sent with its messages).
   void setPosition(const Point2& p) { self_position_ = p; }
   /// @brief Latest known position of a peer (e.g. from its actual-position messages).

@@ -131,6 +131,7 @@ class SlaveAgent {
   State state_ = State::IDLE;
   std::optional<uint32_t> current_;
   allocation::Point2 goal_;
+  double goal_radius_ = 1.0;  ///< m around goal_ searched for a reachable cell (this attempt)
   ros::Time task_start_, scan_start_, blocked_since_, progress_time_;
   exploration::Pose2D progress_pose_;  ///< pose at the last progress (stuck detection)
   bool blocked_ = false;
@@ -150,7 +151,22 @@ class SlaveAgent {
   uint32_t handovers_ = 0;  ///< tasks handed to idle peers (4.3.3)
   ros::Time last_handover_check_;
   std::set<uint32_t> handed_to_me_;  ///< tasks idle-me got from a busy peer
-  std::vector<uint32_t> failed_;
+  // Retries (issue 10 robustness): a failed task (no path, navigation timeout, scan failure)
+  // stays ours and is tried again after the other tasks, once a new grid arrived or
+  // retry_interval passed, up to max_task_attempts; then it is handed to a live peer
+  // (Negotiator::handBack) or, with none, reported failed to the master.
+  struct Retry {
+    int attempts = 0;        ///< failed attempts so far
+    ros::Time failed_at;     ///< sim time of the last failure
+    uint64_t grid_seq = 0;   ///< grid_seq_ at the last failure
+    std::string why;
+  };
+  std::map<uint32_t, Retry> retries_;
+  uint64_t grid_seq_ = 0;              ///< grids received so far (a map update)
+  uint32_t retries_started_ = 0;       ///< attempts after a failure (status detail "retries N")
+  std::set<uint32_t> given_up_;        ///< tasks this slave handed back or reported failed
+  std::vector<uint32_t> failed_;       ///< tasks reported failed to the master (final)
+  void giveUp(uint32_t id, const std::string& why);
   std::string detail_;
 };
 
