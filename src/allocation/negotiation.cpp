@@ -2,6 +2,7 @@
 #include "coop_mapping/allocation/negotiation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -43,6 +44,7 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
     live_.insert(s.name);
     team_.insert(s.name);
     positions_[s.name] = s.position;
+    speeds_[s.name] = s.speed;
   }
   self_position_ = me->position;
   started_ = true;
@@ -66,6 +68,9 @@ bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<Al
     if (team[i].name == self_) claim(a.lists[i], 0, now);
   }
   handover_enabled_ = params_.idle_handover;
+  if (handover_enabled_ && params_.handover_rule == HandoverRule::BALANCED &&
+      params_.rebalance_at_start)
+    rebalanceAtStart();
   return true;
 }
 
@@ -267,8 +272,15 @@ bool Negotiator::peerIdle(const std::string& peer) const {
 
 std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>& busy_with,
                                                    double now) {
-  if (!started_ || !handover_enabled_ || !settled()) return std::nullopt;
-  // Open tasks per live slave; this slave must have the most (ties: smallest name), so that
+  if (!started_) return std::nullopt;
+  if (!unreported_.empty()) {  // made earlier (rebalancing, a multi-task decision)
+    const Handover h = unreported_.front();
+    unreported_.erase(unreported_.begin());
+    return h;
+  }
+  if (!handover_enabled_ || !settled()) return std::nullopt;
+  if (params_.handover_rule == HandoverRule::BALANCED) return balancedHandover(busy_with, now);
+  // Thesis 4.3.3 (PROSPECT). Open tasks per live slave; this slave must have the most (ties: smallest name), so that
   // one slave at a time gives work to an idle peer.
   std::map<std::string, size_t> load;
   for (const std::string& s : live_) load[s] = 0;
@@ -307,16 +319,241 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
     if (!(cost(idle.position, t->place) <=
           to_work + cost(work_place, t->place) + params_.handover_slack))
       continue;
-    const uint32_t epoch = nextEpoch({*id});
-    floor_[*id] = epoch;
-    claims_[*id].insert(Claim{epoch, peer});
-    my_handovers_.push_back(Handover{*id, peer});
-    for (const std::string& p : live_)
-      if (p != self_) sendTo(p, AllocationMessage::Type::HANDOVER, {*id}, epoch, peer);
+    handOver(*id, peer);
     last_heard_ = now;
     return Handover{*id, peer};
   }
   return std::nullopt;
+}
+
+void Negotiator::handOver(uint32_t id, const std::string& to) {
+  // HANDOVER(task, assignee, e): claims below e are void everywhere, (e, assignee) owns it.
+  const uint32_t epoch = nextEpoch({id});
+  floor_[id] = epoch;
+  claims_[id].insert(Claim{epoch, to});
+  my_handovers_.push_back(Handover{id, to});
+  for (const std::string& p : live_)
+    if (p != self_) sendTo(p, AllocationMessage::Type::HANDOVER, {id}, epoch, to);
+}
+
+// ---------------------------------------------------------------- BALANCED rule (ours)
+// Not in the thesis: Alg. 5.3 (and Alg. 5.2) split by task count (ThresholdTask), which on
+// a ring sends one slave far away with as many tasks as the near ones. The estimates below
+// turn the 4.3.3 handover into a makespan-aware one; the Alg. 5.3 prediction is untouched.
+
+double Negotiator::speedOf(const std::string& name) const {
+  const auto it = speeds_.find(name);
+  return it != speeds_.end() && it->second > 0.0 && std::isfinite(it->second) ? it->second : 0.5;
+}
+
+std::vector<uint32_t> Negotiator::route(const Point2& from, const std::vector<uint32_t>& ids,
+                                        const std::optional<uint32_t>& first) const {
+  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const AllocTask* f = first ? task(*first) : nullptr;
+  if (!f || std::find(ids.begin(), ids.end(), *first) == ids.end())
+    return orderRoute(from, tasks_, ids, cost);
+  std::vector<uint32_t> rest;
+  for (uint32_t id : ids)
+    if (id != *first) rest.push_back(id);
+  std::vector<uint32_t> out{*first};
+  for (uint32_t id : orderRoute(f->place, tasks_, rest, cost)) out.push_back(id);
+  return out;
+}
+
+double Negotiator::routeTime(const Point2& from, const std::vector<uint32_t>& r,
+                             double speed) const {
+  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  double travel = 0.0;
+  Point2 at = from;
+  for (uint32_t id : r) {
+    const AllocTask* t = task(id);
+    if (!t) continue;
+    travel += cost(at, t->place);
+    at = t->place;
+  }
+  return travel / speed + params_.scan_time * static_cast<double>(r.size());
+}
+
+double Negotiator::estimateTime(const Point2& from, const std::vector<uint32_t>& ids,
+                                const std::optional<uint32_t>& first, double speed) const {
+  if (ids.empty()) return 0.0;
+  return routeTime(from, route(from, ids, first), speed > 0.0 ? speed : 0.5);
+}
+
+namespace {
+
+/// Memoised travel cost between points (the callback may run a distance transform).
+class CostMemo {
+ public:
+  explicit CostMemo(TravelCost c) : cost_(std::move(c)) {}
+  double operator()(const Point2& a, const Point2& b) {
+    const std::array<double, 4> k{a.x, a.y, b.x, b.y};
+    auto it = memo_.find(k);
+    if (it != memo_.end()) return it->second;
+    const double v = cost_(a, b);
+    memo_.emplace(k, v);
+    return v;
+  }
+
+ private:
+  TravelCost cost_;
+  std::map<std::array<double, 4>, double> memo_;
+};
+
+}  // namespace
+
+void Negotiator::rebalanceAtStart() {
+  // Every slave runs this with the same inputs (task list, team positions and speeds, the
+  // Alg. 5.3 prediction), so all compute the same moves; each hands over only the tasks it
+  // owns by the prediction (views that differ only change who gets what, never make two
+  // owners: the HANDOVER claims decide).
+  CostMemo cost(params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean));
+  std::vector<std::string> names;
+  std::map<std::string, Point2> pos;
+  std::map<std::string, std::vector<uint32_t>> rt;
+  std::map<std::string, double> T;
+  std::map<uint32_t, std::string> original;
+  size_t n_tasks = 0;
+  for (const auto& kv : predicted_) {
+    if (!live_.count(kv.first)) continue;
+    names.push_back(kv.first);
+    pos[kv.first] = kv.first == self_ ? self_position_ : positions_[kv.first];
+    rt[kv.first] = route(pos[kv.first], kv.second, std::nullopt);
+    T[kv.first] = routeTime(pos[kv.first], rt[kv.first], speedOf(kv.first));
+    for (uint32_t id : kv.second) original[id] = kv.first;
+    n_tasks += kv.second.size();
+    if (!std::isfinite(T[kv.first])) return;  // unreachable places: leave the prediction
+  }
+  if (names.size() < 2) return;
+  auto place = [&](uint32_t id) { return task(id)->place; };
+  for (size_t iter = 0; iter < 2 * n_tasks; ++iter) {
+    std::string m = names.front();  // latest estimated finish (ties: smallest name)
+    for (const auto& n : names)
+      if (T[n] > T[m]) m = n;
+    const std::vector<uint32_t>& rm = rt[m];
+    if (rm.size() <= 1) break;  // a slave keeps at least one of its tasks
+    const double vm = speedOf(m);
+    double best = std::numeric_limits<double>::infinity();
+    size_t best_i = 0;
+    std::string best_r;
+    for (size_t i = 0; i < rm.size(); ++i) {
+      const Point2 prev = i == 0 ? pos[m] : place(rm[i - 1]);
+      const Point2 x = place(rm[i]);
+      double saved = cost(prev, x);
+      if (i + 1 < rm.size()) saved += cost(x, place(rm[i + 1])) - cost(prev, place(rm[i + 1]));
+      const double tm = T[m] - saved / vm - params_.scan_time;
+      for (const auto& r : names) {
+        if (r == m) continue;
+        const std::vector<uint32_t>& rr = rt[r];
+        double ins = std::numeric_limits<double>::infinity();  // cheapest insertion
+        for (size_t k = 0; k <= rr.size(); ++k) {
+          const Point2 a = k == 0 ? pos[r] : place(rr[k - 1]);
+          double d = cost(a, x);
+          if (k < rr.size()) d += cost(x, place(rr[k])) - cost(a, place(rr[k]));
+          ins = std::min(ins, d);
+        }
+        const double tr = T[r] + ins / speedOf(r) + params_.scan_time;
+        const double v = std::max(tm, tr);
+        if (v < best) {
+          best = v;
+          best_i = i;
+          best_r = r;
+        }
+      }
+    }
+    if (!(best < T[m] - params_.handover_gain)) break;
+    // Apply with fresh routes; keep it only if the real estimates agree that it gains.
+    const uint32_t id = rm[best_i];
+    std::vector<uint32_t> lm = rm, lr = rt[best_r];
+    lm.erase(lm.begin() + static_cast<long>(best_i));
+    lr.push_back(id);
+    std::vector<uint32_t> nm = route(pos[m], lm, std::nullopt);
+    std::vector<uint32_t> nr = route(pos[best_r], lr, std::nullopt);
+    const double tm = routeTime(pos[m], nm, vm), tr = routeTime(pos[best_r], nr, speedOf(best_r));
+    if (!(std::max(tm, tr) < T[m] - params_.handover_gain)) break;
+    rt[m] = nm;
+    rt[best_r] = nr;
+    T[m] = tm;
+    T[best_r] = tr;
+  }
+  for (const auto& kv : rt)
+    for (uint32_t id : kv.second)
+      if (original[id] == self_ && kv.first != self_) {
+        handOver(id, kv.first);
+        unreported_.push_back(Handover{id, kv.first});
+      }
+}
+
+std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_t>& busy_with,
+                                                     double now) {
+  std::vector<std::string> idle;
+  for (const std::string& peer : live_)
+    if (peer != self_ && positions_.count(peer) && peerIdle(peer)) idle.push_back(peer);
+  if (idle.empty()) return std::nullopt;
+  const std::vector<uint32_t> open = openTasks();
+  if (open.empty()) return std::nullopt;
+  const bool busy = busy_with && std::find(open.begin(), open.end(), *busy_with) != open.end();
+  const std::vector<uint32_t> r = route(self_position_, open, busy ? busy_with : std::nullopt);
+  const double v_self = speedOf(self_);
+  const double t_self = routeTime(self_position_, r, v_self);
+  if (!std::isfinite(t_self)) return std::nullopt;
+  // Only the slave with the largest estimated remaining time gives (ties: smallest name).
+  std::map<std::string, std::vector<uint32_t>> others;
+  for (const auto& t : tasks_) {
+    if (isDone(t.id)) continue;
+    const auto o = owner(t.id);
+    if (o && *o != self_ && live_.count(*o)) others[*o].push_back(t.id);
+  }
+  for (const auto& kv : others) {
+    const auto p = positions_.find(kv.first);
+    if (p == positions_.end()) continue;
+    const double t = estimateTime(p->second, kv.second, std::nullopt, speedOf(kv.first));
+    if (t > t_self || (t == t_self && kv.first < self_)) return std::nullopt;
+  }
+  // The contiguous part [i, j] of the remaining route (never the task it works on; without
+  // one it keeps at least one task) that minimises max(own finish, idle peer's finish).
+  CostMemo cost(params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean));
+  const size_t n = r.size();
+  std::vector<Point2> pl(n);
+  for (size_t k = 0; k < n; ++k) pl[k] = task(r[k])->place;
+  std::vector<double> leg(n);  // leg[k]: travel to r[k] from the previous stop
+  for (size_t k = 0; k < n; ++k) leg[k] = cost(k == 0 ? self_position_ : pl[k - 1], pl[k]);
+  double best = std::numeric_limits<double>::infinity();
+  size_t bi = 0, bj = 0;
+  std::string bq;
+  for (size_t i = busy ? 1 : 0; i < n; ++i) {
+    double internal = 0.0;
+    for (size_t j = i; j < n; ++j) {
+      if (j > i) internal += leg[j];
+      if (!busy && i == 0 && j + 1 == n) break;  // keeps at least one task
+      const Point2 prev = i == 0 ? self_position_ : pl[i - 1];
+      double removed = leg[i] + internal;
+      if (j + 1 < n) removed += leg[j + 1] - cost(prev, pl[j + 1]);
+      const double k = static_cast<double>(j - i + 1);
+      const double own = t_self - removed / v_self - k * params_.scan_time;
+      for (const std::string& q : idle) {
+        const Point2& at = positions_.at(q);
+        const double reach = std::min(cost(at, pl[i]), cost(at, pl[j]));
+        const double theirs = (reach + internal) / speedOf(q) + k * params_.scan_time;
+        const double v = std::max(own, theirs);
+        if (v < best) {
+          best = v;
+          bi = i;
+          bj = j;
+          bq = q;
+        }
+      }
+    }
+  }
+  if (!(best < t_self - params_.handover_gain)) return std::nullopt;
+  for (size_t k = bi; k <= bj; ++k) {
+    handOver(r[k], bq);
+    unreported_.push_back(Handover{r[k], bq});
+  }
+  last_heard_ = now;
+  const Handover h = unreported_.front();
+  unreported_.erase(unreported_.begin());
+  return h;
 }
 
 std::optional<Handover> Negotiator::handBack(uint32_t id, const std::set<std::string>& exclude,

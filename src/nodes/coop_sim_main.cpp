@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--feature-range", c.feature_range, "feature (stereo) range (m)");
   app.add_option("--t-task", c.t_task, "feature extraction time per movement step (s)");
   app.add_option("--scan-time", c.scan_time, "RoSi scan time per task (s)");
+  app.add_option("--handover", c.handover, "distributed slaves' handover: balanced|prospect|none");
   app.add_option("--max-step", c.max_step_m, "longest movement step (m)");
   app.add_option("--subareas", c.subareas, "number of sub-areas along the long axis (5.4.2)");
   app.add_option("--subarea-rows", c.subarea_rows, "sub-area rows along the short axis (0: automatic, 1: strips)");

@@ -106,9 +106,13 @@ ex::LaserScan2D makeScan(const sim::World& world, const ex::Pose2D& p, double ra
 // predicts the Alg. 5.3 (or v1) split and reserves its share (Negotiator::start);
 // centralized ones: the master computes Alg. 5.2 (or v1) and every slave starts with its
 // list (startWithList), which stands. Messages travel with the simulated latency and seeded
-// loss (the negotiator re-sends). Once a second (slave_agent's idle-handover check) a slave
-// with the most open tasks hands an idle peer one it is not working on (4.3.3,
-// handOverToIdle: distributed strategies only, as in the node). At every place a slave orders
+// loss (the negotiator re-sends). Distributed strategies only, as in the node: with
+// --handover balanced (the negotiator's default, ours) every slave rebalances the Alg. 5.3
+// prediction by estimated finish times at the start, and once a second (slave_agent's check)
+// the slave with the largest estimated remaining time hands an idle peer the part of its
+// route that lowers the later finish; --handover prospect is the thesis' 4.3.3 rule (the
+// slave with the most open tasks hands an idle peer one task by prospect values); none: the
+// prediction stands. At every place a slave orders
 // its open tasks from where it stands (orderRoute) and drives to the first: a
 // distance-transform path on its master's final map, then a RoSi scan of scan_time s.
 // Slave time = makespan (the end of the last scan); slaves start together when the
@@ -210,6 +214,9 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     np.alloc.exploration_start = al::Point2{starts[team_i].x, starts[team_i].y};
     np.alloc.cost = costs[team_i];
     np.strategy = strategy == al::Strategy::DISTRIBUTED_V1 ? al::Strategy::DISTRIBUTED_V1 : al::Strategy::DISTRIBUTED;
+    np.idle_handover = cfg.handover != "none";
+    np.handover_rule = cfg.handover == "prospect" ? al::HandoverRule::PROSPECT : al::HandoverRule::BALANCED;
+    np.scan_time = cfg.scan_time;  // the finish-time estimates of the BALANCED rule
     al::Assignment asg;
     if (!distributed && !tasks.empty()) {
       asg = al::allocate(strategy, tasks, team_slaves[team_i], np.alloc);  // the master's lists
@@ -344,15 +351,18 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
         flush(s, t);
       }
       for (int team_i = 0; team_i < teams && distributed; ++team_i) {
-        bool someone_idle = false;  // only then can handOverToIdle do anything (saves its cost)
+        // only with an idle slave (or early-rebalancing handovers still to be reported) can
+        // handOverToIdle do anything (saves its cost)
+        bool someone_idle = false;
         for (int k : members[team_i])
-          someone_idle = someone_idle || (slaves[k].phase == SlaveRun::Phase::IDLE && slaves[k].negotiator->openTasks().empty());
+          someone_idle = someone_idle || slaves[k].negotiator->hasUnreportedHandovers() ||
+                         (slaves[k].phase == SlaveRun::Phase::IDLE && slaves[k].negotiator->openTasks().empty());
         if (!someone_idle) continue;
         for (int k : members[team_i]) {
           SlaveRun& s = slaves[k];
           if (const auto h = s.negotiator->handOverToIdle(s.current, t)) {
             if (std::getenv("COOP_SIM_TRACE"))
-              std::fprintf(stderr, "t=%.2f %s hands task %u to idle %s\n", t, out->robots[s.robot].name.c_str(), h->task,
+              std::fprintf(stderr, "t=%.2f %s hands task %u to %s\n", t, out->robots[s.robot].name.c_str(), h->task,
                            h->to.c_str());
             flush(s, t);
             last_progress = t;
@@ -399,6 +409,8 @@ std::string validateConfig(const SimConfig& c) {
   if (!(c.sensor_range > 0.5) || !std::isfinite(c.sensor_range)) return "bad --sensor-range: must be > 0.5 m";
   if (!(c.t_task >= 0.0) || !std::isfinite(c.t_task)) return "bad --t-task: must be >= 0 s";
   if (!(c.scan_time >= 0.0) || !std::isfinite(c.scan_time)) return "bad --scan-time: must be >= 0 s";
+  if (c.handover != "balanced" && c.handover != "prospect" && c.handover != "none")
+    return "bad --handover '" + c.handover + "' (balanced | prospect | none)";
   if (!(c.resolution >= 0.05 && c.resolution <= 1.0)) return "bad resolution: must be 0.05..1 m";
   if (!(c.max_step_m > 0.0)) return "bad --max-step: must be > 0 m";
   if (!(c.scan_spacing_m > 0.0)) return "bad scan spacing: must be > 0 m";
@@ -993,6 +1005,7 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   j["slaves"] = c.slaves;
   j["master_strategy"] = r.master_strategy;
   j["slave_strategy"] = r.slave_strategy;
+  j["handover"] = c.handover;
   j["seed"] = c.seed;
   j["t_task_s"] = c.t_task;
   j["scan_time_s"] = c.scan_time;

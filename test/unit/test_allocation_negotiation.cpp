@@ -123,7 +123,8 @@ TEST(Negotiation, ConsistentViewsNoLossReproduceAlg53) {
   std::vector<AllocTask> tasks;
   std::vector<AllocSlave> slaves;
   corridorInstance(&tasks, &slaves);
-  const NegotiationParams p = params();
+  NegotiationParams p = params();
+  p.rebalance_at_start = false;  // the Alg. 5.3 prediction alone (rebalancing: tests below)
   Team team(slaves, p);
   auto& negs = team.negs;
   auto& net = team.net;
@@ -290,7 +291,8 @@ TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
   std::vector<AllocSlave> slaves;
   corridorInstance(&tasks, &slaves);
   tasks.resize(9);  // 3 each
-  const NegotiationParams p = params();
+  NegotiationParams p = params();
+  p.handover_rule = HandoverRule::PROSPECT;  // the thesis' rule (BALANCED: tests below)
   Team team(slaves, p, 0.2);
   auto& negs = team.negs;
   auto& net = team.net;
@@ -366,15 +368,19 @@ TEST(Negotiation, IdleSlaveGetsATaskHandedOver) {
 // without handovers on average.
 TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
   std::mt19937 rng(5);
-  int handovers_total = 0;
-  double makespan_with = 0.0, makespan_without = 0.0;
+  int handovers_total = 0, balanced_total = 0;
+  double makespan_with = 0.0, makespan_without = 0.0, makespan_balanced = 0.0;
   for (int rep = 0; rep < 20; ++rep) {
     std::vector<AllocTask> tasks;
     std::vector<AllocSlave> slaves;
     randomInstance(&rng, 6 + rep % 9, 2 + rep % 3, 20.0, 20.0, &tasks, &slaves);
-    for (bool handover : {true, false}) {
+    for (auto& s : slaves) s.speed = 1.0;  // as executed below
+    for (int mode : {0, 1, 2}) {  // 0: PROSPECT (4.3.3), 1: none, 2: BALANCED (ours)
+      const bool handover = mode != 1;
       NegotiationParams p = params();
       p.idle_handover = handover;
+      p.handover_rule = mode == 2 ? HandoverRule::BALANCED : HandoverRule::PROSPECT;
+      p.scan_time = 5.0;
       Team team(slaves, p, 0.2, static_cast<unsigned>(100 + rep));
       auto& negs = team.negs;
       auto& net = team.net;
@@ -418,18 +424,150 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
             }
           }
           n.setPosition(w.pos);
-          if (n.handOverToIdle(w.busy, now)) ++handovers_total;
+          if (n.handOverToIdle(w.busy, now)) ++(mode == 2 ? balanced_total : handovers_total);
         }
       }
       ASSERT_EQ(scanned.size(), tasks.size()) << "rep " << rep;
       for (const auto& kv : scanned) EXPECT_EQ(kv.second, 1) << "task " << kv.first;
       for (int k = 0; k < 50; ++k) net.step(now += 0.1);
       expectFullAndAgreed(net, tasks);
-      (handover ? makespan_with : makespan_without) += makespan / 20.0;
+      (mode == 0 ? makespan_with : mode == 1 ? makespan_without : makespan_balanced) +=
+          makespan / 20.0;
     }
   }
   EXPECT_GT(handovers_total, 10);
+  EXPECT_GT(balanced_total, 10);
   EXPECT_LE(makespan_with, makespan_without);
-  std::printf("mean makespan with handovers %.1f s, without %.1f s, %d handovers\n",
-              makespan_with, makespan_without, handovers_total);
+  EXPECT_LE(makespan_balanced, makespan_with);
+  std::printf("mean makespan with 4.3.3 handovers %.1f s (%d), balanced %.1f s (%d), without "
+              "%.1f s\n",
+              makespan_with, handovers_total, makespan_balanced, balanced_total,
+              makespan_without);
+}
+
+// BALANCED rule (ours), early rebalancing: on a corridor, Alg. 5.3 splits by count and sends
+// one slave past the other's tasks to the far end. The rebalanced lists (moved by HANDOVER
+// epoch 1, also with lost messages) lower the estimated makespan; every slave's claims agree,
+// each handover is reported once by handOverToIdle. With an even layout nothing moves.
+TEST(Negotiation, BalancedRebalancingAtStartMovesTasksOnlyWhenItLowersTheMakespan) {
+  // Two slaves at x = 0; tasks 1..4 at x = 1..4 (near), 5..6 at x = 40, 41 (far).
+  std::vector<AllocTask> tasks;
+  for (uint32_t i = 1; i <= 4; ++i) tasks.push_back(AllocTask{i, {double(i), 0.0}, 0, double(i)});
+  tasks.push_back(AllocTask{5, {40.0, 0.0}, 1, 5.0});
+  tasks.push_back(AllocTask{6, {41.0, 0.0}, 1, 6.0});
+  std::vector<AllocSlave> slaves{{"slave1", {0.0, 0.0}, 1.0}, {"slave2", {0.0, 1.0}, 1.0}};
+  NegotiationParams p = params();
+  p.scan_time = 10.0;
+  // The Alg. 5.3 prediction (without rebalancing) and its estimated finish times.
+  NegotiationParams p0 = p;
+  p0.rebalance_at_start = false;
+  Team plain(slaves, p0);
+  ASSERT_TRUE(plain.start(tasks, slaves));
+  std::vector<double> t0;
+  for (auto& n : plain.negs)
+    t0.push_back(n.estimateTime(slaves[n.self() == "slave1" ? 0 : 1].position, n.openTasks(),
+                                std::nullopt, 1.0));
+  const double makespan0 = std::max(t0[0], t0[1]);
+  // 3 tasks each, 40+ m for the far one vs ~4 m for the near one: the plain split is poor.
+  ASSERT_EQ(plain.negs[0].openTasks().size(), 3u);
+  ASSERT_EQ(plain.negs[1].openTasks().size(), 3u);
+
+  Team team(slaves, p, 0.3, 11);
+  ASSERT_TRUE(team.start(tasks, slaves));
+  double now = 0.0;
+  for (int k = 0; k < 80; ++k) team.net.step(now += 0.1);
+  expectFullAndAgreed(team.net, tasks);
+  int reported = 0;
+  for (auto& n : team.negs)
+    while (n.handOverToIdle(std::nullopt, now)) ++reported;
+  EXPECT_GE(reported, 1) << "the far slave's near task was not handed over";
+  std::vector<double> t1;
+  for (size_t i = 0; i < team.negs.size(); ++i)
+    t1.push_back(team.negs[i].estimateTime(slaves[i].position, team.negs[i].openTasks(),
+                                           std::nullopt, 1.0));
+  const double makespan1 = std::max(t1[0], t1[1]);
+  EXPECT_LT(makespan1, makespan0 - p.handover_gain);
+  // Lower bound: the far pair alone needs 40 m + 1 m + 2 scans from x = 0.
+  EXPECT_GE(makespan1, 41.0 + 2 * p.scan_time - 1e-9);
+  // Both keep work, every task exactly once.
+  size_t total = 0;
+  for (auto& n : team.negs) {
+    EXPECT_GE(n.openTasks().size(), 1u);
+    total += n.openTasks().size();
+  }
+  EXPECT_EQ(total, tasks.size());
+
+  // An even layout (two equal corridors, one slave at each entrance): nothing moves.
+  std::vector<AllocTask> even;
+  for (uint32_t i = 1; i <= 3; ++i) {
+    even.push_back(AllocTask{i, {double(i), 0.0}, 0, double(i)});
+    even.push_back(AllocTask{10 + i, {-double(i), 0.0}, 0, 10.0 + i});
+  }
+  Team eteam(slaves, p);
+  ASSERT_TRUE(eteam.start(even, slaves));
+  for (auto& n : eteam.negs) EXPECT_FALSE(n.hasUnreportedHandovers()) << n.self();
+  for (auto& n : eteam.negs) EXPECT_EQ(n.openTasks().size(), 3u);
+}
+
+// BALANCED rule (ours), idle slave: the slave with the largest estimated remaining time hands
+// the idle peer the part of its route that minimises the later of the two finish times. It
+// must hand over when the idle peer is near the giver's spare tasks, and must not when the
+// peer is so far that it would finish later than the giver does alone.
+TEST(Negotiation, BalancedIdleHandoverOnlyWhenItLowersTheLaterFinish) {
+  // Two slaves at x = 0; one task near (x = 1), three far (x = 20..22): Alg. 5.3 gives two
+  // each. The slave with the near task or the fewer far ones ("a") finishes, then stands at
+  // idle_at; the other ("b") is busy with the first task of its route.
+  std::vector<AllocTask> tasks{{1, {1.0, 0.0}, 0, 1.0},
+                               {2, {20.0, 0.0}, 0, 2.0},
+                               {3, {21.0, 0.0}, 0, 3.0},
+                               {4, {22.0, 0.0}, 0, 4.0}};
+  std::vector<AllocSlave> slaves{{"slave1", {0.0, 0.0}, 1.0}, {"slave2", {0.0, 0.5}, 1.0}};
+  NegotiationParams p = params();
+  p.scan_time = 10.0;
+  p.rebalance_at_start = false;  // the idle rule alone
+  for (const Point2 idle_at : {Point2{21.0, 1.0}, Point2{-200.0, 0.0}}) {
+    const bool near = idle_at.x > 0.0;
+    Team team(slaves, p, 0.2, 3);
+    ASSERT_TRUE(team.start(tasks, slaves));
+    double now = 0.0;
+    for (int k = 0; k < 40; ++k) team.net.step(now += 0.1);
+    expectFullAndAgreed(team.net, tasks);
+    // "a": the slave whose Alg. 5.3 list is estimated shorter.
+    std::vector<double> est;
+    for (size_t i = 0; i < 2; ++i)
+      est.push_back(team.negs[i].estimateTime(slaves[i].position, team.negs[i].openTasks(),
+                                              std::nullopt, 1.0));
+    const size_t ia = est[0] <= est[1] ? 0 : 1, ib = 1 - ia;
+    Negotiator& a = team.negs[ia];
+    Negotiator& b = team.negs[ib];
+    ASSERT_EQ(b.openTasks().size(), 2u);
+    for (uint32_t id : a.openTasks()) a.markDone(id, now);
+    a.setPosition(idle_at);
+    b.setPeerPosition(a.self(), idle_at);
+    for (int k = 0; k < 40; ++k) team.net.step(now += 0.1);
+    const std::vector<uint32_t> route = orderRoute(slaves[ib].position, tasks, b.openTasks());
+    const uint32_t busy = route.front();
+    const double before = b.estimateTime(slaves[ib].position, b.openTasks(), busy, 1.0);
+    // The idle slave has nothing to give; only b decides.
+    EXPECT_FALSE(a.handOverToIdle(std::nullopt, now).has_value());
+    const auto h = b.handOverToIdle(busy, now);
+    if (!near) {
+      EXPECT_FALSE(h.has_value()) << "a peer 200 m away would finish far later than b alone";
+      EXPECT_EQ(b.openTasks().size(), 2u);
+      continue;
+    }
+    ASSERT_TRUE(h.has_value()) << "the idle peer stands beside b's spare task";
+    EXPECT_NE(h->task, busy) << "never the task it works on";
+    EXPECT_EQ(h->to, a.self());
+    for (int k = 0; k < 40; ++k) team.net.step(now += 0.1);
+    expectFullAndAgreed(team.net, tasks);
+    EXPECT_EQ(b.openTasks(), std::vector<uint32_t>{busy});
+    EXPECT_EQ(a.openTasks(), std::vector<uint32_t>{h->task});
+    const double after =
+        std::max(b.estimateTime(slaves[ib].position, b.openTasks(), busy, 1.0),
+                 a.estimateTime(idle_at, a.openTasks(), std::nullopt, 1.0));
+    EXPECT_LT(after, before - p.handover_gain);
+    // b's lone remaining task is its current one: nothing more to give.
+    EXPECT_FALSE(b.handOverToIdle(busy, now).has_value());
+  }
 }

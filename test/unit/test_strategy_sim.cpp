@@ -173,6 +173,9 @@ TEST(StrategySim, BadArgumentsGiveClearErrors) {
   c.speeds = {0.2, -1.0};
   EXPECT_NE(ss::validateConfig(c).find("speeds"), std::string::npos);
   c.speeds.clear();
+  c.handover = "greedy";
+  EXPECT_NE(ss::validateConfig(c).find("bad --handover"), std::string::npos);
+  c.handover = "prospect";
   EXPECT_EQ(ss::validateConfig(c), "");
   c.world = "/nonexistent/world.yaml";
   ss::SimResult r;
@@ -340,7 +343,13 @@ TEST(StrategySim, SlavePhaseThroughTheNegotiator) {
   c.slave_strategy = "distributed";
   c.event_loss = 0.3;  // lost negotiation messages are re-sent: same work, little delay
   const auto lossy = run(c);
-  for (const auto* r : {&one, &dist, &cent, &lossy}) {
+  c.event_loss = 0.0;
+  c.handover = "prospect";  // the thesis' 4.3.3 idle handover only
+  const auto prospect = run(c);
+  c.handover = "none";  // the Alg. 5.3 prediction stands
+  const auto none = run(c);
+  c.handover = "balanced";
+  for (const auto* r : {&one, &dist, &cent, &lossy, &prospect, &none}) {
     int done = 0;
     for (const auto& rr : r->robots) {
       if (rr.role != "slave") continue;
@@ -354,6 +363,10 @@ TEST(StrategySim, SlavePhaseThroughTheNegotiator) {
     EXPECT_LE(r->slave_time_s, one.slave_time_s + 1e-6);
   }
   EXPECT_LT(dist.slave_time_s, 0.95 * cent.slave_time_s);
-  EXPECT_LT(dist.slave_time_s, 0.43 * one.slave_time_s);
+  EXPECT_LT(dist.slave_time_s, 0.42 * one.slave_time_s);  // 0.395 measured (issue: <= 0.4)
   EXPECT_LT(lossy.slave_time_s, 1.05 * dist.slave_time_s);
+  // Our balanced handover (early rebalancing + travel-aware idle handover) beats the thesis'
+  // 4.3.3 idle handover here, which beats the standing Alg. 5.3 prediction.
+  EXPECT_LE(dist.slave_time_s, prospect.slave_time_s + 1e-6);
+  EXPECT_LT(prospect.slave_time_s, none.slave_time_s);
 }

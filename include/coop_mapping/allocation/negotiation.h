@@ -18,6 +18,20 @@
 //     (e, assignee); e is 1 + the highest epoch known for the task, so the assignee owns it.
 //     The thesis lets the master make this choice; the owner makes it here because only it
 //     knows which of its tasks it is already driving to, and it needs no master round trip;
+//   - balanced handover (ours, beyond the thesis; NegotiationParams::handover_rule BALANCED,
+//     the default): Alg. 5.3 splits by task count, so a slave sent far away finishes long
+//     after the others. Each slave estimates a finish time per slave (travel along an
+//     orderRoute of its open tasks / speed + scan_time per task). (a) Early rebalancing: right
+//     after the Alg. 5.3 prediction in start(), every slave runs the same deterministic local
+//     search on the predicted lists (move one task from the slave with the latest estimated
+//     finish to the slave where it lowers the maximum of the two estimates most; stop when no
+//     move gains handover_gain s); each slave hands over the moved tasks it owns (HANDOVER,
+//     epoch 1). (b) Idle slave: when a peer is idle, the slave with the largest estimated
+//     remaining time hands it the contiguous part of its remaining route that minimises the
+//     maximum of the two estimated finish times, only if that lowers its own by
+//     handover_gain s. Both use the HANDOVER claims above, so they stay conflict-free under
+//     lost messages whatever the views; the Alg. 5.3 prediction itself is unchanged.
+//     handover_rule PROSPECT is the thesis' 4.3.3 choice (assignIdleSlave + handover_slack);
 //   - once a slave is settled (all its messages acknowledged) and nothing was heard for
 //     quiet_time, tasks nobody owns are split among the live slaves with Alg. 5.3 (positions
 //     from the latest messages); if the same tasks are still unowned after another quiet
@@ -53,10 +67,23 @@ struct AllocationMessage {
   std::string assignee;  ///< HANDOVER: the slave the tasks are handed to
 };
 
-/// A task handed from this slave to an idle peer (4.3.3).
+/// A task handed from this slave to an idle peer (4.3.3) or to a peer by the early
+/// rebalancing.
 struct Handover {
   uint32_t task = 0;
   std::string to;
+};
+
+/// How a slave chooses what to hand to whom.
+enum class HandoverRule : uint8_t {
+  /// Thesis 4.3.3: the slave with the most open tasks gives an idle peer the task chosen by
+  /// assignIdleSlave (prospect values, eq. 4.2 / 4.4) if the peer's travel is at most its own
+  /// + handover_slack.
+  PROSPECT = 0,
+  /// Ours (beyond the thesis): estimated finish times (travel + scan time along the
+  /// remaining route); early rebalancing at start() and the idle peer gets the route part
+  /// that minimises the maximum of the two finish times.
+  BALANCED = 1,
 };
 
 struct NegotiationParams {
@@ -71,6 +98,15 @@ struct NegotiationParams {
   /// A task is handed over only if the idle peer's travel cost to it is at most this slave's
   /// (via the place it is working on) plus this slack (m of travel, ~ a scan's duration).
   double handover_slack = 4.0;
+  /// Which handover rule (PROSPECT = thesis 4.3.3, BALANCED = ours, see the top comment).
+  HandoverRule handover_rule = HandoverRule::BALANCED;
+  /// BALANCED: also rebalance the Alg. 5.3 prediction at start() (needs idle_handover).
+  bool rebalance_at_start = true;
+  /// BALANCED: scan time per task in the finish-time estimates (s; the thesis' RoSi scan of
+  /// Table 7.3 is 30 s). Speeds are the AllocSlave speeds of the team given to start().
+  double scan_time = 30.0;
+  /// BALANCED: a handover must lower the estimated latest finish by more than this (s).
+  double handover_gain = 5.0;
 };
 
 class Negotiator {
@@ -109,7 +145,18 @@ class Negotiator {
   /// the idle peer one of its open tasks other than `busy_with` (the one it is driving to or
   /// scanning), chosen by assignIdleSlave and worth it (handover_slack). At most one handover
   /// per call.
+  /// BALANCED rule: the slave with the largest estimated remaining time gives (not the one
+  /// with the most tasks) and may give several consecutive tasks of its route at once; the
+  /// handovers of one decision and those of the early rebalancing in start() are reported
+  /// one per call (the first of these calls returns them before anything new is decided), so
+  /// a caller counting the returned handovers counts every task it handed over.
   std::optional<Handover> handOverToIdle(const std::optional<uint32_t>& busy_with, double now);
+  /// @brief BALANCED estimate of a slave's remaining time (s): travel from `from` along the
+  /// orderRoute of `ids` (`first`, if set, is done first) / speed + scan_time per task.
+  double estimateTime(const Point2& from, const std::vector<uint32_t>& ids,
+                      const std::optional<uint32_t>& first, double speed) const;
+  /// @brief True while handovers are waiting to be reported by handOverToIdle.
+  bool hasUnreportedHandovers() const { return !unreported_.empty(); }
   /// @brief This slave gives up `id` for good (it owns it, has not done it and could not
   /// reach or scan it after its retries): hands it to the live peer with the lowest travel
   /// cost from its last known position, skipping the peers in `exclude` (e.g. those that gave
@@ -162,6 +209,13 @@ class Negotiator {
   std::vector<uint32_t> unowned() const;
   void claimUnowned(double now);
   std::vector<AllocSlave> liveTeam() const;
+  std::vector<uint32_t> route(const Point2& from, const std::vector<uint32_t>& ids,
+                              const std::optional<uint32_t>& first) const;
+  double routeTime(const Point2& from, const std::vector<uint32_t>& route, double speed) const;
+  double speedOf(const std::string& name) const;
+  void handOver(uint32_t id, const std::string& to);
+  void rebalanceAtStart();
+  std::optional<Handover> balancedHandover(const std::optional<uint32_t>& busy_with, double now);
 
   std::string self_;
   NegotiationParams params_;
@@ -171,6 +225,8 @@ class Negotiator {
   std::map<uint32_t, uint32_t> floor_;  ///< claims below this epoch are void (HANDOVER)
   std::map<std::string, std::vector<uint32_t>> predicted_;  ///< epoch-0 lists of start()
   std::vector<Handover> my_handovers_;  ///< re-sent to a peer that comes back up
+  std::vector<Handover> unreported_;    ///< made, not yet returned by handOverToIdle
+  std::map<std::string, double> speeds_;  ///< m/s per team member (from start())
   bool handover_enabled_ = false;
   std::map<uint32_t, std::string> done_by_;
   std::vector<uint32_t> my_claim_order_;

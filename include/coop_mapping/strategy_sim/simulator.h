@@ -50,6 +50,10 @@ struct SimConfig {
   double feature_range = 6.0;       ///< stereo range for features (m)
   double t_task = 10.0;             ///< feature extraction per movement step (s), 5.4.1 case 2
   double scan_time = 30.0;          ///< RoSi scan per task (s)
+  /// Distributed slaves' handover rule (allocation::HandoverRule): "balanced" (ours: early
+  /// rebalancing + travel-aware idle handover, the negotiator's default) | "prospect" (thesis
+  /// 4.3.3 idle handover only) | "none" (the Alg. 5.3 prediction stands).
+  std::string handover = "balanced";
   double resolution = 0.2;          ///< grid cell (m), Table 4.1
   double max_step_m = 3.0;          ///< longest movement step before re-planning (m)
   double scan_spacing_m = 0.5;      ///< laser scans while driving
