@@ -67,6 +67,19 @@ if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coord
         DEPENDENCIES slave_agent_team_test)
       coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)
     endif()
+    # Retries (issue 10 robustness): one slave; a place unreachable in the first grid is tried
+    # again after a map update and scanned, one unreachable in every grid is given up after
+    # max_task_attempts and reported FAILED. Passed 3 runs in a row at load 12-19 on 2 cores
+    # (50-300 s wall, most of it start-up).
+    if(TARGET rosi_sim AND TARGET rosi_capture)
+      coop_rostest_gtest(slave_agent_retry_test
+        TEST test/integration/slave_agent_retry.test
+        SOURCES test/integration/slave_agent_retry_test.cpp
+        LIBS coop_ros_coordinator coop_sim)
+      if(TARGET slave_agent_retry_test)
+        add_dependencies(slave_agent_retry_test ${_alloc_rt_deps})
+      endif()
+    endif()
     # EKF localization-only mode (ekf_slam on odometry + RoSi features against the master's
     # feature map) of one slave with noisy odometry, from robot_slave.launch. Passed 5 runs in a
     # row at the first attempt at load 12-33 on 2 cores (2-3 min wall each).
