@@ -54,3 +54,7 @@ coop_rostest(test/integration/scenario_kill_master.test DEPENDENCIES ${COOP_SCEN
 # rviz render check (issue 10): the small run with rviz on a virtual display (xvfb), screenshots
 # compared (scenario_rviz_{first,last}.png kept beside the JUnit file).
 coop_scenario_script(rviz scenario_rviz)
+
+# sim_clock's /clock subscriber count in the scenario launch files = the nodes they start
+# (loads the launch files only; no node runs).
+coop_rostest(test/integration/launch_clock_count.test)
