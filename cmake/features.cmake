@@ -59,6 +59,11 @@ coop_node(features_eval
   SOURCES src/features/features_eval_main.cpp
   LIBS coop_features_eval)
 
+# The DOOR_CORNER landmark on the simulator's renders (recessed leaf, several view angles).
+coop_gtest(test_features_door_corner
+  SOURCES test/unit/test_features_door_corner.cpp
+  LIBS coop_features_eval)
+
 coop_bench(features
   SOURCES bench/bench_features.cpp
   LIBS coop_features_eval)

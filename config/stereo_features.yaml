@@ -41,7 +41,8 @@ sojka_min_angle_dev: 0.35        # rad
 classes:
   door:          {h: 108, s: 200, v: 150, tol_h: 12, tol_s: 90, tol_v: 125,
                   width: 1.0, height: 2.0, size_tolerance: 0.2, min_fill_ratio: 0.8,
-                  needs_frame: true, needs_knob: false, needs_cylinder: false}
+                  needs_frame: true, needs_knob: false, needs_cylinder: false,
+                  recess_depth: 0.04}   # leaf behind the wall face: DOOR_CORNER = the leaf's corner
   extinguisher:  {h: 0, s: 200, v: 150, tol_h: 10, tol_s: 90, tol_v: 125,
                   width: 0.15, height: 0.40, size_tolerance: 0.25, min_fill_ratio: 0.6,
                   needs_frame: false, needs_knob: false, needs_cylinder: true}

@@ -244,10 +244,87 @@ bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pr
 
 }  // namespace
 
+Eigen::Vector3d leafCorner(const cv::Point2d& left, const cv::Point2d& right, bool right_corner,
+                           const Eigen::Vector3d& along, double recess, const StereoCamera& cam) {
+  const double d = left.x - right.x;
+  const Eigen::Vector3d seen = cam.triangulate(left.x, 0.5 * (left.y + right.y), d);
+  // Horizontal plane of the level camera: (x, z).
+  Eigen::Vector2d a(along.x(), along.z());
+  if (!(recess > 0) || !(d > 0) || !(a.norm() > 1e-9)) return seen;
+  a.normalize();
+  Eigen::Vector2d n(-a.y(), a.x());                    // door normal ...
+  const Eigen::Vector2d p(seen.x(), seen.z());
+  if (n.dot(p) > 0) n = -n;                            // ... pointing at the camera
+  const double sigma = right_corner ? 1.0 : -1.0;      // the edge's side along the wall
+  const double o[2] = {0.0, cam.baseline};             // camera centres (x; z = 0)
+  const double r[2] = {(left.x - cam.cx) / cam.fx, (right.x - cam.cx) / cam.fx};  // dx/dz of the column rays
+  const double v[2] = {left.y, right.y};
+  // W = the edge's point on the wall face. Camera c sees W (its lateral position beyond the
+  // edge: the opening hides the leaf's edge) or the leaf's edge L = W - recess n; either
+  // lies on its column ray: x - r z = o  ->  wx - r wz = o + delta (n.x - r n.z).
+  Eigen::Vector2d w = p;  // the seen point; its lateral position is the edge's either way
+  int hidden_prev = -1;
+  for (int it = 0; it < 3; ++it) {
+    int hidden = 0;
+    double delta[2];
+    for (int c = 0; c < 2; ++c) {
+      const bool h = sigma * (Eigen::Vector2d(o[c], 0.0) - w).dot(a) > 0;
+      hidden |= h << c;
+      delta[c] = h ? 0.0 : recess;
+    }
+    if (hidden == hidden_prev) break;
+    hidden_prev = hidden;
+    const double b0 = o[0] + delta[0] * (n.x() - r[0] * n.y());
+    const double b1 = o[1] + delta[1] * (n.x() - r[1] * n.y());
+    const double det = r[0] - r[1];  // = d / fx > 0
+    const double wz = (b1 - b0) / det;
+    w = Eigen::Vector2d(b0 + r[0] * wz, wz);
+  }
+  const Eigen::Vector2d l = w - recess * n;
+  // Height: each image's corner row is the leaf's top edge (the line l + s a) where that
+  // image's column ray meets it: o + t (r, 1) = l + s a; its depth there is t.
+  double y = 0;
+  for (int c = 0; c < 2; ++c) {
+    const double den = a.y() * r[c] - a.x();
+    const double t = std::fabs(den) > 1e-9 ? (a.y() * (l.x() - o[c]) - a.x() * l.y()) / den : l.y();
+    y += 0.5 * (v[c] - cam.cy) * t / cam.fy;
+  }
+  return Eigen::Vector3d(l.x(), y, l.y());
+}
+
+namespace {
+
+/// Horizontal direction of a door (left optical frame, from its left to its right border as
+/// the image shows them) for leafCorner() when only one corner was found: the 3D points of
+/// its two unclipped borders, else the slant of its top line at the corner `seen` (pixel
+/// `px`): the image of the horizontal line seen + s a has the slope
+/// dv/du = -fy Py az / (fx (ax Pz - Px az)).
+bool doorAlong(const StereoFeature& f, const Eigen::Vector3d& seen, const StereoCamera& cam,
+               Eigen::Vector3d* along) {
+  const Hypothesis& l = f.left;
+  const Hypothesis& r = f.right;
+  if (!l.clipped_left && !r.clipped_left && !l.clipped_right && !r.clipped_right) {
+    const double dl = l.x0() - r.x0(), dr = l.x1() - r.x1();
+    if (dl > 0 && dr > 0) {
+      const Eigen::Vector3d p0 = cam.triangulate(l.x0(), l.topAt(l.x0()), dl);
+      const Eigen::Vector3d p1 = cam.triangulate(l.x1(), l.topAt(l.x1()), dr);
+      *along = Eigen::Vector3d(p1.x() - p0.x(), 0, p1.z() - p0.z());
+      return along->norm() > 0.2;
+    }
+  }
+  if (!l.top.found || !(seen.y() < -0.1)) return false;  // a top line well above the camera
+  const double s = l.top.slope;
+  *along = Eigen::Vector3d(s * cam.fx * seen.x() - cam.fy * seen.y(), 0, s * cam.fx * seen.z());
+  return along->norm() > 1e-9;
+}
+
+}  // namespace
+
 std::vector<Corner> doorCorners(const StereoFeature& f, const Preprocessed& left,
                                 const Preprocessed& right, const StereoCamera& cam,
                                 const FeatureConfig& cfg) {
   std::vector<Corner> out;
+  std::vector<bool> right_side;
   for (bool lc : {true, false}) {
     Corner c;
     double rl = 0, rr = 0;
@@ -260,9 +337,37 @@ std::vector<Corner> doorCorners(const StereoFeature& f, const Preprocessed& left
       continue;
     const double v = 0.5 * (c.left.y + c.right.y);
     c.response = std::min(rl, rr);
-    c.point = cam.triangulate(c.left.x, v, c.disparity);
+    c.seen = cam.triangulate(c.left.x, v, c.disparity);
+    c.point = c.seen;
     c.covariance = cam.covariance(c.left.x, v, c.disparity, cfg.pixel_sigma, cfg.disparity_sigma);
     out.push_back(c);
+    right_side.push_back(!lc);
+  }
+  // The landmark is the leaf's corner, a fixed point (the EKF maps it from every view):
+  // where the opening's edge hides the leaf's edge, the corner seen lies on that edge, up to
+  // the recess in front of the leaf and shifted with the view point (doc/features.md).
+  // Choice: estimate the leaf's corner with the class prior (recess depth) rather than map
+  // the opening's corner on the wall face: the top border every camera sees is the leaf's
+  // top edge, and the vertical border is the leaf's own edge from the far side and in front
+  // of the door, so only the near side's edge needs the model. The door's direction comes
+  // from the two seen corners (one may lie on the wall face: <= 2.3 deg off for a 1 m door),
+  // then once more from the two leaf corners.
+  const double recess = f.class_index >= 0 && f.class_index < static_cast<int>(cfg.classes.size())
+                            ? cfg.classes[f.class_index].recess_depth : 0.0;
+  if (recess > 0 && !out.empty()) {
+    Eigen::Vector3d along;
+    bool have = out.size() == 2 || doorAlong(f, out[0].seen, cam, &along);
+    for (int pass = 0; have && pass < (out.size() == 2 ? 2 : 1); ++pass) {
+      if (out.size() == 2) {
+        const Eigen::Vector3d& p0 = pass == 0 ? out[0].seen : out[0].point;
+        const Eigen::Vector3d& p1 = pass == 0 ? out[1].seen : out[1].point;
+        along = Eigen::Vector3d(p1.x() - p0.x(), 0, p1.z() - p0.z());
+      }
+      std::vector<Eigen::Vector3d> leaf;
+      for (size_t i = 0; i < out.size(); ++i)
+        leaf.push_back(leafCorner(out[i].left, out[i].right, right_side[i], along, recess, cam));
+      for (size_t i = 0; i < out.size(); ++i) out[i].point = leaf[i];
+    }
   }
   return out;
 }

@@ -201,8 +201,10 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       cs.centre_errors.push_back(err);
       out->all.centre_errors.push_back(err);
       if (f.cls == FeatureClass::DOOR) {
-        // Upper leaf corners (Landmark::corners(): 2 = top-right, 3 = top-left seen from
-        // the front) in the left optical frame.
+        // The DOOR_CORNER landmarks are the upper leaf corners (Landmark::corners(): 2 =
+        // top-right, 3 = top-left seen from the front), in the left optical frame: the
+        // mapped point Corner::point against them; the corner the images show
+        // (Corner::seen, before the recess model) against apparentDoorCorner().
         const sim::Landmark& door = w.landmarks()[best->t->landmark_id];
         const auto corners = door.corners();
         for (const Corner& c : f.corners) {
@@ -216,7 +218,7 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
             }
           }
           if (e > 0.5) continue;  // not one of the two upper corners
-          const double ev = (c.point - cam_T_world * apparentDoorCorner(door, kk, pose.translation())).norm();
+          const double ev = (c.seen - cam_T_world * apparentDoorCorner(door, kk, pose.translation())).norm();
           out->corner_errors.push_back(e);
           out->visible_corner_errors.push_back(ev);
           const double z = c.point.norm();

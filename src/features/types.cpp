@@ -43,6 +43,7 @@ FeatureConfig FeatureConfig::defaults() {
   door.min_fill_ratio = 0.8;
   door.needs_frame = true;
   door.needs_knob = false;  // at 8 m a knob is a few pixels: optional by default
+  door.recess_depth = 0.04;  // leaf 4 cm behind the wall face (the worlds' doors)
   ClassPrior ext;
   ext.cls = FeatureClass::EXTINGUISHER;
   ext.name = "extinguisher";

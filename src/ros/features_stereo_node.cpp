@@ -94,8 +94,13 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
     pnh.param(k + "/needs_frame", p.needs_frame, p.needs_frame);
     pnh.param(k + "/needs_knob", p.needs_knob, p.needs_knob);
     pnh.param(k + "/needs_cylinder", p.needs_cylinder, p.needs_cylinder);
+    pnh.param(k + "/recess_depth", p.recess_depth, p.recess_depth);
     if (!(p.width > 0 && p.height > 0 && p.size_tolerance > 0)) {
       *error = "~" + k + ": width, height and size_tolerance must be > 0";
+      return false;
+    }
+    if (!(p.recess_depth >= 0 && p.recess_depth < 0.5 * p.width)) {
+      *error = "~" + k + ": recess_depth must be in [0, width / 2)";
       return false;
     }
   }

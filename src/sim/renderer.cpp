@@ -264,7 +264,9 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     }
     Item l;
     l.prim.kind = Primitive::BOX;
-    l.prim.centre = lm.position - n * (lm.depth - 0.003);
+    // Front face exactly `depth` behind the wall face, where Landmark::corners() (the
+    // DOOR_CORNER ground truth) and the ray casts put the leaf (was depth - 6 mm).
+    l.prim.centre = lm.position - n * (lm.depth + 0.003);
     l.prim.yaw = lm.yaw;
     l.prim.half_x = 0.003;
     l.prim.half_y = 0.5 * lm.width;

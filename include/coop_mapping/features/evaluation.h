@@ -64,11 +64,13 @@ struct EvaluationResult {
   int pairs = 0;
   std::map<std::string, ClassScore> classes;  ///< "door", "extinguisher"
   ClassScore all;
-  std::vector<double> corner_errors;          ///< door corners, m
-  std::vector<double> corner_errors_5m;       ///< door corners 4.5-5.5 m away
-  /// The same against the corner the images show (apparentDoorCorner): where the opening's
-  /// edge on the wall face hides the recessed leaf's edge, the corner seen is that edge at
-  /// the leaf's top, up to the recess depth (4 cm) in front of the leaf's corner.
+  /// Door corners (Corner::point, the DOOR_CORNER landmark) against the leaf's upper
+  /// corners (sim::Landmark::corners()), m; all and 4.5-5.5 m away.
+  std::vector<double> corner_errors;
+  std::vector<double> corner_errors_5m;
+  /// The corner the images show (Corner::seen, before the recess model) against
+  /// apparentDoorCorner: where the opening's edge on the wall face hides the recessed leaf's
+  /// edge, that edge at the leaf's top, up to the recess (4 cm) in front of the leaf's corner.
   std::vector<double> visible_corner_errors, visible_corner_errors_5m;
   double ms_per_pair = 0;                     ///< extractor time (wall clock)
   std::vector<Miss> misses;                   ///< false negatives, for diagnosis

@@ -36,6 +36,10 @@ struct ClassPrior {
   bool needs_frame = false;     ///< door: left, right and top frame lines
   bool needs_knob = false;      ///< door: a knob-sized hole in the region
   bool needs_cylinder = false;  ///< extinguisher: upright cylinder fit
+  /// Doors: depth (m) of the leaf behind the wall face (the frame is flush with the wall).
+  /// The DOOR_CORNER landmark is the leaf's upper corner; where the opening's edge on the
+  /// wall face hides the leaf's edge, leafCorner() moves the corner seen back by this much.
+  double recess_depth = 0.0;
 };
 
 /// Parameters of every stage; defaults are the values of config/stereo_features.yaml.
@@ -158,13 +162,19 @@ struct Hypothesis {
   double y1() const { return bottomAt(0.5 * (x0() + x1())); }
 };
 
-/// One corner (6.4.3), in the left image, with its stereo match and 3D point.
+/// One upper door corner (6.4.3), in the left image, with its stereo match and 3D point.
 struct Corner {
   cv::Point2d left, right;
   double disparity = 0;
   double response = 0;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();     ///< left optical frame
+  /// The landmark: the door leaf's upper corner (left optical frame), a fixed 3D point
+  /// whatever the view (leafCorner(): the seen corner with the recess model applied).
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  /// The corner the images show, triangulated as it is (before the recess model): on the
+  /// side where the opening's edge hides the leaf's edge it lies on that edge, in front of
+  /// the leaf, and moves with the view point; diagnostics only.
+  Eigen::Vector3d seen = Eigen::Vector3d::Zero();
 };
 
 /// Why a hypothesis was not classified (Fig. 6.15b), for the debug output and tests.
