@@ -254,12 +254,24 @@ void OdeteSim::onStep(const ros::TimerEvent&) {
   std::string what;
   sim::WheelSpeeds truth = sim::twistToWheels(v, w, drive_->config().wheel_distance);
   if ((v != 0.0 || w != 0.0) && collides(next, &what)) {
-    // Stop; a command leading out of the collision is accepted again.
+    // Stop; a command leading out of the collision is accepted again. "Out" = the deepest
+    // overlap (wall or another robot's disc) shrinks: two robots that moved into each other
+    // in the same step (each saw the other's last pose) must be able to back apart. With the
+    // wall clearance alone they stayed locked for good (a lab run: master2 and slave2 at
+    // 13.5 s sim, both stuck until the 900 s timeout).
     std::string was;
     const bool now_free = !collides(true_pose_, &was);
-    const double c_now = world_->clearance(shape_.collisionCentre(true_pose_).x(), shape_.collisionCentre(true_pose_).y());
-    const double c_next = world_->clearance(shape_.collisionCentre(next).x(), shape_.collisionCentre(next).y());
-    if (now_free || c_next <= c_now) {
+    const auto overlap = [this](const sim::Pose2& p) {
+      const Eigen::Vector2d c = shape_.collisionCentre(p);
+      double o = shape_.collision_radius - world_->clearance(c.x(), c.y());
+      for (const auto& d : others_.discs())
+        o = std::max(o, d.second + shape_.collision_radius - (d.first - c).norm());
+      return o;
+    };
+    const Eigen::Vector2d c_now = shape_.collisionCentre(true_pose_), c_next = shape_.collisionCentre(next);
+    const bool into_wall = world_->isFreeDisc(c_now.x(), c_now.y(), shape_.collision_radius) &&
+                           !world_->isFreeDisc(c_next.x(), c_next.y(), shape_.collision_radius);
+    if (now_free || into_wall || overlap(next) >= overlap(true_pose_)) {
       truth = sim::WheelSpeeds{};
       if (!in_collision_) {
         std::ostringstream os;
