@@ -161,6 +161,7 @@ void Negotiator::receive(const AllocationMessage& m, double now) {
       uint32_t& f = floor_[id];
       f = std::max(f, m.epoch);
       claims_[id].insert(Claim{m.epoch, m.assignee});
+      if (m.assignee == self_) received_.insert(id);
       if (m.assignee == self_ &&
           std::find(my_claim_order_.begin(), my_claim_order_.end(), id) == my_claim_order_.end())
         my_claim_order_.push_back(id);
@@ -426,12 +427,15 @@ void Negotiator::rebalanceAtStart() {
   }
   if (names.size() < 2) return;
   auto place = [&](uint32_t id) { return task(id)->place; };
+  // A slave either gives or receives, never both, and keeps at least one task of its own:
+  // no task travels twice and every slave still scans one of its predicted places.
+  std::set<std::string> gave, got;
   for (size_t iter = 0; iter < 2 * n_tasks; ++iter) {
     std::string m = names.front();  // latest estimated finish (ties: smallest name)
     for (const auto& n : names)
       if (T[n] > T[m]) m = n;
     const std::vector<uint32_t>& rm = rt[m];
-    if (rm.size() <= 1) break;  // a slave keeps at least one of its tasks
+    if (rm.size() <= 1 || got.count(m)) break;
     const double vm = speedOf(m);
     double best = std::numeric_limits<double>::infinity();
     size_t best_i = 0;
@@ -443,7 +447,7 @@ void Negotiator::rebalanceAtStart() {
       if (i + 1 < rm.size()) saved += cost(x, place(rm[i + 1])) - cost(prev, place(rm[i + 1]));
       const double tm = T[m] - saved / vm - params_.scan_time;
       for (const auto& r : names) {
-        if (r == m) continue;
+        if (r == m || gave.count(r)) continue;
         const std::vector<uint32_t>& rr = rt[r];
         double ins = std::numeric_limits<double>::infinity();  // cheapest insertion
         for (size_t k = 0; k <= rr.size(); ++k) {
@@ -475,6 +479,8 @@ void Negotiator::rebalanceAtStart() {
     rt[best_r] = nr;
     T[m] = tm;
     T[best_r] = tr;
+    gave.insert(m);
+    got.insert(best_r);
   }
   for (const auto& kv : rt)
     for (uint32_t id : kv.second)
@@ -494,6 +500,8 @@ std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_
   if (open.empty()) return std::nullopt;
   const bool busy = busy_with && std::find(open.begin(), open.end(), *busy_with) != open.end();
   const std::vector<uint32_t> r = route(self_position_, open, busy ? busy_with : std::nullopt);
+  // A task handed to this slave is not handed on (no task travels twice).
+  auto givable = [&](size_t k) { return !received_.count(r[k]); };
   const double v_self = speedOf(self_);
   const double t_self = routeTime(self_position_, r, v_self);
   if (!std::isfinite(t_self)) return std::nullopt;
@@ -524,6 +532,7 @@ std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_
   for (size_t i = busy ? 1 : 0; i < n; ++i) {
     double internal = 0.0;
     for (size_t j = i; j < n; ++j) {
+      if (!givable(j)) break;
       if (j > i) internal += leg[j];
       if (!busy && i == 0 && j + 1 == n) break;  // keeps at least one task
       const Point2 prev = i == 0 ? self_position_ : pl[i - 1];

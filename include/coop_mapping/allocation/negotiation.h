@@ -25,11 +25,11 @@
 //     after the Alg. 5.3 prediction in start(), every slave runs the same deterministic local
 //     search on the predicted lists (move one task from the slave with the latest estimated
 //     finish to the slave where it lowers the maximum of the two estimates most; stop when no
-//     move gains handover_gain s); each slave hands over the moved tasks it owns (HANDOVER,
-//     epoch 1). (b) Idle slave: when a peer is idle, the slave with the largest estimated
+//     move gains handover_gain s; a slave gives or receives, never both, and keeps one task
+//     of its own); each slave hands over the moved tasks it owns (HANDOVER, epoch 1). (b) Idle slave: when a peer is idle, the slave with the largest estimated
 //     remaining time hands it the contiguous part of its remaining route that minimises the
 //     maximum of the two estimated finish times, only if that lowers its own by
-//     handover_gain s. Both use the HANDOVER claims above, so they stay conflict-free under
+//     handover_gain s; a task handed to a slave is not handed on. Both use the HANDOVER claims above, so they stay conflict-free under
 //     lost messages whatever the views; the Alg. 5.3 prediction itself is unchanged.
 //     handover_rule PROSPECT is the thesis' 4.3.3 choice (assignIdleSlave + handover_slack);
 //   - once a slave is settled (all its messages acknowledged) and nothing was heard for
@@ -226,6 +226,7 @@ class Negotiator {
   std::map<std::string, std::vector<uint32_t>> predicted_;  ///< epoch-0 lists of start()
   std::vector<Handover> my_handovers_;  ///< re-sent to a peer that comes back up
   std::vector<Handover> unreported_;    ///< made, not yet returned by handOverToIdle
+  std::set<uint32_t> received_;         ///< tasks handed to this slave (not handed on)
   std::map<std::string, double> speeds_;  ///< m/s per team member (from start())
   bool handover_enabled_ = false;
   std::map<uint32_t, std::string> done_by_;
