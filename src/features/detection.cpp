@@ -482,25 +482,30 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
       // Fill ratio (stage 3) with enclosed holes filled: sensor noise punches pinholes into
       // the colour segmentation, the knob a small hole; neither makes the surface less
       // rectangular.
+      // One 4-connected labelling of the holes; a component is enclosed when its box
+      // does not reach the border of the region's box (from the statistics: no second pass
+      // over the labels).
       const cv::Mat holes = holesOf(mask);
       cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S);
-      const int n = cv::connectedComponents(holes, lab, 4, CV_32S);
-      std::vector<bool> border(n, false);
-      for (int x = 0; x < lab.cols; ++x) border[lab.at<int>(0, x)] = border[lab.at<int>(lab.rows - 1, x)] = true;
-      for (int y = 0; y < lab.rows; ++y) border[lab.at<int>(y, 0)] = border[lab.at<int>(y, lab.cols - 1)] = true;
+      thread_local cv::Mat stats, cents;
+      const int n = cv::connectedComponentsWithStats(holes, lab, stats, cents, 4, CV_32S);
       int enclosed = 0;
-      for (int y = 0; y < lab.rows; ++y)
-        for (int x = 0; x < lab.cols; ++x) {
-          const int k = lab.at<int>(y, x);
-          enclosed += k > 0 && !border[k];
-        }
+      for (int k = 1; k < n; ++k) {
+        const int* st = stats.ptr<int>(k);
+        if (st[cv::CC_STAT_LEFT] == 0 || st[cv::CC_STAT_TOP] == 0 ||
+            st[cv::CC_STAT_LEFT] + st[cv::CC_STAT_WIDTH] >= b.width ||
+            st[cv::CC_STAT_TOP] + st[cv::CC_STAT_HEIGHT] >= b.height)
+          continue;
+        enclosed += st[cv::CC_STAT_AREA];
+      }
       h.fill = b.area() > 0 ? (static_cast<double>(r.points.size()) + enclosed) / b.area() : 0;
     }
     if (!h.clipped_top) h.top = findHorizontalLine(pre, r, mask, 2, h.edge_plane, cfg);
     if (!h.clipped_bottom) h.bottom = findHorizontalLine(pre, r, mask, 3, h.edge_plane, cfg);
-    if (prior.needs_knob || prior.needs_frame) {
+    if (prior.needs_knob) {
       // Knob: a hole of the region that does not touch its box, small, on the side at
-      // about mid height (Fig. 6.13b texture).
+      // about mid height (Fig. 6.13b texture). Only where the class asks for it (the
+      // labelling costs ~0.1 ms per door and image).
       const cv::Mat holes = holesOf(mask);
       cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S), stats, cents;
       const int n = cv::connectedComponentsWithStats(holes, lab, stats, cents, 8, CV_32S);

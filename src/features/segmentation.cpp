@@ -55,6 +55,7 @@ Preprocessed preprocess(const cv::Mat& bgr) {
 void preprocess(const cv::Mat& bgr, Preprocessed* p) {
   p->bgr = bgr;
   p->o1.release();
+  p->sparse_tiles.clear();
   // The HSV image of a lightly smoothed copy: sensor noise (night: sigma ~6 grey levels on a
   // dim surface) would otherwise scatter hue and saturation; edges use the sharp planes.
   // Every output goes into the existing buffers (cv::Mat::create is a no-op for the size).
@@ -160,18 +161,30 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
   cv::cvtColor(bgr, p->gray, cv::COLOR_BGR2GRAY);
   cv::split(bgr, p->channel);
   const int W = bgr.cols, H = bgr.rows;
+  constexpr int kTile = 16, kStepX = 2, kStepY = 4;  // a door at a grazing angle is narrow
+  const int tw = (W + kTile - 1) / kTile, th = (H + kTile - 1) / kTile;
+  const size_t n_tiles = static_cast<size_t>(tw) * th;
+  const uint8_t* hsv_data = p->hsv.data;
+  const uint8_t* o1_data = p->o1.data;
   p->smooth.create(H, W, CV_8UC3);
   p->hsv.create(H, W, CV_8UC3);
   p->o1.create(H, W, CV_8U);
-  p->hsv.setTo(cv::Scalar::all(0));
-  p->o1.setTo(cv::Scalar(0));
+  // hsv and o1 are 0 outside the candidate tiles. Clearing both whole images costs ~0.1 ms
+  // per image: when the buffers are the ones of the previous frame, only the tiles that
+  // frame wrote and this one does not are cleared (below).
+  const bool known = p->sparse_tiles.size() == n_tiles && p->sparse_size == bgr.size() &&
+                     p->hsv.data == hsv_data && p->o1.data == o1_data;
+  if (!known) {
+    p->hsv.setTo(cv::Scalar::all(0));
+    p->o1.setTo(cv::Scalar(0));
+    p->sparse_tiles.assign(n_tiles, 0);
+    p->sparse_size = bgr.size();
+  }
   // Candidate tiles: a 2 x 4 sampling of the raw (unsmoothed, so noisier) image tested with
   // widened tolerances; a hit marks its tile and the 8 around it.
-  constexpr int kTile = 16, kStepX = 2, kStepY = 4;  // a door at a grazing angle is narrow
-  const int tw = (W + kTile - 1) / kTile, th = (H + kTile - 1) / kTile;
   thread_local std::vector<uint8_t> hit, cand;
-  hit.assign(static_cast<size_t>(tw) * th, 0);
-  cand.assign(static_cast<size_t>(tw) * th, 0);
+  hit.assign(n_tiles, 0);
+  cand.assign(n_tiles, 0);
   const O1Tables wide(classes, 8, 40, 40);
   for (int y = kStepY / 2; y < H; y += kStepY) {
     const uint8_t* row = bgr.ptr<uint8_t>(y);
@@ -198,6 +211,15 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
           if (yy >= 0 && yy < th && xx >= 0 && xx < tw) cand[static_cast<size_t>(yy) * tw + xx] = 1;
         }
     }
+  // Tiles of the previous frame that are no candidates now: back to 0.
+  const cv::Rect image(0, 0, W, H);
+  for (size_t i = 0; i < n_tiles; ++i) {
+    if (!p->sparse_tiles[i] || cand[i]) continue;
+    const cv::Rect r = cv::Rect(static_cast<int>(i % tw) * kTile, static_cast<int>(i / tw) * kTile, kTile, kTile) & image;
+    p->hsv(r).setTo(cv::Scalar::all(0));
+    p->o1(r).setTo(cv::Scalar(0));
+  }
+  p->sparse_tiles = cand;
   // Per tile row, each run of candidate tiles: 3x3 smoothing, HSV and O1 of that rectangle
   // (`smooth` serves as scratch).
   const O1Tables exact(classes, 0, 0, 0);
@@ -210,7 +232,6 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
       }
       int te = tx;
       while (te < tw && crow[te]) ++te;
-      const cv::Rect image(0, 0, W, H);
       const cv::Rect r = cv::Rect(tx * kTile, ty * kTile, (te - tx) * kTile, kTile) & image;
       cv::Mat sm = p->smooth(r), hs = p->hsv(r), o = p->o1(r);
       smooth3x3(bgr, r, sm);

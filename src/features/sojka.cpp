@@ -114,22 +114,54 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
   cv::Sobel(b, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
   cv::cartToPolar(gx, gy, mag, phi);  // phi in [0, 2pi)
 
-  // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2).
-  struct Off { int dx, dy; double dist, wr; };
-  std::vector<Off> offs;
+  // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2), and the
+  // offset as an index step in the per-pixel arrays below.
+  const int bw = big.width;
+  struct Off { int dx, dy, step; float dist2, wr; };
+  thread_local std::vector<Off> offs;
+  offs.clear();
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx) {
       const double d = std::hypot(dx, dy);
       if ((dx == 0 && dy == 0) || d > R + 0.01) continue;
-      offs.push_back({dx, dy, d, std::exp(-d * d / (0.5 * R * R))});
+      offs.push_back({dx, dy, dy * bw + dx, static_cast<float>(d * d),
+                      static_cast<float>(std::exp(-d * d / (0.5 * R * R)))});
     }
+  // Per-pixel terms every candidate reuses (a pixel X lies in up to (2R+1)^2 neighbourhoods):
+  // the unit gradient n = g / |g| (cos / sin of phi), noise^2 / |g|^2 for the direction
+  // spread, 1 / |g|; pixels below the weight threshold (0.25 min_gradient) get inv_g = 0.
+  const int npx = big.area();
+  thread_local std::vector<float> nxv, nyv, invg, sdir2, bv, phiv;
+  for (auto* v : {&nxv, &nyv, &invg, &sdir2, &bv, &phiv}) v->resize(npx);
+  const float g_min = static_cast<float>(0.25 * p.min_gradient);
+  const float noise2 = static_cast<float>(p.noise * p.noise);
+  for (int y = 0; y < big.height; ++y) {
+    const float* gxr = gx.ptr<float>(y);
+    const float* gyr = gy.ptr<float>(y);
+    const float* mr = mag.ptr<float>(y);
+    const float* br = b.ptr<float>(y);
+    const float* pr = phi.ptr<float>(y);
+    for (int x = 0; x < bw; ++x) {
+      const int i = y * bw + x;
+      const float g = mr[x];
+      const float ig = g >= g_min && g > 0 ? 1.0f / g : 0.0f;
+      invg[i] = ig;
+      nxv[i] = gxr[x] * ig;
+      nyv[i] = gyr[x] * ig;
+      sdir2[i] = noise2 * ig * ig;
+      bv[i] = br[x];
+      phiv[i] = pr[x];
+    }
+  }
 
   const int rx0 = roi.x - big.x, ry0 = roi.y - big.y;
   for (cv::Mat* m : {&corr, &appar, &angle, &mean_dir}) {
     m->create(roi.size(), CV_32F);
     m->setTo(cv::Scalar(0));
   }
-  std::vector<double> wbuf(offs.size()), pbuf(offs.size());
+  thread_local std::vector<float> wbuf, pbuf;
+  wbuf.resize(offs.size());
+  pbuf.resize(offs.size());
   // Candidates Q: the whole ROI, or only the window around its centre when the caller
   // looks for the corner near a predicted point (`candidate_window`, plus the 2 px of the
   // local-maximum test).
@@ -142,43 +174,45 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
     cy0 = std::max(cy0, ccy - h);
     cy1 = std::min(cy1, ccy + h);
   }
+  const size_t n_offs = offs.size();
   for (int y = cy0; y <= cy1; ++y) {
     for (int x = cx0; x <= cx1; ++x) {
       const int qx = x + rx0, qy = y + ry0;
       const double gq = mag.at<float>(qy, qx);
       if (gq < p.min_gradient) continue;
       if (qx - R < 0 || qy - R < 0 || qx + R >= big.width || qy + R >= big.height) continue;
-      const double bq = b.at<float>(qy, qx);
-      double sw = 0, sc = 0, ss = 0, app = 0, sw2_noise = 0;
-      for (size_t k = 0; k < offs.size(); ++k) {
+      const int qi = qy * bw + qx;
+      const float bq = bv[qi];
+      // Sums in double (weights span many orders of magnitude), terms in float.
+      double sw = 0, sc = 0, ss = 0, sw2_noise = 0;
+      for (size_t k = 0; k < n_offs; ++k) {
         const Off& o = offs[k];
-        const int xx = qx + o.dx, yy = qy + o.dy;
-        const double g = mag.at<float>(yy, xx);
+        const int xi = qi + o.step;
+        const float ig = invg[xi];
         wbuf[k] = 0;
-        if (g < 0.25 * p.min_gradient) continue;
-        const double nx = gx.at<float>(yy, xx) / g, ny = gy.at<float>(yy, xx) / g;
+        if (ig == 0.0f) continue;  // |g(X)| < 0.25 min_gradient
+        const float nx = nxv[xi], ny = nyv[xi];
         // Distance of X from the isoline b(Q), and of Q from the isoline tangent at X.
-        const double d_iso = (b.at<float>(yy, xx) - bq) / g;
-        const double d_tan = nx * o.dx + ny * o.dy;
+        const float d_iso = (bv[xi] - bq) * ig;
+        const float d_tan = nx * o.dx + ny * o.dy;
         // Spread: 0.7 px for the position, plus the direction uncertainty times distance.
-        const double s_dir = p.noise / g;
-        const double s2 = 0.5 + (s_dir * o.dist) * (s_dir * o.dist);
-        const double e = (d_iso * d_iso + d_tan * d_tan) / (2.0 * s2);
-        if (e > 30) continue;  // P_sg < 1e-13: X is irrelevant (area C of Fig. 6.22)
-        const double psg = std::exp(-e);
-        const double w = psg * g * o.wr;
+        const float s2 = 0.5f + sdir2[xi] * o.dist2;
+        const float e = (d_iso * d_iso + d_tan * d_tan) / (2.0f * s2);
+        if (e > 30.0f) continue;  // P_sg < 1e-13: X is irrelevant (area C of Fig. 6.22)
+        const float psg = std::exp(-e);
+        const float w = psg * o.wr / ig;  // P_sg |g| w_r
         wbuf[k] = w;
-        pbuf[k] = phi.at<float>(yy, xx);
+        pbuf[k] = phiv[xi];
         sw += w;
         sc += w * nx;  // cos(phi(X)) = gx / |g|
         ss += w * ny;  // sin(phi(X)) = gy / |g|
-        app += w;
-        sw2_noise += w * w * s_dir * s_dir;
+        sw2_noise += double(w) * w * sdir2[xi];
       }
+      const double app = sw;
       if (sw <= 1e-9 || app < p.min_apparency) continue;
       const double mu = std::atan2(ss, sc);
       double var = 0;
-      for (size_t k = 0; k < offs.size(); ++k) {
+      for (size_t k = 0; k < n_offs; ++k) {
         if (wbuf[k] <= 0) continue;
         const double d = angleDiff(pbuf[k], mu);
         var += wbuf[k] * d * d;

@@ -198,3 +198,45 @@ TEST(FeaturesSegmentation, SparseStageOneGivesTheSameRegionsAsTheFullImages) {
     }
   }
 }
+
+TEST(FeaturesSegmentation, SparseStageOneReusedAcrossFramesEqualsAFreshOne) {
+  // preprocessSparse clears only the tiles the previous frame wrote: a Preprocessed reused
+  // over frames whose doors move (tiles written before, not now, and new ones) holds the
+  // same HSV and O1 images as a fresh one, zeros outside the candidate tiles included.
+  namespace sy = coop_mapping::features::synth;
+  const FeatureConfig cfg = FeatureConfig::defaults();
+  Preprocessed reused;
+  int compared = 0;
+  for (const double y : {-2.0, 1.5, -0.5, 2.2}) {
+    sy::Scene s;
+    s.walls.push_back({Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
+    sy::Door d;
+    d.centre = Eigen::Vector2d(5.0, y);
+    d.normal_yaw = M_PI;
+    s.doors.push_back(d);
+    s.noise_sigma = 2;
+    s.seed = 5;
+    cv::Mat l, r;
+    sy::render(s, StereoCamera(), sy::opticalPose(0, 0, 1.1, 0.0), &l, &r);
+    Preprocessed fresh;
+    preprocessSparse(l, cfg.classes, &fresh);
+    preprocessSparse(l, cfg.classes, &reused);
+    ASSERT_GT(cv::countNonZero(fresh.o1), 1000) << "y " << y;
+    EXPECT_EQ(cv::countNonZero(fresh.o1 != reused.o1), 0) << "y " << y;
+    cv::Mat diff;
+    cv::absdiff(fresh.hsv, reused.hsv, diff);
+    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "y " << y;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4);
+  // After a full preprocess() into the same buffers (no zeros anywhere) the sparse one
+  // starts from scratch again.
+  cv::Mat l, r;
+  sy::Scene s;
+  s.walls.push_back({Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
+  sy::render(s, StereoCamera(), sy::opticalPose(0, 0, 1.1, 0.0), &l, &r);
+  preprocess(l, &reused);
+  preprocessSparse(l, cfg.classes, &reused);
+  EXPECT_EQ(cv::countNonZero(reused.o1), 0);
+  EXPECT_EQ(cv::countNonZero(reused.hsv.reshape(1)), 0);
+}

@@ -22,6 +22,12 @@ struct Preprocessed {
   /// O1 when preprocessSparse computed it with the HSV image (segmentRegions then uses it);
   /// empty after preprocess().
   cv::Mat o1;
+  /// preprocessSparse's record of the 16 x 16 tiles it wrote into hsv / o1 (the rest is 0),
+  /// so that the next frame clears only those instead of both whole images; empty (or of
+  /// another size) when unknown. preprocess() resets it; whoever writes hsv / o1 otherwise
+  /// must clear it.
+  std::vector<uint8_t> sparse_tiles;
+  cv::Size sparse_size;
   /// @brief The plane (0-2) or grey (3) image.
   const cv::Mat& plane(int k) const { return k < 3 ? channel[k] : gray; }
 };

@@ -143,7 +143,7 @@ struct Hypothesis {
   Region region;  ///< statistics of the region (bbox, counts, centroid); `points` stays empty
   int edge_plane = 3;  ///< image plane with the best border contrast (0-2 B,G,R; 3 grey)
   FrameLine left, right, top, bottom;
-  bool has_knob = false;
+  bool has_knob = false;  ///< a knob-sized hole (looked for only when the class needs_knob)
   double fill = 0;  ///< fill ratio with the region's enclosed holes (noise, knob) counted in
   double cylinder_score = 0;
   bool clipped_left = false, clipped_right = false, clipped_top = false,
