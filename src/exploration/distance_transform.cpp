@@ -42,6 +42,27 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const Travers
   return blocked;
 }
 
+std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params) {
+  const int r = static_cast<int>(std::lround(params.robot_radius / grid.resolution()));
+  if (r <= 0) return {Cell{0, 0}};
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  std::vector<Cell> out;
+  for (int j = 0; j < kernel.rows; ++j)
+    for (int i = 0; i < kernel.cols; ++i)
+      if (kernel.at<uint8_t>(j, i)) out.push_back(Cell{i - r, j - r});
+  return out;
+}
+
+bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets, const Cell& c) {
+  // cv::dilate: dst(c) = max over the kernel of src(c + offset) (the kernel is symmetric);
+  // cells outside the grid add nothing (dilate's default border).
+  for (const Cell& o : offsets) {
+    const int x = c.x + o.x, y = c.y + o.y;
+    if (grid.inBounds(x, y) && grid.logOdds(x, y) > 0.0f) return true;
+  }
+  return false;
+}
+
 void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m, std::vector<uint8_t>* blocked) {
   if (!blocked || !grid.inBounds(start)) return;
   const int r = static_cast<int>(std::ceil(radius_m / grid.resolution()));

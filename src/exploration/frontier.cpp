@@ -28,6 +28,20 @@ std::vector<uint8_t> frontierCells(const OccupancyGrid& grid) {
   return mask;
 }
 
+bool frontierWithin(const OccupancyGrid& grid, const Cell& c, int radius) {
+  const int w = grid.width(), h = grid.height();
+  const float* l = grid.logOdds().data();
+  for (int y = std::max(0, c.y - radius); y <= std::min(h - 1, c.y + radius); ++y)
+    for (int x = std::max(0, c.x - radius); x <= std::min(w - 1, c.x + radius); ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (!(l[i] < 0.0f)) continue;
+      if ((x + 1 < w && l[i + 1] == 0.0f) || (x > 0 && l[i - 1] == 0.0f) || (y + 1 < h && l[i + w] == 0.0f) ||
+          (y > 0 && l[i - w] == 0.0f))
+        return true;
+    }
+  return false;
+}
+
 std::vector<FrontierRegion> groupFrontierRegions(const OccupancyGrid& grid,
                                                  const std::vector<uint8_t>& frontier_mask,
                                                  const FrontierParams& params) {

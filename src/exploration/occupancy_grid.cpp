@@ -170,6 +170,27 @@ void OccupancyGrid::clearDisc(const Point2D& center, double radius) {
     }
 }
 
+int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius, double keep_radius) {
+  if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y) || !(radius > 0.0))
+    return 0;
+  const Cell lo = worldToCell(Point2D{std::min(a.x, b.x) - radius, std::min(a.y, b.y) - radius});
+  const Cell hi = worldToCell(Point2D{std::max(a.x, b.x) + radius, std::max(a.y, b.y) + radius});
+  const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+  int changed = 0;
+  for (int y = std::max(0, lo.y); y <= std::min(params_.height - 1, hi.y); ++y)
+    for (int x = std::max(0, lo.x); x <= std::min(params_.width - 1, hi.x); ++x) {
+      float& l = log_odds_[index(x, y)];
+      if (!(l > 0.0f)) continue;
+      const Point2D p = cellToWorld(Cell{x, y});
+      const double t = len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+      if (std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy)) > radius) continue;
+      if (keep_radius > 0.0 && distance(p, b) <= keep_radius) continue;
+      l = std::min(params_.log_odds_miss, -1e-3f);
+      ++changed;
+    }
+  return changed;
+}
+
 std::vector<int8_t> OccupancyGrid::toInt8() const {
   std::vector<int8_t> out(log_odds_.size());
   const double l0 = std::log(params_.prior / (1.0 - params_.prior));

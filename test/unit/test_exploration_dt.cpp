@@ -213,3 +213,44 @@ TEST(ExplorationDistanceTransform, SimplifyKeepsTurningPoints) {
   EXPECT_EQ(s[2], (Cell{4, 2}));
   EXPECT_EQ(countTurns(cells), 2);
 }
+
+// inflatedObstacleAt() is the per-cell form of traversabilityMask()'s inflation that
+// master_explorer uses for its path-ahead check: at every known cell it must give the mask's
+// answer, for radii of 0, 2 and 3 cells.
+TEST(ExplorationDistanceTransform, InflatedObstacleAtAgreesWithTheMaskAtKnownCells) {
+  GridParams p;
+  p.width = 31;
+  p.height = 19;
+  p.resolution = 0.2;
+  p.origin_x = p.origin_y = 0.0;
+  uint32_t seed = 777u;
+  auto rnd = [&seed]() {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 16) % 100u;
+  };
+  OccupancyGrid g(p);
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      const uint32_t r = rnd();
+      g.setLogOdds(x, y, r < 4 ? 0.85f : (r < 20 ? 0.0f : -0.41f));  // sparse obstacles
+    }
+  int known = 0, blocked = 0;
+  for (double radius : {0.0, 0.42, 0.6}) {
+    TraversabilityParams tp;
+    tp.robot_radius = radius;
+    const auto mask = traversabilityMask(g, tp);
+    const auto offsets = inflationOffsets(g, tp);
+    EXPECT_EQ(offsets.size() == 1u, radius < 0.1) << radius;
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        if (g.classify(x, y) == CellClass::UNKNOWN) continue;  // the mask blocks those anyway
+        ++known;
+        const bool m = mask[g.index(x, y)] != 0;
+        blocked += m ? 1 : 0;
+        ASSERT_EQ(inflatedObstacleAt(g, offsets, Cell{x, y}), m) << x << " " << y << " radius " << radius;
+      }
+  }
+  EXPECT_GT(known, 3 * 31 * 19 / 2);
+  EXPECT_GT(blocked, known / 20);
+  EXPECT_LT(blocked, known);
+}

@@ -118,3 +118,45 @@ TEST(ExplorationFrontier, SnapTargetsMovesToReachableCellsOrMarksUnreachable) {
   snapTargets(g, dt, &regions);
   EXPECT_FALSE(regions[0].reachable);
 }
+
+// frontierWithin() is the regional form of frontierCells() that master_explorer uses for its
+// early-arrival check: on random grids it must agree with the whole-grid mask for every cell
+// and window radius (border windows included).
+TEST(ExplorationFrontier, FrontierWithinAgreesWithTheWholeGridMask) {
+  GridParams p;
+  p.width = 23;
+  p.height = 17;
+  p.resolution = 0.2;
+  p.origin_x = p.origin_y = 0.0;
+  uint32_t seed = 12345u;
+  auto rnd = [&seed]() {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 16) % 100u;
+  };
+  int checks = 0, positives = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    OccupancyGrid g(p);
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        const uint32_t r = rnd();
+        // mostly unknown with sparse open patches: frontier windows are both present and absent
+        g.setLogOdds(x, y, r < 70 ? 0.0f : (r < 92 ? -0.41f : 0.85f));
+      }
+    const auto mask = frontierCells(g);
+    for (int radius : {0, 1, 3}) {
+      for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x) {
+          bool expect = false;
+          for (int dy = -radius; dy <= radius; ++dy)
+            for (int dx = -radius; dx <= radius; ++dx)
+              if (g.inBounds(x + dx, y + dy) && mask[g.index(x + dx, y + dy)]) expect = true;
+          ASSERT_EQ(frontierWithin(g, Cell{x, y}, radius), expect) << x << " " << y << " r " << radius;
+          ++checks;
+          positives += expect ? 1 : 0;
+        }
+    }
+  }
+  EXPECT_EQ(checks, 5 * 3 * 23 * 17);
+  EXPECT_GT(positives, checks / 10);        // both answers occur
+  EXPECT_LT(positives, checks - checks / 10);
+}

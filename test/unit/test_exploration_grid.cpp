@@ -2,6 +2,7 @@
 // ray-cast ground truth, nav_msgs encoding, edge map reconstruction (5.2.1).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -166,4 +167,61 @@ TEST(ExplorationGrid, FuseAddsEvidenceOnlyForSameLayout) {
   GridParams other = roomParams();
   other.width = 10;
   EXPECT_FALSE(a.fuse(OccupancyGrid(other)));
+}
+
+// clearTrail(): Occupied cells within the radius of the driven segment become weakly Open
+// (one hit makes them Occupied again); Unknown and Open cells and everything outside the
+// capsule stay as they were.
+TEST(ExplorationGrid, ClearTrailFreesOnlyOccupiedCellsInTheCapsule) {
+  GridParams p;
+  p.width = 40;
+  p.height = 20;
+  p.resolution = 0.2;
+  p.origin_x = p.origin_y = 0.0;
+  OccupancyGrid g(p);
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) g.setLogOdds(x, y, (x + y) % 3 == 0 ? 2.0f : ((x + y) % 3 == 1 ? 0.0f : -1.0f));
+  const OccupancyGrid before = g;
+  const Point2D a{1.0, 2.0}, b{6.0, 2.0};
+  const double radius = 0.45;
+  const int changed = g.clearTrail(a, b, radius);
+  int expect = 0;
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      const Point2D c = g.cellToWorld(Cell{x, y});
+      const double t = std::clamp((c.x - a.x) / (b.x - a.x), 0.0, 1.0);
+      const bool inside = std::hypot(c.x - (a.x + t * (b.x - a.x)), c.y - a.y) <= radius;
+      const float l0 = before.logOdds(x, y);
+      if (inside && l0 > 0.0f) {
+        ++expect;
+        EXPECT_FLOAT_EQ(g.logOdds(x, y), p.log_odds_miss) << x << " " << y;
+      } else {
+        EXPECT_FLOAT_EQ(g.logOdds(x, y), l0) << x << " " << y;
+      }
+    }
+  EXPECT_EQ(changed, expect);
+  // the capsule (5 m x 0.9 m over 0.04 m^2 cells, a third of them Occupied) holds ~37
+  EXPECT_GT(changed, 25);
+  EXPECT_LT(changed, 50);
+  // one hit makes a cleared cell Occupied again
+  const Cell c = g.worldToCell(Point2D{3.0, 2.0});
+  g.setLogOdds(c.x, c.y, p.log_odds_miss + p.log_odds_hit);
+  EXPECT_EQ(g.classify(c.x, c.y), CellClass::OCCUPIED);
+  // a point trail (a == b) is a disc; with keep_radius >= radius (a robot standing still) it
+  // changes nothing; bad input changes nothing
+  OccupancyGrid h = before;
+  EXPECT_EQ(h.clearTrail(a, a, radius, 0.8), 0);
+  EXPECT_GT(h.clearTrail(a, a, radius), 0);
+  // keep_radius spares the robot's body at b: fewer cells, none near b
+  OccupancyGrid k = before;
+  const int kept = k.clearTrail(a, b, radius, 0.8);
+  EXPECT_LT(kept, changed);
+  EXPECT_GT(kept, changed / 2);
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x)
+      if (distance(k.cellToWorld(Cell{x, y}), b) <= 0.8) {
+        EXPECT_FLOAT_EQ(k.logOdds(x, y), before.logOdds(x, y));
+      }
+  EXPECT_EQ(h.clearTrail(Point2D{NAN, 0.0}, b, radius), 0);
+  EXPECT_EQ(h.clearTrail(a, b, -1.0), 0);
 }

@@ -39,6 +39,14 @@ struct TraversabilityParams {
 /// robot radius (OpenCV, disc kernel of round(radius / cell) cells), plus Unknown cells unless unknown_traversable.
 std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params);
 
+/// @brief Offsets (x, y) of the disc traversabilityMask() dilates Occupied cells with (the same
+/// OpenCV ellipse kernel of round(radius / cell) cells).
+std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params);
+/// @brief True when an Occupied cell lies at `c` + one of `offsets` (inflationOffsets()): at a
+/// known cell the same answer as traversabilityMask(), in O(offsets) instead of a whole-grid
+/// dilation (master_explorer checks its path ahead with it every second).
+bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets, const Cell& c);
+
 /// @brief Releases inflated cells around `start` (not the Occupied ones themselves), see
 /// TraversabilityParams::start_release_radius.
 void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m,

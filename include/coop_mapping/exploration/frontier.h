@@ -35,6 +35,10 @@ struct FrontierRegion {
 /// @brief Frontier mask (1 = frontier cell): Open with an Unknown 4-neighbour (Fig. 4.2b).
 std::vector<uint8_t> frontierCells(const OccupancyGrid& grid);
 
+/// @brief True when a frontier cell (as frontierCells()) lies in the square of `radius` cells
+/// around `c` (cells outside the grid skipped): O(radius^2) instead of the whole grid.
+bool frontierWithin(const OccupancyGrid& grid, const Cell& c, int radius);
+
 /// @brief Region growing over the frontier mask (8-connected), minimum size, centroid, target
 /// snapped to the region cell nearest the centroid (Fig. 4.2c). Regions ordered by first cell.
 std::vector<FrontierRegion> findFrontierRegions(const OccupancyGrid& grid, const FrontierParams& params);

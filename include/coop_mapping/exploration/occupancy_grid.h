@@ -83,6 +83,15 @@ class OccupancyGrid {
   /// @brief The robot's own footprint is free space: one miss for every cell within `radius`
   /// of `center` (the laser never sees the cells under and behind itself).
   void clearDisc(const Point2D& center, double radius);
+  /// @brief The floor a robot's body covered while it drove from `a` to `b` (a capsule of
+  /// `radius` around the segment) holds no obstacle: every Occupied cell there is set to one
+  /// miss (Open, weakly: a real obstacle seen again is Occupied after one hit). Unknown and Open
+  /// cells stay as they are. Beyond the thesis: removes the "ghosts" a moving robot's body
+  /// leaves in the other robots' grids (seen by their lasers or in their edge maps), which can
+  /// close a corridor in the distance transform until someone looks there again.
+  /// Cells within `keep_radius` of `b` (where the robot stands now: its body is an obstacle
+  /// there) are left alone. Returns the number of cells changed.
+  int clearTrail(const Point2D& a, const Point2D& b, double radius, double keep_radius = 0.0);
 
   /// @brief nav_msgs/OccupancyGrid encoding: -1 unknown, else round(100 * P(occ)).
   std::vector<int8_t> toInt8() const;
