@@ -64,3 +64,8 @@ ack_refresh: 15.0               # re-send the acknowledgement (ID 1) of the held
 reservation_timeout: 60.0       # a peer's reservation without refresh expires after this
 edge_map_period: 4.0            # edge map of the latest scan while driving (keeps the responder queue short)
 task_spacing: 3.0               # minimum distance between two places to 3D-scan
+grid_wall_period: 0.5           # wall s: the grid (1 Hz sim, ~0.4 MB) goes out at most this often (20-40x real time)
+control_gap: 1.0                # sim s between two control ticks above which the gap (the node did not run while
+                                # the clock went on) is not counted towards the stuck / blocked / nav / sweep timeouts
+trail_clear_radius: 0.45        # m: Occupied cells this close to a robot's reported path (not its body now) are freed
+                                # (ghosts of moving robots; also our own path after a peer's edge map); 0 = off

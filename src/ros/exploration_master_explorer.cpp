@@ -46,6 +46,7 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
   auto strategy = ex::makeStrategy(strategy_params_, &err);
   planner_ = std::make_unique<ex::ExplorationPlanner>(planner_params_, std::move(strategy));
   follower_ = ex::PathFollower(follower_params_);
+  inflation_ = ex::inflationOffsets(*grid_, planner_params_.traversability);
   for (const auto& p : peers_) peer_state_[p].name = p;
 
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
@@ -212,6 +213,13 @@ bool MasterExplorer::readParameters() {
   ack_refresh_ = std::max(1.0, pnh_.param("ack_refresh", 15.0));
   reservation_timeout_ = pnh_.param("reservation_timeout", 60.0);
   task_spacing_ = pnh_.param("task_spacing", 3.0);
+  grid_wall_period_ = std::max(0.0, pnh_.param("grid_wall_period", 0.5));
+  control_gap_ = pnh_.param("control_gap", 1.0);
+  if (!(control_gap_ > 0.1)) {
+    ROS_ERROR("master_explorer: ~control_gap must exceed the 0.1 s control period");
+    return false;
+  }
+  trail_clear_radius_ = pnh_.param("trail_clear_radius", 0.45);
   early_arrival_radius_ = pnh_.param("early_arrival_radius", 0.6);
   slave_strategy_ = pnh_.param<std::string>("slave_strategy", "distributed");
   if (slave_strategy_ != "distributed" && slave_strategy_ != "centralized") {
@@ -333,6 +341,10 @@ void MasterExplorer::processScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   ex::Pose2D base;
   if (currentPose(&base)) {
     grid_->clearDisc(ex::Point2D{base.x, base.y}, planner_params_.traversability.robot_radius);
+    if (own_trail_.empty() || ex::distance(own_trail_.back(), ex::Point2D{base.x, base.y}) >= 0.3) {
+      own_trail_.push_back(ex::Point2D{base.x, base.y});
+      while (own_trail_.size() > 400) own_trail_.pop_front();  // the last ~120 m
+    }
     obstacles_base_.clear();
     const double c = std::cos(base.theta), s = std::sin(base.theta);
     for (size_t i = 0; i < scan->ranges.size(); ++i) {
@@ -383,7 +395,10 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
       std::any_of(peer_slaves_.begin(), peer_slaves_.end(), [&](const auto& kv) {
         return std::find(kv.second.begin(), kv.second.end(), source) != kv.second.end();
       })) {
-    if (id == PositionId::ACTUAL) slave_positions_[source] = ex::Point2D{p.pose.x, p.pose.y};
+    if (id == PositionId::ACTUAL && std::isfinite(p.pose.x) && std::isfinite(p.pose.y)) {
+      slave_positions_[source] = ex::Point2D{p.pose.x, p.pose.y};
+      clearRobotTrail(source, slave_positions_[source]);
+    }
     return;
   }
   auto it = peer_state_.find(source);
@@ -399,6 +414,7 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
     peer.has_pose = true;
     peer.pose_stamp = ros::Time::now();
     planner_->strategy().updateMember(ex::TeamMember{source, peer.pose, speed_, true});
+    clearRobotTrail(source, ex::Point2D{p.pose.x, p.pose.y});
     return;
   }
   if (id != PositionId::MASTER_DESTINATION) return;
@@ -457,6 +473,35 @@ void MasterExplorer::onPeerEdgeMap(const std::string& source, const EdgeMap& m) 
   }
   // Receive edge map + scanning position: reconstruct by ray casting and fuse (5.2.1).
   grid_->insertEdgeMap(ex::Point2D{d->scan_pose.x, d->scan_pose.y}, d->obstacles, d->free_ends);
+  // The peer's laser saw our body where it stood: that floor is free (its range + our radius).
+  clearOwnTrail(ex::Point2D{d->scan_pose.x, d->scan_pose.y},
+                (std::isfinite(d->sensor_range) ? std::min(d->sensor_range, 30.0) : 8.0) + 1.0);
+}
+
+void MasterExplorer::clearRobotTrail(const std::string& robot, const ex::Point2D& p) {
+  if (!(trail_clear_radius_ > 0.0)) return;
+  auto it = last_reported_.find(robot);
+  if (it == last_reported_.end()) {
+    last_reported_[robot] = p;
+    return;
+  }
+  // The way from the trail's start to the reported position, but not the robot's body there
+  // now (keep radius: body 0.40 m + a cell); a robot standing still clears nothing. A jump of
+  // more than 5 m between two reports (a lost position, a restart) is no trail.
+  const double d = ex::distance(it->second, p);
+  if (d >= 5.0) {
+    it->second = p;
+    return;
+  }
+  grid_->clearTrail(it->second, p, trail_clear_radius_, trail_clear_radius_ + 0.35);
+  // The trail starts anew once the robot is clear of its start (its cells there are cleared).
+  if (d >= 2.0 * trail_clear_radius_ + 0.35) it->second = p;
+}
+
+void MasterExplorer::clearOwnTrail(const ex::Point2D& near, double range) {
+  if (!(trail_clear_radius_ > 0.0)) return;
+  for (size_t i = 1; i < own_trail_.size(); ++i)
+    if (ex::distance(own_trail_[i], near) <= range) grid_->clearTrail(own_trail_[i - 1], own_trail_[i], trail_clear_radius_);
 }
 
 void MasterExplorer::onTeamStatus(const TeamStatus& s) {
@@ -654,6 +699,10 @@ void MasterExplorer::setState(State s, const std::string& detail) {
   const bool changed = s != state_;
   state_ = s;
   detail_ = detail;
+  if (changed && s == State::DONE) {  // observers see the grid (and explored share) it is done with
+    publishGrid();
+    count_wall_ = ros::WallTime();
+  }
   if (changed) publishStatus();  // observers see every state change, not only the 1 Hz status
 }
 
@@ -671,7 +720,29 @@ void MasterExplorer::startSweep() {
   setState(State::SWEEPING, "step " + std::to_string(step_));
 }
 
+void MasterExplorer::shiftTimers(double gap) {
+  // Time in which this node did not run (the clock went on while the machine was busy) is not
+  // time in which the robot was commanded: the drivers stop on stale commands.
+  const ros::Duration d(gap);
+  nav_start_ += d;
+  progress_time_ += d;
+  if (!blocked_since_.isZero()) blocked_since_ += d;
+  if (!sweep_start_.isZero()) sweep_start_ += d;
+  ++control_gaps_;
+  control_gap_total_ += gap;
+  ROS_INFO_THROTTLE(10.0, "master_explorer %s: control loop late by %.1f s sim (%d times, %.0f s in all): "
+                    "not counted towards the timeouts", robot_.c_str(), gap, control_gaps_, control_gap_total_);
+}
+
 void MasterExplorer::onControl(const ros::TimerEvent&) {
+  {
+    const ros::Time now = ros::Time::now();
+    if (!last_control_.isZero() && now > last_control_) {
+      const double gap = (now - last_control_).toSec() - 0.1;
+      if (gap > control_gap_) shiftTimers(gap);
+    }
+    last_control_ = now;
+  }
   processPendingScans();
   ex::Pose2D pose;
   const bool have_pose = currentPose(&pose);
@@ -823,13 +894,10 @@ void MasterExplorer::navigate() {
   if ((now - last_progress_check_).toSec() >= 1.0) {
     last_progress_check_ = now;
     // early arrival: the target region has been seen on the way (no frontier cell left there)
-    const auto mask = ex::frontierCells(*grid_);
+    // (regional: the frontier cells around the target only, not the whole 650 x 650 grid)
     const ex::Cell tc = grid_->worldToCell(target_);
     const int r = std::max(1, static_cast<int>(std::ceil(early_arrival_radius_ / grid_->resolution())));
-    bool frontier_left = false;
-    for (int dy = -r; dy <= r && !frontier_left; ++dy)
-      for (int dx = -r; dx <= r && !frontier_left; ++dx)
-        if (grid_->inBounds(tc.x + dx, tc.y + dy)) frontier_left = mask[grid_->index(tc.x + dx, tc.y + dy)] != 0;
+    const bool frontier_left = ex::frontierWithin(*grid_, tc, r);
     if (!frontier_left) {
       has_blocked_target_ = false;
       stop();
@@ -838,13 +906,14 @@ void MasterExplorer::navigate() {
       return;
     }
     // the path ahead runs into a newly seen obstacle: plan again (not a failure)
-    const auto blocked = ex::traversabilityMask(*grid_, planner_params_.traversability);
+    // (per path cell: the inflated obstacles of traversabilityMask() at that cell only)
     const ex::Cell here = grid_->worldToCell(ex::Point2D{pose.x, pose.y});
     const auto& path = follower_.path();
     for (size_t k = follower_.progressIndex(); k < path.size(); ++k) {
       const ex::Cell c = grid_->worldToCell(path[k]);
       if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
-      if (grid_->inBounds(c) && blocked[grid_->index(c.x, c.y)] && grid_->classify(c.x, c.y) != ex::CellClass::UNKNOWN) {
+      if (grid_->inBounds(c) && grid_->classify(c.x, c.y) != ex::CellClass::UNKNOWN &&
+          ex::inflatedObstacleAt(*grid_, inflation_, c)) {
         // Beyond the thesis: a target whose every new path runs into an obstacle (typically a
         // frontier behind a gap narrower than the robot) is given up after a few replans.
         if (has_blocked_target_ &&
@@ -912,11 +981,17 @@ void MasterExplorer::publishStatus() {
   if (currentPose(&pose)) s.pose.x = pose.x, s.pose.y = pose.y, s.pose.theta = pose.theta;
   s.current_task = static_cast<uint32_t>(step_);
   // explored fraction: open area over the configured area (or the known area when none)
-  const size_t open = grid_->count(ex::CellClass::OPEN);
+  // (two passes over the grid: recounted at most every grid_wall_period wall s)
+  if (count_wall_.isZero() || (ros::WallTime::now() - count_wall_).toSec() >= grid_wall_period_) {
+    count_wall_ = ros::WallTime::now();
+    open_cells_ = grid_->count(ex::CellClass::OPEN);
+    unknown_cells_ = grid_->count(ex::CellClass::UNKNOWN);
+  }
+  const size_t open = open_cells_;
   const double cell = grid_->resolution() * grid_->resolution();
   const auto& a = strategy_params_.area;
   if (a.valid()) s.explored_fraction = std::min(1.0, open * cell / ((a.max_x - a.min_x) * (a.max_y - a.min_y)));
-  else s.explored_fraction = static_cast<float>(open) / std::max<size_t>(1, grid_->size() - grid_->count(ex::CellClass::UNKNOWN));
+  else s.explored_fraction = static_cast<float>(open) / std::max<size_t>(1, grid_->size() - unknown_cells_);
   s.tasks_total = static_cast<uint32_t>(tasks_.size());
   std::ostringstream os;
   os << stateName(static_cast<int>(state_)) << "; " << detail_;
@@ -925,12 +1000,19 @@ void MasterExplorer::publishStatus() {
   status_pub_.publish(s);
 }
 
-void MasterExplorer::onPublish(const ros::TimerEvent&) {
+void MasterExplorer::publishGrid() {
+  last_grid_wall_ = ros::WallTime::now();
   nav_msgs::OccupancyGrid g;
   toGridMsg(*grid_, &g);
   g.header.stamp = ros::Time::now();
   g.header.frame_id = map_frame_;
   grid_pub_.publish(g);
+}
+
+void MasterExplorer::onPublish(const ros::TimerEvent&) {
+  // 1 Hz sim, but at most every grid_wall_period wall s (each message is ~0.4 MB for every
+  // subscriber); a master that is done publishes its final grid at once (setState).
+  if (last_grid_wall_.isZero() || (ros::WallTime::now() - last_grid_wall_).toSec() >= grid_wall_period_) publishGrid();
   publishStatus();
   if (tasks_dirty_ && !client_) sendTasksToSlaves();
 }

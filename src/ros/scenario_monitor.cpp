@@ -35,17 +35,6 @@ sim::Pose2 inverse(const sim::Pose2& a) {
   return r;
 }
 
-int8_t gridValueAt(const nav_msgs::OccupancyGrid& g, double x, double y) {
-  const double res = g.info.resolution;
-  if (res <= 0) return -1;
-  const int cx = static_cast<int>(std::floor((x - g.info.origin.position.x) / res));
-  const int cy = static_cast<int>(std::floor((y - g.info.origin.position.y) / res));
-  if (cx < 0 || cy < 0 || cx >= static_cast<int>(g.info.width) ||
-      cy >= static_cast<int>(g.info.height))
-    return -1;
-  return g.data[size_t(cy) * g.info.width + cx];
-}
-
 bool sameFamily(int mapped_class, sim::LandmarkType t) {
   if (t == sim::LandmarkType::DOOR) {
     return mapped_class == LandmarkObservation::CLASS_DOOR ||
@@ -163,7 +152,7 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
               return;
             }
             std::lock_guard<std::mutex> lock(mutex_);
-            grids_[name] = *m;
+            grids_[name] = m;
           });
       r.fmap_sub = nh_.subscribe<FeatureMap>(ns + "feature_map", 2,
                                              [this, name](const FeatureMap::ConstPtr& m) {
@@ -250,6 +239,8 @@ double ScenarioMonitor::coverageAllFree(const scenario::Grid2D& g) const {
 scenario::Grid2D ScenarioMonitor::mergedGrid() const {
   // The masters' grids resampled onto the world's floor plan (so coverage counts exactly the
   // ground-truth free cells): occupied if any master says occupied, free if any says free.
+  // The floor plan -> map transform is rigid, so a cell centre's map position is computed
+  // incrementally along a row (no trigonometry per cell: this runs for every progress line).
   const auto& plan = world_->plan();
   scenario::Grid2D g;
   g.width = plan.width;
@@ -259,15 +250,33 @@ scenario::Grid2D ScenarioMonitor::mergedGrid() const {
   g.origin_y = plan.origin.y();
   g.data.assign(size_t(g.width) * g.height, -1);
   const sim::Pose2 to_map = inverse(anchor_);
+  const double c = std::cos(to_map.theta), s = std::sin(to_map.theta);
+  const double step_x = c * g.resolution, step_y = s * g.resolution;  // map step per plan column
+  struct Src {
+    const nav_msgs::OccupancyGrid* g;
+    double ox, oy, inv_res;
+    int w, h;
+  };
+  std::vector<Src> srcs;
+  for (const auto& kv : grids_) {
+    if (!kv.second || !(kv.second->info.resolution > 0)) continue;
+    const auto& info = kv.second->info;
+    srcs.push_back(Src{kv.second.get(), info.origin.position.x, info.origin.position.y, 1.0 / info.resolution,
+                       static_cast<int>(info.width), static_cast<int>(info.height)});
+  }
   for (int cy = 0; cy < g.height; ++cy) {
+    sim::Pose2 w;
+    w.x = g.origin_x + 0.5 * g.resolution;
+    w.y = g.origin_y + (cy + 0.5) * g.resolution;
+    const sim::Pose2 m0 = compose(to_map, w);
     for (int cx = 0; cx < g.width; ++cx) {
-      sim::Pose2 w;
-      w.x = g.origin_x + (cx + 0.5) * g.resolution;
-      w.y = g.origin_y + (cy + 0.5) * g.resolution;
-      const sim::Pose2 m = compose(to_map, w);
+      const double mx = m0.x + cx * step_x, my = m0.y + cx * step_y;
       int8_t best = -1;
-      for (const auto& kv : grids_) {
-        const int8_t v = gridValueAt(kv.second, m.x, m.y);
+      for (const auto& src : srcs) {
+        const int gx = static_cast<int>(std::floor((mx - src.ox) * src.inv_res));
+        const int gy = static_cast<int>(std::floor((my - src.oy) * src.inv_res));
+        if (gx < 0 || gy < 0 || gx >= src.w || gy >= src.h) continue;
+        const int8_t v = src.g->data[size_t(gy) * src.w + gx];
         if (v < 0) continue;
         best = std::max<int8_t>(best, v >= 50 ? 100 : 0);
       }

@@ -101,6 +101,10 @@ class MasterExplorer {
   void publishFrontiers(const exploration::PlanResult& r);
   void publishPlan(const std::vector<exploration::Point2D>& path);
   void publishStatus();
+  void publishGrid();
+  void shiftTimers(double gap);
+  void clearRobotTrail(const std::string& robot, const exploration::Point2D& p);
+  void clearOwnTrail(const exploration::Point2D& near, double range);
   uint8_t stateCode() const;
 
   ros::NodeHandle nh_, pnh_;
@@ -133,6 +137,24 @@ class MasterExplorer {
   ros::Time last_ack_sent_;
   double edge_map_period_ = 2.0;
   double task_spacing_ = 3.0;
+  // Grid publication (1 Hz sim) at most every grid_wall_period_ wall s: at 20-40x real time
+  // the 650 x 650 grid went out 20-40 times a wall second to the monitor and map fusion.
+  double grid_wall_period_ = 0.5;
+  ros::WallTime last_grid_wall_, count_wall_;
+  size_t open_cells_ = 0, unknown_cells_ = 0;
+  // Control ticks further apart than control_gap_ sim s (the node did not run while the clock
+  // went on: a loaded machine) do not count towards the stuck / blocked / navigation / sweep
+  // timeouts: nobody commanded the robot then.
+  double control_gap_ = 1.0;
+  ros::Time last_control_;
+  int control_gaps_ = 0;
+  double control_gap_total_ = 0.0;
+  // Floor the robots' bodies covered is free (OccupancyGrid::clearTrail): other robots' reported
+  // positions and our own recent path (the peer's edge maps show our body where it was).
+  double trail_clear_radius_ = 0.45;
+  std::map<std::string, exploration::Point2D> last_reported_;
+  std::deque<exploration::Point2D> own_trail_;
+  std::vector<exploration::Cell> inflation_;  // inflationOffsets() of the traversability
   double early_arrival_radius_ = 0.6;
   double min_step_before_sweep_ = 0.0;
   std::string slave_strategy_ = "distributed";

@@ -64,7 +64,7 @@ class ScenarioMonitor {
   sim::Pose2 anchor_;  ///< master1's start pose in world coordinates (the map frame origin)
   cv::Mat reachable_;  ///< CV_8U on the floor plan (row = bottom): free and connected to a start
   std::map<std::string, RobotInfo> robots_;
-  std::map<std::string, nav_msgs::OccupancyGrid> grids_;
+  std::map<std::string, nav_msgs::OccupancyGrid::ConstPtr> grids_;  // shared, not copied (0.4 MB each)
   std::map<std::string, FeatureMap> feature_maps_;
   std::map<std::string, TaskList> task_lists_;
   std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (owner master, task id)
