@@ -51,6 +51,12 @@ coop_rostest(test/integration/scenario_replay.test
 # on the loaded machine (97-254 s wall with start-up, load 22-33).
 coop_rostest(test/integration/scenario_kill_master.test DEPENDENCIES ${COOP_SCENARIO_NODES})
 
+# Slave failure (issue 10, thesis 4.3.3): lab_20x20, 1 master x 2 slaves; the first slave on
+# its way to / scanning a task is killed; the survivor takes the task over (its first plan
+# fails "no path" beside the dead body; slave_agent retries it) and the run completes.
+# Passed 3 of 3 in a row on the loaded machine (75-140 s wall, load 13-16).
+coop_rostest(test/integration/scenario_kill_slave.test DEPENDENCIES ${COOP_SCENARIO_NODES})
+
 # rviz render check (issue 10): the small run with rviz on a virtual display (xvfb), screenshots
 # compared (scenario_rviz_{first,last}.png kept beside the JUnit file).
 coop_scenario_script(rviz scenario_rviz)
