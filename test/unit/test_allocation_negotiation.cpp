@@ -571,3 +571,44 @@ TEST(Negotiation, BalancedIdleHandoverOnlyWhenItLowersTheLaterFinish) {
     EXPECT_FALSE(b.handOverToIdle(busy, now).has_value());
   }
 }
+
+// Issue 10 robustness (slave_agent retries): a slave that gives a task up hands it to the
+// live peer with the lowest travel cost (not excluded); every slave agrees on the new owner
+// under message loss; a task it does not own, or with every peer excluded, is not handed.
+TEST(Negotiation, AGivenUpTaskIsHandedBackToTheNearestLivePeer) {
+  std::vector<AllocTask> tasks;
+  std::vector<AllocSlave> slaves;
+  corridorInstance(&tasks, &slaves);
+  Team team(slaves, params(), 0.2);
+  auto& negs = team.negs;
+  auto& net = team.net;
+  ASSERT_TRUE(team.start(tasks, slaves));
+  double now = 0.0;
+  for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+  ASSERT_FALSE(negs[0].openTasks().empty());
+  ASSERT_FALSE(negs[1].openTasks().empty());
+  const uint32_t id = negs[0].openTasks().front();
+  EXPECT_FALSE(negs[0].handBack(negs[1].openTasks().front(), {}, now)) << "not slave1's task";
+  Point2 place;
+  for (const auto& t : tasks)
+    if (t.id == id) place = t.place;
+  negs[0].setPeerPosition("slave2", {place.x + 50.0, place.y});
+  negs[0].setPeerPosition("slave3", {place.x + 1.0, place.y});
+  const auto h = negs[0].handBack(id, {}, now);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(h->task, id);
+  EXPECT_EQ(h->to, "slave3") << "the nearer live peer";
+  for (int k = 0; k < 100; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  for (auto& n : negs) EXPECT_EQ(n.owner(id).value_or(""), "slave3") << n.self();
+  // slave3 gives it up too; slave1 (which gave it up already) is excluded: slave2 gets it.
+  const auto h2 = negs[2].handBack(id, {"slave1"}, now);
+  ASSERT_TRUE(h2.has_value());
+  EXPECT_EQ(h2->to, "slave2");
+  for (int k = 0; k < 100; ++k) net.step(now += 0.1);
+  expectFullAndAgreed(net, tasks);
+  for (auto& n : negs) EXPECT_EQ(n.owner(id).value_or(""), "slave2") << n.self();
+  // Nobody left to take it.
+  EXPECT_FALSE(negs[1].handBack(id, {"slave1", "slave3"}, now));
+  EXPECT_EQ(negs[1].owner(id).value_or(""), "slave2");
+}
