@@ -115,6 +115,12 @@ def main():
             for n in (1, 3):
                 jobs.append((("slaves", w, st, n), ["--world", w, "--masters", "1", "--master-strategy", "single",
                                                      "--slaves", str(n), "--slave-strategy", st] + nav + common))
+        # the handover rules of the distributed strategy: balanced (ours, the default above),
+        # the thesis' 4.3.3 idle handover only, and the Alg. 5.3 prediction alone
+        for rule in ("prospect", "none"):
+            jobs.append((("slaves_rule", w, rule, 3), ["--world", w, "--masters", "1", "--master-strategy", "single",
+                                                        "--slaves", "3", "--slave-strategy", "distributed",
+                                                        "--handover", rule] + nav + common))
     for st in SLAVE:
         for n in SLAVE_COUNTS:
             jobs.append((("sweep", WORLDS[1], st, n), ["--world", WORLDS[1], "--masters", "1", "--master-strategy",
@@ -139,7 +145,7 @@ def main():
     # ---------------------------------------------------------------- master CSV
     rows = []
     for k, r in results.items():
-        if k[0] in ("slaves", "sweep", "png", "loss") or "error" in r:
+        if k[0] in ("slaves", "slaves_rule", "sweep", "png", "loss") or "error" in r:
             continue
         ms = masters_of(r)
         rows.append({
@@ -182,10 +188,11 @@ def main():
     srows = []
     seen = set()
     for k, r in results.items():
-        if k[0] not in ("slaves", "sweep") or "error" in r or k[1:] in seen:
+        if k[0] not in ("slaves", "slaves_rule", "sweep") or "error" in r or k[1:] in seen:
             continue
         seen.add(k[1:])
-        srows.append({"world": k[1], "slave_strategy": k[2], "slaves": k[3], "tasks": r["tasks"],
+        st = k[2] if k[0] != "slaves_rule" else f"distributed, handover {k[2]}"
+        srows.append({"world": k[1], "slave_strategy": st, "slaves": k[3], "tasks": r["tasks"],
                       "slave_time_s": round(r["slave_time_s"], 1),
                       "slave_path_m": round(sum(x["path_length_m"] for x in r["robots"] if x["role"] == "slave"))})
     srows.sort(key=lambda x: (x["world"], x["slave_strategy"], x["slaves"]))
@@ -302,6 +309,13 @@ def main():
     wall_2m = res("subareas", w0)["wall_s"]
     cent3 = stime("slaves", w0, "centralized", 3) / stime("slaves", w0, "centralized", 1)
 
+    def rules_note(w):
+        one = stime("slaves", w, "distributed", 1)
+        return (f"balanced handover (ours, default); thesis 4.3.3 idle handover only: "
+                f"{stime('slaves_rule', w, 'prospect', 3) / one:.3f}; Alg. 5.3 prediction alone: "
+                f"{stime('slaves_rule', w, 'none', 3) / one:.3f}; centralized (Alg. 5.2, lists stand): "
+                f"{stime('slaves', w, 'centralized', 3) / stime('slaves', w, 'centralized', 1):.3f}")
+
     def split_bound(mode):
         """5.4.1 case 2 for a perfect split of one robot's walk between two masters from the same start:
         (T_nav / 2 + t_task (N / 2 + 1)) / (T_nav + t_task (N + 1)) = 0.5 + t_task / (2 T_1) > 0.5."""
@@ -331,12 +345,10 @@ def main():
         target(f"[{label}] two masters ({best}) / one master, {w0}", r1, 0.5, note)
         target(f"[{label}] two masters ({best}) / uncoordinated nearest pair", r2, 0.75)
         target(f"[{label}] overlap_ratio of the coordinated pair ({best})", ov, 0.3)
-    target(f"three distributed slaves / one slave, same task list, {w0}", three, 0.4,
-           f"centralized (Alg. 5.2, no handover): {cent3:.3f}")
+    target(f"three distributed slaves / one slave, same task list, {w0}", three, 0.4, rules_note(w0))
     w1 = WORLDS[1]
     target(f"three distributed slaves / one slave, same task list, {w1} (the issue names no world)",
-           stime("slaves", w1, "distributed", 3) / stime("slaves", w1, "distributed", 1), 0.4,
-           f"centralized: {stime('slaves', w1, 'centralized', 3) / stime('slaves', w1, 'centralized', 1):.3f}")
+           stime("slaves", w1, "distributed", 3) / stime("slaves", w1, "distributed", 1), 0.4, rules_note(w1))
     target("coop_sim wall time, 60x20 two masters (s, this run, loaded machine)", wall_2m, 1.0,
            "make eval runs jobs in parallel; bench.json coop_sim_ms_60x20 is the measure")
     write_csv(os.path.join(a.out, "targets.csv"), target_rows)
@@ -354,7 +366,11 @@ def main():
                    "nav_overlap_ratio": summary[("nav", None)][3],
                    "nav_perfect_split_bound": split_bound("nav"),
                    "three_slaves_vs_one_ratio": three,
-                   "three_centralized_slaves_vs_one_ratio": cent3}, f, indent=1)
+                   "three_centralized_slaves_vs_one_ratio": cent3,
+                   "three_slaves_prospect_handover_vs_one_ratio":
+                       stime("slaves_rule", w0, "prospect", 3) / stime("slaves", w0, "distributed", 1),
+                   "three_slaves_no_handover_vs_one_ratio":
+                       stime("slaves_rule", w0, "none", 3) / stime("slaves", w0, "distributed", 1)}, f, indent=1)
 
     def sat(st):
         ys = [stime("sweep", WORLDS[1], st, n) for n in SLAVE_COUNTS]
@@ -449,10 +465,16 @@ def main():
         "entrances it is reached. The baselines are not part of the thesis. Slaves start together after the "
         "exploration (all tasks known) with one master's task list (nav mode; one task per door / extinguisher "
         "found, 1 m in front of it), scan 30 s per task, 0.2 m/s (Table 7.3). Each slave runs the allocation "
-        "library's negotiator as slave_agent does: distributed = the Alg. 5.3 prediction plus the 4.3.3 idle "
-        "handover (checked once a second), centralized = the Alg. 5.2 lists, which stand; routes are re-ordered at "
-        "every place. Both algorithms split by task count (ThresholdTask), so on the ring the slave sent to the far "
-        "side carries the longest walk; the handover moves some of its tasks to the first peer that runs dry.", ""]
+        "library's negotiator as slave_agent does: distributed = the Alg. 5.3 prediction plus the negotiator's "
+        "default balanced handover (ours, beyond the thesis: right after the prediction the slaves move tasks from "
+        "the slave with the latest estimated finish, travel + scan along its route, to where they lower it, by "
+        "HANDOVER messages; later, once a second, the slave with the largest estimated remaining time hands an idle "
+        "peer the part of its route that lowers the later finish), centralized = the Alg. 5.2 lists, which stand; "
+        "routes are re-ordered at every place. Both algorithms split by task count (ThresholdTask), so on the ring "
+        "the slave sent to the far side carries the longest walk; 'handover prospect' rows are the thesis' 4.3.3 "
+        "idle handover alone (the busiest slave gives an idle peer one task by prospect values), 'handover none' "
+        "the Alg. 5.3 prediction alone. The centralized lists get no handover (as in slave_agent), so the "
+        "distributed / centralized comparison includes our extension.", ""]
     if plots:
         md += ["Plots: fig7_1_masters_equal_speed.png, fig7_2_masters_different_speed.png, fig7_3_slaves_three.png, "
                "fig7_4_slaves_sweep.png; partitions: partition_<strategy>.png.", ""]

@@ -34,6 +34,7 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
       it = done_by_.count(it->first) ? std::next(it) : floor_.erase(it);
     my_claim_order_.clear();
     my_handovers_.clear();
+    received_.clear();
   }
   predicted_.clear();
   handover_enabled_ = false;
