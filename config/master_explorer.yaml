@@ -69,3 +69,5 @@ control_gap: 1.0                # sim s between two control ticks above which th
                                 # the clock went on) is not counted towards the stuck / blocked / nav / sweep timeouts
 trail_clear_radius: 0.45        # m: Occupied cells this close to a robot's reported path (not its body now) are freed
                                 # (ghosts of moving robots; also our own path after a peer's edge map); 0 = off
+driver_max_step: 0.2            # s of motion the driver integrates per odometry message at most (odete_sim: 0.2):
+                                # the stuck / navigation timeouts count this driven time, not the clock's

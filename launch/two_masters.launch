@@ -23,6 +23,12 @@
   <arg name="lock_step" default="true"
        doc="the clock holds while a robot's cmd_vel is more than 0.45 sim s late (sim_clock ~heartbeat_topics):
             a loaded machine slows the run down instead of the drivers stopping on stale commands"/>
+  <arg name="lock_step_drivers" default="false"
+       doc="with lock_step, the drivers' odom (every clock step) and the slaves' rosi/lines (during a
+            RoSi scan) hold the clock too, at driver_max_lag: a starved odete_sim integrates at most
+            0.2 s a step, so its robot fell behind its commands (its master saw 'stuck'), and a starved
+            rosi_sim made a scan take 100 sim s (the slave gave it up after 60 s); make demo sets it"/>
+  <arg name="driver_max_lag" default="0.25" doc="sim s; more than one clock step + the drivers' period (one step)"/>
   <arg name="clock_step" default="0.02"
        doc="sim s per /clock message: every node receives each one (0.02 = the 50 Hz odometry)"/>
   <arg name="timeout" default="3600" doc="sim seconds before the run is given up"/>
@@ -82,7 +88,7 @@
   <param name="/sim_clock/wait_for_subscribers"
          value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 2 * (6 if arg('slave_localization') else 5) * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
-  <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')]) + ']')</rosparam>
+  <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')] + (list(map(lambda t, l: t + l, ['/' + r + '/odom:' for r in arg('all_robots').strip('[]').split(', ')] + ['/' + r + '/rosi/lines:' for r in arg('all_robots').strip('[]').split(', ') if r.startswith('slave')], [str(arg('driver_max_lag'))] * 20)) if arg('lock_step_drivers') else [])) + ']')</rosparam>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
     <arg name="team" value="team1"/>

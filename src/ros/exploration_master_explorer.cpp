@@ -215,6 +215,11 @@ bool MasterExplorer::readParameters() {
   task_spacing_ = pnh_.param("task_spacing", 3.0);
   grid_wall_period_ = std::max(0.0, pnh_.param("grid_wall_period", 0.5));
   control_gap_ = pnh_.param("control_gap", 1.0);
+  driver_max_step_ = pnh_.param("driver_max_step", 0.2);
+  if (!(driver_max_step_ > 0.0)) {
+    ROS_ERROR("master_explorer: ~driver_max_step must be positive");
+    return false;
+  }
   if (!(control_gap_ > 0.1)) {
     ROS_ERROR("master_explorer: ~control_gap must exceed the 0.1 s control period");
     return false;
@@ -250,6 +255,15 @@ void MasterExplorer::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   }
   odom_pose_ = ex::Pose2D{p.position.x, p.position.y, tf2::getYaw(p.orientation)};
   have_odom_ = true;
+  // Driven time: the sim time the driver integrated motion over (it steps at most
+  // driver_max_step per odometry message, odete_sim 0.2 s). A driver the loaded machine starves
+  // steps rarely and its robot falls behind the clock; the stuck and navigation timeouts count
+  // this time, not the clock's, so a slow driver is not a robot that is stuck.
+  const ros::Time stamp = msg->header.stamp;
+  if (!last_odom_stamp_.isZero() && stamp > last_odom_stamp_)
+    driven_s_ += std::min((stamp - last_odom_stamp_).toSec(), driver_max_step_);
+  if (last_odom_stamp_.isZero() || stamp > last_odom_stamp_) last_odom_stamp_ = stamp;
+  last_odom_received_ = ros::Time::now();
 }
 
 bool MasterExplorer::currentPose(ex::Pose2D* pose) const {
@@ -720,6 +734,23 @@ void MasterExplorer::startSweep() {
   setState(State::SWEEPING, "step " + std::to_string(step_));
 }
 
+ex::Pose2D MasterExplorer::progressPose(const ex::Pose2D& tf_pose) const {
+  // Progress is measured on the odometry (the same messages as the driven time) while it is
+  // heard: the tf listener's thread of a starved node may hold a pose seconds old, and a
+  // frozen pose looked like a robot that does not move ("stuck").
+  if (!last_odom_received_.isZero() && (ros::Time::now() - last_odom_received_).toSec() < 5.0) return odom_pose_;
+  return tf_pose;
+}
+
+double MasterExplorer::elapsed(const ros::Time& since, double driven_since) const {
+  const ros::Time now = ros::Time::now();
+  const double sim = (now - since).toSec();
+  // odometry heard within the last 5 s: the driven time (never more than the clock's)
+  if (!last_odom_received_.isZero() && (now - last_odom_received_).toSec() < 5.0)
+    return std::min(sim, driven_s_ - driven_since);
+  return sim;
+}
+
 void MasterExplorer::shiftTimers(double gap) {
   // Time in which this node did not run (the clock went on while the machine was busy) is not
   // time in which the robot was commanded: the drivers stop on stale commands.
@@ -854,7 +885,8 @@ void MasterExplorer::plan() {
   publishPlan(last_plan_.path);
   nav_start_ = ros::Time::now();
   progress_time_ = nav_start_;
-  progress_pose_ = pose;
+  nav_start_driven_ = progress_driven_ = driven_s_;
+  progress_pose_ = progressPose(pose);
   blocked_since_ = ros::Time();
   last_progress_check_ = nav_start_;
   nav_budget_ = last_plan_.path_length_m / follower_params_.max_linear * nav_timeout_factor_ + 30.0;
@@ -937,11 +969,19 @@ void MasterExplorer::navigate() {
       }
     }
   }
-  if (std::hypot(pose.x - progress_pose_.x, pose.y - progress_pose_.y) > 0.3 || cmd.blocked) {
-    progress_pose_ = pose;
+  const ex::Pose2D prog = progressPose(pose);
+  if (std::hypot(prog.x - progress_pose_.x, prog.y - progress_pose_.y) > 0.3 || cmd.blocked) {
+    progress_pose_ = prog;
     progress_time_ = now;
-  } else if ((now - progress_time_).toSec() > stuck_timeout_) {
+    progress_driven_ = driven_s_;
+  } else if (elapsed(progress_time_, progress_driven_) > stuck_timeout_) {
     backup_until_ = now + ros::Duration(2.0);
+    std::ostringstream os;
+    os.precision(3);
+    os << "stuck: no 0.3 m in " << elapsed(progress_time_, progress_driven_) << " s driven ("
+       << (now - progress_time_).toSec() << " s sim), at (" << pose.x << ", " << pose.y << "), cmd " << cmd.linear
+       << " m/s " << cmd.angular << " rad/s";
+    ROS_WARN("master_explorer %s: %s", robot_.c_str(), os.str().c_str());
     return fail("stuck");
   }
   if (cmd.blocked) {
@@ -950,7 +990,7 @@ void MasterExplorer::navigate() {
   } else {
     blocked_since_ = ros::Time();
   }
-  if ((now - nav_start_).toSec() > nav_budget_) return fail("timeout");
+  if (elapsed(nav_start_, nav_start_driven_) > nav_budget_) return fail("timeout");
   geometry_msgs::Twist t;
   t.linear.x = cmd.linear;
   t.angular.z = cmd.angular;

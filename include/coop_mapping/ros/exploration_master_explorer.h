@@ -103,6 +103,8 @@ class MasterExplorer {
   void publishStatus();
   void publishGrid();
   void shiftTimers(double gap);
+  double elapsed(const ros::Time& since, double driven_since) const;
+  exploration::Pose2D progressPose(const exploration::Pose2D& tf_pose) const;
   void clearRobotTrail(const std::string& robot, const exploration::Point2D& p);
   void clearOwnTrail(const exploration::Point2D& near, double range);
   uint8_t stateCode() const;
@@ -148,6 +150,10 @@ class MasterExplorer {
   double control_gap_ = 1.0;
   ros::Time last_control_;
   int control_gaps_ = 0;
+  // Driven time (odometry stamps, at most driver_max_step_ per message): see onOdom().
+  double driver_max_step_ = 0.2;
+  double driven_s_ = 0.0, progress_driven_ = 0.0, nav_start_driven_ = 0.0;
+  ros::Time last_odom_stamp_, last_odom_received_;
   double control_gap_total_ = 0.0;
   // Floor the robots' bodies covered is free (OccupancyGrid::clearTrail): other robots' reported
   // positions and our own recent path (the peer's edge maps show our body where it was).
