@@ -71,3 +71,4 @@ trail_clear_radius: 0.45        # m: Occupied cells this close to a robot's repo
                                 # (ghosts of moving robots; also our own path after a peer's edge map); 0 = off
 driver_max_step: 0.2            # s of motion the driver integrates per odometry message at most (odete_sim: 0.2):
                                 # the stuck / navigation timeouts count this driven time, not the clock's
+blacklist_retries: 2            # when no region is left but targets are blacklisted, forget the blacklist (this often per run)

@@ -225,6 +225,7 @@ bool MasterExplorer::readParameters() {
     return false;
   }
   trail_clear_radius_ = pnh_.param("trail_clear_radius", 0.45);
+  blacklist_retries_ = std::max(0, pnh_.param("blacklist_retries", 2));
   early_arrival_radius_ = pnh_.param("early_arrival_radius", 0.6);
   slave_strategy_ = pnh_.param<std::string>("slave_strategy", "distributed");
   if (slave_strategy_ != "distributed" && slave_strategy_ != "centralized") {
@@ -862,6 +863,16 @@ void MasterExplorer::plan() {
     const bool had_target = has_target_;
     has_target_ = false;
     if (had_target || !events.empty()) sendAcknowledgement(events);
+    if (last_plan_.done && !planner_->blacklist().empty() && blacklist_retries_done_ < blacklist_retries_) {
+      // Beyond the thesis: targets given up after failures (a robot in the way, a slow driver)
+      // are the last regions left: they get another chance before the master is done.
+      ++blacklist_retries_done_;
+      ROS_WARN("master_explorer %s: no region left but %zu blacklisted targets: trying them again (%d of %d)",
+               robot_.c_str(), planner_->blacklist().size(), blacklist_retries_done_, blacklist_retries_);
+      planner_->forgiveFailures();
+      has_blocked_target_ = false;
+      return plan();
+    }
     if (last_plan_.done) {
       if (!was_done) {
         ROS_INFO("master_explorer %s: no frontier region left after %d steps: exploration done", robot_.c_str(), step_);

@@ -55,6 +55,12 @@ class ExplorationPlanner {
   void reportFailure(const Point2D& target);
   bool isBlacklisted(const Point2D& target) const;
   const std::vector<Point2D>& blacklist() const { return blacklist_; }
+  /// @brief Forgets every failure and blacklisted target (beyond the thesis: master_explorer
+  /// gives the blacklisted regions another chance, a bounded number of times, before it is done).
+  void forgiveFailures() {
+    failures_.clear();
+    blacklist_.clear();
+  }
 
   MasterStrategy& strategy() { return *strategy_; }
   const DistanceTransform& distanceTransform() const { return dt_; }

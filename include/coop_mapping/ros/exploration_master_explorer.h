@@ -129,6 +129,7 @@ class MasterExplorer {
   // max_blocked_replans_ in a row (targets within 2 m count as the same) the target is
   // blacklisted, so a frontier that is never reachable cannot hold a master forever.
   int max_blocked_replans_ = 4;
+  int blacklist_retries_ = 2, blacklist_retries_done_ = 0;  // see plan(): blacklist forgiven when done
   int blocked_replans_ = 0;
   bool has_blocked_target_ = false;
   exploration::Point2D blocked_target_{0, 0};
