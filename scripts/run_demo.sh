@@ -19,12 +19,16 @@ mkdir -p "$out"
 # holds while a robot's cmd_vel is late, so a loaded machine slows the run instead of the
 # drivers stopping on stale commands (at a fixed 20x the masters got "stuck": doc/scenario.md).
 # DEMO_ARGS come later and override, e.g. DEMO_ARGS="perception:=true real_time_factor:=5".
-# The fast setting (DEMO_ARGS="clock_step:=0.1 real_time_factor:=40") ran at 12-22x but in 3 of 7
-# runs both masters reported "no frontier region left" at coverage 0.57-0.71 (doc/scenario.md):
-# the default stays at the 10x / 0.05 s setting that covered 0.98 (lock-step on: it only holds
-# when a controller is late).
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.05 real_time_factor:=10}"
+# The fast setting (0.1 s steps, at most 40x) is the default since the drivers are in the
+# lock-step too (two_masters.launch lock_step_drivers: every odete_sim's odom and the slaves'
+# rosi/lines hold the clock): with only the controllers' cmd_vel watched, starved drivers let
+# their robots fall behind the clock, the masters failed "stuck", blacklisted the last corridor
+# ends and ended at coverage 0.57-0.71 (doc/scenario.md, session 5). The factor then follows
+# the machine's load (8-10x with another scenario run on the 2 cores). DEMO_DEFAULT_ARGS
+# replaces these defaults.
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
+echo "demo: load average at the start $(cut -d' ' -f1-3 /proc/loadavg) (2 cores shared: figures depend on it)"
 demo_start=$(date +%s)
 set +e
 # A free port so a demo does not collide with another ROS master on 11311.
@@ -42,7 +46,7 @@ wait $pid
 rc=$?
 kill $tailpid 2>/dev/null
 set -e
-echo "demo: roslaunch exit $rc after $(( $(date +%s) - demo_start )) s wall (start-up included)"
+echo "demo: roslaunch exit $rc after $(( $(date +%s) - demo_start )) s wall (start-up included), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ ! -f "$out/summary.json" ]; then
   echo "demo: no summary.json written (roslaunch exit $rc; see $out/roslaunch.log)" >&2
   exit 1
