@@ -47,8 +47,10 @@ BENCHMARK(coop_sim_ms_60x20)->Unit(benchmark::kMillisecond)->Iterations(5);
 // The issue-11 target ratios on computer_center_60x20 (as make eval computes them), common
 // start: "thesis" = eq. 4.5/4.7 with E^l, "nav" = E^l neutral (the baseline's information).
 ss::SimResult simulateOn(const std::string& strategy, bool localizability, int slaves = 0,
-                         const std::string& slave_strategy = "distributed") {
+                         const std::string& slave_strategy = "distributed",
+                         const std::string& handover = "balanced") {
   ss::SimConfig c;
+  c.handover = handover;
   c.world = "computer_center_60x20";
   c.master_strategy = strategy;
   c.masters = strategy == "single" ? 1 : 2;
@@ -65,8 +67,9 @@ ss::SimResult simulateOn(const std::string& strategy, bool localizability, int s
 }
 
 double run(const std::string& strategy, bool localizability, int slaves = 0,
-           const std::string& slave_strategy = "distributed") {
-  const ss::SimResult r = simulateOn(strategy, localizability, slaves, slave_strategy);
+           const std::string& slave_strategy = "distributed",
+           const std::string& handover = "balanced") {
+  const ss::SimResult r = simulateOn(strategy, localizability, slaves, slave_strategy, handover);
   return slaves > 0 ? r.slave_time_s : r.exploration_time_s;
 }
 
@@ -110,7 +113,10 @@ void _coop_sim_target_ratios(benchmark::State& state) {
     }
     coop_bench::addFigure("coop_sim_nav_perfect_split_bound", perfectSplitBound(false));
     const double one = run("single", false, 1);
+    // balanced handover (ours, the negotiator's default) and the thesis' 4.3.3 rule alone
     coop_bench::addFigure("coop_sim_three_slaves_vs_one_ratio", run("single", false, 3) / one);
+    coop_bench::addFigure("coop_sim_three_slaves_prospect_handover_vs_one_ratio",
+                          run("single", false, 3, "distributed", "prospect") / one);
     coop_bench::addFigure("coop_sim_three_centralized_slaves_vs_one_ratio",
                           run("single", false, 3, "centralized") / run("single", false, 1, "centralized"));
   }
