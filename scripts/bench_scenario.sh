@@ -6,6 +6,8 @@
 #   demo_sim_time_s         simulated seconds of the whole run
 #   demo_coverage_ratio, demo_tasks_done, demo_tasks_total, demo_completed (1/0),
 #   demo_model_error_mean_m, demo_protocol_lost
+#   demo_load_avg_1min      the machine's 1-minute load average when the demo ended (2 cores
+#                           shared: the factor follows the load)
 # Run by scripts/run_bench.sh after the build. DEMO_ARGS / DEMO_TIMEOUT pass through.
 set -eo pipefail
 out="${1:?usage: bench_scenario.sh OUT.json}"
@@ -22,6 +24,7 @@ fi
 python3 - "$demo_out/summary.json" "$out" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
+load = float(open("/proc/loadavg").read().split()[0])
 fig = {
     "sim_speed_factor_demo": s.get("sim_speed_factor", 0.0),
     "demo_wall_time_s": s.get("wall_time_s", 0.0),
@@ -32,6 +35,7 @@ fig = {
     "demo_completed": 1 if s.get("completed") else 0,
     "demo_model_error_mean_m": s.get("model_error_mean_m", 0.0),
     "demo_protocol_lost": s.get("protocol", {}).get("lost", 0),
+    "demo_load_avg_1min": load,
 }
 json.dump(fig, open(sys.argv[2], "w"), indent=1)
 PY
