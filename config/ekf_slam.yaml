@@ -16,6 +16,7 @@ sigma_v: 0.02
 sigma_range: 0.03          # m
 sigma_bearing: 0.005       # rad
 sigma_elevation: 0.005     # rad
+min_sigma_bearing: 0.0     # rad: floor of every observation's bearing noise (masters: 0.02, robot_master.launch)
 min_range: 0.05
 max_range: 30.0
 # Data association (chi-square, 3 dof)

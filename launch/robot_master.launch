@@ -43,6 +43,12 @@
          turned (a perception-on lab run mapped walls 45 degrees off). Keep 10 s of odometry
          so they are fused at the pose they were taken from. -->
     <param name="$(arg ns)/ekf_slam/obs_max_delay" value="10.0"/>
+    <!-- Bearing noise floor 0.02 rad: a turning master's stereo frame shows the pose of
+         odete_sim's last integration step, up to 0.2 s before its stamp when the simulation
+         lags (bearing errors 0.005-0.02 rad against the 0.005 rad stereo_features claims);
+         without it a 12 m door seen after a turn locked a heading error of 5-9 degrees in
+         (lab_20x20 runs, doc/slam.md). -->
+    <param name="$(arg ns)/ekf_slam/min_sigma_bearing" value="0.02"/>
     <!-- The EKF starts at the robot's known start pose in the map frame (master1's start),
          not at the origin: master2's feature map must be in the same frame as master1's
          (its slaves localize against it, map fusion merges both). -->

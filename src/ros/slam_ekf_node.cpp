@@ -124,11 +124,13 @@ bool EkfSlamNode::readParameters() {
   cfg.visible_range = pnh_.param("visible_range", cfg.visible_range);
   cfg.visible_bearing = pnh_.param("visible_bearing", cfg.visible_bearing);
   cfg.visible_elevation = pnh_.param("visible_elevation", cfg.visible_elevation);
+  cfg.min_sigma_bearing = pnh_.param("min_sigma_bearing", cfg.min_sigma_bearing);
   if (!(cfg.wheel_distance > 0) || !(cfg.sigma_v >= 0) || !(cfg.sigma_range > 0) ||
-      !(cfg.sigma_bearing > 0) || !(cfg.sigma_elevation > 0) || !(cfg.gate_chi2 > 0)) {
+      !(cfg.sigma_bearing > 0) || !(cfg.sigma_elevation > 0) || !(cfg.gate_chi2 > 0) ||
+      !(cfg.min_sigma_bearing >= 0)) {
     ROS_FATAL(
         "%s: wheel_distance, sigma_range/bearing/elevation and gate_chi2 must be > 0, "
-        "sigma_v >= 0",
+        "sigma_v and min_sigma_bearing >= 0",
         nodeName().c_str());
     return false;
   }
@@ -202,11 +204,13 @@ void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
     return;
   }
   const ros::Time t = msg->header.stamp;
+  double v = msg->twist.twist.linear.x, w = msg->twist.twist.angular.z;
+  if (!std::isfinite(v) || !std::isfinite(w)) v = w = 0.0;  // unknown speeds: stamps' dt
   if (!have_odom_) {
     have_odom_ = true;
     filter_t_ = t;
     filter_odom_ = pose;
-    latest_odom_ = OdomSample{t, pose};
+    latest_odom_ = OdomSample{t, pose, v, w};
     publishPose(t);
     processPendingFrames();
     return;
@@ -220,13 +224,13 @@ void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
       pending_frames_.clear();
       filter_t_ = t;
       filter_odom_ = pose;
-      latest_odom_ = OdomSample{t, pose};
+      latest_odom_ = OdomSample{t, pose, v, w};
     } else {
       ROS_WARN_THROTTLE(1.0, "%s: out-of-order odometry message dropped", nodeName().c_str());
     }
     return;
   }
-  latest_odom_ = OdomSample{t, pose};
+  latest_odom_ = OdomSample{t, pose, v, w};
   odom_buf_.push_back(latest_odom_);
   processPendingFrames();
   // Keep obs_max_delay of odometry for late observations; near the clock's start t - delay
@@ -238,7 +242,11 @@ void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
 
 void EkfSlamNode::predictTo(const OdomSample& s) {
   const Eigen::Vector2d inc = slam::odometryIncrement(filter_odom_, s.pose);
-  ekf_.predict(inc(0), inc(1), std::max(0.0, (s.t - filter_t_).toSec()));
+  // Q over the time the wheels turned (none while the robot stands; the driver's speeds when
+  // its step lagged the stamps): slam::motionDuration.
+  ekf_.predict(inc(0), inc(1),
+               slam::motionDuration(inc(0), inc(1), std::max(0.0, (s.t - filter_t_).toSec()), s.v,
+                                    s.w));
   filter_odom_ = s.pose;
   filter_t_ = s.t;
 }
@@ -253,7 +261,7 @@ void EkfSlamNode::applyOdometryUntil(const ros::Time& t) {
     const double a = (t - filter_t_).toSec() / (next.t - filter_t_).toSec();
     Eigen::Vector3d p = filter_odom_ + a * (next.pose - filter_odom_);
     p(2) = slam::wrapAngle(filter_odom_(2) + a * slam::wrapAngle(next.pose(2) - filter_odom_(2)));
-    predictTo(OdomSample{t, p});
+    predictTo(OdomSample{t, p, next.v, next.w});
   }
 }
 

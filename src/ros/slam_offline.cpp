@@ -42,6 +42,7 @@ geometry_msgs::Quaternion yawToQuaternion(double yaw) {
 struct Stamped {
   double t;
   Eigen::Vector3d pose;
+  double v = 0.0, w = 0.0;  ///< odometry twist (speeds of the step that ended at t)
 };
 
 // Pose at time t by linear interpolation in a time-sorted series (clamped at the ends).
@@ -114,6 +115,7 @@ bool loadEkfConfig(const std::string& path, slam::EkfConfig* c, std::string* err
     get("visible_range", &c->visible_range);
     get("visible_bearing", &c->visible_bearing);
     get("visible_elevation", &c->visible_elevation);
+    get("min_sigma_bearing", &c->min_sigma_bearing);
   } catch (const std::exception& e) {
     if (error) *error = "config '" + path + "', key '" + key + "': " + e.what();
     return false;
@@ -161,7 +163,8 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
           ++res->rejected;
           continue;
         }
-        odom.push_back(Stamped{o->header.stamp.toSec(), p});
+        odom.push_back(Stamped{o->header.stamp.toSec(), p, o->twist.twist.linear.x,
+                               o->twist.twist.angular.z});
       } else if (m.getTopic() == lm_topic) {
         const auto f = m.instantiate<LandmarkObservationArray>();
         if (f) frames.push_back(*f);
@@ -241,15 +244,28 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
   // Reference landmark positions from ground-truth poses: mean of the observations fused
   // into each landmark, re-projected from the true pose.
   std::map<uint32_t, std::pair<Eigen::Vector3d, int>> reference;
+  std::ofstream alog;
+  if (!opt.association_log.empty()) {
+    alog.open(opt.association_log);
+    if (!alog) {
+      *error = "cannot write '" + opt.association_log + "'";
+      return false;
+    }
+    alog << "t,class,outcome,landmark,d2,range,est_x,est_y,est_z,true_x,true_y,true_z,lm_x,lm_y,"
+            "lm_z,pose_x,pose_y,pose_theta,sd_theta\n";
+    alog.precision(6);
+  }
 
   Eigen::Vector3d last_odom = odom.front().pose;
   double last_t = odom.front().t;
   size_t fi = 0;
   // Skip frames before the first odometry (no pose yet).
   while (fi < frames.size() && frames[fi].header.stamp.toSec() < last_t) ++fi;
-  auto predictTo = [&](double t, const Eigen::Vector3d& p) {
+  auto predictTo = [&](double t, const Eigen::Vector3d& p, double v, double w) {
     const Eigen::Vector2d inc = slam::odometryIncrement(last_odom, p);
-    ekf.predict(inc(0), inc(1), std::max(0.0, t - last_t));
+    const double dt = std::max(0.0, t - last_t);
+    ekf.predict(inc(0), inc(1),
+                opt.motion_dt ? slam::motionDuration(inc(0), inc(1), dt, v, w) : dt);
     last_odom = p;
     last_t = t;
   };
@@ -258,7 +274,20 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
     while (fi < frames.size() && frames[fi].header.stamp.toSec() <= o.t) {
       const LandmarkObservationArray& f = frames[fi++];
       const double tf = f.header.stamp.toSec();
-      if (tf > last_t) predictTo(tf, interpolate(odom, tf));
+      if (tf > last_t) {
+        // the odometry sample that ends the interval holds the speeds of that interval
+        const auto next = std::lower_bound(odom.begin(), odom.end(), tf,
+                                           [](const Stamped& a, double v) { return a.t < v; });
+        const Stamped& n = next == odom.end() ? odom.back() : *next;
+        if (opt.hold_odometry) {
+          // the sample at or before tf: its pose, the filter's time stays at that sample
+          const Stamped& h = (next != odom.begin() && (next == odom.end() || next->t > tf))
+                                 ? *(next - 1) : n;
+          if (h.t > last_t) predictTo(h.t, h.pose, h.v, h.w);
+        } else {
+          predictTo(tf, interpolate(odom, tf), n.v, n.w);
+        }
+      }
       Eigen::Vector3d so;
       if (!offsetOf(f.header.frame_id, &so)) {
         res->rejected += f.observations.size();
@@ -275,7 +304,25 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
       }
       res->observations += f.observations.size();
       ++res->frames;
+      const Eigen::Vector3d prior = ekf.pose();
+      const double prior_sd = std::sqrt(std::max(0.0, ekf.poseCovariance()(2, 2)));
       const slam::BatchResult r = ekf.processObservations(obs);
+      if (alog.is_open()) {
+        const Eigen::Vector3d g = gt.empty() ? prior : interpolate(gt, tf);
+        for (size_t i = 0; i < r.results.size(); ++i) {
+          const Eigen::Vector3d pe = slam::inverseObserve(prior, obs[i].z, obs[i].sensor_offset);
+          const Eigen::Vector3d pt = slam::inverseObserve(g, obs[i].z, obs[i].sensor_offset);
+          const long li = r.results[i].landmark_id ? ekf.indexOfId(r.results[i].landmark_id) : -1;
+          const Eigen::Vector3d pl =
+              li >= 0 ? ekf.landmark(static_cast<size_t>(li)).position : Eigen::Vector3d::Zero();
+          alog << tf << "," << int(obs[i].landmark_class) << ","
+               << static_cast<int>(r.results[i].outcome) << "," << r.results[i].landmark_id << ","
+               << r.results[i].mahalanobis2 << "," << obs[i].z(0) << "," << pe(0) << "," << pe(1)
+               << "," << pe(2) << "," << pt(0) << "," << pt(1) << "," << pt(2) << "," << pl(0)
+               << "," << pl(1) << "," << pl(2) << "," << prior(0) << "," << prior(1) << ","
+               << prior(2) << "," << prior_sd << "\n";
+        }
+      }
       res->rejected += r.rejected;
       if (!gt.empty()) {
         const Eigen::Vector3d g = interpolate(gt, tf);
@@ -289,7 +336,7 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
         }
       }
     }
-    if (o.t > last_t || k == 0) predictTo(o.t, o.pose);
+    if (o.t > last_t || k == 0) predictTo(o.t, o.pose, o.v, o.w);
     ++res->odom_messages;
     // The pose at the odometry time (the filter is exactly there).
     const Eigen::Vector3d x = ekf.pose();

@@ -38,6 +38,16 @@ int runOfflineCli(int argc, char** argv) {
                  "default: first '*ground_truth/pose' topic");
   app.add_option("--start", start, "start pose x y theta (default: first ground truth, else 0)")
       ->expected(3);
+  app.add_option("--association-log", opt.association_log,
+                 "CSV: one row per observation (outcome, landmark, d^2, point with the filter's "
+                 "and the true pose)");
+  bool stamp_dt = false;
+  app.add_flag("--stamp-dt", stamp_dt,
+               "process noise over the odometry stamps' difference (default: over the time the "
+               "wheels turned, from the odometry twist)");
+  app.add_flag("--hold-odometry", opt.hold_odometry,
+               "a landmark frame's pose is the last odometry sample at or before its stamp "
+               "(default: interpolated)");
   app.add_option("--sigma-v", sigma_v, "wheel speed noise sigma_v (overrides the config)");
   app.add_option("--simulate", simulate, "write a simulated loop bag to this path and exit");
   app.add_option("--seed", seed, "simulation seed")->capture_default_str();
@@ -53,6 +63,7 @@ int runOfflineCli(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  opt.motion_dt = !stamp_dt;
   std::string err;
   if (!simulate.empty()) {
     slam::LoopSimConfig sc;

@@ -140,13 +140,20 @@ void EkfSlam::rebuildIdIndex() {
 }
 
 Eigen::Matrix3d EkfSlam::noiseOf(const Observation& obs) const {
-  if (obs.R.allFinite() && obs.R != Eigen::Matrix3d::Zero())
-    return 0.5 * (obs.R + obs.R.transpose());
-  // eq. A.19
-  return Eigen::Vector3d(config_.sigma_range * config_.sigma_range,
-                         config_.sigma_bearing * config_.sigma_bearing,
-                         config_.sigma_elevation * config_.sigma_elevation)
-      .asDiagonal();
+  Eigen::Matrix3d R;
+  if (obs.R.allFinite() && obs.R != Eigen::Matrix3d::Zero()) {
+    R = 0.5 * (obs.R + obs.R.transpose());
+  } else {
+    // eq. A.19
+    R = Eigen::Vector3d(config_.sigma_range * config_.sigma_range,
+                        config_.sigma_bearing * config_.sigma_bearing,
+                        config_.sigma_elevation * config_.sigma_elevation)
+            .asDiagonal();
+  }
+  // Noise floor on the bearing: raising a diagonal entry keeps R symmetric positive definite.
+  const double fb = config_.min_sigma_bearing * config_.min_sigma_bearing;
+  if (R(1, 1) < fb) R(1, 1) = fb;
+  return R;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "coop_mapping/slam/models.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace coop_mapping {
@@ -52,6 +53,18 @@ Eigen::Vector2d odometryIncrement(const Eigen::Vector3d& from, const Eigen::Vect
   // Signed distance along the mid-point heading (exact for the arc model of eq. A.5).
   const double ds = dx * std::cos(a) + dy * std::sin(a);
   return Eigen::Vector2d(ds, dtheta);
+}
+
+double motionDuration(double ds, double dtheta, double dt, double v, double omega) {
+  if (!(dt > 0)) return 0.0;
+  constexpr double kStill = 1e-9;
+  if (std::abs(ds) < kStill && std::abs(dtheta) < kStill) return 0.0;
+  // Time the reported speeds need for the increment (the larger of the two estimates: one of
+  // them may be ~0, e.g. ds when turning in place).
+  double t_speed = 0.0;
+  if (std::abs(v) > 1e-6) t_speed = std::max(t_speed, std::abs(ds) / std::abs(v));
+  if (std::abs(omega) > 1e-6) t_speed = std::max(t_speed, std::abs(dtheta) / std::abs(omega));
+  return t_speed > 0.0 ? std::min(dt, t_speed) : dt;
 }
 
 Eigen::Vector3d sensorOrigin(const Eigen::Vector3d& pose, const Eigen::Vector3d& so) {

@@ -233,6 +233,41 @@ TEST_F(SlamSmallMap, DeleteKeepsCovarianceSymmetricPsdAndBlocks) {
 // ---------------------------------------------------------------------------------------
 // Convergence of a static robot re-observing one landmark
 // ---------------------------------------------------------------------------------------
+TEST(SlamModels, MotionDurationIsTheTimeTheWheelsTurned) {
+  // Encoders did not tick: no wheel noise, whatever the stamps' difference.
+  EXPECT_EQ(motionDuration(0.0, 0.0, 0.5, 0.0, 0.0), 0.0);
+  EXPECT_EQ(motionDuration(0.0, 0.0, 0.5, 0.3, 0.1), 0.0);
+  // Speeds unknown (0): the stamps' difference.
+  EXPECT_DOUBLE_EQ(motionDuration(0.01, 0.0, 0.02), 0.02);
+  // A step of 0.2 s at 0.3 m/s stamped 0.55 s after the previous one: 0.2 s.
+  EXPECT_NEAR(motionDuration(0.06, 0.0, 0.55, 0.3, 0.0), 0.2, 1e-12);
+  // Turning in place at -1 rad/s by 0.15 rad: 0.15 s (ds = 0 does not shorten it).
+  EXPECT_NEAR(motionDuration(0.0, -0.15, 0.55, 0.0, -1.0), 0.15, 1e-12);
+  // Never longer than the stamps' difference (merged steps, speeds of the last one only).
+  EXPECT_DOUBLE_EQ(motionDuration(0.3, 0.0, 0.1, 0.3, 0.0), 0.1);
+  EXPECT_EQ(motionDuration(0.1, 0.1, 0.0, 0.3, 0.3), 0.0);
+  EXPECT_EQ(motionDuration(0.1, 0.1, -1.0), 0.0);
+}
+
+TEST(SlamFilter, BearingNoiseFloorWidensOnlyNarrowerBearings) {
+  // With P = 0 a new landmark's covariance is Gz R Gz^T (A.27): across the ray its standard
+  // deviation is r * sigma_bearing, so the floor shows there directly.
+  const Eigen::Vector3d so(0.2, 0.06, 1.1), pose(0, 0, 0), f(10.2, 0.06, 1.1);  // 10 m ahead
+  auto lateralSd = [&](double floor, double sigma_b) {
+    EkfConfig cfg;
+    cfg.min_sigma_bearing = floor;
+    EkfSlam ekf(cfg);
+    ekf.reset(pose);
+    Observation o = obsOf(pose, f, kClassDoor, so);
+    o.R = Eigen::Vector3d(0.03 * 0.03, sigma_b * sigma_b, 0.005 * 0.005).asDiagonal();
+    EXPECT_EQ(ekf.processObservations({o}).added, 1);
+    return std::sqrt(ekf.landmark(0).covariance(1, 1));
+  };
+  EXPECT_NEAR(lateralSd(0.0, 0.005), 10.0 * 0.005, 1e-3);
+  EXPECT_NEAR(lateralSd(0.02, 0.005), 10.0 * 0.02, 1e-3);   // raised to the floor
+  EXPECT_NEAR(lateralSd(0.02, 0.04), 10.0 * 0.04, 1e-3);    // wider than the floor: kept
+}
+
 TEST(SlamFilter, StaticRobotReobservingLandmarkConverges) {
   EkfConfig cfg;
   cfg.max_misses = 0;

@@ -48,6 +48,7 @@ class EkfSlamNode {
   struct OdomSample {
     ros::Time t;
     Eigen::Vector3d pose;  ///< (x, y, yaw) in the odom frame
+    double v = 0.0, w = 0.0;  ///< the driver's speeds (twist) of the step ending at t
   };
   bool readParameters();
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg);

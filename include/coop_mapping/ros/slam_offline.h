@@ -25,6 +25,15 @@ struct OfflineOptions {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d start_sigma = Eigen::Vector3d::Zero();
   slam::EkfConfig config;
+  /// Optional CSV, one row per observation: its stamp, class, outcome, landmark, d^2 and the
+  /// point put into the map with the filter's and with the true pose (association analysis).
+  std::string association_log;
+  /// Process noise over the time the wheels turned (slam::motionDuration with the odometry's
+  /// twist); false: over the stamps' difference (before session 4's fix).
+  bool motion_dt = true;
+  /// Pose of a landmark frame: the last odometry sample at or before its stamp (a driver whose
+  /// sensors see the state of its last integration step) instead of linear interpolation.
+  bool hold_odometry = false;
 };
 
 struct OfflineResult {

@@ -69,6 +69,13 @@ struct EkfConfig {
   double visible_range = 6.0;
   double visible_bearing = 0.45;
   double visible_elevation = 0.35;
+  /// Lower bound of the bearing noise (rad) of every observation, also one with its own
+  /// covariance (0 = none). A frame's stamp is not exactly the pose it saw (a turning robot
+  /// whose stereo pair was rendered at the driver's last integration step, up to 0.2 s
+  /// before its stamp under load: bearing errors of 0.005-0.02 rad against a claimed 0.005),
+  /// and far points' linearisation makes the heading falsely observable (EKF-SLAM
+  /// inconsistency); without the floor such frames locked a wrong heading in (doc/slam.md).
+  double min_sigma_bearing = 0.0;
 };
 
 /// Outcome of one observation in processObservations().

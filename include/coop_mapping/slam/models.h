@@ -67,6 +67,16 @@ Eigen::Matrix3d processNoise(const Eigen::Vector3d& pose, double ds, double dthe
 /// signed (negative when driving backwards); inverse of motionModel for pure arcs.
 Eigen::Vector2d odometryIncrement(const Eigen::Vector3d& from, const Eigen::Vector3d& to);
 
+/// @brief Duration dt of eq. A.6-A.8 for one odometry increment: the time the wheels turned.
+/// The noise of A.8 is on the wheel speeds while they turn, so (a) an increment without
+/// motion (ds = dtheta = 0: the encoders did not tick, the robot stood) adds no noise
+/// (returns 0), and (b) when the driver reports its speeds (v, omega: nav_msgs/Odometry's
+/// twist) and they say the increment took less than the stamps' difference, that shorter
+/// time is used (a driver whose integration step lags the clock, e.g. a simulator under load
+/// that clamps its step, moves for less time than its stamps suggest; the stamps' difference
+/// then inflated Q several times over). Pass v = omega = 0 when the speeds are unknown.
+double motionDuration(double ds, double dtheta, double dt, double v = 0.0, double omega = 0.0);
+
 /// @brief Sensor origin c in the map frame for robot pose (x, y, theta) and mount s (base frame).
 Eigen::Vector3d sensorOrigin(const Eigen::Vector3d& pose, const Eigen::Vector3d& sensor_offset);
 
