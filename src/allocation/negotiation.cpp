@@ -281,7 +281,12 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
     return h;
   }
   if (!handover_enabled_ || !settled()) return std::nullopt;
-  if (params_.handover_rule == HandoverRule::BALANCED) return balancedHandover(busy_with, now);
+  if (params_.handover_rule == HandoverRule::BALANCED) {
+    bool estimable = true;  // an unreachable place (infinite cost) leaves no finish estimate
+    if (auto h = balancedHandover(busy_with, now, &estimable)) return h;
+    if (estimable) return std::nullopt;
+    // then the thesis' rule below decides
+  }
   // Thesis 4.3.3 (PROSPECT). Open tasks per live slave; this slave must have the most (ties: smallest name), so that
   // one slave at a time gives work to an idle peer.
   std::map<std::string, size_t> load;
@@ -492,7 +497,7 @@ void Negotiator::rebalanceAtStart() {
 }
 
 std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_t>& busy_with,
-                                                     double now) {
+                                                     double now, bool* estimable) {
   std::vector<std::string> idle;
   for (const std::string& peer : live_)
     if (peer != self_ && positions_.count(peer) && peerIdle(peer)) idle.push_back(peer);
@@ -505,7 +510,10 @@ std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_
   auto givable = [&](size_t k) { return !received_.count(r[k]); };
   const double v_self = speedOf(self_);
   const double t_self = routeTime(self_position_, r, v_self);
-  if (!std::isfinite(t_self)) return std::nullopt;
+  if (!std::isfinite(t_self)) {
+    *estimable = false;
+    return std::nullopt;
+  }
   // Only the slave with the largest estimated remaining time gives (ties: smallest name).
   std::map<std::string, std::vector<uint32_t>> others;
   for (const auto& t : tasks_) {

@@ -31,7 +31,9 @@
 //     maximum of the two estimated finish times, only if that lowers its own by
 //     handover_gain s; a task handed to a slave is not handed on. Both use the HANDOVER claims above, so they stay conflict-free under
 //     lost messages whatever the views; the Alg. 5.3 prediction itself is unchanged.
-//     handover_rule PROSPECT is the thesis' 4.3.3 choice (assignIdleSlave + handover_slack);
+//     Without a finite estimate (an unreachable place on this slave's route) the idle
+//     handover falls back to PROSPECT, the thesis' 4.3.3 choice (assignIdleSlave +
+//     handover_slack), which handover_rule PROSPECT selects always;
 //   - once a slave is settled (all its messages acknowledged) and nothing was heard for
 //     quiet_time, tasks nobody owns are split among the live slaves with Alg. 5.3 (positions
 //     from the latest messages); if the same tasks are still unowned after another quiet
@@ -215,7 +217,10 @@ class Negotiator {
   double speedOf(const std::string& name) const;
   void handOver(uint32_t id, const std::string& to);
   void rebalanceAtStart();
-  std::optional<Handover> balancedHandover(const std::optional<uint32_t>& busy_with, double now);
+  /// *estimable = false when this slave's remaining route has no finite estimate (an
+  /// unreachable place): handOverToIdle then applies the PROSPECT rule.
+  std::optional<Handover> balancedHandover(const std::optional<uint32_t>& busy_with, double now,
+                                           bool* estimable);
 
   std::string self_;
   NegotiationParams params_;
