@@ -56,8 +56,9 @@ elif ! grep -q "process\[rviz-[0-9]*\]: started" "$WORK/roslaunch.log"; then
 else
   check rviz_runs_to_the_end ""
 fi
-# The run itself is the scenario_lab test's subject; here it only has to end with its outputs
-# (rviz takes CPU from the simulated robots, and a run may end on its sim-time timeout).
+# The run has to complete (every task scanned) with its outputs, rviz or not. The earlier
+# ends on the sim-time timeout with tasks 1/2 were master2 and its slave locked in an
+# odete_sim robot-robot collision (doc/scenario.md), not rviz's CPU.
 msg=$(/usr/bin/python3 - "$WORK/out/summary.json" <<'PY'
 import json, sys
 try:
@@ -66,7 +67,12 @@ except Exception as e:
     print("no summary.json: %s" % e); sys.exit(0)
 sys.stderr.write("scenario_rviz: run completed %s (%s), tasks %s/%s\n" % (
     s.get("completed"), s.get("reason"), s.get("tasks_done"), s.get("tasks_total")))
-print("" if "coverage_ratio" in s else "summary without coverage_ratio")
+bad = []
+if "coverage_ratio" not in s: bad.append("summary without coverage_ratio")
+if not s.get("completed"): bad.append("not completed (%s)" % s.get("reason"))
+if s.get("tasks_done", 0) != s.get("tasks_total", -1) or s.get("tasks_total", 0) < 1:
+    bad.append("tasks %s/%s" % (s.get("tasks_done"), s.get("tasks_total")))
+print("; ".join(bad))
 PY
 )
 check run_ends_with_outputs "$msg"
