@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <queue>
 #include <string>
@@ -33,15 +34,30 @@ inline OccupancyGrid asciiGrid(const std::vector<std::string>& rows, double reso
   return g;
 }
 
-/// Fully open (or unknown) grid with origin 0.
-inline OccupancyGrid uniformGrid(int w, int h, double res, float value) {
+/// Parameters of a w x h grid of `res` m cells with its origin at (0, 0).
+inline GridParams gridParams(int w, int h, double res) {
   GridParams p;
   p.width = w;
   p.height = h;
   p.resolution = res;
   p.origin_x = 0.0;
   p.origin_y = 0.0;
-  OccupancyGrid g(p);
+  return p;
+}
+
+/// Linear congruential generator: the same sequence everywhere, for random test grids.
+struct Lcg {
+  uint32_t seed;
+  /// The next value in [0, 100).
+  uint32_t percent() {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 16) % 100u;
+  }
+};
+
+/// Fully open (or unknown) grid with origin 0.
+inline OccupancyGrid uniformGrid(int w, int h, double res, float value) {
+  OccupancyGrid g(gridParams(w, h, res));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) g.setLogOdds(x, y, value);
   return g;

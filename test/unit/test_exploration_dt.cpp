@@ -218,20 +218,12 @@ TEST(ExplorationDistanceTransform, SimplifyKeepsTurningPoints) {
 // master_explorer uses for its path-ahead check: at every known cell it must give the mask's
 // answer, for radii of 0, 2 and 3 cells.
 TEST(ExplorationDistanceTransform, InflatedObstacleAtAgreesWithTheMaskAtKnownCells) {
-  GridParams p;
-  p.width = 31;
-  p.height = 19;
-  p.resolution = 0.2;
-  p.origin_x = p.origin_y = 0.0;
-  uint32_t seed = 777u;
-  auto rnd = [&seed]() {
-    seed = seed * 1664525u + 1013904223u;
-    return (seed >> 16) % 100u;
-  };
+  const GridParams p = testing_util::gridParams(31, 19, 0.2);
+  testing_util::Lcg rnd{777u};
   OccupancyGrid g(p);
   for (int y = 0; y < p.height; ++y)
     for (int x = 0; x < p.width; ++x) {
-      const uint32_t r = rnd();
+      const uint32_t r = rnd.percent();
       g.setLogOdds(x, y, r < 4 ? 0.85f : (r < 20 ? 0.0f : -0.41f));  // sparse obstacles
     }
   int known = 0, blocked = 0;

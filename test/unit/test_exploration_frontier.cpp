@@ -123,22 +123,14 @@ TEST(ExplorationFrontier, SnapTargetsMovesToReachableCellsOrMarksUnreachable) {
 // early-arrival check: on random grids it must agree with the whole-grid mask for every cell
 // and window radius (border windows included).
 TEST(ExplorationFrontier, FrontierWithinAgreesWithTheWholeGridMask) {
-  GridParams p;
-  p.width = 23;
-  p.height = 17;
-  p.resolution = 0.2;
-  p.origin_x = p.origin_y = 0.0;
-  uint32_t seed = 12345u;
-  auto rnd = [&seed]() {
-    seed = seed * 1664525u + 1013904223u;
-    return (seed >> 16) % 100u;
-  };
+  const GridParams p = testing_util::gridParams(23, 17, 0.2);
+  testing_util::Lcg rnd{12345u};
   int checks = 0, positives = 0;
   for (int trial = 0; trial < 5; ++trial) {
     OccupancyGrid g(p);
     for (int y = 0; y < p.height; ++y)
       for (int x = 0; x < p.width; ++x) {
-        const uint32_t r = rnd();
+        const uint32_t r = rnd.percent();
         // mostly unknown with sparse open patches: frontier windows are both present and absent
         g.setLogOdds(x, y, r < 70 ? 0.0f : (r < 92 ? -0.41f : 0.85f));
       }

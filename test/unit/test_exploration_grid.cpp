@@ -173,11 +173,7 @@ TEST(ExplorationGrid, FuseAddsEvidenceOnlyForSameLayout) {
 // (one hit makes them Occupied again); Unknown and Open cells and everything outside the
 // capsule stay as they were.
 TEST(ExplorationGrid, ClearTrailFreesOnlyOccupiedCellsInTheCapsule) {
-  GridParams p;
-  p.width = 40;
-  p.height = 20;
-  p.resolution = 0.2;
-  p.origin_x = p.origin_y = 0.0;
+  const GridParams p = testing_util::gridParams(40, 20, 0.2);
   OccupancyGrid g(p);
   for (int y = 0; y < p.height; ++y)
     for (int x = 0; x < p.width; ++x) g.setLogOdds(x, y, (x + y) % 3 == 0 ? 2.0f : ((x + y) % 3 == 1 ? 0.0f : -1.0f));
