@@ -44,6 +44,11 @@ struct Network {
       if (it != nodes.end() && !down.count(m.to)) it->second->receive(m, now);
     }
   }
+  /// 5 s of messages in 0.1 s steps after `now`; returns the time then.
+  double settle(double now) {
+    for (int k = 0; k < 50; ++k) step(now += 0.1);
+    return now;
+  }
 };
 
 /// The slaves' negotiators joined by one lossy Network (not copyable: the network points at
@@ -185,7 +190,7 @@ TEST(Negotiation, DownSlaveOpenTasksAreTakenOver) {
   auto& net = team.net;
   ASSERT_TRUE(team.start(tasks, slaves));
   double now = 0.0;
-  for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+  now = net.settle(now);
   // Every slave scans two of its tasks, then slave2 dies.
   for (auto& n : negs) {
     const auto open = n.openTasks();
@@ -193,7 +198,7 @@ TEST(Negotiation, DownSlaveOpenTasksAreTakenOver) {
     n.markDone(open[0], now);
     n.markDone(open[1], now);
   }
-  for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+  now = net.settle(now);
   const std::vector<uint32_t> orphaned = negs[1].openTasks();
   ASSERT_EQ(orphaned.size(), 5u);  // 7 - 2
   net.down.insert("slave2");
@@ -429,7 +434,7 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
       }
       ASSERT_EQ(scanned.size(), tasks.size()) << "rep " << rep;
       for (const auto& kv : scanned) EXPECT_EQ(kv.second, 1) << "task " << kv.first;
-      for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+      now = net.settle(now);
       expectFullAndAgreed(net, tasks);
       (mode == 0 ? makespan_with : mode == 1 ? makespan_without : makespan_balanced) +=
           makespan / 20.0;
@@ -584,7 +589,7 @@ TEST(Negotiation, AGivenUpTaskIsHandedBackToTheNearestLivePeer) {
   auto& net = team.net;
   ASSERT_TRUE(team.start(tasks, slaves));
   double now = 0.0;
-  for (int k = 0; k < 50; ++k) net.step(now += 0.1);
+  now = net.settle(now);
   ASSERT_FALSE(negs[0].openTasks().empty());
   ASSERT_FALSE(negs[1].openTasks().empty());
   const uint32_t id = negs[0].openTasks().front();
