@@ -306,7 +306,7 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
   if (candidates.empty()) return std::nullopt;
   const AllocTask* busy = busy_with ? task(*busy_with) : nullptr;
   const Point2 work_place = busy ? busy->place : self_position_;
-  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const TravelCost cost = travelCost();
   const double to_work = busy ? cost(self_position_, busy->place) : 0.0;
   for (const std::string& peer : live_) {
     if (peer == self_ || !positions_.count(peer) || !peerIdle(peer)) continue;
@@ -348,6 +348,10 @@ void Negotiator::handOver(uint32_t id, const std::string& to) {
 // a ring sends one slave far away with as many tasks as the near ones. The estimates below
 // turn the 4.3.3 handover into a makespan-aware one; the Alg. 5.3 prediction is untouched.
 
+TravelCost Negotiator::travelCost() const {
+  return params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+}
+
 double Negotiator::speedOf(const std::string& name) const {
   const auto it = speeds_.find(name);
   return it != speeds_.end() && it->second > 0.0 && std::isfinite(it->second) ? it->second : 0.5;
@@ -355,7 +359,7 @@ double Negotiator::speedOf(const std::string& name) const {
 
 std::vector<uint32_t> Negotiator::route(const Point2& from, const std::vector<uint32_t>& ids,
                                         const std::optional<uint32_t>& first) const {
-  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const TravelCost cost = travelCost();
   const AllocTask* f = first ? task(*first) : nullptr;
   if (!f || std::find(ids.begin(), ids.end(), *first) == ids.end())
     return orderRoute(from, tasks_, ids, cost);
@@ -369,7 +373,7 @@ std::vector<uint32_t> Negotiator::route(const Point2& from, const std::vector<ui
 
 double Negotiator::routeTime(const Point2& from, const std::vector<uint32_t>& r,
                              double speed) const {
-  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const TravelCost cost = travelCost();
   double travel = 0.0;
   Point2 at = from;
   for (uint32_t id : r) {
@@ -414,7 +418,7 @@ void Negotiator::rebalanceAtStart() {
   // Alg. 5.3 prediction), so all compute the same moves; each hands over only the tasks it
   // owns by the prediction (views that differ only change who gets what, never make two
   // owners: the HANDOVER claims decide).
-  CostMemo cost(params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean));
+  CostMemo cost(travelCost());
   std::vector<std::string> names;
   std::map<std::string, Point2> pos;
   std::map<std::string, std::vector<uint32_t>> rt;
@@ -529,7 +533,7 @@ std::optional<Handover> Negotiator::balancedHandover(const std::optional<uint32_
   }
   // The contiguous part [i, j] of the remaining route (never the task it works on; without
   // one it keeps at least one task) that minimises max(own finish, idle peer's finish).
-  CostMemo cost(params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean));
+  CostMemo cost(travelCost());
   const size_t n = r.size();
   std::vector<Point2> pl(n);
   for (size_t k = 0; k < n; ++k) pl[k] = task(r[k])->place;
@@ -579,7 +583,7 @@ std::optional<Handover> Negotiator::handBack(uint32_t id, const std::set<std::st
   if (!started_ || isDone(id) || !task(id)) return std::nullopt;
   const auto o = owner(id);
   if (!o || *o != self_) return std::nullopt;
-  const TravelCost cost = params_.alloc.cost ? params_.alloc.cost : TravelCost(euclidean);
+  const TravelCost cost = travelCost();
   const Point2 place = task(id)->place;
   std::optional<std::string> best;
   double best_cost = 0.0;

@@ -215,6 +215,8 @@ class Negotiator {
                               const std::optional<uint32_t>& first) const;
   double routeTime(const Point2& from, const std::vector<uint32_t>& route, double speed) const;
   double speedOf(const std::string& name) const;
+  /// The travel cost callback (params_.alloc.cost, Euclidean when unset).
+  TravelCost travelCost() const;
   void handOver(uint32_t id, const std::string& to);
   void rebalanceAtStart();
   /// *estimable = false when this slave's remaining route has no finite estimate (an
