@@ -76,7 +76,7 @@ class RosiCapture {
   void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void onTimer(const ros::TimerEvent&);
   void onScanFinished(const std_msgs::UInt32::ConstPtr& msg);
-  /// @brief Replay mode: starts collecting scan_id's lines (pose from tf at the line's stamp).
+  /// @brief Replay mode: starts collecting scan_id's lines (the latest tf pose, as live).
   void beginReplayedScan(uint32_t scan_id, const ros::Time& stamp);
   /// @brief Scanning pose: rosi frame in the map frame at @p stamp (zero = latest).
   void lookupScanPose(const ros::Time& stamp);
