@@ -66,6 +66,7 @@ include(cmake/allocation.cmake)
 include(cmake/fusion.cmake)
 include(cmake/strategy_sim.cmake)
 include(cmake/scenario.cmake)
+include(cmake/nodelets.cmake)
 
 # ---------------------------------------------------------------------------------------
 # Install rules for what is not a target.

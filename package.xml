@@ -44,6 +44,9 @@
   <depend>octomap</depend>
   <depend>urdfdom</depend>
   <depend>yaml-cpp</depend>
+  <!-- src/ros/nodelets.cpp; pluginlib finds nodelet_plugins.xml through the export below -->
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
 
   <exec_depend>rviz</exec_depend>
 
@@ -51,5 +54,6 @@
   <test_depend>gtest</test_depend>
 
   <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
   </export>
 </package>

@@ -28,10 +28,13 @@ coop_library(coop_ros_allocation ROS
   LIBS coop_allocation)
 
 if(TARGET coop_ros_exploration AND TARGET coop_ros_coordinator)
-  coop_node(slave_agent
-    SOURCES src/nodes/slave_agent_node.cpp src/ros/slave_agent.cpp
-            src/ros/allocation_localization.cpp
+  # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
+  coop_library(coop_ros_slave_agent ROS
+    SOURCES src/ros/slave_agent.cpp src/ros/allocation_localization.cpp
     LIBS coop_ros_allocation coop_ros_exploration coop_exploration coop_ros_coordinator)
+  coop_node(slave_agent
+    SOURCES src/nodes/slave_agent_node.cpp
+    LIBS coop_ros_slave_agent)
 endif()
 
 coop_gtest(test_allocation_conversions

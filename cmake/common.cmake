@@ -4,7 +4,7 @@ coop_library(coop_common
   LIBS ${urdfdom_LIBRARIES})
 
 coop_library(coop_ros_common ROS
-  SOURCES src/ros/robot_description_publisher.cpp
+  SOURCES src/ros/robot_description_publisher.cpp src/ros/static_tf.cpp
   LIBS coop_common)
 
 coop_node(robot_description_publisher

@@ -31,9 +31,13 @@ coop_gtest(test_exploration_conversions
   LIBS coop_ros_exploration ${catkin_LIBRARIES})
 
 if(TARGET coop_ros_coordinator)
-  coop_node(master_explorer
-    SOURCES src/nodes/master_explorer_node.cpp src/ros/exploration_master_explorer.cpp
+  # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
+  coop_library(coop_ros_master_explorer ROS
+    SOURCES src/ros/exploration_master_explorer.cpp
     LIBS coop_ros_exploration coop_ros_coordinator coop_allocation)
+  coop_node(master_explorer
+    SOURCES src/nodes/master_explorer_node.cpp
+    LIBS coop_ros_master_explorer)
 endif()
 
 # rostests on the simulated worlds (need the sim drivers and the coordinator node).

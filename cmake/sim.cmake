@@ -9,7 +9,7 @@ target_compile_definitions(coop_sim PRIVATE
 
 coop_library(coop_sim_ros ROS
   SOURCES src/ros/sim_common.cpp src/ros/sim_odete.cpp src/ros/sim_clock.cpp src/ros/sim_rosi.cpp
-  LIBS coop_sim)
+  LIBS coop_sim coop_ros_common)
 target_compile_definitions(coop_sim_ros PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_node(odete_sim SOURCES src/nodes/odete_sim_node.cpp LIBS coop_sim_ros)

@@ -1,6 +1,7 @@
 <!-- One responder (thesis 5.2.2) for a master team: node /<team>/coordinator.
      roslaunch coop_mapping coordinator.launch team:=team1 robots:="[master1, slave1, slave2]" peer_ns:=/team2 -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="team" default="team1"/>
   <arg name="robots" default="[master1, slave1, slave2]"/>
   <arg name="peer_ns" default=""/>
@@ -10,7 +11,8 @@
   <arg name="message_ttl" default="30.0"/>
   <arg name="output" default="screen"/>
   <group ns="$(arg team)">
-    <node pkg="coop_mapping" type="coordinator" name="coordinator" output="$(arg output)" required="true">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="coordinator">
       <rosparam command="load" file="$(find coop_mapping)/config/coordinator.yaml"/>
       <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
       <rosparam param="peer_robots" subst_value="true">$(arg peer_robots)</rosparam>
@@ -19,6 +21,12 @@
       <param name="down_timeout" value="$(arg down_timeout)"/>
       <param name="verify_period" value="$(arg verify_period)"/>
       <param name="message_ttl" value="$(arg message_ttl)"/>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="coordinator" name="coordinator" output="$(arg output)" required="true"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="coordinator" output="$(arg output)" required="true"
+          args="load coop_mapping/Coordinator $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

@@ -1,4 +1,5 @@
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <!-- EKF-SLAM (or localization against a feature map) for one robot:
        roslaunch coop_mapping ekf_slam.launch ns:=master1
        roslaunch coop_mapping ekf_slam.launch ns:=slave1 mode:=localization map_topic:=/master1/feature_map -->
@@ -14,7 +15,8 @@
   <arg name="config" default="$(find coop_mapping)/config/ekf_slam.yaml"/>
   <arg name="output" default="screen"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="ekf_slam" name="ekf_slam" output="$(arg output)">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="ekf_slam">
       <rosparam command="load" file="$(arg config)"/>
       <param name="mode" value="$(arg mode)"/>
       <param name="urdf" value="$(arg urdf)"/>
@@ -23,6 +25,12 @@
       <param name="map_topic" value="$(arg map_topic)"/>
       <param name="sensor_frame" value="$(arg sensor_frame)"/>
       <param name="output_dir" value="$(arg output_dir)"/>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="ekf_slam" name="ekf_slam" output="$(arg output)"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="ekf_slam" output="$(arg output)"
+          args="load coop_mapping/EkfSlam $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

@@ -1,6 +1,7 @@
 <!-- map_fusion (thesis 6.5.4 / 7.3): fuses the masters' scan_results and grids into the global
      map. Global by default; set ns to run it inside a master's namespace. -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="/"/>
   <arg name="out_dir" default="$(find coop_mapping)/out/fusion"/>
   <arg name="save_on_shutdown" default="false"/>
@@ -10,8 +11,8 @@
   <arg name="wall_height" default="3.0"/>
   <arg name="required" default="false"/>
   <group ns="$(arg ns)">
-    <node name="map_fusion" pkg="coop_mapping" type="map_fusion" output="screen"
-          required="$(arg required)">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="map_fusion">
       <rosparam command="load" file="$(find coop_mapping)/config/map_fusion.yaml"/>
       <param name="out_dir" value="$(arg out_dir)"/>
       <param name="save_on_shutdown" value="$(arg save_on_shutdown)"/>
@@ -19,6 +20,13 @@
       <rosparam param="grid_topics" subst_value="true">$(arg grid_topics)</rosparam>
       <param name="truth_map" value="$(arg truth_map)"/>
       <param name="wall_height" value="$(arg wall_height)"/>
+    </group>
+    <node unless="$(eval arg('manager') != '')" name="map_fusion" pkg="coop_mapping" type="map_fusion" output="screen"
+          required="$(arg required)"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="map_fusion" output="screen" required="$(arg required)"
+          args="load coop_mapping/MapFusion $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

@@ -2,6 +2,7 @@
      coordinator are started elsewhere, e.g. launch/odete_sim.launch, launch/coordinator.launch).
      roslaunch coop_mapping master_explorer.launch ns:=master1 peers:="[master2]" strategy:=subareas -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="master1"/>
   <arg name="coordinator_ns" default="/team1"/>
   <arg name="use_coordinator" default="true"/>
@@ -14,7 +15,8 @@
   <arg name="output" default="log"/>
   <arg name="required" default="false"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="master_explorer" name="master_explorer" output="$(arg output)" required="$(arg required)">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="master_explorer">
       <rosparam command="load" file="$(find coop_mapping)/config/master_explorer.yaml"/>
       <param name="coordinator_ns" value="$(arg coordinator_ns)"/>
       <param name="use_coordinator" value="$(arg use_coordinator)"/>
@@ -24,6 +26,12 @@
       <param name="selection" value="$(arg selection)"/>
       <rosparam param="area" subst_value="true">$(arg area)</rosparam>
       <param name="localization" value="$(arg localization)"/>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="master_explorer" name="master_explorer" output="$(arg output)" required="$(arg required)"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="master_explorer" output="$(arg output)" required="$(arg required)"
+          args="load coop_mapping/MasterExplorer $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

@@ -1,6 +1,7 @@
 <!-- One simulated Odete2 (master or slave) in namespace ns: odete_sim driver + the robot's
      URDF as static tf. Start launch/sim_clock.launch once per run (or clock:=true here). -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="master1"/>
   <arg name="type" default="$(eval 'master' if arg('ns').startswith('master') else 'slave')"/>
   <arg name="world" default="corridor_30x10"/>
@@ -19,12 +20,14 @@
   <param name="/use_sim_time" value="true"/>
 
   <include file="$(find coop_mapping)/launch/robot_description.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="type" value="$(arg type)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="skip_joints" value="$(arg skip_joints)"/>
   </include>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="odete_sim" name="odete_sim" required="true">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="odete_sim">
       <rosparam command="load" file="$(find coop_mapping)/config/odete_sim.yaml"/>
       <param name="world" value="$(arg world)"/>
       <param name="robot_type" value="$(arg type)"/>
@@ -35,6 +38,12 @@
       <param name="master_urdf" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
       <param name="slave_urdf" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
       <rosparam param="other_robots" subst_value="true">$(arg other_robots)</rosparam>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="odete_sim" name="odete_sim" required="true"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="odete_sim" required="true"
+          args="load coop_mapping/OdeteSim $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

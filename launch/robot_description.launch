@@ -2,13 +2,21 @@
      prefixed with the robot's namespace (master1/base_link ...).
      Include it inside <group ns="ROBOT">, or pass ns:=ROBOT. -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="type" default="master" doc="master | slave"/>
   <arg name="ns" default="" doc="robot namespace ('' = the enclosing group's)"/>
   <arg name="skip_joints" default="[]" doc="joints another node publishes (e.g. the RoSi rotation)"/>
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(find coop_mapping)/config/urdf/odete2_$(arg type).urdf"/>
-    <node pkg="coop_mapping" type="robot_description_publisher" name="robot_description_publisher">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="robot_description_publisher">
       <rosparam param="skip_joints" subst_value="true">$(arg skip_joints)</rosparam>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="robot_description_publisher" name="robot_description_publisher"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="robot_description_publisher"
+          args="load coop_mapping/RobotDescriptionPublisher $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

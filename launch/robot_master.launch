@@ -3,6 +3,7 @@
      roslaunch coop_mapping robot_master.launch ns:=master1 world:=lab_20x20 (needs sim_clock
      and the team's coordinator: see two_masters.launch / single_master.launch). -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the robot's nodes into (two_masters.launch nodelets:=true); '' = one process per node"/>
   <arg name="ns" default="master1"/>
   <arg name="world" default="computer_center_60x20"/>
   <arg name="coordinator_ns" default="/team1"/>
@@ -19,6 +20,7 @@
   <arg name="output" default="log"/>
 
   <include file="$(find coop_mapping)/launch/odete_sim.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="type" value="master"/>
     <arg name="world" value="$(arg world)"/>
@@ -31,9 +33,11 @@
   <param name="$(arg ns)/odete_sim/wheel_sigma" value="$(arg wheel_sigma)"/>
   <group if="$(arg perception)">
     <include file="$(find coop_mapping)/launch/stereo_features.launch">
+    <arg name="manager" value="$(arg manager)"/>
       <arg name="ns" value="$(arg ns)"/>
     </include>
     <include file="$(find coop_mapping)/launch/ekf_slam.launch">
+    <arg name="manager" value="$(arg manager)"/>
       <arg name="ns" value="$(arg ns)"/>
     </include>
     <param name="$(arg ns)/ekf_slam/sigma_v" value="$(arg wheel_sigma)"/>
@@ -57,6 +61,7 @@
   </group>
 
   <include file="$(find coop_mapping)/launch/master_explorer.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="coordinator_ns" value="$(arg coordinator_ns)"/>
     <arg name="peers" value="$(arg peers)"/>

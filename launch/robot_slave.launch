@@ -2,6 +2,7 @@
      RoSi capture, the EKF in localization-only mode (thesis 3.5.2: the slave matches its RoSi
      features with the master's feature map) and the slave agent. Include once per slave. -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the robot's nodes into (two_masters.launch nodelets:=true); '' = one process per node"/>
   <arg name="ns" default="slave1"/>
   <arg name="world" default="computer_center_60x20"/>
   <arg name="master" default="master1"/>
@@ -23,6 +24,7 @@
   <arg name="output" default="log"/>
 
   <include file="$(find coop_mapping)/launch/odete_sim.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="type" value="slave"/>
     <arg name="world" value="$(arg world)"/>
@@ -37,6 +39,7 @@
     <!-- the EKF's landmark frames are the RoSi features of each scan -->
     <remap from="landmarks" to="rosi/features"/>
     <include file="$(find coop_mapping)/launch/ekf_slam.launch">
+    <arg name="manager" value="$(arg manager)"/>
       <arg name="ns" value="$(arg ns)"/>
       <arg name="mode" value="localization"/>
       <arg name="map_topic" value="master_feature_map"/>
@@ -53,15 +56,18 @@
     </group>
   </group>
   <include file="$(find coop_mapping)/launch/rosi_sim.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="other_robots" value="$(arg other_robots)"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
   <include file="$(find coop_mapping)/launch/rosi_capture.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
   </include>
   <include file="$(find coop_mapping)/launch/slave_agent.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="master" value="$(arg master)"/>
     <arg name="team" value="$(arg team)"/>

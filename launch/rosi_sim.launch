@@ -3,6 +3,7 @@
      odete_sim.launch skip_joints:="[rosi_rotation_joint]" (the default for slaves) so the
      rotation tf comes from here. -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="slave1"/>
   <arg name="world" default="corridor_30x10"/>
   <arg name="other_robots" default="[]"/>
@@ -10,7 +11,8 @@
   <arg name="rotation_speed" default="0.5235987755982988"/>
   <param name="/use_sim_time" value="true"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="rosi_sim" name="rosi_sim" required="true">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="rosi_sim">
       <rosparam command="load" file="$(find coop_mapping)/config/rosi_sim.yaml"/>
       <param name="world" value="$(arg world)"/>
       <param name="seed" value="$(arg seed)"/>
@@ -19,6 +21,12 @@
       <param name="master_urdf" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
       <param name="slave_urdf" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
       <rosparam param="other_robots" subst_value="true">$(arg other_robots)</rosparam>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="rosi_sim" name="rosi_sim" required="true"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="rosi_sim" required="true"
+          args="load coop_mapping/RosiSim $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

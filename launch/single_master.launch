@@ -22,6 +22,8 @@
        doc="odometry noise of every driver and the EKF's sigma_v; 0 without perception (as two_masters.launch)"/>
   <arg name="down_timeout" default="10.0" doc="wall s a robot may stay silent before it is declared down"/>
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
+  <arg name="nodelets" default="false" doc="the run's C++ nodes as nodelets of /coop_nodelets (as two_masters.launch)"/>
+  <arg name="manager" value="$(eval '/coop_nodelets' if arg('nodelets') else '')"/>
   <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"/>
 
   <arg name="team_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
@@ -35,16 +37,27 @@
   <!-- The clock waits for every node of the run (see two_masters.launch): sim_clock, the
        responder, 3 master nodes (+2 with perception), 5 per slave (+1 with slave_localization),
        map_fusion, the monitor. -->
+  <arg name="run_nodes" value="$(eval 2 + (5 if arg('perception') else 3) + (6 if arg('slave_localization') else 5) * int(arg('slaves')) + 2)"/>
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 2 + (5 if arg('perception') else 3) + (6 if arg('slave_localization') else 5) * int(arg('slaves')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+         value="$(eval (int(arg('run_nodes')) if arg('manager') == '' else 3) + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+  <!-- As nodelets (see two_masters.launch): the manager, and the clock waits for its nodelets. -->
+  <group if="$(eval arg('manager') != '')">
+    <param name="/sim_clock/wait_nodelet_manager" value="$(arg manager)"/>
+    <param name="/sim_clock/wait_nodelets" value="$(eval int(arg('run_nodes')) - 2)"/>
+    <node pkg="nodelet" type="nodelet" name="$(eval arg('manager').lstrip('/'))" args="manager" required="true" output="$(arg output)">
+      <param name="num_worker_threads" value="1"/>
+    </node>
+  </group>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="team" value="team1"/>
     <arg name="down_timeout" value="$(arg down_timeout)"/>
     <arg name="message_ttl" value="$(arg message_ttl)"/>
     <arg name="robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
   </include>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="master1"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -59,6 +72,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
     <arg name="master" value="master1"/>
@@ -72,6 +86,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
     <arg name="master" value="master1"/>
@@ -85,6 +100,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
     <arg name="master" value="master1"/>
@@ -98,6 +114,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>
     <arg name="master" value="master1"/>
@@ -112,6 +129,7 @@
   </include>
 
   <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="fusion"/>
     <arg name="out_dir" value="$(arg out_dir)"/>
     <arg name="scan_topics" value="[/master1/scan_results]"/>

@@ -1,6 +1,7 @@
 <!-- slave_agent of one slave (thesis 4.3.3, 5.5) in namespace ns.
      roslaunch coop_mapping slave_agent.launch ns:=slave1 team:="[slave1, slave2, slave3]" -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="slave1"/>
   <arg name="master" default="master1"/>
   <arg name="team" default="[slave1, slave2]" doc="the master's slaves in priority order"/>
@@ -9,13 +10,20 @@
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]" doc="odom origin in map (odometry fallback)"/>
   <arg name="output" default="log"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="slave_agent" name="slave_agent" output="$(arg output)">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="slave_agent">
       <rosparam command="load" file="$(find coop_mapping)/config/slave_agent.yaml"/>
       <param name="master" value="$(arg master)"/>
       <param name="coordinator_ns" value="$(arg coordinator_ns)"/>
       <param name="distributed_variant" value="$(arg distributed_variant)"/>
       <rosparam param="team" subst_value="true">$(arg team)</rosparam>
       <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="slave_agent" name="slave_agent" output="$(arg output)"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="slave_agent" output="$(arg output)"
+          args="load coop_mapping/SlaveAgent $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

@@ -1,14 +1,22 @@
 <!-- stereo_features for one master (thesis 6.4, 5.3.1): doors, extinguishers, door corners
      and slaves from the stereo pair in namespace ns. -->
 <launch>
+  <arg name="manager" default="" doc="nodelet manager to load the node into (e.g. /coop_nodelets); '' = its own process"/>
   <arg name="ns" default="master1"/>
   <arg name="segmentation" default="region_growing" doc="region_growing | mean_shift"/>
   <group ns="$(arg ns)">
-    <node pkg="coop_mapping" type="stereo_features" name="stereo_features" output="screen">
+    <!-- the node's private parameters (as a process or as a nodelet) -->
+    <group ns="stereo_features">
       <rosparam command="load" file="$(find coop_mapping)/config/stereo_features.yaml"/>
       <param name="segmentation" value="$(arg segmentation)"/>
       <param name="urdf_file" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
       <param name="slave_urdf_file" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
+    </group>
+    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="stereo_features" name="stereo_features" output="screen"/>
+    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="stereo_features" output="screen"
+          args="load coop_mapping/StereoFeatures $(arg manager) --no-bond">
+      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
+      <remap from="/clock" to="/nodelet_loader/clock"/>
     </node>
   </group>
 </launch>

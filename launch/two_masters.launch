@@ -43,6 +43,10 @@
        doc="wall s a robot may stay silent before its responder declares it down: the simulated
             robots share the machine's cores and a busy node answers VERIFY late"/>
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
+  <arg name="nodelets" default="false"
+       doc="every C++ node of the run (drivers, explorers, slaves, responders, fusion) as a nodelet of one
+            manager process, /coop_nodelets (not with machines:=true): one /clock subscriber instead of
+            ~30 and messages between nodes as pointers; make demo sets it (doc/scenario.md)"/>
   <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"
        doc="m, side of the masters' square grids centred on master1's start: at least twice the
             farthest world edge from it (80 m cut the east end of computer_center_60x20)"/>
@@ -68,6 +72,7 @@
        doc="run on each remote host before its nodes: sources ROS and this package's devel space"/>
   <arg name="machine_timeout" default="30.0" doc="s a remote host may take to start its roslaunch"/>
 
+  <arg name="manager" value="$(eval '/coop_nodelets' if arg('nodelets') and not arg('machines') else '')"/>
   <arg name="slaves_total" value="$(eval 2 * int(arg('slaves_per_master')))"/>
   <arg name="team1_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves_per_master'))])"/>
   <arg name="team2_slaves" value="$(eval ['[]', '[slave2]', '[slave3, slave4]', '[slave4, slave5, slave6]', '[slave5, slave6, slave7, slave8]'][int(arg('slaves_per_master'))])"/>
@@ -85,12 +90,25 @@
        itself, 2 responders, 3 nodes per master (+2 with perception), 5 per slave (+1 with slave_localization), map_fusion,
        the monitor, rosbag / rviz when on, and extra_clock_subscribers (a rostest's nodes: uncounted,
        they would make the clock start before the last robot is up). -->
+  <arg name="run_nodes" value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 2 * (6 if arg('slave_localization') else 5) * int(arg('slaves_per_master')) + 2)"/>
   <param name="/sim_clock/wait_for_subscribers"
-         value="$(eval 3 + 2 * (5 if arg('perception') else 3) + 2 * (6 if arg('slave_localization') else 5) * int(arg('slaves_per_master')) + 2 + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+         value="$(eval (int(arg('run_nodes')) if arg('manager') == '' else 3) + (1 if arg('record') else 0) + (1 if arg('rviz') else 0) + int(arg('extra_clock_subscribers')))"/>
+  <!-- As nodelets: sim_clock, the monitor and the manager subscribe; the clock also waits until
+       the manager has loaded the run's other nodes (all but sim_clock and the monitor). -->
+  <group if="$(eval arg('manager') != '')">
+    <param name="/sim_clock/wait_nodelet_manager" value="$(arg manager)"/>
+    <param name="/sim_clock/wait_nodelets" value="$(eval int(arg('run_nodes')) - 2)"/>
+    <node pkg="nodelet" type="nodelet" name="$(eval arg('manager').lstrip('/'))" args="manager" required="true" output="$(arg output)">
+      <!-- each coop_mapping nodelet spins its own queue on its own thread (src/ros/nodelets.cpp);
+           the manager's pool only serves the load / unload requests -->
+      <param name="num_worker_threads" value="1"/>
+    </node>
+  </group>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')] + (list(map(lambda t, l: t + l, ['/' + r + '/odom:' for r in arg('all_robots').strip('[]').split(', ')] + ['/' + r + '/rosi/lines:' for r in arg('all_robots').strip('[]').split(', ') if r.startswith('slave')], [str(arg('driver_max_lag'))] * 20)) if arg('lock_step_drivers') else [])) + ']')</rosparam>
 
   <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="team" value="team1"/>
     <arg name="down_timeout" value="$(arg down_timeout)"/>
     <arg name="message_ttl" value="$(arg message_ttl)"/>
@@ -101,6 +119,7 @@
   <group if="$(arg machines)"><machine name="master2" address="$(arg master2_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/coordinator.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="team" value="team2"/>
     <arg name="down_timeout" value="$(arg down_timeout)"/>
     <arg name="message_ttl" value="$(arg message_ttl)"/>
@@ -112,6 +131,7 @@
   <group if="$(arg machines)"><machine name="master1" address="$(arg master1_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="master1"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="coordinator_ns" value="/team1"/>
@@ -130,6 +150,7 @@
   <group if="$(arg machines)"><machine name="master2" address="$(arg master2_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/robot_master.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="master2"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="coordinator_ns" value="/team2"/>
@@ -149,6 +170,7 @@
   <group if="$(arg machines)"><machine name="slave1" address="$(arg slave1_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
     <arg name="master" value="master1"/>
@@ -164,6 +186,7 @@
   <group if="$(arg machines)"><machine name="slave2" address="$(arg slave2_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
     <arg name="master" value="master1"/>
@@ -179,6 +202,7 @@
   <group if="$(arg machines)"><machine name="slave3" address="$(arg slave3_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
     <arg name="master" value="master1"/>
@@ -194,6 +218,7 @@
   <group if="$(arg machines)"><machine name="slave4" address="$(arg slave4_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>
     <arg name="master" value="master1"/>
@@ -209,6 +234,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 1) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))"/>
     <arg name="master" value="master2"/>
@@ -224,6 +250,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 2) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))"/>
     <arg name="master" value="master2"/>
@@ -239,6 +266,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 3) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))"/>
     <arg name="master" value="master2"/>
@@ -254,6 +282,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 4) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))"/>
     <arg name="master" value="master2"/>
@@ -270,6 +299,7 @@
   <group if="$(arg machines)"><machine name="master1" address="$(arg master1_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include file="$(find coop_mapping)/launch/map_fusion.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="ns" value="fusion"/>
     <arg name="out_dir" value="$(arg out_dir)"/>
     <arg name="scan_topics" value="[/master1/scan_results, /master2/scan_results]"/>

@@ -14,8 +14,9 @@ namespace coop_mapping {
 
 namespace {
 
-std::string robotNamespace() {
-  std::string ns = ros::this_node::getNamespace();
+// The robot's namespace from the node handle (as a nodelet, ros::this_node is the manager's).
+std::string robotNamespace(const ros::NodeHandle& nh) {
+  std::string ns = nh.getNamespace();
   while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
   return ns;
 }
@@ -117,13 +118,13 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
 
 StereoFeaturesNode::StereoFeaturesNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), cfg_(features::FeatureConfig::defaults()) {
-  const std::string me = ros::this_node::getName();
+  const std::string me = pnh_.getNamespace();
   std::string error;
   if (!readFeatureParams(pnh_, &cfg_, &robot_cfg_, &error)) {
     ROS_FATAL("%s: %s", me.c_str(), error.c_str());
     return;
   }
-  const std::string ns = robotNamespace();
+  const std::string ns = robotNamespace(nh_);
   pnh_.param("base_frame", base_frame_, prefixed(ns, "base_link"));
   pnh_.param("urdf_file", urdf_file_, std::string());
   pnh_.param("detect_robots", detect_robots_, true);
@@ -223,7 +224,7 @@ bool StereoFeaturesNode::cameraMount(const std::string& camera_frame, const ros:
 
 void StereoFeaturesNode::onPair(const sensor_msgs::ImageConstPtr& left,
                                 const sensor_msgs::ImageConstPtr& right) {
-  const std::string me = ros::this_node::getName();
+  const std::string me = pnh_.getNamespace();
   ++frames_;
   auto skip = [&](const std::string& why) {
     ++skipped_;

@@ -1,4 +1,5 @@
 #include "coop_mapping/ros/robot_description_publisher.h"
+#include "coop_mapping/ros/static_tf.h"
 
 #include <geometry_msgs/TransformStamped.h>
 
@@ -58,7 +59,7 @@ RobotDescriptionPublisher::RobotDescriptionPublisher(ros::NodeHandle nh, ros::No
     t.transform.rotation.w = q.w();
     out.push_back(t);
   }
-  broadcaster_.sendTransform(out);
+  sendStaticTransforms(out);  // the process' one /tf_static publisher (nodelets)
   ROS_INFO("robot_description_publisher: %s with %zu frames under prefix '%s'",
            model->name().c_str(), out.size(), prefix.c_str());
   ok_ = true;

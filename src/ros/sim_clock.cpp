@@ -1,6 +1,8 @@
 #include "coop_mapping/ros/sim_clock.h"
 
+#include <nodelet/NodeletList.h>
 #include <rosgraph_msgs/Clock.h>
+#include <ros/service.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -18,6 +20,11 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   double wait_timeout = 60.0;
   pnh.param("wait_for_subscribers", wait_subscribers_, 0);
   pnh.param("wait_timeout", wait_timeout, wait_timeout);
+  // As nodelets (two_masters.launch nodelets:=true) the team's nodes share one manager process,
+  // i.e. one /clock subscriber that appears before its nodelets are loaded: also wait until the
+  // manager lists ~wait_nodelets loaded nodelets.
+  pnh.param<std::string>("wait_nodelet_manager", wait_manager_, "");
+  pnh.param("wait_nodelets", wait_nodelets_, 0);
   if (!(rtf > 0.0 && rtf <= 10000.0) || !(step > 0.0 && step <= 1.0) || !(start >= 0.0)) {
     ROS_FATAL("sim_clock: need 0 < ~real_time_factor <= 10000, 0 < ~step <= 1, ~start_time >= 0 "
               "(got %g, %g, %g)", rtf, step, start);
@@ -149,18 +156,35 @@ void SimClock::onWait(const ros::WallTimerEvent&) {
   rosgraph_msgs::Clock c;
   c.clock = now_;
   const int n = static_cast<int>(pub_.getNumSubscribers());
-  if (n < wait_subscribers_ && ros::WallTime::now() <= wait_until_) {
+  const bool nodelets_missing = wait_nodelets_ > 0 && !wait_manager_.empty() && nodeletsLoaded() < wait_nodelets_;
+  if ((n < wait_subscribers_ || nodelets_missing) && ros::WallTime::now() <= wait_until_) {
     pub_.publish(c);  // valid but standing time: nodes initialise, their timers do not fire yet
     return;
   }
   started_ = true;
   wait_timer_.stop();
-  if (n >= wait_subscribers_)
-    ROS_INFO("sim_clock: %d subscribers, starting the clock", n);
+  const std::string nodelets =
+      wait_nodelets_ > 0 && !wait_manager_.empty()
+          ? " and " + std::to_string(loaded_nodelets_) + " of " + std::to_string(wait_nodelets_) + " nodelets in " + wait_manager_
+          : std::string();
+  if (n >= wait_subscribers_ && !nodelets_missing)
+    ROS_INFO("sim_clock: %d subscribers%s, starting the clock", n, nodelets.c_str());
   else
-    ROS_WARN("sim_clock: only %d of %d expected subscribers after ~wait_timeout; starting the "
-             "clock anyway", n, wait_subscribers_);
+    ROS_WARN("sim_clock: only %d of %d expected subscribers%s after ~wait_timeout; starting the "
+             "clock anyway", n, wait_subscribers_, nodelets.c_str());
   timer_ = nh_.createWallTimer(period_, &SimClock::onTick, this);
+}
+
+int SimClock::nodeletsLoaded() {
+  const ros::WallTime now = ros::WallTime::now();
+  if (now < next_list_) return loaded_nodelets_;
+  next_list_ = now + ros::WallDuration(0.5);
+  const std::string service = wait_manager_ + "/list";
+  nodelet::NodeletList list;
+  // exists() first: call() on a service not yet advertised would log an error each time.
+  if (ros::service::exists(service, false) && ros::service::call(service, list))
+    loaded_nodelets_ = static_cast<int>(list.response.nodelets.size());
+  return loaded_nodelets_;
 }
 
 }  // namespace sim_ros

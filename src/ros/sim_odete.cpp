@@ -6,7 +6,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/String.h>
-#include <tf2_ros/static_transform_broadcaster.h>
+#include "coop_mapping/ros/static_tf.h"
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
@@ -60,8 +60,9 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
   collision_pub_ = nh_.advertise<std_msgs::String>("collision", 5, true);
   if (publish_map_to_odom_) {
     // The true map -> odom: odom starts at the robot's start pose (in the map frame).
-    static_tf_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
-    static_tf_->sendTransform(toTf(anchor_.toMap(start_pose_), map_frame_, odom_frame_, ros::Time(0)));
+    // On the process' one /tf_static publisher: as nodelets, a broadcaster per driver would
+    // keep only the last robot's map -> odom latched (static_tf.h).
+    sendStaticTransforms({toTf(anchor_.toMap(start_pose_), map_frame_, odom_frame_, ros::Time(0))});
   }
   if (publish_initial_pose_) {
     // The known start pose (position tracking: the robot knows where it starts) for a
@@ -106,7 +107,7 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
 OdeteSim::~OdeteSim() = default;
 
 bool OdeteSim::readParameters() {
-  const std::string me = ros::this_node::getName();
+  const std::string me = pnh_.getNamespace();
   pnh_.param<std::string>("robot", robot_, robotNameFromNamespace(nh_.getNamespace()));
   if (robot_.empty()) robot_ = "master1";
   pnh_.param<std::string>("robot_type", type_, robotTypeFromName(robot_));
@@ -352,7 +353,7 @@ namespace coop_mapping {
 namespace sim_ros {
 
 bool OdeteSim::setupStereo(const RobotModel& model) {
-  const std::string me = ros::this_node::getName();
+  const std::string me = pnh_.getNamespace();
   std::string prefix;
   pnh_.param<std::string>("frame_prefix", prefix, robot_);
   std::string left_link, right_link;

@@ -40,7 +40,7 @@ RosiSim::RosiSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
 RosiSim::~RosiSim() = default;
 
 bool RosiSim::readParameters() {
-  const std::string me = ros::this_node::getName();
+  const std::string me = pnh_.getNamespace();
   pnh_.param<std::string>("robot", robot_, robotNameFromNamespace(nh_.getNamespace()));
   if (robot_.empty()) robot_ = "slave1";
   std::string prefix;

@@ -136,7 +136,8 @@ SlaveAgent::~SlaveAgent() = default;
 
 bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   Params& p = *p_;
-  std::string ns = ros::this_node::getNamespace();
+  // nh_'s namespace, not ros::this_node's: as a nodelet the process is the manager.
+  std::string ns = nh_.getNamespace();
   while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
   pnh.param<std::string>("robot_name", p.self, ns.empty() ? "slave1" : ns);
   pnh.param<std::string>("coordinator_ns", p.coordinator_ns, p.coordinator_ns);

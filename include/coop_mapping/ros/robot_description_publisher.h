@@ -4,7 +4,6 @@
 #pragma once
 
 #include <ros/ros.h>
-#include <tf2_ros/static_transform_broadcaster.h>
 
 #include <string>
 
@@ -20,7 +19,6 @@ class RobotDescriptionPublisher {
 
  private:
   bool ok_ = false;
-  tf2_ros::StaticTransformBroadcaster broadcaster_;
 };
 
 /// @brief "<prefix>/<frame>", or frame alone when prefix is empty (no leading slash).

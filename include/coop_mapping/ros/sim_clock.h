@@ -51,6 +51,12 @@ class SimClock {
   ros::Time end_;
   int wait_subscribers_ = 0;   ///< hold the clock at start_time until /clock has this many
   ros::WallTime wait_until_;   ///< ... or until this wall time (then start anyway, warned)
+  std::string wait_manager_;   ///< nodelet manager whose nodelets the clock also waits for
+  int wait_nodelets_ = 0;      ///< ... this many loaded (its ~list service), '' / 0: none
+  int loaded_nodelets_ = 0;    ///< last count from the manager
+  /// Nodelets loaded in wait_manager_ (asked at most every 0.5 wall s; -1: no answer yet).
+  int nodeletsLoaded();
+  ros::WallTime next_list_;
   bool started_ = false;
 };
 

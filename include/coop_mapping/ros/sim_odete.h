@@ -24,7 +24,6 @@ class RobotModel;
 
 namespace tf2_ros {
 class TransformBroadcaster;
-class StaticTransformBroadcaster;
 }  // namespace tf2_ros
 
 namespace coop_mapping {
@@ -85,7 +84,6 @@ class OdeteSim {
   ros::ServiceServer capture_srv_;
   ros::Timer step_timer_, scan_timer_, stereo_timer_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
-  std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
 };
 
 }  // namespace sim_ros
