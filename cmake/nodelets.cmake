@@ -17,3 +17,9 @@ if(TARGET coop_ros_master_explorer AND TARGET coop_ros_slave_agent AND TARGET co
     ${nodelet_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS} ${class_loader_INCLUDE_DIRS})
   install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
+
+# make demo's setting (nodelets, 0.1 s steps, <= 40x, drivers in the lock-step) on lab_20x20.
+if(TARGET coop_nodelets)
+  coop_rostest(test/integration/scenario_lab_nodelets.test
+    DEPENDENCIES ${COOP_SCENARIO_NODES} coop_nodelets)
+endif()

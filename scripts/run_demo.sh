@@ -23,10 +23,12 @@ mkdir -p "$out"
 # lock-step too (two_masters.launch lock_step_drivers: every odete_sim's odom and the slaves'
 # rosi/lines hold the clock): with only the controllers' cmd_vel watched, starved drivers let
 # their robots fall behind the clock, the masters failed "stuck", blacklisted the last corridor
-# ends and ended at coverage 0.57-0.71 (doc/scenario.md, session 5). The factor then follows
-# the machine's load (8-10x with another scenario run on the 2 cores). DEMO_DEFAULT_ARGS
-# replaces these defaults.
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true}"
+# ends and ended at coverage 0.57-0.71 (doc/scenario.md, session 5).
+# nodelets:=true: the 29 C++ nodes run as nodelets of one manager process (src/ros/nodelets.cpp):
+# with ~31 processes the machine spent half its time in the kernel delivering /clock and the
+# drivers' messages between processes and the factor stayed at 8-11x; as nodelets it is 30-38x
+# (doc/scenario.md "Nodelets"). DEMO_DEFAULT_ARGS replaces these defaults.
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true nodelets:=true}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
 echo "demo: load average at the start $(cut -d' ' -f1-3 /proc/loadavg) (2 cores shared: figures depend on it)"
 demo_start=$(date +%s)
