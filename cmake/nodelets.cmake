@@ -23,3 +23,15 @@ if(TARGET coop_nodelets)
   coop_rostest(test/integration/scenario_lab_nodelets.test
     DEPENDENCIES ${COOP_SCENARIO_NODES} coop_nodelets)
 endif()
+
+# Node rostests re-run with the node as a nodelet (same test nodes, same checks): the stereo
+# features with the driver's stereo rendering, and the EKF (the two nodelets the perception-off
+# scenarios do not load).
+if(TARGET coop_nodelets AND TARGET test_features_stereo_node)
+  coop_rostest(test/integration/features_stereo_nodelets.test
+    DEPENDENCIES test_features_stereo_node odete_sim sim_clock coop_nodelets)
+endif()
+if(TARGET coop_nodelets AND TARGET test_slam_loop)
+  coop_rostest(test/integration/slam_loop_nodelets.test
+    DEPENDENCIES test_slam_loop coop_nodelets)
+endif()

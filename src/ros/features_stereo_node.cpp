@@ -210,14 +210,14 @@ bool StereoFeaturesNode::cameraMount(const std::string& camera_frame, const ros:
         mount_ = *m;
         mount_frame_ = camera_frame;
         *out = *m;
-        ROS_INFO("%s: camera mount of %s from %s (tf: %s)", ros::this_node::getName().c_str(),
+        ROS_INFO("%s: camera mount of %s from %s (tf: %s)", pnh_.getNamespace().c_str(),
                  link.c_str(), urdf_file_.c_str(), tf_error.c_str());
         return true;
       }
     }
   }
   ROS_WARN_THROTTLE(5.0, "%s: no transform %s -> %s (%s); frame skipped",
-                    ros::this_node::getName().c_str(), camera_frame.c_str(), base_frame_.c_str(),
+                    pnh_.getNamespace().c_str(), camera_frame.c_str(), base_frame_.c_str(),
                     tf_error.c_str());
   return false;
 }

@@ -45,13 +45,13 @@ bool loadWorld(ros::NodeHandle& pnh, std::shared_ptr<sim::World>* world, MapAnch
   std::string err;
   auto w = sim::World::load(name, &err);
   if (!w) {
-    ROS_FATAL("%s: cannot load world: %s", ros::this_node::getName().c_str(), err.c_str());
+    ROS_FATAL("%s: cannot load world: %s", pnh.getNamespace().c_str(), err.c_str());
     return false;
   }
   const auto a = w->startPose(anchor_robot);
   if (!a) {
     ROS_FATAL("%s: world %s has no start pose for the map anchor %s",
-              ros::this_node::getName().c_str(), name.c_str(), anchor_robot.c_str());
+              pnh.getNamespace().c_str(), name.c_str(), anchor_robot.c_str());
     return false;
   }
   anchor->origin = *a;
@@ -87,6 +87,7 @@ bool OtherRobots::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const MapAncho
                        const std::string& self) {
   anchor_ = anchor;
   std::vector<std::string> names;
+  node_name_ = pnh.getNamespace();
   pnh.param("other_robots", names, std::vector<std::string>{});
   for (const std::string type : {"master", "slave"}) {
     std::string path;
@@ -94,7 +95,7 @@ bool OtherRobots::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const MapAncho
     std::string err;
     auto s = sim::RobotShape::fromUrdfFile(path, &err);
     if (!s) {
-      ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), err.c_str());
+      ROS_FATAL("%s: %s", pnh.getNamespace().c_str(), err.c_str());
       return false;
     }
     shape_by_type_[type] = *s;
@@ -118,7 +119,7 @@ void OtherRobots::onPose(size_t i, const geometry_msgs::PoseStamped::ConstPtr& m
   sim::Pose2 p;
   if (!fromPoseMsg(msg->pose, &p)) {
     ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose of %s",
-                      ros::this_node::getName().c_str(), names_[i].c_str());
+                      node_name_.c_str(), names_[i].c_str());
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);

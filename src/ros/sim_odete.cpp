@@ -91,7 +91,7 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
     double stereo_rate;
     pnh_.param("stereo_rate", stereo_rate, 2.0);
     if (stereo_rate > 30.0) {
-      ROS_WARN("%s: ~stereo_rate %.1f above the Bumblebee's 30 Hz; using 30", ros::this_node::getName().c_str(), stereo_rate);
+      ROS_WARN("%s: ~stereo_rate %.1f above the Bumblebee's 30 Hz; using 30", pnh_.getNamespace().c_str(), stereo_rate);
       stereo_rate = 30.0;
     }
     if (stereo_rate > 0.0) {
@@ -214,7 +214,7 @@ bool OdeteSim::readParameters() {
 void OdeteSim::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg) {
   const double v = msg->linear.x, w = msg->angular.z;
   if (!std::isfinite(v) || !std::isfinite(w)) {
-    ROS_WARN_THROTTLE(2.0, "%s: ignoring non-finite cmd_vel (%f, %f)", ros::this_node::getName().c_str(), v, w);
+    ROS_WARN_THROTTLE(2.0, "%s: ignoring non-finite cmd_vel (%f, %f)", pnh_.getNamespace().c_str(), v, w);
     return;
   }
   cmd_v_ = v;
@@ -278,7 +278,7 @@ void OdeteSim::onStep(const ros::TimerEvent&) {
         std::ostringstream os;
         os << robot_ << " collision with " << what << " at (" << true_pose_.x << ", " << true_pose_.y
            << ") world; stopped";
-        ROS_WARN("%s: %s", ros::this_node::getName().c_str(), os.str().c_str());
+        ROS_WARN("%s: %s", pnh_.getNamespace().c_str(), os.str().c_str());
         std_msgs::String m;
         m.data = os.str();
         collision_pub_.publish(m);

@@ -128,7 +128,7 @@ bool RosiSim::readParameters() {
 void RosiSim::onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
   sim::Pose2 p;
   if (!fromPoseMsg(msg->pose, &p)) {
-    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose", ros::this_node::getName().c_str());
+    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose", pnh_.getNamespace().c_str());
     return;
   }
   pose_ = anchor_.toWorld(p);
@@ -185,7 +185,7 @@ bool RosiSim::onStart(coop_mapping::StartScan::Request& req, coop_mapping::Start
   std::ostringstream os;
   os << "scan " << scan_id_ << " started: " << lines_total_ << " lines in " << lines_total_ / cfg_.line_rate << " s";
   res.message = os.str();
-  ROS_INFO("%s: %s (task %u)", ros::this_node::getName().c_str(), res.message.c_str(), task_id_);
+  ROS_INFO("%s: %s (task %u)", pnh_.getNamespace().c_str(), res.message.c_str(), task_id_);
   return true;
 }
 
@@ -222,7 +222,7 @@ void RosiSim::onLine(const ros::TimerEvent&) {
     std_msgs::UInt32 done;
     done.data = scan_id_;
     done_pub_.publish(done);
-    ROS_INFO("%s: scan %u finished (%d lines)", ros::this_node::getName().c_str(), scan_id_, lines_total_);
+    ROS_INFO("%s: scan %u finished (%d lines)", pnh_.getNamespace().c_str(), scan_id_, lines_total_);
   }
 }
 

@@ -13,8 +13,6 @@
 namespace coop_mapping {
 namespace {
 
-std::string nodeName() { return ros::this_node::getName(); }
-
 std::string robotFromNamespace(const std::string& ns) {
   std::string s = ns;
   while (!s.empty() && s.front() == '/') s.erase(s.begin());

@@ -61,6 +61,7 @@ class OtherRobots {
  private:
   void onPose(size_t index, const geometry_msgs::PoseStamped::ConstPtr& msg);
   MapAnchor anchor_;
+  std::string node_name_;  ///< the owning node's private namespace, for log lines
   std::vector<std::string> names_;
   std::vector<const sim::RobotShape*> shapes_;
   std::map<std::string, sim::RobotShape> shape_by_type_;

@@ -69,6 +69,9 @@ class EkfSlamNode {
   void reportHealth();
   bool loadMapFile(const std::string& path, std::string* message);
 
+  /// The node's name for log lines: its private namespace (as a nodelet, ros::this_node is
+  /// the manager).
+  std::string nodeName() const { return pnh_.getNamespace(); }
   ros::NodeHandle nh_, pnh_;
   bool ok_ = false;
   slam::EkfSlam ekf_;
