@@ -3,7 +3,7 @@
 #   coop_library(<name> SOURCES ... [LIBS ...] [ROS])   shared library, installed
 #   coop_node(<name> SOURCES ... [LIBS ...])           executable in lib/coop_mapping
 #   coop_gtest(<name> SOURCES ... [LIBS ...])          catkin gtest (make tests / run_tests)
-#   coop_rostest(<file.test> [DEPENDENCIES targets])   rostest on a launch-style .test file
+#   coop_rostest(<file.test> [ARGS a:=b] [DEPENDENCIES targets])   rostest on a .test file
 #   coop_bench(<name> SOURCES ... [LIBS ...])          Google Benchmark executable bench_<name>
 #
 # A target marked ROS (or any node/test) waits for the generated message headers.
@@ -68,11 +68,16 @@ function(coop_rostest_gtest name)
   endif()
 endfunction()
 
+# ARGS: roslaunch args for the .test file; the same file may be registered again with others.
 function(coop_rostest file)
-  cmake_parse_arguments(A "" "" "DEPENDENCIES" ${ARGN})
+  cmake_parse_arguments(A "" "" "DEPENDENCIES;ARGS" ${ARGN})
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
-    add_rostest(${file} DEPENDENCIES ${A_DEPENDENCIES})
+    if(A_ARGS)
+      add_rostest(${file} ARGS ${A_ARGS} DEPENDENCIES ${A_DEPENDENCIES})
+    else()
+      add_rostest(${file} DEPENDENCIES ${A_DEPENDENCIES})
+    endif()
   endif()
 endfunction()
 

@@ -18,20 +18,20 @@ if(TARGET coop_ros_master_explorer AND TARGET coop_ros_slave_agent AND TARGET co
   install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 
-# make demo's setting (nodelets, 0.1 s steps, <= 40x, drivers in the lock-step) on lab_20x20.
+# The node and scenario rostests again with the nodes as nodelets (the same .test files, the
+# same test nodes and checks, other roslaunch args): make demo's setting on lab_20x20, the
+# stereo features with the driver's stereo rendering, and the EKF (the two nodelets the
+# perception-off scenarios do not load).
 if(TARGET coop_nodelets)
-  coop_rostest(test/integration/scenario_lab_nodelets.test
+  coop_rostest(test/integration/scenario_lab.test
+    ARGS nodelets:=true clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true
     DEPENDENCIES ${COOP_SCENARIO_NODES} coop_nodelets)
-endif()
-
-# Node rostests re-run with the node as a nodelet (same test nodes, same checks): the stereo
-# features with the driver's stereo rendering, and the EKF (the two nodelets the perception-off
-# scenarios do not load).
-if(TARGET coop_nodelets AND TARGET test_features_stereo_node)
-  coop_rostest(test/integration/features_stereo_nodelets.test
-    DEPENDENCIES test_features_stereo_node odete_sim sim_clock coop_nodelets)
-endif()
-if(TARGET coop_nodelets AND TARGET test_slam_loop)
-  coop_rostest(test/integration/slam_loop_nodelets.test
-    DEPENDENCIES test_slam_loop coop_nodelets)
+  if(TARGET test_features_stereo_node)
+    coop_rostest(test/integration/features_stereo.test ARGS manager:=/coop_nodelets
+      DEPENDENCIES test_features_stereo_node odete_sim sim_clock coop_nodelets)
+  endif()
+  if(TARGET test_slam_loop)
+    coop_rostest(test/integration/slam_loop.test ARGS manager:=/coop_nodelets
+      DEPENDENCIES test_slam_loop coop_nodelets)
+  endif()
 endif()
