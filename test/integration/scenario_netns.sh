@@ -6,7 +6,7 @@
 # One `roslaunch two_masters.launch machines:=true` on h2 starts the other hosts' nodes through
 # the <machine> tags, over SSH to an sshd this test runs inside each host (own host and client
 # keys in a temp dir; env-loader scripts/machine_env.sh). Checks: each robot's nodes run on its
-# host; the run ends with coverage >= 0.95, a slave's scan fused across hosts, nothing lost,
+# host; the run ends with coverage >= 0.95, every slave's scans fused across hosts, nothing lost,
 # model error <= 5 cm. Writes a JUnit file ($1). Needs root, ip, sshd, paramiko (scripts/install_deps.sh).
 set -u
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -117,11 +117,11 @@ except Exception as e:
     print("no summary.json: %s" % e); sys.exit(0)
 bad = []
 if s.get("coverage_ratio", 0) < 0.95: bad.append("coverage %.3f < 0.95" % s.get("coverage_ratio", 0))
-# At least one slave's scan crossed from its host to the fusion on master1's host. Not every
-# task: in this session's fresh-clone run master2's slave's task was not done within the
-# timeout (tasks 1/2) in the plain two_masters.launch runs, while scenario_lab.test completes;
-# that is an open scenario bug (README Status), not a multi-host one.
-if s.get("tasks_done", 0) < 1:
+# Every task: each slave's scans crossed from its host to the fusion on master1's host. (It
+# checked only one task while an odete_sim robot-robot collision could lock master2 and its
+# slave, tasks 1/2; fixed in session 4, and a fresh-clone run of session 5 did 2/2.)
+if not s.get("completed"): bad.append("run incomplete: %s" % s.get("reason"))
+if s.get("tasks_done", 0) < 1 or s.get("tasks_done") != s.get("tasks_total"):
     bad.append("tasks %s/%s" % (s.get("tasks_done"), s.get("tasks_total")))
 if s.get("protocol", {}).get("lost", 1) != 0: bad.append("lost %s" % s.get("protocol", {}).get("lost"))
 if s.get("model_error_mean_m", 1) > 0.05: bad.append("model error %.3f m" % s.get("model_error_mean_m", 1))
