@@ -47,6 +47,10 @@ coop_rostest_gtest(test_sim_driver
 coop_rostest_gtest(test_sim_two_robots
   TEST test/integration/sim_two_robots.test
   SOURCES test/integration/sim_two_robots_test.cpp)
+# The same test node with slave1 starting inside master1's body: master1 backs out of it.
+if(TARGET test_sim_two_robots)
+  coop_rostest(test/integration/sim_collision.test DEPENDENCIES test_sim_two_robots odete_sim sim_clock)
+endif()
 coop_rostest_gtest(test_sim_rosi_node
   TEST test/integration/sim_rosi.test
   SOURCES test/integration/sim_rosi_test.cpp)
