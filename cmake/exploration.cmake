@@ -54,4 +54,13 @@ if(TARGET master_explorer AND TARGET odete_sim AND TARGET coordinator)
     DEPENDENCIES exploration_team_test)
   coop_rostest(test/integration/exploration_master_failure.test
     DEPENDENCIES exploration_team_test)
+  # a slave's FAILED acknowledgement marks the master's task failed (test node = slave1)
+  coop_rostest_gtest(exploration_failed_task_test
+    TEST test/integration/exploration_failed_task.test
+    SOURCES test/integration/exploration_failed_task_test.cpp
+    LIBS coop_ros_coordinator)
+  if(TARGET exploration_failed_task_test)
+    add_dependencies(exploration_failed_task_test master_explorer odete_sim sim_clock coordinator
+      robot_description_publisher)
+  endif()
 endif()

@@ -414,6 +414,21 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
       slave_positions_[source] = ex::Point2D{p.pose.x, p.pose.y};
       clearRobotTrail(source, slave_positions_[source]);
     }
+    // A slave's acknowledgement with a task FAILED: it gave the task up after its retries and
+    // no live peer took it (slave_agent). Marked failed in our list: the task list tells the
+    // slaves and the monitor that nobody will scan it (the run ends instead of waiting for it).
+    if (id == PositionId::MASTER_DESTINATION) {
+      for (const auto& t : p.tasks) {
+        if (t.state != Task::STATE_FAILED || (!t.master.empty() && t.master != robot_)) continue;
+        for (auto& mine : tasks_) {
+          if (mine.id != t.id || mine.state == Task::STATE_FAILED) continue;
+          mine.state = Task::STATE_FAILED;
+          tasks_dirty_ = true;
+          ROS_WARN("master_explorer %s: %s reports task %u at (%.2f, %.2f) failed for good: not scanned",
+                   robot_.c_str(), source.c_str(), mine.id, mine.place.x, mine.place.y);
+        }
+      }
+    }
     return;
   }
   auto it = peer_state_.find(source);
@@ -654,7 +669,8 @@ void MasterExplorer::sendTasksToSlaves() {
     // Alg. 5.2 (allocation library): the master computes every slave's list itself.
     std::vector<allocation::AllocTask> at;
     for (const auto& t : tasks_)
-      at.push_back(allocation::AllocTask{t.id, {t.place.x, t.place.y}, t.group, t.detection_time.toSec()});
+      if (t.state != Task::STATE_FAILED)
+        at.push_back(allocation::AllocTask{t.id, {t.place.x, t.place.y}, t.group, t.detection_time.toSec()});
     std::vector<allocation::AllocSlave> as;
     ex::Pose2D me;
     const bool have_me = currentPose(&me);

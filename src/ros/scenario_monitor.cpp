@@ -219,6 +219,18 @@ std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::allTasks() const {
   return all;
 }
 
+std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::failedTasks() const {
+  // Tasks a master marked FAILED (a slave gave one up after its retries and no peer took it)
+  // and that were not scanned after all: nobody will scan them, the run must not wait.
+  std::set<std::pair<std::string, uint32_t>> failed;
+  for (const auto& kv : task_lists_)
+    for (const auto& t : kv.second.tasks) {
+      const std::pair<std::string, uint32_t> key{t.master.empty() ? kv.first : t.master, t.id};
+      if (t.state == Task::STATE_FAILED && !scanned_.count(key)) failed.insert(key);
+    }
+  return failed;
+}
+
 double ScenarioMonitor::coverage(const scenario::Grid2D& g, double threshold) const {
   // Explored = known to a master's grid. A truth-free cell the 20 cm grid marks occupied
   // (cells straddling a wall face, the other robots' bodies) has been observed too; with
@@ -295,7 +307,7 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
   const double wall_elapsed = (ros::WallTime::now() - wall_start_).toSec();
 
   bool masters_done = true;
-  size_t tasks_total = 0, tasks_done = 0;
+  size_t tasks_total = 0, tasks_done = 0, tasks_failed = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& kv : robots_) {
@@ -317,6 +329,7 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     const auto all = allTasks();
     tasks_total = all.size();
     for (const auto& t : all) tasks_done += scanned_.count(t);
+    tasks_failed = failedTasks().size();
   }
   if (masters_done && sim_exploration_done_.isZero()) {
     sim_exploration_done_ = now;
@@ -334,11 +347,15 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
              100.0 * cov, tasks_done, tasks_total, sim_elapsed, wall_elapsed,
              wall_elapsed > 0 ? sim_elapsed / wall_elapsed : 0.0);
   }
-  const bool complete = masters_done && tasks_done == tasks_total;
+  // Complete: every task scanned or failed for good (summary.json tasks_failed; the tests
+  // still require tasks_done == tasks_total).
+  const bool complete = masters_done && tasks_done + tasks_failed == tasks_total;
   if (complete) {
     if (complete_since_.isZero()) complete_since_ = ros::WallTime::now();
     if ((ros::WallTime::now() - complete_since_).toSec() >= settle_s_) {
-      finish(true, "masters done and every task scanned");
+      finish(true, tasks_failed == 0 ? "masters done and every task scanned"
+                                     : "masters done, every task scanned but " + std::to_string(tasks_failed) +
+                                           " that failed for good");
     }
   } else {
     complete_since_ = ros::WallTime();
@@ -438,6 +455,7 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   for (const auto& t : all) done += scanned_.count(t);
   j["tasks_total"] = all.size();
   j["tasks_done"] = done;
+  j["tasks_failed"] = failedTasks().size();
   nlohmann::json per_slave = nlohmann::json::object();
   for (const auto& kv : robots_)
     if (!kv.second.master) per_slave[kv.first] = 0;

@@ -42,6 +42,7 @@ class ScenarioCheck(unittest.TestCase):
         self.assertGreaterEqual(s["coverage_ratio"], float(rospy.get_param("~min_coverage", 0.95)))
         if rospy.get_param("~require_all_tasks", True):
             self.assertEqual(s["tasks_done"], s["tasks_total"])
+            self.assertEqual(s.get("tasks_failed", 0), 0, "tasks failed for good")
             self.assertGreaterEqual(s["tasks_total"], int(rospy.get_param("~min_tasks", 1)))
         self.assertLessEqual(s["protocol"]["lost"], int(rospy.get_param("~max_lost", 0)))
         max_err = float(rospy.get_param("~max_model_error", 0.05))

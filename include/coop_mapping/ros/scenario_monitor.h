@@ -52,6 +52,8 @@ class ScenarioMonitor {
   scenario::Grid2D mergedGrid() const;
   /// Every task of the masters' task lists by identity (owner master, id); mutex_ held.
   std::set<std::pair<std::string, uint32_t>> allTasks() const;
+  /// Tasks a master marked FAILED and nobody scanned (owner master, id). Call with mutex_ held.
+  std::set<std::pair<std::string, uint32_t>> failedTasks() const;
   double coverage(const scenario::Grid2D& g, double threshold) const;
   double coverageAllFree(const scenario::Grid2D& g) const;
 
