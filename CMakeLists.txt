@@ -16,7 +16,7 @@ set(COOP_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter)
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs
   tf2 tf2_ros tf2_msgs tf2_geometry_msgs cv_bridge image_transport pcl_conversions urdf
-  message_generation)
+  nodelet pluginlib message_generation)
 
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -39,7 +39,7 @@ catkin_package(
   INCLUDE_DIRS include
   CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
     visualization_msgs tf2 tf2_ros tf2_msgs tf2_geometry_msgs cv_bridge image_transport
-    pcl_conversions urdf message_runtime
+    pcl_conversions urdf nodelet pluginlib message_runtime
   DEPENDS EIGEN3 OpenCV PCL OCTOMAP urdfdom YAML_CPP
 )
 

@@ -3,18 +3,13 @@
 # nodelets:=true). The executables stay: each node class is built once, in its domain's library,
 # and both the node's main() and src/ros/nodelets.cpp construct it. nodelet_plugins.xml names
 # the classes; package.xml exports it.
-find_package(nodelet REQUIRED)
-find_package(pluginlib REQUIRED)
-find_package(class_loader REQUIRED)
+# nodelet and pluginlib come with find_package(catkin COMPONENTS ...) (CMakeLists.txt).
 if(TARGET coop_ros_master_explorer AND TARGET coop_ros_slave_agent AND TARGET coop_fusion_ros
    AND TARGET coop_ros_slam AND TARGET coop_features_ros AND TARGET coop_ros_rosi)
   coop_library(coop_nodelets ROS
     SOURCES src/ros/nodelets.cpp
     LIBS coop_sim_ros coop_ros_common coop_ros_coordinator coop_ros_master_explorer
-         coop_ros_slave_agent coop_ros_rosi coop_fusion_ros coop_ros_slam coop_features_ros
-         ${nodelet_LIBRARIES} ${pluginlib_LIBRARIES} ${class_loader_LIBRARIES})
-  target_include_directories(coop_nodelets SYSTEM PRIVATE
-    ${nodelet_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS} ${class_loader_INCLUDE_DIRS})
+         coop_ros_slave_agent coop_ros_rosi coop_fusion_ros coop_ros_slam coop_features_ros)
   install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 
