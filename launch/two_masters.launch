@@ -46,7 +46,7 @@
   <arg name="nodelets" default="false"
        doc="every C++ node of the run (drivers, explorers, slaves, responders, fusion) as a nodelet of one
             manager process, /coop_nodelets (not with machines:=true): one /clock subscriber instead of
-            ~30 and messages between nodes as pointers; make demo sets it (doc/scenario.md)"/>
+            ~30 and messages between nodes inside one process; make demo sets it (doc/scenario.md)"/>
   <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"
        doc="m, side of the masters' square grids centred on master1's start: at least twice the
             farthest world edge from it (80 m cut the east end of computer_center_60x20)"/>

@@ -1,10 +1,10 @@
 // Every C++ node of a run as a nodelet (launch/*.launch manager:=/coop_nodelets): the same node
 // classes the executables construct, given the nodelet's node handles (its namespace and
-// remappings, its private namespace = the node's name) on the node's own callback queue and
-// thread (below). One manager process for the whole
-// simulated team replaces ~30 processes: /clock arrives once instead of ~30 times per step, and
-// the drivers' odom, tf, scans and the grids go between nodelets as shared pointers instead of
-// over loopback TCP (make demo: doc/scenario.md "Nodelets").
+// remappings; its private namespace = the node's name) on the node's own callback queue and
+// thread (below). One manager process for the whole simulated team replaces ~30 processes:
+// /clock arrives once instead of ~30 times per step, and the drivers' odom, tf, scans and the
+// grids go between nodelets inside one process instead of over loopback TCP (make demo:
+// doc/scenario.md "Nodelets").
 #include <memory>
 
 #include <nodelet/nodelet.h>
