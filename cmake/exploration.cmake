@@ -46,21 +46,20 @@ if(TARGET master_explorer AND TARGET odete_sim AND TARGET coordinator)
     TEST test/integration/exploration_corridor.test
     SOURCES test/integration/exploration_team_test.cpp
     LIBS coop_sim)
-  if(TARGET exploration_team_test)
-    add_dependencies(exploration_team_test master_explorer odete_sim sim_clock coordinator
-      robot_description_publisher)
-  endif()
-  coop_rostest(test/integration/exploration_two_masters.test
-    DEPENDENCIES exploration_team_test)
-  coop_rostest(test/integration/exploration_master_failure.test
-    DEPENDENCIES exploration_team_test)
   # a slave's FAILED acknowledgement marks the master's task failed (test node = slave1)
   coop_rostest_gtest(exploration_failed_task_test
     TEST test/integration/exploration_failed_task.test
     SOURCES test/integration/exploration_failed_task_test.cpp
     LIBS coop_ros_coordinator)
-  if(TARGET exploration_failed_task_test)
-    add_dependencies(exploration_failed_task_test master_explorer odete_sim sim_clock coordinator
-      robot_description_publisher)
-  endif()
+  # the nodes these test nodes run against
+  foreach(t exploration_team_test exploration_failed_task_test)
+    if(TARGET ${t})
+      add_dependencies(${t} master_explorer odete_sim sim_clock coordinator
+        robot_description_publisher)
+    endif()
+  endforeach()
+  coop_rostest(test/integration/exploration_two_masters.test
+    DEPENDENCIES exploration_team_test)
+  coop_rostest(test/integration/exploration_master_failure.test
+    DEPENDENCIES exploration_team_test)
 endif()
