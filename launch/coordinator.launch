@@ -22,11 +22,12 @@
       <param name="verify_period" value="$(arg verify_period)"/>
       <param name="message_ttl" value="$(arg message_ttl)"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="coordinator" name="coordinator" output="$(arg output)" required="true"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="coordinator" output="$(arg output)" required="true"
-          args="load coop_mapping/Coordinator $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="coordinator"/>
+      <arg name="plugin" value="coop_mapping/Coordinator"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="required" value="true"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
 </launch>

@@ -26,11 +26,11 @@
       <param name="sensor_frame" value="$(arg sensor_frame)"/>
       <param name="output_dir" value="$(arg output_dir)"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="ekf_slam" name="ekf_slam" output="$(arg output)"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="ekf_slam" output="$(arg output)"
-          args="load coop_mapping/EkfSlam $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="ekf_slam"/>
+      <arg name="plugin" value="coop_mapping/EkfSlam"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
 </launch>

@@ -21,12 +21,12 @@
       <param name="truth_map" value="$(arg truth_map)"/>
       <param name="wall_height" value="$(arg wall_height)"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" name="map_fusion" pkg="coop_mapping" type="map_fusion" output="screen"
-          required="$(arg required)"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="map_fusion" output="screen" required="$(arg required)"
-          args="load coop_mapping/MapFusion $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="map_fusion"/>
+      <arg name="plugin" value="coop_mapping/MapFusion"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="required" value="$(arg required)"/>
+      <arg name="output" value="screen"/>
+    </include>
   </group>
 </launch>

@@ -27,11 +27,12 @@
       <rosparam param="area" subst_value="true">$(arg area)</rosparam>
       <param name="localization" value="$(arg localization)"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="master_explorer" name="master_explorer" output="$(arg output)" required="$(arg required)"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="master_explorer" output="$(arg output)" required="$(arg required)"
-          args="load coop_mapping/MasterExplorer $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="master_explorer"/>
+      <arg name="plugin" value="coop_mapping/MasterExplorer"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="required" value="$(arg required)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
 </launch>

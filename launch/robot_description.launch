@@ -12,11 +12,10 @@
     <group ns="robot_description_publisher">
       <rosparam param="skip_joints" subst_value="true">$(arg skip_joints)</rosparam>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="robot_description_publisher" name="robot_description_publisher"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="robot_description_publisher"
-          args="load coop_mapping/RobotDescriptionPublisher $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="robot_description_publisher"/>
+      <arg name="plugin" value="coop_mapping/RobotDescriptionPublisher"/>
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
   </group>
 </launch>

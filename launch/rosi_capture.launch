@@ -13,11 +13,11 @@
       <param name="master_urdf_file" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
       <param name="ply_dir" value="$(arg ply_dir)"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="rosi_capture" name="rosi_capture" output="$(arg output)"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="rosi_capture" output="$(arg output)"
-          args="load coop_mapping/RosiCapture $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="rosi_capture"/>
+      <arg name="plugin" value="coop_mapping/RosiCapture"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
 </launch>

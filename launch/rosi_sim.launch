@@ -22,11 +22,11 @@
       <param name="slave_urdf" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
       <rosparam param="other_robots" subst_value="true">$(arg other_robots)</rosparam>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="rosi_sim" name="rosi_sim" required="true"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="rosi_sim" required="true"
-          args="load coop_mapping/RosiSim $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="rosi_sim"/>
+      <arg name="plugin" value="coop_mapping/RosiSim"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="required" value="true"/>
+    </include>
   </group>
 </launch>

@@ -44,9 +44,10 @@
   <group if="$(eval arg('manager') != '')">
     <param name="/sim_clock/wait_nodelet_manager" value="$(arg manager)"/>
     <param name="/sim_clock/wait_nodelets" value="$(eval int(arg('run_nodes')) - 2)"/>
-    <node pkg="nodelet" type="nodelet" name="$(eval arg('manager').lstrip('/'))" args="manager" required="true" output="$(arg output)">
-      <param name="num_worker_threads" value="1"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/nodelet_manager.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <include file="$(find coop_mapping)/launch/coordinator.launch">

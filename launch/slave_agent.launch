@@ -19,11 +19,11 @@
       <rosparam param="team" subst_value="true">$(arg team)</rosparam>
       <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="slave_agent" name="slave_agent" output="$(arg output)"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="slave_agent" output="$(arg output)"
-          args="load coop_mapping/SlaveAgent $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="slave_agent"/>
+      <arg name="plugin" value="coop_mapping/SlaveAgent"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
 </launch>

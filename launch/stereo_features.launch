@@ -12,11 +12,11 @@
       <param name="urdf_file" value="$(find coop_mapping)/config/urdf/odete2_master.urdf"/>
       <param name="slave_urdf_file" value="$(find coop_mapping)/config/urdf/odete2_slave.urdf"/>
     </group>
-    <node unless="$(eval arg('manager') != '')" pkg="coop_mapping" type="stereo_features" name="stereo_features" output="screen"/>
-    <node if="$(eval arg('manager') != '')" pkg="nodelet" type="nodelet" name="stereo_features" output="screen"
-          args="load coop_mapping/StereoFeatures $(arg manager) --no-bond">
-      <!-- the loader only waits: keep it off /clock (the manager's nodelets get the time) -->
-      <remap from="/clock" to="/nodelet_loader/clock"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/coop_node.launch">
+      <arg name="type" value="stereo_features"/>
+      <arg name="plugin" value="coop_mapping/StereoFeatures"/>
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="screen"/>
+    </include>
   </group>
 </launch>

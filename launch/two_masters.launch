@@ -98,11 +98,10 @@
   <group if="$(eval arg('manager') != '')">
     <param name="/sim_clock/wait_nodelet_manager" value="$(arg manager)"/>
     <param name="/sim_clock/wait_nodelets" value="$(eval int(arg('run_nodes')) - 2)"/>
-    <node pkg="nodelet" type="nodelet" name="$(eval arg('manager').lstrip('/'))" args="manager" required="true" output="$(arg output)">
-      <!-- each coop_mapping nodelet spins its own queue on its own thread (src/ros/nodelets.cpp);
-           the manager's pool only serves the load / unload requests -->
-      <param name="num_worker_threads" value="1"/>
-    </node>
+    <include file="$(find coop_mapping)/launch/nodelet_manager.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="output" value="$(arg output)"/>
+    </include>
   </group>
   <param name="/sim_clock/wait_timeout" value="300.0"/>
   <rosparam if="$(arg lock_step)" param="/sim_clock/heartbeat_topics" subst_value="true">$(eval '[' + ', '.join(['/' + r + '/cmd_vel' for r in arg('all_robots').strip('[]').split(', ')] + (list(map(lambda t, l: t + l, ['/' + r + '/odom:' for r in arg('all_robots').strip('[]').split(', ')] + ['/' + r + '/rosi/lines:' for r in arg('all_robots').strip('[]').split(', ') if r.startswith('slave')], [str(arg('driver_max_lag'))] * 20)) if arg('lock_step_drivers') else [])) + ']')</rosparam>
