@@ -755,17 +755,18 @@ ex::Pose2D MasterExplorer::progressPose(const ex::Pose2D& tf_pose) const {
   // Progress is measured on the odometry (the same messages as the driven time) while it is
   // heard: the tf listener's thread of a starved node may hold a pose seconds old, and a
   // frozen pose looked like a robot that does not move ("stuck").
-  if (!last_odom_received_.isZero() && (ros::Time::now() - last_odom_received_).toSec() < 5.0) return odom_pose_;
-  return tf_pose;
+  return odomFresh() ? odom_pose_ : tf_pose;
+}
+
+bool MasterExplorer::odomFresh() const {
+  return !last_odom_received_.isZero() && (ros::Time::now() - last_odom_received_).toSec() < 5.0;
 }
 
 double MasterExplorer::elapsed(const ros::Time& since, double driven_since) const {
   const ros::Time now = ros::Time::now();
   const double sim = (now - since).toSec();
   // odometry heard within the last 5 s: the driven time (never more than the clock's)
-  if (!last_odom_received_.isZero() && (now - last_odom_received_).toSec() < 5.0)
-    return std::min(sim, driven_s_ - driven_since);
-  return sim;
+  return odomFresh() ? std::min(sim, driven_s_ - driven_since) : sim;
 }
 
 void MasterExplorer::shiftTimers(double gap) {

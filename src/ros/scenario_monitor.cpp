@@ -210,12 +210,19 @@ Eigen::Vector2d ScenarioMonitor::mapToWorld(const Eigen::Vector2d& p) const {
   return {w.x, w.y};
 }
 
+namespace {
+// A task's identity: its owner master (the list's master when the task does not say) and id.
+std::pair<std::string, uint32_t> taskKey(const std::string& list_master, const Task& t) {
+  return {t.master.empty() ? list_master : t.master, t.id};
+}
+}  // namespace
+
 std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::allTasks() const {
   // Every task of every master's last task list (a master that went down keeps its last,
   // latched list: its tasks still count), by identity (owner master, id).
   std::set<std::pair<std::string, uint32_t>> all;
   for (const auto& kv : task_lists_)
-    for (const auto& t : kv.second.tasks) all.insert({t.master.empty() ? kv.first : t.master, t.id});
+    for (const auto& t : kv.second.tasks) all.insert(taskKey(kv.first, t));
   return all;
 }
 
@@ -224,10 +231,8 @@ std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::failedTasks() const 
   // and that were not scanned after all: nobody will scan them, the run must not wait.
   std::set<std::pair<std::string, uint32_t>> failed;
   for (const auto& kv : task_lists_)
-    for (const auto& t : kv.second.tasks) {
-      const std::pair<std::string, uint32_t> key{t.master.empty() ? kv.first : t.master, t.id};
-      if (t.state == Task::STATE_FAILED && !scanned_.count(key)) failed.insert(key);
-    }
+    for (const auto& t : kv.second.tasks)
+      if (t.state == Task::STATE_FAILED && !scanned_.count(taskKey(kv.first, t))) failed.insert(taskKey(kv.first, t));
   return failed;
 }
 

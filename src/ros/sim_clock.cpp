@@ -156,7 +156,8 @@ void SimClock::onWait(const ros::WallTimerEvent&) {
   rosgraph_msgs::Clock c;
   c.clock = now_;
   const int n = static_cast<int>(pub_.getNumSubscribers());
-  const bool nodelets_missing = wait_nodelets_ > 0 && !wait_manager_.empty() && nodeletsLoaded() < wait_nodelets_;
+  const bool wait_nodelets = wait_nodelets_ > 0 && !wait_manager_.empty();
+  const bool nodelets_missing = wait_nodelets && nodeletsLoaded() < wait_nodelets_;
   if ((n < wait_subscribers_ || nodelets_missing) && ros::WallTime::now() <= wait_until_) {
     pub_.publish(c);  // valid but standing time: nodes initialise, their timers do not fire yet
     return;
@@ -164,7 +165,7 @@ void SimClock::onWait(const ros::WallTimerEvent&) {
   started_ = true;
   wait_timer_.stop();
   const std::string nodelets =
-      wait_nodelets_ > 0 && !wait_manager_.empty()
+      wait_nodelets
           ? " and " + std::to_string(loaded_nodelets_) + " of " + std::to_string(wait_nodelets_) + " nodelets in " + wait_manager_
           : std::string();
   if (n >= wait_subscribers_ && !nodelets_missing)

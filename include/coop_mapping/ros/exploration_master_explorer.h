@@ -105,6 +105,8 @@ class MasterExplorer {
   void shiftTimers(double gap);
   double elapsed(const ros::Time& since, double driven_since) const;
   exploration::Pose2D progressPose(const exploration::Pose2D& tf_pose) const;
+  /// Odometry heard within the last 5 s (then progress and timeouts use it).
+  bool odomFresh() const;
   void clearRobotTrail(const std::string& robot, const exploration::Point2D& p);
   void clearOwnTrail(const exploration::Point2D& near, double range);
   uint8_t stateCode() const;
