@@ -11,14 +11,19 @@ slaves: []                      # this master's slaves, e.g. [slave1, slave2]
 slave_strategy: distributed     # distributed (Alg. 5.3 on the slaves) | centralized (Alg. 5.2 here)
 
 # occupancy grid (4.2.1, Table 4.1)
-resolution: 0.20
-size_x: 80.0                    # metres, centred on the map origin unless origin_x/origin_y given
-size_y: 80.0
+resolution: 0.10                # Table 4.1 has 0.20 m; 0.10 m keeps 0.9 m doorways open for the 0.8 m body
+size_x: 40.0                    # metres, centred on the map origin unless origin_x/origin_y given: the first
+size_y: 40.0                    # extent (grow: true) or the fixed size (grow: false)
+grow: true                      # the grid grows as the map grows (whole growth_chunk per side, at most max_size)
+growth_chunk: 20.0
+max_size: 600.0                 # metres per side (600 m at 0.2 m: 36 MB)
 prior: 0.5
 max_insert_range: 8.0           # LMS200 returns beyond this are used as free space up to it
 
 # robot (frontier minimum size, obstacle inflation of eq. 4.1)
-robot_radius: 0.42             # Odete2 collision cylinder r = 0.40 m (URDF)
+robot_radius: 0.40              # Odete2 collision cylinder r = 0.40 m (URDF): blocked closer than this - half a cell
+comfort_clearance: 0.8          # m: cells with less clearance cost more (paths keep to the middle where there is room)
+clearance_cost: 3.0             # extra step cost at the hard limit (0 = the thesis' plain wave, eq. 4.1)
 robot_width: 0.80
 
 # prospects (eq. 4.2-4.7)

@@ -24,7 +24,9 @@
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
   <arg name="nodelets" default="false" doc="the run's C++ nodes as nodelets of /coop_nodelets (as two_masters.launch)"/>
   <arg name="manager" value="$(eval '/coop_nodelets' if arg('nodelets') else '')"/>
-  <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"/>
+  <arg name="grid_size" default="0"
+       doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids
+            start at 40 m and grow with the map (master_explorer ~grow), no size needed for any world"/>
 
   <arg name="team_slaves" value="$(eval ['[]', '[slave1]', '[slave1, slave2]', '[slave1, slave2, slave3]', '[slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>
   <arg name="all_robots" value="$(eval ['[master1]', '[master1, slave1]', '[master1, slave1, slave2]', '[master1, slave1, slave2, slave3]', '[master1, slave1, slave2, slave3, slave4]'][int(arg('slaves'))])"/>

@@ -47,9 +47,9 @@
        doc="every C++ node of the run (drivers, explorers, slaves, responders, fusion) as a nodelet of one
             manager process, /coop_nodelets (not with machines:=true): one /clock subscriber instead of
             ~30 and messages between nodes inside one process; make demo sets it (doc/scenario.md)"/>
-  <arg name="grid_size" default="$(eval 130.0 if arg('world') == 'computer_center_60x20' else (210.0 if arg('world') == 'technologie_fabrik' else 80.0))"
-       doc="m, side of the masters' square grids centred on master1's start: at least twice the
-            farthest world edge from it (80 m cut the east end of computer_center_60x20)"/>
+  <arg name="grid_size" default="0"
+       doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids
+            start at 40 m and grow with the map (master_explorer ~grow), no size needed for any world"/>
 
   <!-- Multi-machine (README "Running on several machines"): with machines:=true every robot's
        nodes run on its own host through <machine> tags (roslaunch starts them over SSH;

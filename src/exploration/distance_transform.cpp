@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace coop_mapping {
@@ -16,46 +17,64 @@ constexpr int kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
 }  // namespace
 
 std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params) {
+  return traversabilityMask(grid, params, nullptr);
+}
+
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params,
+                                        std::vector<float>* weights) {
   const int w = grid.width(), h = grid.height();
-  cv::Mat occ(h, w, CV_8UC1, cv::Scalar(0));
+  const double res = grid.resolution();
+  cv::Mat free_of_occ(h, w, CV_8UC1);
   const auto& lo = grid.logOdds();
+  bool any_occupied = false;
   for (int y = 0; y < h; ++y) {
-    uint8_t* row = occ.ptr<uint8_t>(y);
+    uint8_t* row = free_of_occ.ptr<uint8_t>(y);
     const float* l = lo.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) row[x] = l[x] > 0.0f ? 255 : 0;
+    for (int x = 0; x < w; ++x) {
+      const bool occ = l[x] > 0.0f;
+      row[x] = occ ? 0 : 255;
+      any_occupied = any_occupied || occ;
+    }
   }
-  // disc of radius round(robot_radius / cell) cells: ceil would add up to a whole cell of
-  // margin and close doors that the robot fits through
-  const int r = static_cast<int>(std::lround(params.robot_radius / grid.resolution()));
-  if (r > 0) {
-    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
-    cv::dilate(occ, occ, kernel);
+  // Distance (cells) from every cell centre to the nearest Occupied cell centre.
+  cv::Mat dist;
+  if (any_occupied) cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const float hard = static_cast<float>(params.hardClearance(res) / res);
+  const bool soft = params.clearance_cost > 0.0 && params.comfort_clearance * (1.0 / res) > hard;
+  const float comfort = static_cast<float>(params.comfort_clearance / res);
+  const float extra = static_cast<float>(params.clearance_cost);
+  if (weights) {
+    weights->clear();
+    if (soft) weights->assign(static_cast<size_t>(w) * h, 1.0f);
   }
   std::vector<uint8_t> blocked(static_cast<size_t>(w) * h);
   for (int y = 0; y < h; ++y) {
-    const uint8_t* row = occ.ptr<uint8_t>(y);
+    const float* d = any_occupied ? dist.ptr<float>(y) : nullptr;
     const float* l = lo.data() + static_cast<size_t>(y) * w;
     uint8_t* out = blocked.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x)
-      out[x] = (row[x] != 0 || (!params.unknown_traversable && l[x] == 0.0f)) ? 1 : 0;
+    for (int x = 0; x < w; ++x) {
+      const float c = d ? d[x] : std::numeric_limits<float>::infinity();
+      out[x] = (c < hard || l[x] > 0.0f || (!params.unknown_traversable && l[x] == 0.0f)) ? 1 : 0;
+      if (weights && soft && c < comfort)
+        (*weights)[static_cast<size_t>(y) * w + x] = 1.0f + extra * std::min(1.0f, (comfort - c) / (comfort - hard));
+    }
   }
   return blocked;
 }
 
 std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params) {
-  const int r = static_cast<int>(std::lround(params.robot_radius / grid.resolution()));
-  if (r <= 0) return {Cell{0, 0}};
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  const double hard = params.hardClearance(grid.resolution()) / grid.resolution();
+  const int r = static_cast<int>(std::ceil(hard));
   std::vector<Cell> out;
-  for (int j = 0; j < kernel.rows; ++j)
-    for (int i = 0; i < kernel.cols; ++i)
-      if (kernel.at<uint8_t>(j, i)) out.push_back(Cell{i - r, j - r});
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (std::sqrt(static_cast<double>(dx * dx + dy * dy)) < hard) out.push_back(Cell{dx, dy});
+  if (out.empty()) out.push_back(Cell{0, 0});
   return out;
 }
 
 bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets, const Cell& c) {
-  // cv::dilate: dst(c) = max over the kernel of src(c + offset) (the kernel is symmetric);
-  // cells outside the grid add nothing (dilate's default border).
+  // Cells outside the grid are not Occupied.
   for (const Cell& o : offsets) {
     const int x = c.x + o.x, y = c.y + o.y;
     if (grid.inBounds(x, y) && grid.logOdds(x, y) > 0.0f) return true;
@@ -78,25 +97,43 @@ void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m
 }
 
 void DistanceTransform::compute(int width, int height, const std::vector<uint8_t>& blocked,
-                                const std::vector<Cell>& seeds) {
+                                const std::vector<Cell>& seeds, const std::vector<float>* weights) {
   width_ = std::max(0, width);
   height_ = std::max(0, height);
   stride_ = width_ + 2;
   const int n = stride_ * (height_ + 2);
   value_.assign(static_cast<size_t>(n), kInfinity);
   if (width_ == 0 || height_ == 0 || blocked.size() != static_cast<size_t>(width_) * height_) return;
-  // Padded "free" mask: border cells are blocked so neighbour access needs no bounds checks.
+  const size_t cells = static_cast<size_t>(width_) * height_;
+  const bool weighted = weights && weights->size() == cells;
+  // Padded "free" mask: border cells are blocked so neighbour access needs no bounds checks;
+  // padded weights (>= 1) when given.
   std::vector<uint8_t> free(static_cast<size_t>(n), 0);
+  std::vector<float> wpad;
+  float max_w = 1.0f;
+  if (weighted) wpad.assign(static_cast<size_t>(n), 1.0f);
   for (int y = 0; y < height_; ++y) {
     const uint8_t* b = blocked.data() + static_cast<size_t>(y) * width_;
     uint8_t* f = free.data() + pad(0, y);
     for (int x = 0; x < width_; ++x) f[x] = b[x] ? 0 : 1;
+    if (weighted) {
+      const float* src = weights->data() + static_cast<size_t>(y) * width_;
+      float* dst = wpad.data() + pad(0, y);
+      for (int x = 0; x < width_; ++x) {
+        dst[x] = std::isfinite(src[x]) ? std::max(1.0f, src[x]) : 1.0f;
+        max_w = std::max(max_w, dst[x]);
+      }
+    }
   }
   const int off[8] = {1, stride_, -1, -stride_, stride_ + 1, stride_ - 1, -stride_ - 1, -stride_ + 1};
   // Dial's bucket queue: every step costs >= 1, so all cells popped from bucket k (values in
-  // [k, k+1)) are final; a step lands at most 2 buckets ahead (cost <= sqrt2), so 4 rotating
-  // buckets suffice. Stale entries are skipped by checking the value's bucket.
-  std::vector<int> bucket[4];
+  // [k, k+1)) are final; a step lands at most ceil(sqrt2 * max weight) buckets ahead, so a ring
+  // of the next power of two above that suffices. Stale entries are skipped by checking the
+  // value's bucket.
+  int nb_buckets = 4;
+  while (nb_buckets < static_cast<int>(std::ceil(kSqrt2 * max_w)) + 2) nb_buckets *= 2;
+  const int mask = nb_buckets - 1;
+  std::vector<std::vector<int>> bucket(static_cast<size_t>(nb_buckets));
   for (auto& b : bucket) b.reserve(1024);
   size_t pending = 0;
   for (const Cell& s : seeds) {
@@ -110,8 +147,9 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
   }
   float* v = value_.data();
   const uint8_t* fr = free.data();
+  const float* wt = weighted ? wpad.data() : nullptr;
   for (int k = 0; pending > 0; ++k) {
-    std::vector<int>& cur = bucket[k & 3];
+    std::vector<int>& cur = bucket[static_cast<size_t>(k & mask)];
     const float lo = static_cast<float>(k), hi = static_cast<float>(k + 1);
     for (size_t q = 0; q < cur.size(); ++q) {
       const int i = cur[q];
@@ -120,20 +158,20 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
       // lateral
       for (int j = 0; j < 4; ++j) {
         const int nb = i + off[j];
-        const float nd = d + 1.0f;
+        const float nd = d + (wt ? wt[nb] : 1.0f);
         if (fr[nb] && nd < v[nb]) {
           v[nb] = nd;
-          bucket[(k + 1) & 3].push_back(nb);
+          bucket[static_cast<size_t>(static_cast<int>(nd) & mask)].push_back(nb);
           ++pending;
         }
       }
       // diagonal: no corner cutting between two blocked lateral neighbours
       for (int j = 4; j < 8; ++j) {
         const int nb = i + off[j];
-        const float nd = d + kSqrt2;
+        const float nd = d + kSqrt2 * (wt ? wt[nb] : 1.0f);
         if (fr[nb] && nd < v[nb] && (fr[i + kDx[j]] && fr[i + kDy[j] * stride_])) {
           v[nb] = nd;
-          bucket[static_cast<int>(nd) & 3].push_back(nb);
+          bucket[static_cast<size_t>(static_cast<int>(nd) & mask)].push_back(nb);
           ++pending;
         }
       }
@@ -145,10 +183,11 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
 
 void DistanceTransform::compute(const OccupancyGrid& grid, const TraversabilityParams& params,
                                 const std::vector<Cell>& seeds) {
-  std::vector<uint8_t> blocked = traversabilityMask(grid, params);
+  std::vector<float> weights;
+  std::vector<uint8_t> blocked = traversabilityMask(grid, params, &weights);
   const double release = params.start_release_radius >= 0.0 ? params.start_release_radius : params.robot_radius;
   for (const Cell& s : seeds) releaseAround(grid, s, release, &blocked);
-  compute(grid.width(), grid.height(), blocked, seeds);
+  compute(grid.width(), grid.height(), blocked, seeds, weights.empty() ? nullptr : &weights);
 }
 
 float DistanceTransform::value(const Cell& c) const {

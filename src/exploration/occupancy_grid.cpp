@@ -191,6 +191,55 @@ int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius,
   return changed;
 }
 
+OccupancyGrid::Growth OccupancyGrid::growToContain(const Point2D& lo, const Point2D& hi, double chunk,
+                                                   double max_extent) {
+  Growth g;
+  if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return g;
+  const double res = params_.resolution;
+  const int chunk_cells = std::max(1, static_cast<int>(std::ceil(std::max(chunk, res) / res)));
+  const int max_cells = max_extent > 0.0 ? static_cast<int>(std::floor(max_extent / res)) : std::numeric_limits<int>::max();
+  const Cell a = worldToCell(Point2D{std::min(lo.x, hi.x), std::min(lo.y, hi.y)});
+  const Cell b = worldToCell(Point2D{std::max(lo.x, hi.x), std::max(lo.y, hi.y)});
+  // Cells to add on each side, rounded up to whole chunks.
+  auto need = [&](int missing) { return missing <= 0 ? 0 : ((missing + chunk_cells - 1) / chunk_cells) * chunk_cells; };
+  int left = need(-a.x), right = need(b.x - (params_.width - 1));
+  int down = need(-a.y), up = need(b.y - (params_.height - 1));
+  if (left + right + down + up == 0) return g;
+  // Bounded memory: share what is left of max_extent between the two sides that asked.
+  auto bound = [&](int size, int* l, int* r) {
+    const int room = std::max(0, max_cells - size);
+    if (*l + *r <= room) return false;
+    if (*l == 0) {
+      *r = room;
+    } else if (*r == 0) {
+      *l = room;
+    } else {
+      const int nl = std::min(*l, room - std::min(*r, room / 2));
+      *r = std::min(*r, room - nl);
+      *l = nl;
+    }
+    return true;
+  };
+  g.clipped = bound(params_.width, &left, &right);
+  g.clipped = bound(params_.height, &down, &up) || g.clipped;
+  if (left + right + down + up == 0) return g;
+  const int nw = params_.width + left + right, nh = params_.height + down + up;
+  std::vector<float> grown(static_cast<size_t>(nw) * nh, 0.0f);
+  for (int y = 0; y < params_.height; ++y)
+    std::copy_n(log_odds_.begin() + static_cast<size_t>(y) * params_.width, params_.width,
+                grown.begin() + static_cast<size_t>(y + down) * nw + left);
+  log_odds_.swap(grown);
+  params_.width = nw;
+  params_.height = nh;
+  params_.origin_x -= left * res;
+  params_.origin_y -= down * res;
+  mark_.clear();  // scratch, re-allocated at the next scan
+  g.grew = true;
+  g.shift_x = left;
+  g.shift_y = down;
+  return g;
+}
+
 std::vector<int8_t> OccupancyGrid::toInt8() const {
   std::vector<int8_t> out(log_odds_.size());
   const double l0 = std::log(params_.prior / (1.0 - params_.prior));

@@ -1,7 +1,9 @@
 // One step of the general approach (thesis 4.3.1, Fig. 4.6) without ROS.
 #include "coop_mapping/exploration/planner.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace coop_mapping {
 namespace exploration {
@@ -80,6 +82,47 @@ bool ExplorationPlanner::isBlacklisted(const Point2D& target) const {
   for (const auto& b : blacklist_)
     if (distance(b, target) <= params_.blacklist_radius) return true;
   return false;
+}
+
+FrontierLeft frontierLeft(const PlanResult& plan, const ExplorationPlanner& planner, size_t keep) {
+  FrontierLeft left;
+  std::vector<const FrontierRegion*> kept;
+  for (const auto& r : plan.regions) {
+    if (!r.reachable) {
+      ++left.unreachable_regions;
+      left.unreachable_m += r.extent;
+    } else if (planner.isBlacklisted(r.target_world)) {
+      ++left.blacklisted_regions;
+      left.blacklisted_m += r.extent;
+    } else {
+      continue;
+    }
+    kept.push_back(&r);
+  }
+  std::stable_sort(kept.begin(), kept.end(), [](const FrontierRegion* a, const FrontierRegion* b) { return a->extent > b->extent; });
+  for (size_t i = 0; i < kept.size() && i < keep; ++i) left.largest.push_back(*kept[i]);
+  return left;
+}
+
+std::string FrontierLeft::describe() const {
+  char buf[256];
+  std::string out;
+  if (unreachable_regions == 0 && blacklisted_regions == 0) return "no frontier left";
+  std::snprintf(buf, sizeof(buf), "%d frontier regions (%.1f m) unreachable", unreachable_regions, unreachable_m);
+  out = buf;
+  if (blacklisted_regions > 0) {
+    std::snprintf(buf, sizeof(buf), ", %d (%.1f m) given up after failures", blacklisted_regions, blacklisted_m);
+    out += buf;
+  }
+  if (!largest.empty()) {
+    out += "; largest:";
+    for (size_t i = 0; i < largest.size(); ++i) {
+      std::snprintf(buf, sizeof(buf), "%s %.1f m at (%.1f, %.1f)", i ? "," : "", largest[i].extent,
+                    largest[i].target_world.x, largest[i].target_world.y);
+      out += buf;
+    }
+  }
+  return out;
 }
 
 }  // namespace exploration

@@ -365,6 +365,9 @@ std::vector<Area> DynamicStrategy::ownedAreas(const std::string& robot) const {
 }
 
 std::vector<uint8_t> DynamicStrategy::allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) {
+  // Without a given area the split runs over the grid, which grows with the map: the clamp of
+  // the split follows it (the axis stays the one chosen at the layout).
+  if (!params_.area.valid()) area_ = areaFor(*in.grid);
   ensureLayout(*in.grid);
   const auto& regions = *in.regions;
   advance(in.self, Point2D{in.pose.x, in.pose.y});

@@ -142,7 +142,16 @@ bool MasterExplorer::readParameters() {
 
   // grid (4.2.1, Table 4.1)
   grid_params_.resolution = pnh_.param("resolution", 0.20);
-  const double size_x = pnh_.param("size_x", 80.0), size_y = pnh_.param("size_y", 80.0);
+  // The grid grows as the map grows (~grow, default): ~size_x / ~size_y are then only the first
+  // extent around the origin; with ~grow false they are the fixed size.
+  grid_grow_ = pnh_.param("grow", true);
+  grid_growth_chunk_ = pnh_.param("growth_chunk", 20.0);
+  grid_max_size_ = pnh_.param("max_size", 600.0);
+  if (!(grid_growth_chunk_ > 0.0) || !(grid_max_size_ > 0.0)) {
+    ROS_ERROR("master_explorer: ~growth_chunk and ~max_size must be positive (metres)");
+    return false;
+  }
+  const double size_x = pnh_.param("size_x", 40.0), size_y = pnh_.param("size_y", 40.0);
   if (!(grid_params_.resolution > 0.0) || !(size_x > 0.0) || !(size_y > 0.0) ||
       size_x * size_y / (grid_params_.resolution * grid_params_.resolution) > 4.0e7) {
     ROS_ERROR("master_explorer: ~resolution / ~size_x / ~size_y invalid (positive, at most 4e7 cells)");
@@ -160,7 +169,13 @@ bool MasterExplorer::readParameters() {
   max_insert_range_ = pnh_.param("max_insert_range", 8.0);
 
   // planner
-  planner_params_.traversability.robot_radius = pnh_.param("robot_radius", 0.42);
+  planner_params_.traversability.robot_radius = pnh_.param("robot_radius", 0.40);
+  planner_params_.traversability.comfort_clearance = pnh_.param("comfort_clearance", 0.8);
+  planner_params_.traversability.clearance_cost = pnh_.param("clearance_cost", 3.0);
+  if (!(planner_params_.traversability.robot_radius > 0.0) || planner_params_.traversability.clearance_cost < 0.0) {
+    ROS_ERROR("master_explorer: ~robot_radius must be positive and ~clearance_cost >= 0");
+    return false;
+  }
   planner_params_.frontier.robot_width = pnh_.param("robot_width", 0.80);
   planner_params_.blacklist_radius = pnh_.param("blacklist_radius", 0.6);
   planner_params_.max_failures = pnh_.param("max_failures", 2);
@@ -350,6 +365,8 @@ void MasterExplorer::processScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   }
   ex::Pose2D lp;
   if (!laserPose(msg->header.stamp, msg->header.frame_id, &lp)) return;
+  ensureGridContains(ex::Point2D{lp.x - max_insert_range_, lp.y - max_insert_range_},
+                     ex::Point2D{lp.x + max_insert_range_, lp.y + max_insert_range_});
   grid_->insertScan(lp, *scan);
   have_scan_ = true;
   // obstacles in the base frame for the follower's stop check
@@ -502,10 +519,35 @@ void MasterExplorer::onPeerEdgeMap(const std::string& source, const EdgeMap& m) 
     return;
   }
   // Receive edge map + scanning position: reconstruct by ray casting and fuse (5.2.1).
+  ex::Point2D lo{d->scan_pose.x, d->scan_pose.y}, hi = lo;
+  for (const auto* pts : {&d->obstacles, &d->free_ends})
+    for (const auto& q : *pts) {
+      if (!std::isfinite(q.x) || !std::isfinite(q.y)) continue;
+      lo = ex::Point2D{std::min(lo.x, q.x), std::min(lo.y, q.y)};
+      hi = ex::Point2D{std::max(hi.x, q.x), std::max(hi.y, q.y)};
+    }
+  ensureGridContains(lo, hi);
   grid_->insertEdgeMap(ex::Point2D{d->scan_pose.x, d->scan_pose.y}, d->obstacles, d->free_ends);
   // The peer's laser saw our body where it stood: that floor is free (its range + our radius).
   clearOwnTrail(ex::Point2D{d->scan_pose.x, d->scan_pose.y},
                 (std::isfinite(d->sensor_range) ? std::min(d->sensor_range, 30.0) : 8.0) + 1.0);
+}
+
+void MasterExplorer::ensureGridContains(const ex::Point2D& lo, const ex::Point2D& hi) {
+  if (!grid_grow_) return;
+  const double margin = 1.0;  // a cell ring of unknown around everything seen keeps frontiers closed
+  const auto g = grid_->growToContain(ex::Point2D{lo.x - margin, lo.y - margin},
+                                      ex::Point2D{hi.x + margin, hi.y + margin}, grid_growth_chunk_, grid_max_size_);
+  if (g.grew) {
+    const auto& p = grid_->params();
+    ROS_INFO("master_explorer %s: grid grown to %.0f x %.0f m (origin %.1f, %.1f)", robot_.c_str(),
+             p.width * p.resolution, p.height * p.resolution, p.origin_x, p.origin_y);
+  }
+  if (g.clipped && !grid_clipped_warned_) {
+    grid_clipped_warned_ = true;
+    ROS_WARN("master_explorer %s: the map reaches ~max_size (%.0f m per side): the grid stops growing there",
+             robot_.c_str(), grid_max_size_);
+  }
 }
 
 void MasterExplorer::clearRobotTrail(const std::string& robot, const ex::Point2D& p) {
@@ -891,11 +933,14 @@ void MasterExplorer::plan() {
       return plan();
     }
     if (last_plan_.done) {
+      // Fig. 4.6 "finished": no frontier this robot can reach is left; what is left is said.
+      const std::string left = ex::frontierLeft(last_plan_, *planner_).describe();
       if (!was_done) {
-        ROS_INFO("master_explorer %s: no frontier region left after %d steps: exploration done", robot_.c_str(), step_);
+        ROS_INFO("master_explorer %s: no reachable frontier left after %d steps: exploration done (%s)",
+                 robot_.c_str(), step_, left.c_str());
         wait_until_ = ros::Time::now() + ros::Duration(10.0);
       }
-      setState(State::DONE, "no region left");
+      setState(State::DONE, "no reachable frontier: " + left);
     } else {
       wait_until_ = ros::Time::now() + ros::Duration(wait_period_);
       std::string why;

@@ -336,6 +336,12 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     for (const auto& t : all) tasks_done += scanned_.count(t);
     tasks_failed = failedTasks().size();
   }
+  if (!masters_done && !sim_exploration_done_.isZero()) {
+    // A master found new frontier after all were done (a peer's late edge map): the
+    // exploration time is the end of the last one.
+    ROS_INFO("scenario_monitor: a master resumed exploring after %.1f s sim", sim_elapsed);
+    sim_exploration_done_ = ros::Time();
+  }
   if (masters_done && sim_exploration_done_.isZero()) {
     sim_exploration_done_ = now;
     ROS_INFO("scenario_monitor: exploration finished after %.1f s sim", sim_elapsed);

@@ -161,7 +161,9 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("control_rate", p.control_rate, p.control_rate);
   pnh.param("status_rate", p.status_rate, p.status_rate);
   pnh.param("position_period", p.position_period, p.position_period);
-  pnh.param("robot_radius", p.traversability.robot_radius, 0.30);
+  pnh.param("robot_radius", p.traversability.robot_radius, 0.40);
+  pnh.param("comfort_clearance", p.traversability.comfort_clearance, 0.9);
+  pnh.param("clearance_cost", p.traversability.clearance_cost, 3.0);
   pnh.param("unknown_traversable", p.traversability.unknown_traversable, false);
   pnh.param("max_linear", p.follower.max_linear, p.follower.max_linear);
   pnh.param("max_angular", p.follower.max_angular, p.follower.max_angular);

@@ -90,7 +90,8 @@ TEST(ExplorationDistanceTransform, InflationByRobotRadiusBlocksCellsNearObstacle
   auto g = uniformGrid(21, 21, 0.1, -1.0f);
   g.setLogOdds(10, 10, 1.0f);
   TraversabilityParams tp;
-  tp.robot_radius = 0.2;  // 2 cells
+  tp.robot_radius = 0.25;  // 2.5 cells from an Occupied cell centre (no tolerance)
+  tp.clearance_tolerance = 0.0;
   const auto blocked = traversabilityMask(g, tp);
   EXPECT_TRUE(blocked[g.index(10, 10)]);
   EXPECT_TRUE(blocked[g.index(12, 10)]);
@@ -245,4 +246,123 @@ TEST(ExplorationDistanceTransform, InflatedObstacleAtAgreesWithTheMaskAtKnownCel
   EXPECT_GT(known, 3 * 31 * 19 / 2);
   EXPECT_GT(blocked, known / 20);
   EXPECT_LT(blocked, known);
+}
+
+namespace {
+// A 10 m wall along y = 2 with a doorway [c - width/2, c + width/2], seen by 360-beam scans
+// from both sides at 0.1 m cells: the grid a master builds at a doorway.
+OccupancyGrid doorwayGrid(double centre, double width, double res) {
+  testing_util::SegmentWorld w;
+  w.wall(0.0, 2.0, centre - width / 2.0, 2.0);
+  w.wall(centre + width / 2.0, 2.0, 10.0, 2.0);
+  GridParams gp;
+  gp.width = static_cast<int>(std::lround(10.0 / res));
+  gp.height = static_cast<int>(std::lround(4.0 / res));
+  gp.resolution = res;
+  gp.origin_x = 0.0;
+  gp.origin_y = 0.0;
+  OccupancyGrid g(gp);
+  for (double x = 1.0; x <= 9.0; x += 0.5)
+    for (double y : {0.8, 3.2}) {
+      const Pose2D p{x, y, 0.0};
+      g.insertScan(p, w.scan(p, 1440, 2.0 * M_PI, 8.0));
+    }
+  return g;
+}
+}  // namespace
+
+// Beyond the thesis' dilation: Odete2 (0.8 m across) fits through a 0.9 m doorway (5 cm each
+// side), whatever the doorway's position relative to the cells; a 0.6 m gap never lets it by (the grid shows gaps a little wider than they are: beams through the gap erode the wall ends).
+TEST(ExplorationDistanceTransform, DoorwayFiveCentimetresWiderThanTheBodyIsOpenAtEveryCellOffset) {
+  TraversabilityParams tp;
+  tp.robot_radius = 0.40;
+  for (double offset = 0.0; offset < 0.1; offset += 0.0125) {
+    const double c = 5.0 + offset;
+    const auto open = doorwayGrid(c, 0.90, 0.1);
+    DistanceTransform dt;
+    dt.compute(open, tp, {open.worldToCell(Point2D{c, 0.8})});
+    EXPECT_TRUE(dt.reachable(open.worldToCell(Point2D{c, 3.2}))) << "0.9 m doorway at offset " << offset;
+    const auto narrow = doorwayGrid(c, 0.60, 0.1);
+    dt.compute(narrow, tp, {narrow.worldToCell(Point2D{c, 0.8})});
+    EXPECT_FALSE(dt.reachable(narrow.worldToCell(Point2D{c, 3.2}))) << "0.6 m gap at offset " << offset;
+  }
+}
+
+// The clearance cost keeps a path in the middle of a 3 m corridor; without it the shortest
+// path grazes the inner corner of the bend.
+TEST(ExplorationDistanceTransform, ClearanceCostKeepsPathsAwayFromWalls) {
+  // An L-shaped corridor 3 m wide: along x from (0,0) to (12,3), then up to (12,12).
+  testing_util::SegmentWorld w;
+  w.wall(0.0, 0.0, 15.0, 0.0);
+  w.wall(15.0, 0.0, 15.0, 12.0);
+  w.wall(0.0, 3.0, 12.0, 3.0);
+  w.wall(12.0, 3.0, 12.0, 12.0);
+  auto g = uniformGrid(150, 120, 0.1, -1.0f);
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x)
+      if (w.clearance(g.cellToWorld(Cell{x, y})) < 0.05) g.setLogOdds(x, y, 1.0f);
+  TraversabilityParams tp;
+  tp.robot_radius = 0.40;
+  auto minClearance = [&](const TraversabilityParams& p) {
+    DistanceTransform dt;
+    dt.compute(g, p, {g.worldToCell(Point2D{1.0, 1.5})});
+    const auto path = dt.pathTo(g.worldToCell(Point2D{13.5, 11.0}));
+    EXPECT_FALSE(path.empty());
+    double m = 1e9;
+    for (const auto& c : path) {
+      const Point2D q = g.cellToWorld(c);
+      if (q.x > 2.0 && q.y < 10.0) m = std::min(m, w.clearance(q));  // away from both ends
+    }
+    return m;
+  };
+  const double plain = minClearance(tp);
+  tp.comfort_clearance = 1.2;
+  tp.clearance_cost = 3.0;
+  const double centred = minClearance(tp);
+  EXPECT_LT(plain, 0.5);
+  EXPECT_GT(centred, 1.0);
+}
+
+// The weighted wave is Dijkstra with step cost = length x weight of the cell entered.
+TEST(ExplorationDistanceTransform, WeightedWaveMatchesDijkstra) {
+  const int w = 40, h = 30;
+  testing_util::Lcg rng{7};
+  std::vector<uint8_t> blocked(w * h, 0);
+  std::vector<float> weight(w * h, 1.0f);
+  for (int i = 0; i < w * h; ++i) {
+    blocked[i] = rng.percent() < 15 ? 1 : 0;
+    weight[i] = 1.0f + 0.04f * static_cast<float>(rng.percent());
+  }
+  blocked[0] = 0;
+  DistanceTransform dt;
+  dt.compute(w, h, blocked, {Cell{0, 0}}, &weight);
+  std::vector<double> d(w * h, INFINITY);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  d[0] = 0;
+  q.push({0, 0});
+  auto free = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x]; };
+  while (!q.empty()) {
+    auto [dist, i] = q.top();
+    q.pop();
+    if (dist > d[i]) continue;
+    const int x = i % w, y = i / w;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((!dx && !dy) || !free(x + dx, y + dy)) continue;
+        if (dx && dy && (!free(x + dx, y) || !free(x, y + dy))) continue;
+        const int j = (y + dy) * w + x + dx;
+        const double nd = dist + ((dx && dy) ? kS2 : 1.0) * weight[j];
+        if (nd < d[j] - 1e-9) {
+          d[j] = nd;
+          q.push({nd, j});
+        }
+      }
+  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double r = d[y * w + x];
+      if (std::isinf(r)) EXPECT_FALSE(dt.reachable(Cell{x, y}));
+      else EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-3 * (1.0 + r)) << x << "," << y;
+    }
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "coop_mapping/exploration/frontier.h"
+#include "coop_mapping/exploration/planner.h"
 #include "exploration_test_util.h"
 
 using namespace coop_mapping::exploration;
@@ -151,4 +152,44 @@ TEST(ExplorationFrontier, FrontierWithinAgreesWithTheWholeGridMask) {
   EXPECT_EQ(checks, 5 * 3 * 23 * 17);
   EXPECT_GT(positives, checks / 10);        // both answers occur
   EXPECT_LT(positives, checks - checks / 10);
+}
+
+// The "done" line: a robot with frontier only behind a gap it cannot pass is done, and says
+// that frontier is unreachable and where (issue 18: not "no region left").
+TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
+  // 0.1 m cells: a room, a 0.3 m slot in its right wall, unknown space behind it.
+  const auto g = asciiGrid(
+      {
+          "####################",
+          "#..........#????????",
+          "#..........#????????",
+          "#..........#????????",
+          "#..........#????????",
+          "#.............??????",
+          "#.............??????",
+          "#.............??????",
+          "#..........#????????",
+          "#..........#????????",
+          "#..........#????????",
+          "####################",
+      },
+      0.1);
+  PlannerParams pp;
+  pp.traversability.robot_radius = 0.30;  // blocked within 0.25 m of a wall cell: the slot is shut
+  pp.frontier.robot_width = 0.2;
+  ExplorationPlanner planner(pp, std::make_unique<FrontierStrategy>(StrategyParams{}));
+  StrategyInput in;
+  in.self = "master1";
+  in.pose = Pose2D{0.45, 0.55, 0.0};
+  const PlanResult r = planner.plan(g, in);
+  EXPECT_TRUE(r.done);
+  EXPECT_EQ(r.region, -1);
+  const FrontierLeft fl = frontierLeft(r, planner);
+  EXPECT_EQ(fl.unreachable_regions, 1);
+  EXPECT_NEAR(fl.unreachable_m, 0.5, 1e-9);  // 5 open cells of the slot border unknown space
+  ASSERT_EQ(fl.largest.size(), 1u);
+  EXPECT_NEAR(fl.largest[0].target_world.x, 1.35, 0.06);
+  const std::string line = fl.describe();
+  EXPECT_NE(line.find("1 frontier regions (0.5 m) unreachable"), std::string::npos) << line;
+  EXPECT_NE(line.find("largest: 0.5 m at (1.4,"), std::string::npos) << line;
 }

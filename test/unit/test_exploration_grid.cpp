@@ -221,3 +221,57 @@ TEST(ExplorationGrid, ClearTrailFreesOnlyOccupiedCellsInTheCapsule) {
   EXPECT_EQ(h.clearTrail(Point2D{NAN, 0.0}, b, radius), 0);
   EXPECT_EQ(h.clearTrail(a, b, -1.0), 0);
 }
+
+// Beyond the thesis' fixed grid: growth keeps every cell at its world position, by whole chunks,
+// and never beyond the extent bound.
+TEST(ExplorationGrid, GrowthKeepsCellsAtTheirWorldPosition) {
+  GridParams p;
+  p.width = 50;
+  p.height = 40;
+  p.resolution = 0.2;
+  p.origin_x = -5.0;
+  p.origin_y = -4.0;
+  OccupancyGrid g(p);
+  g.insertRay(Point2D{0.0, 0.0}, Point2D{3.0, 1.0}, true);
+  const Cell hit = g.worldToCell(Point2D{3.0, 1.0});
+  const auto before = g.classify(hit.x, hit.y);
+  ASSERT_EQ(before, CellClass::OCCUPIED);
+  const size_t open_before = g.count(CellClass::OPEN);
+  // Nothing to do inside the grid.
+  EXPECT_FALSE(g.growToContain(Point2D{-4.0, -3.0}, Point2D{4.0, 3.0}, 10.0, 100.0).grew);
+  // 3 m beyond the left edge -> one 10 m chunk there, nothing elsewhere.
+  const auto gr = g.growToContain(Point2D{-8.0, 0.0}, Point2D{1.0, 1.0}, 10.0, 100.0);
+  EXPECT_TRUE(gr.grew);
+  EXPECT_FALSE(gr.clipped);
+  EXPECT_EQ(gr.shift_x, 50);
+  EXPECT_EQ(gr.shift_y, 0);
+  EXPECT_EQ(g.width(), 100);
+  EXPECT_EQ(g.height(), 40);
+  EXPECT_NEAR(g.params().origin_x, -15.0, 1e-9);
+  const Cell moved = g.worldToCell(Point2D{3.0, 1.0});
+  EXPECT_EQ(moved.x, hit.x + 50);
+  EXPECT_EQ(g.classify(moved.x, moved.y), CellClass::OCCUPIED);
+  EXPECT_EQ(g.count(CellClass::OPEN), open_before);
+  // Scans insert into the new part.
+  g.insertRay(Point2D{0.0, 0.0}, Point2D{-12.0, 0.0}, true);
+  const Cell far = g.worldToCell(Point2D{-12.0, 0.0});
+  EXPECT_EQ(g.classify(far.x, far.y), CellClass::OCCUPIED);
+}
+
+TEST(ExplorationGrid, GrowthIsBoundedAndSaysSo) {
+  GridParams p;
+  p.width = 50;
+  p.height = 50;
+  p.resolution = 0.2;
+  p.origin_x = -5.0;
+  p.origin_y = -5.0;
+  OccupancyGrid g(p);
+  // Asks for 100 m on both sides of x and 1 m up; the bound is 30 m per side.
+  const auto gr = g.growToContain(Point2D{-100.0, 0.0}, Point2D{100.0, 6.0}, 5.0, 30.0);
+  EXPECT_TRUE(gr.grew);
+  EXPECT_TRUE(gr.clipped);
+  EXPECT_LE(g.width() * g.resolution(), 30.0 + 1e-9);
+  EXPECT_EQ(g.height(), 50 + 25);  // one 5 m chunk up
+  // Non-finite boxes are ignored.
+  EXPECT_FALSE(g.growToContain(Point2D{std::nan(""), 0.0}, Point2D{1.0, 1.0}, 5.0, 30.0).grew);
+}

@@ -26,25 +26,41 @@
 namespace coop_mapping {
 namespace exploration {
 
-/// How a grid becomes a traversability mask for the wave.
+/// How a grid becomes a traversability mask (and cell costs) for the wave.
+/// Beyond the thesis' dilation by the robot radius (4.2.2): a cell is blocked when the Euclidean
+/// distance from its centre to the nearest Occupied cell centre is below robot_radius minus a
+/// tolerance of half a cell (a hit cell's centre lies up to half a cell from the surface the
+/// laser saw, so a doorway 2 x 5 cm wider than the body stays open at 0.1 m cells). Cells with
+/// less than comfort_clearance pay up to clearance_cost extra per step, so paths keep to the
+/// middle of corridors and doorways where there is room (a costmap's inflation cost).
 struct TraversabilityParams {
-  double robot_radius = 0.30;        ///< occupied cells are inflated by this (metres)
+  double robot_radius = 0.30;        ///< the body's radius (metres)
+  double clearance_tolerance = -1.0;  ///< metres subtracted from robot_radius; < 0: half a cell
+  double comfort_clearance = 0.0;    ///< metres of clearance below which steps cost more (0: off)
+  double clearance_cost = 0.0;       ///< extra step cost (x the step) at the hard limit, 0 at comfort
   bool unknown_traversable = false;  ///< let the wave cross unknown cells (slaves with a prior map)
   /// Inflated-but-free cells within this radius of the start are released so a robot that
   /// stands close to a wall can still leave (metres; < 0: robot_radius).
   double start_release_radius = -1.0;
+  /// The hard clearance: blocked below this many metres from an Occupied cell centre.
+  double hardClearance(double resolution) const {
+    return robot_radius - (clearance_tolerance >= 0.0 ? clearance_tolerance : 0.5 * resolution);
+  }
 };
 
-/// @brief Blocked mask (1 = the wave may not enter) from a grid: Occupied cells dilated by the
-/// robot radius (OpenCV, disc kernel of round(radius / cell) cells), plus Unknown cells unless unknown_traversable.
+/// @brief Blocked mask (1 = the wave may not enter) from a grid: cells closer than
+/// hardClearance() to an Occupied cell (cv::distanceTransform, exact L2), plus Unknown cells
+/// unless unknown_traversable.
 std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params);
+/// @brief Same mask, and per-cell step weights (>= 1; empty when clearance_cost is 0).
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params,
+                                        std::vector<float>* weights);
 
-/// @brief Offsets (x, y) of the disc traversabilityMask() dilates Occupied cells with (the same
-/// OpenCV ellipse kernel of round(radius / cell) cells).
+/// @brief Offsets (x, y) within hardClearance() of a cell (the cells whose Occupied state blocks it).
 std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params);
 /// @brief True when an Occupied cell lies at `c` + one of `offsets` (inflationOffsets()): at a
 /// known cell the same answer as traversabilityMask(), in O(offsets) instead of a whole-grid
-/// dilation (master_explorer checks its path ahead with it every second).
+/// transform (master_explorer checks its path ahead with it every second).
 bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets, const Cell& c);
 
 /// @brief Releases inflated cells around `start` (not the Occupied ones themselves), see
@@ -58,8 +74,10 @@ class DistanceTransform {
 
   /// @brief Runs the wave (eq. 4.1) over a width x height mask from the seed cells (value 0).
   /// Seeds outside the grid are ignored; a blocked seed still starts the wave.
+  /// `weights` (optional, width x height, each >= 1): a step into a cell costs its length times
+  /// the cell's weight.
   void compute(int width, int height, const std::vector<uint8_t>& blocked,
-               const std::vector<Cell>& seeds);
+               const std::vector<Cell>& seeds, const std::vector<float>* weights = nullptr);
   /// @brief Convenience: mask from the grid (with release around the first seed) + compute.
   void compute(const OccupancyGrid& grid, const TraversabilityParams& params,
                const std::vector<Cell>& seeds);

@@ -93,6 +93,19 @@ class OccupancyGrid {
   /// there) are left alone. Returns the number of cells changed.
   int clearTrail(const Point2D& a, const Point2D& b, double radius, double keep_radius = 0.0);
 
+  /// @brief Grows the grid so that the box [lo, hi] (world metres) lies inside it, keeping every
+  /// cell's value: the grid is extended on the sides that need it by whole `chunk`s (metres,
+  /// so that growth is rare), never beyond `max_extent` metres per side (bounded memory: a side
+  /// that would pass it grows only up to it, and `clipped` says so). Beyond the thesis (Table
+  /// 4.1 has a fixed grid): the robots do not know the building's size. Cells keep their world
+  /// position; their indices move by (shift_x, shift_y).
+  struct Growth {
+    bool grew = false;
+    bool clipped = false;
+    int shift_x = 0;  ///< new cell x = old cell x + shift_x
+    int shift_y = 0;
+  };
+  Growth growToContain(const Point2D& lo, const Point2D& hi, double chunk, double max_extent);
   /// @brief nav_msgs/OccupancyGrid encoding: -1 unknown, else round(100 * P(occ)).
   std::vector<int8_t> toInt8() const;
   /// @brief Builds a grid from nav_msgs/OccupancyGrid data (-1 unknown, 0..100); values equal

@@ -39,6 +39,22 @@ struct PlanResult {
   int reachable_regions = 0;
 };
 
+class ExplorationPlanner;
+
+/// What is left when a robot is done: frontier it cannot reach or gave up on.
+struct FrontierLeft {
+  int unreachable_regions = 0;
+  double unreachable_m = 0.0;       ///< frontier length (cells x resolution) of those regions
+  int blacklisted_regions = 0;      ///< reachable regions whose target failed too often
+  double blacklisted_m = 0.0;
+  std::vector<FrontierRegion> largest;  ///< the largest unreachable / blacklisted ones, longest first
+  /// One line for the "done" log: e.g. "3 frontier regions (4.2 m) unreachable, largest 2.1 m at
+  /// (12.3, -4.0); 1 (0.9 m) given up after failures".
+  std::string describe() const;
+};
+/// @brief Sums up the regions of a plan that are left (unreachable or blacklisted).
+FrontierLeft frontierLeft(const PlanResult& plan, const ExplorationPlanner& planner, size_t keep = 3);
+
 class ExplorationPlanner {
  public:
   ExplorationPlanner(const PlannerParams& params, std::unique_ptr<MasterStrategy> strategy);

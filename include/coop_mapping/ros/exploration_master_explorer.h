@@ -120,6 +120,12 @@ class MasterExplorer {
   std::string coordinator_ns_;
   bool use_coordinator_ = true;
   double max_insert_range_ = 8.0;
+  bool grid_grow_ = true;           ///< ~grow: the grid grows with what is seen (no size needed)
+  double grid_growth_chunk_ = 20.0;  ///< ~growth_chunk: metres added per side at a time
+  double grid_max_size_ = 600.0;     ///< ~max_size: no side grows beyond this (metres)
+  bool grid_clipped_warned_ = false;
+  /// Grows the grid (when ~grow) so that the box [lo, hi] plus a margin lies inside it.
+  void ensureGridContains(const ex::Point2D& lo, const ex::Point2D& hi);
   double coordination_range_ = 4.0;
   double sweep_speed_ = 0.8;
   double sweep_angle_ = 2.0 * M_PI;
