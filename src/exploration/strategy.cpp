@@ -31,8 +31,28 @@ void MasterStrategy::updateMember(const TeamMember& member) { team_[member.name]
 
 Area MasterStrategy::areaFor(const OccupancyGrid& grid) const {
   if (params_.area.valid()) return params_.area;
+  // Without a given area: what the robot has seen (the bounding box of the observed cells), not
+  // the grid's allocation (which grows by chunks) nor the building's true extent (unknown).
   const auto& g = grid.params();
-  return Area{g.origin_x, g.origin_y, g.origin_x + g.width * g.resolution, g.origin_y + g.height * g.resolution};
+  const auto& l = grid.logOdds();
+  int x0 = g.width, y0 = g.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < g.height; ++y) {
+    const float* row = l.data() + static_cast<size_t>(y) * g.width;
+    int first = -1, last = -1;
+    for (int x = 0; x < g.width; ++x)
+      if (row[x] != 0.0f) {
+        if (first < 0) first = x;
+        last = x;
+      }
+    if (first < 0) continue;
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, last);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  if (x1 < 0) return Area{g.origin_x, g.origin_y, g.origin_x + g.width * g.resolution, g.origin_y + g.height * g.resolution};
+  return Area{g.origin_x + x0 * g.resolution, g.origin_y + y0 * g.resolution, g.origin_x + (x1 + 1) * g.resolution,
+              g.origin_y + (y1 + 1) * g.resolution};
 }
 
 StrategyDecision MasterStrategy::decide(const StrategyInput& in) {
@@ -365,8 +385,8 @@ std::vector<Area> DynamicStrategy::ownedAreas(const std::string& robot) const {
 }
 
 std::vector<uint8_t> DynamicStrategy::allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) {
-  // Without a given area the split runs over the grid, which grows with the map: the clamp of
-  // the split follows it (the axis stays the one chosen at the layout).
+  // Without a given area the split runs over what has been seen so far: the clamp of the split
+  // follows it as the map grows (the axis stays the one chosen at the layout).
   if (!params_.area.valid()) area_ = areaFor(*in.grid);
   ensureLayout(*in.grid);
   const auto& regions = *in.regions;

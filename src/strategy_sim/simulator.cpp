@@ -463,7 +463,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   }
   const int W = gp.width, H = gp.height, N = W * H;
   ex::OccupancyGrid layout(gp);
-  const double robot_radius = 0.3;
+  const double robot_radius = 0.40;  // Odete2's body, as master_explorer's robot_radius
   std::vector<uint8_t> free_truth(N, 0), blocked_truth(N, 1);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -516,8 +516,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     if (error) *error = "bad world: master1's start reaches no free space";
     return false;
   }
-  const bool want_opposite =
-      n_masters == 2 && (cfg.starts == "opposite" || (cfg.starts == "auto" && cfg.master_strategy == "dynamic"));
+  // The same starts for every strategy compared (issue 18): "opposite" only when asked for.
+  const bool want_opposite = n_masters == 2 && cfg.starts == "opposite";
   if (want_opposite) {
     // 5.4.3: "the robots start from opposite corners": master2 at the reachable cell with
     // the most clearance among those furthest along the long axis from master1.
@@ -542,6 +542,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   }
 
   // ---------------------------------------------------------------- masters
+  // "nearest" is an explore_lite-style pair: nearest frontier by path cost on one merged map
+  // (the edge maps travel as for the others), no target coordination (no acknowledgements).
   const bool coordinated = cfg.master_strategy != "nearest";
   std::vector<Master> masters(n_masters);
   std::vector<ex::TeamMember> team;
@@ -554,7 +556,10 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     Master& r = masters[m];
     ex::StrategyParams sp;
     sp.name = (cfg.master_strategy == "subareas" || cfg.master_strategy == "dynamic") ? cfg.master_strategy : "frontier";
-    sp.area = area;
+    // No area for frontier / dynamic / nearest / utility: they split what the robots have seen,
+    // not the world's true extent. The sub-area strategy (5.4.2) is defined on a known area
+    // (the building's size is its input): it alone gets the reachable free space's bounds.
+    if (cfg.master_strategy == "subareas") sp.area = area;
     sp.subareas = cfg.subareas;
     sp.subarea_rows = cfg.subarea_rows;
     sp.t_task = cfg.t_task;
@@ -579,10 +584,12 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     strategy->reset(team, r.name);
     ex::PlannerParams pp;
     pp.traversability.robot_radius = robot_radius;
+    pp.traversability.comfort_clearance = 0.8;  // master_explorer's defaults (config/master_explorer.yaml)
+    pp.traversability.clearance_cost = 3.0;
     r.planner = std::make_unique<ex::ExplorationPlanner>(pp, std::move(strategy));
     r.own = std::make_unique<ex::OccupancyGrid>(gp);
-    if (coordinated) r.fused = std::make_unique<ex::OccupancyGrid>(gp);
-    r.map = coordinated ? r.fused.get() : r.own.get();
+    r.fused = std::make_unique<ex::OccupancyGrid>(gp);
+    r.map = r.fused.get();
     for (int k = 0; k < n_masters; ++k)
       if (k != m) r.peers["master" + std::to_string(k + 1)] = Master::Peer{};
     r.pose = starts[m];
@@ -616,7 +623,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   SimNetwork net(names, ncfg);
   std::string net_error;
   auto sendAll = [&](int from, protocol::DataKind kind, uint8_t id, const std::vector<uint8_t>& payload) {
-    if (!coordinated || n_masters < 2) return;
+    if (n_masters < 2) return;
     for (int k = 0; k < n_masters; ++k) {
       if (k == from) continue;
       std::string err;
@@ -626,6 +633,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   };
   // The acknowledgement of 4.3.2 (POSITION ID 1): current target + strategy events.
   auto sendAck = [&](int from, const std::vector<ex::StrategyEvent>& events) {
+    if (!coordinated) return;  // nearest: no target coordination
     Acknowledgement a;
     a.has_target = masters[from].has_target;
     a.target = masters[from].target;

@@ -73,7 +73,7 @@ struct StrategyEvent {
 
 struct StrategyParams {
   std::string name = "frontier";  ///< frontier | subareas | dynamic
-  Area area;                      ///< area to share out; invalid: the grid's bounds
+  Area area;                      ///< area to share out; invalid: the bounding box of the cells seen so far
   int subareas = 4;               ///< n of 5.4.2 (strips along the longer axis)
   /// Rows of sub-areas along the shorter axis: 1 = the thesis' n strips (default); k > 1 = an
   /// n x k layout; 0 = automatic, as many rows as make the cells closest to square. A strip

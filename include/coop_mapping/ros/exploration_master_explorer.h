@@ -125,7 +125,7 @@ class MasterExplorer {
   double grid_max_size_ = 600.0;     ///< ~max_size: no side grows beyond this (metres)
   bool grid_clipped_warned_ = false;
   /// Grows the grid (when ~grow) so that the box [lo, hi] plus a margin lies inside it.
-  void ensureGridContains(const ex::Point2D& lo, const ex::Point2D& hi);
+  void ensureGridContains(const exploration::Point2D& lo, const exploration::Point2D& hi);
   double coordination_range_ = 4.0;
   double sweep_speed_ = 0.8;
   double sweep_angle_ = 2.0 * M_PI;
