@@ -1,0 +1,6 @@
+# ../shared/worlds/real/willow.yaml: rotated +30 deg about the window centre, resampled to 0.100 m (scripts/make_test_worlds.py)
+name: willow_10cm_rot30
+map: willow_10cm_rot30.yaml
+wall_height: 2.8
+starts: auto
+features: {mode: auto, seed: 7, doors: 20, extinguishers: 4, distractors: 2}
