@@ -55,6 +55,10 @@ bool loadWorld(ros::NodeHandle& pnh, std::shared_ptr<sim::World>* world, MapAnch
     return false;
   }
   anchor->origin = *a;
+  if (w->featureReport().requested) {
+    ROS_INFO("%s: world %s: %s", pnh.getNamespace().c_str(), w->name().c_str(),
+             w->featureReport().summary().c_str());
+  }
   *world = std::make_shared<sim::World>(std::move(*w));
   return true;
 }

@@ -180,30 +180,36 @@ double World::castRay(double x, double y, double angle, double max_range, int* f
   return t;
 }
 
-void World::applyDoor(int hx, int hy, int face_axis, const Eigen::Vector3d& o,
-                      const Eigen::Vector3d& d, RayHit* hit) const {
+void World::applyDoor(int hx, int hy, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                      RayHit* hit) const {
   if (hx < 0 || hy < 0 || hx >= plan_.width || hy >= plan_.height) return;
   const int id = door_mask_.at<int16_t>(hy, hx) - 1;
   if (id < 0) return;
   const Landmark& lm = landmarks_[static_cast<size_t>(id)];
+  // The door at any yaw: its wall face is the fitted line through lm.position (normal n),
+  // the leaf a plane `depth` behind it. A ray from the front that hits a wall cell of the
+  // opening enters at the face plane (where the staircase of a wall at an angle is
+  // smoothed out) and ends on the leaf; outside the leaf and inside the frame it ends on the
+  // frame, flush with the face.
   const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
-  const int door_axis = std::abs(n.x()) > 0.5 ? 0 : 1;
-  const Eigen::Vector2d d2(d.x(), d.y());
-  if (face_axis != door_axis || d2.dot(n) >= 0.0) return;
-  const Eigen::Vector3d p = o + hit->range * d;
-  const Eigen::Vector2d a = lm.alongWall();
-  const double s = (Eigen::Vector2d(p.x(), p.y()) - lm.position).dot(a);
+  const Eigen::Vector2d d2(d.x(), d.y()), o2(o.x(), o.y());
+  const double dn = d2.dot(n);
+  if (dn > -1e-9) return;
+  const double t_face = (lm.position - o2).dot(n) / dn;
+  if (!(t_face > 0.0)) return;
+  const Eigen::Vector3d p = o + t_face * d;
+  const double s = (Eigen::Vector2d(p.x(), p.y()) - lm.position).dot(lm.alongWall());
   const double zr = p.z() - lm.z_min;
   if (std::abs(s) <= 0.5 * lm.width && zr >= 0.0 && zr <= lm.height) {
-    const Eigen::Vector2d q0 = lm.position - n * lm.depth;
-    const double t = (q0 - Eigen::Vector2d(o.x(), o.y())).dot(n) / d2.dot(n);
-    hit->range = t;
+    hit->range = (lm.position - n * lm.depth - o2).dot(n) / dn;
     hit->material = Material::DOOR;
     hit->normal = Eigen::Vector3d(n.x(), n.y(), 0.0);
     hit->landmark_id = lm.id;
   } else if (lm.frame && std::abs(s) <= 0.5 * lm.width + lm.frame_width && zr >= 0.0 &&
              zr <= lm.height + lm.frame_width) {
+    hit->range = t_face;
     hit->material = Material::DOOR_FRAME;
+    hit->normal = Eigen::Vector3d(n.x(), n.y(), 0.0);
     hit->landmark_id = lm.id;
   }
 }
@@ -244,7 +250,7 @@ RayHit World::castRayImpl(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
                    : axis == 1 ? Eigen::Vector3d(0, d.y() > 0 ? -1 : 1, 0)
                                : Eigen::Vector3d(-d.x() / h, -d.y() / h, 0);
         if (axis >= 0) {
-          applyDoor(hx, hy, axis, o, d, &hit);
+          applyDoor(hx, hy, o, d, &hit);
           best = hit.range;
         }
       }

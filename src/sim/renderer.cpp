@@ -366,13 +366,14 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     if (*t_in <= near) return false;
     if (*t_in > cr.zw + it.tolerance) {
       // Recessed door parts: visible where the ray enters the wall inside the opening
-      // (the reveal of the recess is not modelled).
+      // (the reveal of the recess is not modelled). A wall at an angle is a staircase of
+      // cells up to the wall-face tolerance behind the door's fitted face line.
       if (it.door < 0) return false;
       const Landmark& lm = world_.landmarks()[static_cast<size_t>(it.door)];
       const Eigen::Vector2d hit = c + cr.zw * cr.dir - lm.position;
       const Eigen::Vector2d nn(std::cos(lm.yaw), std::sin(lm.yaw));
       if (std::abs(hit.dot(lm.alongWall())) > it.door_half ||
-          std::abs(hit.dot(nn)) > world_.resolution() + 0.01) {
+          std::abs(hit.dot(nn)) > world_.wallFaceTolerance() + world_.resolution() + 0.01) {
         return false;
       }
     }

@@ -727,8 +727,46 @@ bool World::finalize(std::string* error) {
     return false;
   }
   rebuildDoorMask();
+  computeMainArea();
   computeAutoStarts();
   return true;
+}
+
+void World::computeMainArea() {
+  // Core: cells where the largest robot's centre fits (isFreeDisc(kTeamClearance)); the
+  // largest 8-connected core region is the building's main area, its cells within
+  // kTeamClearance the free space the robots' bodies cover there.
+  const float r = static_cast<float>(kTeamClearance + 0.71 * plan_.resolution);
+  cv::Mat core;
+  cv::compare(edt_, r, core, cv::CMP_GE);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(core, labels, stats, centroids, 8, CV_32S);
+  cv::Mat free_mask;
+  cv::compare(plan_.solid, 0, free_mask, cv::CMP_EQ);
+  if (n <= 1) {
+    // Nothing the robot fits in: the largest 4-connected free region stands in.
+    const int m = cv::connectedComponentsWithStats(free_mask, labels, stats, centroids, 4, CV_32S);
+    int best = 0;
+    for (int i = 1; i < m; ++i) {
+      if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+    }
+    cv::compare(labels, best, main_core_, cv::CMP_EQ);
+    main_core_ /= 255;
+    main_area_ = main_core_.clone();
+    return;
+  }
+  int best = 1;
+  for (int i = 2; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+  }
+  cv::compare(labels, best, main_core_, cv::CMP_EQ);  // 255 = main core
+  cv::Mat not_core, dist;
+  cv::compare(main_core_, 0, not_core, cv::CMP_EQ);
+  cv::distanceTransform(not_core, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  cv::compare(dist, static_cast<float>(kTeamClearance / plan_.resolution), main_area_, cv::CMP_LE);
+  cv::bitwise_and(main_area_, free_mask, main_area_);
+  main_area_ /= 255;
+  main_core_ /= 255;
 }
 
 int World::robotIndex(const std::string& robot) {
@@ -748,25 +786,24 @@ int World::robotIndex(const std::string& robot) {
 
 void World::computeAutoStarts() {
   auto_starts_.clear();
+  // The most open cell of the main area's core (the team starts where the building is, not
+  // in a closet or a laser-ray artefact); every slot must lie in that core too, so the
+  // largest robot can drive between all starts and into the whole main area.
   double best = -1.0;
   Eigen::Vector2i bc(-1, -1);
   for (int iy = 0; iy < plan_.height; ++iy) {
     const float* e = edt_.ptr<float>(iy);
+    const uint8_t* core = main_core_.ptr<uint8_t>(iy);
     for (int ix = 0; ix < plan_.width; ++ix) {
-      if (e[ix] > best + 1e-6) {
+      if (core[ix] && e[ix] > best + 1e-6) {
         best = e[ix];
         bc = Eigen::Vector2i(ix, iy);
       }
     }
   }
   if (bc.x() < 0) return;
-  // Slots on a 1.2 m lattice around the most open cell, in the same connected free
-  // component, with 0.6 m clearance, nearest first (deterministic tie-break by lattice index).
-  cv::Mat labels;
-  cv::Mat free_mask;
-  cv::compare(plan_.solid, 0, free_mask, cv::CMP_EQ);
-  cv::connectedComponents(free_mask, labels, 4, CV_32S);
-  const int label = labels.at<int>(bc.y(), bc.x());
+  // Slots on a 1.2 m lattice around the most open cell, with 0.6 m clearance, nearest first
+  // (deterministic tie-break by lattice index).
   const Eigen::Vector2d c = cellCentre(bc.x(), bc.y());
   struct Slot {
     double d;
@@ -780,7 +817,7 @@ void World::computeAutoStarts() {
       const Eigen::Vector2d p = c + step * Eigen::Vector2d(a, b);
       if (!isFreeDisc(p.x(), p.y(), 0.6)) continue;
       const Eigen::Vector2i pc = cellOf(p.x(), p.y());
-      if (labels.at<int>(pc.y(), pc.x()) != label) continue;
+      if (!main_core_.at<uint8_t>(pc.y(), pc.x())) continue;
       slots.push_back({(p - c).norm(), a, b, p});
     }
   }
@@ -815,38 +852,42 @@ std::optional<Pose2> World::startPose(const std::string& robot) const {
 // Landmarks
 // ----------------------------------------------------------------------------------------
 bool World::addLandmark(Landmark lm, std::string* error) {
+  if (!std::isfinite(lm.position.x()) || !std::isfinite(lm.position.y()) ||
+      !std::isfinite(lm.yaw)) {
+    if (error) *error = "position/yaw not finite";
+    return false;
+  }
+  if (lm.type == LandmarkType::DOOR || lm.type == LandmarkType::PANEL) {
+    // Onto the wall face behind the position, at the wall's own angle.
+    const double half =
+        0.5 * lm.width + (lm.type == LandmarkType::DOOR && lm.frame ? lm.frame_width : 0.0);
+    const char* why = nullptr;
+    switch (fitWallSpot(&lm.position, &lm.yaw, half, 0.0)) {
+      case SPOT_OK: break;
+      case SPOT_NO_FRONT:
+        why = "position: no free space in front of the wall (yaw must point into the room)";
+        break;
+      case SPOT_NO_WALL: why = "position: no wall within 0.7 m behind the landmark"; break;
+      case SPOT_NOT_STRAIGHT:
+      case SPOT_BLOCKED:
+        why = "position: the wall is not straight over the landmark's width";
+        break;
+    }
+    if (why) {
+      if (error) *error = why;
+      return false;
+    }
+  }
+  return insertLandmark(lm, error);
+}
+
+bool World::insertLandmark(Landmark lm, std::string* error) {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
   };
-  if (!std::isfinite(lm.position.x()) || !std::isfinite(lm.position.y()) ||
-      !std::isfinite(lm.yaw)) {
-    return fail("position/yaw not finite");
-  }
   const bool on_wall = lm.type == LandmarkType::DOOR || lm.type == LandmarkType::PANEL;
   if (on_wall) {
-    // Grid walls are axis-aligned: snap the normal to the nearest multiple of 90 deg, then
-    // move the anchor onto the wall face behind it.
-    lm.yaw = wrapAngle(std::round(lm.yaw / (M_PI / 2)) * (M_PI / 2));
-    const Eigen::Vector2d n(std::round(std::cos(lm.yaw)), std::round(std::sin(lm.yaw)));
-    const Eigen::Vector2d start = lm.position + n * 0.3;
-    if (!isFree(start.x(), start.y())) {
-      return fail("position: no free space in front of the wall (yaw must point into the room)");
-    }
-    const double t = castRay(start.x(), start.y(), std::atan2(-n.y(), -n.x()), 1.0);
-    if (t >= 1.0) return fail("position: no wall within 0.7 m behind the landmark");
-    lm.position = start - n * t;
-    // Straight wall over the whole width: solid just behind, free just in front.
-    const Eigen::Vector2d a = lm.alongWall();
-    const double half = 0.5 * lm.width + (lm.type == LandmarkType::DOOR && lm.frame ? lm.frame_width : 0.0);
-    const double h = 0.5 * resolution();
-    for (double s = -half + h; s <= half - h + 1e-9; s += resolution()) {
-      const Eigen::Vector2d q = lm.position + a * s;
-      const Eigen::Vector2d behind = q - n * h, front = q + n * h;
-      if (isFree(behind.x(), behind.y()) || !isFree(front.x(), front.y())) {
-        return fail("position: the wall is not straight over the landmark's width");
-      }
-    }
     if (lm.z_min + lm.height + (lm.frame ? lm.frame_width : 0.0) > wall_height_) {
       return fail("height: taller than the wall");
     }
@@ -876,6 +917,7 @@ bool World::addLandmark(Landmark lm, std::string* error) {
 void World::rebuildDoorMask() {
   door_mask_ = cv::Mat::zeros(plan_.height, plan_.width, CV_16S);
   const double res = resolution();
+  const double depth = wallFaceTolerance() + 2.0 * res;
   for (const auto& lm : landmarks_) {
     if (lm.type != LandmarkType::DOOR) continue;
     const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
@@ -889,7 +931,10 @@ void World::rebuildDoorMask() {
         if (isFreeCell(ix, iy)) continue;
         const Eigen::Vector2d d = cellCentre(ix, iy) - lm.position;
         const double s = d.dot(a), off = d.dot(n);
-        if (std::abs(s) <= half + 0.5 * res && off <= 0.0 && off >= -1.01 * res) {
+        // Every wall cell a ray from the front can hit inside the opening: the face is the
+        // front-most fitted line, a digitised wall at an angle lies up to the tolerance
+        // behind it.
+        if (std::abs(s) <= half + 0.5 * res && off <= 0.5 * res && off >= -depth) {
           door_mask_.at<int16_t>(iy, ix) = static_cast<int16_t>(lm.id + 1);
         }
       }

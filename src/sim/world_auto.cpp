@@ -1,9 +1,21 @@
 // `features: auto`: doors, extinguishers and distractors placed along straight wall runs of
-// any floor plan, deterministically from a seed (issue 3: any real building map can be used
-// as a world).
+// any floor plan, at any angle, deterministically from a seed (issue 3: any real building
+// map can be used as a world; issue 18: real maps and rotated plans are not axis-aligned).
+//
+// Wall runs: the boundary contours of the free cells (cv::findContours), split into straight
+// pieces by cv::approxPolyDP with the wall-face tolerance, each piece line-fitted
+// (cv::fitLine). Spots every 0.25 m along the runs are shuffled with the seed; a spot takes a
+// landmark when its slot fits the run, the wall behind it is straight over the slot
+// (fitWallSpot: rays cast back onto the face, total-least-squares line), 1 m in front of it
+// is free and lies in the main free area (the team can get there), and it keeps 0.6 m from
+// the other landmarks and the explicit starts.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/sim/world.h"
 
@@ -11,125 +23,381 @@ namespace coop_mapping {
 namespace sim {
 
 namespace {
-struct Candidate {
-  Eigen::Vector2d face;  ///< point on the wall face
+constexpr double kSpotStep = 0.25;     ///< spacing of the candidate spots along a run (m)
+constexpr double kMinRun = 0.5;        ///< shortest wall run reported (m)
+constexpr double kFreeInFront = 1.0;   ///< free space in front of every auto landmark (m)
+constexpr double kGap = 0.6;           ///< free distance between landmarks (m)
+constexpr double kStartGap = 0.8;      ///< distance of a landmark from an explicit start (m)
+constexpr double kSlotMargin = 0.15;   ///< wall on each side of a door's frame (m)
+
+struct Spot {
+  Eigen::Vector2d face;  ///< point on the wall face (approximate; fitWallSpot refines it)
   double yaw;            ///< outward normal
-  double run_left;       ///< free wall length on each side of the point (m)
+  double room;           ///< straight wall on each side of the point along the run (m)
 };
+
+// What was tried for one kind, to say why fewer were placed.
+struct Tally {
+  int spots = 0;         ///< spots on runs long enough for the slot
+  int not_straight = 0;  ///< the wall behind is not straight over the slot
+  int blocked = 0;       ///< less than kFreeInFront free in front
+  int crowded = 0;       ///< too close to another landmark or a start (or overlapping)
+};
+
+std::string why(int missing, const Tally& t, double run_m, double tol) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(2);
+  os << missing << " not placed: ";
+  if (t.spots == 0) {
+    os << "no wall run >= " << run_m << " m";
+    return os.str();
+  }
+  os << "all " << t.spots << " spots on wall runs >= " << run_m << " m taken or rejected (";
+  const char* sep = "";
+  auto part = [&](int n, const char* what) {
+    if (n <= 0) return;
+    os << sep << n << " " << what;
+    sep = ", ";
+  };
+  std::ostringstream straight;
+  straight.setf(std::ios::fixed);
+  straight.precision(2);
+  straight << "wall not straight within " << tol << " m";
+  part(t.not_straight, straight.str().c_str());
+  part(t.blocked, "less than 1.0 m free in front");
+  part(t.crowded, "within 0.6 m of another landmark or a start");
+  os << ")";
+  return os.str();
+}
+
+void appendCount(std::ostringstream& os, const char* name, const FeatureCount& c) {
+  os << name << " " << c.asked << " asked, " << c.placed << " placed";
+  if (c.outside_main > 0) {
+    os << " (" << c.outside_main
+       << " of them outside the main free area: too few spots in it, the team may not get there)";
+  }
+  if (!c.why.empty()) os << " (" << c.why << ")";
+}
 }  // namespace
+
+std::string FeatureReport::summary() const {
+  if (!requested) return "features: none asked";
+  std::ostringstream os;
+  os << "features (auto, seed " << seed << "): ";
+  appendCount(os, "doors", doors);
+  os << "; ";
+  appendCount(os, "extinguishers", extinguishers);
+  os << "; ";
+  appendCount(os, "distractors", distractors);
+  os.setf(std::ios::fixed);
+  os.precision(0);
+  os << "; " << wall_runs << " wall runs >= 0.5 m (" << wall_run_m << " m)";
+  return os.str();
+}
+
+bool World::inMainFreeArea(double x, double y) const {
+  if (!isFree(x, y) || main_area_.empty()) return false;
+  const Eigen::Vector2i c = cellOf(x, y);
+  return main_area_.at<uint8_t>(c.y(), c.x()) != 0;
+}
+
+std::vector<WallRun> World::wallRuns(double min_length) const {
+  std::vector<WallRun> runs;
+  const double res = resolution();
+  // Free = 255 with a solid border: findContours ignores the outermost pixel row.
+  cv::Mat pad;
+  cv::copyMakeBorder(plan_.solid, pad, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(1));
+  cv::Mat free_pad;
+  cv::compare(pad, 0, free_pad, cv::CMP_EQ);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(free_pad, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  const double eps = wallFaceTolerance() / res;  // cells
+  const double min_cells = std::max(2.0, min_length / res);
+  // A contour step is 1 or sqrt(2) cells.
+  const size_t min_pts = static_cast<size_t>(std::max(3.0, std::floor(min_cells / 1.5)));
+  auto solidPad = [&](double x, double y) {
+    const int ix = static_cast<int>(std::lround(x)), iy = static_cast<int>(std::lround(y));
+    if (ix < 0 || iy < 0 || ix >= pad.cols || iy >= pad.rows) return true;
+    return pad.at<uint8_t>(iy, ix) != 0;
+  };
+  std::vector<cv::Point> poly, pts;
+  for (const auto& c : contours) {
+    const int N = static_cast<int>(c.size());
+    if (static_cast<size_t>(N) < min_pts) continue;
+    cv::approxPolyDP(c, poly, eps, true);
+    const int m = static_cast<int>(poly.size());
+    if (m < 2) continue;
+    // Indices of the vertices in the contour (approxPolyDP keeps the cyclic order but may
+    // start anywhere); a vertex found out of order just gives a piece that fails the
+    // residual check below.
+    std::vector<int> idx(m, -1);
+    for (int j = 0; j < N; ++j) {
+      if (c[j] == poly[0]) {
+        idx[0] = j;
+        break;
+      }
+    }
+    if (idx[0] < 0) continue;
+    int j = idx[0];
+    for (int k = 1; k < m; ++k) {
+      for (int step = 1; step <= N; ++step) {
+        const int q = (j + step) % N;
+        if (c[q] == poly[k]) {
+          idx[k] = q;
+          j = q;
+          break;
+        }
+      }
+      if (idx[k] < 0) break;
+    }
+    for (int k = 0; k < m; ++k) {
+      const int i0 = idx[k], i1 = idx[(k + 1) % m];
+      if (i0 < 0 || i1 < 0) break;
+      const int span = (i1 - i0 + N) % N;
+      if (static_cast<size_t>(span + 1) < min_pts) continue;
+      pts.clear();
+      for (int s = 0; s <= span; ++s) pts.push_back(c[(i0 + s) % N]);
+      cv::Vec4f line;
+      cv::fitLine(pts, line, cv::DIST_L2, 0, 0.01, 0.01);
+      const Eigen::Vector2d u(line[0], line[1]), p0(line[2], line[3]);
+      const Eigen::Vector2d perp(-u.y(), u.x());
+      double smin = std::numeric_limits<double>::infinity(), smax = -smin, resid = 0.0;
+      int votes = 0;
+      for (const auto& p : pts) {
+        const Eigen::Vector2d d = Eigen::Vector2d(p.x, p.y) - p0;
+        smin = std::min(smin, d.dot(u));
+        smax = std::max(smax, d.dot(u));
+        resid = std::max(resid, std::abs(d.dot(perp)));
+        // Which side is solid: the contour runs over free cells next to the wall.
+        votes += static_cast<int>(solidPad(p.x + perp.x(), p.y + perp.y())) -
+                 static_cast<int>(solidPad(p.x - perp.x(), p.y - perp.y()));
+      }
+      if (resid > eps + 0.5 || votes == 0) continue;
+      if ((smax - smin) * res < min_length) continue;
+      const Eigen::Vector2d n = votes > 0 ? Eigen::Vector2d(-perp) : perp;
+      // Padded pixel (x, y) is cell (x - 1, y - 1); the face is half a cell behind the
+      // centres of the free cells along it.
+      auto world = [&](double s) {
+        const Eigen::Vector2d g = p0 + u * s - Eigen::Vector2d(1.0, 1.0);
+        return Eigen::Vector2d(plan_.origin + res * (g + Eigen::Vector2d(0.5, 0.5)) - n * 0.5 * res);
+      };
+      WallRun r;
+      r.a = world(smin);
+      r.b = world(smax);
+      r.normal = n;
+      runs.push_back(r);
+    }
+  }
+  return runs;
+}
+
+World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double half,
+                                     double front) const {
+  const double res = resolution(), tol = wallFaceTolerance();
+  Eigen::Vector2d n(std::cos(*yaw), std::sin(*yaw));
+  const Eigen::Vector2d start = *pos + n * 0.3;
+  if (!isFree(start.x(), start.y())) return SPOT_NO_FRONT;
+  const double t0 = castRay(start.x(), start.y(), std::atan2(-n.y(), -n.x()), 1.0);
+  if (t0 >= 1.0) return SPOT_NO_WALL;
+  Eigen::Vector2d f = start - n * t0;
+  const double probe = tol + 2.0 * res, reach = 2.0 * probe + tol;
+  const int k = std::clamp(static_cast<int>(std::ceil(2.0 * half / res)), 2, 400);
+  std::vector<Eigen::Vector2d> hits(static_cast<size_t>(k) + 1);
+  auto along = [&](int i) { return -half + 2.0 * half * i / k; };
+  for (int iter = 0; iter < 2; ++iter) {
+    const Eigen::Vector2d a(-n.y(), n.x());
+    const double back = std::atan2(-n.y(), -n.x());
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int i = 0; i <= k; ++i) {
+      const Eigen::Vector2d q = f + a * along(i) + n * probe;
+      if (!isFree(q.x(), q.y())) return SPOT_NOT_STRAIGHT;  // something stands on the wall
+      const double t = castRay(q.x(), q.y(), back, reach);
+      if (t >= reach) return SPOT_NOT_STRAIGHT;  // a gap in the wall
+      hits[i] = q - n * t;
+      c += hits[i];
+    }
+    c /= (k + 1);
+    // Total least squares line through the face points.
+    double sxx = 0, sxy = 0, syy = 0;
+    for (const auto& h : hits) {
+      const Eigen::Vector2d d = h - c;
+      sxx += d.x() * d.x();
+      sxy += d.x() * d.y();
+      syy += d.y() * d.y();
+    }
+    const double phi = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+    Eigen::Vector2d nn(-std::sin(phi), std::cos(phi));
+    // Axis-aligned walls give exact axis normals (no 6e-17 from cos(pi/2)).
+    for (int ax = 0; ax < 2; ++ax) {
+      if (std::abs(nn[ax]) < 1e-12) {
+        nn[ax] = 0.0;
+        nn[1 - ax] = nn[1 - ax] > 0 ? 1.0 : -1.0;
+      }
+    }
+    if (nn.dot(n) < 0) nn = -nn;
+    if (nn.dot(n) < std::cos(30.0 * M_PI / 180.0)) return SPOT_NOT_STRAIGHT;
+    double rmin = std::numeric_limits<double>::infinity(), rmax = -rmin;
+    for (const auto& h : hits) {
+      const double r = (h - c).dot(nn);
+      rmin = std::min(rmin, r);
+      rmax = std::max(rmax, r);
+    }
+    if (rmax - rmin > tol) return SPOT_NOT_STRAIGHT;
+    // The front-most face line (no wall cell in front of it), at the anchor's projection.
+    f = f - nn * (f - c).dot(nn) + nn * rmax;
+    n = nn;
+  }
+  if (front > 0.0) {
+    const Eigen::Vector2d a(-n.y(), n.x());
+    for (double d = 0.5 * res; d <= front + 1e-9; d += res) {
+      for (int i = 0; i <= k; ++i) {
+        const Eigen::Vector2d q = f + a * along(i) + n * d;
+        if (!isFree(q.x(), q.y())) return SPOT_BLOCKED;
+      }
+    }
+  }
+  *pos = f;
+  *yaw = std::atan2(n.y(), n.x());
+  return SPOT_OK;
+}
 
 std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int extinguishers,
                                             int distractors) {
-  const double res = resolution();
-  const int W = plan_.width, H = plan_.height;
-  auto solidAt = [&](int ix, int iy) { return !isFreeCell(ix, iy); };
-  // Free space needed in front of a feature so it can be seen (and is not in a 1-cell gap).
-  const int front_cells = std::max(2, static_cast<int>(std::ceil(1.0 / res)));
-  std::vector<Candidate> cands;
-  const double spacing = 0.25;
-  const int step = std::max(1, static_cast<int>(std::round(spacing / res)));
-  // Four wall orientations; a face cell is free with a solid neighbour behind it (-normal).
-  for (int dir = 0; dir < 4; ++dir) {
-    const int nx = dir == 0 ? 1 : (dir == 1 ? -1 : 0);
-    const int ny = dir == 2 ? 1 : (dir == 3 ? -1 : 0);
-    const double yaw = std::atan2(static_cast<double>(ny), static_cast<double>(nx));
-    // Walk lines parallel to the wall: for x-normals the run goes along y and vice versa.
-    const int lines = nx != 0 ? W : H, len = nx != 0 ? H : W;
-    for (int l = 0; l < lines; ++l) {
-      int run_start = -1;
-      for (int k = 0; k <= len; ++k) {
-        bool face = false;
-        if (k < len) {
-          const int ix = nx != 0 ? l : k, iy = nx != 0 ? k : l;
-          face = isFreeCell(ix, iy) && solidAt(ix - nx, iy - ny);
-          if (face) {
-            for (int f = 1; f <= front_cells && face; ++f) face = isFreeCell(ix + f * nx, iy + f * ny);
-          }
-        }
-        if (face && run_start < 0) run_start = k;
-        if (!face && run_start >= 0) {
-          const int run_end = k - 1;  // inclusive
-          for (int c = run_start; c <= run_end; c += step) {
-            const int ix = nx != 0 ? l : c, iy = nx != 0 ? c : l;
-            Eigen::Vector2d p = cellCentre(ix, iy) - 0.5 * res * Eigen::Vector2d(nx, ny);
-            const double left = std::min(c - run_start, run_end - c) * res + 0.5 * res;
-            cands.push_back({p, yaw, left});
-          }
-          run_start = -1;
-        }
-      }
+  FeatureReport& rep = feature_report_;
+  rep = FeatureReport();
+  rep.requested = true;
+  rep.seed = seed;
+  rep.doors.asked = doors;
+  rep.extinguishers.asked = extinguishers;
+  rep.distractors.asked = distractors;
+  const double res = resolution(), tol = wallFaceTolerance();
+  const std::vector<WallRun> runs = wallRuns(kMinRun);
+  rep.wall_runs = static_cast<int>(runs.size());
+  std::vector<Spot> spots;
+  for (const auto& r : runs) {
+    const double L = r.length();
+    rep.wall_run_m += L;
+    const Eigen::Vector2d u = (r.b - r.a) / L;
+    const int steps = static_cast<int>(std::floor(L / kSpotStep));
+    const double s0 = 0.5 * (L - steps * kSpotStep);
+    const double yaw = std::atan2(r.normal.y(), r.normal.x());
+    for (int i = 0; i <= steps; ++i) {
+      const double s = s0 + i * kSpotStep;
+      spots.push_back({r.a + u * s, yaw, std::min(s, L - s) + 0.5 * res});
     }
   }
   std::mt19937 rng(seed);
   // Fisher-Yates with our own index draws: std::shuffle's sequence is library-defined.
-  for (size_t i = cands.size(); i > 1; --i) {
+  for (size_t i = spots.size(); i > 1; --i) {
     const size_t j = rng() % i;
-    std::swap(cands[i - 1], cands[j]);
+    std::swap(spots[i - 1], spots[j]);
   }
-  std::array<int, 3> placed = {0, 0, 0};
   auto farFromOthers = [&](const Eigen::Vector2d& p, double r) {
     for (const auto& lm : landmarks_) {
       const double ro = lm.isCylinder() ? lm.radius + 0.1 : 0.5 * lm.width + lm.frame_width;
-      if ((lm.position - p).norm() < r + ro + 0.6) return false;
+      if ((lm.position - p).norm() < r + ro + kGap) return false;
     }
     for (const auto& kv : starts_) {
-      if (std::hypot(kv.second.x - p.x(), kv.second.y - p.y()) < r + 0.8) return false;
+      if (std::hypot(kv.second.x - p.x(), kv.second.y - p.y()) < r + kStartGap) return false;
     }
     return true;
   };
+  auto reachable = [&](const Eigen::Vector2d& face, const Eigen::Vector2d& n) {
+    for (double d : {0.5, 0.75, 1.0}) {
+      const Eigen::Vector2d q = face + n * d;
+      if (inMainFreeArea(q.x(), q.y())) return true;
+    }
+    return false;
+  };
+  std::array<int, 3> placed = {0, 0, 0};
   const int total[3] = {doors, extinguishers, distractors};
+  FeatureCount* counts[3] = {&rep.doors, &rep.extinguishers, &rep.distractors};
   for (int kind = 0; kind < 3; ++kind) {
-    for (const auto& c : cands) {
+    Tally tally;
+    // Slot on the wall (half width, along the run) and the run length it needs.
+    const double door_half = 0.5 * 1.0 + 0.06;
+    const double need[3] = {door_half + kSlotMargin, 0.3, 0.4};
+    // Pass 0 keeps to spots whose front lies in the main free area; when they run out,
+    // pass 1 takes the others too and the report says how many are outside it.
+    for (int pass = 0; pass < 2 && placed[kind] < total[kind]; ++pass) {
+    for (const auto& sp : spots) {
       if (placed[kind] >= total[kind]) break;
+      if (sp.room < need[kind]) continue;
+      const Eigen::Vector2d n0(std::cos(sp.yaw), std::sin(sp.yaw));
+      if (reachable(sp.face, n0) != (pass == 0)) continue;  // the other pass's spot
+      ++tally.spots;
       Landmark lm;
-      const Eigen::Vector2d n(std::cos(c.yaw), std::sin(c.yaw));
+      double fit_half = 0.0, r_keep = 0.0, off = 0.0;
       if (kind == 0) {
         lm.type = LandmarkType::DOOR;
         lm.width = 1.0;
+        lm.frame_width = 0.06;
         lm.height = std::min(2.0, wall_height_ - 0.3);
         lm.colour = Rgb{30, 60, 190};
-        lm.position = c.face;
-        lm.yaw = c.yaw;
-        if (c.run_left < 0.5 * lm.width + lm.frame_width + 0.15) continue;
-        if (!farFromOthers(c.face, 0.5 * lm.width + lm.frame_width)) continue;
+        fit_half = 0.5 * lm.width + lm.frame_width;
+        r_keep = fit_half;
       } else if (kind == 1) {
         lm.type = LandmarkType::EXTINGUISHER;
         lm.radius = 0.075;
         lm.height = 0.40;
         lm.z_min = 0.80;
-        lm.colour = Rgb{200, 25, 25};
-        lm.position = c.face + n * (lm.radius + 0.03);
-        lm.yaw = c.yaw;
         lm.width = 2 * lm.radius;
-        if (c.run_left < 0.3) continue;
-        if (!farFromOthers(lm.position, 0.2)) continue;
+        lm.colour = Rgb{200, 25, 25};
+        fit_half = 0.2;
+        r_keep = 0.2;
+        off = lm.radius + 0.03;
+      } else if (placed[2] % 2 == 0) {
+        lm.type = LandmarkType::BIN;
+        lm.radius = 0.20;
+        lm.height = 0.60;
+        lm.width = 0.4;
+        lm.colour = Rgb{200, 25, 25};
+        fit_half = 0.25;
+        r_keep = 0.3;
+        off = lm.radius + 0.05;
       } else {
-        const bool bin = placed[2] % 2 == 0;
-        if (bin) {
-          lm.type = LandmarkType::BIN;
-          lm.radius = 0.20;
-          lm.height = 0.60;
-          lm.width = 0.4;
-          lm.colour = Rgb{200, 25, 25};
-          lm.position = c.face + n * (lm.radius + 0.05);
-        } else {
-          lm.type = LandmarkType::PANEL;
-          lm.width = 0.5;
-          lm.height = 0.35;
-          lm.z_min = 1.0;
-          lm.depth = 0.02;
-          lm.colour = Rgb{30, 60, 190};
-          lm.position = c.face;
-        }
-        lm.yaw = c.yaw;
-        if (c.run_left < 0.4) continue;
-        if (!farFromOthers(lm.position, 0.3)) continue;
+        lm.type = LandmarkType::PANEL;
+        lm.width = 0.5;
+        lm.height = 0.35;
+        lm.z_min = 1.0;
+        lm.depth = 0.02;
+        lm.colour = Rgb{30, 60, 190};
+        fit_half = 0.3;
+        r_keep = 0.3;
       }
+      if (!farFromOthers(sp.face + n0 * off, r_keep)) {
+        ++tally.crowded;
+        continue;
+      }
+      Eigen::Vector2d pos = sp.face;
+      double yaw = sp.yaw;
+      const SpotResult fit = fitWallSpot(&pos, &yaw, fit_half, kFreeInFront);
+      if (fit == SPOT_BLOCKED) {
+        ++tally.blocked;
+        continue;
+      }
+      if (fit != SPOT_OK) {
+        ++tally.not_straight;
+        continue;
+      }
+      const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
+      lm.position = pos + n * off;
+      lm.yaw = yaw;
       std::string err;
-      if (addLandmark(lm, &err)) ++placed[kind];
+      if (!farFromOthers(lm.position, r_keep) || !insertLandmark(lm, &err)) {
+        ++tally.crowded;
+        continue;
+      }
+      ++placed[kind];
+      if (pass == 1) ++counts[kind]->outside_main;
+    }
+    }
+    counts[kind]->placed = placed[kind];
+    if (placed[kind] < total[kind]) {
+      counts[kind]->why = why(total[kind] - placed[kind], tally, 2.0 * need[kind], tol);
     }
   }
-  (void)H;
   return placed;
 }
 

@@ -39,6 +39,7 @@ int worldInfoMain(int argc, char** argv) {
                 landmarkTypeName(lm.type), c.x(), c.y(), c.z(), lm.yaw, lm.width, lm.height);
   }
   std::printf("  %d doors, %d extinguishers, %d bins, %d panels\n", counts[0], counts[1], counts[2], counts[3]);
+  if (w->featureReport().requested) std::printf("  %s\n", w->featureReport().summary().c_str());
   return 0;
 }
 

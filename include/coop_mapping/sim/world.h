@@ -145,6 +145,36 @@ struct RayHit {
   bool hit() const { return material != Material::NONE; }
 };
 
+/// `features: auto` result for one kind of landmark (World::featureReport()).
+struct FeatureCount {
+  int asked = 0;
+  int placed = 0;
+  int outside_main = 0;  ///< placed with no main free area in front (too few spots in it)
+  /// Empty when placed == asked; else why fewer, e.g. "6 found no spot: 40 spots on wall
+  /// runs >= 1.42 m with 1.0 m free in front, 40 within 0.6 m of a landmark or start".
+  std::string why;
+};
+
+/// What `features: auto` asked and placed, and the wall runs it found.
+struct FeatureReport {
+  bool requested = false;
+  uint32_t seed = 0;
+  FeatureCount doors, extinguishers, distractors;
+  int wall_runs = 0;          ///< straight wall runs >= 0.5 m at any angle
+  double wall_run_m = 0.0;    ///< their total length (m)
+  /// @brief One line: "features: doors 20 asked, 20 placed; extinguishers 4 asked, 4 placed;
+  /// distractors 2 asked, 2 placed (312 wall runs, 1480 m)", with the reasons when fewer.
+  std::string summary() const;
+};
+
+/// A straight run of wall face found in the floor plan (any angle).
+struct WallRun {
+  Eigen::Vector2d a = Eigen::Vector2d::Zero();  ///< ends on the wall face
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  Eigen::Vector2d normal = Eigen::Vector2d::UnitX();  ///< unit, into the free space
+  double length() const { return (b - a).norm(); }
+};
+
 /// The grid of the floor plan: cell (ix, iy) covers
 /// [ox + ix*res, ox + (ix+1)*res) x [oy + iy*res, oy + (iy+1)*res); iy = 0 is the BOTTOM row
 /// (the image is flipped on load, like map_server).
@@ -233,12 +263,16 @@ class World {
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
   /// @brief The primitives the landmarks are made of (bodies, hoses, knobs, panels).
   const std::vector<Primitive>& landmarkPrimitives() const { return landmark_prims_; }
-  /// @brief Adds a landmark (snaps doors/panels to the wall face); false + error on conflict.
+  /// @brief Adds a landmark; doors and panels are snapped onto the wall face behind them at
+  /// any angle (yaw = normal of the line fitted to the face, see fitWallSpot); false + error
+  /// on conflict.
   bool addLandmark(Landmark lm, std::string* error);
 
   /// @brief Start pose of a robot by name; in `starts: auto` mode (or for names the world
-  /// file does not list) the team is put in a row in the most open free area: index 0 =
-  /// master1, 1 = master2, 2.. = slave1.. (robotIndex()).
+  /// file does not list) the team is put on a 1.2 m lattice around the most open cell of
+  /// the main free area (mainFreeArea()), every slot with 0.6 m clearance and reachable from
+  /// that cell by the team's largest robot: index 0 = master1, 1 = master2, 2.. = slave1..
+  /// (robotIndex()), nearest first.
   std::optional<Pose2> startPose(const std::string& robot) const;
   /// @brief Start poses the world file lists explicitly.
   const std::map<std::string, Pose2>& explicitStarts() const { return starts_; }
@@ -247,18 +281,49 @@ class World {
   static int robotIndex(const std::string& robot);
 
   /// @brief Places `doors` doors, `extinguishers` extinguishers and `distractors`
-  /// distractors along straight wall runs, deterministically from `seed` (features: auto).
-  /// Returns the number placed of each (may be fewer if the walls are too short).
+  /// distractors along straight wall runs at any angle (wallRuns()), each with free space in
+  /// front that the team can reach (mainFreeArea()), deterministically from `seed`
+  /// (features: auto). Returns the number placed of each; featureReport() says how many
+  /// were asked and placed and, if fewer, why.
   std::array<int, 3> placeFeaturesAuto(uint32_t seed, int doors, int extinguishers,
                                        int distractors);
+  /// @brief What the last placeFeaturesAuto() asked and placed (requested = false if none).
+  const FeatureReport& featureReport() const { return feature_report_; }
+  /// @brief Straight runs of the free-space boundary at any angle, >= min_length (m): the
+  /// boundary contours of the free cells (OpenCV findContours) split by approxPolyDP with
+  /// wallFaceTolerance(), each piece line-fitted (fitLine); `a`/`b` lie on the wall face.
+  std::vector<WallRun> wallRuns(double min_length) const;
+  /// @brief How far a straight wall face may deviate from its fitted line (m): the
+  /// staircase of a digitised wall at any angle (<= 1.5 cells) plus 3 cm of map noise.
+  double wallFaceTolerance() const { return 1.5 * plan_.resolution + 0.03; }
+  /// @brief The building's main free area (CV_8U, 1 = in it, layout of plan().solid): the
+  /// free cells within kTeamClearance of the largest connected region of cells with
+  /// clearance >= kTeamClearance, i.e. where the team's largest robot can drive from
+  /// there (closets behind narrow gaps and laser-ray artefacts are outside).
+  const cv::Mat& mainFreeArea() const { return main_area_; }
+  /// @brief True if (x, y) lies in mainFreeArea().
+  bool inMainFreeArea(double x, double y) const;
+  /// Clearance of the team's largest robot: Odete2's 0.40 m collision radius + 5 cm.
+  static constexpr double kTeamClearance = 0.45;
 
  private:
-  bool finalize(std::string* error);  ///< builds distance fields and door masks
+  bool finalize(std::string* error);  ///< builds distance fields, main area, door masks
+  void computeMainArea();
+  // Fits the wall face behind a wall-mounted spot: from *pos (near the wall) and *yaw (about
+  // its outward normal), rays cast back along the normal at every cell over [-half, half]
+  // along the wall give the face points; a line fit gives the normal (twice). On success
+  // *pos is on the front-most face line (no wall cell in front of it), *yaw its normal, and
+  // the strip of `front` metres in front of it is free.
+  enum SpotResult { SPOT_OK = 0, SPOT_NO_FRONT, SPOT_NO_WALL, SPOT_NOT_STRAIGHT, SPOT_BLOCKED };
+  SpotResult fitWallSpot(Eigen::Vector2d* pos, double* yaw, double half, double front) const;
+  // The checks of addLandmark() after the wall fit: height, overlap; then stores it.
+  bool insertLandmark(Landmark lm, std::string* error);
   void rebuildDoorMask();
   // Walls hit at `hit->range`: turns the hit into a door leaf (recessed) or frame hit when
   // the wall cell (hx, hy) lies behind a door and the ray comes from the front.
-  void applyDoor(int hx, int hy, int face_axis, const Eigen::Vector3d& origin,
-                 const Eigen::Vector3d& dir, RayHit* hit) const;
+  // The door's wall face is the fitted line (any yaw): the leaf is `depth` behind it.
+  void applyDoor(int hx, int hy, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                 RayHit* hit) const;
   // DDA from (x, y) along the unit 2D direction (dx, dy), accelerated by jumps over the
   // chessboard distance field (exact: a jump never leaves the free box around the cell).
   // Returns the distance to the first solid cell border, or t_max (face_axis = -2) when none
@@ -275,6 +340,9 @@ class World {
   cv::Mat cheb_;        ///< CV_8U chessboard distance (cells, capped 255) of free cells
   cv::Mat edt_;         ///< CV_32F Euclidean distance (m) of free cells to solid
   cv::Mat door_mask_;   ///< CV_16S: door index + 1 of wall cells behind a door, else 0
+  cv::Mat main_area_;   ///< CV_8U, 1 = main free area (mainFreeArea())
+  cv::Mat main_core_;   ///< CV_8U, 1 = its core: cells the largest robot's centre can reach
+  FeatureReport feature_report_;
   std::vector<Landmark> landmarks_;
   std::vector<Primitive> landmark_prims_;
   std::map<std::string, Pose2> starts_;
