@@ -20,6 +20,10 @@ coop_node(sim_world_info SOURCES src/nodes/sim_world_info_node.cpp LIBS coop_sim
 coop_gtest(test_sim_world
   SOURCES test/unit/test_sim_world.cpp
   LIBS coop_sim)
+# features: auto / starts: auto at any angle and on real maps (issue 18; test/data/worlds).
+coop_gtest(test_sim_world_auto
+  SOURCES test/unit/test_sim_world_auto.cpp
+  LIBS coop_sim)
 coop_gtest(test_sim_models
   SOURCES test/unit/test_sim_models.cpp
   LIBS coop_sim)
@@ -29,7 +33,7 @@ coop_gtest(test_sim_render
 coop_gtest(test_sim_rosi
   SOURCES test/unit/test_sim_rosi.cpp
   LIBS coop_sim)
-foreach(t test_sim_world test_sim_models test_sim_render test_sim_rosi)
+foreach(t test_sim_world test_sim_world_auto test_sim_models test_sim_render test_sim_rosi)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()

@@ -733,10 +733,12 @@ bool World::finalize(std::string* error) {
 }
 
 void World::computeMainArea() {
-  // Core: cells where the largest robot's centre fits (isFreeDisc(kTeamClearance)); the
+  // Core: cells where the largest robot's centre fits (clearance >= kTeamClearance); the
   // largest 8-connected core region is the building's main area, its cells within
   // kTeamClearance the free space the robots' bodies cover there.
-  const float r = static_cast<float>(kTeamClearance + 0.71 * plan_.resolution);
+  // The EDT runs between cell centres: a gap of k free cells has k/2 cells of clearance at
+  // its centre, i.e. EDT - half a cell (so a 0.9 m doorway passes at any resolution).
+  const float r = static_cast<float>(kTeamClearance + 0.5 * plan_.resolution - 1e-4);
   cv::Mat core;
   cv::compare(edt_, r, core, cv::CMP_GE);
   cv::Mat labels, stats, centroids;

@@ -202,10 +202,14 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
   if (t0 >= 1.0) return SPOT_NO_WALL;
   Eigen::Vector2d f = start - n * t0;
   const double probe = tol + 2.0 * res, reach = 2.0 * probe + tol;
-  const int k = std::clamp(static_cast<int>(std::ceil(2.0 * half / res)), 2, 400);
+  // Samples every half cell or closer (no one-cell gap slips between two), one at s = 0.
+  const int k = 2 * std::clamp(static_cast<int>(std::ceil(2.0 * half / res)), 1, 400);
   std::vector<Eigen::Vector2d> hits(static_cast<size_t>(k) + 1);
   auto along = [&](int i) { return -half + 2.0 * half * i / k; };
-  for (int iter = 0; iter < 2; ++iter) {
+  // Three fits: the first from the asked normal (may be off by some degrees), the last
+  // must be straight within the tolerance.
+  constexpr int kIters = 3;
+  for (int iter = 0; iter < kIters; ++iter) {
     const Eigen::Vector2d a(-n.y(), n.x());
     const double back = std::atan2(-n.y(), -n.x());
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
@@ -243,8 +247,38 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
       rmin = std::min(rmin, r);
       rmax = std::max(rmax, r);
     }
-    if (rmax - rmin > tol) return SPOT_NOT_STRAIGHT;
-    // The front-most face line (no wall cell in front of it), at the anchor's projection.
+    if (iter == kIters - 1) {
+      // The front-most face line: no corner of a wall cell over the span stands in front
+      // of it (a digitised wall at an angle pokes its cell corners out between the rays).
+      const Eigen::Vector2d an(-nn.y(), nn.x());
+      const Eigen::Vector2d lo = c + nn * (rmin - 2.0 * res), hi = c + nn * (rmax + probe);
+      double front_off = rmax;
+      const Eigen::Vector2d f0 = f - nn * (f - c).dot(nn);  // on the fitted line: offset 0
+      Eigen::Vector2d bmin = lo.cwiseMin(hi), bmax = lo.cwiseMax(hi);
+      for (double sg : {-1.0, 1.0}) {
+        bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmin - 2.0 * res));
+        bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmax + probe));
+        bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmax + probe));
+        bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmin - 2.0 * res));
+      }
+      const Eigen::Vector2i c0 = cellOf(bmin.x(), bmin.y()), c1 = cellOf(bmax.x(), bmax.y());
+      for (int iy = c0.y(); iy <= c1.y(); ++iy) {
+        for (int ix = c0.x(); ix <= c1.x(); ++ix) {
+          if (isFreeCell(ix, iy)) continue;
+          const Eigen::Vector2d cc = cellCentre(ix, iy) - f0;
+          // Cells reaching into the span (a corner of one centred up to 0.71 cells beyond).
+          if (std::abs(cc.dot(an)) > half + 0.71 * res || cc.dot(nn) > rmax + probe) continue;
+          for (int q = 0; q < 4; ++q) {
+            const Eigen::Vector2d corner =
+                cc + 0.5 * res * Eigen::Vector2d(q & 1 ? 1.0 : -1.0, q & 2 ? 1.0 : -1.0);
+            if (std::abs(corner.dot(an)) <= half + 1e-9) front_off = std::max(front_off, corner.dot(nn));
+          }
+        }
+      }
+      if (front_off - rmin > tol) return SPOT_NOT_STRAIGHT;
+      rmax = front_off;
+    }
+    // The front-most face line, at the anchor's projection.
     f = f - nn * (f - c).dot(nn) + nn * rmax;
     n = nn;
   }

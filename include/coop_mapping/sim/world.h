@@ -311,7 +311,7 @@ class World {
   void computeMainArea();
   // Fits the wall face behind a wall-mounted spot: from *pos (near the wall) and *yaw (about
   // its outward normal), rays cast back along the normal at every cell over [-half, half]
-  // along the wall give the face points; a line fit gives the normal (twice). On success
+  // along the wall give the face points; a line fit gives the normal (three times). On success
   // *pos is on the front-most face line (no wall cell in front of it), *yaw its normal, and
   // the strip of `front` metres in front of it is free.
   enum SpotResult { SPOT_OK = 0, SPOT_NO_FRONT, SPOT_NO_WALL, SPOT_NOT_STRAIGHT, SPOT_BLOCKED };
