@@ -75,7 +75,7 @@ void appendCount(std::ostringstream& os, const char* name, const FeatureCount& c
   os << name << " " << c.asked << " asked, " << c.placed << " placed";
   if (c.outside_main > 0) {
     os << " (" << c.outside_main
-       << " of them outside the main free area: too few spots in it, the team may not get there)";
+       << " with no main free area in front: too few spots there, the team may not reach these)";
   }
   if (!c.why.empty()) os << " (" << c.why << ")";
 }
@@ -209,7 +209,10 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
   // Three fits: the first from the asked normal (may be off by some degrees), the last
   // must be straight within the tolerance.
   constexpr int kIters = 3;
+  const Eigen::Vector2d p_in = *pos;
   for (int iter = 0; iter < kIters; ++iter) {
+    // The span is centred on the foot of the asked position on the current face line.
+    f = p_in + n * (f - p_in).dot(n);
     const Eigen::Vector2d a(-n.y(), n.x());
     const double back = std::atan2(-n.y(), -n.x());
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
@@ -253,7 +256,8 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
       const Eigen::Vector2d an(-nn.y(), nn.x());
       const Eigen::Vector2d lo = c + nn * (rmin - 2.0 * res), hi = c + nn * (rmax + probe);
       double front_off = rmax;
-      const Eigen::Vector2d f0 = f - nn * (f - c).dot(nn);  // on the fitted line: offset 0
+      // The foot of the asked position on the fitted line (offset 0), the span's centre.
+      const Eigen::Vector2d f0 = p_in - nn * (p_in - c).dot(nn);
       Eigen::Vector2d bmin = lo.cwiseMin(hi), bmax = lo.cwiseMax(hi);
       for (double sg : {-1.0, 1.0}) {
         bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmin - 2.0 * res));
@@ -268,20 +272,35 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
           const Eigen::Vector2d cc = cellCentre(ix, iy) - f0;
           // Cells reaching into the span (a corner of one centred up to 0.71 cells beyond).
           if (std::abs(cc.dot(an)) > half + 0.71 * res || cc.dot(nn) > rmax + probe) continue;
+          // The cell's outline clipped to the span |s| <= half: its 4 edges.
+          const double h2 = 0.5 * res;
+          const Eigen::Vector2d cn[4] = {cc + Eigen::Vector2d(-h2, -h2), cc + Eigen::Vector2d(h2, -h2),
+                                         cc + Eigen::Vector2d(h2, h2), cc + Eigen::Vector2d(-h2, h2)};
           for (int q = 0; q < 4; ++q) {
-            const Eigen::Vector2d corner =
-                cc + 0.5 * res * Eigen::Vector2d(q & 1 ? 1.0 : -1.0, q & 2 ? 1.0 : -1.0);
-            if (std::abs(corner.dot(an)) <= half + 1e-9) front_off = std::max(front_off, corner.dot(nn));
+            const Eigen::Vector2d& e0 = cn[q];
+            const Eigen::Vector2d& e1 = cn[(q + 1) % 4];
+            const double s0 = e0.dot(an), s1 = e1.dot(an);
+            double u0 = 0.0, u1 = 1.0;  // the part of e0 + u (e1 - e0) inside the span
+            if (std::abs(s1 - s0) > 1e-12) {
+              const double ua = (-half - s0) / (s1 - s0), ub = (half - s0) / (s1 - s0);
+              u0 = std::max(u0, std::min(ua, ub));
+              u1 = std::min(u1, std::max(ua, ub));
+            } else if (std::abs(s0) > half) {
+              continue;
+            }
+            if (u0 > u1) continue;
+            for (double u : {u0, u1}) front_off = std::max(front_off, (e0 + u * (e1 - e0)).dot(nn));
           }
         }
       }
       if (front_off - rmin > tol) return SPOT_NOT_STRAIGHT;
       rmax = front_off;
     }
-    // The front-most face line, at the anchor's projection.
-    f = f - nn * (f - c).dot(nn) + nn * rmax;
+    // The front-most face line, at the foot of the asked position.
+    f = p_in - nn * (p_in - c).dot(nn) + nn * rmax;
     n = nn;
   }
+  f = p_in + n * (f - p_in).dot(n);
   if (front > 0.0) {
     const Eigen::Vector2d a(-n.y(), n.x());
     for (double d = 0.5 * res; d <= front + 1e-9; d += res) {

@@ -324,7 +324,7 @@ TEST(SimWorldAuto, RealMapCropsGetTheirLandmarks) {
 
 // Rotating a plan keeps its capacity for doors. Asked far more than fit (300), willow's crop
 // and willow at 10 cm rotated by 30 / 45 deg get at least 80 % of the doors the unrotated
-// plan gets (measured: crop 18 / 16 / 17, 10 cm 149 / 149). The 20 % allow for what the
+// plan gets (measured: crop 18 / 16 / 17, 10 cm 150 / 144). The 20 % allow for what the
 // rotation itself changes: it resamples the plan (walls thicken by up to a cell, 2 % less
 // free area), so runs of noisy wall near the straightness tolerance split or merge
 // differently. Before issue 18 the rotated plans got 0 doors.
