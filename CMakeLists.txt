@@ -65,6 +65,7 @@ include(cmake/rosi.cmake)
 include(cmake/allocation.cmake)
 include(cmake/fusion.cmake)
 include(cmake/strategy_sim.cmake)
+include(cmake/eval.cmake)
 include(cmake/scenario.cmake)
 include(cmake/nodelets.cmake)
 

@@ -1,0 +1,168 @@
+// model_eval: a run's figures against the true floor plan (doc/eval.md). ROS-free.
+//   model_eval --world W.world.yaml [--cloud global_map.pcd] [--grid grid.yaml]
+//              [--master-grid a.yaml --master-grid b.yaml] [--map-pose x,y,theta]
+//              [--json out.json]
+// Prints the figures and writes them as JSON; exits 1 with a one-line reason on bad input.
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/eval/model_eval.h"
+#include "coop_mapping/sim/world.h"
+
+using namespace coop_mapping;
+
+namespace {
+
+int fail(const std::string& msg) {
+  std::fprintf(stderr, "model_eval: %s\n", msg.c_str());
+  return 1;
+}
+
+bool parsePose(const std::string& s, sim::Pose2* p) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(tok, &used));
+      if (used != tok.size()) return false;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) return false;
+  p->x = v[0];
+  p->y = v[1];
+  p->theta = v[2];
+  return true;
+}
+
+bool loadGrid(const std::string& path, fusion::OccupancyGrid2D* g, std::string* err) {
+  if (!std::filesystem::exists(path)) {
+    *err = "no such grid file: " + path;
+    return false;
+  }
+  if (!fusion::loadMapServer(path, g, err)) return false;
+  if (!g->valid()) {
+    *err = path + ": empty grid";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"model_eval: coverage, wall completeness and model error against the true floor plan"};
+  std::string world_path, cloud_path, grid_path, pose_str, json_path;
+  std::vector<std::string> master_grids;
+  eval::EvalParams params;
+  app.add_option("--world", world_path, "world YAML, floor-plan YAML or built-in world name")->required();
+  app.add_option("--cloud", cloud_path, "fused cloud (PCD, map frame)");
+  app.add_option("--grid", grid_path, "merged robot grid (map_server YAML, map frame)");
+  app.add_option("--master-grid", master_grids, "one master's grid (repeat for each master)");
+  app.add_option("--map-pose", pose_str, "pose x,y,theta of the map frame in the world "
+                                         "(default: master1's start pose)");
+  app.add_option("--json", json_path, "write the figures to this JSON file");
+  app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")->capture_default_str();
+  app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (cloud_path.empty() && grid_path.empty() && master_grids.empty())
+    return fail("nothing to evaluate: give --cloud, --grid or --master-grid");
+  std::string err;
+  auto world = sim::World::load(world_path, &err);
+  if (!world) return fail("cannot load world: " + err);
+  sim::Pose2 map_pose;
+  if (!pose_str.empty()) {
+    if (!parsePose(pose_str, &map_pose)) return fail("bad --map-pose '" + pose_str + "': want x,y,theta (finite numbers)");
+  } else {
+    const auto a = world->startPose("master1");
+    if (!a) return fail("world " + world_path + " has no start pose for master1: give --map-pose");
+    map_pose = *a;
+  }
+  const eval::ModelEvaluator ev(*world, params);
+  if (!ev.valid()) return fail(world_path + ": " + ev.error());
+
+  nlohmann::json j;
+  j["world"] = world->name();
+  j["map_pose"] = {map_pose.x, map_pose.y, map_pose.theta};
+  j["reachable_cells"] = ev.reachableCells();
+  j["reachable_area_m2"] = ev.reachableAreaM2();
+  j["wall_face_length_m"] = ev.wallFaceLengthM();
+  std::printf("model_eval: world %s: reachable free area %.1f m^2 (%zu cells), wall faces %.1f m\n",
+              world->name().c_str(), ev.reachableAreaM2(), ev.reachableCells(), ev.wallFaceLengthM());
+
+  if (!grid_path.empty() || !master_grids.empty()) {
+    std::vector<fusion::OccupancyGrid2D> grids, masters;
+    if (!grid_path.empty()) {
+      grids.emplace_back();
+      if (!loadGrid(grid_path, &grids.back(), &err)) return fail(err);
+    }
+    for (const auto& m : master_grids) {
+      masters.emplace_back();
+      if (!loadGrid(m, &masters.back(), &err)) return fail(err);
+    }
+    const auto c = ev.coverage(grids, masters, map_pose);
+    j["reachable_coverage"] = c.coverage;
+    j["explored_cells"] = c.explored_cells;
+    if (!masters.empty()) {
+      nlohmann::json per = nlohmann::json::array();
+      for (size_t k = 0; k < masters.size(); ++k)
+        per.push_back(c.reachable_cells ? double(c.per_grid[k]) / double(c.reachable_cells) : 0.0);
+      j["master_coverage"] = per;
+      j["overlap"] = c.overlap;
+    }
+    std::printf("model_eval: reachable_coverage %.4f", c.coverage);
+    if (!masters.empty()) std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
+    std::printf("\n");
+  }
+
+  if (!cloud_path.empty()) {
+    if (!std::filesystem::exists(cloud_path)) return fail("no such cloud file: " + cloud_path);
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    if (pcl::io::loadPCDFile(cloud_path, cloud) != 0) return fail("cannot read cloud " + cloud_path);
+    std::vector<Eigen::Vector3f> pts;
+    pts.reserve(cloud.size());
+    const double c = std::cos(map_pose.theta), s = std::sin(map_pose.theta);
+    for (const auto& p : cloud.points) {
+      pts.emplace_back(static_cast<float>(map_pose.x + c * p.x - s * p.y),
+                       static_cast<float>(map_pose.y + s * p.x + c * p.y), p.z);
+    }
+    const auto m = ev.evaluateCloud(pts);
+    if (m.points == 0) return fail("cloud " + cloud_path + " has no finite point");
+    j["fused_points"] = m.points;
+    j["nonfinite_points"] = m.nonfinite_points;
+    j["error_points"] = m.error_points;
+    j["model_error_mean_m"] = m.error_mean_m;
+    j["model_error_p95_m"] = m.error_p95_m;
+    j["model_error_max_m"] = m.error_max_m;
+    j["wall_samples"] = m.wall_samples;
+    j["wall_samples_covered"] = m.wall_samples_covered;
+    j["wall_completeness"] = m.wall_completeness;
+    j["wall_points"] = m.wall_points;
+    j["wall_area_m2"] = m.wall_area_m2;
+    j["wall_points_per_m2"] = m.wall_points_per_m2;
+    std::printf("model_eval: %zu points (%zu not finite): wall_completeness %.4f (%zu of %zu samples), "
+                "model_error_mean_m %.4f, model_error_p95_m %.4f, wall_points_per_m2 %.1f\n",
+                m.points, m.nonfinite_points, m.wall_completeness, m.wall_samples_covered,
+                m.wall_samples, m.error_mean_m, m.error_p95_m, m.wall_points_per_m2);
+  }
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << j.dump(2) << "\n";
+    if (!f) return fail("cannot write " + json_path);
+  }
+  return 0;
+}
