@@ -9,7 +9,7 @@ coop_gtest(test_scenario_report
 
 coop_library(coop_ros_scenario ROS
   SOURCES src/ros/scenario_monitor.cpp
-  LIBS coop_scenario coop_sim ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${YAML_CPP_LIBRARIES}
+  LIBS coop_scenario coop_eval coop_sim ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${YAML_CPP_LIBRARIES}
     nlohmann_json::nlohmann_json)
 
 coop_node(scenario_monitor

@@ -15,50 +15,30 @@
 
 #include "coop_mapping/LandmarkObservation.h"
 #include "coop_mapping/SaveMap.h"
+#include "coop_mapping/fusion/grid.h"
 
 namespace coop_mapping {
 namespace {
 
-sim::Pose2 compose(const sim::Pose2& a, const sim::Pose2& b) {
-  sim::Pose2 r;
-  r.x = a.x + std::cos(a.theta) * b.x - std::sin(a.theta) * b.y;
-  r.y = a.y + std::sin(a.theta) * b.x + std::cos(a.theta) * b.y;
-  r.theta = a.theta + b.theta;
-  return r;
+using eval::compose;
+using eval::inverse;
+
+eval::MappedLandmark::Family family(int mapped_class) {
+  if (mapped_class == LandmarkObservation::CLASS_DOOR || mapped_class == LandmarkObservation::CLASS_DOOR_CORNER)
+    return eval::MappedLandmark::DOOR;
+  if (mapped_class == LandmarkObservation::CLASS_EXTINGUISHER) return eval::MappedLandmark::EXTINGUISHER;
+  return eval::MappedLandmark::OTHER;
 }
 
-sim::Pose2 inverse(const sim::Pose2& a) {
-  sim::Pose2 r;
-  r.theta = -a.theta;
-  r.x = -(std::cos(a.theta) * a.x + std::sin(a.theta) * a.y);
-  r.y = -(-std::sin(a.theta) * a.x + std::cos(a.theta) * a.y);
-  return r;
-}
-
-bool sameFamily(int mapped_class, sim::LandmarkType t) {
-  if (t == sim::LandmarkType::DOOR) {
-    return mapped_class == LandmarkObservation::CLASS_DOOR ||
-           mapped_class == LandmarkObservation::CLASS_DOOR_CORNER;
-  }
-  if (t == sim::LandmarkType::EXTINGUISHER) {
-    return mapped_class == LandmarkObservation::CLASS_EXTINGUISHER;
-  }
-  return false;
-}
-
-/// Reference points of a true landmark a mapped one may stand for (its face centre, its
-/// corners, its base point): the features pipeline maps doors by centre or by corner.
-std::vector<Eigen::Vector3d> referencePoints(const sim::Landmark& l) {
-  std::vector<Eigen::Vector3d> pts;
-  pts.push_back(l.centre());
-  for (const auto& c : l.corners()) pts.push_back(c);
-  pts.emplace_back(l.position.x(), l.position.y(), l.z_min + 0.5 * l.height);
-  return pts;
-}
-
-double distanceToBox(const Eigen::Vector3d& p, const std::pair<Eigen::Vector3d, Eigen::Vector3d>& b) {
-  const Eigen::Vector3d d = (b.first - p).cwiseMax(p - b.second).cwiseMax(Eigen::Vector3d::Zero());
-  return d.norm();
+fusion::OccupancyGrid2D toGrid(const nav_msgs::OccupancyGrid& m) {
+  fusion::OccupancyGrid2D g;
+  g.resolution = m.info.resolution;
+  g.origin_x = m.info.origin.position.x;
+  g.origin_y = m.info.origin.position.y;
+  g.width = m.info.width;
+  g.height = m.info.height;
+  g.data = m.data;
+  return g;
 }
 
 }  // namespace
@@ -76,12 +56,6 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   pnh_.param("timeout", timeout_s_, 3600.0);
   pnh_.param("progress_period", progress_period_s_, 5.0);
   pnh_.param("settle_time", settle_s_, 2.0);
-  // The other robots stand in the slaves' scans (rosi_sim renders them): a fused point inside
-  // the bounding cylinder of a robot that was there during a scan lies on a true surface.
-  // Odete2 (URDF): body box 0.70 x 0.55 m / cylinder r 0.40 m, cubes up to 1.25 m.
-  pnh_.param("robot_body_radius", body_radius_, 0.5);
-  pnh_.param("robot_body_height", body_height_, 1.35);
-  pnh_.param("scan_window", scan_window_, 15.0);
   // This run's summary is written at its end: drop one of an earlier run in the same out_dir.
   std::error_code ec;
   std::filesystem::create_directories(out_dir_, ec);
@@ -103,24 +77,28 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     return;
   }
   anchor_ = *a;
-  // The explorable area: free floor-plan cells 4-connected to a start pose. Free cells enclosed
-  // by solid outlines (the lab's bench interiors) can be neither reached nor seen by the planar
-  // laser, so counting them would cap coverage below 1 for any explorer.
+  // The explorable area of coverage_ratio: free floor-plan cells 4-connected to a master's
+  // start. Free cells enclosed by solid outlines (the lab's bench interiors) can be neither
+  // reached nor seen by the planar laser, so counting them would cap coverage below 1.
   {
-    const auto& plan = world_->plan();
-    cv::Mat f = world_->freeCells();
-    for (const auto& m : masters) {
-      const auto sp = world_->startPose(m);
-      if (!sp) continue;
-      const int cx = static_cast<int>(std::floor((sp->x - plan.origin.x()) / plan.resolution));
-      const int cy = static_cast<int>(std::floor((sp->y - plan.origin.y()) / plan.resolution));
-      if (cx < 0 || cy < 0 || cx >= f.cols || cy >= f.rows || f.at<uint8_t>(cy, cx) != 1) continue;
-      cv::floodFill(f, cv::Point(cx, cy), cv::Scalar(2), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
-    }
-    cv::compare(f, 2, reachable_, cv::CMP_EQ);
+    std::vector<sim::Pose2> starts;
+    for (const auto& m : masters)
+      if (const auto sp = world_->startPose(m)) starts.push_back(*sp);
+    reachable_ = eval::connectedFreeCells(world_->plan(), starts);
     ROS_INFO("scenario_monitor: %d of %zu free cells are reachable from the starts",
              cv::countNonZero(reachable_), world_->freeCellCount());
   }
+  // The independent evaluator (doc/eval.md): the area the master's footprint reaches, wall
+  // completeness and model error against the true floor plan.
+  eval::EvalParams ep;
+  pnh_.param("footprint_radius", ep.footprint_radius, ep.footprint_radius);
+  evaluator_ = std::make_unique<eval::ModelEvaluator>(*world_, ep);
+  if (!evaluator_->valid()) {
+    ROS_FATAL("scenario_monitor: evaluator: %s", evaluator_->error().c_str());
+    return;
+  }
+  ROS_INFO("scenario_monitor: reachable free area %.1f m^2 (footprint radius %.2f m), wall faces %.1f m",
+           evaluator_->reachableAreaM2(), ep.footprint_radius, evaluator_->wallFaceLengthM());
 
   auto addRobot = [&](const std::string& name, bool master) {
     RobotInfo& r = robots_[name];
@@ -139,10 +117,6 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
           std::lock_guard<std::mutex> lock(mutex_);
           auto& path = robots_[name].path;
           if (path.empty() || (path.back() - p).norm() > 0.05) path.push_back(p);
-          auto& track = robots_[name].track;
-          const double t = m->header.stamp.toSec();
-          if (track.empty() || (track.back().second - p).norm() > 0.05 || t - track.back().first > 1.0)
-            track.emplace_back(t, p);
         });
     if (master) {
       r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
@@ -173,7 +147,6 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
             if (scanned_.insert({owner, m->task_id}).second) {
               scanned_by_[{owner, m->task_id}] = m->slave;
               scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
-              scan_starts_.push_back(m->header.stamp.toSec());  // rosi_capture: the scan start
               ++tasks_per_slave_[m->slave];
             }
           });
@@ -345,9 +318,9 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     double cov = 0.0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      cov = coverage(mergedGrid(), 101.0);
+      cov = coverage(mergedGrid(), 50.0);
     }
-    ROS_INFO("scenario_monitor: explored %.1f%%, tasks %zu / %zu, sim %.0f s, wall %.0f s, "
+    ROS_INFO("scenario_monitor: explored %.1f%% (free), tasks %zu / %zu, sim %.0f s, wall %.0f s, "
              "sim-time factor %.1f",
              100.0 * cov, tasks_done, tasks_total, sim_elapsed, wall_elapsed,
              wall_elapsed > 0 ? sim_elapsed / wall_elapsed : 0.0);
@@ -410,18 +383,35 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   j["wall_time_s"] = wall;
   j["sim_speed_factor"] = wall > 0 ? total / wall : 0.0;
 
-  // Coverage of the masters' maps, and each master's own coverage (ray cast from its true
-  // path with the laser's sensing radius) for the overlap ratio.
+  // Coverage of the masters' maps over the explorable (4-connected) free cells: classified
+  // free by some master (coverage_ratio; an occupied or unknown cell is not explored free
+  // space), known to some master (coverage_known_ratio), classified free over every free
+  // cell of the plan (coverage_free_ratio_all_free).
   const scenario::Grid2D merged = mergedGrid();
-  // Of the explorable (reachable) free area: known to the masters / classified free by them;
-  // and classified free over every free cell of the floor plan.
-  j["coverage_ratio"] = coverage(merged, 101.0);
-  j["coverage_free_ratio"] = coverage(merged, 50.0);
+  j["coverage_ratio"] = coverage(merged, 50.0);
+  j["coverage_free_ratio"] = j["coverage_ratio"];
+  j["coverage_known_ratio"] = coverage(merged, 101.0);
   j["coverage_free_ratio_all_free"] = coverageAllFree(merged);
+  // The evaluator's coverage of the area the master's footprint reaches, and the overlap of
+  // the masters' own grids (each written out as grid_<master>.yaml/pgm for model_eval).
+  std::vector<fusion::OccupancyGrid2D> master_grids;
+  for (const auto& kv : grids_) {
+    if (!kv.second) continue;
+    master_grids.push_back(toGrid(*kv.second));
+    std::string err;
+    if (!fusion::saveMapServer(master_grids.back(), out_dir_ + "/grid_" + kv.first + ".pgm",
+                               out_dir_ + "/grid_" + kv.first + ".yaml", &err))
+      ROS_WARN("scenario_monitor: %s", err.c_str());
+  }
+  const eval::CoverageStats cs = evaluator_->coverage({}, master_grids, anchor_);
+  j["reachable_area_m2"] = evaluator_->reachableAreaM2();
+  j["reachable_coverage"] = cs.coverage;
+  j["overlap_grid_ratio"] = cs.overlap;
+  // Each master's own coverage, ray cast from its true path with the laser's sensing radius,
+  // for overlap_ratio.
   double sensor_range = 4.0;
   pnh_.param("coverage_sensor_range", sensor_range, 4.0);
-  const cv::Mat truth_free = world_->freeCells();
-  std::vector<std::vector<uint8_t>> masks;
+  std::vector<cv::Mat> masks;
   std::vector<scenario::Track> tracks;
   nlohmann::json path_len;
   for (const auto& kv : robots_) {
@@ -430,28 +420,10 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     t.master = kv.second.master;
     for (const auto& p : kv.second.path) t.path.push_back(mapToWorld(p));
     path_len[kv.first] = scenario::pathLength(t.path);
-    if (kv.second.master) {
-      std::vector<uint8_t> mask(size_t(merged.width) * merged.height, 0);
-      Eigen::Vector2d last(1e9, 1e9);
-      for (const auto& p : t.path) {
-        if ((p - last).norm() < 0.5) continue;
-        last = p;
-        for (int k = 0; k < 180; ++k) {
-          const double a = k * 2.0 * M_PI / 180.0;
-          const double d = world_->castRay(p.x(), p.y(), a, sensor_range);
-          for (double s = 0.0; s < d; s += 0.5 * merged.resolution) {
-            int cx, cy;
-            if (merged.cellOf(p.x() + s * std::cos(a), p.y() + s * std::sin(a), &cx, &cy) &&
-                truth_free.at<uint8_t>(cy, cx))
-              mask[size_t(cy) * merged.width + cx] = 1;
-          }
-        }
-      }
-      masks.push_back(std::move(mask));
-    }
+    if (kv.second.master) masks.push_back(eval::rayCastCoverage(*world_, t.path, sensor_range));
     tracks.push_back(std::move(t));
   }
-  j["overlap_ratio"] = masks.size() > 1 ? scenario::overlapRatio(masks) : 0.0;
+  j["overlap_ratio"] = eval::overlapRatio(masks);
   j["path_length_m"] = path_len;
 
   // Tasks.
@@ -491,11 +463,9 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   YAML::Emitter ly;
   ly << YAML::BeginMap << YAML::Key << "frame" << YAML::Value << "map" << YAML::Key << "landmarks"
      << YAML::Value << YAML::BeginSeq;
-  std::vector<std::pair<Eigen::Vector3d, int>> mapped;
   for (const auto& kv : feature_maps_) {
     for (const auto& l : kv.second.landmarks) {
       const Eigen::Vector2d w = mapToWorld({l.position.x, l.position.y});
-      mapped.push_back({Eigen::Vector3d(w.x(), w.y(), l.position.z), l.landmark_class});
       mapped_world.push_back({Eigen::Vector3d(w.x(), w.y(), l.position.z), l.landmark_class});
       ly << YAML::Flow << YAML::BeginMap << YAML::Key << "master" << YAML::Value << kv.first
          << YAML::Key << "id" << YAML::Value << l.id << YAML::Key << "class" << YAML::Value
@@ -507,71 +477,29 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     }
   }
   ly << YAML::EndSeq << YAML::EndMap;
-  size_t n_true = 0, n_matched = 0;
-  double se = 0.0;
-  for (const auto& l : world_->landmarks()) {
-    if (l.isDistractor()) continue;
-    ++n_true;
-    double best = 0.5;  // a mapped landmark within 0.5 m of a reference point counts
-    bool hit = false;
-    for (const auto& m : mapped) {
-      if (!sameFamily(m.second, l.type)) continue;
-      for (const auto& r : referencePoints(l)) {
-        const double d = (m.first - r).norm();
-        if (d < best) {
-          best = d;
-          hit = true;
-        }
-      }
-    }
-    if (hit) {
-      ++n_matched;
-      se += best * best;
-    }
+  std::vector<eval::MappedLandmark> mapped;
+  for (const auto& m : mapped_world) {
+    eval::MappedLandmark e;
+    e.position = m.position;
+    e.family = family(m.landmark_class);
+    mapped.push_back(e);
   }
-  j["landmarks_true"] = n_true;
-  j["landmarks_mapped"] = n_matched;
-  j["landmark_rmse_m"] = n_matched ? std::sqrt(se / n_matched) : 0.0;
+  const eval::LandmarkMatch lm = eval::matchLandmarks(world_->landmarks(), mapped);
+  j["landmarks_true"] = lm.true_landmarks;
+  j["landmarks_mapped"] = lm.matched;
+  j["landmark_rmse_m"] = lm.rmse_m;
   std::ofstream(out_dir_ + "/landmarks.yaml") << ly.c_str() << "\n";
 
-  // The fused model written by map_fusion: points, voxels, error against the true surfaces.
+  // The fused model written by map_fusion, measured by the evaluator against the true
+  // surfaces (every point but floor and ceiling; doc/eval.md).
   std::vector<scenario::ColoredPoint> pts;
+  std::vector<Eigen::Vector3f> pts_world;
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  double err_sum = 0.0;
-  // Floor-plan cells covered by a robot body during a scan (window: 2 s before a scan's
-  // start to scan_window after it).
-  const auto& plan = world_->plan();
-  cv::Mat bodies = cv::Mat::zeros(plan.height, plan.width, CV_8U);
-  for (const auto& kv : robots_) {
-    for (const auto& tp : kv.second.track) {
-      bool in_scan = false;
-      for (double t0 : scan_starts_) in_scan |= tp.first >= t0 - 2.0 && tp.first <= t0 + scan_window_;
-      if (!in_scan) continue;
-      const Eigen::Vector2d w = mapToWorld(tp.second);
-      const cv::Point c(static_cast<int>(std::floor((w.x() - plan.origin.x()) / plan.resolution)),
-                        static_cast<int>(std::floor((w.y() - plan.origin.y()) / plan.resolution)));
-      cv::circle(bodies, c, static_cast<int>(std::ceil(body_radius_ / plan.resolution)),
-                 cv::Scalar(1), cv::FILLED);
-    }
-  }
-  size_t on_robots = 0;
   if (pcl::io::loadPCDFile(out_dir_ + "/global_map.pcd", cloud) == 0) {
-    const double h = world_->wallHeight();
     for (const auto& p : cloud.points) {
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
       const Eigen::Vector2d w = mapToWorld({p.x, p.y});
-      const Eigen::Vector3d pw(w.x(), w.y(), p.z);
-      double d = std::min<double>(std::abs(p.z), std::abs(p.z - h));
-      d = std::min(d, world_->isFree(w.x(), w.y()) ? world_->clearance(w.x(), w.y()) : 0.0);
-      for (const auto& l : world_->landmarks()) d = std::min(d, distanceToBox(pw, l.bounds()));
-      const int bx = static_cast<int>(std::floor((w.x() - plan.origin.x()) / plan.resolution));
-      const int by = static_cast<int>(std::floor((w.y() - plan.origin.y()) / plan.resolution));
-      if (d > 0.0 && p.z <= body_height_ && bx >= 0 && by >= 0 && bx < bodies.cols &&
-          by < bodies.rows && bodies.at<uint8_t>(by, bx)) {
-        d = 0.0;
-        ++on_robots;
-      }
-      err_sum += d;
+      pts_world.emplace_back(static_cast<float>(w.x()), static_cast<float>(w.y()), p.z);
       scenario::ColoredPoint cp;
       cp.x = static_cast<float>(w.x());
       cp.y = static_cast<float>(w.y());
@@ -585,9 +513,12 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   } else {
     ROS_WARN("scenario_monitor: no fused cloud at %s/global_map.pcd", out_dir_.c_str());
   }
+  const eval::ModelStats ms = evaluator_->evaluateCloud(pts_world);
   j["fused_points"] = pts.size();
-  j["model_error_mean_m"] = pts.empty() ? 0.0 : err_sum / pts.size();
-  j["fused_points_on_robots"] = on_robots;
+  j["model_error_mean_m"] = ms.error_mean_m;
+  j["model_error_p95_m"] = ms.error_p95_m;
+  j["wall_completeness"] = ms.wall_completeness;
+  j["wall_points_per_m2"] = ms.wall_points_per_m2;
   size_t voxels = 0;
   octomap::OcTree tree(0.05);
   if (tree.readBinary(out_dir_ + "/global_map.bt")) {
@@ -625,8 +556,10 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
                                                        0.5 * std::max(sz.x(), sz.y()));
   cv::imwrite(out_dir_ + "/model_perspective.png",
               scenario::renderPerspective(pts, cut, 1280, 800, eye, centre));
-  ROS_INFO("scenario_monitor: wrote %s/summary.json (coverage %.3f, tasks %zu/%zu, %zu points)",
-           out_dir_.c_str(), j["coverage_ratio"].get<double>(), done, all.size(), pts.size());
+  ROS_INFO("scenario_monitor: wrote %s/summary.json (coverage %.3f, reachable coverage %.3f, "
+           "tasks %zu/%zu, %zu points, wall completeness %.3f, model error mean %.3f p95 %.3f m)",
+           out_dir_.c_str(), j["coverage_ratio"].get<double>(), cs.coverage, done, all.size(),
+           pts.size(), ms.wall_completeness, ms.error_mean_m, ms.error_p95_m);
 }
 
 }  // namespace coop_mapping

@@ -22,6 +22,7 @@
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/TaskList.h"
 #include "coop_mapping/TeamStatus.h"
+#include "coop_mapping/eval/model_eval.h"
 #include "coop_mapping/scenario/report.h"
 #include "coop_mapping/sim/world.h"
 
@@ -41,7 +42,6 @@ class ScenarioMonitor {
     RobotStatus status;
     bool has_status = false;
     std::vector<Eigen::Vector2d> path;  ///< ground truth, map frame
-    std::vector<std::pair<double, Eigen::Vector2d>> track;  ///< (sim s, map position)
     ros::Subscriber status_sub, pose_sub, grid_sub, fmap_sub, tasks_sub, scans_sub;
   };
 
@@ -65,6 +65,7 @@ class ScenarioMonitor {
   std::shared_ptr<sim::World> world_;
   sim::Pose2 anchor_;  ///< master1's start pose in world coordinates (the map frame origin)
   cv::Mat reachable_;  ///< CV_8U on the floor plan (row = bottom): free and connected to a start
+  std::unique_ptr<eval::ModelEvaluator> evaluator_;  ///< the truth-side figures (doc/eval.md)
   std::map<std::string, RobotInfo> robots_;
   std::map<std::string, nav_msgs::OccupancyGrid::ConstPtr> grids_;  // shared, not copied (0.4 MB each)
   std::map<std::string, FeatureMap> feature_maps_;
@@ -72,8 +73,6 @@ class ScenarioMonitor {
   std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (owner master, task id)
   std::map<std::pair<std::string, uint32_t>, std::string> scanned_by_;  ///< task -> slave
   std::vector<Eigen::Vector2d> scan_places_;
-  std::vector<double> scan_starts_;  ///< sim s: the robots present then are true surfaces too
-  double body_radius_ = 0.5, body_height_ = 1.35, scan_window_ = 15.0;
   std::map<std::string, size_t> tasks_per_slave_;
   std::map<std::string, ProtocolMetrics> metrics_;
   std::map<std::string, std::map<std::string, bool>> down_;  ///< coordinator -> robot -> down
