@@ -1,13 +1,14 @@
 # coop_mapping: the two commands are `make demo` and `make test` (see README.md).
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
-.PHONY: help deps build test bench demo eval lint clean
+.PHONY: help deps build test bench demo eval eval-worlds lint clean
 
 help:
 	@echo "make demo   - install what is missing, build, run the scenario, write out/demo/"
 	@echo "make test   - install what is missing, build, run all gtests and rostests"
 	@echo "make bench  - Release build, run benchmarks, write out/bench/bench.json"
 	@echo "make eval   - strategy evaluation (out/eval/)"
+	@echo "make eval-worlds - scenario + model_eval + coop_sim on every world (out/eval_worlds/)"
 	@echo "make lint   - catkin_lint -W1"
 
 deps:
@@ -27,6 +28,9 @@ demo: deps
 
 eval: deps
 	@bash scripts/run_eval.sh
+
+eval-worlds: deps
+	@bash scripts/run_eval_worlds.sh
 
 lint: deps
 	@export PATH=/usr/bin:$$PATH; catkin_lint -W1 .

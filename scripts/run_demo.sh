@@ -56,8 +56,9 @@ fi
 python3 - "$out/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
-keys = ["world", "coverage_ratio", "tasks_done", "tasks_total", "landmarks_mapped",
-        "landmarks_true", "fused_points", "model_error_mean_m", "sim_time_total_s", "wall_time_s",
+keys = ["world", "coverage_ratio", "reachable_coverage", "tasks_done", "tasks_total",
+        "landmarks_mapped", "landmarks_true", "fused_points", "wall_completeness",
+        "model_error_mean_m", "model_error_p95_m", "sim_time_total_s", "wall_time_s",
         "sim_speed_factor"]
 print("demo: " + ", ".join(f"{k}={s.get(k)}" for k in keys) + f", lost={s.get('protocol', {}).get('lost')}")
 if not s.get("completed"):

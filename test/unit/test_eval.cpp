@@ -333,6 +333,29 @@ TEST(Eval, ConnectedFreeCellsAndLandmarkMatching) {
   EXPECT_EQ(eval::matchLandmarks({door}, {m}).matched, 0u);
 }
 
+TEST(Eval, RayCastCoverageOfAPath) {
+  PlanBuilder b(6, 6);
+  b.free(1, 1, 5, 5);
+  const sim::World world = sim::World::fromGrid(b.plan, 2.5);
+  const cv::Mat m = eval::rayCastCoverage(world, {{3.0, 3.0}}, 1.0);
+  // Only free cells within the 1 m range, every cell within 0.3 m of the position.
+  EXPECT_GT(cv::countNonZero(m), 0);
+  EXPECT_LE(cv::countNonZero(m), M_PI * 1.1 * 1.1 / (kRes * kRes));
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const double d = std::hypot((c + 0.5) * kRes - 3.0, (r + 0.5) * kRes - 3.0);
+      if (d < 0.3) {
+        EXPECT_EQ(m.at<uint8_t>(r, c), 1) << r << " " << c;
+      }
+      if (d > 1.1 || b.plan.solid.at<uint8_t>(r, c)) {
+        EXPECT_EQ(m.at<uint8_t>(r, c), 0);
+      }
+    }
+  // Two masters on the same path overlap completely: sum / union - 1 = 1.
+  EXPECT_NEAR(eval::overlapRatio({m, m}), 1.0, 1e-12);
+  EXPECT_EQ(eval::rayCastCoverage(world, {}, 1.0).size(), m.size());
+}
+
 #ifdef MODEL_EVAL_BIN
 namespace {
 // A square-room world on disk: floor plan PGM + YAML and a world YAML with master1's start.
