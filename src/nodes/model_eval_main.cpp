@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -75,6 +77,9 @@ int main(int argc, char** argv) {
   app.add_option("--map-pose", pose_str, "pose x,y,theta of the map frame in the world "
                                          "(default: master1's start pose)");
   app.add_option("--json", json_path, "write the figures to this JSON file");
+  std::string png_path;
+  app.add_option("--png", png_path, "picture of the truth side: solid black, free grey, reachable "
+                                    "white, sampled wall faces red, starts blue");
   app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")->capture_default_str();
   app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -101,8 +106,32 @@ int main(int argc, char** argv) {
   j["reachable_cells"] = ev.reachableCells();
   j["reachable_area_m2"] = ev.reachableAreaM2();
   j["wall_face_length_m"] = ev.wallFaceLengthM();
-  std::printf("model_eval: world %s: reachable free area %.1f m^2 (%zu cells), wall faces %.1f m\n",
-              world->name().c_str(), ev.reachableAreaM2(), ev.reachableCells(), ev.wallFaceLengthM());
+  j["free_area_m2"] = double(world->freeCellCount()) * world->resolution() * world->resolution();
+  if (!png_path.empty()) {
+    const auto& plan = world->plan();
+    cv::Mat img(plan.height, plan.width, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int r = 0; r < plan.height; ++r)
+      for (int c = 0; c < plan.width; ++c) {
+        cv::Vec3b& px = img.at<cv::Vec3b>(plan.height - 1 - r, c);
+        if (ev.reachable().at<uint8_t>(r, c)) px = cv::Vec3b(255, 255, 255);
+        else if (!plan.solid.at<uint8_t>(r, c)) px = cv::Vec3b(150, 150, 150);
+      }
+    auto pix = [&](double x, double y) {
+      const Eigen::Vector2i cl = world->cellOf(x, y);
+      return cv::Point(cl.x(), plan.height - 1 - cl.y());
+    };
+    for (const auto& q : ev.wallSamples2d()) {
+      const cv::Point p = pix(q.x(), q.y());
+      if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows) img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
+    }
+    for (const auto& sp : eval::worldStarts(*world))
+      cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)), cv::Scalar(255, 0, 0), -1);
+    if (!cv::imwrite(png_path, img)) return fail("cannot write " + png_path);
+  }
+  std::printf("model_eval: world %s: reachable free area %.1f m^2 of %.1f m^2 free (%zu cells), "
+              "wall faces %.1f m\n",
+              world->name().c_str(), ev.reachableAreaM2(), j["free_area_m2"].get<double>(),
+              ev.reachableCells(), ev.wallFaceLengthM());
 
   if (!grid_path.empty() || !master_grids.empty()) {
     std::vector<fusion::OccupancyGrid2D> grids, masters;
