@@ -70,6 +70,9 @@ for w in "${worlds[@]}"; do
       | grep -E "^demo: |scenario_monitor: (run |wrote)" || true
     set -e
     echo "eval-worlds: $name: scenario took $(( $(date +%s) - start )) s wall"
+    # The masters' "done" lines (their INFO output goes to the ROS log, not roslaunch.log).
+    grep -ahE "master_explorer [A-Za-z0-9_]+: .*done" "$ROS_LOG_DIR"/latest/rosout.log 2>/dev/null \
+      >"$run/masters_done.log" || true
     margs=(--world "$arg" --json "$run/model_eval.json")
     [ -f "$run/global_map.pcd" ] && margs+=(--cloud "$run/global_map.pcd")
     [ -f "$run/grid.yaml" ] && margs+=(--grid "$run/grid.yaml")
@@ -122,7 +125,7 @@ def done_reasons(log):
     try:
         with open(log, errors="replace") as f:
             for line in f:
-                m = re.search(r"master_explorer (\w+): (.*done.*?)\s*$", line)
+                m = re.search(r"master_explorer (\w+): (.*done[^\x1b]*)", line)
                 if m:
                     last[m.group(1)] = m.group(2)
     except OSError:
@@ -140,12 +143,14 @@ for w in worlds:
     if not s and not e:
         continue
     reason = s.get("reason", "no summary.json")
-    masters = done_reasons(os.path.join(out, n, "roslaunch.log"))
+    masters = done_reasons(os.path.join(out, n, "masters_done.log"))
     rows.append({
         "world": n,
         "reachable_coverage": e.get("reachable_coverage"),
         "exploration_sim_s": s.get("sim_time_exploration_s"),
-        "overlap": e.get("overlap"),
+        # Ray cast from each master's true path on the true plan (summary.json overlap_ratio):
+        # the masters' own grids hold the peer's edge maps, so their overlap is close to 1.
+        "overlap": s.get("overlap_ratio"),
         "tasks": f"{s.get('tasks_done')}/{s.get('tasks_total')}" if s else "",
         "wall_completeness": e.get("wall_completeness"),
         "model_error_mean_m": e.get("model_error_mean_m"),

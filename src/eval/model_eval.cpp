@@ -335,6 +335,9 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
   const sim::Pose2 to_map = inverse(map_in_world);
   const double cs = std::cos(to_map.theta), sn = std::sin(to_map.theta);
   const double res = plan_.resolution, inv = 1.0 / grid.resolution;
+  // Free as map_server's trinary mode reads the saved grid (p <= free_thresh): the figure of
+  // an in-memory grid equals that of its grid.yaml / pgm.
+  const int free_max = static_cast<int>(std::lround(fusion::MapServerThresholds{}.free * 100));
   for (int r = 0; r < plan_.height; ++r) {
     const uint8_t* reach = reachable_.ptr<uint8_t>(r);
     const double wy = plan_.origin.y() + (r + 0.5) * res;
@@ -345,7 +348,7 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
       const double gx = std::floor((mx - grid.origin_x) * inv), gy = std::floor((my - grid.origin_y) * inv);
       if (gx < 0 || gy < 0 || gx >= grid.width || gy >= grid.height) continue;
       const int8_t v = grid.at(static_cast<uint32_t>(gx), static_cast<uint32_t>(gy));
-      if (v >= 0 && v < 50) m.at<uint8_t>(r, c) = 1;
+      if (v >= 0 && v <= free_max) m.at<uint8_t>(r, c) = 1;
     }
   }
   return m;

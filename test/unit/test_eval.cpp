@@ -290,6 +290,9 @@ TEST(Eval, OccupiedAndUnknownCellsAreNotExplored) {
   EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 100)}, {}, pose(3, 3)).coverage, 0.0);
   EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, -1)}, {}, pose(3, 3)).coverage, 0.0);
   EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 60)}, {}, pose(3, 3)).coverage, 0.0);
+  // Uncertain (between map_server's thresholds) is not free either; 20 is.
+  EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 30)}, {}, pose(3, 3)).coverage, 0.0);
+  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 20)}, {}, pose(3, 3)).coverage, 1.0, 1e-12);
   EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 0)}, {}, pose(3, 3)).coverage, 1.0, 1e-12);
   // A grid that covers only part of the room (the rest outside it) covers that part.
   EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 25, 50, 0)}, {}, pose(3, 3)).coverage, 0.5, 1e-9);

@@ -133,7 +133,8 @@ class ModelEvaluator {
   bool isFloorOrCeiling(double z) const;
 
   /// @brief CV_8U on the plan: 1 = reachable cell whose centre the grid classifies free
-  /// (0 <= value < 50). `map_in_world` is the pose of the grid's frame in the world.
+  /// (0 <= value <= 20: map_server's free_thresh 0.196, as the saved grid.pgm reads).
+  /// `map_in_world` is the pose of the grid's frame in the world.
   cv::Mat exploredMask(const fusion::OccupancyGrid2D& grid, const sim::Pose2& map_in_world) const;
   /// @brief Coverage of the reachable area by `grids` (union) and, when `per_master` is
   /// given, each master grid's share and the overlap between them. The union counts the
