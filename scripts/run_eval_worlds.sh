@@ -11,7 +11,8 @@
 # Environment: WORLDS, EVAL_BUILD=0 (skip the build), EVAL_OUT (output folder), EVAL_REAL_DIR
 # (real-map folder, default ../shared/worlds/real next to the repository), EVAL_ARGS (extra
 # roslaunch args for every run), EVAL_TIMEOUT (wall s per run, default 1800), EVAL_SIM=0
-# (skip coop_sim), EVAL_SCENARIO=0 (skip the ROS runs).
+# (skip coop_sim), EVAL_SCENARIO=0 (skip the ROS runs: model_eval and the tables from the
+# runs already in the output folder).
 set -eo pipefail
 source "$(dirname "$0")/env.sh"
 if [ "${EVAL_BUILD:-1}" != 0 ]; then bash "$COOP_ROOT/scripts/build.sh"; fi
@@ -73,6 +74,9 @@ for w in "${worlds[@]}"; do
     # The masters' "done" lines (their INFO output goes to the ROS log, not roslaunch.log).
     grep -ahE "master_explorer [A-Za-z0-9_]+: .*done" "$ROS_LOG_DIR"/latest/rosout.log 2>/dev/null \
       >"$run/masters_done.log" || true
+  fi
+  # model_eval on the run's outputs (also with EVAL_SCENARIO=0: an earlier run's folder).
+  if [ -f "$run/summary.json" ]; then
     margs=(--world "$arg" --json "$run/model_eval.json")
     [ -f "$run/global_map.pcd" ] && margs+=(--cloud "$run/global_map.pcd")
     [ -f "$run/grid.yaml" ] && margs+=(--grid "$run/grid.yaml")
@@ -127,7 +131,7 @@ def done_reasons(log):
             for line in f:
                 m = re.search(r"master_explorer (\w+): (.*done[^\x1b]*)", line)
                 if m:
-                    last[m.group(1)] = m.group(2)
+                    last[m.group(1)] = m.group(2).strip()
     except OSError:
         pass
     return "; ".join(f"{k}: {v}" for k, v in sorted(last.items()))
