@@ -9,9 +9,10 @@ coop_library(coop_exploration
     src/exploration/strategy.cpp
     src/exploration/planner.cpp
     src/exploration/path_follower.cpp
+    src/exploration/view_planner.cpp
   LIBS opencv_core opencv_imgproc)
 
-foreach(t grid frontier dt prospect strategy follower)
+foreach(t grid frontier dt prospect strategy follower view_planner)
   coop_gtest(test_exploration_${t}
     SOURCES test/unit/test_exploration_${t}.cpp
     LIBS coop_exploration)

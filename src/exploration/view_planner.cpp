@@ -1,0 +1,391 @@
+// View planning (scan places for the slaves' RoSi scans): see view_planner.h.
+#include "coop_mapping/exploration/view_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <sstream>
+
+#include "coop_mapping/exploration/distance_transform.h"
+
+namespace coop_mapping {
+namespace exploration {
+
+namespace {
+bool finite(const Point2D& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+bool finite(const Pose2D& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+float angleOff(float a, float b) {
+  float d = std::fabs(a - b);
+  d = std::fmod(d, static_cast<float>(2.0 * M_PI));
+  return d > static_cast<float>(M_PI) ? static_cast<float>(2.0 * M_PI) - d : d;
+}
+}  // namespace
+
+std::string validateViewPlannerParams(const ViewPlannerParams& p) {
+  std::ostringstream e;
+  if (!(p.range > 0.0) || !(p.min_range >= 0.0) || !(p.min_range < p.range))
+    e << "range must be positive and min_range in [0, range)";
+  else if (!(p.half_cone > 0.0 && p.half_cone < M_PI / 2.0))
+    e << "half_cone must be in (0, pi/2)";
+  else if (!std::isfinite(p.sensor_height) || !(p.wall_z_max > p.wall_z_min))
+    e << "sensor_height must be finite and wall_z_max > wall_z_min";
+  else if (!(p.min_height_fraction >= 0.0 && p.min_height_fraction <= 1.0))
+    e << "min_height_fraction must be in [0, 1]";
+  else if (!(p.max_incidence > 0.0 && p.max_incidence <= M_PI / 2.0))
+    e << "max_incidence must be in (0, pi/2]";
+  else if (!(p.candidate_spacing > 0.0) || p.headings < 1 || p.headings > 360)
+    e << "candidate_spacing must be positive and headings in [1, 360]";
+  else if (!(p.min_clearance >= 0.0) || p.min_new_cells < 1 || !(p.min_new_fraction >= 0.0 && p.min_new_fraction < 1.0))
+    e << "min_clearance >= 0, min_new_cells >= 1, min_new_fraction in [0, 1) required";
+  else if (p.max_scans < 0 || !(p.landmark_bonus >= 0.0) || !(p.landmark_max_range > p.landmark_min_range))
+    e << "max_scans >= 0, landmark_bonus >= 0 and landmark_max_range > landmark_min_range required";
+  return e.str();
+}
+
+ViewPlanner::ViewPlanner(const ViewPlannerParams& params) : params_(params) {
+  // Smallest half height H of the band [-H, H] about the scanner that covers
+  // min_height_fraction of the wall band [a, b] (heights relative to the scanner).
+  const double a = params_.wall_z_min - params_.sensor_height, b = params_.wall_z_max - params_.sensor_height;
+  const double need = params_.min_height_fraction * (b - a);
+  auto covered = [&](double h) { return std::max(0.0, std::min(b, h) - std::max(a, -h)); };
+  double lo = 0.0, hi = std::max(std::fabs(a), std::fabs(b));
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (covered(mid) >= need ? hi : lo) = mid;
+  }
+  band_half_ = hi;
+}
+
+int ViewPlanner::minGain(int wall_cells) const {
+  return std::max(params_.min_new_cells, static_cast<int>(std::ceil(params_.min_new_fraction * wall_cells)));
+}
+
+double ViewPlanner::maxOffHeading(double d) const {
+  // Inside the cone up to |dz| <= d sqrt(cos^2 phi / cos^2 c - 1): the band_half_ needed
+  // holds while cos phi >= cos c * sqrt(1 + (H/d)^2).
+  if (d <= 1e-9) return -1.0;
+  const double t = band_half_ / d;
+  const double k = std::cos(params_.half_cone) * std::sqrt(1.0 + t * t);
+  return k > 1.0 ? -1.0 : std::acos(k);
+}
+
+struct ViewPlanner::Context {
+  const OccupancyGrid* grid = nullptr;
+  std::vector<uint8_t> wall;       // 1 = wall cell
+  std::vector<float> nx, ny;       // wall normals (towards the free side), 0 = unknown
+  mutable std::vector<int> stamp;  // de-duplication per cast
+  mutable int stamp_id = 0;
+};
+
+void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out) const {
+  // Rays from the centre of cell c every 0.7 cells at the planning range; each stops at the
+  // first Occupied cell (seen when it is a wall cell) or at an Unknown one (amanatides-Woo
+  // traversal, so no cell on the ray is skipped).
+  const OccupancyGrid& g = *ctx.grid;
+  const double res = g.resolution();
+  const double range_c = params_.range / res, min_c = params_.min_range / res;
+  const int n = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * range_c / 0.7)));
+  const double ox = c.x + 0.5, oy = c.y + 0.5;
+  const double cos_inc = std::cos(params_.max_incidence);
+  const int id = ++ctx.stamp_id;
+  const auto& lo = g.logOdds();
+  const int w = g.width();
+  for (int r = 0; r < n; ++r) {
+    const double a = 2.0 * M_PI * r / n;
+    const double dx = std::cos(a), dy = std::sin(a);
+    int x = c.x, y = c.y;
+    const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    const double tdx = std::fabs(dx) > 1e-12 ? 1.0 / std::fabs(dx) : 1e30;
+    const double tdy = std::fabs(dy) > 1e-12 ? 1.0 / std::fabs(dy) : 1e30;
+    double tx = std::fabs(dx) > 1e-12 ? (dx > 0 ? (x + 1 - ox) : (ox - x)) * tdx : 1e30;
+    double ty = std::fabs(dy) > 1e-12 ? (dy > 0 ? (y + 1 - oy) : (oy - y)) * tdy : 1e30;
+    while (true) {
+      double t;
+      if (tx < ty) {
+        x += sx;
+        t = tx;
+        tx += tdx;
+      } else {
+        y += sy;
+        t = ty;
+        ty += tdy;
+      }
+      if (t > range_c || !g.inBounds(x, y)) break;
+      const int i = y * w + x;
+      const float l = lo[i];
+      if (l == 0.0f) break;  // Unknown: nothing is known behind it
+      if (l < 0.0f) continue;
+      // Occupied: the ray ends here
+      if (!ctx.wall[i] || ctx.stamp[i] == id) break;
+      const double cx = x + 0.5 - ox, cy = y + 0.5 - oy;
+      const double d = std::hypot(cx, cy);
+      if (d < min_c || d > range_c) break;
+      ctx.stamp[i] = id;
+      if ((ctx.nx[i] != 0.0f || ctx.ny[i] != 0.0f) && std::fabs(cx * ctx.nx[i] + cy * ctx.ny[i]) / d < cos_inc)
+        break;  // too oblique (the normal's sign is unknown: |cos|)
+      const double off = maxOffHeading(d * res);
+      if (off < 0.0) break;
+      out->push_back(Seen{i, static_cast<float>(std::atan2(cy, cx)), static_cast<float>(off)});
+      break;
+    }
+  }
+}
+
+namespace {
+// Wall cells (Occupied with an Open 4-neighbour) and their normals: perpendicular to the
+// principal direction of the Occupied cells in the 5 x 5 neighbourhood (so a wall one cell
+// thick with free space on both sides, and its end cells, get the normal of the wall); no
+// normal (0, 0) where that neighbourhood has no clear direction (corners, blobs).
+void wallsOf(const OccupancyGrid& g, std::vector<uint8_t>* wall, std::vector<float>* nx, std::vector<float>* ny) {
+  const int w = g.width(), h = g.height();
+  const auto& lo = g.logOdds();
+  wall->assign(lo.size(), 0);
+  nx->assign(lo.size(), 0.0f);
+  ny->assign(lo.size(), 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int i = y * w + x;
+      if (!(lo[i] > 0.0f)) continue;
+      const bool open4 = (x > 0 && lo[i - 1] < 0.0f) || (x + 1 < w && lo[i + 1] < 0.0f) ||
+                         (y > 0 && lo[i - w] < 0.0f) || (y + 1 < h && lo[i + w] < 0.0f);
+      if (!open4) continue;
+      (*wall)[i] = 1;
+      double sxx = 0, syy = 0, sxy = 0, mx = 0, my = 0;
+      int n = 0;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h || !(lo[yy * w + xx] > 0.0f)) continue;
+          mx += dx, my += dy, sxx += dx * dx, syy += dy * dy, sxy += dx * dy, ++n;
+        }
+      if (n < 3) continue;
+      mx /= n, my /= n;
+      const double cxx = sxx / n - mx * mx, cyy = syy / n - my * my, cxy = sxy / n - mx * my;
+      const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+      const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+      const double l1 = tr / 2 + disc, l2 = tr / 2 - disc;
+      if (!(l1 > 1e-9) || l2 > 0.3 * l1) continue;  // no clear direction
+      // principal direction (tangent) t, normal = t rotated by 90 deg
+      double tx = std::fabs(cxy) > 1e-12 ? l1 - cyy : (cxx >= cyy ? 1.0 : 0.0);
+      double ty = std::fabs(cxy) > 1e-12 ? cxy : (cxx >= cyy ? 0.0 : 1.0);
+      const double tn = std::hypot(tx, ty);
+      (*nx)[i] = static_cast<float>(-ty / tn);
+      (*ny)[i] = static_cast<float>(tx / tn);
+    }
+}
+}  // namespace
+
+std::vector<int> ViewPlanner::visibleWalls(const OccupancyGrid& grid, const Pose2D& pose) const {
+  std::vector<int> out;
+  if (grid.size() == 0 || !finite(pose) || !validateViewPlannerParams(params_).empty()) return out;
+  const Cell c = grid.worldToCell({pose.x, pose.y});
+  if (!grid.inBounds(c)) return out;
+  Context ctx;
+  ctx.grid = &grid;
+  wallsOf(grid, &ctx.wall, &ctx.nx, &ctx.ny);
+  ctx.stamp.assign(grid.size(), 0);
+  std::vector<Seen> seen;
+  castFrom(ctx, c, &seen);
+  for (const Seen& s : seen)
+    if (angleOff(s.bearing, static_cast<float>(pose.theta)) <= s.max_off) out.push_back(s.cell);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Point2D>& reach_from,
+                                 const std::vector<ExistingScan>& existing,
+                                 const std::vector<Landmark2D>& landmarks) const {
+  ViewPlanResult res;
+  if (const std::string e = validateViewPlannerParams(params_); !e.empty()) {
+    res.error = "view planner: " + e;
+    return res;
+  }
+  if (grid.size() == 0 || grid.width() <= 0 || grid.height() <= 0) {
+    res.error = "view planner: the grid has no cells";
+    return res;
+  }
+  for (const auto& p : reach_from)
+    if (!finite(p)) {
+      res.error = "view planner: a start position is not finite";
+      return res;
+    }
+  for (const auto& s : existing)
+    if (!finite(s.pose)) {
+      res.error = "view planner: an existing scan's pose is not finite";
+      return res;
+    }
+  const int w = grid.width(), h = grid.height();
+  const double cell = grid.resolution();
+  Context ctx;
+  ctx.grid = &grid;
+  wallsOf(grid, &ctx.wall, &ctx.nx, &ctx.ny);
+  ctx.stamp.assign(grid.size(), 0);
+  for (uint8_t v : ctx.wall) res.wall_cells += v;
+  const int min_gain = minGain(res.wall_cells);
+
+  // Landmarks a scan from cell c with heading theta faces (Alg. 6.4 window, line of sight).
+  const auto faces = [&](const Point2D& from, double theta, const Landmark2D& lm) {
+    const double d = std::hypot(lm.x - from.x, lm.y - from.y);
+    if (d < params_.landmark_min_range || d > params_.landmark_max_range) return false;
+    if (angleOff(static_cast<float>(std::atan2(lm.y - from.y, lm.x - from.x)), static_cast<float>(theta)) >
+        params_.half_cone)
+      return false;
+    for (double s = 0.0; s < d - 0.3; s += 0.5 * cell) {  // it sits in a wall: stop short
+      const Cell q = grid.worldToCell({from.x + (lm.x - from.x) * s / d, from.y + (lm.y - from.y) * s / d});
+      if (!grid.inBounds(q) || grid.classify(q.x, q.y) == CellClass::OCCUPIED) return false;
+    }
+    return true;
+  };
+  std::vector<Landmark2D> lms;
+  for (const auto& l : landmarks)
+    if (std::isfinite(l.x) && std::isfinite(l.y)) lms.push_back(l);
+  std::vector<uint8_t> faced(lms.size(), 0);
+
+  // Cover of the existing scans: done ones first (for existing_remaining), then all.
+  std::vector<uint8_t> covered(grid.size(), 0);
+  std::vector<std::vector<int>> ex_cells(existing.size());
+  std::vector<Seen> seen;
+  for (size_t k = 0; k < existing.size(); ++k) {
+    const Pose2D& p = existing[k].pose;
+    const Cell c = grid.worldToCell({p.x, p.y});
+    if (!grid.inBounds(c)) continue;
+    seen.clear();
+    castFrom(ctx, c, &seen);
+    for (const Seen& s : seen)
+      if (angleOff(s.bearing, static_cast<float>(p.theta)) <= s.max_off) ex_cells[k].push_back(s.cell);
+    for (size_t j = 0; j < lms.size(); ++j)
+      if (!faced[j] && faces({p.x, p.y}, p.theta, lms[j])) faced[j] = 1;
+  }
+  for (size_t k = 0; k < existing.size(); ++k)
+    if (existing[k].done)
+      for (int i : ex_cells[k]) covered[i] = 1;
+  res.existing_remaining.resize(existing.size(), 0);
+  for (size_t k = 0; k < existing.size(); ++k)
+    for (int i : ex_cells[k]) res.existing_remaining[k] += covered[i] ? 0 : 1;
+  for (size_t k = 0; k < existing.size(); ++k)
+    for (int i : ex_cells[k]) covered[i] = 1;
+  for (uint8_t v : covered) res.covered_before += v;
+  res.covered_after = res.covered_before;
+  res.ok = true;
+  if (params_.max_scans == 0 || res.wall_cells == 0) return res;
+
+  // Candidate places: clearance (inflated mask) and reachable from the seeds (eq. 4.1).
+  TraversabilityParams tp;
+  tp.robot_radius = params_.min_clearance;
+  const std::vector<uint8_t> mask = traversabilityMask(grid, tp);
+  std::vector<uint8_t> reachable;
+  if (!reach_from.empty()) {
+    std::vector<uint8_t> wave_mask = mask;
+    std::vector<Cell> seeds;
+    for (const auto& p : reach_from) {
+      const Cell c = grid.worldToCell(p);
+      if (!grid.inBounds(c)) continue;
+      seeds.push_back(c);
+      releaseAround(grid, c, params_.min_clearance + 2.0 * cell, &wave_mask);
+    }
+    DistanceTransform dt;
+    dt.compute(w, h, wave_mask, seeds);
+    reachable.assign(grid.size(), 0);
+    if (!seeds.empty())
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) reachable[y * w + x] = dt.reachable({x, y}) ? 1 : 0;
+  }
+  const int step = std::max(1, static_cast<int>(std::lround(params_.candidate_spacing / cell)));
+  std::vector<Cell> cands;
+  std::vector<size_t> offset{0};
+  std::vector<Seen> all_seen;
+  for (int y = step / 2; y < h; y += step)
+    for (int x = step / 2; x < w; x += step) {
+      const int i = y * w + x;
+      if (mask[i] || !(grid.logOdds()[i] < 0.0f) || (!reachable.empty() && !reachable[i])) continue;
+      ++res.candidates;
+      const size_t before = all_seen.size();
+      castFrom(ctx, {x, y}, &all_seen);
+      // only the cells nobody covers yet matter from here on
+      size_t keep = before;
+      for (size_t k = before; k < all_seen.size(); ++k)
+        if (!covered[all_seen[k].cell]) all_seen[keep++] = all_seen[k];
+      if (static_cast<int>(keep - before) < min_gain) keep = before;  // can never be chosen
+      all_seen.resize(keep);
+      if (keep == before) continue;
+      cands.push_back({x, y});
+      offset.push_back(all_seen.size());
+    }
+
+  const int H = params_.headings;
+  std::vector<float> heading(H);
+  for (int k = 0; k < H; ++k) heading[k] = static_cast<float>(2.0 * M_PI * k / H);
+  // Gain of (candidate, heading): uncovered wall cells in the cone (+ the landmark bonus).
+  auto cells_gain = [&](size_t ci, int k) {
+    int g = 0;
+    for (size_t j = offset[ci]; j < offset[ci + 1]; ++j) {
+      const Seen& s = all_seen[j];
+      if (!covered[s.cell] && angleOff(s.bearing, heading[k]) <= s.max_off) ++g;
+    }
+    return g;
+  };
+  auto lm_count = [&](size_t ci, int k) {
+    int n = 0;
+    const Point2D p = grid.cellToWorld(cands[ci]);
+    for (size_t j = 0; j < lms.size(); ++j)
+      if (!faced[j] && faces(p, heading[k], lms[j])) ++n;
+    return n;
+  };
+  struct Item {
+    double gain;
+    size_t cand;
+    int heading;
+    bool operator<(const Item& o) const {
+      if (gain != o.gain) return gain < o.gain;
+      if (cand != o.cand) return cand > o.cand;  // deterministic ties: lower index first
+      return heading > o.heading;
+    }
+  };
+  std::priority_queue<Item> queue;
+  for (size_t ci = 0; ci < cands.size(); ++ci) {
+    std::vector<int> g(H, 0);
+    for (size_t j = offset[ci]; j < offset[ci + 1]; ++j) {
+      const Seen& s = all_seen[j];
+      for (int k = 0; k < H; ++k)
+        if (angleOff(s.bearing, heading[k]) <= s.max_off) ++g[k];
+    }
+    for (int k = 0; k < H; ++k) {
+      const double gain = g[k] + (lms.empty() ? 0.0 : params_.landmark_bonus * lm_count(ci, k));
+      if (gain >= min_gain) queue.push({gain, ci, k});
+    }
+  }
+  // Lazy greedy: gains only shrink as the cover grows, so a re-evaluated top that still beats
+  // the next bound is the true maximum.
+  while (!queue.empty() && static_cast<int>(res.scans.size()) < params_.max_scans) {
+    Item top = queue.top();
+    queue.pop();
+    const int cells_now = cells_gain(top.cand, top.heading);
+    const int lm_now = lms.empty() ? 0 : lm_count(top.cand, top.heading);
+    const double gain_now = cells_now + params_.landmark_bonus * lm_now;
+    if (gain_now < min_gain || cells_now < min_gain) continue;  // a landmark alone is no scan
+    if (!queue.empty() && gain_now < queue.top().gain) {
+      queue.push({gain_now, top.cand, top.heading});
+      continue;
+    }
+    PlannedScan s;
+    const Point2D p = grid.cellToWorld(cands[top.cand]);
+    s.pose = Pose2D{p.x, p.y, normalizeAngle(heading[top.heading])};
+    s.new_cells = cells_now;
+    s.landmarks = lm_now;
+    for (size_t j = offset[top.cand]; j < offset[top.cand + 1]; ++j) {
+      const Seen& q = all_seen[j];
+      if (angleOff(q.bearing, heading[top.heading]) <= q.max_off) {
+        ++s.seen_cells;
+        covered[q.cell] = 1;
+      }
+    }
+    for (size_t j = 0; j < lms.size(); ++j)
+      if (!faced[j] && faces(p, heading[top.heading], lms[j])) faced[j] = 1;
+    res.covered_after += cells_now;
+    res.scans.push_back(s);
+  }
+  return res;
+}
+
+}  // namespace exploration
+}  // namespace coop_mapping
