@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <queue>
 #include <sstream>
 
@@ -290,6 +291,17 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) reachable[y * w + x] = dt.reachable({x, y}) ? 1 : 0;
   }
+  // Distance to the nearest wall cell nobody covers yet (OpenCV): a place farther than the
+  // planning range from all of them cannot add anything and is not ray cast (the re-plan of a
+  // grid that grew a little casts only near the new walls).
+  cv::Mat uncovered(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y) {
+    uint8_t* row = uncovered.ptr<uint8_t>(y);
+    for (int x = 0; x < w; ++x) row[x] = (ctx.wall[y * w + x] && !covered[y * w + x]) ? 0 : 255;
+  }
+  cv::Mat near_uncovered;
+  cv::distanceTransform(uncovered, near_uncovered, cv::DIST_L2, 3);
+  const float range_cells = static_cast<float>(params_.range / cell) + 1.0f;
   const int step = std::max(1, static_cast<int>(std::lround(params_.candidate_spacing / cell)));
   std::vector<Cell> cands;
   std::vector<size_t> offset{0};
@@ -299,6 +311,7 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
       const int i = y * w + x;
       if (mask[i] || !(grid.logOdds()[i] < 0.0f) || (!reachable.empty() && !reachable[i])) continue;
       ++res.candidates;
+      if (near_uncovered.at<float>(y, x) > range_cells) continue;
       const size_t before = all_seen.size();
       castFrom(ctx, {x, y}, &all_seen);
       // only the cells nobody covers yet matter from here on
