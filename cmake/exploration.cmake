@@ -34,7 +34,7 @@ coop_gtest(test_exploration_conversions
 if(TARGET coop_ros_coordinator)
   # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
   coop_library(coop_ros_master_explorer ROS
-    SOURCES src/ros/exploration_master_explorer.cpp
+    SOURCES src/ros/exploration_master_explorer.cpp src/ros/master_scan_planning.cpp
     LIBS coop_ros_exploration coop_ros_coordinator coop_allocation)
   coop_node(master_explorer
     SOURCES src/nodes/master_explorer_node.cpp

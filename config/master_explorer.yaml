@@ -63,7 +63,23 @@ position_period: 2.0            # actual position (ID 0) to the peers
 ack_refresh: 15.0               # re-send the acknowledgement (ID 1) of the held target this often
 reservation_timeout: 60.0       # a peer's reservation without refresh expires after this
 edge_map_period: 4.0            # edge map of the latest scan while driving (keeps the responder queue short)
-task_spacing: 3.0               # minimum distance between two places to 3D-scan
+task_spacing: 3.0               # minimum distance between two places to 3D-scan (view_planning: false only)
+
+# scan places for the slaves (view planning, exploration/view_planner.h, doc/exploration.md)
+view_planning: true             # false: a task where the master stops for a sweep (task_spacing apart)
+view_period: 5.0                # s (sim) between two plans; tasks go out while the exploration goes on
+view_range: 7.0                 # m, RoSi range used for planning (LMS200 8 m minus a margin)
+view_min_new_cells: 12          # a new scan must add this many uncovered wall cells (12 x 0.2 m = 2.4 m of wall)
+view_min_new_fraction: 0.0      # ... and this fraction of all wall cells
+view_max_scans: 60              # tasks of this master at most
+view_min_clearance: 0.65        # m from a place to every obstacle (slave_agent robot_radius: the slaves get there)
+view_candidate_spacing: 0.8     # m between candidate places
+view_headings: 16               # headings tried per place
+view_half_cone: 0.8727          # rad, RoSi cone half angle (100 deg, thesis 6.5.1)
+view_max_incidence: 1.309       # rad (75 deg) between the line of sight and the wall normal
+view_min_height_fraction: 0.75  # of the wall band view_wall_z_min..view_wall_z_max inside the cone
+view_sensor_height: 0.95        # m, RoSi centre above the floor (odete2_slave.urdf)
+view_landmark_bonus: 20.0       # gain (wall cells) for facing a mapped landmark no scan faces yet
 grid_wall_period: 0.5           # wall s: the grid (1 Hz sim, ~0.4 MB) goes out at most this often (20-40x real time)
 control_gap: 1.0                # sim s between two control ticks above which the gap (the node did not run while
                                 # the clock went on) is not counted towards the stuck / blocked / nav / sweep timeouts

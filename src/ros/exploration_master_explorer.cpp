@@ -18,6 +18,7 @@
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/ros/exploration_conversions.h"
+#include "coop_mapping/ros/master_scan_planning.h"
 
 namespace coop_mapping {
 namespace exploration_ros {
@@ -41,6 +42,8 @@ const char* stateName(int s) {
 MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
   ok_ = readParameters();
   if (!ok_) return;
+  scan_planning_ = std::make_unique<MasterScanPlanning>(pnh_, robot_);
+  if (!(ok_ = scan_planning_->ok())) return;
   grid_ = std::make_unique<ex::OccupancyGrid>(grid_params_);
   std::string err;
   auto strategy = ex::makeStrategy(strategy_params_, &err);
@@ -71,6 +74,7 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
     client_->onTeamStatus([this](const TeamStatus& s) { onTeamStatus(s); });
     client_->onScan([this](const std::string& s, const ScanResult& r) {
       ROS_INFO("master_explorer %s: scan result of task %u from %s, republished", robot_.c_str(), r.task_id, s.c_str());
+      scan_planning_->onScanResult(r);
       scan_results_pub_.publish(r);
     });
     client_->onDeliveryFailed([this](const std::string& d, uint64_t seq, const std::string& why) {
@@ -94,7 +98,10 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
     std::swap(sweep_edges_, drive_edges_);
     drive_edges_ = ex::EdgeMapData{};
   });
-  task_timer_ = nh_.createTimer(ros::Duration(5.0), [this](const ros::TimerEvent&) { sendTasksToSlaves(); });
+  task_timer_ = nh_.createTimer(ros::Duration(5.0), [this](const ros::TimerEvent&) {
+    planScanPlaces();
+    sendTasksToSlaves();
+  });
   ROS_INFO("master_explorer %s: strategy %s, selection %s, grid %dx%d @ %.2f m, localization %s, peers %zu, slaves %zu",
            robot_.c_str(), strategy_params_.name.c_str(), ex::selectionMethodName(strategy_params_.prospect.method),
            grid_params_.width, grid_params_.height, grid_params_.resolution, localization_.c_str(), peers_.size(),
@@ -433,6 +440,10 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   }
   auto it = peer_state_.find(source);
   if (it == peer_state_.end()) return;
+  if (id == PositionId::SCANNING) {  // the peer master's planned scan places (master_scan_planning.h)
+    scan_planning_->onPeerTasks(source, p);
+    return;
+  }
   if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y)) {
     ROS_WARN("master_explorer %s: position from %s is not finite: ignored", robot_.c_str(), source.c_str());
     return;
@@ -638,6 +649,7 @@ void MasterExplorer::sendActualPosition() {
 }
 
 void MasterExplorer::recordTask() {
+  if (scan_planning_->enabled()) return;  // the view planner chooses the places
   ex::Pose2D pose;
   if (!currentPose(&pose)) return;
   for (const auto& t : tasks_)
@@ -653,6 +665,22 @@ void MasterExplorer::recordTask() {
   t.state = Task::STATE_OPEN;
   tasks_.push_back(t);
   tasks_dirty_ = true;
+}
+
+void MasterExplorer::planScanPlaces() {
+  // View planning (master_scan_planning.h): places reachable from us and every slave we know.
+  if (!scan_planning_->enabled()) return;
+  ex::Pose2D me;
+  const bool have_me = currentPose(&me);
+  std::vector<ex::Point2D> starts;
+  if (have_me) starts.push_back({me.x, me.y});
+  for (const auto& kv : slave_positions_) starts.push_back(kv.second);
+  if (scan_planning_->update(*grid_, starts, landmarks_, step_, &tasks_, &next_task_id_)) tasks_dirty_ = true;
+  if (!client_ || !have_me || !scan_planning_->peerMessageDue()) return;
+  const Position msg = scan_planning_->peerMessage(tasks_, me);
+  for (const auto& peer : peers_)
+    if (peer_state_[peer].up) client_->sendPosition(peer, PositionId::SCANNING, msg, nullptr);
+  scan_planning_->peerMessageSent();
 }
 
 void MasterExplorer::sendTasksToSlaves() {

@@ -48,6 +48,7 @@ struct SlaveAgent::Params {
   double scan_pose_wait = 3.0;   ///< s (sim) a scan waits for its EKF pose
   bool face_landmark = true;     ///< turn to a known landmark before scanning (scan_heading.h)
   double face_timeout = 15.0;    ///< s (sim) at most spent turning
+  bool face_task_heading = true;  ///< turn to the task's heading (place.theta) before scanning
   int max_task_attempts = 3;     ///< failed attempts before a task is handed back / reported
   double retry_interval = 30.0;  ///< s (sim) before a failed task is retried without a new grid
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
@@ -177,6 +178,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("scan_pose_wait", p.scan_pose_wait, p.scan_pose_wait);
   pnh.param("face_landmark", p.face_landmark, p.face_landmark);
   pnh.param("face_timeout", p.face_timeout, p.face_timeout);
+  pnh.param("face_task_heading", p.face_task_heading, p.face_task_heading);
   pnh.param("max_task_attempts", p.max_task_attempts, p.max_task_attempts);
   pnh.param("retry_interval", p.retry_interval, p.retry_interval);
   pnh.param("resend_interval", p.negotiation.resend_interval, p.negotiation.resend_interval);
@@ -719,7 +721,19 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
 bool SlaveAgent::turnToLandmark(const ex::Pose2D& pose, const ros::Time& now) {
   // RoSi sees features 2-8 m away in a 100 deg cone ahead (Alg. 6.4): face a known landmark
   // so the EKF gets a correction from this scan (scan_heading.h). True while turning.
-  if (!p_->face_landmark || localization_->landmarks().empty() || !grid_) {
+  // The task's heading first: the master's view planner chose the place for what the RoSi
+  // cone sees in that direction (master_scan_planning.h); it favours headings facing landmarks.
+  if (p_->face_task_heading && !face_heading_ && face_start_ != task_start_ && current_) {
+    const auto it = tasks_.find(*current_);
+    if (it != tasks_.end() && std::isfinite(it->second.place.theta)) {
+      face_start_ = task_start_;  // once per place
+      face_heading_ = it->second.place.theta;
+      face_turn_start_ = now;
+      ROS_INFO("slave_agent %s: turning from %.2f to the task's heading %.2f rad before the scan",
+               p_->self.c_str(), pose.theta, *face_heading_);
+    }
+  }
+  if (!face_heading_ && (!p_->face_landmark || localization_->landmarks().empty() || !grid_)) {
     faced_ = true;
     return false;
   }

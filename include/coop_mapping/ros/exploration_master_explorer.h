@@ -44,6 +44,7 @@ namespace coop_mapping {
 class CoordinatorClient;
 
 namespace exploration_ros {
+class MasterScanPlanning;
 
 class MasterExplorer {
  public:
@@ -92,6 +93,7 @@ class MasterExplorer {
   void sendActualPosition();
   void applyEvents(const std::vector<exploration::StrategyEvent>& events, const std::string& source);
   void recordTask();
+  void planScanPlaces();
   void sendTasksToSlaves();
   // helpers
   bool currentPose(exploration::Pose2D* pose) const;
@@ -209,6 +211,7 @@ class MasterExplorer {
   ros::Time wait_until_;
   // tasks for the slaves
   std::vector<Task> tasks_;
+  std::unique_ptr<MasterScanPlanning> scan_planning_;  // the places of tasks_ (view planning)
   uint32_t next_task_id_ = 1;
   bool tasks_dirty_ = false;
   std::map<std::string, exploration::Point2D> slave_positions_;
