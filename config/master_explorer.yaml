@@ -69,9 +69,9 @@ task_spacing: 3.0               # minimum distance between two places to 3D-scan
 view_planning: true             # false: a task where the master stops for a sweep (task_spacing apart)
 view_period: 5.0                # s (sim) between two plans; tasks go out while the exploration goes on
 view_range: 7.0                 # m, RoSi range used for planning (LMS200 8 m minus a margin)
-view_min_new_cells: 12          # a new scan must add this many uncovered wall cells (12 x 0.2 m = 2.4 m of wall)
+view_min_new_cells: 25          # a new scan must add this many uncovered wall cells (25 x 0.2 m = 5 m of wall: a scan costs a slave ~1 min)
 view_min_new_fraction: 0.0      # ... and this fraction of all wall cells
-view_max_scans: 60              # tasks of this master at most
+view_max_scans: 20              # tasks of this master at most (the thesis: 6-7 places per slave)
 view_min_clearance: 0.65        # m from a place to every obstacle (slave_agent robot_radius: the slaves get there)
 view_candidate_spacing: 0.8     # m between candidate places
 view_headings: 16               # headings tried per place
