@@ -68,6 +68,8 @@ task_spacing: 3.0               # minimum distance between two places to 3D-scan
 # scan places for the slaves (view planning, exploration/view_planner.h, doc/exploration.md)
 view_planning: true             # false: a task where the master stops for a sweep (task_spacing apart)
 view_period: 5.0                # s (sim) between two plans; tasks go out while the exploration goes on
+view_min_step: 2                # first plan once the master is in this exploration step (the slaves do not start
+                                # driving while every robot still stands in the start area)
 view_range: 7.0                 # m, RoSi range used for planning (LMS200 8 m minus a margin)
 view_min_new_cells: 25          # a new scan must add this many uncovered wall cells (25 x 0.2 m = 5 m of wall: a scan costs a slave ~1 min)
 view_min_new_fraction: 0.0      # ... and this fraction of all wall cells
@@ -80,6 +82,7 @@ view_max_incidence: 1.309       # rad (75 deg) between the line of sight and the
 view_min_height_fraction: 0.75  # of the wall band view_wall_z_min..view_wall_z_max inside the cone
 view_sensor_height: 0.95        # m, RoSi centre above the floor (odete2_slave.urdf)
 view_landmark_bonus: 20.0       # gain (wall cells) for facing a mapped landmark no scan faces yet
+view_robot_body_radius: 0.6     # m: Occupied cells this close to a robot (its body) are not walls to scan
 grid_wall_period: 0.5           # wall s: the grid (1 Hz sim, ~0.4 MB) goes out at most this often (20-40x real time)
 control_gap: 1.0                # sim s between two control ticks above which the gap (the node did not run while
                                 # the clock went on) is not counted towards the stuck / blocked / nav / sweep timeouts

@@ -675,7 +675,10 @@ void MasterExplorer::planScanPlaces() {
   std::vector<ex::Point2D> starts;
   if (have_me) starts.push_back({me.x, me.y});
   for (const auto& kv : slave_positions_) starts.push_back(kv.second);
-  if (scan_planning_->update(*grid_, starts, landmarks_, step_, &tasks_, &next_task_id_)) tasks_dirty_ = true;
+  std::vector<ex::Point2D> robots = starts;
+  for (const auto& kv : peer_state_)
+    if (kv.second.has_pose) robots.push_back({kv.second.pose.x, kv.second.pose.y});
+  if (scan_planning_->update(*grid_, starts, robots, landmarks_, step_, &tasks_, &next_task_id_)) tasks_dirty_ = true;
   if (!client_ || !have_me || !scan_planning_->peerMessageDue()) return;
   const Position msg = scan_planning_->peerMessage(tasks_, me);
   for (const auto& peer : peers_)

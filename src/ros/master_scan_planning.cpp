@@ -13,6 +13,8 @@ namespace ex = coop_mapping::exploration;
 MasterScanPlanning::MasterScanPlanning(ros::NodeHandle pnh, const std::string& robot) : robot_(robot) {
   enabled_ = pnh.param("view_planning", true);
   period_ = pnh.param("view_period", 5.0);
+  robot_body_radius_ = pnh.param("view_robot_body_radius", 0.6);
+  min_step_ = pnh.param("view_min_step", 2);
   max_total_ = pnh.param("view_max_scans", 60);
   params_.range = pnh.param("view_range", params_.range);
   params_.min_range = pnh.param("view_min_range", params_.min_range);
@@ -33,8 +35,8 @@ MasterScanPlanning::MasterScanPlanning(ros::NodeHandle pnh, const std::string& r
     ROS_ERROR("master_explorer: ~view_*: %s", err.c_str());
     return;
   }
-  if (!(period_ > 0.0) || max_total_ < 0) {
-    ROS_ERROR("master_explorer: ~view_period must be positive and ~view_max_scans >= 0");
+  if (!(period_ > 0.0) || max_total_ < 0 || !(robot_body_radius_ >= 0.0)) {
+    ROS_ERROR("master_explorer: ~view_period must be positive, ~view_max_scans and ~view_robot_body_radius >= 0");
     return;
   }
   ok_ = true;
@@ -76,13 +78,25 @@ void MasterScanPlanning::peerMessageSent() {
   last_peer_msg_ = ros::Time::now();
 }
 
-bool MasterScanPlanning::update(const ex::OccupancyGrid& grid, const std::vector<ex::Point2D>& starts,
-                                const std::vector<ex::Landmark2D>& landmarks, int step, std::vector<Task>* tasks,
-                                uint32_t* next_id) {
-  if (!ok_ || !enabled_) return false;
+bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in, const std::vector<ex::Point2D>& starts,
+                                const std::vector<ex::Point2D>& robots, const std::vector<ex::Landmark2D>& landmarks,
+                                int step, std::vector<Task>* tasks, uint32_t* next_id) {
+  if (!ok_ || !enabled_ || step < min_step_) return false;  // the start area is crowded at first
   const ros::Time now = ros::Time::now();
   if (!last_plan_.isZero() && (now - last_plan_).toSec() < period_) return false;
   last_plan_ = now;
+  // The robots' bodies are no walls: Occupied cells within robot_body_radius of a robot are
+  // planned as free space (they move; a scan planned for them would be skipped later).
+  ex::OccupancyGrid grid = grid_in;
+  const int rb = static_cast<int>(std::ceil(robot_body_radius_ / grid.resolution()));
+  for (const auto& r : robots) {
+    const ex::Cell c = grid.worldToCell(r);
+    for (int dy = -rb; dy <= rb; ++dy)
+      for (int dx = -rb; dx <= rb; ++dx)
+        if (dx * dx + dy * dy <= rb * rb && grid.inBounds(c.x + dx, c.y + dy) &&
+            grid.classify(c.x + dx, c.y + dy) == ex::CellClass::OCCUPIED)
+          grid.setLogOdds(c.x + dx, c.y + dy, -0.1f);
+  }
 
   // Existing scans: ours (FAILED ones too, so a place no slave reached is not planned again)
   // and the peers'.
@@ -104,8 +118,10 @@ bool MasterScanPlanning::update(const ex::OccupancyGrid& grid, const std::vector
     return false;
   }
   bool changed = false;
-  // Our tasks not scanned yet whose walls done scans cover now: skipped.
-  const int min_gain = planner.minGain(r.wall_cells);
+  // Our tasks not scanned yet whose walls done scans cover now: skipped. Below half the gain
+  // a new scan needs (hysteresis: a place planned with just the minimum gain is not dropped
+  // and planned again as the grid changes by a few cells).
+  const int min_gain = (planner.minGain(r.wall_cells) + 1) / 2;
   std::vector<Task> kept;
   for (size_t k = 0; k < own; ++k) {
     const Task& t = (*tasks)[k];

@@ -10,8 +10,10 @@
 // places are where each master stopped); the ID 3 position (scanning position, Table 5.2)
 // carrying tasks is our choice so that the two masters never plan the same walls twice.
 //
-// A task of ours not yet scanned whose walls a done scan (own or the peer's) now covers
-// is dropped from the list with one log line (the grid grew, or the peer scanned there).
+// A task of ours not yet scanned whose walls a done scan (own or the peer's) now covers (it
+// would add less than half the minimum gain) is dropped from the list with one log line (the
+// grid grew, or the peer scanned there). Occupied cells around the robots (their bodies) are
+// not walls to plan for.
 #pragma once
 
 #include <ros/ros.h>
@@ -40,9 +42,10 @@ class MasterScanPlanning {
 
   /// @brief Re-plans when `view_period` has passed since the last plan: adds new tasks to
   /// `tasks` (ids from *next_id, group = `step`), drops our redundant ones. `starts`: where
-  /// the slaves (and the master) are: the places must be reachable from there. True when the
-  /// list changed.
+  /// the slaves (and the master) are: the places must be reachable from there. `robots`: every
+  /// robot's position (their bodies in the grid are not walls). True when the list changed.
   bool update(const exploration::OccupancyGrid& grid, const std::vector<exploration::Point2D>& starts,
+              const std::vector<exploration::Point2D>& robots,
               const std::vector<exploration::Landmark2D>& landmarks, int step, std::vector<Task>* tasks,
               uint32_t* next_id);
   /// @brief A scan result relayed to us: the task (ours if its master is us or empty) is done.
@@ -62,6 +65,8 @@ class MasterScanPlanning {
   std::string robot_;
   exploration::ViewPlannerParams params_;
   double period_ = 5.0;
+  double robot_body_radius_ = 0.6;
+  int min_step_ = 2;  ///< no plan before the master's exploration step view_min_step
   int max_total_ = 60;
   ros::Time last_plan_, last_peer_msg_;
   bool peer_dirty_ = true;
