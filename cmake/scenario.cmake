@@ -34,6 +34,10 @@ endfunction()
 # Passed 3 times in a row on the 2-core machine loaded by builds (77-155 s wall each).
 coop_rostest(test/integration/scenario_lab.test DEPENDENCIES ${COOP_SCENARIO_NODES})
 
+# Real buildings (issue 18): a rotated crop of willow (test/data/worlds), reachable coverage by
+# the evaluator >= 0.95.
+coop_rostest(test/integration/scenario_real_crop.test DEPENDENCIES ${COOP_SCENARIO_NODES} coop_nodelets)
+
 # Multi-machine (issue 10): the same small run with every robot a host of its own (network
 # namespaces, <machine> tags, roslaunch over SSH to a test-run sshd per host). Root + sshd +
 # paramiko (scripts/install_deps.sh).

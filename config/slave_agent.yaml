@@ -24,8 +24,10 @@ goal_search: 1.0              # m around a place searched for a reachable cell (
 max_task_attempts: 3          # failed attempts (no path, navigation timeout, scan failure) before a task is handed to a live peer / reported failed
 retry_interval: 30.0          # s (sim) before a failed task is tried again without a map update (retries come after the other tasks)
 robot_avoid_radius: 0.9       # m blocked around other robots when replanning (their body r 0.40 + front box 0.25 + margin)
-robot_radius: 0.40            # m, the body (URDF r 0.40): blocked closer than this - half a cell of the master's grid
-comfort_clearance: 0.9        # m: less clearance costs more (keeps paths off walls and corners where there is room:
+robot_radius: 0.65            # m, inflation: body r 0.40 + corner cut of the follower (lookahead / 2 sqrt 2 = 0.14) + 0.1
+                              # (0.40 let the slaves plan through 0.9 m doorways of willow, but their follower then hit
+                              # the door frames ~800 times a run: the follower must get better before the body alone)
+comfort_clearance: 0.9        # m: less clearance costs more (keeps paths off walls and corners where there is room)
 clearance_cost: 3.0           #    the follower cuts corners by up to lookahead / 2 sqrt 2)
 unknown_traversable: false    # let paths cross unknown cells of the master's grid
 control_rate: 10.0            # Hz

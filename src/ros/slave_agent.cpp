@@ -162,7 +162,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("control_rate", p.control_rate, p.control_rate);
   pnh.param("status_rate", p.status_rate, p.status_rate);
   pnh.param("position_period", p.position_period, p.position_period);
-  pnh.param("robot_radius", p.traversability.robot_radius, 0.40);
+  pnh.param("robot_radius", p.traversability.robot_radius, 0.65);
   pnh.param("comfort_clearance", p.traversability.comfort_clearance, 0.9);
   pnh.param("clearance_cost", p.traversability.clearance_cost, 3.0);
   pnh.param("unknown_traversable", p.traversability.unknown_traversable, false);

@@ -40,6 +40,10 @@ class ScenarioCheck(unittest.TestCase):
         rospy.loginfo("scenario summary: %s", json.dumps(s, sort_keys=True))
         self.assertTrue(s.get("completed"), "run incomplete: %s" % s.get("reason"))
         self.assertGreaterEqual(s["coverage_ratio"], float(rospy.get_param("~min_coverage", 0.95)))
+        if rospy.has_param("~min_reachable_coverage"):  # the evaluator's figure (doc/eval.md)
+            self.assertGreaterEqual(s["reachable_coverage"], float(rospy.get_param("~min_reachable_coverage")))
+        if rospy.has_param("~min_wall_completeness"):
+            self.assertGreaterEqual(s["wall_completeness"], float(rospy.get_param("~min_wall_completeness")))
         if rospy.get_param("~require_all_tasks", True):
             self.assertEqual(s["tasks_done"], s["tasks_total"])
             self.assertEqual(s.get("tasks_failed", 0), 0, "tasks failed for good")
