@@ -1,10 +1,14 @@
 # scenario: the end-to-end run (issue 10) — report figures and pictures, the monitor node.
 coop_library(coop_scenario
-  SOURCES src/scenario/report.cpp
+  SOURCES src/scenario/report.cpp src/scenario/model_pictures.cpp
   LIBS ${OpenCV_LIBRARIES})
 
 coop_gtest(test_scenario_report
   SOURCES test/unit/test_scenario_report.cpp
+  LIBS coop_scenario)
+
+coop_gtest(test_scenario_pictures
+  SOURCES test/unit/test_scenario_pictures.cpp
   LIBS coop_scenario)
 
 coop_library(coop_ros_scenario ROS

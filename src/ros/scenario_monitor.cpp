@@ -616,15 +616,11 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   const int ppc = merged.width > 1500 ? 1 : 2;
   cv::imwrite(out_dir_ + "/exploration.png",
               scenario::renderExploration(merged, tracks, mapped_world, places, {}, ppc));
-  const double cut = world_->wallHeight() - 0.3;
-  cv::imwrite(out_dir_ + "/model_top.png", scenario::renderTopView(pts, cut, 20.0));
-  const Eigen::Vector2d sz = world_->size();
-  const Eigen::Vector3d centre(world_->origin().x() + 0.5 * sz.x(),
-                               world_->origin().y() + 0.5 * sz.y(), 0.0);
-  const Eigen::Vector3d eye = centre + Eigen::Vector3d(-0.4 * sz.x(), -0.9 * sz.y() - 5.0,
-                                                       0.5 * std::max(sz.x(), sz.y()));
-  cv::imwrite(out_dir_ + "/model_perspective.png",
-              scenario::renderPerspective(pts, cut, 1280, 800, eye, centre));
+  // The model pictures: the camera fitted to the model's box, ceiling cut, height colours.
+  scenario::ModelPictureOptions pic;
+  pic.cut_z = world_->wallHeight() - 0.3;
+  cv::imwrite(out_dir_ + "/model_top.png", scenario::renderModelTop(pts, pic));
+  cv::imwrite(out_dir_ + "/model_perspective.png", scenario::renderModelPerspective(pts, pic));
   ROS_INFO("scenario_monitor: wrote %s/summary.json (coverage %.3f, tasks %zu/%zu, %zu points)",
            out_dir_.c_str(), j["coverage_ratio"].get<double>(), done, all.size(), pts.size());
 }

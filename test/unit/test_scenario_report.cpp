@@ -39,24 +39,11 @@ TEST(ScenarioReport, OverlapRatio) {
   EXPECT_NEAR(s::overlapRatio({a}), 0.0, 1e-12);
 }
 
-TEST(ScenarioReport, RenderingsHaveContent) {
+TEST(ScenarioReport, ExplorationPictureHasTheGridSize) {
   s::Grid2D g = box(20, 10, 0);
   g.data[5] = 100;
   s::Track t{"master1", true, {{0.1, 0.1}, {1.5, 0.5}}};
   cv::Mat img = s::renderExploration(g, {t}, {}, {{1.0, 0.5}}, {}, 3);
   EXPECT_EQ(img.cols, 60);
   EXPECT_EQ(img.rows, 30);
-  std::vector<s::ColoredPoint> pts;
-  for (int i = 0; i < 100; ++i) pts.push_back({float(i) * 0.05f, 0.f, float(i % 30) * 0.1f, 255, 0, 0});
-  cv::Mat top = s::renderTopView(pts, 2.0, 50);
-  // points above the ceiling cut are not drawn: count red pixels
-  int red = 0;
-  for (int v = 0; v < top.rows; ++v)
-    for (int u = 0; u < top.cols; ++u) red += top.at<cv::Vec3b>(v, u)[2] > 60 ? 1 : 0;
-  EXPECT_GT(red, 10);
-  cv::Mat per = s::renderPerspective(pts, 2.0, 320, 240, {2.5, -5, 3}, {2.5, 0, 1});
-  int lit = 0;
-  for (int v = 0; v < per.rows; ++v)
-    for (int u = 0; u < per.cols; ++u) lit += per.at<cv::Vec3b>(v, u)[2] > 60 ? 1 : 0;
-  EXPECT_GT(lit, 20);
 }

@@ -1,5 +1,5 @@
 // ROS-free pieces of the scenario report (issue 10): the figures of summary.json and the
-// pictures a person looks at (exploration.png, model_top.png, model_perspective.png).
+// exploration picture, exploration.png (model_top.png, model_perspective.png: model_pictures.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -61,16 +61,6 @@ cv::Mat renderExploration(const Grid2D& grid, const std::vector<Track>& tracks,
                           const std::vector<MapLandmark>& landmarks,
                           const std::vector<Eigen::Vector2d>& scan_places,
                           const std::vector<Eigen::Vector2d>& frontiers, int pixels_per_cell = 2);
-
-/// @brief Top view of a coloured cloud with the ceiling cut (points above cut_z dropped),
-/// z-buffered (highest point wins), lit by height.
-cv::Mat renderTopView(const std::vector<ColoredPoint>& points, double cut_z, double px_per_m);
-
-/// @brief Perspective view from `eye` looking at `target` (z up), ceiling cut, z-buffer,
-/// 2x2 pixel splats.
-cv::Mat renderPerspective(const std::vector<ColoredPoint>& points, double cut_z, int width,
-                          int height, const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                          double fov_deg = 60.0);
 
 template <typename TruthFree>
 double coverageRatio(const Grid2D& explored, TruthFree truth_free, double free_threshold) {
