@@ -1,11 +1,16 @@
-// Map fusion figures (thesis 6.5.4 / 7.3; issue 10): plain OctoMap insertion against the fast
-// discretised insertion on the same 48,000-point RoSi-like scans at 5 cm, their occupied-voxel
-// agreement, and one scan registration (GICP) of a 48k scan against the global map.
+// Map fusion figures (thesis 6.5.4 / 7.3; issues 10, 19): OctoMap's insertPointCloud with
+// discretize = true against the fast discretised insertion on the same two 48,000-point
+// RoSi-like scans at 5 cm, with the same number of threads (2, as map_fusion runs, and 1), 5
+// iterations each; their occupied- and free-voxel agreement; one scan registration (GICP) of a
+// 48k scan against the global map.
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "bench_main.h"
 #include "coop_mapping/fusion/fast_octomap.h"
@@ -68,31 +73,92 @@ std::vector<std::pair<octomap::Pointcloud, octomap::point3d>> mapFrameScans() {
 
 }  // namespace
 
-static void octomap_insertion_figures(benchmark::State& state) {
+// OctoMap's own insertPointCloud(..., discretize = true) with its ray casting spread over
+// `threads` threads, as the library does when it is built with OpenMP (Debian's liboctomap is
+// not, so its insertPointCloud casts on one thread): end points discretised and de-duplicated
+// (computeDiscreteUpdate), rays cast with computeRayKeys into per-thread KeySets (OpenMP's
+// critical sections around one shared set would only be slower), occupied keys removed from
+// the free ones, then the same non-lazy updateNode calls (free first, then occupied).
+void rawInsertThreaded(octomap::OcTree& tree, const octomap::Pointcloud& scan,
+                       const octomap::point3d& origin, int threads) {
+  octomap::KeySet endpoints;
+  std::vector<octomap::point3d> ends;
+  for (size_t i = 0; i < scan.size(); ++i) {
+    const octomap::OcTreeKey k = tree.coordToKey(scan[i]);
+    if (endpoints.insert(k).second) ends.push_back(tree.keyToCoord(k));
+  }
+  std::vector<octomap::KeySet> free_sets(threads), occ_sets(threads);
+  auto work = [&](int t) {
+    octomap::KeyRay ray;
+    for (size_t i = t; i < ends.size(); i += threads) {
+      if (tree.computeRayKeys(origin, ends[i], ray)) free_sets[t].insert(ray.begin(), ray.end());
+      octomap::OcTreeKey key;
+      if (tree.coordToKeyChecked(ends[i], key)) occ_sets[t].insert(key);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (int t = 1; t < threads; ++t) {
+    free_sets[0].insert(free_sets[t].begin(), free_sets[t].end());
+    occ_sets[0].insert(occ_sets[t].begin(), occ_sets[t].end());
+  }
+  for (const auto& k : occ_sets[0]) free_sets[0].erase(k);
+  for (const auto& k : free_sets[0]) tree.updateNode(k, false, false);
+  for (const auto& k : occ_sets[0]) tree.updateNode(k, true, false);
+}
+
+// Raw OctoMap against ours on the same two scans, both from an empty tree, `threads` threads
+// each; suffix "" for the threads map_fusion runs with (config/map_fusion.yaml
+// octomap_threads: 2), "_1t" for one thread (the library's insertPointCloud call itself).
+void insertionFigures(benchmark::State& state, int threads, const std::string& suffix) {
   const auto in = mapFrameScans();
   size_t n = 0;
   for (const auto& s : in) n += s.first.size();
-  double raw_s = 0, fast_s = 0, agreement = 0;
+  double raw_s = 0, fast_s = 0, occ_agree = 1, free_agree = 1;
   for (auto _ : state) {
     octomap::OcTree raw(0.05), fast(0.05);
     auto t0 = Clock::now();
-    for (const auto& s : in) raw.insertPointCloud(s.first, s.second);
+    for (const auto& s : in) {
+      if (threads == 1)
+        raw.insertPointCloud(s.first, s.second, -1.0, false, true);
+      else
+        rawInsertThreaded(raw, s.first, s.second, threads);
+    }
     raw_s += secondsSince(t0);
     FastInsertOptions o;
-    o.threads = 2;
+    o.threads = threads;
     t0 = Clock::now();
     for (const auto& s : in) insertScanFast(fast, s.first, s.second, o);
     fast_s += secondsSince(t0);
-    agreement = occupiedAgreement(raw, fast);
+    state.PauseTiming();
+    occ_agree = std::min(occ_agree, occupiedAgreement(raw, fast));
+    free_agree = std::min(free_agree, freeAgreement(raw, fast));
+    state.ResumeTiming();
   }
   const double it = static_cast<double>(state.iterations());
-  state.counters["octomap_raw_pts_per_s"] = n * it / raw_s;
-  state.counters["octomap_fusion_pts_per_s"] = n * it / fast_s;
-  state.counters["octomap_agreement"] = agreement;
-  state.counters["octomap_fusion_speedup"] = raw_s / fast_s;
-  state.counters["octomap_bench_points"] = static_cast<double>(n);
+  state.counters["octomap_raw" + suffix + "_pts_per_s"] = n * it / raw_s;
+  state.counters["octomap_fusion" + suffix + "_pts_per_s"] = n * it / fast_s;
+  state.counters["octomap_fusion" + suffix + "_speedup"] = raw_s / fast_s;
+  state.counters["octomap_agreement" + suffix + "_occupied"] = occ_agree;
+  state.counters["octomap_agreement" + suffix + "_free"] = free_agree;
+  if (suffix.empty()) {
+    state.counters["octomap_agreement"] = std::min(occ_agree, free_agree);
+    state.counters["octomap_threads"] = threads;
+    state.counters["octomap_bench_points"] = static_cast<double>(n);
+  }
 }
-BENCHMARK(octomap_insertion_figures)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+static void octomap_insertion_figures(benchmark::State& state) {
+  insertionFigures(state, 2, "");
+}
+BENCHMARK(octomap_insertion_figures)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+static void octomap_insertion_figures_1t(benchmark::State& state) {
+  insertionFigures(state, 1, "_1t");
+}
+BENCHMARK(octomap_insertion_figures_1t)->Iterations(5)->Unit(benchmark::kMillisecond);
 
 static void fusion_icp_figures(benchmark::State& state) {
   FusionOptions fo;

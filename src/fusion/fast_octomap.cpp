@@ -181,12 +181,13 @@ InsertStats insertScanFast(octomap::OcTree& tree, const octomap::Pointcloud& poi
 }
 
 namespace {
-// Calls f(key) for every finest-resolution key covered by occupied leaves of `tree`.
+// Calls f(key) for every finest-resolution key covered by the occupied (or the free) leaves of
+// `tree`.
 template <class F>
-void forEachOccupiedKey(const octomap::OcTree& tree, F&& f) {
+void forEachKey(const octomap::OcTree& tree, bool occupied, F&& f) {
   const unsigned depth = tree.getTreeDepth();
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
+    if (tree.isNodeOccupied(*it) != occupied) continue;
     const unsigned span = 1u << (depth - it.getDepth());
     const octomap::OcTreeKey base = it.getIndexKey();
     for (unsigned x = 0; x < span; ++x)
@@ -198,19 +199,23 @@ void forEachOccupiedKey(const octomap::OcTree& tree, F&& f) {
   }
 }
 
-double containedFraction(const octomap::OcTree& a, const octomap::OcTree& b) {
+double containedFraction(const octomap::OcTree& a, const octomap::OcTree& b, bool occupied) {
   size_t total = 0, hit = 0;
-  forEachOccupiedKey(a, [&](const octomap::OcTreeKey& k) {
+  forEachKey(a, occupied, [&](const octomap::OcTreeKey& k) {
     ++total;
     const auto* n = b.search(k);
-    if (n && b.isNodeOccupied(n)) ++hit;
+    if (n && b.isNodeOccupied(n) == occupied) ++hit;
   });
   return total == 0 ? 1.0 : static_cast<double>(hit) / total;
 }
 }  // namespace
 
 double occupiedAgreement(const octomap::OcTree& a, const octomap::OcTree& b) {
-  return std::min(containedFraction(a, b), containedFraction(b, a));
+  return std::min(containedFraction(a, b, true), containedFraction(b, a, true));
+}
+
+double freeAgreement(const octomap::OcTree& a, const octomap::OcTree& b) {
+  return std::min(containedFraction(a, b, false), containedFraction(b, a, false));
 }
 
 }  // namespace fusion

@@ -260,6 +260,10 @@ TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {
   EXPECT_GE(occupiedAgreement(discrete, fast), 0.999);
   EXPECT_GE(occupiedAgreement(fast, fast2), 1.0);
   EXPECT_GE(occupiedAgreement(plain, fast), 0.99);
+  // The free voxels too: the same as insertPointCloud(..., discretize = true).
+  EXPECT_GE(freeAgreement(discrete, fast), 0.999);
+  EXPECT_GE(freeAgreement(fast, fast2), 1.0);
+  EXPECT_GT(discrete.getNumLeafNodes(), 0u);
   // True sensor origin: the space around the sensor is known free, the walls occupied.
   const auto* n = fast.search(origin);
   ASSERT_NE(n, nullptr);
@@ -280,8 +284,11 @@ TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {
   for (const auto& q : pts2) pc2.push_back(q.x, q.y, q.z);
   const octomap::point3d o2(5.0f, 2.0f, 1.2f);
   plain.insertPointCloud(pc2, o2);
+  discrete.insertPointCloud(pc2, o2, -1, false, true);
   insertScanFast(fast, pc2, o2);
   EXPECT_GE(occupiedAgreement(plain, fast), 0.99);
+  EXPECT_GE(occupiedAgreement(discrete, fast), 0.999);
+  EXPECT_GE(freeAgreement(discrete, fast), 0.999);
 }
 
 TEST(FusionOctomap, BoundedRangesKeepOccupiedVoxelsNearTheSensor) {

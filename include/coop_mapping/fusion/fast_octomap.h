@@ -6,8 +6,8 @@
 //     volume over the scan's bounding box instead of a hash set (optionally in parallel),
 //  3. free-space rays can be bounded (max_free_range), and
 //  4. the tree is updated lazily (leaves only) and the inner nodes once at the end.
-// The occupied voxels equal those of insertPointCloud(..., discretize = true); against the
-// plain (non-discretised) insertion they agree to > 99 % (bench key octomap_agreement).
+// The occupied and the free voxels equal those of insertPointCloud(..., discretize = true)
+// (bench keys octomap_agreement_occupied / octomap_agreement_free).
 #pragma once
 
 #include <octomap/OcTree.h>
@@ -34,6 +34,9 @@ InsertStats insertScanFast(octomap::OcTree& tree, const octomap::Pointcloud& poi
 /// @brief min(fraction of a's occupied leaves occupied in b, and vice versa), compared at the
 /// finest resolution (both trees must share the resolution). 1 when both are empty.
 double occupiedAgreement(const octomap::OcTree& a, const octomap::OcTree& b);
+
+/// @brief The same for the free (known, not occupied) voxels.
+double freeAgreement(const octomap::OcTree& a, const octomap::OcTree& b);
 
 }  // namespace fusion
 }  // namespace coop_mapping
