@@ -28,6 +28,11 @@ coop_gtest(test_fusion_exports
   SOURCES test/unit/test_fusion_exports.cpp
   LIBS coop_fusion)
 
+# The per-scan mesh (Fig. 6.28) against rosi::triangulate and pcl::OrganizedFastMesh.
+coop_gtest(test_fusion_mesh
+  SOURCES test/unit/test_fusion_mesh.cpp
+  LIBS coop_fusion coop_rosi)
+
 coop_bench(fusion
   SOURCES bench/bench_fusion.cpp
   LIBS coop_fusion)

@@ -220,14 +220,16 @@ FuseReport MapFusion::addScan(const Scan& scan) {
   for (const auto& p : pts)
     if (p.finite()) m.accumulate(p);
 
-  // Mesh: the scan's own triangles, else the organized range image triangulated, else (dense
-  // clouds) a greedy projection triangulation of the downsampled scan.
+  // Mesh: the scan's own triangles, else the organized range image triangulated in its scan
+  // order (Fig. 6.28) in the sensor frame and carried into the map by the scan's T, else
+  // (dense clouds without their layout) a greedy projection triangulation of the downsampled
+  // scan.
   if (m.options.build_mesh) {
     std::vector<std::array<uint32_t, 3>> tris = scan.triangles;
     const std::vector<ColoredPoint>* verts = &pts;
     TriangleMesh own;
     if (tris.empty() && scan.height > 1) {
-      tris = triangulateOrganized(scan.points, scan.width, scan.height, m.options.mesh_max_edge);
+      tris = triangulateOrganized(scan.points, scan.width, scan.height, m.options.organized_mesh);
     } else if (tris.empty() && m.options.mesh_voxel > 0) {
       own = triangulateUnorganized(scan.points, m.options.mesh_voxel, m.options.mesh_max_edge);
       own.vertices = transformPoints(own.vertices, homogeneousTransform(pose), true);

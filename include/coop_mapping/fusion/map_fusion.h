@@ -33,7 +33,10 @@ struct FusionOptions {
   RegistrationOptions registration_options;
   FastInsertOptions insert_options;
   bool build_mesh = true;            ///< keep per-scan meshes (given or triangulated)
-  double mesh_max_edge = 0.3;        ///< longest triangle edge (organized and unorganized)
+  /// Organized scans (range images) without triangles: the scan-order triangulation of
+  /// Fig. 6.28 with its variable range threshold (triangulateOrganized).
+  OrganizedMeshOptions organized_mesh;
+  double mesh_max_edge = 0.3;        ///< longest triangle edge of unorganized scans' meshes
   /// Unorganized scans without triangles are meshed (triangulateUnorganized) on this leaf
   /// (<= 0: not meshed).
   double mesh_voxel = 0.05;

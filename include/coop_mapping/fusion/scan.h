@@ -53,13 +53,32 @@ Eigen::Matrix4d homogeneousTransform(const Eigen::Isometry3d& pose);
 std::vector<ColoredPoint> transformPoints(const std::vector<ColoredPoint>& points,
                                           const Eigen::Matrix4d& T, bool keep_invalid = false);
 
-/// @brief Triangulates an organized range image: each 2x2 block of finite neighbours gives up
-/// to two triangles whose edges are all shorter than max_edge (and than max_edge_ratio times
-/// the range, so depth jumps are not bridged).
+/// Variable range threshold of the scan-order triangulation (thesis 6.5.3, Fig. 6.28; the
+/// same defaults as rosi::TriangulationConfig): an edge joins two points only when their
+/// ranges differ by at most jump_base + jump_factor * (the smaller range).
+struct OrganizedMeshOptions {
+  double jump_base = 0.05;    ///< m
+  double jump_factor = 0.10;  ///< per metre of range
+};
+
+/// @brief Scan-order triangulation of an organized range image in its sensor frame (thesis
+/// 6.5.3, Fig. 6.28): each quad of neighbouring points of rows r, r+1 and columns c, c+1 gives
+/// the triangles (P_r,c, P_r+1,c, P_r,c+1) and (P_r,c+1, P_r+1,c, P_r+1,c+1) when their points
+/// are finite and every edge passes the variable range threshold. The thesis exchanges the
+/// vertex order on one side of the scan line's middle point so that all normals face the
+/// scanner; without the scan angles at hand the same is done per triangle (the order is
+/// exchanged when the normal points away from the sensor at the origin).
 std::vector<std::array<uint32_t, 3>> triangulateOrganized(const std::vector<ColoredPoint>& points,
                                                           uint32_t width, uint32_t height,
-                                                          double max_edge = 0.3,
-                                                          double max_edge_ratio = 0.08);
+                                                          const OrganizedMeshOptions& options = {});
+
+/// @brief The organized range image back from a dense cloud (the valid points in row-major
+/// order) and the validity mask of its width x height cells (bit k % 8 of byte k / 8 set: cell
+/// k holds the next dense point; ScanResult.image_mask). Cells without a point are NaN. False
+/// + *error when the mask's size or number of set bits does not match.
+bool organizeScan(const std::vector<ColoredPoint>& dense, uint32_t width, uint32_t height,
+                  const std::vector<uint8_t>& mask, std::vector<ColoredPoint>* organized,
+                  std::string* error);
 
 /// @brief Meshes an unorganized single-viewpoint scan (sensor frame, sensor at the origin):
 /// voxel-downsampled (leaf `voxel`, 0 = none), normals towards the sensor, PCL's greedy
