@@ -24,11 +24,15 @@ registration_max_translation: 0.5  # m, bound on the sensor-pose change
 registration_max_rotation: 0.2     # rad
 registration_min_overlap: 0.2
 registration_min_observability: 0.01  # smallest eigenvalue of mean n n^T (corridor guard)
-# per-scan meshes (organized clouds are triangulated)
+# per-scan meshes: range images (organized clouds, or dense clouds with ScanResult.image_mask,
+# as rosi_capture sends) by the scan-order triangulation of Fig. 6.28, an edge only where the
+# ranges differ by <= mesh_jump_base + mesh_jump_factor * range (m, per m)
 build_mesh: true
+mesh_jump_base: 0.05
+mesh_jump_factor: 0.10
+# dense clouds without their image layout are meshed by greedy projection on this leaf (m;
+# <= 0: no mesh for them), edges up to mesh_max_edge (m)
 mesh_max_edge: 0.3
-# dense (unorganized) clouds, as rosi_capture sends, are meshed by greedy projection on this
-# leaf (m; <= 0: no mesh for them)
 mesh_voxel: 0.05
 min_points: 10
 # outputs

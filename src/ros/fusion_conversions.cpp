@@ -92,6 +92,18 @@ bool scanFromMsg(const ScanResult& msg, fusion::Scan* scan, std::string* error) 
       }
     }
   }
+  if (!msg.image_mask.empty()) {
+    // A dense cloud with its range-image layout: the organized image back (Fig. 6.28 mesh).
+    if (c.height != 1) return fail("image_mask given for an organized cloud (height > 1)");
+    std::vector<fusion::ColoredPoint> organized;
+    std::string why;
+    if (!fusion::organizeScan(scan->points, msg.image_width, msg.image_height, msg.image_mask,
+                              &organized, &why))
+      return fail(why);
+    scan->points = std::move(organized);
+    scan->width = msg.image_width;
+    scan->height = msg.image_height;
+  }
   return true;
 }
 
@@ -276,6 +288,8 @@ fusion::FusionOptions readFusionOptions(const ros::NodeHandle& pnh) {
   pnh.param("registration", o.registration, o.registration);
   pnh.param("build_mesh", o.build_mesh, o.build_mesh);
   pnh.param("mesh_max_edge", o.mesh_max_edge, o.mesh_max_edge);
+  pnh.param("mesh_jump_base", o.organized_mesh.jump_base, o.organized_mesh.jump_base);
+  pnh.param("mesh_jump_factor", o.organized_mesh.jump_factor, o.organized_mesh.jump_factor);
   pnh.param("mesh_voxel", o.mesh_voxel, o.mesh_voxel);
   int min_points = static_cast<int>(o.min_points);
   pnh.param("min_points", min_points, min_points);

@@ -510,6 +510,10 @@ void RosiCapture::finish(bool timed_out) {
   done.slave = robot_;
   done.scan_pose = scan_.scan_pose;
   done.cloud = std::move(cloud);
+  // The range image's layout, so that map_fusion meshes the scan in its scan order.
+  done.image_width = static_cast<uint32_t>(img.cols);
+  done.image_height = static_cast<uint32_t>(img.rows);
+  done.image_mask = validityMask(img);
   done_pub_.publish(done);
 
   std::ostringstream msg;

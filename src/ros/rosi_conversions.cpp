@@ -56,6 +56,13 @@ sensor_msgs::PointCloud2 toPointCloud2(const rosi::RangeImage& img, const std::s
   return cloud;
 }
 
+std::vector<uint8_t> validityMask(const rosi::RangeImage& img) {
+  std::vector<uint8_t> mask((img.size() + 7) / 8, 0);
+  for (size_t k = 0; k < img.size(); ++k)
+    if (img.valid[k]) mask[k / 8] |= static_cast<uint8_t>(1u << (k % 8));
+  return mask;
+}
+
 bool cameraModelFromInfo(const sensor_msgs::CameraInfo& info,
                          const Eigen::Isometry3d& camera_from_rosi, rosi::CameraModel* camera,
                          std::string* error) {

@@ -83,6 +83,20 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
       "/global_cloud", 1, [&](const sensor_msgs::PointCloud2::ConstPtr& c) { cloud_width = c->width; });
   auto gs = nh.subscribe<nav_msgs::OccupancyGrid>(
       "/global_grid", 1, [&](const nav_msgs::OccupancyGrid::ConstPtr& g) { grid = *g; });
+  // rviz's displays of the growing model: the mesh and the occupied voxels (latched markers).
+  size_t mesh_triangles = 0, voxel_cubes = 0;
+  auto ms = nh.subscribe<visualization_msgs::MarkerArray>(
+      "/mesh_markers", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& a) {
+        mesh_triangles = 0;
+        for (const auto& m : a->markers) mesh_triangles += m.points.size() / 3;
+      });
+  auto vs = nh.subscribe<visualization_msgs::MarkerArray>(
+      "/occupied_voxels", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& a) {
+        voxel_cubes = 0;
+        for (const auto& m : a->markers) voxel_cubes += m.points.size();
+      });
+  double cut = 2.2;
+  nh.param("/map_fusion/ceiling_cut_height", cut, cut);
   ASSERT_TRUE(waitFor([&] { return m1.getNumSubscribers() > 0 && m2.getNumSubscribers() > 0; }, 30))
       << "map_fusion did not subscribe";
   ASSERT_TRUE(ros::service::waitForService("/save", ros::Duration(30)));
@@ -110,6 +124,13 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   ASSERT_EQ(expected.addScan(a).status, fusion::FuseStatus::FUSED);
   ASSERT_TRUE(waitFor([&] { return cloud_width == expected.pointCount(); }, 40))
       << cloud_width << " vs " << expected.pointCount();
+  ASSERT_TRUE(waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); },
+                      20))
+      << mesh_triangles << " vs " << expected.globalMesh(cut).triangles.size();
+  ASSERT_TRUE(waitFor([&] { return voxel_cubes == expected.occupiedVoxels(cut).size(); }, 20))
+      << voxel_cubes << " vs " << expected.occupiedVoxels(cut).size();
+  const size_t triangles_a = mesh_triangles, voxels_a = voxel_cubes;
+  EXPECT_GT(triangles_a, 0u);
   fusion::Scan b = scan(pose(5.0, 2.6, 1.1, 0.6), "slave2", 1);  // same task id, another master's task
   b.pose.translation() += Eigen::Vector3d(0.06, -0.07, 0.0387);
   b.pose.linear() =
@@ -130,6 +151,14 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   ASSERT_GT(expected.pointCount(), cloud_width);
   ASSERT_TRUE(waitFor([&] { return cloud_width == expected.pointCount(); }, 40))
       << cloud_width << " vs " << expected.pointCount();
+  // The model grows in rviz after every fused scan.
+  ASSERT_TRUE(waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); },
+                      20))
+      << mesh_triangles << " vs " << expected.globalMesh(cut).triangles.size();
+  EXPECT_GT(mesh_triangles, triangles_a);
+  ASSERT_TRUE(waitFor([&] { return voxel_cubes == expected.occupiedVoxels(cut).size(); }, 20))
+      << voxel_cubes << " vs " << expected.occupiedVoxels(cut).size();
+  EXPECT_GT(voxel_cubes, voxels_a);
 
   // Grids of both masters (the second shifted by 3 m).
   fusion::OccupancyGrid2D fg = fusion::SyntheticRoom::standard().floorPlan(0.1);

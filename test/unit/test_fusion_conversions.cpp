@@ -51,6 +51,44 @@ TEST(FusionConversions, ScanResultToScan) {
   EXPECT_DOUBLE_EQ(s.pose.translation().x(), 1.0);
 }
 
+TEST(FusionConversions, DenseCloudWithImageMaskIsOrganized) {
+  // rosi_capture's form: the 6 valid points of a 3 x 3 range image (cells 0-3, 5, 8 valid).
+  ScanResult m = scanMsg();
+  m.cloud.height = 1;
+  m.cloud.width = 6;
+  m.cloud.row_step = 6 * m.cloud.point_step;
+  m.image_width = 3;
+  m.image_height = 3;
+  m.image_mask = {0x2f, 0x01};  // bits 0, 1, 2, 3, 5 and 8
+  fusion::Scan s;
+  std::string err;
+  ASSERT_TRUE(scanFromMsg(m, &s, &err)) << err;
+  EXPECT_EQ(s.width, 3u);
+  EXPECT_EQ(s.height, 3u);
+  ASSERT_EQ(s.points.size(), 9u);
+  EXPECT_FLOAT_EQ(s.points[3].x, 4.0f);
+  EXPECT_FALSE(s.points[4].finite());
+  EXPECT_FLOAT_EQ(s.points[5].x, 5.0f);
+  EXPECT_EQ(s.points[5].r, 40);  // colour travels with its point
+  EXPECT_FALSE(s.points[7].finite());
+  EXPECT_FLOAT_EQ(s.points[8].x, 6.0f);
+
+  // A mask that does not match the cloud: one clear reason, nothing fused.
+  m.image_mask = {0x2f, 0x03};
+  EXPECT_FALSE(scanFromMsg(m, &s, &err));
+  EXPECT_NE(err.find("marks 7 cells"), std::string::npos) << err;
+  m.image_mask = {0x2f};
+  EXPECT_FALSE(scanFromMsg(m, &s, &err));
+  EXPECT_NE(err.find("image_mask has 1 bytes"), std::string::npos) << err;
+  // A mask with an organized cloud is contradictory.
+  m = scanMsg();
+  m.image_width = 3;
+  m.image_height = 2;
+  m.image_mask = {0x3f};
+  EXPECT_FALSE(scanFromMsg(m, &s, &err));
+  EXPECT_NE(err.find("organized"), std::string::npos) << err;
+}
+
 TEST(FusionConversions, MalformedScansRejectedWithReason) {
   fusion::Scan s;
   std::string err;

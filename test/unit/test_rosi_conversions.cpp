@@ -52,6 +52,14 @@ TEST(RosiConversions, PointCloudHasTheFieldsAndOnlyValidPoints) {
   EXPECT_EQ(packed, (255u << 16) | (10u << 8) | 1u);
 }
 
+TEST(RosiConversions, ValidityMaskKeepsTheImageLayout) {
+  const rosi::RangeImage img = smallImage();  // 1 x 3, the middle cell without a return
+  const auto mask = validityMask(img);
+  ASSERT_EQ(mask.size(), 1u);
+  EXPECT_EQ(mask[0], 0x05);  // cells 0 and 2
+  EXPECT_EQ(toPointCloud2(img, "slave1/rosi", ros::Time(5.0)).width, 2u);
+}
+
 TEST(RosiConversions, CameraInfoToModel) {
   sensor_msgs::CameraInfo info;
   info.width = 1280;

@@ -8,7 +8,9 @@
 #include <visualization_msgs/Marker.h>
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "coop_mapping/rosi/geometric_features.h"
 #include "coop_mapping/rosi/range_image.h"
@@ -24,6 +26,10 @@ rosi::LineData fromMsg(const coop_mapping::RosiLine& msg);
 /// intensity (remission) and rgb (packed float, PCL convention), rows in scan order.
 sensor_msgs::PointCloud2 toPointCloud2(const rosi::RangeImage& image, const std::string& frame,
                                        const ros::Time& stamp);
+
+/// @brief Validity mask of the range image's cells, bit k % 8 of byte k / 8 for cell k
+/// (ScanResult.image_mask: with toPointCloud2's dense cloud it keeps the image layout).
+std::vector<uint8_t> validityMask(const rosi::RangeImage& image);
 
 /// @brief Camera model from camera_info (K, plumb_bob D) and the mount camera <- rosi.
 bool cameraModelFromInfo(const sensor_msgs::CameraInfo& info,
