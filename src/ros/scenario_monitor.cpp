@@ -15,6 +15,7 @@
 
 #include "coop_mapping/LandmarkObservation.h"
 #include "coop_mapping/SaveMap.h"
+#include "coop_mapping/scenario/model_pictures.h"
 
 namespace coop_mapping {
 namespace {
