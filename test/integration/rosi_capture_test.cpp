@@ -99,6 +99,13 @@ TEST(RosiCapture, ScanIsAssembledAndItsDoorsFound) {
   EXPECT_EQ(done.slave, "slave1");
   EXPECT_EQ(done.cloud.header.frame_id, "slave1/rosi");
   EXPECT_EQ(done.cloud.width * done.cloud.height, 120u * 401u);
+  // The image layout for map_fusion's scan-order mesh: every cell of the closed room returns.
+  EXPECT_EQ(done.image_width, 401u);
+  EXPECT_EQ(done.image_height, 120u);
+  ASSERT_EQ(done.image_mask.size(), (120u * 401u + 7) / 8);
+  size_t cells = 0;
+  for (uint8_t b : done.image_mask) cells += static_cast<size_t>(__builtin_popcount(b));
+  EXPECT_EQ(cells, static_cast<size_t>(done.cloud.width) * done.cloud.height);
   std::vector<std::string> fields;
   for (const auto& f : done.cloud.fields) fields.push_back(f.name);
   EXPECT_EQ(fields, (std::vector<std::string>{"x", "y", "z", "intensity", "rgb"}));

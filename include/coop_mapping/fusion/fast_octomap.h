@@ -1,6 +1,6 @@
 // Fast OctoMap scan insertion. OcTree::insertPointCloud casts one ray per point into an
 // unordered KeySet and updates every key with the parents' occupancy refreshed on each call
-// (with discretize = true it first de-duplicates the end points: ~15,000 points/s on
+// (with discretize = true it first de-duplicates the end points: ~21,000 points/s on
 // bench_fusion's 48,000-point RoSi-like scans at 5 cm, about 4x slower than this). Here:
 //  1. end points are discretised to their voxel and de-duplicated (as computeDiscreteUpdate),
 //  2. rays are cast with OcTree::computeRayKeys (the same 3D-DDA as OctoMap) into a dense bit
