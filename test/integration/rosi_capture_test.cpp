@@ -76,13 +76,25 @@ void settle(Listener& l, double seconds) {
   }
 }
 
+// The first request of a test: rosi_capture refuses scans ("not ready") until the scanner's
+// line topic is connected, which takes a variable time on a loaded machine; ask again until then.
+coop_mapping::StartScan::Response scanWhenReady(ros::NodeHandle& nh, Listener& l, uint32_t task, double duration) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(30.0);
+  coop_mapping::StartScan::Response res = scan(nh, task, duration);
+  while (!res.accepted && res.message.find("not ready") != std::string::npos && ros::WallTime::now() < end) {
+    settle(l, 0.2);
+    res = scan(nh, task, duration);
+  }
+  return res;
+}
+
 }  // namespace
 
 TEST(RosiCapture, ScanIsAssembledAndItsDoorsFound) {
   ros::NodeHandle nh;
   Listener l(nh);
   settle(l, 1.5);  // camera image + info, tf
-  const auto res = scan(nh, 42, 0.0);
+  const auto res = scanWhenReady(nh, l, 42, 0.0);
   ASSERT_TRUE(res.accepted) << res.message;
   const int k = waitStatus(l, 42, 30.0);
   ASSERT_GE(k, 0) << "no scan status for task 42";
