@@ -75,5 +75,7 @@ install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(PROGRAMS scripts/install_deps.sh
+install(PROGRAMS scripts/install_deps.sh scripts/machine_env.sh
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rviz_scenario.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,14 +1,15 @@
 # coop_mapping: the two commands are `make demo` and `make test` (see README.md).
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
-.PHONY: help deps build test bench demo eval lint clean
+.PHONY: help deps build test bench demo eval lint format clean
 
 help:
 	@echo "make demo   - install what is missing, build, run the scenario, write out/demo/"
 	@echo "make test   - install what is missing, build, run all gtests and rostests"
 	@echo "make bench  - Release build, run benchmarks, write out/bench/bench.json"
 	@echo "make eval   - strategy evaluation (out/eval/)"
-	@echo "make lint   - catkin_lint -W1"
+	@echo "make lint   - catkin_lint -W1, clang-format --dry-run -Werror, no rostest retry (CI)"
+	@echo "make format - clang-format -i over src/ include/ test/ bench/"
 
 deps:
 	@bash scripts/install_deps.sh
@@ -29,7 +30,10 @@ eval: deps
 	@bash scripts/run_eval.sh
 
 lint: deps
-	@export PATH=/usr/bin:$$PATH; catkin_lint -W1 .
+	@bash scripts/lint.sh
+
+format: deps
+	@bash scripts/lint.sh --fix
 
 clean:
 	rm -rf build out

@@ -27,7 +27,7 @@ PKGS=(
   libgtest-dev googletest libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   python3-matplotlib python3-numpy python3-yaml
-  catkin-lint
+  catkin-lint clang-format
   # multi-host tests; roslaunch starts a <machine>'s nodes over SSH (paramiko); the
   # scenario_netns test runs its own sshd inside each robot's network namespace
   iproute2 nftables procps openssh-server python3-paramiko
