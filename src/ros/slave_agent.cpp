@@ -508,8 +508,10 @@ void SlaveAgent::onPositionTimer(const ros::TimerEvent&) {
   p.pose.x = pose.x;
   p.pose.y = pose.y;
   p.pose.theta = pose.theta;
+  // To the team and the master it works for now (the survivor once its own master is down:
+  // positions to a dead master would wait in its responder until message_ttl and be lost).
   std::vector<std::string> to = p_->team;
-  to.push_back(p_->master);
+  to.push_back(masterNow());
   for (const auto& r : to) {
     if (r == p_->self) continue;
     if (negotiator_->started() && r != p_->master && !negotiator_->live().count(r)) continue;

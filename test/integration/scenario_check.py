@@ -2,11 +2,14 @@
 """rostest node: waits for the scenario monitor's summary.json and checks it against bounds.
 
 Params (private): summary (path), timeout (wall s), min_coverage, max_model_error,
-require_all_tasks (bool), max_lost (int), min_tasks (int), files (outputs that must exist).
+require_all_tasks (bool), max_lost (int), lost_per_task (int: max_lost grows by that per task of
+the run), min_tasks (int), files (outputs that must exist).
 Robustness runs (scenario_kill.py killed a node mid-run):
   expect_killed (bool)   the kill happened (/scenario_kill/killed set)
   expect_down (list)     robots the coordinators declared down at the end (summary robots_down)
   master_tasks (dict)    owner master -> minimum number of its tasks; all of them scanned
+  expect_busy (dict)     {robot: state}: the kill happened because its conditions held (not at
+                         scenario_kill's deadline), with that robot in that state on a task
   killed_slave (string)  the task that slave ("auto": /scenario_kill/robot) was on when
                          killed (/scenario_kill/task, of killed_task_master) was scanned by
                          another slave
@@ -44,7 +47,10 @@ class ScenarioCheck(unittest.TestCase):
             self.assertEqual(s["tasks_done"], s["tasks_total"])
             self.assertEqual(s.get("tasks_failed", 0), 0, "tasks failed for good")
             self.assertGreaterEqual(s["tasks_total"], int(rospy.get_param("~min_tasks", 1)))
-        self.assertLessEqual(s["protocol"]["lost"], int(rospy.get_param("~max_lost", 0)))
+        max_lost = int(rospy.get_param("~max_lost", 0)) + \
+            int(rospy.get_param("~lost_per_task", 0)) * int(s.get("tasks_total", 0))
+        self.assertLessEqual(s["protocol"]["lost"], max_lost, "protocol: more messages lost than "
+                             "were in flight to the dead robot")
         max_err = float(rospy.get_param("~max_model_error", 0.05))
         if s["tasks_total"] > 0:
             self.assertGreater(s["fused_points"], 0)
@@ -54,6 +60,15 @@ class ScenarioCheck(unittest.TestCase):
             rospy.loginfo("scenario_check: %s was killed at %.1f s sim",
                           rospy.get_param("/scenario_kill/killed"),
                           rospy.get_param("/scenario_kill/killed_at"))
+        for robot, state in rospy.get_param("~expect_busy", {}).items():
+            self.assertTrue(rospy.get_param("/scenario_kill/conditions_held", False),
+                            "the kill happened at the deadline, not with %s %s" % (robot, state))
+            self.assertEqual(rospy.get_param("/scenario_kill/busy_robot", ""), robot,
+                             "%s was not the busy robot at the kill" % robot)
+            self.assertEqual(rospy.get_param("/scenario_kill/busy_state", ""), state,
+                             "%s was not %s at the kill" % (robot, state))
+            self.assertGreater(int(rospy.get_param("/scenario_kill/task", 0)), 0,
+                               "%s was on no task at the kill" % robot)
         for r in rospy.get_param("~expect_down", []):
             self.assertIn(r, s.get("robots_down", []), "%s not declared down" % r)
         for m, n in rospy.get_param("~master_tasks", {}).items():

@@ -14,7 +14,10 @@ stood) once the run is far enough for the kill to matter, so that the test asser
   ~delay         sim s to wait after the conditions hold (default 5)
   ~deadline      sim time (s) at which it kills anyway (default 600)
 
-It sets the parameters /scenario_kill/killed (node name), /scenario_kill/killed_at (sim time) and /scenario_kill/task (the task ~wait_busy was on, 0 if none), read by
+It sets the parameters /scenario_kill/killed (node name), /scenario_kill/killed_at (sim time),
+/scenario_kill/task (the task ~wait_busy was on, 0 if none), /scenario_kill/conditions_held
+(false: killed at ~deadline), /scenario_kill/busy_robot and /scenario_kill/busy_state (the
+watched robot that was busy and its last state before the kill, "" if none), read by
 scenario_check.py.
 """
 import time
@@ -35,12 +38,15 @@ class Killer(object):
         self.wait_busy = [wb] if isinstance(wb, str) and wb else list(wb)
         names = rospy.get_param("~busy_states", ["NAVIGATING"])
         self.busy_states = [getattr(RobotStatus, "STATE_" + n) for n in names]
+        self.state_names = dict((getattr(RobotStatus, a), a[len("STATE_"):])
+                                for a in dir(RobotStatus) if a.startswith("STATE_"))
         self.delay = float(rospy.get_param("~delay", 5.0))
         self.deadline = float(rospy.get_param("~deadline", 600.0))
         self.tasks = 0
         self.busy = False
         self.current = 0
         self.robot = ""
+        self.state = ""
         self.frozen = False
         self.subs = []
         if self.wait_master:
@@ -57,11 +63,14 @@ class Killer(object):
         # on its way to a task (NAVIGATING): killed now, the task stays unfinished (a scan in
         # progress might still be sent before the kill lands)
         busy = m.state in self.busy_states and m.current_task != 0
+        if self.frozen and m.robot == self.robot:
+            self.state = self.state_names.get(m.state, str(m.state))  # its state at the kill
         if self.frozen or (self.robot and self.robot != m.robot):
             return  # the victim and its task are chosen once the conditions hold
         self.busy = busy
         self.current = m.current_task if busy else 0
         self.robot = m.robot if busy else ""
+        self.state = self.state_names.get(m.state, "") if busy else ""
 
     def ready(self):
         if self.wait_master and self.tasks < self.min_tasks:
@@ -97,6 +106,9 @@ class Killer(object):
                     rospy.set_param("/scenario_kill/killed_at", t)
                     # the task the killed robot was on (0: none / not watched)
                     rospy.set_param("/scenario_kill/task", int(self.current))
+                    rospy.set_param("/scenario_kill/conditions_held", ready_at is not None)
+                    rospy.set_param("/scenario_kill/busy_robot", self.robot)
+                    rospy.set_param("/scenario_kill/busy_state", self.state)
                 return
             time.sleep(0.2)
 
