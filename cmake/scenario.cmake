@@ -8,7 +8,7 @@ coop_gtest(test_scenario_report
   LIBS coop_scenario)
 
 coop_library(coop_ros_scenario ROS
-  SOURCES src/ros/scenario_monitor.cpp
+  SOURCES src/ros/scenario_monitor.cpp src/ros/launch_end.cpp
   LIBS coop_scenario coop_sim ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${YAML_CPP_LIBRARIES}
     nlohmann_json::nlohmann_json)
 

@@ -306,6 +306,8 @@
   </include>
 
   <node pkg="coop_mapping" type="scenario_monitor" name="scenario_monitor" output="screen" required="$(arg monitor_required)">
+    <!-- a complete run ends the launch as Ctrl-C does (no "REQUIRED process has died") -->
+    <param name="end_launch" value="$(arg monitor_required)"/>
     <param name="world" value="$(arg world)"/>
     <rosparam param="masters">[master1, master2]</rosparam>
     <rosparam param="slaves" subst_value="true">$(eval arg('all_robots').replace('master1, master2', '').replace('[, ', '[').replace('[]', '[]'))</rosparam>

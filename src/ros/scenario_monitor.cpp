@@ -15,6 +15,7 @@
 
 #include "coop_mapping/LandmarkObservation.h"
 #include "coop_mapping/SaveMap.h"
+#include "coop_mapping/ros/launch_end.h"
 
 namespace coop_mapping {
 namespace {
@@ -372,8 +373,10 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
 
 void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   finished_ = true;
-  ROS_INFO("scenario_monitor: run %s (%s); saving to %s", completed ? "complete" : "INCOMPLETE",
-           reason.c_str(), out_dir_.c_str());
+  if (completed)
+    ROS_INFO("scenario_monitor: run complete (%s); saving to %s", reason.c_str(), out_dir_.c_str());
+  else
+    ROS_ERROR("scenario_monitor: run INCOMPLETE (%s); saving to %s", reason.c_str(), out_dir_.c_str());
   SaveMap srv;
   srv.request.path = out_dir_;
   if (ros::service::waitForService(fusion_save_service_, ros::Duration(10.0)) &&
@@ -386,6 +389,17 @@ void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   }
   writeSummary(completed, reason);
   exit_code_ = completed ? 0 : 2;
+  // ~end_launch (two_masters / single_master.launch: when the monitor is required): a complete
+  // run ends the whole launch quietly, as Ctrl-C does; an incomplete one exits with code 2 and
+  // roslaunch's "REQUIRED process has died" banner follows the error above.
+  std::string why;
+  if (completed && pnh_.param("end_launch", false)) {
+    if (requestLaunchShutdown(10.0, &why)) {
+      ROS_INFO("scenario_monitor: run complete, outputs in %s; ending the launch", out_dir_.c_str());
+      return;
+    }
+    ROS_WARN("scenario_monitor: cannot end the launch quietly: %s", why.c_str());
+  }
   ros::shutdown();
 }
 

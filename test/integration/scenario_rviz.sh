@@ -5,7 +5,8 @@
 # Checks: rviz lives to the end of the run; the run ends with its summary; the last frame before the end
 # differs from the first (empty) frame over a large part of the 3D view (grids, robots, plans
 # and the fused cloud were drawn), shows the explored free space of the fused grid and many
-# colours. The frames are kept as scenario_rviz_{first,last}.png beside the JUnit file ($1).
+# colours; a complete run ends quietly (no "has died" in roslaunch's log). The frames are kept
+# as scenario_rviz_{first,last}.png beside the JUnit file ($1).
 # Needs rviz, xvfb, xauth, imagemagick, libgl1-mesa-dri, python3-pil (scripts/install_deps.sh).
 set -u
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -76,6 +77,19 @@ print("; ".join(bad))
 PY
 )
 check run_ends_with_outputs "$msg"
+
+# A complete run ends the launch quietly (scenario_monitor ~end_launch): its INFO line, then
+# roslaunch's own shutdown, no "has died" (the REQUIRED banner read as a crash).
+if [ -z "$msg" ]; then
+  died=$(grep -m1 "has died" "$WORK/roslaunch.log" | cut -c1-200)
+  if [ -n "$died" ]; then
+    check quiet_end "a complete run ended with: $died"
+  elif ! grep -q "scenario_monitor: run complete, outputs in .*; ending the launch" "$WORK/roslaunch.log"; then
+    check quiet_end "no 'run complete ... ending the launch' line from scenario_monitor"
+  else
+    check quiet_end ""
+  fi
+fi
 
 # The 3D view of the config's 1280 x 800 window: right of the left dock, below the tool bar.
 msg=$(/usr/bin/python3 - "$WORK/shots" "$(dirname "$XML")" <<'PY'
