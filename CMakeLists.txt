@@ -13,10 +13,11 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # Our code compiles warning-free; third-party headers are included as SYSTEM below.
 set(COOP_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter)
 
+# What the code includes (tf2_geometry_msgs: tf2/utils.h's getYaw of a message).
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs
-  tf2 tf2_ros tf2_msgs tf2_geometry_msgs cv_bridge image_transport pcl_conversions urdf
-  nodelet pluginlib message_generation)
+  roscpp roslib xmlrpcpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
+  visualization_msgs rosgraph_msgs tf2 tf2_ros tf2_geometry_msgs message_filters topic_tools
+  cv_bridge nodelet pluginlib message_generation)
 
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -37,9 +38,9 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs nav_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
-    visualization_msgs tf2 tf2_ros tf2_msgs tf2_geometry_msgs cv_bridge image_transport
-    pcl_conversions urdf nodelet pluginlib message_runtime
+  CATKIN_DEPENDS roscpp roslib xmlrpcpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
+    visualization_msgs rosgraph_msgs tf2 tf2_ros tf2_geometry_msgs message_filters topic_tools
+    cv_bridge nodelet pluginlib message_runtime
   DEPENDS EIGEN3 OpenCV PCL OCTOMAP urdfdom YAML_CPP
 )
 

@@ -23,6 +23,9 @@
   <exec_depend>message_runtime</exec_depend>
 
   <depend>roscpp</depend>
+  <!-- ros::package::getPath: the package's config/ (default URDFs, EKF parameters) -->
+  <depend>roslib</depend>
+  <depend>xmlrpcpp</depend>
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>
@@ -30,14 +33,15 @@
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>visualization_msgs</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
-  <depend>tf2_msgs</depend>
+  <!-- tf2/utils.h (tf2::getYaw of a message) includes tf2_geometry_msgs -->
   <depend>tf2_geometry_msgs</depend>
+  <depend>message_filters</depend>
+  <!-- sim_clock's heartbeat subscriptions of any type (topic_tools::ShapeShifter) -->
+  <depend>topic_tools</depend>
   <depend>cv_bridge</depend>
-  <depend>image_transport</depend>
-  <depend>pcl_conversions</depend>
-  <depend>urdf</depend>
   <depend>libopencv-dev</depend>
   <depend>libpcl-all-dev</depend>
   <depend>eigen</depend>
@@ -51,6 +55,11 @@
   <exec_depend>rviz</exec_depend>
 
   <test_depend>rostest</test_depend>
+  <!-- the Python test nodes (test/integration/*.py) -->
+  <test_depend>rospy</test_depend>
+  <test_depend>rosnode</test_depend>
+  <test_depend>roslaunch</test_depend>
+  <test_depend>python3-rospkg</test_depend>
   <test_depend>gtest</test_depend>
 
   <export>

@@ -2,9 +2,12 @@
 #
 #   coop_library(<name> SOURCES ... [LIBS ...] [ROS])   shared library, installed
 #   coop_node(<name> SOURCES ... [LIBS ...])           executable in lib/coop_mapping
-#   coop_gtest(<name> SOURCES ... [LIBS ...])          catkin gtest (make tests / run_tests)
+#   coop_gtest(<name> SOURCES ... [LIBS ...] [DEFINITIONS ...] [DEPENDS targets])
+#                                                      catkin gtest (make tests / run_tests)
+#   coop_rostest_gtest(<name> TEST <file.test> SOURCES ... [LIBS ...] [DEFINITIONS ...]
+#                      [DEPENDS targets])              gtest node of a rostest
 #   coop_rostest(<file.test> [ARGS a:=b] [DEPENDENCIES targets])   rostest on a .test file
-#   coop_bench(<name> SOURCES ... [LIBS ...])          Google Benchmark executable bench_<name>
+#   coop_bench(<name> SOURCES ... [LIBS ...] [DEFINITIONS ...])  Google Benchmark bench_<name>
 #
 # A target marked ROS (or any node/test) waits for the generated message headers.
 
@@ -39,32 +42,42 @@ function(coop_node name)
     RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endfunction()
 
+# gtests (catkin's Debian gtest; scripts/install_deps.sh installs it): a missing gtest is a
+# configure error, not a silently smaller test suite.
+if(CATKIN_ENABLE_TESTING AND NOT GTEST_FOUND)
+  message(FATAL_ERROR "gtest not found (Debian packages libgtest-dev googletest)")
+endif()
+
+# Options every test target takes: DEFINITIONS (compile definitions, e.g. the test data's
+# COOP_SOURCE_DIR) and DEPENDS (targets built first: the nodes a rostest runs against).
+function(_coop_test_target name)
+  cmake_parse_arguments(A "" "" "LIBS;DEFINITIONS;DEPENDS" ${ARGN})
+  _coop_common(${name})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/common)
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS} ${A_DEPENDS})
+  target_link_libraries(${name} ${A_LIBS})
+  if(A_DEFINITIONS)
+    target_compile_definitions(${name} PRIVATE ${A_DEFINITIONS})
+  endif()
+endfunction()
+
 function(coop_gtest name)
-  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS;DEFINITIONS;DEPENDS" ${ARGN})
   if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} ${A_SOURCES})
-    if(TARGET ${name})
-      _coop_common(${name})
-      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/common)
-      add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-      # catkin's Debian build links gtest without its main().
-      target_link_libraries(${name} ${A_LIBS} gtest_main)
-    endif()
+    # catkin's Debian build links gtest without its main().
+    _coop_test_target(${name} LIBS ${A_LIBS} gtest_main DEFINITIONS ${A_DEFINITIONS} DEPENDS ${A_DEPENDS})
   endif()
 endfunction()
 
 # A gtest executable that runs as a test node inside a rostest (not run on its own).
 function(coop_rostest_gtest name)
-  cmake_parse_arguments(A "" "TEST" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "TEST" "SOURCES;LIBS;DEFINITIONS;DEPENDS" ${ARGN})
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
     add_rostest_gtest(${name} ${A_TEST} ${A_SOURCES})
-    if(TARGET ${name})
-      _coop_common(${name})
-      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/common)
-      add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
-      target_link_libraries(${name} ${A_LIBS} ${catkin_LIBRARIES})
-    endif()
+    _coop_test_target(${name} LIBS ${A_LIBS} ${catkin_LIBRARIES} DEFINITIONS ${A_DEFINITIONS}
+      DEPENDS ${A_DEPENDS})
   endif()
 endfunction()
 
@@ -82,7 +95,7 @@ function(coop_rostest file)
 endfunction()
 
 function(coop_bench name)
-  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
   if(NOT benchmark_FOUND)
     message(STATUS "Google Benchmark not found: bench_${name} skipped")
     return()
@@ -92,14 +105,10 @@ function(coop_bench name)
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   add_dependencies(bench_${name} ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(bench_${name} ${A_LIBS} benchmark::benchmark)
+  if(A_DEFINITIONS)
+    target_compile_definitions(bench_${name} PRIVATE ${A_DEFINITIONS})
+  endif()
   set_target_properties(bench_${name} PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME}/bench)
   set(COOP_BENCH_TARGETS "${COOP_BENCH_TARGETS};bench_${name}" CACHE INTERNAL "")
 endfunction()
-
-# Includes cmake/<domain>.cmake when it exists (domains land issue by issue).
-macro(coop_domain domain)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/${domain}.cmake)
-    include(${PROJECT_SOURCE_DIR}/cmake/${domain}.cmake)
-  endif()
-endmacro()

@@ -27,10 +27,8 @@ coop_gtest(test_features_sojka
 
 coop_gtest(test_features_robot_detector
   SOURCES test/unit/test_features_robot_detector.cpp
-  LIBS coop_features coop_common)
-if(TARGET test_features_robot_detector)
-  target_compile_definitions(test_features_robot_detector PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+  LIBS coop_features coop_common
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ROS glue and the stereo_features node.
 coop_library(coop_features_ros ROS

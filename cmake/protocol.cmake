@@ -30,7 +30,8 @@ coop_node(coordinator_echo
 coop_rostest_gtest(test_coordinator_transfer
   TEST test/integration/coordinator_transfer.test
   SOURCES test/integration/coordinator_transfer_test.cpp
-  LIBS coop_ros_coordinator)
+  LIBS coop_ros_coordinator
+  DEPENDS coordinator)
 
 coop_gtest(test_protocol_faults
   SOURCES test/unit/test_protocol_faults.cpp
@@ -47,13 +48,8 @@ coop_gtest(test_protocol_fuzz
 coop_rostest_gtest(test_coordinator_failover
   TEST test/integration/coordinator_failover.test
   SOURCES test/integration/coordinator_failover_test.cpp
-  LIBS coop_ros_coordinator)
-if(TARGET test_coordinator_failover)
-  add_dependencies(test_coordinator_failover coordinator coordinator_echo)
-endif()
-if(TARGET test_coordinator_transfer)
-  add_dependencies(test_coordinator_transfer coordinator)
-endif()
+  LIBS coop_ros_coordinator
+  DEPENDS coordinator coordinator_echo)
 
 # ROS measurement for make bench (scripts/bench_protocol.sh).
 coop_node(coordinator_bench

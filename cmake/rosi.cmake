@@ -8,10 +8,8 @@ coop_library(coop_rosi
 foreach(t geometry triangulation texture features laser_detector)
   coop_gtest(test_rosi_${t}
     SOURCES test/unit/test_rosi_${t}.cpp
-    LIBS coop_rosi coop_common)
-  if(TARGET test_rosi_${t})
-    target_compile_definitions(test_rosi_${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  endif()
+    LIBS coop_rosi coop_common
+    DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
 coop_bench(rosi
@@ -36,21 +34,15 @@ endif()
 coop_rostest_gtest(test_rosi_capture
   TEST test/integration/rosi_capture.test
   SOURCES test/integration/rosi_capture_test.cpp
-  LIBS coop_rosi)
-if(TARGET test_rosi_capture)
-  add_dependencies(test_rosi_capture rosi_capture rosi_test_scanner)
-endif()
+  LIBS coop_rosi
+  DEPENDS rosi_capture rosi_test_scanner)
 
 coop_gtest(test_rosi_conversions
   SOURCES test/unit/test_rosi_conversions.cpp
   LIBS coop_ros_rosi)
 
-# The same node on the simulated RoSi of the sim domain (when its rosi_sim exists).
-if(TARGET rosi_sim AND TARGET odete_sim AND TARGET sim_clock)
-  coop_rostest_gtest(test_rosi_sim_capture
-    TEST test/integration/rosi_sim_capture.test
-    SOURCES test/integration/rosi_sim_capture_test.cpp)
-  if(TARGET test_rosi_sim_capture)
-    add_dependencies(test_rosi_sim_capture rosi_capture rosi_sim odete_sim sim_clock)
-  endif()
-endif()
+# The same node on the simulated RoSi of the sim domain.
+coop_rostest_gtest(test_rosi_sim_capture
+  TEST test/integration/rosi_sim_capture.test
+  SOURCES test/integration/rosi_sim_capture_test.cpp
+  DEPENDS rosi_capture rosi_sim odete_sim sim_clock)

@@ -4,13 +4,10 @@ coop_library(coop_sim
     src/sim/diff_drive.cpp src/sim/lms200.cpp src/sim/robot_shape.cpp
     src/sim/renderer.cpp src/sim/rosi_scanner.cpp src/sim/world_info.cpp
   LIBS coop_common ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
-target_compile_definitions(coop_sim PRIVATE
-  COOP_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
 
 coop_library(coop_sim_ros ROS
   SOURCES src/ros/sim_common.cpp src/ros/sim_odete.cpp src/ros/sim_clock.cpp src/ros/sim_rosi.cpp
   LIBS coop_sim coop_ros_common)
-target_compile_definitions(coop_sim_ros PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_node(odete_sim SOURCES src/nodes/odete_sim_node.cpp LIBS coop_sim_ros)
 coop_node(sim_clock SOURCES src/nodes/sim_clock_node.cpp LIBS coop_sim_ros)
@@ -19,21 +16,20 @@ coop_node(sim_world_info SOURCES src/nodes/sim_world_info_node.cpp LIBS coop_sim
 
 coop_gtest(test_sim_world
   SOURCES test/unit/test_sim_world.cpp
-  LIBS coop_sim)
+  LIBS coop_sim
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 coop_gtest(test_sim_models
   SOURCES test/unit/test_sim_models.cpp
-  LIBS coop_sim)
+  LIBS coop_sim
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 coop_gtest(test_sim_render
   SOURCES test/unit/test_sim_render.cpp
-  LIBS coop_sim)
+  LIBS coop_sim
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 coop_gtest(test_sim_rosi
   SOURCES test/unit/test_sim_rosi.cpp
-  LIBS coop_sim)
-foreach(t test_sim_world test_sim_models test_sim_render test_sim_rosi)
-  if(TARGET ${t})
-    target_compile_definitions(${t} PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  endif()
-endforeach()
+  LIBS coop_sim
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_bench(sim
   SOURCES bench/bench_sim.cpp
@@ -48,9 +44,7 @@ coop_rostest_gtest(test_sim_two_robots
   TEST test/integration/sim_two_robots.test
   SOURCES test/integration/sim_two_robots_test.cpp)
 # The same test node with slave1 starting inside master1's body: master1 backs out of it.
-if(TARGET test_sim_two_robots)
-  coop_rostest(test/integration/sim_collision.test DEPENDENCIES test_sim_two_robots odete_sim sim_clock)
-endif()
+coop_rostest(test/integration/sim_collision.test DEPENDENCIES test_sim_two_robots odete_sim sim_clock)
 coop_rostest_gtest(test_sim_rosi_node
   TEST test/integration/sim_rosi.test
   SOURCES test/integration/sim_rosi_test.cpp)

@@ -3,7 +3,7 @@
 coop_library(coop_slam
   SOURCES src/slam/models.cpp src/slam/ekf_slam.cpp src/slam/map_io.cpp
           src/slam/loop_simulation.cpp
-  LIBS ${YAML_CPP_LIBRARIES} ${OpenCV_LIBRARIES})
+  LIBS coop_common ${YAML_CPP_LIBRARIES} ${OpenCV_LIBRARIES})
 
 coop_gtest(test_slam_ekf
   SOURCES test/unit/test_slam_ekf.cpp
@@ -11,16 +11,13 @@ coop_gtest(test_slam_ekf
 
 coop_bench(slam
   SOURCES bench/bench_slam.cpp
-  LIBS coop_slam)
-if(TARGET bench_slam)
-  target_compile_definitions(bench_slam PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+  LIBS coop_slam
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ROS glue: conversions + the ekf_slam node.
 coop_library(coop_ros_slam ROS
   SOURCES src/ros/slam_conversions.cpp src/ros/slam_ekf_node.cpp
   LIBS coop_slam coop_common)
-target_compile_definitions(coop_ros_slam PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_node(ekf_slam
   SOURCES src/nodes/ekf_slam_node.cpp
@@ -34,7 +31,6 @@ coop_gtest(test_slam_conversions
 coop_library(coop_ros_slam_offline ROS
   SOURCES src/ros/slam_offline.cpp src/ros/slam_offline_cli.cpp
   LIBS coop_ros_slam nlohmann_json::nlohmann_json)
-target_compile_definitions(coop_ros_slam_offline PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 coop_node(ekf_offline
   SOURCES src/nodes/ekf_offline_node.cpp
@@ -42,17 +38,13 @@ coop_node(ekf_offline
 
 coop_gtest(test_slam_offline
   SOURCES test/unit/test_slam_offline.cpp
-  LIBS coop_ros_slam_offline ${catkin_LIBRARIES})
-if(TARGET test_slam_offline)
-  target_compile_definitions(test_slam_offline PRIVATE COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+  LIBS coop_ros_slam_offline ${catkin_LIBRARIES}
+  DEFINITIONS COOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # rostests: the node on a simulated master loop (SLAM) and in localization-only mode.
 coop_rostest_gtest(test_slam_loop
   TEST test/integration/slam_loop.test
   SOURCES test/integration/slam_loop_test.cpp
-  LIBS coop_ros_slam)
-if(TARGET test_slam_loop)
-  add_dependencies(test_slam_loop ekf_slam)
-  coop_rostest(test/integration/slam_localization.test DEPENDENCIES test_slam_loop ekf_slam)
-endif()
+  LIBS coop_ros_slam
+  DEPENDS ekf_slam)
+coop_rostest(test/integration/slam_localization.test DEPENDENCIES test_slam_loop ekf_slam)

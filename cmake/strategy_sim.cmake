@@ -27,11 +27,9 @@ strategy_sim_cli(coop_sim_cli SOURCE src/nodes/coop_sim_main.cpp LIBS coop_strat
 
 coop_gtest(test_strategy_sim
   SOURCES test/unit/test_strategy_sim.cpp
-  LIBS coop_strategy_sim)
-if(TARGET test_strategy_sim)
-  target_compile_definitions(test_strategy_sim PRIVATE COOP_SIM_BIN="$<TARGET_FILE:coop_sim_cli>")
-  add_dependencies(test_strategy_sim coop_sim_cli)
-endif()
+  LIBS coop_strategy_sim
+  DEFINITIONS COOP_SIM_BIN="$<TARGET_FILE:coop_sim_cli>"
+  DEPENDS coop_sim_cli)
 
 coop_bench(strategy_sim
   SOURCES bench/bench_strategy_sim.cpp
@@ -39,13 +37,11 @@ coop_bench(strategy_sim
 
 # Table 7.2 analogue: the stereo feature extractor at the capture positions of three
 # experiments (feature_stability.h).
-if(TARGET coop_features)
-  coop_library(coop_strategy_sim_features
-    SOURCES src/strategy_sim/feature_stability.cpp
-    LIBS coop_strategy_sim coop_features_eval coop_features coop_sim)
-  strategy_sim_cli(coop_feature_stability SOURCE src/nodes/coop_feature_stability_main.cpp
-    LIBS coop_strategy_sim_features)
-  coop_gtest(test_strategy_sim_features
-    SOURCES test/unit/test_strategy_sim_features.cpp
-    LIBS coop_strategy_sim_features)
-endif()
+coop_library(coop_strategy_sim_features
+  SOURCES src/strategy_sim/feature_stability.cpp
+  LIBS coop_strategy_sim coop_features_eval coop_features coop_sim)
+strategy_sim_cli(coop_feature_stability SOURCE src/nodes/coop_feature_stability_main.cpp
+  LIBS coop_strategy_sim_features)
+coop_gtest(test_strategy_sim_features
+  SOURCES test/unit/test_strategy_sim_features.cpp
+  LIBS coop_strategy_sim_features)

@@ -1,6 +1,8 @@
 // Command line of `ekf_offline` (CLI11). See doc/slam.md.
 #include "coop_mapping/ros/slam_offline_cli.h"
 
+#include <ros/package.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
@@ -14,8 +16,9 @@ int runOfflineCli(int argc, char** argv) {
       "ekf_offline: EKF-SLAM (thesis appendix A) over a rosbag of odometry + landmark "
       "observations; writes feature_map.yaml, trajectory.csv and errors.json"};
   OfflineOptions opt;
-  std::string config = std::string(COOP_SOURCE_DIR) + "/config/ekf_slam.yaml";
-  opt.urdf = std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_master.urdf";
+  const std::string pkg = ros::package::getPath("coop_mapping");  // "" when not found
+  std::string config = pkg + "/config/ekf_slam.yaml";
+  opt.urdf = pkg + "/config/urdf/odete2_master.urdf";
   std::vector<double> start;
   double sigma_v = -1;
   std::string mode;

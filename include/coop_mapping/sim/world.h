@@ -163,7 +163,8 @@ class World {
   /// name ("computer_center_60x20"). On error returns nullopt and *error names the file and
   /// the field ("corridor.world.yaml: landmarks[3].width: must be > 0").
   static std::optional<World> load(const std::string& path_or_name, std::string* error);
-  /// @brief Directory of the built-in worlds (env COOP_WORLDS_DIR overrides the source tree).
+  /// @brief Directory of the built-in worlds: env COOP_WORLDS_DIR, else the coop_mapping
+  /// package's config/worlds on ROS_PACKAGE_PATH or CMAKE_PREFIX_PATH; "" when none.
   static std::string builtinDir();
   /// @brief Names of the built-in worlds.
   static std::vector<std::string> builtinNames();
