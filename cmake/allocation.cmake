@@ -27,73 +27,44 @@ coop_library(coop_ros_allocation ROS
   SOURCES src/ros/allocation_conversions.cpp
   LIBS coop_allocation)
 
-if(TARGET coop_ros_exploration AND TARGET coop_ros_coordinator)
-  # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
-  coop_library(coop_ros_slave_agent ROS
-    SOURCES src/ros/slave_agent.cpp src/ros/allocation_localization.cpp
-    LIBS coop_ros_allocation coop_ros_exploration coop_exploration coop_ros_coordinator)
-  coop_node(slave_agent
-    SOURCES src/nodes/slave_agent_node.cpp
-    LIBS coop_ros_slave_agent)
-endif()
+# The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
+coop_library(coop_ros_slave_agent ROS
+  SOURCES src/ros/slave_agent.cpp src/ros/allocation_localization.cpp
+  LIBS coop_ros_allocation coop_ros_exploration coop_exploration coop_ros_coordinator coop_common)
+coop_node(slave_agent
+  SOURCES src/nodes/slave_agent_node.cpp
+  LIBS coop_ros_slave_agent)
 
 coop_gtest(test_allocation_conversions
   SOURCES test/unit/test_allocation_conversions.cpp
   LIBS coop_ros_allocation ${catkin_LIBRARIES})
 
-# rostests: a test node plays master1 for three simulated slaves in lab_20x20. They need the
-# simulated drivers, RoSi capture and the coordinator. COOP_ALLOCATION_DEBUG (cache option)
-# registers a navigation-only variant without RoSi for local debugging (when RoSi is absent).
-option(COOP_ALLOCATION_DEBUG "register the slave_agent debug rostest (no RoSi)" OFF)
-if(TARGET slave_agent AND TARGET odete_sim AND TARGET sim_clock AND TARGET coordinator
-   AND TARGET coop_sim)
-  set(_alloc_rt_deps slave_agent odete_sim sim_clock coordinator robot_description_publisher)
-  if(TARGET rosi_sim AND TARGET rosi_capture)
-    list(APPEND _alloc_rt_deps rosi_sim rosi_capture)
-    set(_alloc_first test/integration/slave_agent_team.test)
-  elseif(COOP_ALLOCATION_DEBUG)
-    set(_alloc_first test/integration/slave_agent_debug.test)
-  endif()
-  if(_alloc_first)
-    coop_rostest_gtest(slave_agent_team_test
-      TEST ${_alloc_first}
-      SOURCES test/integration/slave_agent_team_test.cpp
-      LIBS coop_allocation coop_ros_coordinator coop_sim)
-    if(TARGET slave_agent_team_test)
-      add_dependencies(slave_agent_team_test ${_alloc_rt_deps})
-    endif()
-    # Centralized lists (Alg. 5.2 by the master) and a slave killed mid-list (its open tasks
-    # done by the others); the first test above is the distributed split with an idle-slave
-    # handover (4.3.3). Each passed 3 runs in a row at load 11-19 on 2 cores.
-    if(TARGET rosi_sim AND TARGET rosi_capture)
-      coop_rostest(test/integration/slave_agent_centralized.test
-        DEPENDENCIES slave_agent_team_test)
-      coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)
-    endif()
-    # Retries (issue 10 robustness): one slave; a place unreachable in the first grid is tried
-    # again after a map update and scanned, one unreachable in every grid is given up after
-    # max_task_attempts and reported FAILED. Passed 3 runs in a row at load 12-19 on 2 cores
-    # (50-300 s wall, most of it start-up).
-    if(TARGET rosi_sim AND TARGET rosi_capture)
-      coop_rostest_gtest(slave_agent_retry_test
-        TEST test/integration/slave_agent_retry.test
-        SOURCES test/integration/slave_agent_retry_test.cpp
-        LIBS coop_ros_coordinator coop_sim)
-      if(TARGET slave_agent_retry_test)
-        add_dependencies(slave_agent_retry_test ${_alloc_rt_deps})
-      endif()
-    endif()
-    # EKF localization-only mode (ekf_slam on odometry + RoSi features against the master's
-    # feature map) of one slave with noisy odometry, from robot_slave.launch. Passed 5 runs in a
-    # row at the first attempt at load 12-33 on 2 cores (2-3 min wall each).
-    if(TARGET rosi_sim AND TARGET rosi_capture AND TARGET ekf_slam)
-      coop_rostest_gtest(slave_agent_localization_test
-        TEST test/integration/slave_agent_localization.test
-        SOURCES test/integration/slave_agent_localization_test.cpp
-        LIBS coop_ros_coordinator coop_sim coop_slam coop_common)
-      if(TARGET slave_agent_localization_test)
-        add_dependencies(slave_agent_localization_test ${_alloc_rt_deps} ekf_slam)
-      endif()
-    endif()
-  endif()
-endif()
+# rostests: a test node plays master1 for three simulated slaves in lab_20x20, against the
+# simulated drivers, RoSi capture and the coordinator.
+set(_alloc_rt_deps slave_agent odete_sim sim_clock coordinator robot_description_publisher
+  rosi_sim rosi_capture)
+# The distributed split with an idle-slave handover (4.3.3).
+coop_rostest_gtest(slave_agent_team_test
+  TEST test/integration/slave_agent_team.test
+  SOURCES test/integration/slave_agent_team_test.cpp
+  LIBS coop_allocation coop_ros_coordinator coop_sim
+  DEPENDS ${_alloc_rt_deps})
+# Centralized lists (Alg. 5.2 by the master) and a slave killed mid-list (its open tasks done
+# by the others).
+coop_rostest(test/integration/slave_agent_centralized.test DEPENDENCIES slave_agent_team_test)
+coop_rostest(test/integration/slave_agent_kill.test DEPENDENCIES slave_agent_team_test)
+# Retries (issue 10 robustness): one slave; a place unreachable in the first grid is tried
+# again after a map update and scanned, one unreachable in every grid is given up after
+# max_task_attempts and reported FAILED.
+coop_rostest_gtest(slave_agent_retry_test
+  TEST test/integration/slave_agent_retry.test
+  SOURCES test/integration/slave_agent_retry_test.cpp
+  LIBS coop_ros_coordinator coop_sim
+  DEPENDS ${_alloc_rt_deps})
+# EKF localization-only mode (ekf_slam on odometry + RoSi features against the master's
+# feature map) of one slave with noisy odometry, from robot_slave.launch.
+coop_rostest_gtest(slave_agent_localization_test
+  TEST test/integration/slave_agent_localization.test
+  SOURCES test/integration/slave_agent_localization_test.cpp
+  LIBS coop_ros_coordinator coop_sim coop_slam coop_common
+  DEPENDS ${_alloc_rt_deps} ekf_slam)

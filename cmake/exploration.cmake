@@ -30,36 +30,26 @@ coop_gtest(test_exploration_conversions
   SOURCES test/unit/test_exploration_conversions.cpp
   LIBS coop_ros_exploration ${catkin_LIBRARIES})
 
-if(TARGET coop_ros_coordinator)
-  # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
-  coop_library(coop_ros_master_explorer ROS
-    SOURCES src/ros/exploration_master_explorer.cpp
-    LIBS coop_ros_exploration coop_ros_coordinator coop_allocation)
-  coop_node(master_explorer
-    SOURCES src/nodes/master_explorer_node.cpp
-    LIBS coop_ros_master_explorer)
-endif()
+# The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
+coop_library(coop_ros_master_explorer ROS
+  SOURCES src/ros/exploration_master_explorer.cpp
+  LIBS coop_ros_exploration coop_ros_coordinator coop_allocation coop_common)
+coop_node(master_explorer
+  SOURCES src/nodes/master_explorer_node.cpp
+  LIBS coop_ros_master_explorer)
 
-# rostests on the simulated worlds (need the sim drivers and the coordinator node).
-if(TARGET master_explorer AND TARGET odete_sim AND TARGET coordinator)
-  coop_rostest_gtest(exploration_team_test
-    TEST test/integration/exploration_corridor.test
-    SOURCES test/integration/exploration_team_test.cpp
-    LIBS coop_sim)
-  # a slave's FAILED acknowledgement marks the master's task failed (test node = slave1)
-  coop_rostest_gtest(exploration_failed_task_test
-    TEST test/integration/exploration_failed_task.test
-    SOURCES test/integration/exploration_failed_task_test.cpp
-    LIBS coop_ros_coordinator)
-  # the nodes these test nodes run against
-  foreach(t exploration_team_test exploration_failed_task_test)
-    if(TARGET ${t})
-      add_dependencies(${t} master_explorer odete_sim sim_clock coordinator
-        robot_description_publisher)
-    endif()
-  endforeach()
-  coop_rostest(test/integration/exploration_two_masters.test
-    DEPENDENCIES exploration_team_test)
-  coop_rostest(test/integration/exploration_master_failure.test
-    DEPENDENCIES exploration_team_test)
-endif()
+# rostests on the simulated worlds, against the sim drivers and the coordinator node.
+set(_explore_rt_deps master_explorer odete_sim sim_clock coordinator robot_description_publisher)
+coop_rostest_gtest(exploration_team_test
+  TEST test/integration/exploration_corridor.test
+  SOURCES test/integration/exploration_team_test.cpp
+  LIBS coop_sim
+  DEPENDS ${_explore_rt_deps})
+# a slave's FAILED acknowledgement marks the master's task failed (test node = slave1)
+coop_rostest_gtest(exploration_failed_task_test
+  TEST test/integration/exploration_failed_task.test
+  SOURCES test/integration/exploration_failed_task_test.cpp
+  LIBS coop_ros_coordinator
+  DEPENDS ${_explore_rt_deps})
+coop_rostest(test/integration/exploration_two_masters.test DEPENDENCIES exploration_team_test)
+coop_rostest(test/integration/exploration_master_failure.test DEPENDENCIES exploration_team_test)

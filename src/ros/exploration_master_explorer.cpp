@@ -16,6 +16,7 @@
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/TaskList.h"
 #include "coop_mapping/allocation/allocation.h"
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/ros/exploration_conversions.h"
 
@@ -104,7 +105,7 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
 MasterExplorer::~MasterExplorer() = default;
 
 bool MasterExplorer::readParameters() {
-  robot_ = stripSlash(pnh_.param<std::string>("robot", stripSlash(nh_.getNamespace())));
+  robot_ = stripSlash(pnh_.param<std::string>("robot", robotNameFromNamespace(nh_.getNamespace())));
   if (robot_.empty()) {
     ROS_ERROR("master_explorer: ~robot is empty and the node runs in the root namespace");
     return false;
@@ -137,7 +138,7 @@ bool MasterExplorer::readParameters() {
           peer_slaves_[it->first].push_back(static_cast<std::string>(it->second[i]));
     }
   }
-  coordinator_ns_ = pnh_.param<std::string>("coordinator_ns", "/team1");
+  coordinator_ns_ = pnh_.param<std::string>("coordinator_ns", "team1");  // a responder name (global)
   use_coordinator_ = pnh_.param("use_coordinator", true);
 
   // grid (4.2.1, Table 4.1)

@@ -8,18 +8,6 @@
 
 namespace coop_mapping {
 
-std::string prefixedFrame(const std::string& prefix, const std::string& frame) {
-  if (prefix.empty()) return frame;
-  return prefix + "/" + frame;
-}
-
-std::string prefixFromNamespace(const std::string& ns) {
-  std::string p = ns;
-  while (!p.empty() && p.front() == '/') p.erase(p.begin());
-  while (!p.empty() && p.back() == '/') p.pop_back();
-  return p;
-}
-
 RobotDescriptionPublisher::RobotDescriptionPublisher(ros::NodeHandle nh, ros::NodeHandle pnh) {
   std::string xml, file, error;
   pnh.param<std::string>("urdf_file", file, "");
@@ -36,7 +24,7 @@ RobotDescriptionPublisher::RobotDescriptionPublisher(ros::NodeHandle nh, ros::No
     return;
   }
   std::string prefix;
-  pnh.param<std::string>("frame_prefix", prefix, prefixFromNamespace(nh.getNamespace()));
+  pnh.param<std::string>("frame_prefix", prefix, robotNameFromNamespace(nh.getNamespace()));
   std::vector<std::string> skip;
   pnh.param("skip_joints", skip, std::vector<std::string>{});
 

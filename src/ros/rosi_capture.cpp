@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "coop_mapping/common/robot_model.h"
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/ros/robot_description_publisher.h"
 #include "coop_mapping/ros/rosi_conversions.h"
 
@@ -64,10 +65,9 @@ RosiCapture::RosiCapture(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
 RosiCapture::~RosiCapture() = default;
 
 bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
-  robot_ = prefixFromNamespace(nh_.getNamespace());
-  const std::string prefix = robot_.empty() ? "" : robot_ + "/";
-  pnh.param<std::string>("rosi_frame", rosi_frame_, prefix + "rosi");
-  pnh.param<std::string>("base_frame", base_frame_, prefix + "base_link");
+  robot_ = robotNameFromNamespace(nh_.getNamespace());
+  pnh.param<std::string>("rosi_frame", rosi_frame_, prefixedFrame(robot_, "rosi"));
+  pnh.param<std::string>("base_frame", base_frame_, prefixedFrame(robot_, "base_link"));
   pnh.param<std::string>("map_frame", map_frame_, "map");
   pnh.param<std::string>("ply_dir", ply_dir_, "");
   pnh.param<std::string>("detected_robot", detected_robot_, "");

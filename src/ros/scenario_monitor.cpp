@@ -69,11 +69,11 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   pnh_.param<std::string>("world", world_name_, "computer_center_60x20");
   pnh_.param("masters", masters, std::vector<std::string>{"master1", "master2"});
   pnh_.param("slaves", slaves, std::vector<std::string>{});
-  pnh_.param("coordinators", coordinators, std::vector<std::string>{"/team1", "/team2"});
+  pnh_.param("coordinators", coordinators, std::vector<std::string>{"team1", "team2"});
   pnh_.param<std::string>("out_dir", out_dir_, "out/demo");
   pnh_.param<std::string>("master_strategy", master_strategy_, "dynamic");
   pnh_.param<std::string>("slave_strategy", slave_strategy_, "distributed");
-  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "/fusion/save");
+  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "fusion/save");
   pnh_.param("timeout", timeout_s_, 3600.0);
   pnh_.param("progress_period", progress_period_s_, 5.0);
   pnh_.param("settle_time", settle_s_, 2.0);
@@ -127,7 +127,7 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     RobotInfo& r = robots_[name];
     r.name = name;
     r.master = master;
-    const std::string ns = "/" + name + "/";
+    const std::string ns = name + "/";  // relative: the monitor's namespace holds the robots
     r.status_sub = nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       robots_[name].status = *m;

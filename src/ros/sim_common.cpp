@@ -1,29 +1,21 @@
 #include "coop_mapping/ros/sim_common.h"
 
 #include <ros/names.h>
+#include <ros/package.h>
+#include <tf2/utils.h>
 
 #include <cmath>
 
-#ifndef COOP_SOURCE_DIR
-#define COOP_SOURCE_DIR "."
-#endif
 
 namespace coop_mapping {
 namespace sim_ros {
-
-std::string robotNameFromNamespace(const std::string& ns) {
-  std::string p = ns;
-  while (!p.empty() && p.back() == '/') p.pop_back();
-  const auto k = p.find_last_of('/');
-  return k == std::string::npos ? p : p.substr(k + 1);
-}
 
 std::string robotTypeFromName(const std::string& name) {
   return name.compare(0, 6, "master") == 0 ? "master" : "slave";
 }
 
 std::string defaultUrdfPath(const std::string& type) {
-  return std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_" + type + ".urdf";
+  return ros::package::getPath("coop_mapping") + "/config/urdf/odete2_" + type + ".urdf";
 }
 
 sim::Pose2 MapAnchor::toMap(const sim::Pose2& w) const {
@@ -79,7 +71,7 @@ bool fromPoseMsg(const geometry_msgs::Pose& m, sim::Pose2* p) {
   if (n < 1e-9) return false;
   p->x = m.position.x;
   p->y = m.position.y;
-  p->theta = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  p->theta = tf2::getYaw(q);
   return true;
 }
 

@@ -20,10 +20,6 @@ namespace coop_mapping {
 namespace sim_ros {
 
 namespace {
-std::string prefixed(const std::string& robot, const std::string& frame) {
-  return robot.empty() ? frame : robot + "/" + frame;
-}
-
 geometry_msgs::TransformStamped toTf(const sim::Pose2& p, const std::string& parent,
                                      const std::string& child, const ros::Time& stamp) {
   geometry_msgs::TransformStamped t;
@@ -110,7 +106,7 @@ bool OdeteSim::readParameters() {
   const std::string me = pnh_.getNamespace();
   pnh_.param<std::string>("robot", robot_, robotNameFromNamespace(nh_.getNamespace()));
   if (robot_.empty()) robot_ = "master1";
-  pnh_.param<std::string>("robot_type", type_, robotTypeFromName(robot_));
+  pnh_.param<std::string>("robot_type", type_, "");  // odete_sim.launch sets it
   if (type_ != "master" && type_ != "slave") {
     ROS_FATAL("%s: ~robot_type must be master or slave, got '%s'", me.c_str(), type_.c_str());
     return false;
@@ -118,9 +114,9 @@ bool OdeteSim::readParameters() {
   std::string prefix;
   pnh_.param<std::string>("frame_prefix", prefix, robot_);
   pnh_.param<std::string>("map_frame", map_frame_, "map");
-  pnh_.param<std::string>("odom_frame", odom_frame_, prefixed(prefix, "odom"));
-  pnh_.param<std::string>("base_frame", base_frame_, prefixed(prefix, "base_link"));
-  pnh_.param<std::string>("laser_frame", laser_frame_, prefixed(prefix, "laser"));
+  pnh_.param<std::string>("odom_frame", odom_frame_, prefixedFrame(prefix, "odom"));
+  pnh_.param<std::string>("base_frame", base_frame_, prefixedFrame(prefix, "base_link"));
+  pnh_.param<std::string>("laser_frame", laser_frame_, prefixedFrame(prefix, "laser"));
   pnh_.param("publish_map_to_odom", publish_map_to_odom_, false);
   pnh_.param("publish_initial_pose", publish_initial_pose_, false);
   pnh_.param("publish_tf", publish_tf_, true);
@@ -369,8 +365,8 @@ bool OdeteSim::setupStereo(const RobotModel& model) {
     return true;
   }
   left_mount_ = *left;
-  pnh_.param<std::string>("stereo_left_frame", left_frame_, prefixed(prefix, left_link));
-  pnh_.param<std::string>("stereo_right_frame", right_frame_, prefixed(prefix, right_link));
+  pnh_.param<std::string>("stereo_left_frame", left_frame_, prefixedFrame(prefix, left_link));
+  pnh_.param<std::string>("stereo_right_frame", right_frame_, prefixedFrame(prefix, right_link));
   int width, height;
   double f;
   pnh_.param("image_width", width, 640);

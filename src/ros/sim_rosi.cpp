@@ -15,12 +15,6 @@
 namespace coop_mapping {
 namespace sim_ros {
 
-namespace {
-std::string prefixed(const std::string& robot, const std::string& frame) {
-  return robot.empty() ? frame : robot + "/" + frame;
-}
-}  // namespace
-
 RosiSim::RosiSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
   ok_ = readParameters();
   if (!ok_) return;
@@ -45,9 +39,9 @@ bool RosiSim::readParameters() {
   if (robot_.empty()) robot_ = "slave1";
   std::string prefix;
   pnh_.param<std::string>("frame_prefix", prefix, robot_);
-  pnh_.param<std::string>("rosi_frame", rosi_frame_, prefixed(prefix, "rosi"));
-  pnh_.param<std::string>("scanner_frame", scanner_frame_, prefixed(prefix, "rosi_scanner"));
-  pnh_.param<std::string>("camera_frame", camera_frame_, prefixed(prefix, "rosi_camera_optical"));
+  pnh_.param<std::string>("rosi_frame", rosi_frame_, prefixedFrame(prefix, "rosi"));
+  pnh_.param<std::string>("scanner_frame", scanner_frame_, prefixedFrame(prefix, "rosi_scanner"));
+  pnh_.param<std::string>("camera_frame", camera_frame_, prefixedFrame(prefix, "rosi_camera_optical"));
   pnh_.param("publish_scanner_tf", publish_joint_, true);
   if (!loadWorld(pnh_, &world_, &anchor_)) return false;
 

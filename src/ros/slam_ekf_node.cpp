@@ -1,28 +1,20 @@
 #include "coop_mapping/ros/slam_ekf_node.h"
 
 #include <geometry_msgs/TransformStamped.h>
+#include <ros/package.h>
+#include <tf2/utils.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
 #include <filesystem>
 
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/ros/slam_conversions.h"
 #include "coop_mapping/slam/map_io.h"
 
 namespace coop_mapping {
 namespace {
-
-std::string robotFromNamespace(const std::string& ns) {
-  std::string s = ns;
-  while (!s.empty() && s.front() == '/') s.erase(s.begin());
-  const auto slash = s.find_last_of('/');
-  return slash == std::string::npos ? s : s.substr(slash + 1);
-}
-
-std::string prefixed(const std::string& robot, const std::string& frame) {
-  return robot.empty() ? frame : robot + "/" + frame;
-}
 
 Eigen::Vector3d compose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double c = std::cos(a(2)), s = std::sin(a(2));
@@ -73,20 +65,25 @@ EkfSlamNode::EkfSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
 EkfSlamNode::~EkfSlamNode() = default;
 
 bool EkfSlamNode::readParameters() {
-  robot_ = pnh_.param<std::string>("robot", robotFromNamespace(nh_.getNamespace()));
+  robot_ = pnh_.param<std::string>("robot", robotNameFromNamespace(nh_.getNamespace()));
   map_frame_ = pnh_.param<std::string>("map_frame", "map");
-  odom_frame_ = pnh_.param<std::string>("odom_frame", prefixed(robot_, "odom"));
-  base_frame_ = pnh_.param<std::string>("base_frame", prefixed(robot_, "base_link"));
+  odom_frame_ = pnh_.param<std::string>("odom_frame", prefixedFrame(robot_, "odom"));
+  base_frame_ = pnh_.param<std::string>("base_frame", prefixedFrame(robot_, "base_link"));
   default_sensor_frame_ =
-      pnh_.param<std::string>("sensor_frame", prefixed(robot_, "stereo_left_optical"));
+      pnh_.param<std::string>("sensor_frame", prefixedFrame(robot_, "stereo_left_optical"));
   output_dir_ = pnh_.param<std::string>("output_dir", ".");
   obs_max_delay_ = pnh_.param("obs_max_delay", 0.3);
   map_publish_rate_ = pnh_.param("map_publish_rate", 1.0);
   publish_tf_ = pnh_.param("publish_tf", true);
 
-  const std::string type = robot_.rfind("slave", 0) == 0 ? "slave" : "master";
+  // The robot's type picks the default URDF (ekf_slam.launch passes ~urdf itself).
+  const std::string type = pnh_.param<std::string>("robot_type", "master");
+  if (type != "master" && type != "slave") {
+    ROS_FATAL("%s: ~robot_type must be master or slave, got '%s'", nodeName().c_str(), type.c_str());
+    return false;
+  }
   const std::string urdf = pnh_.param<std::string>(
-      "urdf", std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_" + type + ".urdf");
+      "urdf", ros::package::getPath("coop_mapping") + "/config/urdf/odete2_" + type + ".urdf");
   std::string err;
   auto model = RobotModel::fromFile(urdf, &err);
   if (!model) {
@@ -193,9 +190,7 @@ bool EkfSlamNode::loadMapFile(const std::string& path, std::string* message) {
 void EkfSlamNode::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   const auto& q = msg->pose.pose.orientation;
   const double qn = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  const Eigen::Vector3d pose(
-      msg->pose.pose.position.x, msg->pose.pose.position.y,
-      std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)));
+  const Eigen::Vector3d pose(msg->pose.pose.position.x, msg->pose.pose.position.y, tf2::getYaw(q));
   if (!pose.allFinite() || !(qn > 0.5 && qn < 1.5)) {
     ROS_WARN_THROTTLE(1.0, "%s: odometry with non-finite pose or invalid quaternion rejected",
                       nodeName().c_str());

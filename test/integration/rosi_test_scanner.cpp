@@ -28,7 +28,7 @@ class TestScanner {
     pnh.param("x", x, 1.0);
     pnh.param("y", y, 2.0);
     pnh.param("yaw", yaw, 0.3);
-    const std::string ns = coop_mapping::prefixFromNamespace(nh.getNamespace());
+    const std::string ns = coop_mapping::robotNameFromNamespace(nh.getNamespace());
     camera_ = coop_mapping::rosi::makeRosiCamera(rosi_test::kCameraWidth,
                                                  rosi_test::kCameraHeight,
                                                  rosi_test::kCameraHfov);

@@ -46,7 +46,8 @@ class CoordinatorClient {
                                              const std::string& reason)>;
 
   /// @brief Connects robot `self` (e.g. "master1") to its responder. `coordinator_ns` is the
-  /// responder's namespace (param `coordinator_ns` of the robot's nodes, default "/team1").
+  /// responder's namespace (param `coordinator_ns` of the robot's nodes, default "team1"), a
+  /// responder name: always resolved in the global namespace.
   CoordinatorClient(ros::NodeHandle nh, const std::string& self, const std::string& coordinator_ns);
   ~CoordinatorClient();
 

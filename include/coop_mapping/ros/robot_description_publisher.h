@@ -8,6 +8,7 @@
 #include <string>
 
 #include "coop_mapping/common/robot_model.h"
+#include "coop_mapping/common/robot_names.h"
 
 namespace coop_mapping {
 
@@ -20,11 +21,5 @@ class RobotDescriptionPublisher {
  private:
   bool ok_ = false;
 };
-
-/// @brief "<prefix>/<frame>", or frame alone when prefix is empty (no leading slash).
-std::string prefixedFrame(const std::string& prefix, const std::string& frame);
-
-/// @brief Default frame prefix from a node handle's namespace ("/master1" -> "master1").
-std::string prefixFromNamespace(const std::string& ns);
 
 }  // namespace coop_mapping

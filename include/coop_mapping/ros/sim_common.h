@@ -12,16 +12,16 @@
 #include <vector>
 
 #include "coop_mapping/sim/robot_shape.h"
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/sim/world.h"
 
 namespace coop_mapping {
 namespace sim_ros {
 
-/// @brief Robot name from a node namespace ("/master1" -> "master1", "/" -> "").
-std::string robotNameFromNamespace(const std::string& ns);
-/// @brief "master" for names starting with "master", else "slave".
+/// @brief "master" for names starting with "master", else "slave" (the other robots' shapes;
+/// a robot's own type is its ~robot_type).
 std::string robotTypeFromName(const std::string& name);
-/// @brief Default URDF of a robot type in the source tree (config/urdf/odete2_<type>.urdf).
+/// @brief Default URDF of a robot type: the package's config/urdf/odete2_<type>.urdf.
 std::string defaultUrdfPath(const std::string& type);
 
 /// The map frame is anchored at the start pose of one robot (master1 by default, thesis 5.1):
