@@ -13,7 +13,7 @@ coop_library(coop_fusion
     src/fusion/mesh_unorganized.cpp
     src/fusion/model_error.cpp
     src/fusion/synthetic_room.cpp
-  LIBS ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES}
+  LIBS coop_common ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} ${OpenCV_LIBS} ${YAML_CPP_LIBRARIES}
     Threads::Threads)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE cross product instantiated by PCL's
 # GICP headers (not our code); silence it for that one file only.
@@ -48,7 +48,5 @@ coop_gtest(test_fusion_conversions
 coop_rostest_gtest(test_fusion_node
   TEST test/integration/fusion_node.test
   SOURCES test/integration/fusion_node_test.cpp
-  LIBS coop_fusion_ros)
-if(TARGET test_fusion_node)
-  add_dependencies(test_fusion_node map_fusion)
-endif()
+  LIBS coop_fusion_ros
+  DEPENDS map_fusion)

@@ -11,6 +11,8 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
+#include "coop_mapping/common/map_server.h"
+
 namespace coop_mapping {
 namespace fusion {
 
@@ -116,45 +118,15 @@ bool saveMapServer(const OccupancyGrid2D& grid, const std::string& pgm_path,
 }
 
 bool loadMapServer(const std::string& yaml_path, OccupancyGrid2D* grid, std::string* error) {
-  try {
-    const YAML::Node y = YAML::LoadFile(yaml_path);
-    std::string image = y["image"].as<std::string>();
-    if (!image.empty() && image[0] != '/') {
-      const auto slash = yaml_path.find_last_of('/');
-      if (slash != std::string::npos) image = yaml_path.substr(0, slash + 1) + image;
-    }
-    const double res = y["resolution"].as<double>();
-    const auto origin = y["origin"].as<std::vector<double>>();
-    const bool negate = y["negate"] ? y["negate"].as<int>() != 0 : false;
-    const double occ = y["occupied_thresh"] ? y["occupied_thresh"].as<double>() : 0.65;
-    const double fre = y["free_thresh"] ? y["free_thresh"].as<double>() : 0.196;
-    if (origin.size() < 2 || !(res > 0)) {
-      if (error) *error = yaml_path + ": bad resolution or origin";
-      return false;
-    }
-    const cv::Mat img = cv::imread(image, cv::IMREAD_GRAYSCALE);
-    if (img.empty()) {
-      if (error) *error = "cannot read map image " + image;
-      return false;
-    }
-    grid->resolution = res;
-    grid->origin_x = origin[0];
-    grid->origin_y = origin[1];
-    grid->width = static_cast<uint32_t>(img.cols);
-    grid->height = static_cast<uint32_t>(img.rows);
-    grid->data.assign(static_cast<size_t>(img.cols) * img.rows, -1);
-    for (int r = 0; r < img.rows; ++r) {
-      const auto* row = img.ptr<uint8_t>(img.rows - 1 - r);
-      for (int c = 0; c < img.cols; ++c) {
-        const double p = negate ? row[c] / 255.0 : (255.0 - row[c]) / 255.0;
-        grid->data[static_cast<size_t>(r) * img.cols + c] = p > occ ? 100 : (p < fre ? 0 : -1);
-      }
-    }
-    return true;
-  } catch (const std::exception& e) {
-    if (error) *error = yaml_path + ": " + e.what();
-    return false;
-  }
+  MapServerMap m;  // common/map_server.h: the one map_server loader
+  if (!coop_mapping::loadMapServer(yaml_path, &m, error)) return false;
+  grid->resolution = m.resolution;
+  grid->origin_x = m.origin.x();
+  grid->origin_y = m.origin.y();
+  grid->width = static_cast<uint32_t>(m.width);
+  grid->height = static_cast<uint32_t>(m.height);
+  grid->data.assign(m.cells.begin(), m.cells.end());
+  return true;
 }
 
 }  // namespace fusion

@@ -10,12 +10,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
-#ifndef COOP_WORLDS_DIR
-#define COOP_WORLDS_DIR "config/worlds"
-#endif
+#include "coop_mapping/common/map_server.h"
 
 namespace coop_mapping {
 namespace sim {
@@ -359,76 +359,25 @@ bool readColour(const Ctx& c, const YAML::Node& v, const std::string& field, Rgb
   return true;
 }
 
-// map_server semantics (trinary): p = (255 - v) / 255 (negate: v / 255); p > occupied_thresh
-// = occupied, p < free_thresh = free, otherwise unknown. Unknown counts as solid.
+// The floor plan of a map_server YAML (common/map_server.h): unknown counts as solid.
 bool loadFloorPlan(const std::string& yaml_path, const YAML::Node& root, FloorPlan* plan,
                    std::string* image_path, std::string* error) {
-  const Ctx c{yaml_path, error};
-  if (!root["image"]) return c.fail("image", "missing");
-  std::string image;
-  try {
-    image = root["image"].as<std::string>();
-  } catch (const std::exception&) {
-    return c.fail("image", "not a string");
-  }
-  *image_path = joinPath(dirOf(yaml_path), image);
-  double res = 0.0;
-  if (!readDouble(c, root, "resolution", "resolution", &res, true)) return false;
-  if (!(res > 0.0) || res > 10.0) return c.fail("resolution", "must be in (0, 10] m/cell");
-  std::vector<double> origin = {0.0, 0.0, 0.0};
-  if (root["origin"] && !readVec(c, root["origin"], "origin", 2, 3, &origin)) return false;
-  if (origin.size() == 3 && std::abs(origin[2]) > 1e-9) {
-    return c.fail("origin", "a rotated map (yaw != 0) is not supported");
-  }
-  double occ = 0.65, fre = 0.196;
-  if (!readDouble(c, root, "occupied_thresh", "occupied_thresh", &occ, false)) return false;
-  if (!readDouble(c, root, "free_thresh", "free_thresh", &fre, false)) return false;
-  if (occ <= 0 || occ > 1) return c.fail("occupied_thresh", "must be in (0, 1]");
-  if (fre < 0 || fre >= occ) return c.fail("free_thresh", "must be in [0, occupied_thresh)");
-  bool negate = false;
-  if (root["negate"]) {
-    try {
-      negate = root["negate"].as<int>() != 0;
-    } catch (const std::exception&) {
-      try {
-        negate = root["negate"].as<bool>();
-      } catch (const std::exception&) {
-        return c.fail("negate", "expected 0 or 1");
-      }
-    }
-  }
-  if (!fileExists(*image_path)) return c.fail("image", "file not found: " + *image_path);
-  cv::Mat img = cv::imread(*image_path, cv::IMREAD_UNCHANGED);
-  if (img.empty()) return c.fail("image", "cannot decode " + *image_path);
-  if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
-  if (img.depth() != CV_8U) return c.fail("image", "unsupported pixel depth");
-  cv::Mat grey;
-  if (img.channels() == 1) {
-    grey = img;
-  } else {
-    // map_server averages the colour channels (alpha ignored).
-    std::vector<cv::Mat> ch;
-    cv::split(img, ch);
-    const int nc = std::min(3, img.channels());
-    cv::Mat acc = cv::Mat::zeros(img.size(), CV_32F);
-    for (int i = 0; i < nc; ++i) cv::accumulate(ch[i], acc);
-    acc.convertTo(grey, CV_8U, 1.0 / nc);
-  }
-  plan->resolution = res;
-  plan->origin = Eigen::Vector2d(origin[0], origin[1]);
-  plan->width = grey.cols;
-  plan->height = grey.rows;
-  plan->solid.create(grey.rows, grey.cols, CV_8U);
-  plan->known.create(grey.rows, grey.cols, CV_8U);
-  for (int r = 0; r < grey.rows; ++r) {
-    const uint8_t* src = grey.ptr<uint8_t>(r);
-    uint8_t* s = plan->solid.ptr<uint8_t>(grey.rows - 1 - r);  // flip: iy = 0 at the bottom
-    uint8_t* k = plan->known.ptr<uint8_t>(grey.rows - 1 - r);
-    for (int x = 0; x < grey.cols; ++x) {
-      const double p = negate ? src[x] / 255.0 : (255.0 - src[x]) / 255.0;
-      const bool occupied = p > occ, free = p < fre;
-      s[x] = free ? 0 : 1;
-      k[x] = (occupied || free) ? 1 : 0;
+  MapServerMap m;
+  if (!loadMapServer(yaml_path, root, &m, error)) return false;
+  *image_path = m.image_path;
+  plan->resolution = m.resolution;
+  plan->origin = m.origin;
+  plan->width = m.width;
+  plan->height = m.height;
+  plan->solid.create(m.height, m.width, CV_8U);
+  plan->known.create(m.height, m.width, CV_8U);
+  for (int y = 0; y < m.height; ++y) {
+    uint8_t* s = plan->solid.ptr<uint8_t>(y);
+    uint8_t* k = plan->known.ptr<uint8_t>(y);
+    for (int x = 0; x < m.width; ++x) {
+      const int8_t v = m.at(x, y);
+      s[x] = v == MapServerMap::kFree ? 0 : 1;
+      k[x] = v == MapServerMap::kUnknown ? 0 : 1;
     }
   }
   return true;
@@ -530,7 +479,31 @@ bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, 
 std::string World::builtinDir() {
   const char* env = std::getenv("COOP_WORLDS_DIR");
   if (env && *env) return env;
-  return COOP_WORLDS_DIR;
+  // The package's config/worlds, found as roslaunch's $(find coop_mapping) finds it: a
+  // ROS_PACKAGE_PATH entry that is the package (or holds it as coop_mapping/), then an
+  // install or devel prefix of CMAKE_PREFIX_PATH (<prefix>/share/coop_mapping).
+  namespace fs = std::filesystem;
+  auto entries = [](const char* var) {
+    std::vector<std::string> out;
+    const char* v = std::getenv(var);
+    std::stringstream ss(v ? v : "");
+    for (std::string e; std::getline(ss, e, ':');)
+      if (!e.empty()) out.push_back(e);
+    return out;
+  };
+  std::error_code ec;
+  for (const auto& e : entries("ROS_PACKAGE_PATH"))
+    for (const fs::path& dir : {fs::path(e), fs::path(e) / "coop_mapping"}) {
+      std::ifstream xml(dir / "package.xml");
+      const std::string text((std::istreambuf_iterator<char>(xml)), std::istreambuf_iterator<char>());
+      if (text.find("<name>coop_mapping</name>") != std::string::npos && fs::is_directory(dir / "config/worlds", ec))
+        return (dir / "config/worlds").string();
+    }
+  for (const auto& e : entries("CMAKE_PREFIX_PATH")) {
+    const fs::path dir = fs::path(e) / "share/coop_mapping/config/worlds";
+    if (fs::is_directory(dir, ec)) return dir.string();
+  }
+  return "";
 }
 
 std::vector<std::string> World::builtinNames() {
@@ -571,10 +544,15 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
   if (path.find('/') == std::string::npos && !fileExists(path)) {
     // A built-in name (with or without extension).
     const std::string b = baseName(path);
-    path = builtinDir() + "/" + b + ".world.yaml";
+    const std::string dir = builtinDir();
+    path = dir + "/" + b + ".world.yaml";
     if (!fileExists(path)) {
       if (error) {
-        *error = path_or_name + ": no such file and not a built-in world (" + builtinDir() + ")";
+        *error = path_or_name + ": no such file and not a built-in world (" +
+                 (dir.empty() ? "no coop_mapping package on ROS_PACKAGE_PATH / CMAKE_PREFIX_PATH and "
+                                "COOP_WORLDS_DIR unset"
+                              : dir) +
+                 ")";
       }
       return std::nullopt;
     }

@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "coop_mapping/common/map_server.h"
+
 namespace coop_mapping {
 namespace slam {
 namespace {
@@ -94,41 +96,14 @@ Eigen::Vector3d LoopSimulation::startPose() const {
 }
 
 bool LoopSimulation::setFloorPlan(const std::string& map_yaml, std::string* error) {
-  try {
-    const YAML::Node y = YAML::LoadFile(map_yaml);
-    std::string image = y["image"].as<std::string>();
-    if (!image.empty() && image[0] != '/') {
-      const auto slash = map_yaml.find_last_of('/');
-      if (slash != std::string::npos) image = map_yaml.substr(0, slash + 1) + image;
-    }
-    const cv::Mat img = cv::imread(image, cv::IMREAD_GRAYSCALE);
-    if (img.empty()) {
-      if (error) *error = "floor plan '" + map_yaml + "': cannot read image '" + image + "'";
-      return false;
-    }
-    const double res = y["resolution"].as<double>();
-    const bool negate = y["negate"] && y["negate"].as<int>() != 0;
-    const double free_thresh = y["free_thresh"] ? y["free_thresh"].as<double>() : 0.196;
-    if (!(res > 0)) {
-      if (error) *error = "floor plan '" + map_yaml + "': resolution must be > 0";
-      return false;
-    }
-    grid_w_ = img.cols;
-    grid_h_ = img.rows;
-    grid_res_ = res;
-    grid_origin_ = Eigen::Vector2d(y["origin"][0].as<double>(), y["origin"][1].as<double>());
-    grid_.assign(static_cast<size_t>(grid_w_) * grid_h_, 1);
-    for (int r = 0; r < grid_h_; ++r) {
-      for (int c = 0; c < grid_w_; ++c) {
-        const double v = img.at<uint8_t>(r, c) / 255.0;
-        const double occ = negate ? v : 1.0 - v;  // map_server semantics
-        grid_[static_cast<size_t>(grid_h_ - 1 - r) * grid_w_ + c] = occ < free_thresh ? 0 : 1;
-      }
-    }
-  } catch (const std::exception& e) {
-    if (error) *error = "floor plan '" + map_yaml + "': " + e.what();
-    return false;
-  }
+  MapServerMap m;  // common/map_server.h; unknown counts as solid
+  if (!loadMapServer(map_yaml, &m, error)) return false;
+  grid_w_ = m.width;
+  grid_h_ = m.height;
+  grid_res_ = m.resolution;
+  grid_origin_ = m.origin;
+  grid_.assign(m.cells.size(), 1);
+  for (size_t i = 0; i < m.cells.size(); ++i) grid_[i] = m.cells[i] == MapServerMap::kFree ? 0 : 1;
   return true;
 }
 
