@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <tf2/utils.h>
 
 namespace coop_mapping {
 namespace a = allocation;
@@ -104,8 +105,7 @@ std::optional<std::array<double, 3>> planarPose(const geometry_msgs::Pose& pose,
     if (error) *error = "quaternion of norm " + std::to_string(n) + " is not a rotation";
     return std::nullopt;
   }
-  const double yaw =
-      std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  const double yaw = tf2::getYaw(q);
   return std::array<double, 3>{pose.position.x, pose.position.y, yaw};
 }
 

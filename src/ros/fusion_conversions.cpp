@@ -2,6 +2,7 @@
 #include "coop_mapping/ros/fusion_conversions.h"
 
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <tf2/utils.h>
 
 #include <algorithm>
 #include <cmath>
@@ -99,7 +100,7 @@ bool gridFromMsg(const nav_msgs::OccupancyGrid& msg, fusion::OccupancyGrid2D* gr
                  std::string* error) {
   const auto& info = msg.info;
   const auto& o = info.origin.orientation;
-  const double yaw = std::atan2(2.0 * (o.w * o.z + o.x * o.y), 1.0 - 2.0 * (o.y * o.y + o.z * o.z));
+  const double yaw = tf2::getYaw(o);
   if (!(info.resolution > 0) || !std::isfinite(info.resolution)) {
     if (error) *error = "grid resolution is not positive";
     return false;

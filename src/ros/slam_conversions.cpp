@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <tf2/utils.h>
 
 namespace coop_mapping {
 namespace slam_ros {
@@ -184,9 +185,7 @@ bool fromPoseWithCovariance(const geometry_msgs::PoseWithCovariance& msg, Eigen:
                             Eigen::Matrix3d* cov, std::string* reason) {
   const auto& q = msg.pose.orientation;
   const double qn = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  const Eigen::Vector3d p(msg.pose.position.x, msg.pose.position.y,
-                          std::atan2(2.0 * (q.w * q.z + q.x * q.y),
-                                     1.0 - 2.0 * (q.y * q.y + q.z * q.z)));
+  const Eigen::Vector3d p(msg.pose.position.x, msg.pose.position.y, tf2::getYaw(q));
   if (!p.allFinite() || !std::isfinite(qn)) {
     if (reason) *reason = "non-finite pose";
     return false;

@@ -4,6 +4,7 @@
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <tf2/utils.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -26,10 +27,6 @@ namespace {
 bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
 geometry_msgs::Quaternion yawToQuaternion(double yaw) {
@@ -158,7 +155,7 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
         const auto o = m.instantiate<nav_msgs::Odometry>();
         if (!o) continue;
         const Eigen::Vector3d p(o->pose.pose.position.x, o->pose.pose.position.y,
-                                yawOf(o->pose.pose.orientation));
+                                tf2::getYaw(o->pose.pose.orientation));
         if (!p.allFinite()) {
           ++res->rejected;
           continue;
@@ -171,7 +168,7 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
       } else if (m.getTopic() == gt_topic) {
         const auto g = m.instantiate<geometry_msgs::PoseStamped>();
         if (!g) continue;
-        const Eigen::Vector3d p(g->pose.position.x, g->pose.position.y, yawOf(g->pose.orientation));
+        const Eigen::Vector3d p(g->pose.position.x, g->pose.position.y, tf2::getYaw(g->pose.orientation));
         if (p.allFinite()) gt.push_back(Stamped{g->header.stamp.toSec(), p});
       }
     }

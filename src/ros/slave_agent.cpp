@@ -2,8 +2,7 @@
 #include "coop_mapping/ros/slave_agent.h"
 
 #include <nav_msgs/Path.h>
-#include <tf2/LinearMath/Matrix3x3.h>
-#include <tf2/LinearMath/Quaternion.h>
+#include <tf2/utils.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -14,6 +13,7 @@
 #include "coop_mapping/RosiScanStatus.h"
 #include "coop_mapping/StartScan.h"
 #include "coop_mapping/allocation/scan_heading.h"
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/ros/allocation_conversions.h"
 #include "coop_mapping/ros/coordinator_conversions.h"
 #include "coop_mapping/ros/exploration_conversions.h"
@@ -24,7 +24,7 @@ namespace ex = exploration;
 
 struct SlaveAgent::Params {
   std::string self;
-  std::string coordinator_ns = "/team1";
+  std::string coordinator_ns = "team1";  ///< the responder's name (a global namespace)
   std::string master = "master1";
   std::vector<std::string> team;     ///< slaves of this master (priority = order)
   std::vector<std::string> masters;  ///< robots that always have priority (masters)
@@ -61,13 +61,6 @@ namespace {
 const char* stateName(int s) {
   static const char* names[] = {"idle", "navigating", "scanning", "done"};
   return names[s];
-}
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  tf2::Quaternion t(q.x, q.y, q.z, q.w);
-  double r, p, y;
-  tf2::Matrix3x3(t).getRPY(r, p, y);
-  return y;
 }
 
 bool finitePose(const ex::Pose2D& p) {
@@ -137,8 +130,7 @@ SlaveAgent::~SlaveAgent() = default;
 bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   Params& p = *p_;
   // nh_'s namespace, not ros::this_node's: as a nodelet the process is the manager.
-  std::string ns = nh_.getNamespace();
-  while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
+  const std::string ns = robotNameFromNamespace(nh_.getNamespace());
   pnh.param<std::string>("robot_name", p.self, ns.empty() ? "slave1" : ns);
   pnh.param<std::string>("coordinator_ns", p.coordinator_ns, p.coordinator_ns);
   pnh.param<std::string>("master", p.master, p.master);
@@ -146,7 +138,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("masters", p.masters, std::vector<std::string>{"master1", "master2"});
   pnh.param<std::string>("distributed_variant", p.distributed_variant, p.distributed_variant);
   pnh.param<std::string>("map_frame", p.map_frame, p.map_frame);
-  pnh.param<std::string>("base_frame", p.base_frame, p.self + "/base_link");
+  pnh.param<std::string>("base_frame", p.base_frame, prefixedFrame(p.self, "base_link"));
   std::vector<double> init;
   pnh.param("initial_pose", init, std::vector<double>{0.0, 0.0, 0.0});
   pnh.param("sensor_range", p.sensor_range, p.sensor_range);
@@ -234,7 +226,7 @@ bool SlaveAgent::currentPose(ex::Pose2D* pose) {
     const auto t = tf_buffer_->lookupTransform(p_->map_frame, p_->base_frame, ros::Time(0));
     pose->x = t.transform.translation.x;
     pose->y = t.transform.translation.y;
-    pose->theta = yawOf(t.transform.rotation);
+    pose->theta = tf2::getYaw(t.transform.rotation);
     source = "tf";
   } catch (const tf2::TransformException&) {
     if (!odom_) return false;
@@ -245,7 +237,7 @@ bool SlaveAgent::currentPose(ex::Pose2D* pose) {
     const double c = std::cos(ith), s = std::sin(ith);
     pose->x = ix + c * o.position.x - s * o.position.y;
     pose->y = iy + s * o.position.x + c * o.position.y;
-    pose->theta = ex::normalizeAngle(ith + yawOf(o.orientation));
+    pose->theta = ex::normalizeAngle(ith + tf2::getYaw(o.orientation));
     source = known ? "odom+initialpose" : "odom";
   }
   if (!finitePose(*pose)) return false;

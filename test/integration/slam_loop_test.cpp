@@ -13,6 +13,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
+#include <tf2/utils.h>
 
 #include <cmath>
 #include <cstdio>
@@ -80,10 +81,6 @@ Eigen::Vector3d toMap(const Eigen::Vector3d& start, const Eigen::Vector3d& world
   const double c = std::cos(start(2)), sn = std::sin(start(2));
   const double dx = world(0) - start(0), dy = world(1) - start(1);
   return Eigen::Vector3d(c * dx + sn * dy, -sn * dx + c * dy, s::wrapAngle(world(2) - start(2)));
-}
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
 LandmarkObservation toMsg(const s::Observation& o) {
@@ -199,7 +196,7 @@ TEST(SlamLoop, MasterLoopInComputerCenter) {
   const auto& p = fx.last_pose.pose;
   const Eigen::Vector2d est(p.pose.position.x, p.pose.position.y);
   const double pose_err = (est - truth_final.head<2>()).norm();
-  const double yaw_err = std::abs(s::wrapAngle(yawOf(p.pose.orientation) - truth_final(2)));
+  const double yaw_err = std::abs(s::wrapAngle(tf2::getYaw(p.pose.orientation) - truth_final(2)));
   const double sxy = std::sqrt(p.covariance[0] + p.covariance[7]);
 
   // Final map: wait for a feature_map published after the last frame.
