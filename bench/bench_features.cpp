@@ -54,8 +54,8 @@ const Pair& pair() {
   return p;
 }
 
-void run(benchmark::State& state, const std::string& segmentation, const char* key,
-         const std::string& frame_lines = "coverage") {
+void run(benchmark::State& state, f::Segmentation segmentation, const char* key,
+         f::FrameLines frame_lines = f::FrameLines::kCoverage) {
   cv::setNumThreads(1);
   f::FeatureConfig cfg = f::FeatureConfig::defaults();
   cfg.segmentation = segmentation;
@@ -75,10 +75,10 @@ void run(benchmark::State& state, const std::string& segmentation, const char* k
   state.counters["_features_found"] = static_cast<double>(found);
 }
 
-void features_region_growing_pair(benchmark::State& state) { run(state, "region_growing", "stereo_features_ms_per_pair"); }
-void features_mean_shift_pair(benchmark::State& state) { run(state, "mean_shift", "meanshift_features_ms_per_pair"); }
+void features_region_growing_pair(benchmark::State& state) { run(state, f::Segmentation::kRegionGrowing, "stereo_features_ms_per_pair"); }
+void features_mean_shift_pair(benchmark::State& state) { run(state, f::Segmentation::kMeanShift, "meanshift_features_ms_per_pair"); }
 void features_hough_pair(benchmark::State& state) {
-  run(state, "region_growing", "hough_features_ms_per_pair", "hough");
+  run(state, f::Segmentation::kRegionGrowing, "hough_features_ms_per_pair", f::FrameLines::kHough);
 }
 
 void features_evaluation_set(benchmark::State& state) {

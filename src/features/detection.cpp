@@ -222,7 +222,7 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   const int n = len_hi - len_lo + 1;
   // Inner line: best coverage within +-2 px of the border, ties to the nearest.
   int best = -1, best_count = 0;
-  if (cfg.frame_lines == "hough") {
+  if (cfg.frame_lines == FrameLines::kHough) {
     // Hough variant (7.2 comparison; Rous et al. start from a Hough transform): the
     // straightest line of the strip's edge image, its votes as the coverage.
     houghBorder(edges, vertical, lo_c - 1, border, &best, &best_count);
@@ -324,7 +324,7 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
     }
     return static_cast<double>(count) / (x_hi - x_lo + 1);
   };
-  if (cfg.frame_lines == "hough") {
+  if (cfg.frame_lines == FrameLines::kHough) {
     // Hough variant: the line of the strip's edge image nearest to the mask border fit
     // (slanted up to ~35 deg), its votes as the coverage.
     double ha = a, hs = sl;

@@ -51,7 +51,7 @@ ExtractionResult StereoFeatureExtractor::process(const cv::Mat& left_bgr, const 
   Preprocessed* pre = tl_pre;  // the caller's buffers, also when a worker thread runs a task
   const cv::Mat* input[2] = {&left_bgr, &right_bgr};
   std::vector<Hypothesis>* hyps[2] = {&res.left_hypotheses, &res.right_hypotheses};
-  const bool mean_shift = cfg_.segmentation == "mean_shift";
+  const bool mean_shift = cfg_.segmentation == Segmentation::kMeanShift;
   // Stages 1-3 of the two images are independent: one task per image (two cores in
   // parallel; serial when OpenCV is limited to one thread, as in the benchmark).
   cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {

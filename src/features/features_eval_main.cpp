@@ -25,18 +25,20 @@ int main(int argc, char** argv) {
   app.add_option("--frame-lines", frame_lines, "coverage | hough (stage-3 border lines)");
   app.add_flag("--verbose", verbose, "list every missed feature with the reason");
   CLI11_PARSE(app, argc, argv);
-  if (segmentation != "region_growing" && segmentation != "mean_shift") {
+  const auto seg = parseSegmentation(segmentation);
+  if (!seg) {
     std::cerr << "features_eval: --segmentation must be region_growing or mean_shift\n";
     return 2;
   }
-  if (frame_lines != "coverage" && frame_lines != "hough") {
+  const auto lines = parseFrameLines(frame_lines);
+  if (!lines) {
     std::cerr << "features_eval: --frame-lines must be coverage or hough\n";
     return 2;
   }
   cv::setNumThreads(1);
   FeatureConfig fc = FeatureConfig::defaults();
-  fc.segmentation = segmentation;
-  fc.frame_lines = frame_lines;
+  fc.segmentation = *seg;
+  fc.frame_lines = *lines;
   EvaluationResult r;
   std::string err;
   if (!evaluate(StereoFeatureExtractor(fc), cfg, &r, &err)) {

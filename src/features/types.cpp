@@ -6,6 +6,24 @@
 namespace coop_mapping {
 namespace features {
 
+std::optional<Segmentation> parseSegmentation(const std::string& s) {
+  if (s == "region_growing") return Segmentation::kRegionGrowing;
+  if (s == "mean_shift") return Segmentation::kMeanShift;
+  return std::nullopt;
+}
+
+std::optional<FrameLines> parseFrameLines(const std::string& s) {
+  if (s == "coverage") return FrameLines::kCoverage;
+  if (s == "hough") return FrameLines::kHough;
+  return std::nullopt;
+}
+
+const char* segmentationName(Segmentation s) {
+  return s == Segmentation::kMeanShift ? "mean_shift" : "region_growing";
+}
+
+const char* frameLinesName(FrameLines f) { return f == FrameLines::kHough ? "hough" : "coverage"; }
+
 const char* className(FeatureClass c) {
   switch (c) {
     case FeatureClass::DOOR: return "door";

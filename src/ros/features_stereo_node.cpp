@@ -8,22 +8,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/common/robot_model.h"
+#include "coop_mapping/common/robot_names.h"
 #include "coop_mapping/ros/features_conversions.h"
 
 namespace coop_mapping {
 
 namespace {
-
-// The robot's namespace from the node handle (as a nodelet, ros::this_node is the manager's).
-std::string robotNamespace(const ros::NodeHandle& nh) {
-  std::string ns = nh.getNamespace();
-  while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
-  return ns;
-}
-
-std::string prefixed(const std::string& ns, const std::string& frame) {
-  return ns.empty() ? frame : ns + "/" + frame;
-}
 
 bool readHsv(const ros::NodeHandle& pnh, const std::string& key, features::HsvReference* c) {
   pnh.param(key + "/h", c->h, c->h);
@@ -39,9 +29,11 @@ bool readHsv(const ros::NodeHandle& pnh, const std::string& key, features::HsvRe
 
 bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
                        features::RobotDetectorConfig* r, std::string* error) {
-  pnh.param("segmentation", c->segmentation, c->segmentation);
-  if (c->segmentation != "region_growing" && c->segmentation != "mean_shift") {
-    *error = "~segmentation must be region_growing or mean_shift, got '" + c->segmentation + "'";
+  const std::string segmentation = pnh.param<std::string>("segmentation", features::segmentationName(c->segmentation));
+  if (const auto s = features::parseSegmentation(segmentation)) {
+    c->segmentation = *s;
+  } else {
+    *error = "~segmentation must be region_growing or mean_shift, got '" + segmentation + "'";
     return false;
   }
   pnh.param("meanshift_spatial_radius", c->meanshift_spatial_radius, c->meanshift_spatial_radius);
@@ -54,9 +46,11 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("reflection_gradient", c->reflection_gradient, c->reflection_gradient);
   pnh.param("reflection_margin", c->reflection_margin, c->reflection_margin);
   pnh.param("frame_search", c->frame_search, c->frame_search);
-  pnh.param("frame_lines", c->frame_lines, c->frame_lines);
-  if (c->frame_lines != "coverage" && c->frame_lines != "hough") {
-    *error = "~frame_lines must be coverage or hough, got '" + c->frame_lines + "'";
+  const std::string frame_lines = pnh.param<std::string>("frame_lines", features::frameLinesName(c->frame_lines));
+  if (const auto f = features::parseFrameLines(frame_lines)) {
+    c->frame_lines = *f;
+  } else {
+    *error = "~frame_lines must be coverage or hough, got '" + frame_lines + "'";
     return false;
   }
   pnh.param("frame_min_coverage", c->frame_min_coverage, c->frame_min_coverage);
@@ -124,8 +118,9 @@ StereoFeaturesNode::StereoFeaturesNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     ROS_FATAL("%s: %s", me.c_str(), error.c_str());
     return;
   }
-  const std::string ns = robotNamespace(nh_);
-  pnh_.param("base_frame", base_frame_, prefixed(ns, "base_link"));
+  // The node handle's namespace (as a nodelet, ros::this_node is the manager's).
+  const std::string robot = robotNameFromNamespace(nh_.getNamespace());
+  pnh_.param("base_frame", base_frame_, prefixedFrame(robot, "base_link"));
   pnh_.param("urdf_file", urdf_file_, std::string());
   pnh_.param("detect_robots", detect_robots_, true);
   pnh_.param("robot_label", robot_label_, std::string("slave"));
@@ -168,7 +163,7 @@ StereoFeaturesNode::StereoFeaturesNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   sync_->registerCallback(&StereoFeaturesNode::onPair, this);
   ok_ = true;
   ROS_INFO("%s: %s segmentation, base frame %s, robot detector %s", me.c_str(),
-           cfg_.segmentation.c_str(), base_frame_.c_str(), detect_robots_ ? "on" : "off");
+           features::segmentationName(cfg_.segmentation), base_frame_.c_str(), detect_robots_ ? "on" : "off");
 }
 
 StereoFeaturesNode::~StereoFeaturesNode() = default;

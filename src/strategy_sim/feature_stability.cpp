@@ -110,7 +110,7 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
 }  // namespace
 
 bool runStability(const StabilityConfig& c, std::vector<StabilityRow>* rows, std::string* error) {
-  if (c.segmentation != "region_growing" && c.segmentation != "mean_shift") {
+  if (!features::parseSegmentation(c.segmentation)) {
     if (error) *error = "unknown segmentation '" + c.segmentation + "' (region_growing | mean_shift)";
     return false;
   }
@@ -161,7 +161,7 @@ bool runStability(const StabilityConfig& c, std::vector<StabilityRow>* rows, std
     if (w->isFreeDisc(px, py, 0.4)) b.push_back(Capture{px, py, lm.yaw + M_PI});
   }
   features::FeatureConfig fc = features::FeatureConfig::defaults();
-  fc.segmentation = c.segmentation;
+  fc.segmentation = *features::parseSegmentation(c.segmentation);  // checked above
   const features::StereoFeatureExtractor ex(fc);
   rows->clear();
   rows->push_back(score(*w, ex, a, 1, "A", "along the corridor, a front view every 5 m", c.range_m, c.seed));

@@ -157,7 +157,7 @@ TEST(FeaturesPipeline, DoorSizedBlueRectangleWithoutFrameIsRejected) {
 TEST(FeaturesPipeline, HoughFrameLinesVariantFindsTheDoorToo) {
   // The 7.2 alternative: stage-3 border lines from a Hough transform of the edge strips.
   FeatureConfig cfg = FeatureConfig::defaults();
-  cfg.frame_lines = "hough";
+  cfg.frame_lines = FrameLines::kHough;
   const ExtractionResult res = extract(oneDoorScene(5.0, 0.3), cfg);
   ASSERT_TRUE(oneDoorAt(res, 4.992, 0.08));
   EXPECT_NEAR(res.features[0].width, 1.0, 0.05);
@@ -222,7 +222,7 @@ TEST(FeaturesPipeline, UpperDoorCornersIn3DWithin2cmAt5m) {
 
 TEST(FeaturesPipeline, MeanShiftVariantFindsTheDoorToo) {
   FeatureConfig cfg = FeatureConfig::defaults();
-  cfg.segmentation = "mean_shift";
+  cfg.segmentation = Segmentation::kMeanShift;
   EXPECT_TRUE(oneDoorAt(extract(oneDoorScene(4.0, 0.0), cfg), 3.992, 0.1));
 }
 

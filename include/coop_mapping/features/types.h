@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,11 +43,24 @@ struct ClassPrior {
   double recess_depth = 0.0;
 };
 
+/// Segmentation method of stage 2: region growing (6.2, the thesis' choice) or mean shift
+/// (6.3, the alternative of the 7.2 comparison); "region_growing" / "mean_shift" as options.
+enum class Segmentation { kRegionGrowing, kMeanShift };
+/// Border lines of stage 3: "coverage" (edge pixels counted along each candidate line next to
+/// the region border) or "hough" (Hough transform of the same edge strip, the line-based
+/// alternative of the 7.2 comparison).
+enum class FrameLines { kCoverage, kHough };
+
+/// @brief The option strings of the parameters / command lines, parsed once at the boundary;
+/// nullopt for any other string.
+std::optional<Segmentation> parseSegmentation(const std::string& s);
+std::optional<FrameLines> parseFrameLines(const std::string& s);
+const char* segmentationName(Segmentation s);
+const char* frameLinesName(FrameLines f);
+
 /// Parameters of every stage; defaults are the values of config/stereo_features.yaml.
 struct FeatureConfig {
-  // Segmentation method of stage 2: "region_growing" (6.2, the thesis' choice) or
-  // "mean_shift" (6.3, the alternative of the 7.2 comparison).
-  std::string segmentation = "region_growing";
+  Segmentation segmentation = Segmentation::kRegionGrowing;
   double meanshift_spatial_radius = 8;   ///< pyrMeanShiftFiltering sp (px)
   double meanshift_colour_radius = 16;   ///< pyrMeanShiftFiltering sr (L*u*v* units)
   // Stage 1: pre-processing.
@@ -59,10 +73,7 @@ struct FeatureConfig {
   double reflection_margin = 0.25;  ///< bbox growth (fraction) searched for reflection gaps
   // Stage 3: feature detection.
   double frame_search = 6;        ///< px searched beyond the region border for frame lines
-  /// Border lines of stage 3: "coverage" (edge pixels counted along each candidate line
-  /// next to the region border) or "hough" (Hough transform of the same edge strip, the
-  /// line-based alternative of the 7.2 comparison).
-  std::string frame_lines = "coverage";
+  FrameLines frame_lines = FrameLines::kCoverage;  ///< border lines of stage 3
   double frame_min_coverage = 0.6;  ///< edge pixels along a frame line / line length
   double frame_outer_min_step = 4;  ///< grey-level step of the frame's outer edge (light frame on a light wall)
   double cylinder_min_score = 0.7;  ///< fraction of rows with the median width (+-20%)
