@@ -34,6 +34,7 @@ export ROS_MASTER_URI="http://localhost:$PORT"
 source "$ROOT/scripts/env.sh"
 export ROS_HOME="$WORK/ros_home" ROS_LOG_DIR="$WORK/ros_home/log"
 roslaunch -p $PORT coop_mapping two_masters.launch world:=lab_20x20 slaves_per_master:=1 perception:=false \\
+  nodelets:=true clock_step:=0.1 lock_step_drivers:=true \\
   rviz:=true rviz_fps:=5 real_time_factor:=5.0 timeout:=900 out_dir:="$WORK/out" >"$WORK/roslaunch.log" 2>&1 &
 L=\$!
 n=0
@@ -57,9 +58,11 @@ elif ! grep -q "process\[rviz-[0-9]*\]: started" "$WORK/roslaunch.log"; then
 else
   check rviz_runs_to_the_end ""
 fi
-# The run has to complete (every task scanned) with its outputs, rviz or not. The earlier
-# ends on the sim-time timeout with tasks 1/2 were master2 and its slave locked in an
-# odete_sim robot-robot collision (doc/scenario.md), not rviz's CPU.
+# The run has to complete (every task scanned) with its outputs, rviz or not. It runs with
+# make demo's setting (nodelets, 0.1 s steps, the drivers in the lock-step) at <= 5x: rviz's
+# software rendering takes most of a core, and with the clock watching only cmd_vel the
+# starved drivers fell behind it (doc/scenario.md "Speed of the demo"): the fresh-clone runs
+# ended on the 900 s sim timeout with tasks 1/2. Now a starved driver holds the clock.
 msg=$(/usr/bin/python3 - "$WORK/out/summary.json" <<'PY'
 import json, sys
 try:
