@@ -16,6 +16,7 @@
 #include "coop_mapping/LandmarkObservation.h"
 #include "coop_mapping/SaveMap.h"
 #include "coop_mapping/fusion/grid.h"
+#include "coop_mapping/ros/launch_end.h"
 #include "coop_mapping/scenario/model_pictures.h"
 
 namespace coop_mapping {
@@ -49,11 +50,11 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
   pnh_.param<std::string>("world", world_name_, "computer_center_60x20");
   pnh_.param("masters", masters, std::vector<std::string>{"master1", "master2"});
   pnh_.param("slaves", slaves, std::vector<std::string>{});
-  pnh_.param("coordinators", coordinators, std::vector<std::string>{"/team1", "/team2"});
+  pnh_.param("coordinators", coordinators, std::vector<std::string>{"team1", "team2"});
   pnh_.param<std::string>("out_dir", out_dir_, "out/demo");
   pnh_.param<std::string>("master_strategy", master_strategy_, "dynamic");
   pnh_.param<std::string>("slave_strategy", slave_strategy_, "distributed");
-  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "/fusion/save");
+  pnh_.param<std::string>("fusion_save_service", fusion_save_service_, "fusion/save");
   pnh_.param("timeout", timeout_s_, 3600.0);
   pnh_.param("progress_period", progress_period_s_, 5.0);
   pnh_.param("settle_time", settle_s_, 2.0);
@@ -105,7 +106,7 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     RobotInfo& r = robots_[name];
     r.name = name;
     r.master = master;
-    const std::string ns = "/" + name + "/";
+    const std::string ns = name + "/";  // relative: the monitor's namespace holds the robots
     r.status_sub = nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       robots_[name].status = *m;
@@ -352,8 +353,10 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
 
 void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   finished_ = true;
-  ROS_INFO("scenario_monitor: run %s (%s); saving to %s", completed ? "complete" : "INCOMPLETE",
-           reason.c_str(), out_dir_.c_str());
+  if (completed)
+    ROS_INFO("scenario_monitor: run complete (%s); saving to %s", reason.c_str(), out_dir_.c_str());
+  else
+    ROS_ERROR("scenario_monitor: run INCOMPLETE (%s); saving to %s", reason.c_str(), out_dir_.c_str());
   SaveMap srv;
   srv.request.path = out_dir_;
   if (ros::service::waitForService(fusion_save_service_, ros::Duration(10.0)) &&
@@ -366,6 +369,17 @@ void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   }
   writeSummary(completed, reason);
   exit_code_ = completed ? 0 : 2;
+  // ~end_launch (two_masters / single_master.launch: when the monitor is required): a complete
+  // run ends the whole launch quietly, as Ctrl-C does; an incomplete one exits with code 2 and
+  // roslaunch's "REQUIRED process has died" banner follows the error above.
+  std::string why;
+  if (completed && pnh_.param("end_launch", false)) {
+    if (requestLaunchShutdown(10.0, &why)) {
+      ROS_INFO("scenario_monitor: run complete, outputs in %s; ending the launch", out_dir_.c_str());
+      return;
+    }
+    ROS_WARN("scenario_monitor: cannot end the launch quietly: %s", why.c_str());
+  }
   ros::shutdown();
 }
 

@@ -5,7 +5,8 @@
 # Checks: rviz lives to the end of the run; the run ends with its summary; the last frame before the end
 # differs from the first (empty) frame over a large part of the 3D view (grids, robots, plans
 # and the fused cloud were drawn), shows the explored free space of the fused grid and many
-# colours. The frames are kept as scenario_rviz_{first,last}.png beside the JUnit file ($1).
+# colours; a complete run ends quietly (no "has died" in roslaunch's log). The frames are kept
+# as scenario_rviz_{first,last}.png beside the JUnit file ($1).
 # Needs rviz, xvfb, xauth, imagemagick, libgl1-mesa-dri, python3-pil (scripts/install_deps.sh).
 set -u
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -33,6 +34,7 @@ export ROS_MASTER_URI="http://localhost:$PORT"
 source "$ROOT/scripts/env.sh"
 export ROS_HOME="$WORK/ros_home" ROS_LOG_DIR="$WORK/ros_home/log"
 roslaunch -p $PORT coop_mapping two_masters.launch world:=lab_20x20 slaves_per_master:=1 perception:=false \\
+  nodelets:=true clock_step:=0.1 lock_step_drivers:=true \\
   rviz:=true rviz_fps:=5 real_time_factor:=5.0 timeout:=900 out_dir:="$WORK/out" >"$WORK/roslaunch.log" 2>&1 &
 L=\$!
 n=0
@@ -56,9 +58,11 @@ elif ! grep -q "process\[rviz-[0-9]*\]: started" "$WORK/roslaunch.log"; then
 else
   check rviz_runs_to_the_end ""
 fi
-# The run has to complete (every task scanned) with its outputs, rviz or not. The earlier
-# ends on the sim-time timeout with tasks 1/2 were master2 and its slave locked in an
-# odete_sim robot-robot collision (doc/scenario.md), not rviz's CPU.
+# The run has to complete (every task scanned) with its outputs, rviz or not. It runs with
+# make demo's setting (nodelets, 0.1 s steps, the drivers in the lock-step) at <= 5x: rviz's
+# software rendering takes most of a core, and with the clock watching only cmd_vel the
+# starved drivers fell behind it (doc/scenario.md "Speed of the demo"): the fresh-clone runs
+# ended on the 900 s sim timeout with tasks 1/2. Now a starved driver holds the clock.
 msg=$(/usr/bin/python3 - "$WORK/out/summary.json" <<'PY'
 import json, sys
 try:
@@ -76,6 +80,19 @@ print("; ".join(bad))
 PY
 )
 check run_ends_with_outputs "$msg"
+
+# A complete run ends the launch quietly (scenario_monitor ~end_launch): its INFO line, then
+# roslaunch's own shutdown, no "has died" (the REQUIRED banner read as a crash).
+if [ -z "$msg" ]; then
+  died=$(grep -m1 "has died" "$WORK/roslaunch.log" | cut -c1-200)
+  if [ -n "$died" ]; then
+    check quiet_end "a complete run ended with: $died"
+  elif ! grep -q "scenario_monitor: run complete, outputs in .*; ending the launch" "$WORK/roslaunch.log"; then
+    check quiet_end "no 'run complete ... ending the launch' line from scenario_monitor"
+  else
+    check quiet_end ""
+  fi
+fi
 
 # The 3D view of the config's 1280 x 800 window: right of the left dock, below the tool bar.
 msg=$(/usr/bin/python3 - "$WORK/shots" "$(dirname "$XML")" <<'PY'
