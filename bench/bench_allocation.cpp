@@ -38,8 +38,8 @@ void timed(benchmark::State& state, const char* key, F&& f) {
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                    .count();
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   state.counters[key] = total_ms / static_cast<double>(state.iterations());
 }
@@ -47,17 +47,15 @@ void timed(benchmark::State& state, const char* key, F&& f) {
 
 static void allocation_centralized_20x200(benchmark::State& state) {
   const Big& b = big();
-  timed(state, "allocation_centralized_ms_20x200", [&] {
-    benchmark::DoNotOptimize(a::allocateCentralized(b.tasks, b.slaves, b.params));
-  });
+  timed(state, "allocation_centralized_ms_20x200",
+        [&] { benchmark::DoNotOptimize(a::allocateCentralized(b.tasks, b.slaves, b.params)); });
 }
 BENCHMARK(allocation_centralized_20x200)->Unit(benchmark::kMillisecond);
 
 static void allocation_distributed_20x200(benchmark::State& state) {
   const Big& b = big();
-  timed(state, "allocation_distributed_ms_20x200", [&] {
-    benchmark::DoNotOptimize(a::allocateDistributed(b.tasks, b.slaves, b.params));
-  });
+  timed(state, "allocation_distributed_ms_20x200",
+        [&] { benchmark::DoNotOptimize(a::allocateDistributed(b.tasks, b.slaves, b.params)); });
 }
 BENCHMARK(allocation_distributed_20x200)->Unit(benchmark::kMillisecond);
 
@@ -89,20 +87,17 @@ static void _allocation_makespan_ratios(benchmark::State& state) {
       p.exploration_start = {0.5, 0.5};
       double opt = 0.0;
       a::optimalAssignment(tasks, slaves, mp, &opt);
-      const a::Assignment as[6] = {a::allocateCentralized(tasks, slaves, p),
-                                   a::allocateDistributed(tasks, slaves, p),
-                                   a::allocateCentralizedV1(tasks, slaves, p),
-                                   a::allocateDistributedV1(tasks, slaves, p),
-                                   a::hungarianAssignment(tasks, slaves, p),
-                                   a::greedyAuction(tasks, slaves, mp)};
-      for (int i = 0; i < 6; ++i) sums[i] += a::evaluateMakespan(as[i], tasks, slaves, mp).makespan / opt;
+      const a::Assignment as[6] = {
+          a::allocateCentralized(tasks, slaves, p),   a::allocateDistributed(tasks, slaves, p),
+          a::allocateCentralizedV1(tasks, slaves, p), a::allocateDistributedV1(tasks, slaves, p),
+          a::hungarianAssignment(tasks, slaves, p),   a::greedyAuction(tasks, slaves, mp)};
+      for (int i = 0; i < 6; ++i)
+        sums[i] += a::evaluateMakespan(as[i], tasks, slaves, mp).makespan / opt;
     }
-    const char* keys[6] = {"allocation_makespan_ratio_centralized",
-                           "allocation_makespan_ratio_distributed",
-                           "allocation_makespan_ratio_centralized_v1",
-                           "allocation_makespan_ratio_distributed_v1",
-                           "allocation_makespan_ratio_hungarian",
-                           "allocation_makespan_ratio_auction"};
+    const char* keys[6] = {
+        "allocation_makespan_ratio_centralized",    "allocation_makespan_ratio_distributed",
+        "allocation_makespan_ratio_centralized_v1", "allocation_makespan_ratio_distributed_v1",
+        "allocation_makespan_ratio_hungarian",      "allocation_makespan_ratio_auction"};
     for (int i = 0; i < 6; ++i) coop_bench::addFigure(keys[i], sums[i] / n);
   }
 }

@@ -53,8 +53,8 @@ OccupancyGrid frontierGrid() {
   return g;
 }
 // A 130 x 130 m grid at `res` holding a mapped 120 x 60 m office floor (the rest Unknown): a
-// 3 m corridor every 12 m joined by one 3 m corridor across them, 6 x 4.5 m rooms on both sides with
-// 1.6 m doors (the slaves' 0.65 m inflation passes), one cell walls.
+// 3 m corridor every 12 m joined by one 3 m corridor across them, 6 x 4.5 m rooms on both sides
+// with 1.6 m doors (the slaves' 0.65 m inflation passes), one cell walls.
 OccupancyGrid officeGrid(double res) {
   GridParams p;
   p.width = p.height = static_cast<int>(std::lround(130.0 / res));
@@ -62,17 +62,19 @@ OccupancyGrid officeGrid(double res) {
   p.origin_x = p.origin_y = 0.0;
   OccupancyGrid g(p);
   auto fill = [&](double x0, double y0, double x1, double y1, float l) {
-    for (int y = static_cast<int>(std::lround(y0 / res)); y < static_cast<int>(std::lround(y1 / res)); ++y)
-      for (int x = static_cast<int>(std::lround(x0 / res)); x < static_cast<int>(std::lround(x1 / res)); ++x)
+    for (int y = static_cast<int>(std::lround(y0 / res));
+         y < static_cast<int>(std::lround(y1 / res)); ++y)
+      for (int x = static_cast<int>(std::lround(x0 / res));
+           x < static_cast<int>(std::lround(x1 / res)); ++x)
         if (g.inBounds(x, y)) g.setLogOdds(x, y, l);
   };
   fill(5, 35, 125, 95, 1.0f);  // walls everywhere, then the open parts
   for (double cy = 35; cy + 12 <= 95 + 1e-9; cy += 12) {
     fill(5 + res, cy + 4.5, 125 - res, cy + 7.5, -1.0f);  // corridor
     for (double x = 5 + res; x + 6 <= 125; x += 6) {
-      fill(x, cy + res, x + 6 - res, cy + 4.5 - res, -1.0f);           // room below
-      fill(x, cy + 7.5 + res, x + 6 - res, cy + 12 - res, -1.0f);      // room above
-      fill(x + 2.2, cy + 4.5 - res, x + 3.8, cy + 4.5, -1.0f);         // doors
+      fill(x, cy + res, x + 6 - res, cy + 4.5 - res, -1.0f);       // room below
+      fill(x, cy + 7.5 + res, x + 6 - res, cy + 12 - res, -1.0f);  // room above
+      fill(x + 2.2, cy + 4.5 - res, x + 3.8, cy + 4.5, -1.0f);     // doors
       fill(x + 2.2, cy + 7.5, x + 3.8, cy + 7.5 + res, -1.0f);
     }
   }
@@ -83,7 +85,7 @@ OccupancyGrid officeGrid(double res) {
 void viewPlan(benchmark::State& state, double res, bool replan) {
   const OccupancyGrid g = officeGrid(res);
   ViewPlannerParams vpp;
-  vpp.max_scans = 100000;  // the whole floor in one plan
+  vpp.max_scans = 100000;    // the whole floor in one plan
   vpp.min_clearance = 0.65;  // config/master_explorer.yaml (the slaves' inflation)
   ViewPlanner vp(vpp);
   const std::vector<Point2D> seeds{{10, 41}, {12, 41}};
@@ -97,8 +99,10 @@ void viewPlan(benchmark::State& state, double res, bool replan) {
   }
   const std::string tag = std::string(replan ? "view_planner_replan" : "view_planner") + "_130m_" +
                           std::to_string(static_cast<int>(std::lround(res * 100))) + "cm";
-  coop_bench::addFigure(tag + "_scans", static_cast<double>(replan ? existing.size() : r.scans.size()));
-  coop_bench::addFigure(tag + "_coverage", r.wall_cells ? static_cast<double>(r.covered_after) / r.wall_cells : 0.0);
+  coop_bench::addFigure(tag + "_scans",
+                        static_cast<double>(replan ? existing.size() : r.scans.size()));
+  coop_bench::addFigure(tag + "_coverage",
+                        r.wall_cells ? static_cast<double>(r.covered_after) / r.wall_cells : 0.0);
 }
 }  // namespace
 
@@ -106,7 +110,9 @@ static void view_planner_ms_130m_20cm(benchmark::State& state) { viewPlan(state,
 BENCHMARK(view_planner_ms_130m_20cm)->Unit(benchmark::kMillisecond);
 static void view_planner_ms_130m_10cm(benchmark::State& state) { viewPlan(state, 0.1, false); }
 BENCHMARK(view_planner_ms_130m_10cm)->Unit(benchmark::kMillisecond);
-static void view_planner_replan_ms_130m_20cm(benchmark::State& state) { viewPlan(state, 0.2, true); }
+static void view_planner_replan_ms_130m_20cm(benchmark::State& state) {
+  viewPlan(state, 0.2, true);
+}
 BENCHMARK(view_planner_replan_ms_130m_20cm)->Unit(benchmark::kMillisecond);
 
 static void distance_transform_ms_1000x1000(benchmark::State& state) {

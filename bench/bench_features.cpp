@@ -75,8 +75,12 @@ void run(benchmark::State& state, f::Segmentation segmentation, const char* key,
   state.counters["_features_found"] = static_cast<double>(found);
 }
 
-void features_region_growing_pair(benchmark::State& state) { run(state, f::Segmentation::kRegionGrowing, "stereo_features_ms_per_pair"); }
-void features_mean_shift_pair(benchmark::State& state) { run(state, f::Segmentation::kMeanShift, "meanshift_features_ms_per_pair"); }
+void features_region_growing_pair(benchmark::State& state) {
+  run(state, f::Segmentation::kRegionGrowing, "stereo_features_ms_per_pair");
+}
+void features_mean_shift_pair(benchmark::State& state) {
+  run(state, f::Segmentation::kMeanShift, "meanshift_features_ms_per_pair");
+}
 void features_hough_pair(benchmark::State& state) {
   run(state, f::Segmentation::kRegionGrowing, "hough_features_ms_per_pair", f::FrameLines::kHough);
 }
@@ -97,7 +101,8 @@ void features_evaluation_set(benchmark::State& state) {
     coop_bench::addFigure("stereo_door_corner_error_5m_m", f::median(r.corner_errors_5m));
     // Against the corner the images show (the recessed leaf's edge hidden by the opening's
     // edge on the wall face: up to the 4 cm recess in front of the leaf's corner).
-    coop_bench::addFigure("stereo_door_corner_seen_error_5m_m", f::median(r.visible_corner_errors_5m));
+    coop_bench::addFigure("stereo_door_corner_seen_error_5m_m",
+                          f::median(r.visible_corner_errors_5m));
     coop_bench::addFigure("stereo_door_corners_5m", static_cast<double>(r.corner_errors_5m.size()));
   }
 }

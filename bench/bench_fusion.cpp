@@ -150,9 +150,7 @@ void insertionFigures(benchmark::State& state, int threads, const std::string& s
   }
 }
 
-static void octomap_insertion_figures(benchmark::State& state) {
-  insertionFigures(state, 2, "");
-}
+static void octomap_insertion_figures(benchmark::State& state) { insertionFigures(state, 2, ""); }
 BENCHMARK(octomap_insertion_figures)->Iterations(5)->Unit(benchmark::kMillisecond);
 
 static void octomap_insertion_figures_1t(benchmark::State& state) {
@@ -190,8 +188,7 @@ static void fusion_icp_figures(benchmark::State& state) {
   state.counters["fusion_icp_residual_m"] =
       (fixed.translation() - scans()[1].pose.translation()).norm();
   state.counters["fusion_icp_residual_deg"] =
-      Eigen::AngleAxisd(fixed.linear() * scans()[1].pose.linear().transpose()).angle() * 180 /
-      M_PI;
+      Eigen::AngleAxisd(fixed.linear() * scans()[1].pose.linear().transpose()).angle() * 180 / M_PI;
 }
 BENCHMARK(fusion_icp_figures)->Iterations(3)->Unit(benchmark::kMillisecond);
 

@@ -1,5 +1,7 @@
 // main() for bench executables: runs Google Benchmark, then writes the figures as one flat
 // JSON object to the file given by --figures=FILE (default: stdout).
+#include "bench_main.h"
+
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -10,8 +12,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include "bench_main.h"
 
 namespace coop_bench {
 namespace {

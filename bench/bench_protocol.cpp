@@ -20,9 +20,9 @@ coop_mapping::ScanResult scan48k() {
   coop_mapping::ScanResult s;
   s.scan_pose.orientation.w = 1.0;
   sensor_msgs::PointCloud2Modifier mod(s.cloud);
-  mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
-                           "intensity", 1, sensor_msgs::PointField::FLOAT32);
+  mod.setPointCloud2Fields(
+      4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32);
   mod.resize(48000);
   return s;
 }
@@ -72,7 +72,8 @@ static void protocol_core_positions(benchmark::State& state) {
       }
     }
   };
-  for (int i = 0; i < 3; ++i) r.tick(t), r.flush(), m.tick(t), m.flush(), s.tick(t), s.flush(), pump();
+  for (int i = 0; i < 3; ++i)
+    r.tick(t), r.flush(), m.tick(t), m.flush(), s.tick(t), s.flush(), pump();
   const std::vector<uint8_t> payload(60, 1);
   for (auto _ : state) {
     for (int i = 0; i < 200; ++i) m.send("slave1", p::DataKind::POSITION, 0, payload, t, nullptr);
@@ -94,8 +95,9 @@ static p::GridMap lab() {
   g.cells.assign(400 * 400, 0);
   for (int y = 0; y < 400; ++y) {
     for (int x = 0; x < 400; ++x) {
-      const bool wall = x < 2 || y < 2 || x > 397 || y > 397 || (x == 200 && (y < 150 || y > 180)) ||
-                        (y == 100 && x > 250 && x < 350) || ((x - 120) * (x - 120) + (y - 300) * (y - 300) < 100);
+      const bool wall = x < 2 || y < 2 || x > 397 || y > 397 ||
+                        (x == 200 && (y < 150 || y > 180)) || (y == 100 && x > 250 && x < 350) ||
+                        ((x - 120) * (x - 120) + (y - 300) * (y - 300) < 100);
       if (wall) g.at(x, y) = 100;
     }
   }

@@ -1,9 +1,9 @@
 // RoSi range capture speed and accuracy (thesis 6.5; Table 7.5: RoSi door position ~3.4 cm).
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "bench_main.h"
 #include "coop_mapping/rosi/geometric_features.h"
@@ -94,20 +94,21 @@ static void _rosi_features_ms(benchmark::State& state) {
   r::assembleRangeImage(c.lines, r::GeometryConfig(), &img, nullptr, &err);
   r::applyTexture(c.image, c.camera, r::TextureConfig(), &img, nullptr, &err);
   for (auto _ : state) {
-    auto f = r::extractGeometricFeatures(c.image, r::defaultFeatureClasses(),
-                                         r::FeatureConfig(), &img, nullptr);
+    auto f = r::extractGeometricFeatures(c.image, r::defaultFeatureClasses(), r::FeatureConfig(),
+                                         &img, nullptr);
     benchmark::DoNotOptimize(f.data());
   }
 }
 BENCHMARK(_rosi_features_ms)->Unit(benchmark::kMillisecond);
 
 // Door position error: doors at known poses (2-8 m window, frontal to 45 degrees), LMS200
-// errors (5 mm statistical, +15 mm systematic: Table B.3); mean distance of the detected leaf centre to the truth.
+// errors (5 mm statistical, +15 mm systematic: Table B.3); mean distance of the detected leaf
+// centre to the truth.
 static double doorPositionError(int* found, int* total) {
   const struct {
     double x, y, view;
-  } doors[] = {{3.0, -0.5, 0.0}, {4.5, 0.8, 0.3}, {5.5, -1.2, -0.6}, {3.5, 1.0, 0.785},
-               {6.5, 0.0, 0.0},  {4.0, -1.0, -0.785}};
+  } doors[] = {{3.0, -0.5, 0.0},  {4.5, 0.8, 0.3}, {5.5, -1.2, -0.6},
+               {3.5, 1.0, 0.785}, {6.5, 0.0, 0.0}, {4.0, -1.0, -0.785}};
   double sum = 0.0;
   *found = 0;
   *total = 0;
@@ -126,8 +127,8 @@ static double doorPositionError(int* found, int* total) {
     r::assembleRangeImage(s.scan(spec), r::GeometryConfig(), &img, nullptr, &err);
     const cv::Mat bgr = s.render(cam);
     r::applyTexture(bgr, cam, r::TextureConfig(), &img, nullptr, &err);
-    const auto f = r::extractGeometricFeatures(bgr, r::defaultFeatureClasses(),
-                                               r::FeatureConfig(), &img, nullptr);
+    const auto f = r::extractGeometricFeatures(bgr, r::defaultFeatureClasses(), r::FeatureConfig(),
+                                               &img, nullptr);
     ++*total;
     if (f.size() == 1 && f[0].name == "door") {
       ++*found;

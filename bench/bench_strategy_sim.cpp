@@ -1,11 +1,11 @@
 // coop_sim speed (issue 11): the 60 x 20 m two-master case must run in <= 1 s wall.
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <memory>
+#include <string>
 
 #include "bench_main.h"
 #include "coop_mapping/strategy_sim/simulator.h"
@@ -117,8 +117,9 @@ void _coop_sim_target_ratios(benchmark::State& state) {
     coop_bench::addFigure("coop_sim_three_slaves_vs_one_ratio", run("single", false, 3) / one);
     coop_bench::addFigure("coop_sim_three_slaves_prospect_handover_vs_one_ratio",
                           run("single", false, 3, "distributed", "prospect") / one);
-    coop_bench::addFigure("coop_sim_three_centralized_slaves_vs_one_ratio",
-                          run("single", false, 3, "centralized") / run("single", false, 1, "centralized"));
+    coop_bench::addFigure(
+        "coop_sim_three_centralized_slaves_vs_one_ratio",
+        run("single", false, 3, "centralized") / run("single", false, 1, "centralized"));
   }
 }
 BENCHMARK(_coop_sim_target_ratios)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -56,7 +56,9 @@ bool finite(const Point2& p) { return std::isfinite(p.x) && std::isfinite(p.y); 
 class CostTable {
  public:
   CostTable(const std::vector<AllocTask>& tasks, const TravelCost& cost)
-      : tasks_(tasks), cost_(cost ? cost : TravelCost(euclidean)), n_(tasks.size()),
+      : tasks_(tasks),
+        cost_(cost ? cost : TravelCost(euclidean)),
+        n_(tasks.size()),
         cache_(n_ * n_, -1.0) {}
 
   double tt(size_t a, size_t b) {
@@ -197,7 +199,7 @@ Assignment allocateCentralized(const std::vector<AllocTask>& tasks,
   CostTable cost(tasks, params.cost);
   const double range = params.sensor_range;
 
-  std::vector<size_t> remaining = byDetectionTime(tasks);          // step 1
+  std::vector<size_t> remaining = byDetectionTime(tasks);                                 // step 1
   std::vector<size_t> slave_list = slavesByCost(slaves, params.exploration_start, cost);  // 2
   size_t threshold = 0, rest = 0;
   thresholdAndRest(tasks.size(), slaves.size(), &threshold, &rest);  // lines 1-2
@@ -315,7 +317,7 @@ Assignment allocateDistributed(const std::vector<AllocTask>& tasks,
   std::deque<size_t> slave_queue(order.begin(), order.end());  // line 3
   size_t threshold = 0, rest = 0;
   thresholdAndRest(tasks.size(), slaves.size(), &threshold, &rest);  // line 1
-  size_t n_slave = slaves.size();                                     // line 2
+  size_t n_slave = slaves.size();                                    // line 2
 
   while (!slave_queue.empty() && !groups.empty()) {  // line 5
     // Line 6, the coordination tool: left/right slave with the left/right group.
@@ -334,8 +336,7 @@ Assignment allocateDistributed(const std::vector<AllocTask>& tasks,
         // nearest to it (its seed), then tasks within sensor range of its tasks, then the
         // nearest remaining ones.
         for (size_t k = 0; k < group_task; ++k) {
-          const size_t t =
-              nearestCandidate(g, near_own, last, slaves[s].position, tasks, cost);
+          const size_t t = nearestCandidate(g, near_own, last, slaves[s].position, tasks, cost);
           if (k == 0) a.seeds[s].push_back(tasks[t].id);
           a.lists[s].push_back(tasks[t].id);
           eraseValue(&g, t);

@@ -53,7 +53,8 @@ MakespanResult evaluateMakespan(const Assignment& assignment, const std::vector<
         params.reorder ? orderRoute(slaves[i].position, tasks, assignment.lists[i], cost)
                        : assignment.lists[i];
     const double len = routeLength(slaves[i].position, route, tasks, index, cost);
-    const double time = len / slaves[i].speed + params.scan_time * static_cast<double>(route.size());
+    const double time =
+        len / slaves[i].speed + params.scan_time * static_cast<double>(route.size());
     r.slave_travel.push_back(len);
     r.slave_time.push_back(time);
     r.total_travel += len;
@@ -72,8 +73,8 @@ Assignment optimalAssignment(const std::vector<AllocTask>& tasks,
   }
   const size_t n = tasks.size(), m = slaves.size();
   if (n > 12 || m > 6) {
-    a.error = "optimalAssignment: instance too large for exhaustive search (" +
-              std::to_string(n) + " tasks, " + std::to_string(m) + " slaves; max 12 and 6)";
+    a.error = "optimalAssignment: instance too large for exhaustive search (" + std::to_string(n) +
+              " tasks, " + std::to_string(m) + " slaves; max 12 and 6)";
     return a;
   }
   a.lists.resize(m);
@@ -81,7 +82,8 @@ Assignment optimalAssignment(const std::vector<AllocTask>& tasks,
   const TravelCost cost = costOrDefault(params.cost);
   std::vector<double> tt(n * n);
   for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < n; ++j) tt[i * n + j] = i == j ? 0.0 : sane(cost(tasks[i].place, tasks[j].place));
+    for (size_t j = 0; j < n; ++j)
+      tt[i * n + j] = i == j ? 0.0 : sane(cost(tasks[i].place, tasks[j].place));
   const size_t full = (size_t{1} << n) - 1;
   // time[s][mask]: best time of slave s doing exactly `mask` (Held-Karp over open paths).
   std::vector<std::vector<double>> time(m, std::vector<double>(full + 1, kInf));

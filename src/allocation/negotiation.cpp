@@ -18,8 +18,8 @@ bool Negotiator::begin(const std::vector<AllocTask>& tasks, const std::vector<Al
     if (error) *error = *err;
     return false;
   }
-  auto me = std::find_if(team.begin(), team.end(),
-                         [&](const AllocSlave& s) { return s.name == self_; });
+  auto me =
+      std::find_if(team.begin(), team.end(), [&](const AllocSlave& s) { return s.name == self_; });
   if (me == team.end()) {
     if (error) *error = "slave " + self_ + " is not in its own team list";
     return false;
@@ -59,7 +59,7 @@ bool Negotiator::start(const std::vector<AllocTask>& tasks, const std::vector<Al
   if (!begin(tasks, team, now, error)) return false;
   // Epoch 0: the prediction every slave computes identically (Alg. 5.3 lines 1-40).
   const Strategy s = params_.strategy == Strategy::DISTRIBUTED_V1 ? Strategy::DISTRIBUTED_V1
-                                                                   : Strategy::DISTRIBUTED;
+                                                                  : Strategy::DISTRIBUTED;
   std::vector<AllocTask> open;  // tasks already reported done are not shared out again
   for (const auto& t : tasks_)
     if (!done_by_.count(t.id)) open.push_back(t);
@@ -129,7 +129,8 @@ void Negotiator::peerUp(const std::string& peer, double now) {
   for (const auto& kv : claims_)
     for (const Claim& c : kv.second)
       if (c.slave == self_) by_epoch[c.epoch].push_back(kv.first);
-  for (const auto& kv : by_epoch) sendTo(peer, AllocationMessage::Type::RESERVE, kv.second, kv.first);
+  for (const auto& kv : by_epoch)
+    sendTo(peer, AllocationMessage::Type::RESERVE, kv.second, kv.first);
   std::vector<uint32_t> done;
   for (const auto& kv : done_by_)
     if (kv.second == self_) done.push_back(kv.first);
@@ -287,8 +288,8 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
     if (estimable) return std::nullopt;
     // then the thesis' rule below decides
   }
-  // Thesis 4.3.3 (PROSPECT). Open tasks per live slave; this slave must have the most (ties: smallest name), so that
-  // one slave at a time gives work to an idle peer.
+  // Thesis 4.3.3 (PROSPECT). Open tasks per live slave; this slave must have the most (ties:
+  // smallest name), so that one slave at a time gives work to an idle peer.
   std::map<std::string, size_t> load;
   for (const std::string& s : live_) load[s] = 0;
   for (const auto& t : tasks_) {
@@ -316,8 +317,8 @@ std::optional<Handover> Negotiator::handOverToIdle(const std::optional<uint32_t>
     std::vector<AllocSlave> others;
     for (const AllocSlave& s : liveTeam())
       if (s.name != peer) others.push_back(s);
-    const std::vector<Point2> targets = busy ? std::vector<Point2>{busy->place}
-                                             : std::vector<Point2>{};
+    const std::vector<Point2> targets =
+        busy ? std::vector<Point2>{busy->place} : std::vector<Point2>{};
     const auto id = assignIdleSlave(idle, candidates, others, targets, params_.alloc);
     if (!id) continue;
     const AllocTask* t = task(*id);

@@ -1,12 +1,11 @@
 #include "coop_mapping/common/map_server.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace coop_mapping {
 
@@ -70,9 +69,11 @@ bool loadMapServer(const std::string& yaml_path, const YAML::Node& root, MapServ
     return c.fail("image", "not a string");
   }
   if (!readDouble(c, root, "resolution", &m.resolution, true)) return false;
-  if (!(m.resolution > 0.0) || m.resolution > 10.0) return c.fail("resolution", "must be in (0, 10] m/cell");
+  if (!(m.resolution > 0.0) || m.resolution > 10.0)
+    return c.fail("resolution", "must be in (0, 10] m/cell");
   if (const YAML::Node o = root["origin"]) {
-    if (!o.IsSequence() || o.size() < 2 || o.size() > 3) return c.fail("origin", "expected a list of 2..3 numbers");
+    if (!o.IsSequence() || o.size() < 2 || o.size() > 3)
+      return c.fail("origin", "expected a list of 2..3 numbers");
     std::vector<double> v;
     for (size_t i = 0; i < o.size(); ++i) {
       try {
@@ -82,12 +83,14 @@ bool loadMapServer(const std::string& yaml_path, const YAML::Node& root, MapServ
       }
       if (!std::isfinite(v.back())) return c.fail("origin", "not a finite number");
     }
-    if (v.size() == 3 && std::abs(v[2]) > 1e-9) return c.fail("origin", "a rotated map (yaw != 0) is not supported");
+    if (v.size() == 3 && std::abs(v[2]) > 1e-9)
+      return c.fail("origin", "a rotated map (yaw != 0) is not supported");
     m.origin = Eigen::Vector2d(v[0], v[1]);
   }
   if (!readDouble(c, root, "occupied_thresh", &m.occupied_thresh, false)) return false;
   if (!readDouble(c, root, "free_thresh", &m.free_thresh, false)) return false;
-  if (m.occupied_thresh <= 0 || m.occupied_thresh > 1) return c.fail("occupied_thresh", "must be in (0, 1]");
+  if (m.occupied_thresh <= 0 || m.occupied_thresh > 1)
+    return c.fail("occupied_thresh", "must be in (0, 1]");
   if (m.free_thresh < 0 || m.free_thresh >= m.occupied_thresh)
     return c.fail("free_thresh", "must be in [0, occupied_thresh)");
   if (const YAML::Node n = root["negate"]) {
@@ -101,7 +104,8 @@ bool loadMapServer(const std::string& yaml_path, const YAML::Node& root, MapServ
       }
     }
   }
-  if (!std::ifstream(m.image_path).good()) return c.fail("image", "file not found: " + m.image_path);
+  if (!std::ifstream(m.image_path).good())
+    return c.fail("image", "file not found: " + m.image_path);
   cv::Mat img = cv::imread(m.image_path, cv::IMREAD_UNCHANGED);
   if (img.empty()) return c.fail("image", "cannot decode " + m.image_path);
   if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
@@ -126,8 +130,9 @@ bool loadMapServer(const std::string& yaml_path, const YAML::Node& root, MapServ
     int8_t* dst = &m.cells[static_cast<size_t>(grey.rows - 1 - r) * m.width];  // y up
     for (int x = 0; x < grey.cols; ++x) {
       const double p = m.negate ? src[x] / 255.0 : (255.0 - src[x]) / 255.0;
-      dst[x] = p > m.occupied_thresh ? MapServerMap::kOccupied
-                                     : (p < m.free_thresh ? MapServerMap::kFree : MapServerMap::kUnknown);
+      dst[x] = p > m.occupied_thresh
+                   ? MapServerMap::kOccupied
+                   : (p < m.free_thresh ? MapServerMap::kFree : MapServerMap::kUnknown);
     }
   }
   *map = std::move(m);

@@ -1,24 +1,30 @@
 #include "coop_mapping/common/robot_model.h"
 
-#include "coop_mapping/common/urdf_util.h"
-
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "coop_mapping/common/urdf_util.h"
+
 namespace coop_mapping {
 namespace {
 
-
 std::string jointTypeName(int type) {
   switch (type) {
-    case urdf::Joint::FIXED: return "fixed";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    default: return "unknown";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    default:
+      return "unknown";
   }
 }
 

@@ -99,7 +99,8 @@ double overlapRatio(const std::vector<cv::Mat>& masks) {
 
 ModelEvaluator::ModelEvaluator(const sim::FloorPlan& plan, double wall_height,
                                const std::vector<sim::Pose2>& starts,
-                               const std::vector<sim::Landmark>& landmarks, const EvalParams& params)
+                               const std::vector<sim::Landmark>& landmarks,
+                               const EvalParams& params)
     : plan_(plan), wall_height_(wall_height), params_(params) {
   build(starts, landmarks);
 }
@@ -291,7 +292,8 @@ double ModelEvaluator::distanceToClass(double x, double y, bool to_solid) const 
     for (int c = std::max(0, pc - 1); c <= std::min(labels.cols - 1, pc + 1); ++c) {
       const int l = labels.at<int>(r, c);
       if (l < 0 || static_cast<size_t>(l) >= cells.size() || cells[l].x < 0) continue;
-      best = std::min(best, squareDistance(x, y, cells[l].x - 1, cells[l].y - 1, plan_.origin, res));
+      best =
+          std::min(best, squareDistance(x, y, cells[l].x - 1, cells[l].y - 1, plan_.origin, res));
     }
   }
   return best;
@@ -300,7 +302,8 @@ double ModelEvaluator::distanceToClass(double x, double y, bool to_solid) const 
 double ModelEvaluator::wallDistance2d(double x, double y) const {
   const int c = static_cast<int>(std::floor((x - plan_.origin.x()) / plan_.resolution));
   const int r = static_cast<int>(std::floor((y - plan_.origin.y()) / plan_.resolution));
-  const bool free = c >= 0 && r >= 0 && c < plan_.width && r < plan_.height && free_.at<uint8_t>(r, c);
+  const bool free =
+      c >= 0 && r >= 0 && c < plan_.width && r < plan_.height && free_.at<uint8_t>(r, c);
   return distanceToClass(x, y, free);
 }
 
@@ -311,7 +314,8 @@ bool ModelEvaluator::isFloorOrCeiling(double z) const {
 double ModelEvaluator::surfaceDistance(const Eigen::Vector3d& p) const {
   const int c = static_cast<int>(std::floor((p.x() - plan_.origin.x()) / plan_.resolution));
   const int r = static_cast<int>(std::floor((p.y() - plan_.origin.y()) / plan_.resolution));
-  const bool free = c >= 0 && r >= 0 && c < plan_.width && r < plan_.height && free_.at<uint8_t>(r, c);
+  const bool free =
+      c >= 0 && r >= 0 && c < plan_.width && r < plan_.height && free_.at<uint8_t>(r, c);
   const double z = p.z(), h = wall_height_;
   double d;
   if (free) {
@@ -345,7 +349,8 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
       if (!reach[c]) continue;
       const double wx = plan_.origin.x() + (c + 0.5) * res;
       const double mx = to_map.x + cs * wx - sn * wy, my = to_map.y + sn * wx + cs * wy;
-      const double gx = std::floor((mx - grid.origin_x) * inv), gy = std::floor((my - grid.origin_y) * inv);
+      const double gx = std::floor((mx - grid.origin_x) * inv),
+                   gy = std::floor((my - grid.origin_y) * inv);
       if (gx < 0 || gy < 0 || gx >= grid.width || gy >= grid.height) continue;
       const int8_t v = grid.at(static_cast<uint32_t>(gx), static_cast<uint32_t>(gy));
       if (v >= 0 && v <= free_max) m.at<uint8_t>(r, c) = 1;
@@ -383,7 +388,8 @@ ModelStats ModelEvaluator::evaluateCloud(const std::vector<Eigen::Vector3f>& poi
   errors.reserve(points_world.size());
   pcl::PointCloud<pcl::PointXYZ>::Ptr near_wall(new pcl::PointCloud<pcl::PointXYZ>);
   const double zlo = params_.sample_z_min - params_.match_radius;
-  const double zhi = (heights_.empty() ? params_.sample_z_min : heights_.back()) + params_.match_radius;
+  const double zhi =
+      (heights_.empty() ? params_.sample_z_min : heights_.back()) + params_.match_radius;
   for (const auto& pf : points_world) {
     if (!pf.allFinite()) {
       ++s.nonfinite_points;
@@ -394,7 +400,8 @@ ModelStats ModelEvaluator::evaluateCloud(const std::vector<Eigen::Vector3f>& poi
     if (isFloorOrCeiling(p.z())) continue;
     const double e = surfaceDistance(p);
     errors.push_back(e);
-    if (p.z() >= 0 && p.z() <= wall_height_ && wallDistance2d(p.x(), p.y()) <= params_.match_radius) {
+    if (p.z() >= 0 && p.z() <= wall_height_ &&
+        wallDistance2d(p.x(), p.y()) <= params_.match_radius) {
       ++s.wall_points;
       if (p.z() >= zlo && p.z() <= zhi) near_wall->push_back(pcl::PointXYZ(pf.x(), pf.y(), pf.z()));
     }
@@ -404,7 +411,8 @@ ModelStats ModelEvaluator::evaluateCloud(const std::vector<Eigen::Vector3f>& poi
     double sum = 0.0;
     for (double e : errors) sum += e;
     s.error_mean_m = sum / errors.size();
-    const size_t k = std::min(errors.size() - 1, static_cast<size_t>(std::ceil(0.95 * errors.size())) - 1);
+    const size_t k =
+        std::min(errors.size() - 1, static_cast<size_t>(std::ceil(0.95 * errors.size())) - 1);
     std::nth_element(errors.begin(), errors.begin() + k, errors.end());
     s.error_p95_m = errors[k];
     s.error_max_m = *std::max_element(errors.begin(), errors.end());
@@ -418,12 +426,14 @@ ModelStats ModelEvaluator::evaluateCloud(const std::vector<Eigen::Vector3f>& poi
     const double r = params_.match_radius;
     for (const auto& q : samples_) {
       for (double z : heights_) {
-        const pcl::PointXYZ sp(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(z));
+        const pcl::PointXYZ sp(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                               static_cast<float>(z));
         if (tree.radiusSearch(sp, r, idx, d2, 1) > 0) ++s.wall_samples_covered;
       }
     }
   }
-  s.wall_completeness = s.wall_samples ? double(s.wall_samples_covered) / double(s.wall_samples) : 0.0;
+  s.wall_completeness =
+      s.wall_samples ? double(s.wall_samples_covered) / double(s.wall_samples) : 0.0;
   return s;
 }
 

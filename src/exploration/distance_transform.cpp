@@ -16,11 +16,13 @@ constexpr int kDx[8] = {1, 0, -1, 0, 1, -1, -1, 1};
 constexpr int kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
 }  // namespace
 
-std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params) {
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
+                                        const TraversabilityParams& params) {
   return traversabilityMask(grid, params, nullptr);
 }
 
-std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params,
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
+                                        const TraversabilityParams& params,
                                         std::vector<float>* weights) {
   const int w = grid.width(), h = grid.height();
   const double res = grid.resolution();
@@ -38,7 +40,8 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const Travers
   }
   // Distance (cells) from every cell centre to the nearest Occupied cell centre.
   cv::Mat dist;
-  if (any_occupied) cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  if (any_occupied)
+    cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   const float hard = static_cast<float>(params.hardClearance(res) / res);
   const bool soft = params.clearance_cost > 0.0 && params.comfort_clearance * (1.0 / res) > hard;
   const float comfort = static_cast<float>(params.comfort_clearance / res);
@@ -56,7 +59,8 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const Travers
       const float c = d ? d[x] : std::numeric_limits<float>::infinity();
       out[x] = (c < hard || l[x] > 0.0f || (!params.unknown_traversable && l[x] == 0.0f)) ? 1 : 0;
       if (weights && soft && c < comfort)
-        (*weights)[static_cast<size_t>(y) * w + x] = 1.0f + extra * std::min(1.0f, (comfort - c) / (comfort - hard));
+        (*weights)[static_cast<size_t>(y) * w + x] =
+            1.0f + extra * std::min(1.0f, (comfort - c) / (comfort - hard));
     }
   }
   return blocked;
@@ -73,7 +77,8 @@ std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const Traversabili
   return out;
 }
 
-bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets, const Cell& c) {
+bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offsets,
+                        const Cell& c) {
   // Cells outside the grid are not Occupied.
   for (const Cell& o : offsets) {
     const int x = c.x + o.x, y = c.y + o.y;
@@ -82,7 +87,8 @@ bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offs
   return false;
 }
 
-void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m, std::vector<uint8_t>* blocked) {
+void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m,
+                   std::vector<uint8_t>* blocked) {
   if (!blocked || !grid.inBounds(start)) return;
   const int r = static_cast<int>(std::ceil(radius_m / grid.resolution()));
   for (int dy = -r; dy <= r; ++dy)
@@ -103,7 +109,8 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
   stride_ = width_ + 2;
   const int n = stride_ * (height_ + 2);
   value_.assign(static_cast<size_t>(n), kInfinity);
-  if (width_ == 0 || height_ == 0 || blocked.size() != static_cast<size_t>(width_) * height_) return;
+  if (width_ == 0 || height_ == 0 || blocked.size() != static_cast<size_t>(width_) * height_)
+    return;
   const size_t cells = static_cast<size_t>(width_) * height_;
   const bool weighted = weights && weights->size() == cells;
   // Padded "free" mask: border cells are blocked so neighbour access needs no bounds checks;
@@ -125,7 +132,8 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
       }
     }
   }
-  const int off[8] = {1, stride_, -1, -stride_, stride_ + 1, stride_ - 1, -stride_ - 1, -stride_ + 1};
+  const int off[8] = {1,           stride_,     -1,           -stride_,
+                      stride_ + 1, stride_ - 1, -stride_ - 1, -stride_ + 1};
   // Dial's bucket queue: every step costs >= 1, so all cells popped from bucket k (values in
   // [k, k+1)) are final; a step lands at most ceil(sqrt2 * max weight) buckets ahead, so a ring
   // of the next power of two above that suffices. Stale entries are skipped by checking the
@@ -154,7 +162,8 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
     for (size_t q = 0; q < cur.size(); ++q) {
       const int i = cur[q];
       const float d = v[i];
-      if (!(d >= lo && d < hi)) continue;  // stale (improved later into an earlier bucket... or done)
+      if (!(d >= lo && d < hi))
+        continue;  // stale (improved later into an earlier bucket... or done)
       // lateral
       for (int j = 0; j < 4; ++j) {
         const int nb = i + off[j];
@@ -185,7 +194,8 @@ void DistanceTransform::compute(const OccupancyGrid& grid, const TraversabilityP
                                 const std::vector<Cell>& seeds) {
   std::vector<float> weights;
   std::vector<uint8_t> blocked = traversabilityMask(grid, params, &weights);
-  const double release = params.start_release_radius >= 0.0 ? params.start_release_radius : params.robot_radius;
+  const double release =
+      params.start_release_radius >= 0.0 ? params.start_release_radius : params.robot_radius;
   for (const Cell& s : seeds) releaseAround(grid, s, release, &blocked);
   compute(grid.width(), grid.height(), blocked, seeds, weights.empty() ? nullptr : &weights);
 }
@@ -195,7 +205,8 @@ float DistanceTransform::value(const Cell& c) const {
   return value_[pad(c.x, c.y)];
 }
 
-std::vector<Cell> DistanceTransform::descend(const Cell& from, double heading, float tie_tolerance) const {
+std::vector<Cell> DistanceTransform::descend(const Cell& from, double heading,
+                                             float tie_tolerance) const {
   std::vector<Cell> out;
   if (!reachable(from)) return out;
   Cell c = from;
@@ -215,7 +226,8 @@ std::vector<Cell> DistanceTransform::descend(const Cell& from, double heading, f
       const Cell n{c.x + kDx[j], c.y + kDy[j]};
       const float vn = value(n);
       if (!(vn < vc)) continue;
-      if (j >= 4 && (!(value(Cell{c.x + kDx[j], c.y}) < kInfinity) || !(value(Cell{c.x, c.y + kDy[j]}) < kInfinity)))
+      if (j >= 4 && (!(value(Cell{c.x + kDx[j], c.y}) < kInfinity) ||
+                     !(value(Cell{c.x, c.y + kDy[j]}) < kInfinity)))
         continue;
       slope[j] = (vc - vn) / (j >= 4 ? kSqrt2 : 1.0f);
       best = std::max(best, slope[j]);

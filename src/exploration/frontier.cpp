@@ -35,8 +35,8 @@ bool frontierWithin(const OccupancyGrid& grid, const Cell& c, int radius) {
     for (int x = std::max(0, c.x - radius); x <= std::min(w - 1, c.x + radius); ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
       if (!(l[i] < 0.0f)) continue;
-      if ((x + 1 < w && l[i + 1] == 0.0f) || (x > 0 && l[i - 1] == 0.0f) || (y + 1 < h && l[i + w] == 0.0f) ||
-          (y > 0 && l[i - w] == 0.0f))
+      if ((x + 1 < w && l[i + 1] == 0.0f) || (x > 0 && l[i - 1] == 0.0f) ||
+          (y + 1 < h && l[i + w] == 0.0f) || (y > 0 && l[i - w] == 0.0f))
         return true;
     }
   return false;
@@ -48,9 +48,10 @@ std::vector<FrontierRegion> groupFrontierRegions(const OccupancyGrid& grid,
   std::vector<FrontierRegion> regions;
   const int w = grid.width(), h = grid.height();
   if (frontier_mask.size() != static_cast<size_t>(w) * h) return regions;
-  const int min_cells = params.min_cells > 0
-                            ? params.min_cells
-                            : std::max(1, static_cast<int>(std::ceil(params.robot_width / grid.resolution() - 1e-9)));
+  const int min_cells =
+      params.min_cells > 0
+          ? params.min_cells
+          : std::max(1, static_cast<int>(std::ceil(params.robot_width / grid.resolution() - 1e-9)));
   std::vector<uint8_t> visited(frontier_mask.size(), 0);
   std::vector<int> stack;
   for (int start = 0; start < static_cast<int>(frontier_mask.size()); ++start) {
@@ -104,11 +105,13 @@ std::vector<FrontierRegion> groupFrontierRegions(const OccupancyGrid& grid,
   return regions;
 }
 
-std::vector<FrontierRegion> findFrontierRegions(const OccupancyGrid& grid, const FrontierParams& params) {
+std::vector<FrontierRegion> findFrontierRegions(const OccupancyGrid& grid,
+                                                const FrontierParams& params) {
   return groupFrontierRegions(grid, frontierCells(grid), params);
 }
 
-void snapTargets(const OccupancyGrid& grid, const DistanceTransform& dt, std::vector<FrontierRegion>* regions) {
+void snapTargets(const OccupancyGrid& grid, const DistanceTransform& dt,
+                 std::vector<FrontierRegion>* regions) {
   if (!regions) return;
   for (auto& reg : *regions) {
     if (dt.reachable(reg.target)) {

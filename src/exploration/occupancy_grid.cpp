@@ -51,7 +51,8 @@ int OccupancyGrid::insertRay(const Point2D& from, const Point2D& to, bool hit) {
 }
 
 int OccupancyGrid::castRay(const Point2D& from, const Point2D& to, bool hit, bool skip_marked) {
-  if (!std::isfinite(from.x) || !std::isfinite(from.y) || !std::isfinite(to.x) || !std::isfinite(to.y))
+  if (!std::isfinite(from.x) || !std::isfinite(from.y) || !std::isfinite(to.x) ||
+      !std::isfinite(to.y))
     return 0;
   // Exact grid traversal (Amanatides & Woo): every cell the segment from -> to passes through,
   // from the true sensor origin rather than from cell centres (Bresenham between centres misses
@@ -93,7 +94,8 @@ int OccupancyGrid::castRay(const Point2D& from, const Point2D& to, bool hit, boo
     }
   }
   for (; steps > 0; --steps) {
-    if (static_cast<unsigned>(x) < static_cast<unsigned>(w) && static_cast<unsigned>(y) < static_cast<unsigned>(h)) {
+    if (static_cast<unsigned>(x) < static_cast<unsigned>(w) &&
+        static_cast<unsigned>(y) < static_cast<unsigned>(h)) {
       const int i = y * w + x;
       if (!skip_marked || !mark_[i]) {
         update(i, miss);
@@ -115,8 +117,10 @@ int OccupancyGrid::castRay(const Point2D& from, const Point2D& to, bool hit, boo
   return touched;
 }
 
-int OccupancyGrid::insertScan(const Pose2D& sensor_pose, const LaserScan2D& scan, double free_range) {
-  if (!std::isfinite(sensor_pose.x) || !std::isfinite(sensor_pose.y) || !std::isfinite(sensor_pose.theta))
+int OccupancyGrid::insertScan(const Pose2D& sensor_pose, const LaserScan2D& scan,
+                              double free_range) {
+  if (!std::isfinite(sensor_pose.x) || !std::isfinite(sensor_pose.y) ||
+      !std::isfinite(sensor_pose.theta))
     return 0;
   const double clear = free_range > 0.0 ? free_range : scan.range_max;
   const Point2D o{sensor_pose.x, sensor_pose.y};
@@ -124,7 +128,8 @@ int OccupancyGrid::insertScan(const Pose2D& sensor_pose, const LaserScan2D& scan
   for (size_t i = 0; i < scan.ranges.size(); ++i) {
     const double r = scan.ranges[i];
     if (std::isnan(r) || r < scan.range_min) continue;
-    const double a = sensor_pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    const double a =
+        sensor_pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
     const bool hit = std::isfinite(r) && r < scan.range_max;
     const double d = hit ? r : clear;
     ends_.push_back(Beam{Point2D{o.x + d * std::cos(a), o.y + d * std::sin(a)}, hit});
@@ -150,7 +155,8 @@ void OccupancyGrid::insertBeams(const Point2D& origin) {
   }
 }
 
-void OccupancyGrid::insertEdgeMap(const Point2D& scan_position, const std::vector<Point2D>& obstacles,
+void OccupancyGrid::insertEdgeMap(const Point2D& scan_position,
+                                  const std::vector<Point2D>& obstacles,
                                   const std::vector<Point2D>& free_ends) {
   ends_.clear();
   for (const auto& p : free_ends) ends_.push_back(Beam{p, false});
@@ -170,8 +176,10 @@ void OccupancyGrid::clearDisc(const Point2D& center, double radius) {
     }
 }
 
-int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius, double keep_radius) {
-  if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y) || !(radius > 0.0))
+int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius,
+                              double keep_radius) {
+  if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y) ||
+      !(radius > 0.0))
     return 0;
   const Cell lo = worldToCell(Point2D{std::min(a.x, b.x) - radius, std::min(a.y, b.y) - radius});
   const Cell hi = worldToCell(Point2D{std::max(a.x, b.x) + radius, std::max(a.y, b.y) + radius});
@@ -182,7 +190,8 @@ int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius,
       float& l = log_odds_[index(x, y)];
       if (!(l > 0.0f)) continue;
       const Point2D p = cellToWorld(Cell{x, y});
-      const double t = len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+      const double t =
+          len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
       if (std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy)) > radius) continue;
       if (keep_radius > 0.0 && distance(p, b) <= keep_radius) continue;
       l = std::min(params_.log_odds_miss, -1e-3f);
@@ -191,17 +200,21 @@ int OccupancyGrid::clearTrail(const Point2D& a, const Point2D& b, double radius,
   return changed;
 }
 
-OccupancyGrid::Growth OccupancyGrid::growToContain(const Point2D& lo, const Point2D& hi, double chunk,
-                                                   double max_extent) {
+OccupancyGrid::Growth OccupancyGrid::growToContain(const Point2D& lo, const Point2D& hi,
+                                                   double chunk, double max_extent) {
   Growth g;
-  if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return g;
+  if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y))
+    return g;
   const double res = params_.resolution;
   const int chunk_cells = std::max(1, static_cast<int>(std::ceil(std::max(chunk, res) / res)));
-  const int max_cells = max_extent > 0.0 ? static_cast<int>(std::floor(max_extent / res)) : std::numeric_limits<int>::max();
+  const int max_cells = max_extent > 0.0 ? static_cast<int>(std::floor(max_extent / res))
+                                         : std::numeric_limits<int>::max();
   const Cell a = worldToCell(Point2D{std::min(lo.x, hi.x), std::min(lo.y, hi.y)});
   const Cell b = worldToCell(Point2D{std::max(lo.x, hi.x), std::max(lo.y, hi.y)});
   // Cells to add on each side, rounded up to whole chunks.
-  auto need = [&](int missing) { return missing <= 0 ? 0 : ((missing + chunk_cells - 1) / chunk_cells) * chunk_cells; };
+  auto need = [&](int missing) {
+    return missing <= 0 ? 0 : ((missing + chunk_cells - 1) / chunk_cells) * chunk_cells;
+  };
   int left = need(-a.x), right = need(b.x - (params_.width - 1));
   int down = need(-a.y), up = need(b.y - (params_.height - 1));
   if (left + right + down + up == 0) return g;
@@ -322,7 +335,8 @@ void appendScanToEdgeMap(const Pose2D& sensor_pose, const LaserScan2D& scan, dou
   for (size_t i = 0; i < scan.ranges.size(); ++i) {
     const double r = scan.ranges[i];
     if (std::isnan(r) || r < scan.range_min) continue;
-    const double a = sensor_pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    const double a =
+        sensor_pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
     const bool hit = std::isfinite(r) && r < scan.range_max;
     const double d = hit ? r : scan.range_max;
     const Point2D p{sensor_pose.x + d * std::cos(a), sensor_pose.y + d * std::sin(a)};

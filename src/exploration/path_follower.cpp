@@ -105,7 +105,8 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     for (const auto& r : other_robots) {
       const double dx = r.x - p.x, dy = r.y - p.y;
       const double fx = c * dx + s * dy, fy = -s * dx + c * dy;
-      if (fx > 0.0 && std::hypot(fx, fy) < params_.robot_stop && std::fabs(fy) < 0.7 * params_.robot_stop) {
+      if (fx > 0.0 && std::hypot(fx, fy) < params_.robot_stop &&
+          std::fabs(fy) < 0.7 * params_.robot_stop) {
         cmd.linear = 0.0;
         cmd.angular = 0.0;
         cmd.blocked = true;

@@ -8,7 +8,8 @@
 namespace coop_mapping {
 namespace exploration {
 
-ExplorationPlanner::ExplorationPlanner(const PlannerParams& params, std::unique_ptr<MasterStrategy> strategy)
+ExplorationPlanner::ExplorationPlanner(const PlannerParams& params,
+                                       std::unique_ptr<MasterStrategy> strategy)
     : params_(params), strategy_(std::move(strategy)) {
   if (!strategy_) strategy_ = std::make_unique<FrontierStrategy>(StrategyParams{});
 }
@@ -18,8 +19,8 @@ PlanResult ExplorationPlanner::plan(const OccupancyGrid& grid, StrategyInput inp
   last_grid_ = &grid;
   last_heading_ = input.pose.theta;
   const Cell start = grid.worldToCell(Point2D{input.pose.x, input.pose.y});
-  dt_.compute(grid, params_.traversability, {start});                 // eq. 4.1, once for all
-  res.regions = findFrontierRegions(grid, params_.frontier);          // Fig. 4.2
+  dt_.compute(grid, params_.traversability, {start});         // eq. 4.1, once for all
+  res.regions = findFrontierRegions(grid, params_.frontier);  // Fig. 4.2
   snapTargets(grid, dt_, &res.regions);
   std::vector<uint8_t> blocked(res.regions.size(), 0);
   for (size_t i = 0; i < res.regions.size(); ++i) {
@@ -32,7 +33,7 @@ PlanResult ExplorationPlanner::plan(const OccupancyGrid& grid, StrategyInput inp
   input.grid = &grid;
   input.dt = &dt_;
   input.regions = &res.regions;
-  res.decision = strategy_->decide(input);                            // eq. 4.2-4.7 under 5.4
+  res.decision = strategy_->decide(input);  // eq. 4.2-4.7 under 5.4
   for (size_t k = 0; k < res.decision.selection.ranking.size(); ++k) {
     if (buildPath(&res, res.decision.selection.ranking[k], input.pose.theta)) return res;
   }
@@ -61,7 +62,8 @@ bool ExplorationPlanner::nextBest(PlanResult* result) const {
   size_t k = 0;
   while (k < ranking.size() && ranking[k] != result->region) ++k;
   for (++k; k < ranking.size(); ++k)
-    if (!isBlacklisted(result->regions[ranking[k]].target_world) && buildPath(result, ranking[k], last_heading_))
+    if (!isBlacklisted(result->regions[ranking[k]].target_world) &&
+        buildPath(result, ranking[k], last_heading_))
       return true;
   result->region = -1;
   return false;
@@ -70,7 +72,8 @@ bool ExplorationPlanner::nextBest(PlanResult* result) const {
 void ExplorationPlanner::reportFailure(const Point2D& target) {
   for (auto& f : failures_) {
     if (distance(f.first, target) <= params_.blacklist_radius) {
-      if (++f.second >= params_.max_failures && !isBlacklisted(target)) blacklist_.push_back(f.first);
+      if (++f.second >= params_.max_failures && !isBlacklisted(target))
+        blacklist_.push_back(f.first);
       return;
     }
   }
@@ -99,7 +102,9 @@ FrontierLeft frontierLeft(const PlanResult& plan, const ExplorationPlanner& plan
     }
     kept.push_back(&r);
   }
-  std::stable_sort(kept.begin(), kept.end(), [](const FrontierRegion* a, const FrontierRegion* b) { return a->extent > b->extent; });
+  std::stable_sort(kept.begin(), kept.end(), [](const FrontierRegion* a, const FrontierRegion* b) {
+    return a->extent > b->extent;
+  });
   for (size_t i = 0; i < kept.size() && i < keep; ++i) left.largest.push_back(*kept[i]);
   return left;
 }
@@ -108,10 +113,12 @@ std::string FrontierLeft::describe() const {
   char buf[256];
   std::string out;
   if (unreachable_regions == 0 && blacklisted_regions == 0) return "no frontier left";
-  std::snprintf(buf, sizeof(buf), "%d frontier regions (%.1f m) unreachable", unreachable_regions, unreachable_m);
+  std::snprintf(buf, sizeof(buf), "%d frontier regions (%.1f m) unreachable", unreachable_regions,
+                unreachable_m);
   out = buf;
   if (blacklisted_regions > 0) {
-    std::snprintf(buf, sizeof(buf), ", %d (%.1f m) given up after failures", blacklisted_regions, blacklisted_m);
+    std::snprintf(buf, sizeof(buf), ", %d (%.1f m) given up after failures", blacklisted_regions,
+                  blacklisted_m);
     out += buf;
   }
   if (!largest.empty()) {

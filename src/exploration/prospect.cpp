@@ -36,7 +36,8 @@ double featureVisibility(const OccupancyGrid& grid, const Point2D& from, const L
 }
 
 double localizationQuality(const OccupancyGrid& grid, const Point2D& from,
-                           const std::vector<Landmark2D>& landmarks, const LocalizabilityParams& params) {
+                           const std::vector<Landmark2D>& landmarks,
+                           const LocalizabilityParams& params) {
   double sum = 0.0;
   for (const auto& lm : landmarks) sum += featureVisibility(grid, from, lm, params);
   return sum;
@@ -46,7 +47,8 @@ double localizabilityCost(double quality, const LocalizabilityParams& params) {
   return quality > 0.0 ? 1.0 / quality : params.no_feature_cost;  // eq. 4.3, 4.2.5
 }
 
-int coordinationValue(const Point2D& target, const std::vector<Reservation>& reservations, const std::string& self) {
+int coordinationValue(const Point2D& target, const std::vector<Reservation>& reservations,
+                      const std::string& self) {
   for (const auto& r : reservations) {
     if (!self.empty() && r.robot == self) continue;
     if (distance(target, r.target) <= std::max(0.0, r.sensor_range)) return 0;  // eq. 4.4
@@ -55,23 +57,31 @@ int coordinationValue(const Point2D& target, const std::vector<Reservation>& res
 }
 
 bool parseSelectionMethod(const std::string& name, SelectionMethod* method) {
-  if (name == "prospect") *method = SelectionMethod::PROSPECT;
-  else if (name == "nearest") *method = SelectionMethod::NEAREST_FRONTIER;
-  else if (name == "burgard") *method = SelectionMethod::BURGARD;
-  else return false;
+  if (name == "prospect")
+    *method = SelectionMethod::PROSPECT;
+  else if (name == "nearest")
+    *method = SelectionMethod::NEAREST_FRONTIER;
+  else if (name == "burgard")
+    *method = SelectionMethod::BURGARD;
+  else
+    return false;
   return true;
 }
 
 const char* selectionMethodName(SelectionMethod method) {
   switch (method) {
-    case SelectionMethod::PROSPECT: return "prospect";
-    case SelectionMethod::NEAREST_FRONTIER: return "nearest";
-    case SelectionMethod::BURGARD: return "burgard";
+    case SelectionMethod::PROSPECT:
+      return "prospect";
+    case SelectionMethod::NEAREST_FRONTIER:
+      return "nearest";
+    case SelectionMethod::BURGARD:
+      return "burgard";
   }
   return "?";
 }
 
-std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid, const DistanceTransform& dt,
+std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid,
+                                              const DistanceTransform& dt,
                                               const std::vector<FrontierRegion>& regions,
                                               const std::vector<Landmark2D>* landmarks,
                                               const std::vector<Reservation>& reservations,
@@ -101,13 +111,14 @@ std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid, const D
   for (auto& e : out) {
     e.e_d = params.normalize_distance ? (max_d > 0.0 ? e.distance_m / max_d : 0.0) : e.distance_m;
     const double base = std::pow(e.e_d, params.a) + std::pow(e.e_l, params.b);  // eq. 4.5
-    e.total = params.use_coordination ? base * e.e_cor : base;                    // eq. 4.7
+    e.total = params.use_coordination ? base * e.e_cor : base;                  // eq. 4.7
   }
   return out;
 }
 
-Selection selectTarget(std::vector<RegionEvaluation>* evaluations, const std::vector<Reservation>& reservations,
-                       const std::string& self, const ProspectParams& params) {
+Selection selectTarget(std::vector<RegionEvaluation>* evaluations,
+                       const std::vector<Reservation>& reservations, const std::string& self,
+                       const ProspectParams& params) {
   Selection sel;
   if (!evaluations) return sel;
   auto& ev = *evaluations;
@@ -116,12 +127,14 @@ Selection selectTarget(std::vector<RegionEvaluation>* evaluations, const std::ve
     const auto& e = ev[i];
     if (!e.reachable || !e.allowed) continue;
     // E^cor = 0 excludes the region (see header): never "min of a product with 0".
-    if (params.method == SelectionMethod::PROSPECT && params.use_coordination && e.e_cor == 0) continue;
+    if (params.method == SelectionMethod::PROSPECT && params.use_coordination && e.e_cor == 0)
+      continue;
     cand.push_back(static_cast<int>(i));
   }
   if (cand.empty()) return sel;
   auto by = [&](auto key) {
-    std::stable_sort(cand.begin(), cand.end(), [&](int a, int b) { return key(ev[a]) < key(ev[b]); });
+    std::stable_sort(cand.begin(), cand.end(),
+                     [&](int a, int b) { return key(ev[a]) < key(ev[b]); });
   };
   switch (params.method) {
     case SelectionMethod::NEAREST_FRONTIER:

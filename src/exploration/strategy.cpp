@@ -15,7 +15,8 @@ double rectDistance(const Area& a, const Point2D& p) {
   return std::hypot(dx, dy);
 }
 bool usable(const StrategyInput& in, size_t i) {
-  return (*in.regions)[i].reachable && (in.blocked_regions.size() != in.regions->size() || !in.blocked_regions[i]);
+  return (*in.regions)[i].reachable &&
+         (in.blocked_regions.size() != in.regions->size() || !in.blocked_regions[i]);
 }
 }  // namespace
 
@@ -50,9 +51,11 @@ Area MasterStrategy::areaFor(const OccupancyGrid& grid) const {
     y0 = std::min(y0, y);
     y1 = std::max(y1, y);
   }
-  if (x1 < 0) return Area{g.origin_x, g.origin_y, g.origin_x + g.width * g.resolution, g.origin_y + g.height * g.resolution};
-  return Area{g.origin_x + x0 * g.resolution, g.origin_y + y0 * g.resolution, g.origin_x + (x1 + 1) * g.resolution,
-              g.origin_y + (y1 + 1) * g.resolution};
+  if (x1 < 0)
+    return Area{g.origin_x, g.origin_y, g.origin_x + g.width * g.resolution,
+                g.origin_y + g.height * g.resolution};
+  return Area{g.origin_x + x0 * g.resolution, g.origin_y + y0 * g.resolution,
+              g.origin_x + (x1 + 1) * g.resolution, g.origin_y + (y1 + 1) * g.resolution};
 }
 
 StrategyDecision MasterStrategy::decide(const StrategyInput& in) {
@@ -61,20 +64,23 @@ StrategyDecision MasterStrategy::decide(const StrategyInput& in) {
   if (!area_.valid()) area_ = areaFor(*in.grid);
   if (self_.empty()) self_ = in.self;
   auto me = team_.find(in.self);
-  if (me != team_.end()) me->second.pose = in.pose;
-  else team_[in.self] = TeamMember{in.self, in.pose, 0.2, true};
+  if (me != team_.end())
+    me->second.pose = in.pose;
+  else
+    team_[in.self] = TeamMember{in.self, in.pose, 0.2, true};
   d.allowed = allowedRegions(in, &d.events);
   d.allowed.resize(in.regions->size(), 0);
   for (size_t i = 0; i < d.allowed.size(); ++i)
     if (!usable(in, i)) d.allowed[i] = 0;
-  d.evaluations = evaluateRegions(*in.grid, *in.dt, *in.regions, in.landmarks, in.reservations, in.self,
-                                  params_.prospect, &d.allowed);
+  d.evaluations = evaluateRegions(*in.grid, *in.dt, *in.regions, in.landmarks, in.reservations,
+                                  in.self, params_.prospect, &d.allowed);
   d.selection = selectTarget(&d.evaluations, in.reservations, in.self, params_.prospect);
   return d;
 }
 
 // ------------------------------------------------------------------------------------------
-std::vector<uint8_t> FrontierStrategy::allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>*) {
+std::vector<uint8_t> FrontierStrategy::allowedRegions(const StrategyInput& in,
+                                                      std::vector<StrategyEvent>*) {
   return std::vector<uint8_t>(in.regions->size(), 1);  // coordination only through E^cor
 }
 
@@ -134,8 +140,10 @@ int SubareasStrategy::subareaOf(const Point2D& p) const {
     const int i = static_cast<int>(std::floor((c - lo) / (hi - lo) * count));
     return std::min(count - 1, std::max(0, i));
   };
-  const int col = x_axis ? bin(p.x, area_.min_x, area_.max_x, n) : bin(p.y, area_.min_y, area_.max_y, n);
-  const int row = x_axis ? bin(p.y, area_.min_y, area_.max_y, k) : bin(p.x, area_.min_x, area_.max_x, k);
+  const int col =
+      x_axis ? bin(p.x, area_.min_x, area_.max_x, n) : bin(p.y, area_.min_y, area_.max_y, n);
+  const int row =
+      x_axis ? bin(p.y, area_.min_y, area_.max_y, k) : bin(p.x, area_.min_x, area_.max_x, k);
   return row * n + col;
 }
 
@@ -163,7 +171,8 @@ std::vector<Area> SubareasStrategy::ownedAreas(const std::string& robot) const {
   return out;
 }
 
-std::vector<uint8_t> SubareasStrategy::allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) {
+std::vector<uint8_t> SubareasStrategy::allowedRegions(const StrategyInput& in,
+                                                      std::vector<StrategyEvent>* events) {
   ensureLayout(*in.grid);
   const auto& regions = *in.regions;
   const int n = static_cast<int>(reserved_by_.size());
@@ -182,7 +191,9 @@ std::vector<uint8_t> SubareasStrategy::allowedRegions(const StrategyInput& in, s
   // A finished strip in which new frontiers showed up is open for reservation again.
   for (int i = 0; i < n; ++i)
     if (finished_[i] && reserved_by_[i].empty() && !in_strip[i].empty()) finished_[i] = 0;
-  auto othersStrip = [&](int s) { return !reserved_by_[s].empty() && reserved_by_[s] != self_ && !finished_[s]; };
+  auto othersStrip = [&](int s) {
+    return !reserved_by_[s].empty() && reserved_by_[s] != self_ && !finished_[s];
+  };
   std::vector<uint8_t> allowed(regions.size(), 0);
   for (int guard = 0; guard <= n; ++guard) {
     if (current_ >= 0 && reserved_by_[current_] != self_) current_ = -1;  // lost a reservation race
@@ -226,13 +237,15 @@ std::vector<uint8_t> SubareasStrategy::allowedRegions(const StrategyInput& in, s
       double cost;
       if (!in_strip[i].empty()) {
         cost = std::numeric_limits<double>::infinity();
-        for (int r : in_strip[i]) cost = std::min(cost, in.dt->cost(regions[r].target, in.grid->resolution()));
+        for (int r : in_strip[i])
+          cost = std::min(cost, in.dt->cost(regions[r].target, in.grid->resolution()));
       } else if (touched(*in.grid, i)) {
         finished_[i] = 1;  // seen completely already (e.g. from a neighbouring strip)
         finished_by_[i] = self_;
         continue;
       } else {
-        cost = rectDistance(subarea(i), Point2D{in.pose.x, in.pose.y}) + 1e3;  // prefer strips with frontiers
+        cost = rectDistance(subarea(i), Point2D{in.pose.x, in.pose.y}) +
+               1e3;  // prefer strips with frontiers
       }
       if (cost < pick_cost) {
         pick_cost = cost;
@@ -242,8 +255,8 @@ std::vector<uint8_t> SubareasStrategy::allowedRegions(const StrategyInput& in, s
     if (pick < 0) break;
     reserved_by_[pick] = self_;
     current_ = pick;
-    events->push_back(StrategyEvent{StrategyEventType::SUBAREA_RESERVED, self_, Point2D{in.pose.x, in.pose.y},
-                                    pick, in.time});
+    events->push_back(StrategyEvent{StrategyEventType::SUBAREA_RESERVED, self_,
+                                    Point2D{in.pose.x, in.pose.y}, pick, in.time});
   }
   // No free strip left: help with every frontier that is not in another robot's strip.
   for (size_t r = 0; r < regions.size(); ++r)
@@ -296,7 +309,8 @@ void DynamicStrategy::ensureLayout(const OccupancyGrid& grid) {
   if (!area_.valid()) area_ = areaFor(grid);
   axis_ = area_.longAxis();
   std::vector<std::pair<double, std::string>> order;
-  for (const auto& kv : team_) order.emplace_back(coord(Point2D{kv.second.pose.x, kv.second.pose.y}), kv.first);
+  for (const auto& kv : team_)
+    order.emplace_back(coord(Point2D{kv.second.pose.x, kv.second.pose.y}), kv.first);
   std::sort(order.begin(), order.end());
   if (order.empty()) return;
   low_ = order.front().second;
@@ -320,8 +334,10 @@ void DynamicStrategy::advance(const std::string& robot, const Point2D& p) {
   auto it = progress_.find(robot);
   if (it == progress_.end()) return;
   const double c = coord(p);
-  if (robot == low_) it->second.reached = std::max(it->second.reached, c);
-  else if (robot == high_) it->second.reached = std::min(it->second.reached, c);
+  if (robot == low_)
+    it->second.reached = std::max(it->second.reached, c);
+  else if (robot == high_)
+    it->second.reached = std::min(it->second.reached, c);
 }
 
 void DynamicStrategy::recomputeSplit() {
@@ -377,14 +393,19 @@ void DynamicStrategy::onEvent(const StrategyEvent& e) {
 
 std::vector<Area> DynamicStrategy::ownedAreas(const std::string& robot) const {
   Area a = area_;
-  const double s = std::max(axis_ == 0 ? area_.min_x : area_.min_y, std::min(axis_ == 0 ? area_.max_x : area_.max_y, split_));
-  if (robot == low_) (axis_ == 0 ? a.max_x : a.max_y) = s;
-  else if (robot == high_) (axis_ == 0 ? a.min_x : a.min_y) = s;
-  else return {};
+  const double s = std::max(axis_ == 0 ? area_.min_x : area_.min_y,
+                            std::min(axis_ == 0 ? area_.max_x : area_.max_y, split_));
+  if (robot == low_)
+    (axis_ == 0 ? a.max_x : a.max_y) = s;
+  else if (robot == high_)
+    (axis_ == 0 ? a.min_x : a.min_y) = s;
+  else
+    return {};
   return {a};
 }
 
-std::vector<uint8_t> DynamicStrategy::allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) {
+std::vector<uint8_t> DynamicStrategy::allowedRegions(const StrategyInput& in,
+                                                     std::vector<StrategyEvent>* events) {
   // Without a given area the split runs over what has been seen so far: the clamp of the split
   // follows it as the map grows (the axis stays the one chosen at the layout).
   if (!params_.area.valid()) area_ = areaFor(*in.grid);
@@ -407,7 +428,8 @@ std::vector<uint8_t> DynamicStrategy::allowedRegions(const StrategyInput& in, st
   for (size_t r = 0; r < regions.size(); ++r) any = any || usable(in, r);
   if (!any) return allowed;
   // Own part finished while the other still has frontiers: event -> new partition.
-  StrategyEvent e{StrategyEventType::SUBAREA_FINISHED, in.self, Point2D{in.pose.x, in.pose.y}, -1, in.time};
+  StrategyEvent e{StrategyEventType::SUBAREA_FINISHED, in.self, Point2D{in.pose.x, in.pose.y}, -1,
+                  in.time};
   onEvent(e);
   events->push_back(e);
   if (side(&allowed) > 0) return allowed;
@@ -422,7 +444,8 @@ std::unique_ptr<MasterStrategy> makeStrategy(const StrategyParams& params, std::
   if (params.name == "frontier") return std::make_unique<FrontierStrategy>(params);
   if (params.name == "subareas") return std::make_unique<SubareasStrategy>(params);
   if (params.name == "dynamic") return std::make_unique<DynamicStrategy>(params);
-  if (error) *error = "unknown master strategy '" + params.name + "' (frontier | subareas | dynamic)";
+  if (error)
+    *error = "unknown master strategy '" + params.name + "' (frontier | subareas | dynamic)";
   return nullptr;
 }
 

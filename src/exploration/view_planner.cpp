@@ -14,7 +14,9 @@ namespace exploration {
 
 namespace {
 bool finite(const Point2D& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
-bool finite(const Pose2D& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+bool finite(const Pose2D& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+}
 float angleOff(float a, float b) {
   float d = std::fabs(a - b);
   d = std::fmod(d, static_cast<float>(2.0 * M_PI));
@@ -36,9 +38,11 @@ std::string validateViewPlannerParams(const ViewPlannerParams& p) {
     e << "max_incidence must be in (0, pi/2]";
   else if (!(p.candidate_spacing > 0.0) || p.headings < 1 || p.headings > 360)
     e << "candidate_spacing must be positive and headings in [1, 360]";
-  else if (!(p.min_clearance >= 0.0) || p.min_new_cells < 1 || !(p.min_new_fraction >= 0.0 && p.min_new_fraction < 1.0))
+  else if (!(p.min_clearance >= 0.0) || p.min_new_cells < 1 ||
+           !(p.min_new_fraction >= 0.0 && p.min_new_fraction < 1.0))
     e << "min_clearance >= 0, min_new_cells >= 1, min_new_fraction in [0, 1) required";
-  else if (p.max_scans < 0 || !(p.landmark_bonus >= 0.0) || !(p.landmark_max_range > p.landmark_min_range))
+  else if (p.max_scans < 0 || !(p.landmark_bonus >= 0.0) ||
+           !(p.landmark_max_range > p.landmark_min_range))
     e << "max_scans >= 0, landmark_bonus >= 0 and landmark_max_range > landmark_min_range required";
   return e.str();
 }
@@ -46,7 +50,8 @@ std::string validateViewPlannerParams(const ViewPlannerParams& p) {
 ViewPlanner::ViewPlanner(const ViewPlannerParams& params) : params_(params) {
   // Smallest half height H of the band [-H, H] about the scanner that covers
   // min_height_fraction of the wall band [a, b] (heights relative to the scanner).
-  const double a = params_.wall_z_min - params_.sensor_height, b = params_.wall_z_max - params_.sensor_height;
+  const double a = params_.wall_z_min - params_.sensor_height,
+               b = params_.wall_z_max - params_.sensor_height;
   const double need = params_.min_height_fraction * (b - a);
   auto covered = [&](double h) { return std::max(0.0, std::min(b, h) - std::max(a, -h)); };
   double lo = 0.0, hi = std::max(std::fabs(a), std::fabs(b));
@@ -58,7 +63,8 @@ ViewPlanner::ViewPlanner(const ViewPlannerParams& params) : params_(params) {
 }
 
 int ViewPlanner::minGain(int wall_cells) const {
-  return std::max(params_.min_new_cells, static_cast<int>(std::ceil(params_.min_new_fraction * wall_cells)));
+  return std::max(params_.min_new_cells,
+                  static_cast<int>(std::ceil(params_.min_new_fraction * wall_cells)));
 }
 
 double ViewPlanner::maxOffHeading(double d) const {
@@ -122,7 +128,8 @@ void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>*
       const double d = std::hypot(cx, cy);
       if (d < min_c || d > range_c) break;
       ctx.stamp[i] = id;
-      if ((ctx.nx[i] != 0.0f || ctx.ny[i] != 0.0f) && std::fabs(cx * ctx.nx[i] + cy * ctx.ny[i]) / d < cos_inc)
+      if ((ctx.nx[i] != 0.0f || ctx.ny[i] != 0.0f) &&
+          std::fabs(cx * ctx.nx[i] + cy * ctx.ny[i]) / d < cos_inc)
         break;  // too oblique (the normal's sign is unknown: |cos|)
       const double off = maxOffHeading(d * res);
       if (off < 0.0) break;
@@ -137,7 +144,8 @@ namespace {
 // principal direction of the Occupied cells in the 5 x 5 neighbourhood (so a wall one cell
 // thick with free space on both sides, and its end cells, get the normal of the wall); no
 // normal (0, 0) where that neighbourhood has no clear direction (corners, blobs).
-void wallsOf(const OccupancyGrid& g, std::vector<uint8_t>* wall, std::vector<float>* nx, std::vector<float>* ny) {
+void wallsOf(const OccupancyGrid& g, std::vector<uint8_t>* wall, std::vector<float>* nx,
+             std::vector<float>* ny) {
   const int w = g.width(), h = g.height();
   const auto& lo = g.logOdds();
   wall->assign(lo.size(), 0);
@@ -228,11 +236,12 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
   const auto faces = [&](const Point2D& from, double theta, const Landmark2D& lm) {
     const double d = std::hypot(lm.x - from.x, lm.y - from.y);
     if (d < params_.landmark_min_range || d > params_.landmark_max_range) return false;
-    if (angleOff(static_cast<float>(std::atan2(lm.y - from.y, lm.x - from.x)), static_cast<float>(theta)) >
-        params_.half_cone)
+    if (angleOff(static_cast<float>(std::atan2(lm.y - from.y, lm.x - from.x)),
+                 static_cast<float>(theta)) > params_.half_cone)
       return false;
     for (double s = 0.0; s < d - 0.3; s += 0.5 * cell) {  // it sits in a wall: stop short
-      const Cell q = grid.worldToCell({from.x + (lm.x - from.x) * s / d, from.y + (lm.y - from.y) * s / d});
+      const Cell q =
+          grid.worldToCell({from.x + (lm.x - from.x) * s / d, from.y + (lm.y - from.y) * s / d});
       if (!grid.inBounds(q) || grid.classify(q.x, q.y) == CellClass::OCCUPIED) return false;
     }
     return true;
@@ -253,7 +262,8 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
     seen.clear();
     castFrom(ctx, c, &seen);
     for (const Seen& s : seen)
-      if (angleOff(s.bearing, static_cast<float>(p.theta)) <= s.max_off) ex_cells[k].push_back(s.cell);
+      if (angleOff(s.bearing, static_cast<float>(p.theta)) <= s.max_off)
+        ex_cells[k].push_back(s.cell);
     for (size_t j = 0; j < lms.size(); ++j)
       if (!faced[j] && faces({p.x, p.y}, p.theta, lms[j])) faced[j] = 1;
   }

@@ -96,8 +96,7 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   out->left = l;
   out->right = r;
   // Stage-3 filter: the filled-pixel ratio of the region.
-  if (std::min(l.fill, r.fill) < prior.min_fill_ratio)
-    return Rejection::FILL_RATIO;
+  if (std::min(l.fill, r.fill) < prior.min_fill_ratio) return Rejection::FILL_RATIO;
   // Fig. 6.15b step 2: pixel ratio of the two views.
   const double nl = l.region.pixels + l.region.reflection_pixels;
   const double nr = r.region.pixels + r.region.reflection_pixels;
@@ -122,14 +121,17 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
     // Both vertical borders seen: the width is the 3D distance of the two borders and the
     // height the mean of both borders' heights at their own depths (handles doors seen at
     // an angle on a side wall, whose top and bottom lines are slanted).
-    const Eigen::Vector3d p0 = cam.triangulate(l.x0(), ym0, dl), p1 = cam.triangulate(l.x1(), ym1, dr);
+    const Eigen::Vector3d p0 = cam.triangulate(l.x0(), ym0, dl),
+                          p1 = cam.triangulate(l.x1(), ym1, dr);
     width = (p0 - p1).norm();
     // Uncertainty of that width from the disparity noise (dP/dd = -P/d): large for a door
     // seen at a grazing angle, whose borders differ in depth.
     const Eigen::Vector3d u = (p0 - p1) / std::max(1e-9, width);
     sigma_w = cfg.disparity_sigma * std::hypot(u.dot(p0) / dl, u.dot(p1) / dr);
-    height = 0.5 * ((l.bottomAt(l.x0()) - l.topAt(l.x0())) * cam.depth(dl) +
-                    (l.bottomAt(l.x1()) - l.topAt(l.x1())) * cam.depth(dr)) / cam.fy;
+    height = 0.5 *
+             ((l.bottomAt(l.x0()) - l.topAt(l.x0())) * cam.depth(dl) +
+              (l.bottomAt(l.x1()) - l.topAt(l.x1())) * cam.depth(dr)) /
+             cam.fy;
   } else {
     width = std::max(l.x1() - l.x0(), r.x1() - r.x0()) * z / cam.fx;
     height = std::max(l.y1() - l.y0(), r.y1() - r.y0()) * z / cam.fy;
@@ -167,8 +169,9 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
     auto frame = [](const Hypothesis& h, int* sides, int* outer) {
       bool lines = true;
       *sides = *outer = 0;
-      for (const auto& sf : {std::make_pair(h.clipped_left, &h.left), std::make_pair(h.clipped_right, &h.right),
-                             std::make_pair(h.clipped_top, &h.top)}) {
+      for (const auto& sf :
+           {std::make_pair(h.clipped_left, &h.left), std::make_pair(h.clipped_right, &h.right),
+            std::make_pair(h.clipped_top, &h.top)}) {
         if (sf.first) continue;
         ++*sides;
         lines = lines && sf.second->found;
@@ -187,8 +190,8 @@ Rejection classifyPair(const Hypothesis& l, const Hypothesis& r, const StereoCam
   const double u = 0.5 * (l.x0() + l.x1());
   out->point = cam.triangulate(u, ymid, d);
   out->covariance = cam.covariance(u, ymid, d, cfg.pixel_sigma, cfg.disparity_sigma);
-  out->visibility = visibility(out->point.norm(), out->visible_fraction,
-                               cfg.visibility_reference_range);
+  out->visibility =
+      visibility(out->point.norm(), out->visible_fraction, cfg.visibility_reference_range);
   return Rejection::NONE;
 }
 
@@ -235,7 +238,8 @@ bool cornerInImage(const Hypothesis& h, bool left_corner, const Preprocessed& pr
   const int dir = left_corner ? +1 : -1;
   const int x_from = static_cast<int>(std::lround(px)) + dir * 3;
   if (!fitBorderLine(img, true, px, 0, dir, y_from, y_from + len_v, &a1, &b1)) return true;
-  if (!fitBorderLine(img, false, h.top.at(0), h.top.slope, +1, x_from, x_from + dir * len_h, &a2, &b2))
+  if (!fitBorderLine(img, false, h.top.at(0), h.top.slope, +1, x_from, x_from + dir * len_h, &a2,
+                     &b2))
     return true;
   const double den = 1 - b1 * b2;
   if (std::fabs(den) < 1e-6) return true;
@@ -254,12 +258,13 @@ Eigen::Vector3d leafCorner(const cv::Point2d& left, const cv::Point2d& right, bo
   Eigen::Vector2d a(along.x(), along.z());
   if (!(recess > 0) || !(d > 0) || !(a.norm() > 1e-9)) return seen;
   a.normalize();
-  Eigen::Vector2d n(-a.y(), a.x());                    // door normal ...
+  Eigen::Vector2d n(-a.y(), a.x());  // door normal ...
   const Eigen::Vector2d p(seen.x(), seen.z());
-  if (n.dot(p) > 0) n = -n;                            // ... pointing at the camera
-  const double sigma = right_corner ? 1.0 : -1.0;      // the edge's side along the wall
-  const double o[2] = {0.0, cam.baseline};             // camera centres (x; z = 0)
-  const double r[2] = {(left.x - cam.cx) / cam.fx, (right.x - cam.cx) / cam.fx};  // dx/dz of the column rays
+  if (n.dot(p) > 0) n = -n;                        // ... pointing at the camera
+  const double sigma = right_corner ? 1.0 : -1.0;  // the edge's side along the wall
+  const double o[2] = {0.0, cam.baseline};         // camera centres (x; z = 0)
+  const double r[2] = {(left.x - cam.cx) / cam.fx,
+                       (right.x - cam.cx) / cam.fx};  // dx/dz of the column rays
   const double v[2] = {left.y, right.y};
   // W = the edge's point on the wall face. Camera c sees W (its lateral position beyond the
   // edge: the opening hides the leaf's edge) or the leaf's edge L = W - recess n; either
@@ -335,7 +340,8 @@ std::vector<Corner> doorCorners(const StereoFeature& f, const Preprocessed& left
     // Stereo correspondence of the corner: same row, disparity consistent with the feature.
     if (std::fabs(c.left.y - c.right.y) > 1.5) continue;
     c.disparity = c.left.x - c.right.x;
-    if (!(c.disparity > 0) || std::fabs(c.disparity - f.disparity) > std::max(3.0, 0.3 * f.disparity))
+    if (!(c.disparity > 0) ||
+        std::fabs(c.disparity - f.disparity) > std::max(3.0, 0.3 * f.disparity))
       continue;
     const double v = 0.5 * (c.left.y + c.right.y);
     c.response = std::min(rl, rr);
@@ -355,7 +361,8 @@ std::vector<Corner> doorCorners(const StereoFeature& f, const Preprocessed& left
   // from the two seen corners (one may lie on the wall face: <= 2.3 deg off for a 1 m door),
   // then once more from the two leaf corners.
   const double recess = f.class_index >= 0 && f.class_index < static_cast<int>(cfg.classes.size())
-                            ? cfg.classes[f.class_index].recess_depth : 0.0;
+                            ? cfg.classes[f.class_index].recess_depth
+                            : 0.0;
   if (recess > 0 && !out.empty()) {
     Eigen::Vector3d along;
     bool have = out.size() == 2 || doorAlong(f, out[0].seen, cam, &along);

@@ -102,7 +102,8 @@ double outerEdgeIn(ValueFn value, int cols, int rows, bool vertical, PosFn pos, 
     if (std::fabs(mean) < min_step) continue;
     int good = 0;
     for (int q = 0; q < kSeg; ++q)
-      good += seg_n[q] > 0 && seg[q] / seg_n[q] * mean > 0 && std::fabs(seg[q] / seg_n[q]) >= 0.35 * std::fabs(mean);
+      good += seg_n[q] > 0 && seg[q] / seg_n[q] * mean > 0 &&
+              std::fabs(seg[q] / seg_n[q]) >= 0.35 * std::fabs(mean);
     if (good < min_coverage * kSeg) continue;
     if (std::fabs(mean) > best_step) {
       best_step = std::fabs(mean);
@@ -118,8 +119,9 @@ template <typename PosFn>
 double outerEdge(const Preprocessed& pre, bool vertical, PosFn pos, int t_lo, int t_hi, int out_dir,
                  int search, double min_step, double min_coverage) {
   const cv::Mat& g = pre.gray;
-  const double k = outerEdgeIn([&g](int y, int x) { return double(g.at<uint8_t>(y, x)); }, g.cols, g.rows,
-                               vertical, pos, t_lo, t_hi, out_dir, search, min_step, min_coverage);
+  const double k =
+      outerEdgeIn([&g](int y, int x) { return double(g.at<uint8_t>(y, x)); }, g.cols, g.rows,
+                  vertical, pos, t_lo, t_hi, out_dir, search, min_step, min_coverage);
   if (k > 0) return k;
   const cv::Mat& bgr = pre.bgr;
   return outerEdgeIn(
@@ -133,9 +135,11 @@ double outerEdge(const Preprocessed& pre, bool vertical, PosFn pos, int t_lo, in
 /// Hough transform (1 px, 1 deg) of a strip's edge image; lines as (rho, theta, votes). The
 /// edges are first thickened by 1 px across the line direction (`across_x`: the line runs
 /// vertically), the +-1 px tolerance of the coverage method: Canny lines wander by a pixel.
-std::vector<cv::Vec3f> houghLines(const cv::Mat& edges, double min_theta, double max_theta, bool across_x) {
+std::vector<cv::Vec3f> houghLines(const cv::Mat& edges, double min_theta, double max_theta,
+                                  bool across_x) {
   thread_local cv::Mat thick;
-  cv::dilate(edges, thick, cv::getStructuringElement(cv::MORPH_RECT, across_x ? cv::Size(3, 1) : cv::Size(1, 3)));
+  cv::dilate(edges, thick,
+             cv::getStructuringElement(cv::MORPH_RECT, across_x ? cv::Size(3, 1) : cv::Size(1, 3)));
   std::vector<cv::Vec3f> lines;
   cv::HoughLines(thick, lines, 1, CV_PI / 180, 3, 0, 0, min_theta, max_theta);
   // Votes of the thickened line count each row (column) at most about once more: clamp to
@@ -145,7 +149,8 @@ std::vector<cv::Vec3f> houghLines(const cv::Mat& edges, double min_theta, double
 
 /// Border by Hough: the line with most votes within +-2 px of `border` at the strip's
 /// middle (within 3 deg of the strip direction: the level camera keeps verticals vertical).
-void houghBorder(const cv::Mat& edges, bool vertical, int offset, int border, int* best, int* votes) {
+void houghBorder(const cv::Mat& edges, bool vertical, int offset, int border, int* best,
+                 int* votes) {
   *best = -1;
   *votes = 0;
   const double mid = 0.5 * ((vertical ? edges.rows : edges.cols) - 1);
@@ -163,7 +168,8 @@ void houghBorder(const cv::Mat& edges, bool vertical, int offset, int border, in
       const double pos = (l[0] - mid * (vertical ? st : ct)) / den + offset;
       const int c = static_cast<int>(std::lround(pos));
       if (std::abs(c - border) > 2) continue;
-      if (l[2] > *votes || (l[2] == *votes && *best >= 0 && std::abs(c - border) < std::abs(*best - border))) {
+      if (l[2] > *votes ||
+          (l[2] == *votes && *best >= 0 && std::abs(c - border) < std::abs(*best - border))) {
         *votes = static_cast<int>(l[2]);
         *best = c;
       }
@@ -203,14 +209,19 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   FrameLine line;
   const cv::Rect& b = r.bbox;
   const bool vertical = side < 2;
-  const int search = static_cast<int>(std::max(cfg.frame_search, 0.15 * (vertical ? b.width : b.height)));
-  const int border = side == 0 ? b.x : side == 1 ? b.x + b.width - 1 : side == 2 ? b.y : b.y + b.height - 1;
+  const int search =
+      static_cast<int>(std::max(cfg.frame_search, 0.15 * (vertical ? b.width : b.height)));
+  const int border = side == 0   ? b.x
+                     : side == 1 ? b.x + b.width - 1
+                     : side == 2 ? b.y
+                                 : b.y + b.height - 1;
   const int out_dir = (side == 0 || side == 2) ? -1 : +1;
   // Canny only where the inner line is searched (border +-2, +-1 of coverage, margin); the
   // outer frame edge is found on the grey image below.
   const int lo = border - 4, hi = border + 4;
   const int len_lo = vertical ? b.y + b.height / 10 : b.x + b.width / 10;
-  const int len_hi = vertical ? b.y + b.height - 1 - b.height / 10 : b.x + b.width - 1 - b.width / 10;
+  const int len_hi =
+      vertical ? b.y + b.height - 1 - b.height / 10 : b.x + b.width - 1 - b.width / 10;
   const cv::Mat& img = pre.plane(plane);
   const int extent = vertical ? img.cols : img.rows;
   if (len_hi <= len_lo) return line;
@@ -248,8 +259,9 @@ FrameLine findFrameLine(const Preprocessed& pre, const Region& r, int side, int 
   line.found = true;
   // Outer line: the frame's outer edge, a parallel step further out (on the grey image).
   const double p0 = line.position;
-  const double k = outerEdge(pre, vertical, [p0](int) { return p0; }, len_lo, len_hi, out_dir, search,
-                             cfg.frame_outer_min_step, cfg.frame_min_coverage);
+  const double k = outerEdge(
+      pre, vertical, [p0](int) { return p0; }, len_lo, len_hi, out_dir, search,
+      cfg.frame_outer_min_step, cfg.frame_min_coverage);
   if (k > 0) {
     line.outer = true;
     line.outer_position = p0 + out_dir * k;
@@ -318,7 +330,8 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
       bool e = false;
       for (int k = -1; k <= 1 && !e; ++k) {
         const cv::Point q(x - roi.x, yc + k - roi.y);
-        if (q.x >= 0 && q.y >= 0 && q.x < edges.cols && q.y < edges.rows) e = edges.at<uint8_t>(q) != 0;
+        if (q.x >= 0 && q.y >= 0 && q.x < edges.cols && q.y < edges.rows)
+          e = edges.at<uint8_t>(q) != 0;
       }
       count += e;
     }
@@ -348,8 +361,9 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
   line.ref = 0;
   line.position = a;
   line.slope = sl;
-  const double k = outerEdge(pre, false, [a, sl](int x) { return a + sl * x; }, x_lo, x_hi, out_dir, search,
-                             cfg.frame_outer_min_step, cfg.frame_min_coverage);
+  const double k = outerEdge(
+      pre, false, [a, sl](int x) { return a + sl * x; }, x_lo, x_hi, out_dir, search,
+      cfg.frame_outer_min_step, cfg.frame_min_coverage);
   if (k > 0) {
     line.outer = true;
     line.outer_position = a + out_dir * k;
@@ -360,7 +374,8 @@ FrameLine findHorizontalLine(const Preprocessed& pre, const Region& r, const cv:
 /// Plane (B, G, R or grey) with the largest contrast between the region and a ring around it.
 int bestPlane(const Preprocessed& pre, const Region& r) {
   const cv::Rect img(0, 0, pre.gray.cols, pre.gray.rows);
-  const cv::Rect ring = cv::Rect(r.bbox.x - 3, r.bbox.y - 3, r.bbox.width + 6, r.bbox.height + 6) & img;
+  const cv::Rect ring =
+      cv::Rect(r.bbox.x - 3, r.bbox.y - 3, r.bbox.width + 6, r.bbox.height + 6) & img;
   double in[4] = {0, 0, 0, 0}, out[4] = {0, 0, 0, 0};
   int nin = 0, nout = 0;
   const size_t step = std::max<size_t>(1, r.points.size() / 400);
@@ -507,11 +522,13 @@ std::vector<Hypothesis> detectFeatures(const Preprocessed& pre, const std::vecto
       // about mid height (Fig. 6.13b texture). Only where the class asks for it (the
       // labelling costs ~0.1 ms per door and image).
       const cv::Mat holes = holesOf(mask);
-      cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S), stats, cents;
+      cv::Mat lab = detail::scratch(detail::kHoleLabels, mask.rows, mask.cols, CV_32S), stats,
+              cents;
       const int n = cv::connectedComponentsWithStats(holes, lab, stats, cents, 8, CV_32S);
       for (int k = 1; k < n; ++k) {
         const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
-        const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), hh = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+        const int w = stats.at<int>(k, cv::CC_STAT_WIDTH),
+                  hh = stats.at<int>(k, cv::CC_STAT_HEIGHT);
         const int area = stats.at<int>(k, cv::CC_STAT_AREA);
         if (x == 0 || y == 0 || x + w >= b.width || y + hh >= b.height) continue;
         if (area < 2 || area > 0.02 * b.area()) continue;

@@ -141,7 +141,8 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
     rig.renderPair(pose, opt, extra.empty() ? nullptr : &extra, &L, &R);
     const auto t0 = std::chrono::steady_clock::now();
     const ExtractionResult res = extractor.process(L.image, R.image, cam);
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ++out->pairs;
     if (!cfg.output_dir.empty()) {
       char name[64];
@@ -149,11 +150,12 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       cv::imwrite(cfg.output_dir + name + "_left.png", L.image);
       cv::imwrite(cfg.output_dir + name + "_right.png", R.image);
       std::ofstream f(cfg.output_dir + name + "_truth.yaml");
-      f << "world: " << w.name() << "\nnight: " << (opt.night ? "true" : "false") << "\nlandmarks:\n";
+      f << "world: " << w.name() << "\nnight: " << (opt.night ? "true" : "false")
+        << "\nlandmarks:\n";
       for (const auto& t : L.landmarks)
         f << "  - {id: " << t.landmark_id << ", type: " << sim::landmarkTypeName(t.type)
-          << ", visible: " << t.visible_fraction << ", centre_camera: [" << t.centre_camera.x() << ", "
-          << t.centre_camera.y() << ", " << t.centre_camera.z() << "]}\n";
+          << ", visible: " << t.visible_fraction << ", centre_camera: [" << t.centre_camera.x()
+          << ", " << t.centre_camera.y() << ", " << t.centre_camera.z() << "]}\n";
     }
     // Ground truth of this pair.
     struct GT {
@@ -167,11 +169,13 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       double vis_r = 0;
       for (const sim::LandmarkTruth& r : R.landmarks)
         if (r.landmark_id == t.landmark_id) vis_r = r.visible_fraction;
-      const std::string cls = t.type == sim::LandmarkType::DOOR ? "door"
-                              : t.type == sim::LandmarkType::EXTINGUISHER ? "extinguisher" : "distractor";
+      const std::string cls = t.type == sim::LandmarkType::DOOR           ? "door"
+                              : t.type == sim::LandmarkType::EXTINGUISHER ? "extinguisher"
+                                                                          : "distractor";
       const double range = t.centre_camera.norm();
       const bool eligible = cls != "distractor" && t.in_front && range >= cfg.min_range &&
-                            range <= cfg.max_range && std::min(t.visible_fraction, vis_r) >= cfg.min_visible;
+                            range <= cfg.max_range &&
+                            std::min(t.visible_fraction, vis_r) >= cfg.min_visible;
       gts.push_back({&t, cls, eligible});
     }
     const Eigen::Isometry3d cam_T_world = pose.inverse();
@@ -218,7 +222,8 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
             }
           }
           if (e > 0.5) continue;  // not one of the two upper corners
-          const double ev = (c.seen - cam_T_world * apparentDoorCorner(door, kk, pose.translation())).norm();
+          const double ev =
+              (c.seen - cam_T_world * apparentDoorCorner(door, kk, pose.translation())).norm();
           out->corner_errors.push_back(e);
           out->visible_corner_errors.push_back(ev);
           const double z = c.point.norm();
@@ -241,8 +246,9 @@ bool evaluate(const StereoFeatureExtractor& extractor, const EvaluationConfig& c
       m.night = opt.night;
       const sim::Landmark& lm = w.landmarks()[static_cast<size_t>(g.t->landmark_id)];
       const Eigen::Vector3d to_cam = pose.translation() - lm.centre();
-      m.view_angle = std::acos(std::max(-1.0, std::min(1.0, (std::cos(lm.yaw) * to_cam.x() + std::sin(lm.yaw) * to_cam.y()) /
-                                                                  std::max(1e-9, to_cam.head<2>().norm()))));
+      m.view_angle = std::acos(std::max(
+          -1.0, std::min(1.0, (std::cos(lm.yaw) * to_cam.x() + std::sin(lm.yaw) * to_cam.y()) /
+                                  std::max(1e-9, to_cam.head<2>().norm()))));
       m.visible = g.t->visible_fraction;
       for (const sim::LandmarkTruth& r : R.landmarks)
         if (r.landmark_id == g.t->landmark_id) m.visible = std::min(m.visible, r.visible_fraction);

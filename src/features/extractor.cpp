@@ -16,16 +16,16 @@ bool validatePair(const cv::Mat& left, const cv::Mat& right, const StereoCamera&
                   std::string* error) {
   std::ostringstream why;
   if (left.empty() || right.empty()) {
-    why << "empty image (left " << left.cols << "x" << left.rows << ", right " << right.cols
-        << "x" << right.rows << ")";
+    why << "empty image (left " << left.cols << "x" << left.rows << ", right " << right.cols << "x"
+        << right.rows << ")";
   } else if (left.type() != CV_8UC3 || right.type() != CV_8UC3) {
     why << "images must be 8-bit 3-channel (bgr8)";
   } else if (left.size() != right.size()) {
     why << "left " << left.cols << "x" << left.rows << " and right " << right.cols << "x"
         << right.rows << " differ in size";
   } else if (left.cols != cam.width || left.rows != cam.height) {
-    why << "image " << left.cols << "x" << left.rows << " does not match camera_info "
-        << cam.width << "x" << cam.height;
+    why << "image " << left.cols << "x" << left.rows << " does not match camera_info " << cam.width
+        << "x" << cam.height;
   } else if (left.cols < 16 || left.rows < 16) {
     why << "image too small";
   }
@@ -78,20 +78,22 @@ ExtractionResult StereoFeatureExtractor::process(const cv::Mat& left_bgr, const 
   for (const Correspondence& m : matches) {
     matched[m.left] = true;
     StereoFeature f;
-    const Rejection why = classifyPair(res.left_hypotheses[m.left], res.right_hypotheses[m.right],
-                                       cam, cfg_, &f);
+    const Rejection why =
+        classifyPair(res.left_hypotheses[m.left], res.right_hypotheses[m.right], cam, cfg_, &f);
     if (why != Rejection::NONE) {
-      res.rejected.push_back({f.class_index, res.left_hypotheses[m.left].region.bbox, why,
-                              f.width, f.height});
+      res.rejected.push_back(
+          {f.class_index, res.left_hypotheses[m.left].region.bbox, why, f.width, f.height});
       continue;
     }
-    if (cfg_.detect_corners && f.cls == FeatureClass::DOOR) f.corners = doorCorners(f, pl, pr, cam, cfg_);
+    if (cfg_.detect_corners && f.cls == FeatureClass::DOOR)
+      f.corners = doorCorners(f, pl, pr, cam, cfg_);
     res.features.push_back(std::move(f));
   }
   for (size_t i = 0; i < matched.size(); ++i)
     if (!matched[i])
       res.rejected.push_back({res.left_hypotheses[i].region.class_index,
-                              res.left_hypotheses[i].region.bbox, Rejection::NO_CORRESPONDENCE, 0, 0});
+                              res.left_hypotheses[i].region.bbox, Rejection::NO_CORRESPONDENCE, 0,
+                              0});
   pre[0].bgr.release();  // do not keep the caller's images alive
   pre[1].bgr.release();
   return res;
@@ -102,10 +104,13 @@ void drawResult(cv::Mat* img, const ExtractionResult& result) {
     cv::rectangle(*img, r.bbox, cv::Scalar(128, 128, 128), 1);
   for (const StereoFeature& f : result.features) {
     // Fig. 6.19: frame lines red for doors, yellow for extinguishers; yellow centre point.
-    const cv::Scalar colour = f.cls == FeatureClass::DOOR ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 255, 255);
+    const cv::Scalar colour =
+        f.cls == FeatureClass::DOOR ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 255, 255);
     const Hypothesis& h = f.left;
-    const cv::Point p00(cvRound(h.x0()), cvRound(h.topAt(h.x0()))), p10(cvRound(h.x1()), cvRound(h.topAt(h.x1())));
-    const cv::Point p01(cvRound(h.x0()), cvRound(h.bottomAt(h.x0()))), p11(cvRound(h.x1()), cvRound(h.bottomAt(h.x1())));
+    const cv::Point p00(cvRound(h.x0()), cvRound(h.topAt(h.x0()))),
+        p10(cvRound(h.x1()), cvRound(h.topAt(h.x1())));
+    const cv::Point p01(cvRound(h.x0()), cvRound(h.bottomAt(h.x0()))),
+        p11(cvRound(h.x1()), cvRound(h.bottomAt(h.x1())));
     cv::line(*img, p00, p10, colour, 2);
     cv::line(*img, p00, p01, colour, 2);
     cv::line(*img, p10, p11, colour, 2);

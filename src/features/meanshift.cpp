@@ -10,16 +10,17 @@ cv::Mat meanShiftFilter(const cv::Mat& bgr, double spatial_radius, double colour
   // follow perceived colour differences).
   cv::Mat luv, shifted, out;
   cv::cvtColor(bgr, luv, cv::COLOR_BGR2Luv);
-  cv::pyrMeanShiftFiltering(luv, shifted, spatial_radius, colour_radius, 1,
-                            cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 5, 1));
+  cv::pyrMeanShiftFiltering(
+      luv, shifted, spatial_radius, colour_radius, 1,
+      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 5, 1));
   cv::cvtColor(shifted, out, cv::COLOR_Luv2BGR);
   return out;
 }
 
 std::vector<Region> segmentRegionsMeanShift(const Preprocessed& pre, const FeatureConfig& cfg,
                                             Preprocessed* filtered_out) {
-  const cv::Mat filtered = meanShiftFilter(pre.bgr, cfg.meanshift_spatial_radius,
-                                           cfg.meanshift_colour_radius);
+  const cv::Mat filtered =
+      meanShiftFilter(pre.bgr, cfg.meanshift_spatial_radius, cfg.meanshift_colour_radius);
   Preprocessed f = preprocess(filtered);
   // The clusters are flat: colour classes on the filtered image, then connected regions
   // (growing with a small epsilon on a piecewise-constant image = connected components of

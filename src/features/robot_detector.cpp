@@ -17,7 +17,8 @@ namespace {
 /// linear in the covered fraction when the background is grey).
 cv::Point2d softCentroid(const cv::Mat& bgr, const Region& r) {
   const cv::Rect img(0, 0, bgr.cols, bgr.rows);
-  const cv::Rect box = cv::Rect(r.bbox.x - 2, r.bbox.y - 2, r.bbox.width + 4, r.bbox.height + 4) & img;
+  const cv::Rect box =
+      cv::Rect(r.bbox.x - 2, r.bbox.y - 2, r.bbox.width + 4, r.bbox.height + 4) & img;
   cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
   for (const cv::Point& p : r.points) mask.at<uint8_t>(p.y - box.y, p.x - box.x) = 255;
   cv::Mat interior, ring;
@@ -32,8 +33,10 @@ cv::Point2d softCentroid(const cv::Mat& bgr, const Region& r) {
   std::vector<double> in, out;
   for (int y = 0; y < box.height; ++y)
     for (int x = 0; x < box.width; ++x) {
-      if (interior.at<uint8_t>(y, x)) in.push_back(chroma(x, y));
-      else if (!dil.at<uint8_t>(y, x)) out.push_back(chroma(x, y));
+      if (interior.at<uint8_t>(y, x))
+        in.push_back(chroma(x, y));
+      else if (!dil.at<uint8_t>(y, x))
+        out.push_back(chroma(x, y));
     }
   auto pct = [](std::vector<double>& v, double q) {
     if (v.empty()) return 0.0;
@@ -47,9 +50,12 @@ cv::Point2d softCentroid(const cv::Mat& bgr, const Region& r) {
   for (int y = 0; y < box.height; ++y)
     for (int x = 0; x < box.width; ++x) {
       double a;
-      if (interior.at<uint8_t>(y, x)) a = 1;
-      else if (dil.at<uint8_t>(y, x)) a = std::min(1.0, std::max(0.0, (chroma(x, y) - c_bg) / std::max(1.0, c_ref - c_bg)));
-      else continue;
+      if (interior.at<uint8_t>(y, x))
+        a = 1;
+      else if (dil.at<uint8_t>(y, x))
+        a = std::min(1.0, std::max(0.0, (chroma(x, y) - c_bg) / std::max(1.0, c_ref - c_bg)));
+      else
+        continue;
       sw += a;
       sx += a * (x + box.x);
       sy += a * (y + box.y);
@@ -118,9 +124,12 @@ bool poseFromCubes(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
     // Lines 10-19: the head point on the detector's own forward side (the initialised
     // reference direction, +x of the master) gives theta = atan(m); otherwise the quadrant
     // follows from the sign of m.
-    if (h.x() >= 0) th = std::atan(m);
-    else if (m < 0) th = M_PI + std::atan(m);
-    else th = -M_PI + std::atan(m);
+    if (h.x() >= 0)
+      th = std::atan(m);
+    else if (m < 0)
+      th = M_PI + std::atan(m);
+    else
+      th = -M_PI + std::atan(m);
   }
   // Lines 7-8: position of the axle-base centre; the URDF puts the axle cubes at x = 0 of
   // the slave's base_link, so the base origin is that centre minus their mean offset.
@@ -149,7 +158,8 @@ void RobotDetector::predictCentroids(double x, double y, double theta, const Ste
   for (const Eigen::Vector3d& c : {cfg_.cube_left, cfg_.cube_right, cfg_.cube_head}) {
     std::vector<cv::Point2d> pl, pr;
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d corner = c + Eigen::Vector3d((k & 1) ? s : -s, (k & 2) ? s : -s, (k & 4) ? s : -s);
+      const Eigen::Vector3d corner =
+          c + Eigen::Vector3d((k & 1) ? s : -s, (k & 2) ? s : -s, (k & 4) ? s : -s);
       const Eigen::Vector3d p = cam_T_slave * corner;
       const double z = std::max(1e-3, p.z());
       pl.emplace_back(cam.fx * p.x() / z + cam.cx, cam.fy * p.y() / z + cam.cy);
@@ -179,7 +189,13 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
   const std::vector<ClassPrior> classes = {axle, head};
   FeatureConfig fc;
   fc.min_region_pixels = cfg_.min_pixels;
-  struct Blob { int cls; cv::Point2d c; int pixels; cv::Rect bbox; bool touching; };
+  struct Blob {
+    int cls;
+    cv::Point2d c;
+    int pixels;
+    cv::Rect bbox;
+    bool touching;
+  };
   auto blobs = [&](const cv::Mat& bgr) {
     const Preprocessed pre = preprocess(bgr);
     const cv::Mat o1 = colourSegmentation(pre.hsv, classes);
@@ -188,11 +204,13 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
     // partly covered border pixels stay with their cube.
     std::vector<Region> rs = postProcessRegions(growRegions(o1, pre.hsv, 1e9, &labels), fc);
     std::vector<Blob> b;
-    for (const Region& r : rs) b.push_back({r.class_index, softCentroid(bgr, r), r.pixels, r.bbox, false});
+    for (const Region& r : rs)
+      b.push_back({r.class_index, softCentroid(bgr, r), r.pixels, r.bbox, false});
     // Cubes whose silhouettes touch occlude each other: their centroids are unusable.
     for (size_t i = 0; i < b.size(); ++i)
       for (size_t j = i + 1; j < b.size(); ++j) {
-        const cv::Rect gi(b[i].bbox.x - 2, b[i].bbox.y - 2, b[i].bbox.width + 4, b[i].bbox.height + 4);
+        const cv::Rect gi(b[i].bbox.x - 2, b[i].bbox.y - 2, b[i].bbox.width + 4,
+                          b[i].bbox.height + 4);
         if ((gi & b[j].bbox).area() > 0) b[i].touching = b[j].touching = true;
       }
     return b;
@@ -203,12 +221,19 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
   // sit at one height, so the epipolar line alone is ambiguous).
   const double d_min = cam.fx * cam.baseline / (1.5 * cfg_.max_range + 1.0);
   const double d_max = cam.fx * cam.baseline / std::max(0.3, cfg_.min_range - 1.0);
-  struct Cube { int cls; cv::Point2d l, r; Eigen::Vector3d p; bool touching; };
+  struct Cube {
+    int cls;
+    cv::Point2d l, r;
+    Eigen::Vector3d p;
+    bool touching;
+  };
   std::vector<Cube> cubes;
   for (int cls = 0; cls < 2; ++cls) {
     std::vector<const Blob*> L, Rb;
-    for (const Blob& a : bl) if (a.cls == cls) L.push_back(&a);
-    for (const Blob& a : br) if (a.cls == cls) Rb.push_back(&a);
+    for (const Blob& a : bl)
+      if (a.cls == cls) L.push_back(&a);
+    for (const Blob& a : br)
+      if (a.cls == cls) Rb.push_back(&a);
     auto byX = [](const Blob* a, const Blob* b) { return a->c.x < b->c.x; };
     std::sort(L.begin(), L.end(), byX);
     std::sort(Rb.begin(), Rb.end(), byX);
@@ -220,7 +245,8 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
       return d >= d_min && d <= d_max && dy <= cfg_.epipolar_tolerance &&
              std::min(L[i]->pixels, Rb[j]->pixels) >= 0.5 * std::max(L[i]->pixels, Rb[j]->pixels);
     };
-    std::vector<std::vector<std::pair<int, double>>> best(n + 1, std::vector<std::pair<int, double>>(m + 1, {0, 0.0}));
+    std::vector<std::vector<std::pair<int, double>>> best(
+        n + 1, std::vector<std::pair<int, double>>(m + 1, {0, 0.0}));
     auto better = [](const std::pair<int, double>& a, const std::pair<int, double>& b) {
       return a.first > b.first || (a.first == b.first && a.second < b.second);
     };
@@ -258,7 +284,8 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
   }
   // Group: one head cube with the two axle cubes at the URDF distances.
   const double d_axle = (cfg_.cube_left - cfg_.cube_right).norm();
-  const double d_lh = (cfg_.cube_left - cfg_.cube_head).norm(), d_rh = (cfg_.cube_right - cfg_.cube_head).norm();
+  const double d_lh = (cfg_.cube_left - cfg_.cube_head).norm(),
+               d_rh = (cfg_.cube_right - cfg_.cube_head).norm();
   for (const Cube& h : cubes) {
     if (h.cls != 1) continue;
     int ia = -1, ib = -1;
@@ -267,8 +294,10 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
       for (size_t j = i + 1; j < cubes.size(); ++j) {
         if (cubes[i].cls != 0 || cubes[j].cls != 0) continue;
         const double e = std::fabs((cubes[i].p - cubes[j].p).norm() - d_axle) +
-                         std::min(std::fabs((cubes[i].p - h.p).norm() - d_lh) + std::fabs((cubes[j].p - h.p).norm() - d_rh),
-                                  std::fabs((cubes[i].p - h.p).norm() - d_rh) + std::fabs((cubes[j].p - h.p).norm() - d_lh));
+                         std::min(std::fabs((cubes[i].p - h.p).norm() - d_lh) +
+                                      std::fabs((cubes[j].p - h.p).norm() - d_rh),
+                                  std::fabs((cubes[i].p - h.p).norm() - d_rh) +
+                                      std::fabs((cubes[j].p - h.p).norm() - d_lh));
         if (e < best) {
           best = e;
           ia = static_cast<int>(i);

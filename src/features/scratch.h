@@ -19,7 +19,8 @@ inline cv::Mat scratch(int slot, int rows, int cols, int type) {
   thread_local cv::Mat buffers[kSlots];
   cv::Mat& b = buffers[slot];
   if (b.empty() || b.type() != type || b.rows < rows || b.cols < cols)
-    b.create(std::max(rows, b.type() == type ? b.rows : 0), std::max(cols, b.type() == type ? b.cols : 0), type);
+    b.create(std::max(rows, b.type() == type ? b.rows : 0),
+             std::max(cols, b.type() == type ? b.cols : 0), type);
   return b(cv::Rect(0, 0, cols, rows));
 }
 

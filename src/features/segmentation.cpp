@@ -19,7 +19,9 @@ namespace {
 /// the whole image). The image border is reflected (BORDER_REFLECT_101).
 void smooth3x3(const cv::Mat& src, const cv::Rect& r, cv::Mat& dst) {
   const int W = src.cols, H = src.rows;
-  auto refl = [](int i, int n) { return i < 0 ? std::min(1, n - 1) : (i >= n ? std::max(0, n - 2) : i); };
+  auto refl = [](int i, int n) {
+    return i < 0 ? std::min(1, n - 1) : (i >= n ? std::max(0, n - 2) : i);
+  };
   thread_local std::vector<uint16_t> col;
   const int n = 3 * (r.width + 2);
   col.resize(n);
@@ -31,8 +33,10 @@ void smooth3x3(const cv::Mat& src, const cv::Rect& r, cv::Mat& dst) {
     // Vertical pass over columns r.x - 1 .. r.x + width (reflected at the image border).
     uint16_t* t = col.data();
     for (int ch = 0; ch < 3; ++ch) {
-      t[ch] = static_cast<uint16_t>(58 * a[3 * xl + ch] + 140 * b[3 * xl + ch] + 58 * c[3 * xl + ch]);
-      t[n - 3 + ch] = static_cast<uint16_t>(58 * a[3 * xr + ch] + 140 * b[3 * xr + ch] + 58 * c[3 * xr + ch]);
+      t[ch] =
+          static_cast<uint16_t>(58 * a[3 * xl + ch] + 140 * b[3 * xl + ch] + 58 * c[3 * xl + ch]);
+      t[n - 3 + ch] =
+          static_cast<uint16_t>(58 * a[3 * xr + ch] + 140 * b[3 * xr + ch] + 58 * c[3 * xr + ch]);
     }
     const int o = 3 * r.x, m = 3 * r.width;
     for (int i = 0; i < m; ++i)
@@ -79,8 +83,8 @@ cv::Mat gradientMagnitude(const cv::Mat& img, const cv::Rect& roi) {
   if (r.area() == 0) return cv::Mat::zeros(roi.size(), CV_32F);
   // Sobel on the ROI with a one-pixel border taken from the image when it exists; scaled by
   // 1/8 to grey levels per pixel; for colour images the largest magnitude of the planes.
-  const cv::Rect big = cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2) &
-                       cv::Rect(0, 0, img.cols, img.rows);
+  const cv::Rect big =
+      cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2) & cv::Rect(0, 0, img.cols, img.rows);
   cv::Mat gx, gy, mag;
   cv::Sobel(img(big), gx, CV_32F, 1, 0, 3, 0.125);
   cv::Sobel(img(big), gy, CV_32F, 0, 1, 3, 0.125);
@@ -196,7 +200,9 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
       if (!(wide.ts[s] & wide.tv[v])) continue;
       int h = 0;
       if (diff > 0) {
-        h = v == r ? 60 * (g - b) / diff : v == g ? 120 + 60 * (b - r) / diff : 240 + 60 * (r - g) / diff;
+        h = v == r   ? 60 * (g - b) / diff
+            : v == g ? 120 + 60 * (b - r) / diff
+                     : 240 + 60 * (r - g) / diff;
         if (h < 0) h += 360;
       }
       if (wide.th[std::min(179, h / 2)] & wide.ts[s] & wide.tv[v]) hrow[x / kTile] = 1;
@@ -215,7 +221,9 @@ void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes
   const cv::Rect image(0, 0, W, H);
   for (size_t i = 0; i < n_tiles; ++i) {
     if (!p->sparse_tiles[i] || cand[i]) continue;
-    const cv::Rect r = cv::Rect(static_cast<int>(i % tw) * kTile, static_cast<int>(i / tw) * kTile, kTile, kTile) & image;
+    const cv::Rect r =
+        cv::Rect(static_cast<int>(i % tw) * kTile, static_cast<int>(i / tw) * kTile, kTile, kTile) &
+        image;
     p->hsv(r).setTo(cv::Scalar::all(0));
     p->o1(r).setTo(cv::Scalar(0));
   }
@@ -323,8 +331,10 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
   auto link = [&](int a, int b) {  // union; the smaller label stays the root
     a = find(parent, a);
     b = find(parent, b);
-    if (a < b) parent[b] = a;
-    else if (b < a) parent[a] = b;
+    if (a < b)
+      parent[b] = a;
+    else if (b < a)
+      parent[a] = b;
   };
   auto close = [eps4](const uint8_t* a, const uint8_t* b) { return hsvDistance4(a, b) < eps4; };
   for (int y = 0; y < H; ++y) {
@@ -411,7 +421,7 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
 }
 
 std::vector<Region> growRegionsFlood(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
-                                cv::Mat* labels_out) {
+                                     cv::Mat* labels_out) {
   CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
   cv::Mat local;
   cv::Mat& labels = labels_out ? *labels_out : local;
@@ -502,8 +512,9 @@ void eliminateReflectionsInPlace(std::vector<Region>* regions_io, const Preproce
     const ClassPrior& prior = classes[r.class_index];
     const int mx = static_cast<int>(std::ceil(cfg.reflection_margin * r.bbox.width)) + 2;
     const int my = static_cast<int>(std::ceil(cfg.reflection_margin * r.bbox.height)) + 2;
-    const cv::Rect box = cv::Rect(r.bbox.x - mx, r.bbox.y - my, r.bbox.width + 2 * mx,
-                                  r.bbox.height + 2 * my) & image;
+    const cv::Rect box =
+        cv::Rect(r.bbox.x - mx, r.bbox.y - my, r.bbox.width + 2 * mx, r.bbox.height + 2 * my) &
+        image;
     // Mean value V of the region: a highlight is brighter than the surface it lies on.
     double mean_v = 0;
     const size_t step = std::max<size_t>(1, r.points.size() / 256);
@@ -617,7 +628,7 @@ void postProcessInPlace(std::vector<Region>* regions_io, const FeatureConfig& cf
       if (out[j].class_index != r.class_index) continue;
       const cv::Rect& a = out[j].bbox;
       const cv::Rect& b = r.bbox;
-      const int dx = std::max({0, a.x - (b.x + b.width - 1), b.x - (a.x + a.width - 1)}) ;
+      const int dx = std::max({0, a.x - (b.x + b.width - 1), b.x - (a.x + a.width - 1)});
       const int dy = std::max({0, a.y - (b.y + b.height - 1), b.y - (a.y + a.height - 1)});
       const double d = std::max(dx, dy);
       if (d <= cfg.merge_gap + 1 && d < best_d) {

@@ -38,8 +38,8 @@ bool fitLine(const std::vector<cv::Point3d>& pts, cv::Point2d* c, cv::Point2d* d
 }
 
 void refineCorner(const cv::Mat& b, const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& mag,
-                  const cv::Mat& phi, int qx, int qy, int R, const SojkaParams& p,
-                  SojkaCorner* sc, int ox, int oy) {
+                  const cv::Mat& phi, int qx, int qy, int R, const SojkaParams& p, SojkaCorner* sc,
+                  int ox, int oy) {
   const int R2 = R + 1;
   if (qx - R2 < 0 || qy - R2 < 0 || qx + R2 >= b.cols || qy + R2 >= b.rows) return;
   double bmin = 1e9, bmax = -1e9;
@@ -81,7 +81,8 @@ void refineCorner(const cv::Mat& b, const cv::Mat& gx, const cv::Mat& gy, const 
   // away from the corner towards their centroids.
   cv::Point2d a1 = c1 - q, a2 = c2 - q;
   const double n1 = std::hypot(a1.x, a1.y), n2 = std::hypot(a2.x, a2.y);
-  if (n1 > 1e-6 && n2 > 1e-6) sc->angle = std::acos(std::max(-1.0, std::min(1.0, (a1.x * a2.x + a1.y * a2.y) / (n1 * n2))));
+  if (n1 > 1e-6 && n2 > 1e-6)
+    sc->angle = std::acos(std::max(-1.0, std::min(1.0, (a1.x * a2.x + a1.y * a2.y) / (n1 * n2))));
 }
 
 }  // namespace
@@ -94,8 +95,8 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
   if (roi.area() == 0) return out;
   const int R = std::max(2, p.radius);
   const int pad = R + 3;
-  cv::Rect big = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad,
-                          roi.height + 2 * pad) & image;
+  cv::Rect big =
+      cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad, roi.height + 2 * pad) & image;
   if (p.candidate_window > 0) {
     // Only the candidates' window is evaluated: it needs its Omega(Q) (R, R + 1 for the
     // refinement) plus the smoothing and Sobel support (4 + 1 px for sigma 1), so the
@@ -117,7 +118,10 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
   // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2), and the
   // offset as an index step in the per-pixel arrays below.
   const int bw = big.width;
-  struct Off { int dx, dy, step; float dist2, wr; };
+  struct Off {
+    int dx, dy, step;
+    float dist2, wr;
+  };
   thread_local std::vector<Off> offs;
   offs.clear();
   for (int dy = -R; dy <= R; ++dy)

@@ -17,10 +17,10 @@ struct Poly {
   Eigen::Vector3d normal;
   cv::Scalar bgr;
   bool emissive = false;
-  int layer = 0;        ///< 0 floor/ceiling, 1 walls, 2 frames, 3 leaves/panels, 4 knobs, 5 objects
+  int layer = 0;  ///< 0 floor/ceiling, 1 walls, 2 frames, 3 leaves/panels, 4 knobs, 5 objects
   double group_depth = 0;  ///< objects: distance of the object (far first)
-  int order = 0;        ///< order within the group
-  int id = 0;           ///< id-buffer value (0 = background)
+  int order = 0;           ///< order within the group
+  int id = 0;              ///< id-buffer value (0 = background)
 };
 
 const Eigen::Vector3d kLight = Eigen::Vector3d(-0.4, -0.3, 0.85).normalized();  // world: from above
@@ -99,8 +99,8 @@ std::vector<Poly> buildScene(const Scene& s) {
   Poly floor = quad({x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}, s.floor_bgr, 0);
   floor.id = 1;
   polys.push_back(floor);
-  Poly ceil = quad({x0, y1, s.ceiling_height}, {x1, y1, s.ceiling_height}, {x1, y0, s.ceiling_height},
-                   {x0, y0, s.ceiling_height}, s.ceiling_bgr, 0);
+  Poly ceil = quad({x0, y1, s.ceiling_height}, {x1, y1, s.ceiling_height},
+                   {x1, y0, s.ceiling_height}, {x0, y0, s.ceiling_height}, s.ceiling_bgr, 0);
   ceil.id = 1;
   ceil.order = 1;
   polys.push_back(ceil);
@@ -147,8 +147,10 @@ std::vector<Poly> buildScene(const Scene& s) {
     const int n = 32;
     for (int k = 0; k < n; ++k) {
       const double a0 = 2 * M_PI * k / n, a1 = 2 * M_PI * (k + 1) / n;
-      const Eigen::Vector3d p0(c.centre.x() + c.radius * std::cos(a0), c.centre.y() + c.radius * std::sin(a0), c.z0);
-      const Eigen::Vector3d p1(c.centre.x() + c.radius * std::cos(a1), c.centre.y() + c.radius * std::sin(a1), c.z0);
+      const Eigen::Vector3d p0(c.centre.x() + c.radius * std::cos(a0),
+                               c.centre.y() + c.radius * std::sin(a0), c.z0);
+      const Eigen::Vector3d p1(c.centre.x() + c.radius * std::cos(a1),
+                               c.centre.y() + c.radius * std::sin(a1), c.z0);
       const Eigen::Vector3d up(0, 0, c.height);
       Poly f = quad(p0, p1, p1 + up, p0 + up, c.bgr, 5);
       const double am = 0.5 * (a0 + a1);
@@ -161,7 +163,8 @@ std::vector<Poly> buildScene(const Scene& s) {
     Poly top;
     for (int k = 0; k < n; ++k) {
       const double a = 2 * M_PI * k / n;
-      top.pts.emplace_back(c.centre.x() + c.radius * std::cos(a), c.centre.y() + c.radius * std::sin(a), c.z0 + c.height);
+      top.pts.emplace_back(c.centre.x() + c.radius * std::cos(a),
+                           c.centre.y() + c.radius * std::sin(a), c.z0 + c.height);
     }
     top.normal = Eigen::Vector3d::UnitZ();
     top.bgr = c.bgr;
@@ -197,8 +200,9 @@ Eigen::Vector3d polyCentre(const Poly& p) {
 }
 
 /// Draws the polygons into `img` (colour) or `ids` (CV_32S) at scale (sx, sy).
-void rasterize(std::vector<Poly> polys, const StereoCamera& cam, const Eigen::Isometry3d& world_T_cam,
-               int sx, int sy, int offset_x, int offset_y, bool night, cv::Mat* img, cv::Mat* ids) {
+void rasterize(std::vector<Poly> polys, const StereoCamera& cam,
+               const Eigen::Isometry3d& world_T_cam, int sx, int sy, int offset_x, int offset_y,
+               bool night, cv::Mat* img, cv::Mat* ids) {
   const Eigen::Isometry3d cam_T_world = world_T_cam.inverse();
   const Eigen::Vector3d eye = world_T_cam.translation();
   // Group depth of free objects: distance of their id group centre (per id; robots' and
@@ -277,14 +281,17 @@ void renderOne(const Scene& s, const std::vector<Poly>& polys, const StereoCamer
   for (const Door& d : s.doors) {
     if (!d.highlight) continue;
     const Eigen::Vector2d n(std::cos(d.normal_yaw), std::sin(d.normal_yaw));
-    const Eigen::Vector3d c = cam_T_world * Eigen::Vector3d(d.centre.x() + 0.01 * n.x(), d.centre.y() + 0.01 * n.y(), 0.55 * d.height);
+    const Eigen::Vector3d c =
+        cam_T_world *
+        Eigen::Vector3d(d.centre.x() + 0.01 * n.x(), d.centre.y() + 0.01 * n.y(), 0.55 * d.height);
     if (c.z() < 0.2 || n.dot(world_T_cam.translation().head<2>() - d.centre) <= 0) continue;
     const double u = cam.fx * c.x() / c.z() + cam.cx, v = cam.fy * c.y() / c.z() + cam.cy;
     const double sig = cam.fx * 0.12 / c.z();
     const int r = static_cast<int>(3 * sig) + 1;
     for (int y = std::max(0, int(v) - r); y < std::min(out->rows, int(v) + r + 1); ++y)
       for (int x = std::max(0, int(u) - r); x < std::min(out->cols, int(u) + r + 1); ++x) {
-        const double a = 0.75 * std::exp(-((x - u) * (x - u) + (y - v) * (y - v)) / (2 * sig * sig));
+        const double a =
+            0.75 * std::exp(-((x - u) * (x - u) + (y - v) * (y - v)) / (2 * sig * sig));
         cv::Vec3b& p = out->at<cv::Vec3b>(y, x);
         for (int k = 0; k < 3; ++k) p[k] = cv::saturate_cast<uint8_t>(p[k] + a * (255 - p[k]));
       }
@@ -321,9 +328,12 @@ std::vector<Box> robotBoxes(const Robot& r) {
   // odete2_slave.urdf: body box 0.70 x 0.55 x 0.40 at (0.05, 0, 0.25); 12 cm cubes at
   // (0, +-0.22, 1.10) green and (0.32, 0, 1.10) yellow; a thin mast carries them.
   const Eigen::Matrix3d R = Eigen::AngleAxisd(r.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  auto W = [&](double x, double y, double z) { return Eigen::Vector3d(Eigen::Vector3d(r.x, r.y, 0) + R * Eigen::Vector3d(x, y, z)); };
+  auto W = [&](double x, double y, double z) {
+    return Eigen::Vector3d(Eigen::Vector3d(r.x, r.y, 0) + R * Eigen::Vector3d(x, y, z));
+  };
   std::vector<Box> out;
-  Box body{W(0.05, 0, 0.25), Eigen::Vector3d(0.70, 0.55, 0.40), r.theta, cv::Scalar(150, 150, 150), false};
+  Box body{W(0.05, 0, 0.25), Eigen::Vector3d(0.70, 0.55, 0.40), r.theta, cv::Scalar(150, 150, 150),
+           false};
   out.push_back(body);
   const cv::Scalar green(0, 204, 0), yellow(0, 230, 255);
   out.push_back({W(0, 0.22, 1.10), Eigen::Vector3d(0.12, 0.12, 0.12), r.theta, green, true});
@@ -388,7 +398,8 @@ std::vector<Truth> groundTruth(const Scene& scene, const StereoCamera& cam,
     Truth tr;
     tr.cls = c.cls;
     tr.index = static_cast<int>(i);
-    tr.centre_cam = left_T_world * Eigen::Vector3d(c.centre.x(), c.centre.y(), c.z0 + 0.5 * c.height);
+    tr.centre_cam =
+        left_T_world * Eigen::Vector3d(c.centre.x(), c.centre.y(), c.z0 + 0.5 * c.height);
     tr.range = tr.centre_cam.norm();
     const int id = 2000 + static_cast<int>(i);
     tr.visible_left = fraction(id, world_T_left, ids_l, &tr.bbox_left);

@@ -26,25 +26,39 @@ const char* frameLinesName(FrameLines f) { return f == FrameLines::kHough ? "hou
 
 const char* className(FeatureClass c) {
   switch (c) {
-    case FeatureClass::DOOR: return "door";
-    case FeatureClass::EXTINGUISHER: return "extinguisher";
-    case FeatureClass::DOOR_CORNER: return "door_corner";
-    default: return "unknown";
+    case FeatureClass::DOOR:
+      return "door";
+    case FeatureClass::EXTINGUISHER:
+      return "extinguisher";
+    case FeatureClass::DOOR_CORNER:
+      return "door_corner";
+    default:
+      return "unknown";
   }
 }
 
 const char* rejectionName(Rejection r) {
   switch (r) {
-    case Rejection::NONE: return "none";
-    case Rejection::NO_CORRESPONDENCE: return "no_correspondence";
-    case Rejection::PIXEL_RATIO: return "pixel_ratio";
-    case Rejection::NOT_VISIBLE_ENOUGH: return "not_visible_enough";
-    case Rejection::WRONG_SIZE: return "wrong_size";
-    case Rejection::NO_FRAME: return "no_frame";
-    case Rejection::NO_KNOB: return "no_knob";
-    case Rejection::NOT_CYLINDER: return "not_cylinder";
-    case Rejection::FILL_RATIO: return "fill_ratio";
-    case Rejection::OUT_OF_RANGE: return "out_of_range";
+    case Rejection::NONE:
+      return "none";
+    case Rejection::NO_CORRESPONDENCE:
+      return "no_correspondence";
+    case Rejection::PIXEL_RATIO:
+      return "pixel_ratio";
+    case Rejection::NOT_VISIBLE_ENOUGH:
+      return "not_visible_enough";
+    case Rejection::WRONG_SIZE:
+      return "wrong_size";
+    case Rejection::NO_FRAME:
+      return "no_frame";
+    case Rejection::NO_KNOB:
+      return "no_knob";
+    case Rejection::NOT_CYLINDER:
+      return "not_cylinder";
+    case Rejection::FILL_RATIO:
+      return "fill_ratio";
+    case Rejection::OUT_OF_RANGE:
+      return "out_of_range";
   }
   return "?";
 }
@@ -60,7 +74,7 @@ FeatureConfig FeatureConfig::defaults() {
   door.size_tolerance = 0.2;
   door.min_fill_ratio = 0.8;
   door.needs_frame = true;
-  door.needs_knob = false;  // at 8 m a knob is a few pixels: optional by default
+  door.needs_knob = false;   // at 8 m a knob is a few pixels: optional by default
   door.recess_depth = 0.04;  // leaf 4 cm behind the wall face (the worlds' doors)
   ClassPrior ext;
   ext.cls = FeatureClass::EXTINGUISHER;
@@ -111,16 +125,13 @@ Eigen::Matrix3d StereoCamera::covariance(double u, double v, double d, double si
                                          double sigma_d) const {
   const double z = depth(d);
   Eigen::Matrix3d J;
-  J << z / fx, 0, -(u - cx) * z / (fx * d),
-       0, z / fy, -(v - cy) * z / (fy * d),
-       0, 0, -z / d;
+  J << z / fx, 0, -(u - cx) * z / (fx * d), 0, z / fy, -(v - cy) * z / (fy * d), 0, 0, -z / d;
   const Eigen::Vector3d s(sigma_px * sigma_px, sigma_px * sigma_px, sigma_d * sigma_d);
   return J * s.asDiagonal() * J.transpose();
 }
 
 Eigen::Vector3d StereoCamera::project(const Eigen::Vector3d& p) const {
-  return Eigen::Vector3d(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy,
-                         fx * baseline / p.z());
+  return Eigen::Vector3d(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy, fx * baseline / p.z());
 }
 
 }  // namespace features

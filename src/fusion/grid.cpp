@@ -102,12 +102,12 @@ bool saveMapServer(const OccupancyGrid2D& grid, const std::string& pgm_path,
   std::string image = pgm_path;
   const auto slash = image.find_last_of('/');
   if (slash != std::string::npos) image = image.substr(slash + 1);
-  y << YAML::BeginMap << YAML::Key << "image" << YAML::Value << image << YAML::Key
-    << "resolution" << YAML::Value << grid.resolution << YAML::Key << "origin" << YAML::Value
-    << YAML::Flow << YAML::BeginSeq << grid.origin_x << grid.origin_y << 0.0 << YAML::EndSeq
-    << YAML::Key << "negate" << YAML::Value << 0 << YAML::Key << "occupied_thresh"
-    << YAML::Value << thresholds.occupied << YAML::Key << "free_thresh" << YAML::Value
-    << thresholds.free << YAML::EndMap;
+  y << YAML::BeginMap << YAML::Key << "image" << YAML::Value << image << YAML::Key << "resolution"
+    << YAML::Value << grid.resolution << YAML::Key << "origin" << YAML::Value << YAML::Flow
+    << YAML::BeginSeq << grid.origin_x << grid.origin_y << 0.0 << YAML::EndSeq << YAML::Key
+    << "negate" << YAML::Value << 0 << YAML::Key << "occupied_thresh" << YAML::Value
+    << thresholds.occupied << YAML::Key << "free_thresh" << YAML::Value << thresholds.free
+    << YAML::EndMap;
   std::ofstream f(yaml_path);
   f << y.c_str() << "\n";
   if (!f) {

@@ -157,7 +157,9 @@ static std::string scanKey(const std::string& owner, uint32_t task_id) {
   return owner + "#" + std::to_string(task_id);
 }
 
-static const std::string& scanOwner(const Scan& s) { return s.master.empty() ? s.source : s.master; }
+static const std::string& scanOwner(const Scan& s) {
+  return s.master.empty() ? s.source : s.master;
+}
 
 bool MapFusion::hasScan(const std::string& owner, uint32_t task_id) const {
   return impl_->fused.count(scanKey(owner, task_id)) != 0;
@@ -262,8 +264,8 @@ FuseReport MapFusion::addScan(const Scan& scan) {
   if (m.options.registration && rep.register_ms > 0) {
     if (rep.registration.accepted)
       msg << ", registration corrected " << rep.registration.origin_shift << " m / "
-          << rep.registration.rotation * 180 / M_PI << " deg (overlap "
-          << rep.registration.overlap << ")";
+          << rep.registration.rotation * 180 / M_PI << " deg (overlap " << rep.registration.overlap
+          << ")";
     else
       msg << ", registration not applied (" << rep.registration.message << ")";
   }
@@ -332,8 +334,8 @@ std::vector<Voxel> MapFusion::occupiedVoxels(double max_z) const {
   const auto& t = impl_->tree;
   for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
     if (!t.isNodeOccupied(*it) || it.getZ() > max_z) continue;
-    out.push_back({Eigen::Vector3f(it.getX(), it.getY(), it.getZ()),
-                   static_cast<float>(it.getSize())});
+    out.push_back(
+        {Eigen::Vector3f(it.getX(), it.getY(), it.getZ()), static_cast<float>(it.getSize())});
   }
   return out;
 }
@@ -370,8 +372,10 @@ bool MapFusion::saveAll(const std::string& dir, const ExportOptions& o,
   }
   std::vector<std::string> written, problems;
   auto note = [&](bool ok, const std::string& path, const std::string& err) {
-    if (ok) written.push_back(path);
-    else problems.push_back(err);
+    if (ok)
+      written.push_back(path);
+    else
+      problems.push_back(err);
   };
   const std::string base = dir + "/" + o.prefix;
   std::string err;
@@ -396,7 +400,8 @@ bool MapFusion::saveAll(const std::string& dir, const ExportOptions& o,
     }
   }
   if (!impl_->grids.empty()) {
-    const std::string pgm = dir + "/" + o.grid_name + ".pgm", yaml = dir + "/" + o.grid_name + ".yaml";
+    const std::string pgm = dir + "/" + o.grid_name + ".pgm",
+                      yaml = dir + "/" + o.grid_name + ".yaml";
     const bool ok = saveMapServer(globalGrid(), pgm, yaml, &err);
     note(ok, pgm, err);
     if (ok) written.push_back(yaml);

@@ -92,8 +92,7 @@ struct ScanRegistration::Impl {
   RegistrationOptions o;
 };
 
-ScanRegistration::ScanRegistration(const RegistrationOptions& options)
-    : impl_(new Impl{options}) {}
+ScanRegistration::ScanRegistration(const RegistrationOptions& options) : impl_(new Impl{options}) {}
 ScanRegistration::~ScanRegistration() = default;
 const RegistrationOptions& ScanRegistration::options() const { return impl_->o; }
 
@@ -190,9 +189,12 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   res.origin_shift = dt;
   res.rotation = da;
   std::ostringstream why;
-  if (dt > o.max_translation) why << "correction " << dt << " m exceeds " << o.max_translation;
-  else if (da > o.max_rotation_rad) why << "rotation " << da << " rad exceeds " << o.max_rotation_rad;
-  else if (res.overlap < o.min_overlap) why << "overlap " << res.overlap << " below " << o.min_overlap;
+  if (dt > o.max_translation)
+    why << "correction " << dt << " m exceeds " << o.max_translation;
+  else if (da > o.max_rotation_rad)
+    why << "rotation " << da << " rad exceeds " << o.max_rotation_rad;
+  else if (res.overlap < o.min_overlap)
+    why << "overlap " << res.overlap << " below " << o.min_overlap;
   else if (res.observability < o.min_observability)
     why << "ill-conditioned: observability " << res.observability << " below "
         << o.min_observability << " (a direction is unconstrained)";

@@ -93,12 +93,13 @@ bool organizeScan(const std::vector<ColoredPoint>& dense, uint32_t width, uint32
     return false;
   };
   const size_t cells = static_cast<size_t>(width) * height;
-  if (cells == 0) return fail("image layout " + std::to_string(width) + " x " +
-                              std::to_string(height) + " has no cells");
+  if (cells == 0)
+    return fail("image layout " + std::to_string(width) + " x " + std::to_string(height) +
+                " has no cells");
   if (mask.size() != (cells + 7) / 8)
     return fail("image_mask has " + std::to_string(mask.size()) + " bytes, " +
-                std::to_string((cells + 7) / 8) + " expected for " + std::to_string(width) +
-                " x " + std::to_string(height) + " cells");
+                std::to_string((cells + 7) / 8) + " expected for " + std::to_string(width) + " x " +
+                std::to_string(height) + " cells");
   size_t set = 0;
   for (uint8_t b : mask) set += static_cast<size_t>(__builtin_popcount(b));
   if (set != dense.size())

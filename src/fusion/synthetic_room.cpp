@@ -10,10 +10,10 @@ namespace fusion {
 
 SyntheticRoom SyntheticRoom::standard() {
   SyntheticRoom room;
-  room.boxes.push_back({{2.0, 1.5, 0.0}, {2.4, 1.9, 2.8}, {{180, 180, 60}}});   // pillar
-  room.boxes.push_back({{5.5, 5.2, 0.0}, {7.2, 5.8, 1.2}, {{150, 90, 40}}});    // cabinet
-  room.boxes.push_back({{6.0, 1.0, 0.0}, {6.7, 1.6, 0.7}, {{200, 40, 40}}});    // crate
-  room.boxes.push_back({{0.0, 3.5, 0.9}, {0.3, 4.5, 1.5}, {{40, 160, 40}}});    // shelf on a wall
+  room.boxes.push_back({{2.0, 1.5, 0.0}, {2.4, 1.9, 2.8}, {{180, 180, 60}}});  // pillar
+  room.boxes.push_back({{5.5, 5.2, 0.0}, {7.2, 5.8, 1.2}, {{150, 90, 40}}});   // cabinet
+  room.boxes.push_back({{6.0, 1.0, 0.0}, {6.7, 1.6, 0.7}, {{200, 40, 40}}});   // crate
+  room.boxes.push_back({{0.0, 3.5, 0.9}, {0.3, 4.5, 1.5}, {{40, 160, 40}}});   // shelf on a wall
   return room;
 }
 
@@ -54,9 +54,12 @@ double SyntheticRoom::raycast(const Eigen::Vector3d& o, const Eigen::Vector3d& d
       face = 2 * i + (d[i] > 0 ? 1 : 0);
     }
   }
-  static const std::array<std::array<uint8_t, 3>, 6> kFaceColors = {
-      {{{200, 200, 230}}, {{230, 200, 200}}, {{200, 230, 200}}, {{230, 230, 190}},
-       {{120, 120, 120}}, {{245, 245, 245}}}};
+  static const std::array<std::array<uint8_t, 3>, 6> kFaceColors = {{{{200, 200, 230}},
+                                                                     {{230, 200, 200}},
+                                                                     {{200, 230, 200}},
+                                                                     {{230, 230, 190}},
+                                                                     {{120, 120, 120}},
+                                                                     {{245, 245, 245}}}};
   std::array<uint8_t, 3> col = face >= 0 ? kFaceColors[face] : std::array<uint8_t, 3>{{0, 0, 0}};
   // Entry into any box.
   for (const auto& b : boxes) {

@@ -22,9 +22,12 @@ int main(int argc, char** argv) {
     std::cerr << "coop_feature_stability: " << err << std::endl;
     return 1;
   }
-  std::printf("experiment,description,positions,captures,features,correct,occlusion,out_of_view,false_detections,ms_per_pair\n");
+  std::printf(
+      "experiment,description,positions,captures,features,correct,occlusion,out_of_view,false_"
+      "detections,ms_per_pair\n");
   for (const auto& r : rows)
-    std::printf("%s,\"%s\",%d,%d,%d,%d,%d,%d,%d,%.1f\n", r.experiment.c_str(), r.description.c_str(), r.positions,
-                r.captures, r.features, r.correct, r.occlusion, r.out_of_view, r.false_detections, r.ms_per_pair);
+    std::printf("%s,\"%s\",%d,%d,%d,%d,%d,%d,%d,%.1f\n", r.experiment.c_str(),
+                r.description.c_str(), r.positions, r.captures, r.features, r.correct, r.occlusion,
+                r.out_of_view, r.false_detections, r.ms_per_pair);
   return 0;
 }

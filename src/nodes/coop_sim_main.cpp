@@ -1,7 +1,6 @@
 // coop_sim: command-line cooperative-strategy simulator (thesis 5.4, 5.5, 7.1), no ROS.
 // Prints the run's JSON on stdout; exit 0 on success, 1 with one line on stderr otherwise.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -18,8 +17,10 @@ int main(int argc, char** argv) {
   app.add_option("--world", c.world, "built-in world name or world/map YAML path");
   app.add_option("--masters", masters, "number of masters 1-2 (default: 1 for single, else 2)");
   app.add_option("--slaves", c.slaves, "number of slaves 0-20");
-  app.add_option("--master-strategy", c.master_strategy, "single|frontier|subareas|dynamic|nearest|utility");
-  app.add_option("--slave-strategy", c.slave_strategy, "centralized|distributed|centralized_v1|distributed_v1");
+  app.add_option("--master-strategy", c.master_strategy,
+                 "single|frontier|subareas|dynamic|nearest|utility");
+  app.add_option("--slave-strategy", c.slave_strategy,
+                 "centralized|distributed|centralized_v1|distributed_v1");
   app.add_option("--speeds", speeds, "m/s per robot, masters first: v1,v2,...");
   app.add_option("--sensor-range", c.sensor_range, "laser range (m)");
   app.add_option("--feature-range", c.feature_range, "feature (stereo) range (m)");
@@ -28,9 +29,11 @@ int main(int argc, char** argv) {
   app.add_option("--handover", c.handover, "distributed slaves' handover: balanced|prospect|none");
   app.add_option("--max-step", c.max_step_m, "longest movement step (m)");
   app.add_option("--subareas", c.subareas, "number of sub-areas along the long axis (5.4.2)");
-  app.add_option("--subarea-rows", c.subarea_rows, "sub-area rows along the short axis (0: automatic, 1: strips)");
+  app.add_option("--subarea-rows", c.subarea_rows,
+                 "sub-area rows along the short axis (0: automatic, 1: strips)");
   app.add_option("--resolution", c.resolution, "grid cell size (m)");
-  app.add_option("--loss", c.event_loss, "probability that a network packet is lost (the protocol retransmits)");
+  app.add_option("--loss", c.event_loss,
+                 "probability that a network packet is lost (the protocol retransmits)");
   app.add_option("--latency", c.latency_s, "one-way network delay per packet (s)");
   bool no_loc = false;
   app.add_flag("--no-localizability", no_loc, "E^l neutral (prospect = navigation cost only)");
@@ -39,7 +42,8 @@ int main(int argc, char** argv) {
   bool raw_distance = false;
   app.add_flag("--raw-distance", raw_distance, "E^d in metres (eq. 4.2) instead of normalised");
   app.add_option("--l-min", c.l_min, "l_min of 4.2.3 on sum vis_j (0: off)");
-  app.add_option("--coordination-range", c.coordination_range, "eq. 4.4 radius (m, default: sensor range)");
+  app.add_option("--coordination-range", c.coordination_range,
+                 "eq. 4.4 radius (m, default: sensor range)");
   app.add_option("--starts", c.starts, "auto|world|opposite");
   app.add_option("--seed", c.seed, "random seed");
   app.add_option("--png", png, "write a picture of the final partition and paths");
@@ -63,7 +67,8 @@ int main(int argc, char** argv) {
         c.speeds.push_back(std::stod(item, &used));
         if (used != item.size()) throw std::invalid_argument(item);
       } catch (const std::exception&) {
-        std::cerr << "coop_sim: bad --speeds '" << speeds << "': expected numbers like 0.2,0.3" << std::endl;
+        std::cerr << "coop_sim: bad --speeds '" << speeds << "': expected numbers like 0.2,0.3"
+                  << std::endl;
         return 1;
       }
     }

@@ -43,7 +43,8 @@ bool parsePose(const std::string& s, sim::Pose2* p) {
       return false;
     }
   }
-  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) return false;
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    return false;
   p->x = v[0];
   p->y = v[1];
   p->theta = v[2];
@@ -66,22 +67,28 @@ bool loadGrid(const std::string& path, fusion::OccupancyGrid2D* g, std::string* 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"model_eval: coverage, wall completeness and model error against the true floor plan"};
+  CLI::App app{
+      "model_eval: coverage, wall completeness and model error against the true floor plan"};
   std::string world_path, cloud_path, grid_path, pose_str, json_path;
   std::vector<std::string> master_grids;
   eval::EvalParams params;
-  app.add_option("--world", world_path, "world YAML, floor-plan YAML or built-in world name")->required();
+  app.add_option("--world", world_path, "world YAML, floor-plan YAML or built-in world name")
+      ->required();
   app.add_option("--cloud", cloud_path, "fused cloud (PCD, map frame)");
   app.add_option("--grid", grid_path, "merged robot grid (map_server YAML, map frame)");
   app.add_option("--master-grid", master_grids, "one master's grid (repeat for each master)");
-  app.add_option("--map-pose", pose_str, "pose x,y,theta of the map frame in the world "
-                                         "(default: master1's start pose)");
+  app.add_option("--map-pose", pose_str,
+                 "pose x,y,theta of the map frame in the world "
+                 "(default: master1's start pose)");
   app.add_option("--json", json_path, "write the figures to this JSON file");
   std::string png_path;
-  app.add_option("--png", png_path, "picture of the truth side: solid black, free grey, reachable "
-                                    "white, sampled wall faces red, starts blue");
-  app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")->capture_default_str();
-  app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")->capture_default_str();
+  app.add_option("--png", png_path,
+                 "picture of the truth side: solid black, free grey, reachable "
+                 "white, sampled wall faces red, starts blue");
+  app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")
+      ->capture_default_str();
+  app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (cloud_path.empty() && grid_path.empty() && master_grids.empty())
@@ -91,7 +98,8 @@ int main(int argc, char** argv) {
   if (!world) return fail("cannot load world: " + err);
   sim::Pose2 map_pose;
   if (!pose_str.empty()) {
-    if (!parsePose(pose_str, &map_pose)) return fail("bad --map-pose '" + pose_str + "': want x,y,theta (finite numbers)");
+    if (!parsePose(pose_str, &map_pose))
+      return fail("bad --map-pose '" + pose_str + "': want x,y,theta (finite numbers)");
   } else {
     const auto a = world->startPose("master1");
     if (!a) return fail("world " + world_path + " has no start pose for master1: give --map-pose");
@@ -113,8 +121,10 @@ int main(int argc, char** argv) {
     for (int r = 0; r < plan.height; ++r)
       for (int c = 0; c < plan.width; ++c) {
         cv::Vec3b& px = img.at<cv::Vec3b>(plan.height - 1 - r, c);
-        if (ev.reachable().at<uint8_t>(r, c)) px = cv::Vec3b(255, 255, 255);
-        else if (!plan.solid.at<uint8_t>(r, c)) px = cv::Vec3b(150, 150, 150);
+        if (ev.reachable().at<uint8_t>(r, c))
+          px = cv::Vec3b(255, 255, 255);
+        else if (!plan.solid.at<uint8_t>(r, c))
+          px = cv::Vec3b(150, 150, 150);
       }
     auto pix = [&](double x, double y) {
       const Eigen::Vector2i cl = world->cellOf(x, y);
@@ -122,16 +132,19 @@ int main(int argc, char** argv) {
     };
     for (const auto& q : ev.wallSamples2d()) {
       const cv::Point p = pix(q.x(), q.y());
-      if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows) img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
+      if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows)
+        img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
     }
     for (const auto& sp : eval::worldStarts(*world))
-      cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)), cv::Scalar(255, 0, 0), -1);
+      cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)),
+                 cv::Scalar(255, 0, 0), -1);
     if (!cv::imwrite(png_path, img)) return fail("cannot write " + png_path);
   }
-  std::printf("model_eval: world %s: reachable free area %.1f m^2 of %.1f m^2 free (%zu cells), "
-              "wall faces %.1f m\n",
-              world->name().c_str(), ev.reachableAreaM2(), j["free_area_m2"].get<double>(),
-              ev.reachableCells(), ev.wallFaceLengthM());
+  std::printf(
+      "model_eval: world %s: reachable free area %.1f m^2 of %.1f m^2 free (%zu cells), "
+      "wall faces %.1f m\n",
+      world->name().c_str(), ev.reachableAreaM2(), j["free_area_m2"].get<double>(),
+      ev.reachableCells(), ev.wallFaceLengthM());
 
   if (!grid_path.empty() || !master_grids.empty()) {
     std::vector<fusion::OccupancyGrid2D> grids, masters;
@@ -154,14 +167,16 @@ int main(int argc, char** argv) {
       j["overlap"] = c.overlap;
     }
     std::printf("model_eval: reachable_coverage %.4f", c.coverage);
-    if (!masters.empty()) std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
+    if (!masters.empty())
+      std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
     std::printf("\n");
   }
 
   if (!cloud_path.empty()) {
     if (!std::filesystem::exists(cloud_path)) return fail("no such cloud file: " + cloud_path);
     pcl::PointCloud<pcl::PointXYZ> cloud;
-    if (pcl::io::loadPCDFile(cloud_path, cloud) != 0) return fail("cannot read cloud " + cloud_path);
+    if (pcl::io::loadPCDFile(cloud_path, cloud) != 0)
+      return fail("cannot read cloud " + cloud_path);
     std::vector<Eigen::Vector3f> pts;
     pts.reserve(cloud.size());
     const double c = std::cos(map_pose.theta), s = std::sin(map_pose.theta);
@@ -183,10 +198,11 @@ int main(int argc, char** argv) {
     j["wall_points"] = m.wall_points;
     j["wall_area_m2"] = m.wall_area_m2;
     j["wall_points_per_m2"] = m.wall_points_per_m2;
-    std::printf("model_eval: %zu points (%zu not finite): wall_completeness %.4f (%zu of %zu samples), "
-                "model_error_mean_m %.4f, model_error_p95_m %.4f, wall_points_per_m2 %.1f\n",
-                m.points, m.nonfinite_points, m.wall_completeness, m.wall_samples_covered,
-                m.wall_samples, m.error_mean_m, m.error_p95_m, m.wall_points_per_m2);
+    std::printf(
+        "model_eval: %zu points (%zu not finite): wall_completeness %.4f (%zu of %zu samples), "
+        "model_error_mean_m %.4f, model_error_p95_m %.4f, wall_points_per_m2 %.1f\n",
+        m.points, m.nonfinite_points, m.wall_completeness, m.wall_samples_covered, m.wall_samples,
+        m.error_mean_m, m.error_p95_m, m.wall_points_per_m2);
   }
   if (!json_path.empty()) {
     std::ofstream f(json_path);

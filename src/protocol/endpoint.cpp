@@ -10,8 +10,8 @@ namespace protocol {
 namespace {
 uint64_t randomSession() {
   std::random_device rd;
-  const uint64_t t = static_cast<uint64_t>(
-      std::chrono::high_resolution_clock::now().time_since_epoch().count());
+  const uint64_t t =
+      static_cast<uint64_t>(std::chrono::high_resolution_clock::now().time_since_epoch().count());
   std::mt19937_64 g((static_cast<uint64_t>(rd()) << 32) ^ rd() ^ t);
   uint64_t s = 0;
   while (s == 0) s = g();
@@ -21,8 +21,8 @@ uint64_t randomSession() {
 bool plainName(const std::string& s) {
   if (s.empty() || s.size() > kMaxNameLength) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == '_' || c == '/' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '/' || c == '-';
   });
 }
 }  // namespace
@@ -42,8 +42,8 @@ uint64_t Endpoint::baseOf(const StreamKey& k) const {
   uint64_t fallback = 1;
   auto it = dests_.find(k.destination);
   if (it != dests_.end()) {
-    fallback = it->second.waiting.empty() ? it->second.next_seq
-                                          : it->second.waiting.front().sequence;
+    fallback =
+        it->second.waiting.empty() ? it->second.next_seq : it->second.waiting.front().sequence;
   }
   return std::min(hop_.minHeld(k, fallback), fallback);
 }
@@ -55,14 +55,16 @@ std::optional<uint64_t> Endpoint::send(const std::string& destination, DataKind 
     if (error) *error = why;
     return std::nullopt;
   };
-  if (!plainName(destination)) return refuse("invalid destination address '" + destination.substr(0, 80) + "'");
+  if (!plainName(destination))
+    return refuse("invalid destination address '" + destination.substr(0, 80) + "'");
   if (destination == cfg_.self) return refuse("destination is the sender itself");
   if (!isKnownIdType(kind, id_type) || kind == DataKind::NONE) {
     return refuse("unknown " + std::string(kind == DataKind::MAP ? "map" : "position") + " ID " +
                   std::to_string(id_type));
   }
-  const size_t limit = kind == DataKind::POSITION ? kMaxPayloadBytes
-                                                  : static_cast<size_t>(kMaxChunks) * cfg_.link.chunk_bytes;
+  const size_t limit = kind == DataKind::POSITION
+                           ? kMaxPayloadBytes
+                           : static_cast<size_t>(kMaxChunks) * cfg_.link.chunk_bytes;
   if (payload.size() > limit) {
     return refuse("payload of " + std::to_string(payload.size()) + " bytes exceeds the limit of " +
                   std::to_string(limit));
@@ -83,7 +85,8 @@ std::optional<uint64_t> Endpoint::send(const std::string& destination, DataKind 
   const uint64_t seq = m.sequence;
   if (d.state == Dest::State::VERIFIED) {
     hop_.push(std::move(m), now);
-    hop_.tick(now, true, [this](const StreamKey& k) { return baseOf(k); }, &out_);
+    hop_.tick(
+        now, true, [this](const StreamKey& k) { return baseOf(k); }, &out_);
   } else {
     d.waiting.push_back(std::move(m));
     if (d.state == Dest::State::UNVERIFIED) {
@@ -174,7 +177,8 @@ void Endpoint::onPacket(const Packet& packet, int64_t now) {
       case Descriptor::STR_POS_TX:
       case Descriptor::STR_MAP_TX:
       case Descriptor::ACKNOWLEDGE:
-        if (f.source == cfg_.self && f.kind != DataKind::NONE) hop_.onReply(f, now, base, &out_, nullptr);
+        if (f.source == cfg_.self && f.kind != DataKind::NONE)
+          hop_.onReply(f, now, base, &out_, nullptr);
         break;
       case Descriptor::ERROR:
         if (f.destination != cfg_.self) break;
@@ -199,7 +203,8 @@ void Endpoint::onPacket(const Packet& packet, int64_t now) {
 }
 
 void Endpoint::tick(int64_t now) {
-  hop_.tick(now, true, [this](const StreamKey& k) { return baseOf(k); }, &out_);
+  hop_.tick(
+      now, true, [this](const StreamKey& k) { return baseOf(k); }, &out_);
   for (auto& [name, d] : dests_) {
     if (d.state == Dest::State::VERIFYING && now >= d.verify_deadline) sendVerify(name, &d, now);
   }

@@ -1,6 +1,5 @@
 #include "coop_mapping/protocol/frame.h"
 
-
 namespace coop_mapping {
 namespace protocol {
 namespace {
@@ -20,43 +19,64 @@ bool validName(const std::string& s) {
 bool Frame::operator==(const Frame& o) const {
   return descriptor == o.descriptor && kind == o.kind && id_type == o.id_type &&
          source == o.source && destination == o.destination && sequence == o.sequence &&
-         session == o.session && base == o.base &&
-         stamp_ns == o.stamp_ns && chunk_index == o.chunk_index && chunk_count == o.chunk_count &&
-         payload == o.payload && error == o.error;
+         session == o.session && base == o.base && stamp_ns == o.stamp_ns &&
+         chunk_index == o.chunk_index && chunk_count == o.chunk_count && payload == o.payload &&
+         error == o.error;
 }
 
 std::string descriptorName(uint8_t d) {
   switch (d) {
-    case 1: return "REQ_POS_TX";
-    case 2: return "REQ_MAP_TX";
-    case 3: return "STR_POS_TX";
-    case 4: return "STR_MAP_TX";
-    case 5: return "COMP_MAP_TX";
-    case 6: return "ACKNOWLEDGE";
-    case 7: return "VERIFY";
-    case 8: return "R_VERIFY";
-    case 9: return "ERROR";
-    case 10: return "DATA";
-    default: return "UNKNOWN(" + std::to_string(d) + ")";
+    case 1:
+      return "REQ_POS_TX";
+    case 2:
+      return "REQ_MAP_TX";
+    case 3:
+      return "STR_POS_TX";
+    case 4:
+      return "STR_MAP_TX";
+    case 5:
+      return "COMP_MAP_TX";
+    case 6:
+      return "ACKNOWLEDGE";
+    case 7:
+      return "VERIFY";
+    case 8:
+      return "R_VERIFY";
+    case 9:
+      return "ERROR";
+    case 10:
+      return "DATA";
+    default:
+      return "UNKNOWN(" + std::to_string(d) + ")";
   }
 }
 
 std::string idTypeName(DataKind kind, uint8_t id) {
   if (kind == DataKind::MAP) {
     switch (id) {
-      case 0: return "EDGE_MAP";
-      case 1: return "OCCUPANCY_GRID";
-      case 2: return "FEATURE_MAP";
-      case 3: return "RANGE_IMAGE";
-      default: break;
+      case 0:
+        return "EDGE_MAP";
+      case 1:
+        return "OCCUPANCY_GRID";
+      case 2:
+        return "FEATURE_MAP";
+      case 3:
+        return "RANGE_IMAGE";
+      default:
+        break;
     }
   } else if (kind == DataKind::POSITION) {
     switch (id) {
-      case 0: return "ACTUAL_POSITION";
-      case 1: return "MASTER_DESTINATION";
-      case 2: return "SLAVE_DESTINATION";
-      case 3: return "SCANNING_POSITION";
-      default: break;
+      case 0:
+        return "ACTUAL_POSITION";
+      case 1:
+        return "MASTER_DESTINATION";
+      case 2:
+        return "SLAVE_DESTINATION";
+      case 3:
+        return "SCANNING_POSITION";
+      default:
+        break;
     }
   } else if (id == 0) {
     return "NONE";
@@ -68,9 +88,12 @@ bool isKnownDescriptor(uint8_t d) { return d >= 1 && d <= 10; }
 
 bool isKnownIdType(DataKind kind, uint8_t id) {
   switch (kind) {
-    case DataKind::NONE: return id == 0;
-    case DataKind::POSITION: return id <= 3;
-    case DataKind::MAP: return id <= 3;
+    case DataKind::NONE:
+      return id == 0;
+    case DataKind::POSITION:
+      return id <= 3;
+    case DataKind::MAP:
+      return id <= 3;
   }
   return false;
 }
@@ -86,12 +109,10 @@ std::optional<std::string> validate(const Frame& f) {
            (f.kind == DataKind::MAP ? " (Table 5.1: 0..3)" : " (Table 5.2: 0..3)");
   }
   // Position/map requests and data must say what they carry.
-  const bool needs_kind = f.descriptor == Descriptor::REQ_POS_TX ||
-                          f.descriptor == Descriptor::REQ_MAP_TX ||
-                          f.descriptor == Descriptor::STR_POS_TX ||
-                          f.descriptor == Descriptor::STR_MAP_TX ||
-                          f.descriptor == Descriptor::COMP_MAP_TX ||
-                          f.descriptor == Descriptor::DATA;
+  const bool needs_kind =
+      f.descriptor == Descriptor::REQ_POS_TX || f.descriptor == Descriptor::REQ_MAP_TX ||
+      f.descriptor == Descriptor::STR_POS_TX || f.descriptor == Descriptor::STR_MAP_TX ||
+      f.descriptor == Descriptor::COMP_MAP_TX || f.descriptor == Descriptor::DATA;
   if (needs_kind && f.kind == DataKind::NONE) {
     return descriptorName(d) + " needs a data kind (position or map)";
   }

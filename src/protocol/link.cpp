@@ -99,7 +99,8 @@ void InboundStreams::onFrame(const Frame& f, std::vector<Frame>* replies,
       }
       if (f.kind == DataKind::POSITION) {
         if (f.chunk_count != 1) return;  // positions are never chunked
-        Message m{f.source, f.destination, f.session, seq, f.kind, f.id_type, f.stamp_ns, f.payload};
+        Message m{f.source, f.destination, f.session,  seq,
+                  f.kind,   f.id_type,     f.stamp_ns, f.payload};
         complete(std::move(m));
         return;
       }
@@ -201,9 +202,9 @@ void OutboundHop::request(List::iterator it, int64_t now, const BaseFn& base_of,
   it->requested = now;
   it->deadline = now + cfg_.reply_timeout_ns;
   it->in_flight = true;
-  out->push_back(header(*it, it->msg.kind == DataKind::POSITION ? Descriptor::REQ_POS_TX
-                                                                 : Descriptor::REQ_MAP_TX,
-                        base_of));
+  out->push_back(header(
+      *it, it->msg.kind == DataKind::POSITION ? Descriptor::REQ_POS_TX : Descriptor::REQ_MAP_TX,
+      base_of));
   ++frames_sent_;
   in_flight_.splice(in_flight_.end(), queued_, it);
 }
@@ -217,7 +218,8 @@ void OutboundHop::sendData(List::iterator it, int64_t now, const BaseFn& base_of
     out->push_back(std::move(f));
     ++frames_sent_;
   } else {
-    const size_t n = std::max<size_t>(1, (payload.size() + cfg_.chunk_bytes - 1) / cfg_.chunk_bytes);
+    const size_t n =
+        std::max<size_t>(1, (payload.size() + cfg_.chunk_bytes - 1) / cfg_.chunk_bytes);
     for (size_t i = 0; i < n; ++i) {
       Frame f = header(*it, Descriptor::DATA, base_of);
       f.chunk_index = static_cast<uint32_t>(i);
@@ -331,7 +333,9 @@ std::string OutboundHop::describe(int64_t now) const {
   for (const List* l : {&in_flight_, &queued_}) {
     for (const Entry& e : *l) {
       s += e.msg.source + "->" + e.msg.destination + " #" + std::to_string(e.msg.sequence) +
-           (e.state == State::QUEUED ? " queued" : e.state == State::REQUESTED ? " requested" : " data-sent") +
+           (e.state == State::QUEUED      ? " queued"
+            : e.state == State::REQUESTED ? " requested"
+                                          : " data-sent") +
            " attempts " + std::to_string(e.attempts) + " deadline " +
            std::to_string((e.deadline - now) / 1000000) + " ms, not before " +
            std::to_string((e.not_before - now) / 1000000) + " ms\n";

@@ -86,8 +86,8 @@ void Responder::onPacket(const Packet& packet, int64_t now) {
   const bool peer = !cfg_.peer.empty() && from == cfg_.peer;
   if (!member && !peer) {
     // Only registered names may send (team membership from config).
-    const std::string why = "'" + from.substr(0, kMaxNameLength) +
-                            "' is not a registered member of " + cfg_.name;
+    const std::string why =
+        "'" + from.substr(0, kMaxNameLength) + "' is not a registered member of " + cfg_.name;
     m_.rejected += packet.frames.size();
     if (strangers_.insert(from).second) log(2, "refused frames: " + why);
     Frame e;
@@ -138,8 +138,9 @@ void Responder::onPacket(const Packet& packet, int64_t now) {
   }
   // Refill the windows the replies may have opened, at once (not at the next tick).
   for (auto& kv : hops_) {
-    kv.second->tick(now, hopUp(kv.first),
-                    [&](const StreamKey& k) { return baseOf(k, *kv.second); }, &out_[kv.first]);
+    kv.second->tick(
+        now, hopUp(kv.first), [&](const StreamKey& k) { return baseOf(k, *kv.second); },
+        &out_[kv.first]);
   }
 }
 
@@ -194,7 +195,8 @@ void Responder::handleFrame(const Frame& f, const std::string& from, int64_t now
     case Descriptor::STR_POS_TX:
     case Descriptor::STR_MAP_TX: {
       OutboundHop& h = hopFor(from);
-      h.onReply(f, now, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[from], nullptr);
+      h.onReply(
+          f, now, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[from], nullptr);
       return;
     }
     case Descriptor::ACKNOWLEDGE: {
@@ -204,8 +206,9 @@ void Responder::handleFrame(const Frame& f, const std::string& from, int64_t now
         return;
       }
       Message done;
-      if (h.onReply(f, now, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[from],
-                    &done) == OutboundHop::Reply::ACKED) {
+      if (h.onReply(
+              f, now, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[from], &done) ==
+          OutboundHop::Reply::ACKED) {
         if (from_peer) {
           ++m_.forwarded;
         } else {
@@ -246,7 +249,8 @@ void Responder::process(Message m, const std::string& from, int64_t now) {
   std::string hop;
   if (isMember(m.destination)) {
     hop = m.destination;
-  } else if (from != cfg_.peer && !cfg_.peer.empty() && (isPeerRobot(m.destination) || !peer_known_)) {
+  } else if (from != cfg_.peer && !cfg_.peer.empty() &&
+             (isPeerRobot(m.destination) || !peer_known_)) {
     // Until the linked responder has told us its members, unknown names go to it: it
     // refuses them itself if they are not its members either.
     hop = cfg_.peer;
@@ -259,8 +263,8 @@ void Responder::process(Message m, const std::string& from, int64_t now) {
   }
   if (m.payload.size() > cfg_.max_message_bytes) {
     return reject(m,
-                  "payload of " + std::to_string(m.payload.size()) + " bytes exceeds the limit of " +
-                      std::to_string(cfg_.max_message_bytes),
+                  "payload of " + std::to_string(m.payload.size()) +
+                      " bytes exceeds the limit of " + std::to_string(cfg_.max_message_bytes),
                   from, now);
   }
   if (validator_) {
@@ -270,10 +274,9 @@ void Responder::process(Message m, const std::string& from, int64_t now) {
   }
   OutboundHop& h = hopFor(hop);
   if (h.depth() >= cfg_.queue_bound) {
-    return reject(m,
-                  "queue for '" + hop + "' is full (" + std::to_string(cfg_.queue_bound) +
-                      " messages)",
-                  from, now);
+    return reject(
+        m, "queue for '" + hop + "' is full (" + std::to_string(cfg_.queue_bound) + " messages)",
+        from, now);
   }
   h.push(std::move(m), now);
   ++m_.sent;
@@ -342,12 +345,13 @@ void Responder::tick(int64_t now) {
   for (auto& kv : hops_) {
     const bool up = hopUp(kv.first);
     OutboundHop& h = *kv.second;
-    h.tick(now, up, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[kv.first]);
+    h.tick(
+        now, up, [&](const StreamKey& k) { return baseOf(k, h); }, &out_[kv.first]);
     if (up) continue;
     for (const Message& m : h.expire(now, cfg_.message_ttl_ns)) {
       ++m_.lost;
-      const std::string why = "destination '" + m.destination + "' is down: gave up after " +
-                              seconds(now - m.stamp_ns);
+      const std::string why =
+          "destination '" + m.destination + "' is down: gave up after " + seconds(now - m.stamp_ns);
       log(2, idTypeName(m.kind, m.id_type) + " #" + std::to_string(m.sequence) + " " + m.source +
                  " -> " + m.destination + " lost: " + why);
       Frame n;
@@ -414,7 +418,8 @@ ResponderMetrics Responder::metrics() const {
   if (!latency_ms_.empty()) {
     std::vector<double> v = latency_ms_;
     auto at = [&](double q) {
-      const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+      const size_t k =
+          std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
       std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
       return v[k];
     };

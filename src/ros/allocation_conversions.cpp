@@ -1,8 +1,9 @@
 #include "coop_mapping/ros/allocation_conversions.h"
 
+#include <tf2/utils.h>
+
 #include <Eigen/Geometry>
 #include <cmath>
-#include <tf2/utils.h>
 
 namespace coop_mapping {
 namespace a = allocation;
@@ -37,15 +38,15 @@ Position toPosition(const a::AllocationMessage& m, protocol::PositionId* id) {
       t.state = Task::STATE_ASSIGNED;
     } else {
       t.assigned_slave = m.from;
-      t.state = m.type == a::AllocationMessage::Type::DONE ? Task::STATE_DONE : Task::STATE_RESERVED;
+      t.state =
+          m.type == a::AllocationMessage::Type::DONE ? Task::STATE_DONE : Task::STATE_RESERVED;
     }
     p.tasks.push_back(t);
   }
   return p;
 }
 
-std::optional<a::AllocationMessage> fromPosition(const std::string& source,
-                                                 const std::string& self,
+std::optional<a::AllocationMessage> fromPosition(const std::string& source, const std::string& self,
                                                  protocol::PositionId id, const Position& p,
                                                  std::string* error) {
   a::AllocationMessage m;
@@ -58,8 +59,9 @@ std::optional<a::AllocationMessage> fromPosition(const std::string& source,
     return m;
   }
   if (id != protocol::PositionId::SLAVE_DESTINATION) {
-    if (error) *error = "position id " + std::to_string(static_cast<int>(id)) +
-                        " is not a reservation or acknowledgement";
+    if (error)
+      *error = "position id " + std::to_string(static_cast<int>(id)) +
+               " is not a reservation or acknowledgement";
     return std::nullopt;
   }
   if (p.tasks.empty()) {
@@ -116,8 +118,7 @@ geometry_msgs::Pose sensorPoseInMap(const std::array<double, 3>& base_in_map,
   base.linear() = Eigen::AngleAxisd(base_in_map[2], Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const auto& r = base_to_sensor.rotation;
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
-  mount.translation() = Eigen::Vector3d(base_to_sensor.translation.x,
-                                        base_to_sensor.translation.y,
+  mount.translation() = Eigen::Vector3d(base_to_sensor.translation.x, base_to_sensor.translation.y,
                                         base_to_sensor.translation.z);
   mount.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
   const Eigen::Isometry3d s = base * mount;

@@ -28,8 +28,10 @@ void SlaveLocalization::onFeatureMap(const std::string& source, const FeatureMap
     return;
   }
   if (map.landmarks.empty())
-    ROS_WARN("slave_agent %s: feature map from %s has no landmarks: the EKF localizes by "
-             "odometry only", p_.self.c_str(), source.c_str());
+    ROS_WARN(
+        "slave_agent %s: feature map from %s has no landmarks: the EKF localizes by "
+        "odometry only",
+        p_.self.c_str(), source.c_str());
   else
     ROS_INFO("slave_agent %s: feature map with %zu landmarks from %s -> %s (EKF localization)",
              p_.self.c_str(), map.landmarks.size(), source.c_str(), map_pub_.getTopic().c_str());
@@ -42,7 +44,8 @@ void SlaveLocalization::onFeatureMap(const std::string& source, const FeatureMap
   map_pub_.publish(out);
 }
 
-void SlaveLocalization::onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+void SlaveLocalization::onInitialPose(
+    const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
   std::string err;
   if (!planarPose(msg->pose.pose, &err) ||
       (!msg->header.frame_id.empty() && msg->header.frame_id != p_.map_frame)) {
@@ -86,9 +89,10 @@ SlaveLocalization::ScanPose SlaveLocalization::scanPose(const ScanResult& scan,
   const auto it = frame_poses_.find(scan.header.stamp);
   if (it == frame_poses_.end()) {
     if ((now - waiting_since).toSec() < p_.scan_pose_wait) return ScanPose::kWait;
-    ROS_WARN("slave_agent %s: no EKF pose for the scan of task %u (stamp %.3f) after %.1f s; "
-             "sending the pose from tf at the scan start", p_.self.c_str(), scan.task_id,
-             scan.header.stamp.toSec(), p_.scan_pose_wait);
+    ROS_WARN(
+        "slave_agent %s: no EKF pose for the scan of task %u (stamp %.3f) after %.1f s; "
+        "sending the pose from tf at the scan start",
+        p_.self.c_str(), scan.task_id, scan.header.stamp.toSec(), p_.scan_pose_wait);
     return ScanPose::kUnchanged;
   }
   const std::string sensor = scan.cloud.header.frame_id;

@@ -53,7 +53,9 @@ struct CoordinatorClient::Impl : public p::Transport {
   };
   std::vector<Failure> failures;
 
-  void send(const std::string& /*to*/, p::Packet packet) override { pub.publish(toMsg(std::move(packet))); }
+  void send(const std::string& /*to*/, p::Packet packet) override {
+    pub.publish(toMsg(std::move(packet)));
+  }
 
   void flushNow() {
     std::lock_guard<std::mutex> lock(mu);
@@ -123,10 +125,18 @@ struct CoordinatorClient::Impl : public p::Transport {
         continue;
       }
       switch (static_cast<p::MapId>(m.id_type)) {
-        case p::MapId::EDGE: deliverAs<EdgeMap>(m, on_edge, "edge map"); break;
-        case p::MapId::OCCUPANCY_GRID: deliverAs<nav_msgs::OccupancyGrid>(m, on_grid, "grid"); break;
-        case p::MapId::FEATURE: deliverAs<FeatureMap>(m, on_feature, "feature map"); break;
-        case p::MapId::RANGE_IMAGE: deliverAs<ScanResult>(m, on_scan, "range image"); break;
+        case p::MapId::EDGE:
+          deliverAs<EdgeMap>(m, on_edge, "edge map");
+          break;
+        case p::MapId::OCCUPANCY_GRID:
+          deliverAs<nav_msgs::OccupancyGrid>(m, on_grid, "grid");
+          break;
+        case p::MapId::FEATURE:
+          deliverAs<FeatureMap>(m, on_feature, "feature map");
+          break;
+        case p::MapId::RANGE_IMAGE:
+          deliverAs<ScanResult>(m, on_scan, "range image");
+          break;
       }
     }
     for (const Failure& f : fails) {
@@ -224,8 +234,8 @@ bool CoordinatorClient::sendPosition(const std::string& destination, protocol::P
 
 bool CoordinatorClient::sendEdgeMap(const std::string& destination, const EdgeMap& map,
                                     std::string* error) {
-  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::EDGE), map,
-                            error);
+  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::EDGE),
+                            map, error);
 }
 
 bool CoordinatorClient::sendGrid(const std::string& destination,
@@ -236,8 +246,8 @@ bool CoordinatorClient::sendGrid(const std::string& destination,
 
 bool CoordinatorClient::sendFeatureMap(const std::string& destination, const FeatureMap& map,
                                        std::string* error) {
-  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::FEATURE), map,
-                            error);
+  return impl_->sendMessage(destination, p::DataKind::MAP, static_cast<uint8_t>(p::MapId::FEATURE),
+                            map, error);
 }
 
 bool CoordinatorClient::sendScan(const std::string& destination, const ScanResult& scan,

@@ -176,7 +176,9 @@ std::optional<std::string> checkCloud(const sensor_msgs::PointCloud2& c) {
   if (c.width == 0 || c.height == 0) return std::string("empty point cloud");
   if (c.point_step == 0) return std::string("malformed point cloud: point_step 0");
   const uint64_t row = static_cast<uint64_t>(c.width) * c.point_step;
-  if (c.row_step < row) return "malformed point cloud: row_step " + std::to_string(c.row_step) + " < width*point_step " + std::to_string(row);
+  if (c.row_step < row)
+    return "malformed point cloud: row_step " + std::to_string(c.row_step) +
+           " < width*point_step " + std::to_string(row);
   const uint64_t need = static_cast<uint64_t>(c.row_step) * c.height;
   if (need != c.data.size()) {
     return "malformed point cloud: data has " + std::to_string(c.data.size()) + " bytes, " +
@@ -185,9 +187,12 @@ std::optional<std::string> checkCloud(const sensor_msgs::PointCloud2& c) {
   bool has[3] = {false, false, false};
   for (const auto& f : c.fields) {
     static const uint32_t kSize[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
-    if (f.datatype < 1 || f.datatype > 8) return "malformed point cloud: field '" + f.name + "' has unknown datatype";
-    const uint64_t end = f.offset + static_cast<uint64_t>(kSize[f.datatype]) * std::max<uint32_t>(f.count, 1);
-    if (end > c.point_step) return "malformed point cloud: field '" + f.name + "' exceeds point_step";
+    if (f.datatype < 1 || f.datatype > 8)
+      return "malformed point cloud: field '" + f.name + "' has unknown datatype";
+    const uint64_t end =
+        f.offset + static_cast<uint64_t>(kSize[f.datatype]) * std::max<uint32_t>(f.count, 1);
+    if (end > c.point_step)
+      return "malformed point cloud: field '" + f.name + "' exceeds point_step";
     for (int i = 0; i < 3; ++i) {
       if (f.name == std::string(1, static_cast<char>('x' + i))) has[i] = true;
     }
@@ -214,7 +219,8 @@ class LayoutChecker {
       const auto hash = line.find('#');
       if (hash != std::string::npos) line = line.substr(0, hash);
       line = trim(line);
-      if (line.empty() || line.find('=') != std::string::npos || line.rfind("===", 0) == 0) continue;
+      if (line.empty() || line.find('=') != std::string::npos || line.rfind("===", 0) == 0)
+        continue;
       std::istringstream ls(line);
       std::string type, name;
       if (!(ls >> type >> name)) continue;
@@ -246,9 +252,9 @@ class LayoutChecker {
   }
   static size_t primitiveSize(const std::string& t) {
     static const std::map<std::string, size_t> k = {
-        {"bool", 1}, {"int8", 1}, {"uint8", 1}, {"byte", 1}, {"char", 1}, {"int16", 2},
-        {"uint16", 2}, {"int32", 4}, {"uint32", 4}, {"float32", 4}, {"int64", 8},
-        {"uint64", 8}, {"float64", 8}, {"time", 8}, {"duration", 8}};
+        {"bool", 1},  {"int8", 1},   {"uint8", 1},   {"byte", 1},   {"char", 1},
+        {"int16", 2}, {"uint16", 2}, {"int32", 4},   {"uint32", 4}, {"float32", 4},
+        {"int64", 8}, {"uint64", 8}, {"float64", 8}, {"time", 8},   {"duration", 8}};
     auto it = k.find(t);
     return it == k.end() ? 0 : it->second;
   }
@@ -324,10 +330,14 @@ bool wellFormedAs(const std::vector<uint8_t>& b) {
 bool wellFormed(p::DataKind kind, uint8_t id, const std::vector<uint8_t>& b) {
   if (kind == p::DataKind::POSITION) return wellFormedAs<Position>(b);
   switch (static_cast<p::MapId>(id)) {
-    case p::MapId::EDGE: return wellFormedAs<EdgeMap>(b);
-    case p::MapId::OCCUPANCY_GRID: return wellFormedAs<nav_msgs::OccupancyGrid>(b);
-    case p::MapId::FEATURE: return wellFormedAs<FeatureMap>(b);
-    case p::MapId::RANGE_IMAGE: return wellFormedAs<ScanResult>(b);
+    case p::MapId::EDGE:
+      return wellFormedAs<EdgeMap>(b);
+    case p::MapId::OCCUPANCY_GRID:
+      return wellFormedAs<nav_msgs::OccupancyGrid>(b);
+    case p::MapId::FEATURE:
+      return wellFormedAs<FeatureMap>(b);
+    case p::MapId::RANGE_IMAGE:
+      return wellFormedAs<ScanResult>(b);
   }
   return false;
 }
@@ -349,7 +359,8 @@ std::optional<std::string> checkMessage(const Position& pos) {
 }
 
 std::optional<std::string> checkMessage(const EdgeMap& m) {
-  if (!(m.resolution > 0.0f) || !std::isfinite(m.resolution)) return std::string("edge map resolution must be > 0");
+  if (!(m.resolution > 0.0f) || !std::isfinite(m.resolution))
+    return std::string("edge map resolution must be > 0");
   if (auto e = checkPose2D(m.scan_pose, "scanning position")) return e;
   for (const auto* v : {&m.obstacles, &m.free_ends}) {
     for (const auto& q : *v) {
@@ -360,7 +371,8 @@ std::optional<std::string> checkMessage(const EdgeMap& m) {
 }
 
 std::optional<std::string> checkMessage(const nav_msgs::OccupancyGrid& g) {
-  if (!(g.info.resolution > 0.0f) || !std::isfinite(g.info.resolution)) return std::string("grid resolution must be > 0");
+  if (!(g.info.resolution > 0.0f) || !std::isfinite(g.info.resolution))
+    return std::string("grid resolution must be > 0");
   const uint64_t n = static_cast<uint64_t>(g.info.width) * g.info.height;
   if (n != g.data.size()) {
     return "malformed grid: " + std::to_string(g.data.size()) + " cells for " +
@@ -371,7 +383,8 @@ std::optional<std::string> checkMessage(const nav_msgs::OccupancyGrid& g) {
 
 std::optional<std::string> checkMessage(const FeatureMap& m) {
   for (const auto& l : m.landmarks) {
-    if (!finite(l.position.x) || !finite(l.position.y) || !finite(l.position.z)) return "NaN landmark " + std::to_string(l.id);
+    if (!finite(l.position.x) || !finite(l.position.y) || !finite(l.position.z))
+      return "NaN landmark " + std::to_string(l.id);
     for (double c : l.covariance) {
       if (!finite(c)) return "NaN covariance of landmark " + std::to_string(l.id);
     }
@@ -405,13 +418,18 @@ std::optional<std::string> validatePayload(p::DataKind kind, uint8_t id,
     return parseAndCheck<Position>(payload, "coop_mapping/Position");
   }
   if (kind != p::DataKind::MAP || !p::isKnownIdType(kind, id)) {
-    return "unknown data kind/ID " + std::to_string(static_cast<int>(kind)) + "/" + std::to_string(id);
+    return "unknown data kind/ID " + std::to_string(static_cast<int>(kind)) + "/" +
+           std::to_string(id);
   }
   switch (static_cast<p::MapId>(id)) {
-    case p::MapId::EDGE: return parseAndCheck<EdgeMap>(payload, "coop_mapping/EdgeMap");
-    case p::MapId::OCCUPANCY_GRID: return parseAndCheck<nav_msgs::OccupancyGrid>(payload, "nav_msgs/OccupancyGrid");
-    case p::MapId::FEATURE: return parseAndCheck<FeatureMap>(payload, "coop_mapping/FeatureMap");
-    case p::MapId::RANGE_IMAGE: return parseAndCheck<ScanResult>(payload, "coop_mapping/ScanResult");
+    case p::MapId::EDGE:
+      return parseAndCheck<EdgeMap>(payload, "coop_mapping/EdgeMap");
+    case p::MapId::OCCUPANCY_GRID:
+      return parseAndCheck<nav_msgs::OccupancyGrid>(payload, "nav_msgs/OccupancyGrid");
+    case p::MapId::FEATURE:
+      return parseAndCheck<FeatureMap>(payload, "coop_mapping/FeatureMap");
+    case p::MapId::RANGE_IMAGE:
+      return parseAndCheck<ScanResult>(payload, "coop_mapping/ScanResult");
   }
   return std::string("unknown map ID");
 }

@@ -39,8 +39,10 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   pnh.param<std::string>("team", cfg.name, own_ns.substr(own_ns.rfind('/') + 1));
   if (cfg.name.empty()) cfg.name = "team1";
   if (!readNames(pnh, "robots", &cfg.robots) || cfg.robots.empty()) {
-    ROS_FATAL("coordinator %s: param ~robots (list of registered robot names) is missing or "
-              "empty", cfg.name.c_str());
+    ROS_FATAL(
+        "coordinator %s: param ~robots (list of registered robot names) is missing or "
+        "empty",
+        cfg.name.c_str());
     return;
   }
   pnh.param<std::string>("peer_ns", peer_ns_, "");
@@ -64,12 +66,14 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   pnh.param("metrics_period", metrics_period, metrics_period);
   pnh.param("tick_period", tick_period, tick_period);
   pnh.param("log_period", log_period_, log_period_);
-  if (verify_period <= 0 || down_timeout <= verify_period || reply_timeout <= 0 || queue_bound < 1 ||
-      window < 1 || chunk_bytes < 1024 || chunk_bytes > static_cast<int>(p::kMaxPayloadBytes) ||
-      tick_period <= 0) {
-    ROS_FATAL("coordinator %s: inconsistent parameters (need verify_period > 0, down_timeout > "
-              "verify_period, reply_timeout > 0, queue_bound >= 1, window >= 1, 1 KiB <= "
-              "chunk_bytes <= 4 MiB, tick_period > 0)", cfg.name.c_str());
+  if (verify_period <= 0 || down_timeout <= verify_period || reply_timeout <= 0 ||
+      queue_bound < 1 || window < 1 || chunk_bytes < 1024 ||
+      chunk_bytes > static_cast<int>(p::kMaxPayloadBytes) || tick_period <= 0) {
+    ROS_FATAL(
+        "coordinator %s: inconsistent parameters (need verify_period > 0, down_timeout > "
+        "verify_period, reply_timeout > 0, queue_bound >= 1, window >= 1, 1 KiB <= "
+        "chunk_bytes <= 4 MiB, tick_period > 0)",
+        cfg.name.c_str());
     return;
   }
   cfg.verify_period_ns = ns(verify_period);
@@ -85,17 +89,27 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   const std::string name = cfg.name;
   auto log = [name](int level, const std::string& s) {
     switch (level) {
-      case 0: ROS_DEBUG("coordinator %s: %s", name.c_str(), s.c_str()); break;
-      case 1: ROS_INFO("coordinator %s: %s", name.c_str(), s.c_str()); break;
-      case 2: ROS_WARN("coordinator %s: %s", name.c_str(), s.c_str()); break;
-      default: ROS_ERROR("coordinator %s: %s", name.c_str(), s.c_str()); break;
+      case 0:
+        ROS_DEBUG("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      case 1:
+        ROS_INFO("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      case 2:
+        ROS_WARN("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      default:
+        ROS_ERROR("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
     }
   };
   std::ostringstream robots;
   for (const auto& r : cfg.robots) robots << r << " ";
-  ROS_INFO("coordinator %s: robots [ %s], peer '%s', verify %.2f s, down after %.2f s, queue "
-           "bound %d", cfg.name.c_str(), robots.str().c_str(), peer_ns_.c_str(), verify_period,
-           down_timeout, queue_bound);
+  ROS_INFO(
+      "coordinator %s: robots [ %s], peer '%s', verify %.2f s, down after %.2f s, queue "
+      "bound %d",
+      cfg.name.c_str(), robots.str().c_str(), peer_ns_.c_str(), verify_period, down_timeout,
+      queue_bound);
   responder_ = std::make_unique<p::Responder>(cfg, this, &validatePayload, log);
 
   ros::CallbackQueueInterface* q = nh.getCallbackQueue();
@@ -107,7 +121,8 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   metrics_pub_ = nh.advertise<ProtocolMetrics>("metrics", 10);
   sub_ = nh.subscribe("inbox", 1000, &CoordinatorResponder::onPacket, this,
                       ros::TransportHints().tcpNoDelay());
-  tick_timer_ = nh.createSteadyTimer(ros::WallDuration(tick_period), &CoordinatorResponder::onTick, this);
+  tick_timer_ =
+      nh.createSteadyTimer(ros::WallDuration(tick_period), &CoordinatorResponder::onTick, this);
   status_timer_ = nh.createSteadyTimer(ros::WallDuration(status_period),
                                        &CoordinatorResponder::onStatusTimer, this);
   metrics_timer_ = nh.createSteadyTimer(ros::WallDuration(metrics_period),
@@ -187,14 +202,15 @@ void CoordinatorResponder::onMetricsTimer(const ros::SteadyTimerEvent&) {
     logged_sent_ = m.sent + m.rejected;
     std::ostringstream q;
     for (const auto& d : m.queues) q << d.first << "=" << d.second << " ";
-    ROS_INFO("coordinator %s: sent %lu delivered %lu forwarded %lu retried %lu rescheduled %lu "
-             "rejected %lu lost %lu duplicates %lu | queues %s| latency p50 %.3f ms p99 %.3f ms",
-             responder_->config().name.c_str(), static_cast<unsigned long>(m.sent),
-             static_cast<unsigned long>(m.delivered), static_cast<unsigned long>(m.forwarded),
-             static_cast<unsigned long>(m.retried), static_cast<unsigned long>(m.rescheduled),
-             static_cast<unsigned long>(m.rejected), static_cast<unsigned long>(m.lost),
-             static_cast<unsigned long>(m.duplicates), q.str().c_str(), m.latency_p50_ms,
-             m.latency_p99_ms);
+    ROS_INFO(
+        "coordinator %s: sent %lu delivered %lu forwarded %lu retried %lu rescheduled %lu "
+        "rejected %lu lost %lu duplicates %lu | queues %s| latency p50 %.3f ms p99 %.3f ms",
+        responder_->config().name.c_str(), static_cast<unsigned long>(m.sent),
+        static_cast<unsigned long>(m.delivered), static_cast<unsigned long>(m.forwarded),
+        static_cast<unsigned long>(m.retried), static_cast<unsigned long>(m.rescheduled),
+        static_cast<unsigned long>(m.rejected), static_cast<unsigned long>(m.lost),
+        static_cast<unsigned long>(m.duplicates), q.str().c_str(), m.latency_p50_ms,
+        m.latency_p99_ms);
   }
 }
 

@@ -9,27 +9,32 @@ namespace exploration_ros {
 
 namespace ex = coop_mapping::exploration;
 
-std::optional<ex::LaserScan2D> fromLaserScan(const sensor_msgs::LaserScan& msg, double max_use_range,
-                                             std::string* error) {
+std::optional<ex::LaserScan2D> fromLaserScan(const sensor_msgs::LaserScan& msg,
+                                             double max_use_range, std::string* error) {
   auto fail = [&](const std::string& why) -> std::optional<ex::LaserScan2D> {
     if (error) *error = why;
     return std::nullopt;
   };
   if (msg.ranges.empty()) return fail("scan has no beams");
-  if (!std::isfinite(msg.angle_min) || !std::isfinite(msg.angle_increment) || msg.angle_increment == 0.0f)
+  if (!std::isfinite(msg.angle_min) || !std::isfinite(msg.angle_increment) ||
+      msg.angle_increment == 0.0f)
     return fail("scan has a non-finite or zero angle increment");
-  if (!(msg.range_max > 0.0f) || !std::isfinite(msg.range_max)) return fail("scan range_max is not positive");
+  if (!(msg.range_max > 0.0f) || !std::isfinite(msg.range_max))
+    return fail("scan range_max is not positive");
   ex::LaserScan2D s;
   s.angle_min = msg.angle_min;
   s.angle_increment = msg.angle_increment;
   s.range_min = std::isfinite(msg.range_min) ? std::max(0.0f, msg.range_min) : 0.0;
-  const double use = max_use_range > 0.0 ? std::min<double>(max_use_range, msg.range_max) : msg.range_max;
+  const double use =
+      max_use_range > 0.0 ? std::min<double>(max_use_range, msg.range_max) : msg.range_max;
   s.range_max = use;
   s.ranges.resize(msg.ranges.size());
   for (size_t i = 0; i < msg.ranges.size(); ++i) {
     const float r = msg.ranges[i];
     // >= the sensor's range_max means "no return"; beyond the range we use: free up to it
-    s.ranges[i] = (std::isfinite(r) && (r >= msg.range_max || r >= use)) ? std::numeric_limits<float>::infinity() : r;
+    s.ranges[i] = (std::isfinite(r) && (r >= msg.range_max || r >= use))
+                      ? std::numeric_limits<float>::infinity()
+                      : r;
   }
   return s;
 }
@@ -46,7 +51,8 @@ void toGridMsg(const ex::OccupancyGrid& grid, nav_msgs::OccupancyGrid* msg) {
   msg->data.assign(d.begin(), d.end());
 }
 
-std::optional<ex::OccupancyGrid> fromGridMsg(const nav_msgs::OccupancyGrid& msg, std::string* error) {
+std::optional<ex::OccupancyGrid> fromGridMsg(const nav_msgs::OccupancyGrid& msg,
+                                             std::string* error) {
   const auto& q = msg.info.origin.orientation;
   if (msg.info.width == 0 || msg.info.height == 0 || !(msg.info.resolution > 0.0f) ||
       msg.data.size() != static_cast<size_t>(msg.info.width) * msg.info.height) {

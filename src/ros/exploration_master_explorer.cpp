@@ -35,7 +35,8 @@ std::string stripSlash(std::string s) {
   return s;
 }
 const char* stateName(int s) {
-  static const char* names[] = {"wait_input", "sweeping", "planning", "navigating", "waiting", "done"};
+  static const char* names[] = {"wait_input", "sweeping", "planning",
+                                "navigating", "waiting",  "done"};
   return names[s];
 }
 }  // namespace
@@ -70,11 +71,14 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
 
   if (use_coordinator_) {
     client_ = std::make_unique<CoordinatorClient>(nh_, robot_, coordinator_ns_);
-    client_->onPosition([this](const std::string& s, PositionId id, const Position& p) { onPeerPosition(s, id, p); });
+    client_->onPosition([this](const std::string& s, PositionId id, const Position& p) {
+      onPeerPosition(s, id, p);
+    });
     client_->onEdgeMap([this](const std::string& s, const EdgeMap& m) { onPeerEdgeMap(s, m); });
     client_->onTeamStatus([this](const TeamStatus& s) { onTeamStatus(s); });
     client_->onScan([this](const std::string& s, const ScanResult& r) {
-      ROS_INFO("master_explorer %s: scan result of task %u from %s, republished", robot_.c_str(), r.task_id, s.c_str());
+      ROS_INFO("master_explorer %s: scan result of task %u from %s, republished", robot_.c_str(),
+               r.task_id, s.c_str());
       scan_planning_->onScanResult(r);
       scan_results_pub_.publish(r);
     });
@@ -87,13 +91,16 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
   }
   control_timer_ = nh_.createTimer(ros::Duration(0.1), &MasterExplorer::onControl, this);
   publish_timer_ = nh_.createTimer(ros::Duration(1.0), &MasterExplorer::onPublish, this);
-  position_timer_ = nh_.createTimer(ros::Duration(position_period_), [this](const ros::TimerEvent&) {
-    sendActualPosition();
-    // refresh the acknowledgement so that the peer's reservation of our target does not expire
-    if ((ros::Time::now() - last_ack_sent_).toSec() >= ack_refresh_) sendAcknowledgement({});
-  });
+  position_timer_ =
+      nh_.createTimer(ros::Duration(position_period_), [this](const ros::TimerEvent&) {
+        sendActualPosition();
+        // refresh the acknowledgement so that the peer's reservation of our target does not expire
+        if ((ros::Time::now() - last_ack_sent_).toSec() >= ack_refresh_) sendAcknowledgement({});
+      });
   edge_timer_ = nh_.createTimer(ros::Duration(edge_map_period_), [this](const ros::TimerEvent&) {
-    if (state_ != State::NAVIGATING || (drive_edges_.obstacles.empty() && drive_edges_.free_ends.empty())) return;
+    if (state_ != State::NAVIGATING ||
+        (drive_edges_.obstacles.empty() && drive_edges_.free_ends.empty()))
+      return;
     std::swap(sweep_edges_, drive_edges_);
     sendEdgeMap();
     std::swap(sweep_edges_, drive_edges_);
@@ -103,10 +110,13 @@ MasterExplorer::MasterExplorer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
     planScanPlaces();
     sendTasksToSlaves();
   });
-  ROS_INFO("master_explorer %s: strategy %s, selection %s, grid %dx%d @ %.2f m, localization %s, peers %zu, slaves %zu",
-           robot_.c_str(), strategy_params_.name.c_str(), ex::selectionMethodName(strategy_params_.prospect.method),
-           grid_params_.width, grid_params_.height, grid_params_.resolution, localization_.c_str(), peers_.size(),
-           slaves_.size());
+  ROS_INFO(
+      "master_explorer %s: strategy %s, selection %s, grid %dx%d @ %.2f m, localization %s, peers "
+      "%zu, slaves %zu",
+      robot_.c_str(), strategy_params_.name.c_str(),
+      ex::selectionMethodName(strategy_params_.prospect.method), grid_params_.width,
+      grid_params_.height, grid_params_.resolution, localization_.c_str(), peers_.size(),
+      slaves_.size());
 }
 
 MasterExplorer::~MasterExplorer() = default;
@@ -122,7 +132,8 @@ bool MasterExplorer::readParameters() {
   odom_frame_ = pnh_.param<std::string>("odom_frame", robot_ + "/odom");
   localization_ = pnh_.param<std::string>("localization", "tf");
   if (localization_ != "tf" && localization_ != "odom") {
-    ROS_ERROR("master_explorer: ~localization must be 'tf' or 'odom', got '%s'", localization_.c_str());
+    ROS_ERROR("master_explorer: ~localization must be 'tf' or 'odom', got '%s'",
+              localization_.c_str());
     return false;
   }
   std::vector<double> sp;
@@ -145,7 +156,8 @@ bool MasterExplorer::readParameters() {
           peer_slaves_[it->first].push_back(static_cast<std::string>(it->second[i]));
     }
   }
-  coordinator_ns_ = pnh_.param<std::string>("coordinator_ns", "team1");  // a responder name (global)
+  coordinator_ns_ =
+      pnh_.param<std::string>("coordinator_ns", "team1");  // a responder name (global)
   use_coordinator_ = pnh_.param("use_coordinator", true);
 
   // grid (4.2.1, Table 4.1)
@@ -162,7 +174,8 @@ bool MasterExplorer::readParameters() {
   const double size_x = pnh_.param("size_x", 40.0), size_y = pnh_.param("size_y", 40.0);
   if (!(grid_params_.resolution > 0.0) || !(size_x > 0.0) || !(size_y > 0.0) ||
       size_x * size_y / (grid_params_.resolution * grid_params_.resolution) > 4.0e7) {
-    ROS_ERROR("master_explorer: ~resolution / ~size_x / ~size_y invalid (positive, at most 4e7 cells)");
+    ROS_ERROR(
+        "master_explorer: ~resolution / ~size_x / ~size_y invalid (positive, at most 4e7 cells)");
     return false;
   }
   grid_params_.width = static_cast<int>(std::ceil(size_x / grid_params_.resolution));
@@ -180,7 +193,8 @@ bool MasterExplorer::readParameters() {
   planner_params_.traversability.robot_radius = pnh_.param("robot_radius", 0.40);
   planner_params_.traversability.comfort_clearance = pnh_.param("comfort_clearance", 0.8);
   planner_params_.traversability.clearance_cost = pnh_.param("clearance_cost", 3.0);
-  if (!(planner_params_.traversability.robot_radius > 0.0) || planner_params_.traversability.clearance_cost < 0.0) {
+  if (!(planner_params_.traversability.robot_radius > 0.0) ||
+      planner_params_.traversability.clearance_cost < 0.0) {
     ROS_ERROR("master_explorer: ~robot_radius must be positive and ~clearance_cost >= 0");
     return false;
   }
@@ -201,7 +215,8 @@ bool MasterExplorer::readParameters() {
   pp.burgard_beta = pnh_.param("burgard_beta", 1.0);
   const std::string method = pnh_.param<std::string>("selection", "prospect");
   if (!ex::parseSelectionMethod(method, &pp.method)) {
-    ROS_ERROR("master_explorer: ~selection must be prospect | nearest | burgard, got '%s'", method.c_str());
+    ROS_ERROR("master_explorer: ~selection must be prospect | nearest | burgard, got '%s'",
+              method.c_str());
     return false;
   }
   coordination_range_ = pnh_.param("coordination_range", 4.0);
@@ -263,7 +278,8 @@ bool MasterExplorer::readParameters() {
   follower_params_.front_half_width = pnh_.param("front_half_width", 0.40);
   follower_params_.robot_stop = pnh_.param("robot_stop", 1.0);
   speed_ = follower_params_.max_linear;
-  if (!(sweep_speed_ > 0.0) || !(follower_params_.max_linear > 0.0) || !(follower_params_.max_angular > 0.0)) {
+  if (!(sweep_speed_ > 0.0) || !(follower_params_.max_linear > 0.0) ||
+      !(follower_params_.max_angular > 0.0)) {
     ROS_ERROR("master_explorer: ~sweep_speed, ~max_linear and ~max_angular must be positive");
     return false;
   }
@@ -273,8 +289,10 @@ bool MasterExplorer::readParameters() {
 // ---------------------------------------------------------------------------------------- inputs
 void MasterExplorer::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
   const auto& p = msg->pose.pose;
-  if (!std::isfinite(p.position.x) || !std::isfinite(p.position.y) || !std::isfinite(p.orientation.w)) {
-    ROS_WARN_THROTTLE(5.0, "master_explorer %s: odometry with a non-finite pose ignored", robot_.c_str());
+  if (!std::isfinite(p.position.x) || !std::isfinite(p.position.y) ||
+      !std::isfinite(p.orientation.w)) {
+    ROS_WARN_THROTTLE(5.0, "master_explorer %s: odometry with a non-finite pose ignored",
+                      robot_.c_str());
     return;
   }
   odom_pose_ = ex::Pose2D{p.position.x, p.position.y, tf2::getYaw(p.orientation)};
@@ -294,11 +312,12 @@ bool MasterExplorer::currentPose(ex::Pose2D* pose) const {
   if (localization_ == "tf") {
     try {
       const auto t = tf_buffer_->lookupTransform(map_frame_, base_frame_, ros::Time(0));
-      *pose = ex::Pose2D{t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation)};
+      *pose = ex::Pose2D{t.transform.translation.x, t.transform.translation.y,
+                         tf2::getYaw(t.transform.rotation)};
       return std::isfinite(pose->x) && std::isfinite(pose->y) && std::isfinite(pose->theta);
     } catch (const tf2::TransformException& e) {
-      ROS_WARN_THROTTLE(5.0, "master_explorer %s: no %s -> %s yet (%s)", robot_.c_str(), map_frame_.c_str(),
-                        base_frame_.c_str(), e.what());
+      ROS_WARN_THROTTLE(5.0, "master_explorer %s: no %s -> %s yet (%s)", robot_.c_str(),
+                        map_frame_.c_str(), base_frame_.c_str(), e.what());
       return false;
     }
   }
@@ -310,7 +329,8 @@ bool MasterExplorer::currentPose(ex::Pose2D* pose) const {
   return true;
 }
 
-bool MasterExplorer::laserPose(const ros::Time& stamp, const std::string& frame, ex::Pose2D* pose) const {
+bool MasterExplorer::laserPose(const ros::Time& stamp, const std::string& frame,
+                               ex::Pose2D* pose) const {
   geometry_msgs::TransformStamped t;
   try {
     if (localization_ == "tf") {
@@ -319,13 +339,14 @@ bool MasterExplorer::laserPose(const ros::Time& stamp, const std::string& frame,
       } catch (const tf2::TransformException&) {
         t = tf_buffer_->lookupTransform(map_frame_, frame, ros::Time(0));
       }
-      *pose = ex::Pose2D{t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation)};
+      *pose = ex::Pose2D{t.transform.translation.x, t.transform.translation.y,
+                         tf2::getYaw(t.transform.rotation)};
       return true;
     }
     t = tf_buffer_->lookupTransform(base_frame_, frame, ros::Time(0));  // static mount
   } catch (const tf2::TransformException& e) {
-    ROS_WARN_THROTTLE(5.0, "master_explorer %s: no transform for the scan frame %s (%s)", robot_.c_str(),
-                      frame.c_str(), e.what());
+    ROS_WARN_THROTTLE(5.0, "master_explorer %s: no transform for the scan frame %s (%s)",
+                      robot_.c_str(), frame.c_str(), e.what());
     return false;
   }
   ex::Pose2D base;
@@ -340,7 +361,8 @@ bool MasterExplorer::laserPose(const ros::Time& stamp, const std::string& frame,
 void MasterExplorer::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   // As octomap_server does with a tf MessageFilter: a scan is inserted only once the sensor
   // pose at its stamp is known (the pose of the 360 deg sweep changes by ~5 deg per 0.1 s).
-  if (localization_ == "tf" && !tf_buffer_->canTransform(map_frame_, msg->header.frame_id, msg->header.stamp)) {
+  if (localization_ == "tf" &&
+      !tf_buffer_->canTransform(map_frame_, msg->header.frame_id, msg->header.stamp)) {
     pending_scans_.push_back(msg);
     while (pending_scans_.size() > 20) pending_scans_.pop_front();
     return;
@@ -357,7 +379,8 @@ void MasterExplorer::processPendingScans() {
     } else if ((now - m->header.stamp).toSec() < 1.0) {
       break;  // wait for its transform
     } else {
-      ROS_WARN_THROTTLE(10.0, "master_explorer %s: no %s -> %s at a scan's stamp after 1 s: scan dropped",
+      ROS_WARN_THROTTLE(10.0,
+                        "master_explorer %s: no %s -> %s at a scan's stamp after 1 s: scan dropped",
                         robot_.c_str(), map_frame_.c_str(), m->header.frame_id.c_str());
     }
     pending_scans_.pop_front();
@@ -409,19 +432,21 @@ void MasterExplorer::processScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
 
 void MasterExplorer::onFeatureMap(const FeatureMap::ConstPtr& msg) {
   if (!msg->header.frame_id.empty() && msg->header.frame_id != map_frame_) {
-    ROS_WARN_THROTTLE(10.0, "master_explorer %s: feature map in frame '%s', expected '%s': ignored", robot_.c_str(),
-                      msg->header.frame_id.c_str(), map_frame_.c_str());
+    ROS_WARN_THROTTLE(10.0, "master_explorer %s: feature map in frame '%s', expected '%s': ignored",
+                      robot_.c_str(), msg->header.frame_id.c_str(), map_frame_.c_str());
     return;
   }
   feature_map_ = *msg;
   landmarks_ = toLandmarks(*msg);
-  if (!have_landmarks_) ROS_INFO("master_explorer %s: feature map received, E^l (eq. 4.3) in use", robot_.c_str());
+  if (!have_landmarks_)
+    ROS_INFO("master_explorer %s: feature map received, E^l (eq. 4.3) in use", robot_.c_str());
   have_landmarks_ = true;
   // each newly extracted feature is an event of the dynamic strategy (5.4.3)
   std::vector<ex::StrategyEvent> events;
   for (size_t i = landmarks_seen_; i < landmarks_.size(); ++i)
     events.push_back(ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, robot_,
-                                       ex::Point2D{landmarks_[i].x, landmarks_[i].y}, -1, ros::Time::now().toSec()});
+                                       ex::Point2D{landmarks_[i].x, landmarks_[i].y}, -1,
+                                       ros::Time::now().toSec()});
   landmarks_seen_ = std::max(landmarks_seen_, landmarks_.size());
   if (!events.empty()) {
     for (const auto& e : events) planner_->strategy().onEvent(e);
@@ -449,8 +474,9 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
           if (mine.id != t.id || mine.state == Task::STATE_FAILED) continue;
           mine.state = Task::STATE_FAILED;
           tasks_dirty_ = true;
-          ROS_WARN("master_explorer %s: %s reports task %u at (%.2f, %.2f) failed for good: not scanned",
-                   robot_.c_str(), source.c_str(), mine.id, mine.place.x, mine.place.y);
+          ROS_WARN(
+              "master_explorer %s: %s reports task %u at (%.2f, %.2f) failed for good: not scanned",
+              robot_.c_str(), source.c_str(), mine.id, mine.place.x, mine.place.y);
         }
       }
     }
@@ -458,12 +484,14 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   }
   auto it = peer_state_.find(source);
   if (it == peer_state_.end()) return;
-  if (id == PositionId::SCANNING) {  // the peer master's planned scan places (master_scan_planning.h)
+  if (id ==
+      PositionId::SCANNING) {  // the peer master's planned scan places (master_scan_planning.h)
     scan_planning_->onPeerTasks(source, p);
     return;
   }
   if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y)) {
-    ROS_WARN("master_explorer %s: position from %s is not finite: ignored", robot_.c_str(), source.c_str());
+    ROS_WARN("master_explorer %s: position from %s is not finite: ignored", robot_.c_str(),
+             source.c_str());
     return;
   }
   Peer& peer = it->second;
@@ -479,7 +507,8 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   if (id != PositionId::MASTER_DESTINATION) return;
   // The responder may re-order after a reschedule: only the newest acknowledgement counts.
   if (!peer.ack_stamp.isZero() && p.header.stamp < peer.ack_stamp) {
-    ROS_INFO("master_explorer %s: stale acknowledgement from %s ignored", robot_.c_str(), source.c_str());
+    ROS_INFO("master_explorer %s: stale acknowledgement from %s ignored", robot_.c_str(),
+             source.c_str());
     return;
   }
   peer.ack_stamp = p.header.stamp;
@@ -503,23 +532,25 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   }
   peer.has_target = true;
   peer.target = ex::Point2D{p.pose.x, p.pose.y};
-  ROS_INFO("master_explorer %s: %s acknowledged target (%.2f, %.2f)", robot_.c_str(), source.c_str(), p.pose.x,
-           p.pose.y);
+  ROS_INFO("master_explorer %s: %s acknowledged target (%.2f, %.2f)", robot_.c_str(),
+           source.c_str(), p.pose.x, p.pose.y);
   // both chose neighbouring targets at the same time: the larger name yields and replans
-  if (has_target_ && (state_ == State::NAVIGATING || state_ == State::PLANNING) && robot_ > source &&
-      ex::distance(peer.target, target_) <= coordination_range_) {
-    ROS_INFO("master_explorer %s: %s acknowledged a target %.1f m from ours: replanning", robot_.c_str(),
-             source.c_str(), ex::distance(peer.target, target_));
+  if (has_target_ && (state_ == State::NAVIGATING || state_ == State::PLANNING) &&
+      robot_ > source && ex::distance(peer.target, target_) <= coordination_range_) {
+    ROS_INFO("master_explorer %s: %s acknowledged a target %.1f m from ours: replanning",
+             robot_.c_str(), source.c_str(), ex::distance(peer.target, target_));
     stop();
     has_target_ = false;
     setState(State::PLANNING, "target taken by " + source);
   }
 }
 
-void MasterExplorer::applyEvents(const std::vector<ex::StrategyEvent>& events, const std::string& source) {
+void MasterExplorer::applyEvents(const std::vector<ex::StrategyEvent>& events,
+                                 const std::string& source) {
   for (const auto& e : events) planner_->strategy().onEvent(e);
   if (!events.empty())
-    ROS_DEBUG("master_explorer %s: %zu strategy events from %s", robot_.c_str(), events.size(), source.c_str());
+    ROS_DEBUG("master_explorer %s: %zu strategy events from %s", robot_.c_str(), events.size(),
+              source.c_str());
 }
 
 void MasterExplorer::onPeerEdgeMap(const std::string& source, const EdgeMap& m) {
@@ -527,7 +558,8 @@ void MasterExplorer::onPeerEdgeMap(const std::string& source, const EdgeMap& m) 
   std::string err;
   const auto d = fromEdgeMapMsg(m, &err);
   if (!d) {
-    ROS_WARN("master_explorer %s: edge map from %s rejected: %s", robot_.c_str(), source.c_str(), err.c_str());
+    ROS_WARN("master_explorer %s: edge map from %s rejected: %s", robot_.c_str(), source.c_str(),
+             err.c_str());
     return;
   }
   // Receive edge map + scanning position: reconstruct by ray casting and fuse (5.2.1).
@@ -547,9 +579,11 @@ void MasterExplorer::onPeerEdgeMap(const std::string& source, const EdgeMap& m) 
 
 void MasterExplorer::ensureGridContains(const ex::Point2D& lo, const ex::Point2D& hi) {
   if (!grid_grow_) return;
-  const double margin = 1.0;  // a cell ring of unknown around everything seen keeps frontiers closed
+  const double margin =
+      1.0;  // a cell ring of unknown around everything seen keeps frontiers closed
   const auto g = grid_->growToContain(ex::Point2D{lo.x - margin, lo.y - margin},
-                                      ex::Point2D{hi.x + margin, hi.y + margin}, grid_growth_chunk_, grid_max_size_);
+                                      ex::Point2D{hi.x + margin, hi.y + margin}, grid_growth_chunk_,
+                                      grid_max_size_);
   if (g.grew) {
     const auto& p = grid_->params();
     ROS_INFO("master_explorer %s: grid grown to %.0f x %.0f m (origin %.1f, %.1f)", robot_.c_str(),
@@ -557,8 +591,10 @@ void MasterExplorer::ensureGridContains(const ex::Point2D& lo, const ex::Point2D
   }
   if (g.clipped && !grid_clipped_warned_) {
     grid_clipped_warned_ = true;
-    ROS_WARN("master_explorer %s: the map reaches ~max_size (%.0f m per side): the grid stops growing there",
-             robot_.c_str(), grid_max_size_);
+    ROS_WARN(
+        "master_explorer %s: the map reaches ~max_size (%.0f m per side): the grid stops growing "
+        "there",
+        robot_.c_str(), grid_max_size_);
   }
 }
 
@@ -585,7 +621,8 @@ void MasterExplorer::clearRobotTrail(const std::string& robot, const ex::Point2D
 void MasterExplorer::clearOwnTrail(const ex::Point2D& near, double range) {
   if (!(trail_clear_radius_ > 0.0)) return;
   for (size_t i = 1; i < own_trail_.size(); ++i)
-    if (ex::distance(own_trail_[i], near) <= range) grid_->clearTrail(own_trail_[i - 1], own_trail_[i], trail_clear_radius_);
+    if (ex::distance(own_trail_[i], near) <= range)
+      grid_->clearTrail(own_trail_[i - 1], own_trail_[i], trail_clear_radius_);
 }
 
 void MasterExplorer::onTeamStatus(const TeamStatus& s) {
@@ -599,17 +636,18 @@ void MasterExplorer::onTeamStatus(const TeamStatus& s) {
     if (peer.up && !r.up && peer.seen_up) {
       // 3.2: the survivor explores what is left, including the other's share, and takes over
       // its slaves.
-      ROS_WARN("master_explorer %s: coordinator declared %s down: taking over its share and slaves", robot_.c_str(),
-               r.robot.c_str());
+      ROS_WARN("master_explorer %s: coordinator declared %s down: taking over its share and slaves",
+               robot_.c_str(), r.robot.c_str());
       peer.up = false;
       peer.has_target = false;
-      planner_->strategy().onEvent(ex::StrategyEvent{ex::StrategyEventType::ROBOT_DOWN, r.robot, {}, -1,
-                                                     ros::Time::now().toSec()});
+      planner_->strategy().onEvent(ex::StrategyEvent{
+          ex::StrategyEventType::ROBOT_DOWN, r.robot, {}, -1, ros::Time::now().toSec()});
       planner_->strategy().updateMember(ex::TeamMember{r.robot, peer.pose, speed_, false});
       for (const auto& sl : peer_slaves_[r.robot])
         if (std::find(slaves_.begin(), slaves_.end(), sl) == slaves_.end()) slaves_.push_back(sl);
       tasks_dirty_ = true;
-      if (state_ == State::DONE || state_ == State::WAITING) setState(State::PLANNING, r.robot + " down");
+      if (state_ == State::DONE || state_ == State::WAITING)
+        setState(State::PLANNING, r.robot + " down");
     } else if (!peer.up && r.up) {
       ROS_INFO("master_explorer %s: %s is up again", robot_.c_str(), r.robot.c_str());
       peer.up = true;
@@ -622,7 +660,8 @@ std::vector<ex::Reservation> MasterExplorer::reservations() const {
   std::vector<ex::Reservation> out;
   const ros::Time now = ros::Time::now();
   for (const auto& kv : peer_state_)
-    if (kv.second.up && kv.second.has_target && (now - kv.second.ack_received).toSec() <= reservation_timeout_)
+    if (kv.second.up && kv.second.has_target &&
+        (now - kv.second.ack_received).toSec() <= reservation_timeout_)
       out.push_back(ex::Reservation{kv.first, kv.second.target, coordination_range_});
   return out;
 }
@@ -652,8 +691,8 @@ void MasterExplorer::sendAcknowledgement(const std::vector<ex::StrategyEvent>& e
     if (!peer_state_[peer].up) continue;
     std::string err;
     if (!client_->sendPosition(peer, PositionId::MASTER_DESTINATION, p, &err))
-      ROS_WARN_THROTTLE(5.0, "master_explorer %s: acknowledgement to %s refused: %s", robot_.c_str(), peer.c_str(),
-                        err.c_str());
+      ROS_WARN_THROTTLE(5.0, "master_explorer %s: acknowledgement to %s refused: %s",
+                        robot_.c_str(), peer.c_str(), err.c_str());
   }
 }
 
@@ -671,7 +710,8 @@ void MasterExplorer::sendEdgeMap() {
     std::string err;
     if (!client_->sendEdgeMap(peer, m, &err) ||
         !client_->sendPosition(peer, PositionId::SCANNING, scan_pos, &err))
-      ROS_WARN_THROTTLE(5.0, "master_explorer %s: edge map to %s refused: %s", robot_.c_str(), peer.c_str(), err.c_str());
+      ROS_WARN_THROTTLE(5.0, "master_explorer %s: edge map to %s refused: %s", robot_.c_str(),
+                        peer.c_str(), err.c_str());
   }
 }
 
@@ -721,7 +761,8 @@ void MasterExplorer::planScanPlaces() {
   std::vector<ex::Point2D> robots = starts;
   for (const auto& kv : peer_state_)
     if (kv.second.has_pose) robots.push_back({kv.second.pose.x, kv.second.pose.y});
-  if (scan_planning_->update(*grid_, starts, robots, landmarks_, step_, &tasks_, &next_task_id_)) tasks_dirty_ = true;
+  if (scan_planning_->update(*grid_, starts, robots, landmarks_, step_, &tasks_, &next_task_id_))
+    tasks_dirty_ = true;
   if (!client_ || !have_me || !scan_planning_->peerMessageDue()) return;
   const Position msg = scan_planning_->peerMessage(tasks_, me);
   for (const auto& peer : peers_)
@@ -744,21 +785,24 @@ void MasterExplorer::sendTasksToSlaves() {
     std::vector<allocation::AllocTask> at;
     for (const auto& t : tasks_)
       if (t.state != Task::STATE_FAILED)
-        at.push_back(allocation::AllocTask{t.id, {t.place.x, t.place.y}, t.group, t.detection_time.toSec()});
+        at.push_back(
+            allocation::AllocTask{t.id, {t.place.x, t.place.y}, t.group, t.detection_time.toSec()});
     std::vector<allocation::AllocSlave> as;
     ex::Pose2D me;
     const bool have_me = currentPose(&me);
     for (const auto& s : slaves_) {
       auto it = slave_positions_.find(s);
-      allocation::Point2 p = it != slave_positions_.end() ? allocation::Point2{it->second.x, it->second.y}
-                                                          : allocation::Point2{have_me ? me.x : 0.0, have_me ? me.y : 0.0};
+      allocation::Point2 p = it != slave_positions_.end()
+                                 ? allocation::Point2{it->second.x, it->second.y}
+                                 : allocation::Point2{have_me ? me.x : 0.0, have_me ? me.y : 0.0};
       as.push_back(allocation::AllocSlave{s, p, 0.5});
     }
     allocation::AllocationParams ap;
     ap.exploration_start = allocation::Point2{start_pose_.x, start_pose_.y};
     const auto asg = allocation::allocateCentralized(at, as, ap);
     if (!asg.ok()) {
-      ROS_WARN("master_explorer %s: centralized allocation failed: %s", robot_.c_str(), asg.error.c_str());
+      ROS_WARN("master_explorer %s: centralized allocation failed: %s", robot_.c_str(),
+               asg.error.c_str());
     } else {
       for (size_t i = 0; i < slaves_.size(); ++i)
         for (uint32_t id : asg.lists[i])
@@ -787,10 +831,10 @@ void MasterExplorer::sendTasksToSlaves() {
     if (currentPose(&me)) cmd.pose.x = me.x, cmd.pose.y = me.y;
     cmd.tasks = per_slave[s];
     std::string err;
-    if (!client_->sendPosition(s, PositionId::SLAVE_DESTINATION, cmd, &err) || !client_->sendFeatureMap(s, fb, &err) ||
-        !client_->sendGrid(s, og, &err)) {
-      ROS_WARN_THROTTLE(10.0, "master_explorer %s: command packet to %s refused: %s", robot_.c_str(), s.c_str(),
-                        err.c_str());
+    if (!client_->sendPosition(s, PositionId::SLAVE_DESTINATION, cmd, &err) ||
+        !client_->sendFeatureMap(s, fb, &err) || !client_->sendGrid(s, og, &err)) {
+      ROS_WARN_THROTTLE(10.0, "master_explorer %s: command packet to %s refused: %s",
+                        robot_.c_str(), s.c_str(), err.c_str());
       tasks_dirty_ = true;  // try again later
     }
   }
@@ -799,8 +843,9 @@ void MasterExplorer::sendTasksToSlaves() {
 // ------------------------------------------------------------------------------ Fig. 4.6 loop
 void MasterExplorer::setState(State s, const std::string& detail) {
   if (s != state_)
-    ROS_INFO("master_explorer %s: %s -> %s%s%s", robot_.c_str(), stateName(static_cast<int>(state_)),
-             stateName(static_cast<int>(s)), detail.empty() ? "" : ": ", detail.c_str());
+    ROS_INFO("master_explorer %s: %s -> %s%s%s", robot_.c_str(),
+             stateName(static_cast<int>(state_)), stateName(static_cast<int>(s)),
+             detail.empty() ? "" : ": ", detail.c_str());
   const bool changed = s != state_;
   state_ = s;
   detail_ = detail;
@@ -853,8 +898,11 @@ void MasterExplorer::shiftTimers(double gap) {
   if (!sweep_start_.isZero()) sweep_start_ += d;
   ++control_gaps_;
   control_gap_total_ += gap;
-  ROS_INFO_THROTTLE(10.0, "master_explorer %s: control loop late by %.1f s sim (%d times, %.0f s in all): "
-                    "not counted towards the timeouts", robot_.c_str(), gap, control_gaps_, control_gap_total_);
+  ROS_INFO_THROTTLE(
+      10.0,
+      "master_explorer %s: control loop late by %.1f s sim (%d times, %.0f s in all): "
+      "not counted towards the timeouts",
+      robot_.c_str(), gap, control_gaps_, control_gap_total_);
 }
 
 void MasterExplorer::onControl(const ros::TimerEvent&) {
@@ -940,11 +988,13 @@ void MasterExplorer::plan() {
   in.reservations = reservations();
   for (const auto& kv : peer_state_)
     if (kv.second.has_pose)
-      planner_->strategy().updateMember(ex::TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
+      planner_->strategy().updateMember(
+          ex::TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
   if (step_ == 0 && planner_->strategy().team().size() <= 1) {
     std::vector<ex::TeamMember> team{ex::TeamMember{robot_, pose, speed_, true}};
     for (const auto& kv : peer_state_)
-      if (kv.second.has_pose) team.push_back(ex::TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
+      if (kv.second.has_pose)
+        team.push_back(ex::TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
     planner_->strategy().reset(team, robot_);
   }
   last_plan_ = planner_->plan(*grid_, in);
@@ -954,12 +1004,16 @@ void MasterExplorer::plan() {
     const bool had_target = has_target_;
     has_target_ = false;
     if (had_target || !events.empty()) sendAcknowledgement(events);
-    if (last_plan_.done && !planner_->blacklist().empty() && blacklist_retries_done_ < blacklist_retries_) {
+    if (last_plan_.done && !planner_->blacklist().empty() &&
+        blacklist_retries_done_ < blacklist_retries_) {
       // Beyond the thesis: targets given up after failures (a robot in the way, a slow driver)
       // are the last regions left: they get another chance before the master is done.
       ++blacklist_retries_done_;
-      ROS_WARN("master_explorer %s: no region left but %zu blacklisted targets: trying them again (%d of %d)",
-               robot_.c_str(), planner_->blacklist().size(), blacklist_retries_done_, blacklist_retries_);
+      ROS_WARN(
+          "master_explorer %s: no region left but %zu blacklisted targets: trying them again (%d "
+          "of %d)",
+          robot_.c_str(), planner_->blacklist().size(), blacklist_retries_done_,
+          blacklist_retries_);
       planner_->forgiveFailures();
       has_blocked_target_ = false;
       return plan();
@@ -968,17 +1022,21 @@ void MasterExplorer::plan() {
       // Fig. 4.6 "finished": no frontier this robot can reach is left; what is left is said.
       const std::string left = ex::frontierLeft(last_plan_, *planner_).describe();
       if (!was_done) {
-        ROS_INFO("master_explorer %s: no reachable frontier left after %d steps: exploration done (%s)",
-                 robot_.c_str(), step_, left.c_str());
+        ROS_INFO(
+            "master_explorer %s: no reachable frontier left after %d steps: exploration done (%s)",
+            robot_.c_str(), step_, left.c_str());
         wait_until_ = ros::Time::now() + ros::Duration(10.0);
       }
       setState(State::DONE, "no reachable frontier: " + left);
     } else {
       wait_until_ = ros::Time::now() + ros::Duration(wait_period_);
       std::string why;
-      for (const auto& r : in.reservations) why += " " + r.robot + "@(" + std::to_string(r.target.x) + "," + std::to_string(r.target.y) + ")";
+      for (const auto& r : in.reservations)
+        why += " " + r.robot + "@(" + std::to_string(r.target.x) + "," +
+               std::to_string(r.target.y) + ")";
       if (!was_done)
-        setState(State::WAITING, std::to_string(last_plan_.reachable_regions) + " regions, none for us now; reserved:" + why);
+        setState(State::WAITING, std::to_string(last_plan_.reachable_regions) +
+                                     " regions, none for us now; reserved:" + why);
     }
     return;
   }
@@ -998,16 +1056,18 @@ void MasterExplorer::plan() {
   const auto& e = last_plan_.decision.evaluations[last_plan_.region];
   std::ostringstream os;
   os.precision(3);
-  os << "target (" << target_.x << ", " << target_.y << ") E^d " << e.e_d << " E^l " << e.e_l << " total " << e.total
-     << ", " << last_plan_.reachable_regions << " regions, path " << last_plan_.path_length_m << " m";
+  os << "target (" << target_.x << ", " << target_.y << ") E^d " << e.e_d << " E^l " << e.e_l
+     << " total " << e.total << ", " << last_plan_.reachable_regions << " regions, path "
+     << last_plan_.path_length_m << " m";
   setState(State::NAVIGATING, os.str());
 }
 
 void MasterExplorer::fail(const std::string& why) {
   stop();
   planner_->reportFailure(target_);
-  ROS_WARN("master_explorer %s: navigation to (%.2f, %.2f) failed (%s)%s", robot_.c_str(), target_.x, target_.y,
-           why.c_str(), planner_->isBlacklisted(target_) ? ": blacklisted" : ": next best target");
+  ROS_WARN("master_explorer %s: navigation to (%.2f, %.2f) failed (%s)%s", robot_.c_str(),
+           target_.x, target_.y, why.c_str(),
+           planner_->isBlacklisted(target_) ? ": blacklisted" : ": next best target");
   has_target_ = false;
   follower_.clear();
   setState(State::PLANNING, why);
@@ -1033,7 +1093,8 @@ void MasterExplorer::navigate() {
     // early arrival: the target region has been seen on the way (no frontier cell left there)
     // (regional: the frontier cells around the target only, not the whole 650 x 650 grid)
     const ex::Cell tc = grid_->worldToCell(target_);
-    const int r = std::max(1, static_cast<int>(std::ceil(early_arrival_radius_ / grid_->resolution())));
+    const int r =
+        std::max(1, static_cast<int>(std::ceil(early_arrival_radius_ / grid_->resolution())));
     const bool frontier_left = ex::frontierWithin(*grid_, tc, r);
     if (!frontier_left) {
       has_blocked_target_ = false;
@@ -1084,8 +1145,8 @@ void MasterExplorer::navigate() {
     std::ostringstream os;
     os.precision(3);
     os << "stuck: no 0.3 m in " << elapsed(progress_time_, progress_driven_) << " s driven ("
-       << (now - progress_time_).toSec() << " s sim), at (" << pose.x << ", " << pose.y << "), cmd " << cmd.linear
-       << " m/s " << cmd.angular << " rad/s";
+       << (now - progress_time_).toSec() << " s sim), at (" << pose.x << ", " << pose.y << "), cmd "
+       << cmd.linear << " m/s " << cmd.angular << " rad/s";
     ROS_WARN("master_explorer %s: %s", robot_.c_str(), os.str().c_str());
     return fail("stuck");
   }
@@ -1105,12 +1166,17 @@ void MasterExplorer::navigate() {
 // -------------------------------------------------------------------------------- publishing
 uint8_t MasterExplorer::stateCode() const {
   switch (state_) {
-    case State::WAIT_INPUT: return RobotStatus::STATE_IDLE;
-    case State::SWEEPING: return RobotStatus::STATE_SWEEPING;
+    case State::WAIT_INPUT:
+      return RobotStatus::STATE_IDLE;
+    case State::SWEEPING:
+      return RobotStatus::STATE_SWEEPING;
     case State::PLANNING:
-    case State::WAITING: return RobotStatus::STATE_PLANNING;
-    case State::NAVIGATING: return RobotStatus::STATE_NAVIGATING;
-    case State::DONE: return RobotStatus::STATE_DONE;
+    case State::WAITING:
+      return RobotStatus::STATE_PLANNING;
+    case State::NAVIGATING:
+      return RobotStatus::STATE_NAVIGATING;
+    case State::DONE:
+      return RobotStatus::STATE_DONE;
   }
   return RobotStatus::STATE_ERROR;
 }
@@ -1135,8 +1201,11 @@ void MasterExplorer::publishStatus() {
   const size_t open = open_cells_;
   const double cell = grid_->resolution() * grid_->resolution();
   const auto& a = strategy_params_.area;
-  if (a.valid()) s.explored_fraction = std::min(1.0, open * cell / ((a.max_x - a.min_x) * (a.max_y - a.min_y)));
-  else s.explored_fraction = static_cast<float>(open) / std::max<size_t>(1, grid_->size() - unknown_cells_);
+  if (a.valid())
+    s.explored_fraction = std::min(1.0, open * cell / ((a.max_x - a.min_x) * (a.max_y - a.min_y)));
+  else
+    s.explored_fraction =
+        static_cast<float>(open) / std::max<size_t>(1, grid_->size() - unknown_cells_);
   s.tasks_total = static_cast<uint32_t>(tasks_.size());
   std::ostringstream os;
   os << stateName(static_cast<int>(state_)) << "; " << detail_;
@@ -1157,7 +1226,9 @@ void MasterExplorer::publishGrid() {
 void MasterExplorer::onPublish(const ros::TimerEvent&) {
   // 1 Hz sim, but at most every grid_wall_period wall s (each message is ~0.4 MB for every
   // subscriber); a master that is done publishes its final grid at once (setState).
-  if (last_grid_wall_.isZero() || (ros::WallTime::now() - last_grid_wall_).toSec() >= grid_wall_period_) publishGrid();
+  if (last_grid_wall_.isZero() ||
+      (ros::WallTime::now() - last_grid_wall_).toSec() >= grid_wall_period_)
+    publishGrid();
   publishStatus();
   if (tasks_dirty_ && !client_) sendTasksToSlaves();
 }
@@ -1226,7 +1297,8 @@ void MasterExplorer::publishFrontiers(const ex::PlanResult& r) {
       txt.color.r = txt.color.g = txt.color.b = 1.0;
       std::ostringstream os;
       os.precision(2);
-      os << "Ed " << e.e_d << " El " << e.e_l << " cor " << e.e_cor << " E " << e.total << (e.allowed ? "" : " (x)");
+      os << "Ed " << e.e_d << " El " << e.e_l << " cor " << e.e_cor << " E " << e.total
+         << (e.allowed ? "" : " (x)");
       txt.text = os.str();
       arr.markers.push_back(txt);
     }

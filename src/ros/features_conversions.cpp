@@ -45,7 +45,8 @@ LandmarkObservationArray toMessage(const features::ExtractionResult& result,
   LandmarkObservationArray out;
   out.header = left_header;
   for (const features::StereoFeature& f : result.features) {
-    LandmarkObservation o = makeObservation(static_cast<uint8_t>(f.cls), f.point, f.covariance, base_T_cam);
+    LandmarkObservation o =
+        makeObservation(static_cast<uint8_t>(f.cls), f.point, f.covariance, base_T_cam);
     o.visibility = f.visibility;
     o.width = f.width;
     o.height = f.height;

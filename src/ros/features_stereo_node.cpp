@@ -29,7 +29,8 @@ bool readHsv(const ros::NodeHandle& pnh, const std::string& key, features::HsvRe
 
 bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
                        features::RobotDetectorConfig* r, std::string* error) {
-  const std::string segmentation = pnh.param<std::string>("segmentation", features::segmentationName(c->segmentation));
+  const std::string segmentation =
+      pnh.param<std::string>("segmentation", features::segmentationName(c->segmentation));
   if (const auto s = features::parseSegmentation(segmentation)) {
     c->segmentation = *s;
   } else {
@@ -46,7 +47,8 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("reflection_gradient", c->reflection_gradient, c->reflection_gradient);
   pnh.param("reflection_margin", c->reflection_margin, c->reflection_margin);
   pnh.param("frame_search", c->frame_search, c->frame_search);
-  const std::string frame_lines = pnh.param<std::string>("frame_lines", features::frameLinesName(c->frame_lines));
+  const std::string frame_lines =
+      pnh.param<std::string>("frame_lines", features::frameLinesName(c->frame_lines));
   if (const auto f = features::parseFrameLines(frame_lines)) {
     c->frame_lines = *f;
   } else {
@@ -61,7 +63,8 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("min_visible_fraction", c->min_visible_fraction, c->min_visible_fraction);
   pnh.param("min_range", c->min_range, c->min_range);
   pnh.param("max_range", c->max_range, c->max_range);
-  pnh.param("visibility_reference_range", c->visibility_reference_range, c->visibility_reference_range);
+  pnh.param("visibility_reference_range", c->visibility_reference_range,
+            c->visibility_reference_range);
   pnh.param("detect_corners", c->detect_corners, c->detect_corners);
   pnh.param("corner_roi", c->corner_roi, c->corner_roi);
   pnh.param("disparity_sigma", c->disparity_sigma, c->disparity_sigma);
@@ -72,8 +75,9 @@ bool readFeatureParams(const ros::NodeHandle& pnh, features::FeatureConfig* c,
   pnh.param("sojka_min_angle_dev", c->sojka_min_angle_dev, c->sojka_min_angle_dev);
   if (!(c->min_range > 0 && c->max_range > c->min_range) || c->min_region_pixels < 1 ||
       c->grow_epsilon <= 0 || !(c->disparity_sigma > 0) || c->corner_roi < 4) {
-    *error = "bad range/region/noise parameters (need 0 < min_range < max_range, "
-             "min_region_pixels >= 1, grow_epsilon > 0, disparity_sigma > 0, corner_roi >= 4)";
+    *error =
+        "bad range/region/noise parameters (need 0 < min_range < max_range, "
+        "min_region_pixels >= 1, grow_epsilon > 0, disparity_sigma > 0, corner_roi >= 4)";
     return false;
   }
   for (features::ClassPrior& p : c->classes) {
@@ -133,9 +137,11 @@ StereoFeaturesNode::StereoFeaturesNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       ROS_FATAL("%s: ~slave_urdf_file: %s", me.c_str(), error.c_str());
       return;
     }
-    auto l = model->mount("cube_left"), r = model->mount("cube_right"), h = model->mount("cube_head");
+    auto l = model->mount("cube_left"), r = model->mount("cube_right"),
+         h = model->mount("cube_head");
     if (!l || !r || !h) {
-      ROS_FATAL("%s: %s has no cube_left/cube_right/cube_head links", me.c_str(), slave_urdf.c_str());
+      ROS_FATAL("%s: %s has no cube_left/cube_right/cube_head links", me.c_str(),
+                slave_urdf.c_str());
       return;
     }
     robot_cfg_.cube_left = l->translation();
@@ -153,17 +159,21 @@ StereoFeaturesNode::StereoFeaturesNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   robots_pub_ = nh_.advertise<RobotPoseDetection>("robot_detections", 10);
   debug_pub_ = pnh_.advertise<sensor_msgs::Image>("debug_image", 2);
   left_info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>(
-      "stereo/left/camera_info", 2, [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(m, true); });
+      "stereo/left/camera_info", 2,
+      [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(m, true); });
   right_info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>(
-      "stereo/right/camera_info", 2, [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(m, false); });
+      "stereo/right/camera_info", 2,
+      [this](const sensor_msgs::CameraInfoConstPtr& m) { onInfo(m, false); });
   left_sub_.subscribe(nh_, "stereo/left/image_raw", queue);
   right_sub_.subscribe(nh_, "stereo/right/image_raw", queue);
-  sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(Policy(queue), left_sub_, right_sub_);
+  sync_ =
+      std::make_unique<message_filters::Synchronizer<Policy>>(Policy(queue), left_sub_, right_sub_);
   sync_->getPolicy()->setMaxIntervalDuration(ros::Duration(slop));
   sync_->registerCallback(&StereoFeaturesNode::onPair, this);
   ok_ = true;
   ROS_INFO("%s: %s segmentation, base frame %s, robot detector %s", me.c_str(),
-           features::segmentationName(cfg_.segmentation), base_frame_.c_str(), detect_robots_ ? "on" : "off");
+           features::segmentationName(cfg_.segmentation), base_frame_.c_str(),
+           detect_robots_ ? "on" : "off");
 }
 
 StereoFeaturesNode::~StereoFeaturesNode() = default;
@@ -223,13 +233,15 @@ void StereoFeaturesNode::onPair(const sensor_msgs::ImageConstPtr& left,
   ++frames_;
   auto skip = [&](const std::string& why) {
     ++skipped_;
-    ROS_WARN_THROTTLE(2.0, "%s: stereo pair at %.3f skipped: %s", me.c_str(), left->header.stamp.toSec(),
-                      why.c_str());
+    ROS_WARN_THROTTLE(2.0, "%s: stereo pair at %.3f skipped: %s", me.c_str(),
+                      left->header.stamp.toSec(), why.c_str());
   };
-  if (!left_info_ || !right_info_) return skip("no camera_info received yet on stereo/{left,right}/camera_info");
+  if (!left_info_ || !right_info_)
+    return skip("no camera_info received yet on stereo/{left,right}/camera_info");
   features::StereoCamera cam;
   std::string error;
-  if (!features_ros::cameraFromInfo(*left_info_, *right_info_, &cam, &error)) return skip("camera_info: " + error);
+  if (!features_ros::cameraFromInfo(*left_info_, *right_info_, &cam, &error))
+    return skip("camera_info: " + error);
   namespace enc = sensor_msgs::image_encodings;
   for (const auto* m : {left.get(), right.get()}) {
     if (m->encoding != enc::BGR8 && m->encoding != enc::RGB8 && m->encoding != enc::BGRA8 &&
@@ -257,15 +269,16 @@ void StereoFeaturesNode::onPair(const sensor_msgs::ImageConstPtr& left,
     const features::RobotDetector det(robot_cfg_, base_T_cam);
     robots = det.detect(l->image, r->image, cam);
     for (const features::RobotDetection& d : robots)
-      robots_pub_.publish(features_ros::toMessage(d, base_frame_, left->header.stamp, robot_label_));
+      robots_pub_.publish(
+          features_ros::toMessage(d, base_frame_, left->header.stamp, robot_label_));
   }
   if (debug_pub_.getNumSubscribers() > 0) {
     cv_bridge::CvImage dbg(left->header, enc::BGR8, l->image.clone());
     features::drawResult(&dbg.image, res);
     for (const features::RobotDetection& d : robots)
       for (const features::CubeObservation& c : d.cubes)
-        cv::drawMarker(dbg.image, cv::Point(cvRound(c.left.x), cvRound(c.left.y)), cv::Scalar(255, 0, 255),
-                       cv::MARKER_CROSS, 12, 2);
+        cv::drawMarker(dbg.image, cv::Point(cvRound(c.left.x), cvRound(c.left.y)),
+                       cv::Scalar(255, 0, 255), cv::MARKER_CROSS, 12, 2);
     debug_pub_.publish(dbg.toImageMsg());
   }
 }

@@ -25,8 +25,9 @@ bool scanFromMsg(const ScanResult& msg, fusion::Scan* scan, std::string* error) 
   };
   const auto& c = msg.cloud;
   const auto& p = msg.scan_pose;
-  const double qn = std::sqrt(p.orientation.x * p.orientation.x + p.orientation.y * p.orientation.y +
-                              p.orientation.z * p.orientation.z + p.orientation.w * p.orientation.w);
+  const double qn =
+      std::sqrt(p.orientation.x * p.orientation.x + p.orientation.y * p.orientation.y +
+                p.orientation.z * p.orientation.z + p.orientation.w * p.orientation.w);
   if (!std::isfinite(p.position.x) || !std::isfinite(p.position.y) ||
       !std::isfinite(p.position.z) || !std::isfinite(qn))
     return fail("scan_pose is not finite");
@@ -153,11 +154,10 @@ sensor_msgs::PointCloud2 cloudToMsg(const std::vector<fusion::ColoredPoint>& poi
   sensor_msgs::PointCloud2 m;
   m.header.frame_id = frame;
   sensor_msgs::PointCloud2Modifier mod(m);
-  mod.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1,
-                           sensor_msgs::PointField::FLOAT32, "rgb", 1,
-                           sensor_msgs::PointField::FLOAT32, "intensity", 1,
-                           sensor_msgs::PointField::FLOAT32);
+  mod.setPointCloud2Fields(
+      5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "rgb", 1, sensor_msgs::PointField::FLOAT32, "intensity", 1,
+      sensor_msgs::PointField::FLOAT32);
   mod.resize(points.size());
   m.height = 1;
   m.width = static_cast<uint32_t>(points.size());
@@ -187,12 +187,30 @@ std_msgs::ColorRGBA heightColor(double z, double z0, double z1) {
   const double f = hh - std::floor(hh);
   double r = 0, g = 0, b = 0;
   switch (i) {
-    case 0: r = 1; g = f; break;
-    case 1: r = 1 - f; g = 1; break;
-    case 2: g = 1; b = f; break;
-    case 3: g = 1 - f; b = 1; break;
-    case 4: r = f; b = 1; break;
-    default: r = 1; b = 1 - f; break;
+    case 0:
+      r = 1;
+      g = f;
+      break;
+    case 1:
+      r = 1 - f;
+      g = 1;
+      break;
+    case 2:
+      g = 1;
+      b = f;
+      break;
+    case 3:
+      g = 1 - f;
+      b = 1;
+      break;
+    case 4:
+      r = f;
+      b = 1;
+      break;
+    default:
+      r = 1;
+      b = 1 - f;
+      break;
   }
   std_msgs::ColorRGBA c;
   c.r = static_cast<float>(r);
@@ -260,7 +278,8 @@ visualization_msgs::MarkerArray meshMarkers(const fusion::TriangleMesh& mesh,
   m.scale.x = m.scale.y = m.scale.z = 1.0;
   m.color.r = m.color.g = m.color.b = m.color.a = 1.0f;
   const size_t n = mesh.triangles.size();
-  const size_t stride = max_triangles > 0 && n > max_triangles ? (n + max_triangles - 1) / max_triangles : 1;
+  const size_t stride =
+      max_triangles > 0 && n > max_triangles ? (n + max_triangles - 1) / max_triangles : 1;
   for (size_t t = 0; t < n; t += stride) {
     for (uint32_t vi : mesh.triangles[t]) {
       const auto& v = mesh.vertices[vi];
@@ -303,8 +322,7 @@ fusion::FusionOptions readFusionOptions(const ros::NodeHandle& pnh) {
             r.coarse_max_correspondence);
   pnh.param("registration_fine_max_correspondence", r.fine_max_correspondence,
             r.fine_max_correspondence);
-  pnh.param("registration_coarse_max_iterations", r.coarse_max_iterations,
-            r.coarse_max_iterations);
+  pnh.param("registration_coarse_max_iterations", r.coarse_max_iterations, r.coarse_max_iterations);
   pnh.param("registration_fine_max_iterations", r.fine_max_iterations, r.fine_max_iterations);
   pnh.param("registration_max_translation", r.max_translation, r.max_translation);
   pnh.param("registration_max_rotation", r.max_rotation_rad, r.max_rotation_rad);

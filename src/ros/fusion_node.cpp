@@ -1,10 +1,9 @@
 // map_fusion node: see fusion_node.h. Params are read once (defaults of config/map_fusion.yaml).
 #include "coop_mapping/ros/fusion_node.h"
 
-#include <nlohmann/json.hpp>
-
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "coop_mapping/ros/fusion_conversions.h"
@@ -66,12 +65,11 @@ MapFusionNode::MapFusionNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh),
   grid_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("global_grid", 1, true);
   save_srv_ = nh_.advertiseService("save", &MapFusionNode::onSave, this);
   timer_ = nh_.createTimer(ros::Duration(period), &MapFusionNode::onPublishTimer, this);
-  ROS_INFO("map_fusion: %zu scan topics, %zu grid topics, OctoMap %.3f m, cloud voxel %.3f m, "
-           "registration %s, out_dir %s",
-           scan_topics.size(), grid_topics.size(), options.octomap_resolution,
-           options.cloud_voxel,
-           options.registration ? options.registration_options.method.c_str() : "off",
-           out_dir_.c_str());
+  ROS_INFO(
+      "map_fusion: %zu scan topics, %zu grid topics, OctoMap %.3f m, cloud voxel %.3f m, "
+      "registration %s, out_dir %s",
+      scan_topics.size(), grid_topics.size(), options.octomap_resolution, options.cloud_voxel,
+      options.registration ? options.registration_options.method.c_str() : "off", out_dir_.c_str());
 }
 
 void MapFusionNode::onScan(const ScanResult::ConstPtr& msg, const std::string& topic) {
@@ -89,8 +87,9 @@ void MapFusionNode::onScan(const ScanResult::ConstPtr& msg, const std::string& t
   if (scan.master.empty()) {
     const size_t b = topic.find_first_not_of('/');
     const size_t e = topic.find('/', b);
-    scan.master = b == std::string::npos ? topic
-                  : topic.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    scan.master = b == std::string::npos
+                      ? topic
+                      : topic.substr(b, e == std::string::npos ? std::string::npos : e - b);
   }
   const fusion::FuseReport r = fusion_->addScan(scan);
   switch (r.status) {
@@ -106,10 +105,11 @@ void MapFusionNode::onScan(const ScanResult::ConstPtr& msg, const std::string& t
       break;
   }
   ++map_version_;
-  ROS_INFO("map_fusion: %s (registration %.0f ms, OctoMap %.0f ms); map: %zu scans, %zu points, "
-           "%zu occupied voxels",
-           r.message.c_str(), r.register_ms, r.insert_ms, fusion_->scanCount(),
-           fusion_->pointCount(), fusion_->occupiedVoxelCount());
+  ROS_INFO(
+      "map_fusion: %s (registration %.0f ms, OctoMap %.0f ms); map: %zu scans, %zu points, "
+      "%zu occupied voxels",
+      r.message.c_str(), r.register_ms, r.insert_ms, fusion_->scanCount(), fusion_->pointCount(),
+      fusion_->occupiedVoxelCount());
 }
 
 void MapFusionNode::onGrid(const nav_msgs::OccupancyGrid::ConstPtr& msg, const std::string& topic) {

@@ -50,9 +50,10 @@ bool requestLaunchShutdown(double grace_s, std::string* why) {
   for (size_t i = 0; i < argv.size() && i < 2; ++i)
     if (baseName(argv[i]) == "roslaunch") is_roslaunch = true;
   if (!is_roslaunch) {
-    if (why) *why = "parent process " + std::to_string(parent) + " (" +
-                    (argv.empty() ? std::string("?") : baseName(argv.size() > 1 ? argv[1] : argv[0])) +
-                    ") is not roslaunch";
+    if (why)
+      *why = "parent process " + std::to_string(parent) + " (" +
+             (argv.empty() ? std::string("?") : baseName(argv.size() > 1 ? argv[1] : argv[0])) +
+             ") is not roslaunch";
     return false;
   }
   if (kill(parent, SIGINT) != 0) {

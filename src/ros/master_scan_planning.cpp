@@ -10,7 +10,8 @@ namespace exploration_ros {
 
 namespace ex = coop_mapping::exploration;
 
-MasterScanPlanning::MasterScanPlanning(ros::NodeHandle pnh, const std::string& robot) : robot_(robot) {
+MasterScanPlanning::MasterScanPlanning(ros::NodeHandle pnh, const std::string& robot)
+    : robot_(robot) {
   enabled_ = pnh.param("view_planning", true);
   period_ = pnh.param("view_period", 5.0);
   robot_body_radius_ = pnh.param("view_robot_body_radius", 0.6);
@@ -36,7 +37,9 @@ MasterScanPlanning::MasterScanPlanning(ros::NodeHandle pnh, const std::string& r
     return;
   }
   if (!(period_ > 0.0) || max_total_ < 0 || !(robot_body_radius_ >= 0.0)) {
-    ROS_ERROR("master_explorer: ~view_period must be positive, ~view_max_scans and ~view_robot_body_radius >= 0");
+    ROS_ERROR(
+        "master_explorer: ~view_period must be positive, ~view_max_scans and "
+        "~view_robot_body_radius >= 0");
     return;
   }
   ok_ = true;
@@ -50,14 +53,16 @@ void MasterScanPlanning::onScanResult(const ScanResult& r) {
 void MasterScanPlanning::onPeerTasks(const std::string& source, const Position& p) {
   std::vector<Task> tasks;
   for (const auto& t : p.tasks)
-    if (std::isfinite(t.place.x) && std::isfinite(t.place.y) && std::isfinite(t.place.theta)) tasks.push_back(t);
+    if (std::isfinite(t.place.x) && std::isfinite(t.place.y) && std::isfinite(t.place.theta))
+      tasks.push_back(t);
   if (tasks.size() != p.tasks.size())
-    ROS_WARN("master_explorer %s: %zu of %s's planned tasks have a non-finite place: ignored", robot_.c_str(),
-             p.tasks.size() - tasks.size(), source.c_str());
+    ROS_WARN("master_explorer %s: %zu of %s's planned tasks have a non-finite place: ignored",
+             robot_.c_str(), p.tasks.size() - tasks.size(), source.c_str());
   peer_[source] = std::move(tasks);
 }
 
-Position MasterScanPlanning::peerMessage(const std::vector<Task>& tasks, const ex::Pose2D& me) const {
+Position MasterScanPlanning::peerMessage(const std::vector<Task>& tasks,
+                                         const ex::Pose2D& me) const {
   Position p;
   p.header.stamp = ros::Time::now();
   p.pose.x = me.x;
@@ -70,7 +75,8 @@ Position MasterScanPlanning::peerMessage(const std::vector<Task>& tasks, const e
 }
 
 bool MasterScanPlanning::peerMessageDue() const {
-  return peer_dirty_ || last_peer_msg_.isZero() || (ros::Time::now() - last_peer_msg_).toSec() >= period_;
+  return peer_dirty_ || last_peer_msg_.isZero() ||
+         (ros::Time::now() - last_peer_msg_).toSec() >= period_;
 }
 
 void MasterScanPlanning::peerMessageSent() {
@@ -78,9 +84,11 @@ void MasterScanPlanning::peerMessageSent() {
   last_peer_msg_ = ros::Time::now();
 }
 
-bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in, const std::vector<ex::Point2D>& starts,
-                                const std::vector<ex::Point2D>& robots, const std::vector<ex::Landmark2D>& landmarks,
-                                int step, std::vector<Task>* tasks, uint32_t* next_id) {
+bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in,
+                                const std::vector<ex::Point2D>& starts,
+                                const std::vector<ex::Point2D>& robots,
+                                const std::vector<ex::Landmark2D>& landmarks, int step,
+                                std::vector<Task>* tasks, uint32_t* next_id) {
   if (!ok_ || !enabled_ || step < min_step_) return false;  // the start area is crowded at first
   const ros::Time now = ros::Time::now();
   if (!last_plan_.isZero() && (now - last_plan_).toSec() < period_) return false;
@@ -112,7 +120,8 @@ bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in, const std::vec
   const ex::ViewPlanner planner(pp);
   const auto t0 = std::chrono::steady_clock::now();
   const ex::ViewPlanResult r = planner.plan(grid, starts, existing, landmarks);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!r.ok) {
     ROS_WARN_THROTTLE(30.0, "master_explorer %s: %s", robot_.c_str(), r.error.c_str());
     return false;
@@ -125,10 +134,14 @@ bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in, const std::vec
   std::vector<Task> kept;
   for (size_t k = 0; k < own; ++k) {
     const Task& t = (*tasks)[k];
-    const bool open = !done_.count(t.id) && t.state != Task::STATE_FAILED && t.state != Task::STATE_DONE;
+    const bool open =
+        !done_.count(t.id) && t.state != Task::STATE_FAILED && t.state != Task::STATE_DONE;
     if (open && r.existing_remaining[k] < min_gain) {
-      ROS_INFO("master_explorer %s: task %u at (%.2f, %.2f) skipped: done scans cover its walls (%d new wall cells "
-               "left, < %d)", robot_.c_str(), t.id, t.place.x, t.place.y, r.existing_remaining[k], min_gain);
+      ROS_INFO(
+          "master_explorer %s: task %u at (%.2f, %.2f) skipped: done scans cover its walls (%d new "
+          "wall cells "
+          "left, < %d)",
+          robot_.c_str(), t.id, t.place.x, t.place.y, r.existing_remaining[k], min_gain);
       changed = true;
       continue;
     }
@@ -146,15 +159,19 @@ bool MasterScanPlanning::update(const ex::OccupancyGrid& grid_in, const std::vec
     t.state = Task::STATE_OPEN;
     kept.push_back(t);
     changed = true;
-    ROS_INFO("master_explorer %s: scan place %u at (%.2f, %.2f) heading %.2f: %d new wall cells%s", robot_.c_str(),
-             t.id, t.place.x, t.place.y, t.place.theta, s.new_cells, s.landmarks ? ", faces a landmark" : "");
+    ROS_INFO("master_explorer %s: scan place %u at (%.2f, %.2f) heading %.2f: %d new wall cells%s",
+             robot_.c_str(), t.id, t.place.x, t.place.y, t.place.theta, s.new_cells,
+             s.landmarks ? ", faces a landmark" : "");
   }
   if (changed) {
     *tasks = std::move(kept);
     peer_dirty_ = true;
-    ROS_INFO("master_explorer %s: view plan: %d wall cells, %d covered by %zu existing scans, %d after %zu new "
-             "(%d places, %.0f ms)", robot_.c_str(), r.wall_cells, r.covered_before, existing.size(),
-             r.covered_after, r.scans.size(), r.candidates, ms);
+    ROS_INFO(
+        "master_explorer %s: view plan: %d wall cells, %d covered by %zu existing scans, %d after "
+        "%zu new "
+        "(%d places, %.0f ms)",
+        robot_.c_str(), r.wall_cells, r.covered_before, existing.size(), r.covered_after,
+        r.scans.size(), r.candidates, ms);
   }
   return changed;
 }

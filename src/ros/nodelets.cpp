@@ -5,13 +5,13 @@
 // /clock arrives once instead of ~30 times per step, and the drivers' odom, tf, scans and the
 // grids go between nodelets inside one process instead of over loopback TCP (make demo:
 // doc/scenario.md "Nodelets").
-#include <memory>
-
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <ros/spinner.h>
+
+#include <memory>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "coop_mapping/ros/coordinator_responder.h"
 #include "coop_mapping/ros/exploration_master_explorer.h"

@@ -1,10 +1,11 @@
 #include "coop_mapping/ros/robot_description_publisher.h"
-#include "coop_mapping/ros/static_tf.h"
 
 #include <geometry_msgs/TransformStamped.h>
 
 #include <algorithm>
 #include <vector>
+
+#include "coop_mapping/ros/static_tf.h"
 
 namespace coop_mapping {
 

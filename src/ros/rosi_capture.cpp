@@ -10,8 +10,8 @@
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
-#include <xmlrpcpp/XmlRpcException.h>
 #include <visualization_msgs/Marker.h>
+#include <xmlrpcpp/XmlRpcException.h>
 
 #include <cmath>
 #include <sstream>
@@ -259,8 +259,8 @@ void RosiCapture::lookupScanPose(const ros::Time& stamp) {
     scan_.have_pose = true;
   } catch (const std::exception& e) {
     scan_.scan_pose.orientation.w = 1.0;
-    ROS_WARN("rosi_capture: no scanning pose (%s -> %s) at the scan start: %s",
-             map_frame_.c_str(), rosi_frame_.c_str(), e.what());
+    ROS_WARN("rosi_capture: no scanning pose (%s -> %s) at the scan start: %s", map_frame_.c_str(),
+             rosi_frame_.c_str(), e.what());
   }
 }
 
@@ -410,8 +410,8 @@ void RosiCapture::finish(bool timed_out) {
   scan_.active = false;
   std::ostringstream why;
   if (timed_out || scan_.lines.size() < scan_.expected_lines) {
-    why << "scan " << scan_.scan_id << " (task " << scan_.task_id << ") is partial: "
-        << scan_.lines.size() << " of " << scan_.expected_lines << " lines";
+    why << "scan " << scan_.scan_id << " (task " << scan_.task_id
+        << ") is partial: " << scan_.lines.size() << " of " << scan_.expected_lines << " lines";
     if (scan_.rejected) why << ", " << scan_.rejected << " rejected";
     int listed = 0;
     for (uint32_t i = 0; i < scan_.expected_lines && listed < 5; ++i) {
@@ -456,8 +456,8 @@ void RosiCapture::finish(bool timed_out) {
                 d.reason.c_str());
     }
   }
-  if (!texture_note.empty()) ROS_WARN("rosi_capture: scan %u: %s", scan_.scan_id,
-                                      texture_note.c_str());
+  if (!texture_note.empty())
+    ROS_WARN("rosi_capture: scan %u: %s", scan_.scan_id, texture_note.c_str());
 
   sensor_msgs::PointCloud2 cloud = toPointCloud2(img, rosi_frame_, stamp);
   points_pub_.publish(cloud);
@@ -465,8 +465,8 @@ void RosiCapture::finish(bool timed_out) {
   coop_mapping::LandmarkObservationArray obs;
   obs.header.stamp = stamp;
   obs.header.frame_id = rosi_frame_;
-  for (const auto& f : features) obs.observations.push_back(toObservation(f, base_from_rosi_,
-                                                                          range_sigma_));
+  for (const auto& f : features)
+    obs.observations.push_back(toObservation(f, base_from_rosi_, range_sigma_));
   features_pub_.publish(obs);
 
   if (detect_master_) {
@@ -518,8 +518,7 @@ void RosiCapture::finish(bool timed_out) {
 
   std::ostringstream msg;
   msg << "scan " << scan_.scan_id << " complete: " << img.rows << " lines, " << st.valid_points
-      << " points, " << mesh.triangles.size() << " triangles, " << features.size()
-      << " features";
+      << " points, " << mesh.triangles.size() << " triangles, " << features.size() << " features";
   if (!scan_.have_pose) msg << " (no scanning pose from tf)";
   if (!texture_note.empty()) msg << " (" << texture_note << ")";
   ROS_INFO("rosi_capture: task %u: %s", scan_.task_id, msg.str().c_str());

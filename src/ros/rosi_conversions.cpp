@@ -30,11 +30,10 @@ sensor_msgs::PointCloud2 toPointCloud2(const rosi::RangeImage& img, const std::s
   cloud.header.frame_id = frame;
   cloud.header.stamp = stamp;
   sensor_msgs::PointCloud2Modifier mod(cloud);
-  mod.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1,
-                           sensor_msgs::PointField::FLOAT32, "intensity", 1,
-                           sensor_msgs::PointField::FLOAT32, "rgb", 1,
-                           sensor_msgs::PointField::FLOAT32);
+  mod.setPointCloud2Fields(
+      5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32, "rgb", 1,
+      sensor_msgs::PointField::FLOAT32);
   const size_t n = img.validCount();
   mod.resize(n);  // height 1, width n, dense
   cloud.is_dense = true;

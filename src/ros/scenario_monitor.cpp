@@ -26,9 +26,11 @@ using eval::compose;
 using eval::inverse;
 
 eval::MappedLandmark::Family family(int mapped_class) {
-  if (mapped_class == LandmarkObservation::CLASS_DOOR || mapped_class == LandmarkObservation::CLASS_DOOR_CORNER)
+  if (mapped_class == LandmarkObservation::CLASS_DOOR ||
+      mapped_class == LandmarkObservation::CLASS_DOOR_CORNER)
     return eval::MappedLandmark::DOOR;
-  if (mapped_class == LandmarkObservation::CLASS_EXTINGUISHER) return eval::MappedLandmark::EXTINGUISHER;
+  if (mapped_class == LandmarkObservation::CLASS_EXTINGUISHER)
+    return eval::MappedLandmark::EXTINGUISHER;
   return eval::MappedLandmark::OTHER;
 }
 
@@ -99,19 +101,21 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     ROS_FATAL("scenario_monitor: evaluator: %s", evaluator_->error().c_str());
     return;
   }
-  ROS_INFO("scenario_monitor: reachable free area %.1f m^2 (footprint radius %.2f m), wall faces %.1f m",
-           evaluator_->reachableAreaM2(), ep.footprint_radius, evaluator_->wallFaceLengthM());
+  ROS_INFO(
+      "scenario_monitor: reachable free area %.1f m^2 (footprint radius %.2f m), wall faces %.1f m",
+      evaluator_->reachableAreaM2(), ep.footprint_radius, evaluator_->wallFaceLengthM());
 
   auto addRobot = [&](const std::string& name, bool master) {
     RobotInfo& r = robots_[name];
     r.name = name;
     r.master = master;
     const std::string ns = name + "/";  // relative: the monitor's namespace holds the robots
-    r.status_sub = nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      robots_[name].status = *m;
-      robots_[name].has_status = true;
-    });
+    r.status_sub =
+        nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          robots_[name].status = *m;
+          robots_[name].has_status = true;
+        });
     r.pose_sub = nh_.subscribe<geometry_msgs::PoseStamped>(
         ns + "ground_truth/pose", 10, [this, name](const geometry_msgs::PoseStamped::ConstPtr& m) {
           const Eigen::Vector2d p(m->pose.position.x, m->pose.position.y);
@@ -124,7 +128,8 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
       r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
           ns + "grid", 2, [this, name](const nav_msgs::OccupancyGrid::ConstPtr& m) {
             if (m->data.size() != size_t(m->info.width) * m->info.height) {
-              ROS_WARN_THROTTLE(10, "scenario_monitor: malformed grid from %s ignored", name.c_str());
+              ROS_WARN_THROTTLE(10, "scenario_monitor: malformed grid from %s ignored",
+                                name.c_str());
               return;
             }
             std::lock_guard<std::mutex> lock(mutex_);
@@ -135,11 +140,11 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
                                                std::lock_guard<std::mutex> lock(mutex_);
                                                feature_maps_[name] = *m;
                                              });
-      r.tasks_sub = nh_.subscribe<TaskList>(ns + "task_list", 10,
-                                            [this, name](const TaskList::ConstPtr& m) {
-                                              std::lock_guard<std::mutex> lock(mutex_);
-                                              task_lists_[name] = *m;
-                                            });
+      r.tasks_sub =
+          nh_.subscribe<TaskList>(ns + "task_list", 10, [this, name](const TaskList::ConstPtr& m) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            task_lists_[name] = *m;
+          });
       r.scans_sub = nh_.subscribe<ScanResult>(
           ns + "scan_results", 20, [this, name](const ScanResult::ConstPtr& m) {
             std::lock_guard<std::mutex> lock(mutex_);
@@ -162,12 +167,12 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
                                                      std::lock_guard<std::mutex> lock(mutex_);
                                                      metrics_[c] = *m;
                                                    }));
-    subs_.push_back(nh_.subscribe<TeamStatus>(c + "/team_status", 5,
-                                              [this, c](const TeamStatus::ConstPtr& m) {
-                                                std::lock_guard<std::mutex> lock(mutex_);
-                                                auto& d = down_[c];
-                                                for (const auto& r : m->robots) d[r.robot] = !r.up;
-                                              }));
+    subs_.push_back(
+        nh_.subscribe<TeamStatus>(c + "/team_status", 5, [this, c](const TeamStatus::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          auto& d = down_[c];
+          for (const auto& r : m->robots) d[r.robot] = !r.up;
+        }));
   }
   wall_start_ = ros::WallTime::now();
   last_progress_ = wall_start_;
@@ -207,7 +212,8 @@ std::set<std::pair<std::string, uint32_t>> ScenarioMonitor::failedTasks() const 
   std::set<std::pair<std::string, uint32_t>> failed;
   for (const auto& kv : task_lists_)
     for (const auto& t : kv.second.tasks)
-      if (t.state == Task::STATE_FAILED && !scanned_.count(taskKey(kv.first, t))) failed.insert(taskKey(kv.first, t));
+      if (t.state == Task::STATE_FAILED && !scanned_.count(taskKey(kv.first, t)))
+        failed.insert(taskKey(kv.first, t));
   return failed;
 }
 
@@ -216,12 +222,15 @@ double ScenarioMonitor::coverage(const scenario::Grid2D& g, double threshold) co
   // (cells straddling a wall face, the other robots' bodies) has been observed too; with
   // threshold 50 only the cells classified free count (coverage_free_ratio).
   const auto& plan = world_->plan();
-  return scenario::coverageRatio(g, [this, &plan](double x, double y) {
-    const int cx = static_cast<int>(std::floor((x - plan.origin.x()) / plan.resolution));
-    const int cy = static_cast<int>(std::floor((y - plan.origin.y()) / plan.resolution));
-    return cx >= 0 && cy >= 0 && cx < reachable_.cols && cy < reachable_.rows &&
-           reachable_.at<uint8_t>(cy, cx) != 0;
-  }, threshold);
+  return scenario::coverageRatio(
+      g,
+      [this, &plan](double x, double y) {
+        const int cx = static_cast<int>(std::floor((x - plan.origin.x()) / plan.resolution));
+        const int cy = static_cast<int>(std::floor((y - plan.origin.y()) / plan.resolution));
+        return cx >= 0 && cy >= 0 && cx < reachable_.cols && cy < reachable_.rows &&
+               reachable_.at<uint8_t>(cy, cx) != 0;
+      },
+      threshold);
 }
 
 double ScenarioMonitor::coverageAllFree(const scenario::Grid2D& g) const {
@@ -253,8 +262,9 @@ scenario::Grid2D ScenarioMonitor::mergedGrid() const {
   for (const auto& kv : grids_) {
     if (!kv.second || !(kv.second->info.resolution > 0)) continue;
     const auto& info = kv.second->info;
-    srcs.push_back(Src{kv.second.get(), info.origin.position.x, info.origin.position.y, 1.0 / info.resolution,
-                       static_cast<int>(info.width), static_cast<int>(info.height)});
+    srcs.push_back(Src{kv.second.get(), info.origin.position.x, info.origin.position.y,
+                       1.0 / info.resolution, static_cast<int>(info.width),
+                       static_cast<int>(info.height)});
   }
   for (int cy = 0; cy < g.height; ++cy) {
     sim::Pose2 w;
@@ -328,10 +338,11 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
       std::lock_guard<std::mutex> lock(mutex_);
       cov = coverage(mergedGrid(), 50.0);
     }
-    ROS_INFO("scenario_monitor: explored %.1f%% (free), tasks %zu / %zu, sim %.0f s, wall %.0f s, "
-             "sim-time factor %.1f",
-             100.0 * cov, tasks_done, tasks_total, sim_elapsed, wall_elapsed,
-             wall_elapsed > 0 ? sim_elapsed / wall_elapsed : 0.0);
+    ROS_INFO(
+        "scenario_monitor: explored %.1f%% (free), tasks %zu / %zu, sim %.0f s, wall %.0f s, "
+        "sim-time factor %.1f",
+        100.0 * cov, tasks_done, tasks_total, sim_elapsed, wall_elapsed,
+        wall_elapsed > 0 ? sim_elapsed / wall_elapsed : 0.0);
   }
   // Complete: every task scanned or failed for good (summary.json tasks_failed; the tests
   // still require tasks_done == tasks_total).
@@ -340,8 +351,8 @@ void ScenarioMonitor::onTimer(const ros::WallTimerEvent&) {
     if (complete_since_.isZero()) complete_since_ = ros::WallTime::now();
     if ((ros::WallTime::now() - complete_since_).toSec() >= settle_s_) {
       finish(true, tasks_failed == 0 ? "masters done and every task scanned"
-                                     : "masters done, every task scanned but " + std::to_string(tasks_failed) +
-                                           " that failed for good");
+                                     : "masters done, every task scanned but " +
+                                           std::to_string(tasks_failed) + " that failed for good");
     }
   } else {
     complete_since_ = ros::WallTime();
@@ -356,7 +367,8 @@ void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   if (completed)
     ROS_INFO("scenario_monitor: run complete (%s); saving to %s", reason.c_str(), out_dir_.c_str());
   else
-    ROS_ERROR("scenario_monitor: run INCOMPLETE (%s); saving to %s", reason.c_str(), out_dir_.c_str());
+    ROS_ERROR("scenario_monitor: run INCOMPLETE (%s); saving to %s", reason.c_str(),
+              out_dir_.c_str());
   SaveMap srv;
   srv.request.path = out_dir_;
   if (ros::service::waitForService(fusion_save_service_, ros::Duration(10.0)) &&
@@ -375,7 +387,8 @@ void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   std::string why;
   if (completed && pnh_.param("end_launch", false)) {
     if (requestLaunchShutdown(10.0, &why)) {
-      ROS_INFO("scenario_monitor: run complete, outputs in %s; ending the launch", out_dir_.c_str());
+      ROS_INFO("scenario_monitor: run complete, outputs in %s; ending the launch",
+               out_dir_.c_str());
       return;
     }
     ROS_WARN("scenario_monitor: cannot end the launch quietly: %s", why.c_str());
@@ -573,10 +586,11 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   pic.cut_z = world_->wallHeight() - 0.3;
   cv::imwrite(out_dir_ + "/model_top.png", scenario::renderModelTop(pts, pic));
   cv::imwrite(out_dir_ + "/model_perspective.png", scenario::renderModelPerspective(pts, pic));
-  ROS_INFO("scenario_monitor: wrote %s/summary.json (coverage %.3f, reachable coverage %.3f, "
-           "tasks %zu/%zu, %zu points, wall completeness %.3f, model error mean %.3f p95 %.3f m)",
-           out_dir_.c_str(), j["coverage_ratio"].get<double>(), cs.coverage, done, all.size(),
-           pts.size(), ms.wall_completeness, ms.error_mean_m, ms.error_p95_m);
+  ROS_INFO(
+      "scenario_monitor: wrote %s/summary.json (coverage %.3f, reachable coverage %.3f, "
+      "tasks %zu/%zu, %zu points, wall completeness %.3f, model error mean %.3f p95 %.3f m)",
+      out_dir_.c_str(), j["coverage_ratio"].get<double>(), cs.coverage, done, all.size(),
+      pts.size(), ms.wall_completeness, ms.error_mean_m, ms.error_p95_m);
 }
 
 }  // namespace coop_mapping

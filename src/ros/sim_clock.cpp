@@ -1,8 +1,8 @@
 #include "coop_mapping/ros/sim_clock.h"
 
 #include <nodelet/NodeletList.h>
-#include <rosgraph_msgs/Clock.h>
 #include <ros/service.h>
+#include <rosgraph_msgs/Clock.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -26,8 +26,10 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   pnh.param<std::string>("wait_nodelet_manager", wait_manager_, "");
   pnh.param("wait_nodelets", wait_nodelets_, 0);
   if (!(rtf > 0.0 && rtf <= 10000.0) || !(step > 0.0 && step <= 1.0) || !(start >= 0.0)) {
-    ROS_FATAL("sim_clock: need 0 < ~real_time_factor <= 10000, 0 < ~step <= 1, ~start_time >= 0 "
-              "(got %g, %g, %g)", rtf, step, start);
+    ROS_FATAL(
+        "sim_clock: need 0 < ~real_time_factor <= 10000, 0 < ~step <= 1, ~start_time >= 0 "
+        "(got %g, %g, %g)",
+        rtf, step, start);
     return;
   }
   // /clock is a global topic by ROS convention: resolve it from the root namespace.
@@ -48,7 +50,8 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   pnh.param("max_lag", max_lag, max_lag);
   pnh.param("heartbeat_timeout", heartbeat_timeout_, heartbeat_timeout_);
   if (!(max_lag > 0.0) || !(heartbeat_timeout_ > 0.0)) {
-    ROS_FATAL("sim_clock: need ~max_lag > 0 and ~heartbeat_timeout > 0 (got %g, %g)", max_lag, heartbeat_timeout_);
+    ROS_FATAL("sim_clock: need ~max_lag > 0 and ~heartbeat_timeout > 0 (got %g, %g)", max_lag,
+              heartbeat_timeout_);
     return;
   }
   for (const auto& entry : topics) {
@@ -65,8 +68,9 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
       const std::string num = entry.substr(colon + 1);
       h.max_lag = std::strtod(num.c_str(), &end);
       if (num.empty() || *end != '\0' || !(h.max_lag > 0.0)) {
-        ROS_ERROR("sim_clock: heartbeat '%s' is not 'topic' or 'topic:max_lag' with max_lag > 0: ignored",
-                  entry.c_str());
+        ROS_ERROR(
+            "sim_clock: heartbeat '%s' is not 'topic' or 'topic:max_lag' with max_lag > 0: ignored",
+            entry.c_str());
         continue;
       }
     }
@@ -75,7 +79,8 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   }
   for (size_t i = 0; i < heartbeats_.size(); ++i)
     heartbeat_subs_.push_back(root.subscribe<topic_tools::ShapeShifter>(
-        heartbeats_[i].topic, 1, [this, i](const topic_tools::ShapeShifter::ConstPtr& m) { onHeartbeat(i, m); },
+        heartbeats_[i].topic, 1,
+        [this, i](const topic_tools::ShapeShifter::ConstPtr& m) { onHeartbeat(i, m); },
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
   started_ = wait_subscribers_ <= 0;
   period_ = ros::WallDuration(step / rtf);
@@ -83,9 +88,14 @@ SimClock::SimClock(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
     timer_ = nh.createWallTimer(period_, &SimClock::onTick, this);
   else  // a slow check while waiting: ticking at 1500 Hz would load the machine that starts up
     wait_timer_ = nh.createWallTimer(ros::WallDuration(0.1), &SimClock::onWait, this);
-  ROS_INFO("sim_clock: %g x real time%s, step %g s, from t = %g s%s", rtf,
-           heartbeats_.empty() ? "" : (" at most, lock-step on " + std::to_string(heartbeats_.size()) + " heartbeats").c_str(),
-           step, start, started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
+  ROS_INFO(
+      "sim_clock: %g x real time%s, step %g s, from t = %g s%s", rtf,
+      heartbeats_.empty()
+          ? ""
+          : (" at most, lock-step on " + std::to_string(heartbeats_.size()) + " heartbeats")
+                .c_str(),
+      step, start,
+      started_ ? "" : (", once " + std::to_string(wait_subscribers_) + " nodes subscribe").c_str());
   ok_ = true;
 }
 
@@ -136,8 +146,11 @@ bool SimClock::lagging(const ros::WallTime& wall) {
       size_t most = 0;
       for (size_t i = 1; i < heartbeats_.size(); ++i)
         if (heartbeats_[i].holds > heartbeats_[most].holds) most = i;
-      ROS_INFO("sim_clock: held %.0f %% of the last %.0f wall s for lagging nodes, most for %s (%.1f x real time)",
-               100.0 * held_wall_ / since, since, heartbeats_[most].topic.c_str(), ticks_ * step_.toSec() / since);
+      ROS_INFO(
+          "sim_clock: held %.0f %% of the last %.0f wall s for lagging nodes, most for %s (%.1f x "
+          "real time)",
+          100.0 * held_wall_ / since, since, heartbeats_[most].topic.c_str(),
+          ticks_ * step_.toSec() / since);
     }
     for (auto& h : heartbeats_) h.holds = 0;
     held_wall_ = 0.0;
@@ -146,8 +159,8 @@ bool SimClock::lagging(const ros::WallTime& wall) {
   }
   if (worst) ++worst->holds;
   if (worst)
-    ROS_DEBUG_THROTTLE(5.0, "sim_clock: holding at %.2f s: %s lags %.2f s", now_.toSec(), worst->topic.c_str(),
-                       (now_ - worst->stamp).toSec());
+    ROS_DEBUG_THROTTLE(5.0, "sim_clock: holding at %.2f s: %s lags %.2f s", now_.toSec(),
+                       worst->topic.c_str(), (now_ - worst->stamp).toSec());
   return worst != nullptr;
 }
 
@@ -164,15 +177,17 @@ void SimClock::onWait(const ros::WallTimerEvent&) {
   }
   started_ = true;
   wait_timer_.stop();
-  const std::string nodelets =
-      wait_nodelets
-          ? " and " + std::to_string(loaded_nodelets_) + " of " + std::to_string(wait_nodelets_) + " nodelets in " + wait_manager_
-          : std::string();
+  const std::string nodelets = wait_nodelets ? " and " + std::to_string(loaded_nodelets_) + " of " +
+                                                   std::to_string(wait_nodelets_) +
+                                                   " nodelets in " + wait_manager_
+                                             : std::string();
   if (n >= wait_subscribers_ && !nodelets_missing)
     ROS_INFO("sim_clock: %d subscribers%s, starting the clock", n, nodelets.c_str());
   else
-    ROS_WARN("sim_clock: only %d of %d expected subscribers%s after ~wait_timeout; starting the "
-             "clock anyway", n, wait_subscribers_, nodelets.c_str());
+    ROS_WARN(
+        "sim_clock: only %d of %d expected subscribers%s after ~wait_timeout; starting the "
+        "clock anyway",
+        n, wait_subscribers_, nodelets.c_str());
   timer_ = nh_.createWallTimer(period_, &SimClock::onTick, this);
 }
 

@@ -6,7 +6,6 @@
 
 #include <cmath>
 
-
 namespace coop_mapping {
 namespace sim_ros {
 
@@ -42,8 +41,8 @@ bool loadWorld(ros::NodeHandle& pnh, std::shared_ptr<sim::World>* world, MapAnch
   }
   const auto a = w->startPose(anchor_robot);
   if (!a) {
-    ROS_FATAL("%s: world %s has no start pose for the map anchor %s",
-              pnh.getNamespace().c_str(), name.c_str(), anchor_robot.c_str());
+    ROS_FATAL("%s: world %s has no start pose for the map anchor %s", pnh.getNamespace().c_str(),
+              name.c_str(), anchor_robot.c_str());
     return false;
   }
   anchor->origin = *a;
@@ -104,7 +103,8 @@ bool OtherRobots::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const MapAncho
     shapes_.push_back(&shape_by_type_[robotTypeFromName(n)]);
     known_.push_back(false);
     poses_.emplace_back();
-    const std::string topic = ros::names::append(ros::names::append(parent, n), "ground_truth/pose");
+    const std::string topic =
+        ros::names::append(ros::names::append(parent, n), "ground_truth/pose");
     subs_.push_back(nh.subscribe<geometry_msgs::PoseStamped>(
         topic, 5, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onPose(i, m); }));
   }
@@ -114,8 +114,8 @@ bool OtherRobots::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const MapAncho
 void OtherRobots::onPose(size_t i, const geometry_msgs::PoseStamped::ConstPtr& msg) {
   sim::Pose2 p;
   if (!fromPoseMsg(msg->pose, &p)) {
-    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose of %s",
-                      node_name_.c_str(), names_[i].c_str());
+    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose of %s", node_name_.c_str(),
+                      names_[i].c_str());
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -136,7 +136,8 @@ std::vector<std::pair<Eigen::Vector2d, double>> OtherRobots::discs() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::pair<Eigen::Vector2d, double>> out;
   for (size_t i = 0; i < names_.size(); ++i) {
-    if (known_[i]) out.emplace_back(shapes_[i]->collisionCentre(poses_[i]), shapes_[i]->collision_radius);
+    if (known_[i])
+      out.emplace_back(shapes_[i]->collisionCentre(poses_[i]), shapes_[i]->collision_radius);
   }
   return out;
 }

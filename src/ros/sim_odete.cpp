@@ -6,7 +6,6 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/String.h>
-#include "coop_mapping/ros/static_tf.h"
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
@@ -15,6 +14,7 @@
 #include <sstream>
 
 #include "coop_mapping/common/robot_model.h"
+#include "coop_mapping/ros/static_tf.h"
 
 namespace coop_mapping {
 namespace sim_ros {
@@ -87,7 +87,8 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
     double stereo_rate;
     pnh_.param("stereo_rate", stereo_rate, 2.0);
     if (stereo_rate > 30.0) {
-      ROS_WARN("%s: ~stereo_rate %.1f above the Bumblebee's 30 Hz; using 30", pnh_.getNamespace().c_str(), stereo_rate);
+      ROS_WARN("%s: ~stereo_rate %.1f above the Bumblebee's 30 Hz; using 30",
+               pnh_.getNamespace().c_str(), stereo_rate);
       stereo_rate = 30.0;
     }
     if (stereo_rate > 0.0) {
@@ -141,7 +142,8 @@ bool OdeteSim::readParameters() {
   const auto D = model->wheelDistance();
   const auto laser = model->mount("laser");
   if (!D || !laser) {
-    ROS_FATAL("%s: %s: needs left/right wheel joints and a 'laser' link", me.c_str(), urdf_path.c_str());
+    ROS_FATAL("%s: %s: needs left/right wheel joints and a 'laser' link", me.c_str(),
+              urdf_path.c_str());
     return false;
   }
   laser_mount_ = *laser;
@@ -158,13 +160,14 @@ bool OdeteSim::readParameters() {
   } else {
     const auto p = world_->startPose(robot_);
     if (!p) {
-      ROS_FATAL("%s: world '%s' has no start pose for %s", me.c_str(), world_->name().c_str(), robot_.c_str());
+      ROS_FATAL("%s: world '%s' has no start pose for %s", me.c_str(), world_->name().c_str(),
+                robot_.c_str());
       return false;
     }
     start_pose_ = *p;
   }
-  if (!world_->isFreeDisc(shape_.collisionCentre(start_pose_).x(), shape_.collisionCentre(start_pose_).y(),
-                          0.5 * shape_.collision_radius)) {
+  if (!world_->isFreeDisc(shape_.collisionCentre(start_pose_).x(),
+                          shape_.collisionCentre(start_pose_).y(), 0.5 * shape_.collision_radius)) {
     ROS_FATAL("%s: start pose (%.2f, %.2f) of %s is in a wall", me.c_str(), start_pose_.x,
               start_pose_.y, robot_.c_str());
     return false;
@@ -173,7 +176,8 @@ bool OdeteSim::readParameters() {
 
   int seed;
   pnh_.param("seed", seed, 1);
-  const uint32_t base_seed = static_cast<uint32_t>(seed) * 7919u + static_cast<uint32_t>(sim::World::robotIndex(robot_));
+  const uint32_t base_seed =
+      static_cast<uint32_t>(seed) * 7919u + static_cast<uint32_t>(sim::World::robotIndex(robot_));
 
   sim::DiffDriveConfig dc;
   dc.wheel_distance = *D;
@@ -181,7 +185,8 @@ bool OdeteSim::readParameters() {
   pnh_.param("max_angular_speed", dc.max_angular, 1.5);
   pnh_.param("wheel_sigma", dc.wheel_sigma, 0.02);
   if (!(dc.max_speed > 0 && dc.max_speed <= 1.2)) {
-    ROS_WARN("%s: ~max_speed %.2f outside (0, 1.2] (thesis 3.3.1); using 1.2", me.c_str(), dc.max_speed);
+    ROS_WARN("%s: ~max_speed %.2f outside (0, 1.2] (thesis 3.3.1); using 1.2", me.c_str(),
+             dc.max_speed);
     dc.max_speed = 1.2;
   }
   if (!(dc.wheel_sigma >= 0)) dc.wheel_sigma = 0.02;
@@ -196,7 +201,8 @@ bool OdeteSim::readParameters() {
   pnh_.param("scan_systematic_max", lc.systematic_max, 0.015);
   pnh_.param("scan_range_resolution", lc.range_resolution, 0.01);
   if (res_deg != 1.0 && res_deg != 0.5 && res_deg != 0.25) {
-    ROS_WARN("%s: ~scan_resolution_deg %.3f: the LMS200 offers 1, 0.5 or 0.25; using 0.5", me.c_str(), res_deg);
+    ROS_WARN("%s: ~scan_resolution_deg %.3f: the LMS200 offers 1, 0.5 or 0.25; using 0.5",
+             me.c_str(), res_deg);
     res_deg = 0.5;
   }
   if (!(fov_deg > 0 && fov_deg <= 180)) fov_deg = 180.0;
@@ -210,7 +216,8 @@ bool OdeteSim::readParameters() {
 void OdeteSim::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg) {
   const double v = msg->linear.x, w = msg->angular.z;
   if (!std::isfinite(v) || !std::isfinite(w)) {
-    ROS_WARN_THROTTLE(2.0, "%s: ignoring non-finite cmd_vel (%f, %f)", pnh_.getNamespace().c_str(), v, w);
+    ROS_WARN_THROTTLE(2.0, "%s: ignoring non-finite cmd_vel (%f, %f)", pnh_.getNamespace().c_str(),
+                      v, w);
     return;
   }
   cmd_v_ = v;
@@ -265,15 +272,16 @@ void OdeteSim::onStep(const ros::TimerEvent&) {
         o = std::max(o, d.second + shape_.collision_radius - (d.first - c).norm());
       return o;
     };
-    const Eigen::Vector2d c_now = shape_.collisionCentre(true_pose_), c_next = shape_.collisionCentre(next);
+    const Eigen::Vector2d c_now = shape_.collisionCentre(true_pose_),
+                          c_next = shape_.collisionCentre(next);
     const bool into_wall = world_->isFreeDisc(c_now.x(), c_now.y(), shape_.collision_radius) &&
                            !world_->isFreeDisc(c_next.x(), c_next.y(), shape_.collision_radius);
     if (now_free || into_wall || overlap(next) >= overlap(true_pose_)) {
       truth = sim::WheelSpeeds{};
       if (!in_collision_) {
         std::ostringstream os;
-        os << robot_ << " collision with " << what << " at (" << true_pose_.x << ", " << true_pose_.y
-           << ") world; stopped";
+        os << robot_ << " collision with " << what << " at (" << true_pose_.x << ", "
+           << true_pose_.y << ") world; stopped";
         ROS_WARN("%s: %s", pnh_.getNamespace().c_str(), os.str().c_str());
         std_msgs::String m;
         m.data = os.str();
@@ -307,7 +315,8 @@ void OdeteSim::publishOdometry(const ros::Time& now) {
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) odom.pose.covariance[idx[r] * 6 + idx[c]] = P(r, c);
   }
-  odom.pose.covariance[2 * 6 + 2] = odom.pose.covariance[3 * 6 + 3] = odom.pose.covariance[4 * 6 + 4] = 1e-6;
+  odom.pose.covariance[2 * 6 + 2] = odom.pose.covariance[3 * 6 + 3] =
+      odom.pose.covariance[4 * 6 + 4] = 1e-6;
   odom.twist.twist.linear.x = drive_->odomV();
   odom.twist.twist.angular.z = drive_->odomW();
   odom_pub_.publish(odom);
@@ -329,8 +338,8 @@ void OdeteSim::onScan(const ros::TimerEvent&) {
   sensor_msgs::LaserScan scan;
   scan.header.stamp = now;
   scan.header.frame_id = laser_frame_;
-  laser_->scan(*world_, sensor, laser_mount_.translation().z(), &prims,
-               &scan.ranges, &scan.intensities);
+  laser_->scan(*world_, sensor, laser_mount_.translation().z(), &prims, &scan.ranges,
+               &scan.intensities);
   const auto& c = laser_->config();
   scan.angle_min = static_cast<float>(-0.5 * c.fov);
   scan.angle_increment = static_cast<float>(c.angular_resolution);
@@ -361,7 +370,8 @@ bool OdeteSim::setupStereo(const RobotModel& model) {
   pnh_.param("stereo_enabled", enabled, true);
   if (!enabled) return true;
   if (!left || !baseline) {
-    ROS_INFO("%s: the URDF has no %s/%s: no stereo camera", me.c_str(), left_link.c_str(), right_link.c_str());
+    ROS_INFO("%s: the URDF has no %s/%s: no stereo camera", me.c_str(), left_link.c_str(),
+             right_link.c_str());
     return true;
   }
   left_mount_ = *left;
@@ -373,7 +383,8 @@ bool OdeteSim::setupStereo(const RobotModel& model) {
   pnh_.param("image_height", height, 480);
   pnh_.param("focal_length", f, 500.0);
   if (width < 16 || height < 16 || width > 4096 || height > 4096 || !(f > 1.0)) {
-    ROS_FATAL("%s: bad ~image_width/~image_height/~focal_length (%d, %d, %f)", me.c_str(), width, height, f);
+    ROS_FATAL("%s: bad ~image_width/~image_height/~focal_length (%d, %d, %f)", me.c_str(), width,
+              height, f);
     return false;
   }
   const sim::CameraIntrinsics K = sim::CameraIntrinsics::centred(width, height, f);
@@ -401,8 +412,8 @@ bool OdeteSim::setupStereo(const RobotModel& model) {
 
 void OdeteSim::onStereo(const ros::TimerEvent&) {
   // Lazy: render only for subscribers.
-  if (left_pub_.getNumSubscribers() + right_pub_.getNumSubscribers() + left_info_pub_.getNumSubscribers() +
-          right_info_pub_.getNumSubscribers() ==
+  if (left_pub_.getNumSubscribers() + right_pub_.getNumSubscribers() +
+          left_info_pub_.getNumSubscribers() + right_info_pub_.getNumSubscribers() ==
       0) {
     return;
   }
@@ -422,9 +433,11 @@ bool OdeteSim::onCapture(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
 void OdeteSim::publishStereo(const ros::Time& stamp) {
   Eigen::Isometry3d world_T_base = Eigen::Isometry3d::Identity();
   world_T_base.translation() = Eigen::Vector3d(true_pose_.x, true_pose_.y, 0.0);
-  world_T_base.linear() = Eigen::AngleAxisd(true_pose_.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  world_T_base.linear() =
+      Eigen::AngleAxisd(true_pose_.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const auto prims = others_.primitives();
-  render_opt_.noise_seed = static_cast<uint32_t>(std::hash<std::string>()(robot_)) + 7919u * ++frame_count_;
+  render_opt_.noise_seed =
+      static_cast<uint32_t>(std::hash<std::string>()(robot_)) + 7919u * ++frame_count_;
   stereo_->renderPair(world_T_base * left_mount_, render_opt_, &prims, &left_img_, &right_img_);
   auto toMsg = [&](const cv::Mat& img, const std::string& frame) {
     sensor_msgs::Image m;

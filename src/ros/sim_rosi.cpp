@@ -25,7 +25,8 @@ RosiSim::RosiSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
   info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("rosi/camera/camera_info", 2);
   done_pub_ = nh_.advertise<std_msgs::UInt32>("rosi/scan_finished", 5);
   start_srv_ = nh_.advertiseService("rosi/start", &RosiSim::onStart, this);
-  line_timer_ = nh_.createTimer(ros::Duration(1.0 / cfg_.line_rate), &RosiSim::onLine, this, false, false);
+  line_timer_ =
+      nh_.createTimer(ros::Duration(1.0 / cfg_.line_rate), &RosiSim::onLine, this, false, false);
   idle_timer_ = nh_.createTimer(ros::Duration(0.1), &RosiSim::onIdle, this);
   ROS_INFO("rosi_sim %s: %d points x %d lines per scan (%.1f s), cone %.0f deg", robot_.c_str(),
            cfg_.pointsPerLine(), cfg_.linesPerScan(), cfg_.scanDuration(), cfg_.cone * 180 / M_PI);
@@ -41,7 +42,8 @@ bool RosiSim::readParameters() {
   pnh_.param<std::string>("frame_prefix", prefix, robot_);
   pnh_.param<std::string>("rosi_frame", rosi_frame_, prefixedFrame(prefix, "rosi"));
   pnh_.param<std::string>("scanner_frame", scanner_frame_, prefixedFrame(prefix, "rosi_scanner"));
-  pnh_.param<std::string>("camera_frame", camera_frame_, prefixedFrame(prefix, "rosi_camera_optical"));
+  pnh_.param<std::string>("camera_frame", camera_frame_,
+                          prefixedFrame(prefix, "rosi_camera_optical"));
   pnh_.param("publish_scanner_tf", publish_joint_, true);
   if (!loadWorld(pnh_, &world_, &anchor_)) return false;
 
@@ -70,7 +72,8 @@ bool RosiSim::readParameters() {
     cone_deg = 100.0;
   }
   if (res_deg != 0.25 && res_deg != 0.5 && res_deg != 1.0) {
-    ROS_WARN("%s: ~resolution_deg %.3f: the LMS200 offers 1, 0.5, 0.25; using 0.25", me.c_str(), res_deg);
+    ROS_WARN("%s: ~resolution_deg %.3f: the LMS200 offers 1, 0.5, 0.25; using 0.25", me.c_str(),
+             res_deg);
     res_deg = 0.25;
   }
   cfg_.cone = cone_deg * M_PI / 180.0;
@@ -94,7 +97,8 @@ bool RosiSim::readParameters() {
   int seed;
   pnh_.param("seed", seed, 1);
   scanner_ = std::make_unique<sim::RosiScanner>(
-      cfg_, static_cast<uint32_t>(seed) * 7919u + 503u + static_cast<uint32_t>(sim::World::robotIndex(robot_)));
+      cfg_, static_cast<uint32_t>(seed) * 7919u + 503u +
+                static_cast<uint32_t>(sim::World::robotIndex(robot_)));
 
   // RoSi camera (Sony DFW-SX900, Table B.2: 1280 x 960).
   int w, h;
@@ -122,7 +126,8 @@ bool RosiSim::readParameters() {
 void RosiSim::onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
   sim::Pose2 p;
   if (!fromPoseMsg(msg->pose, &p)) {
-    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose", pnh_.getNamespace().c_str());
+    ROS_WARN_THROTTLE(5.0, "%s: ignoring non-finite ground_truth/pose",
+                      pnh_.getNamespace().c_str());
     return;
   }
   pose_ = anchor_.toWorld(p);
@@ -136,12 +141,14 @@ Eigen::Isometry3d RosiSim::worldTRosi() const {
   return base * rosi_mount_;
 }
 
-bool RosiSim::onStart(coop_mapping::StartScan::Request& req, coop_mapping::StartScan::Response& res) {
+bool RosiSim::onStart(coop_mapping::StartScan::Request& req,
+                      coop_mapping::StartScan::Response& res) {
   res.scan_id = scan_id_;
   if (scanning_) {
     res.accepted = false;
     std::ostringstream os;
-    os << "busy: scan " << scan_id_ << " in progress (line " << line_ << " of " << lines_total_ << ")";
+    os << "busy: scan " << scan_id_ << " in progress (line " << line_ << " of " << lines_total_
+       << ")";
     res.message = os.str();
     return true;
   }
@@ -160,11 +167,13 @@ bool RosiSim::onStart(coop_mapping::StartScan::Request& req, coop_mapping::Start
     duration = req.duration;
   }
   lines_total_ = std::max(1, static_cast<int>(std::lround(duration * cfg_.line_rate)));
-  speed_ = cfg_.scan_angle / (lines_total_ / cfg_.line_rate) * (cfg_.rotation_speed < 0 ? -1.0 : 1.0);
+  speed_ =
+      cfg_.scan_angle / (lines_total_ / cfg_.line_rate) * (cfg_.rotation_speed < 0 ? -1.0 : 1.0);
   sim::RosiConfig c = cfg_;
   c.rotation_speed = speed_;
-  scanner_ = std::make_unique<sim::RosiScanner>(c, static_cast<uint32_t>(scan_id_ + 1) * 2654435761u +
-                                                       static_cast<uint32_t>(sim::World::robotIndex(robot_)));
+  scanner_ = std::make_unique<sim::RosiScanner>(
+      c, static_cast<uint32_t>(scan_id_ + 1) * 2654435761u +
+             static_cast<uint32_t>(sim::World::robotIndex(robot_)));
   ++scan_id_;
   task_id_ = req.task_id;
   line_ = 0;
@@ -177,7 +186,8 @@ bool RosiSim::onStart(coop_mapping::StartScan::Request& req, coop_mapping::Start
   res.accepted = true;
   res.scan_id = scan_id_;
   std::ostringstream os;
-  os << "scan " << scan_id_ << " started: " << lines_total_ << " lines in " << lines_total_ / cfg_.line_rate << " s";
+  os << "scan " << scan_id_ << " started: " << lines_total_ << " lines in "
+     << lines_total_ / cfg_.line_rate << " s";
   res.message = os.str();
   ROS_INFO("%s: %s (task %u)", pnh_.getNamespace().c_str(), res.message.c_str(), task_id_);
   return true;
@@ -216,7 +226,8 @@ void RosiSim::onLine(const ros::TimerEvent&) {
     std_msgs::UInt32 done;
     done.data = scan_id_;
     done_pub_.publish(done);
-    ROS_INFO("%s: scan %u finished (%d lines)", pnh_.getNamespace().c_str(), scan_id_, lines_total_);
+    ROS_INFO("%s: scan %u finished (%d lines)", pnh_.getNamespace().c_str(), scan_id_,
+             lines_total_);
   }
 }
 

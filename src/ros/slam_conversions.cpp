@@ -1,9 +1,10 @@
 #include "coop_mapping/ros/slam_conversions.h"
 
+#include <tf2/utils.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
-#include <tf2/utils.h>
 
 namespace coop_mapping {
 namespace slam_ros {

@@ -79,7 +79,8 @@ bool EkfSlamNode::readParameters() {
   // The robot's type picks the default URDF (ekf_slam.launch passes ~urdf itself).
   const std::string type = pnh_.param<std::string>("robot_type", "master");
   if (type != "master" && type != "slave") {
-    ROS_FATAL("%s: ~robot_type must be master or slave, got '%s'", nodeName().c_str(), type.c_str());
+    ROS_FATAL("%s: ~robot_type must be master or slave, got '%s'", nodeName().c_str(),
+              type.c_str());
     return false;
   }
   const std::string urdf = pnh_.param<std::string>(
@@ -237,9 +238,9 @@ void EkfSlamNode::predictTo(const OdomSample& s) {
   const Eigen::Vector2d inc = slam::odometryIncrement(filter_odom_, s.pose);
   // Q over the time the wheels turned (none while the robot stands; the driver's speeds when
   // its step lagged the stamps): slam::motionDuration.
-  ekf_.predict(inc(0), inc(1),
-               slam::motionDuration(inc(0), inc(1), std::max(0.0, (s.t - filter_t_).toSec()), s.v,
-                                    s.w));
+  ekf_.predict(
+      inc(0), inc(1),
+      slam::motionDuration(inc(0), inc(1), std::max(0.0, (s.t - filter_t_).toSec()), s.v, s.w));
   filter_odom_ = s.pose;
   filter_t_ = s.t;
 }
@@ -424,11 +425,13 @@ void EkfSlamNode::onFeatureMap(const FeatureMap::ConstPtr& msg) {
   if (map.empty()) {
     // E.g. a master without perception: the pose is odometry from the initial pose only.
     if (first)
-      ROS_WARN_ONCE("%s: feature map without landmarks; localizing by odometry only until one "
-                    "with landmarks arrives", nodeName().c_str());
+      ROS_WARN_ONCE(
+          "%s: feature map without landmarks; localizing by odometry only until one "
+          "with landmarks arrives",
+          nodeName().c_str());
     else
-      ROS_WARN("%s: empty feature map ignored; keeping the %zu known landmarks",
-               nodeName().c_str(), ekf_.numLandmarks());
+      ROS_WARN("%s: empty feature map ignored; keeping the %zu known landmarks", nodeName().c_str(),
+               ekf_.numLandmarks());
     if (!first) return;
   }
   ekf_.setKnownMap(map);
@@ -453,8 +456,8 @@ void EkfSlamNode::onInitialPose(const geometry_msgs::PoseWithCovarianceStamped::
   // Like amcl's initialpose: the robot is at `pose` now (at the filter time, the odometry
   // since then is extrapolated as usual).
   ekf_.setPose(pose, &cov);
-  ROS_INFO("%s: pose initialised to (%.3f, %.3f, %.3f) in %s", nodeName().c_str(), pose(0),
-           pose(1), pose(2), map_frame_.c_str());
+  ROS_INFO("%s: pose initialised to (%.3f, %.3f, %.3f) in %s", nodeName().c_str(), pose(0), pose(1),
+           pose(2), map_frame_.c_str());
   if (have_odom_) publishPose(latest_odom_.t);
 }
 

@@ -160,15 +160,16 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
           ++res->rejected;
           continue;
         }
-        odom.push_back(Stamped{o->header.stamp.toSec(), p, o->twist.twist.linear.x,
-                               o->twist.twist.angular.z});
+        odom.push_back(
+            Stamped{o->header.stamp.toSec(), p, o->twist.twist.linear.x, o->twist.twist.angular.z});
       } else if (m.getTopic() == lm_topic) {
         const auto f = m.instantiate<LandmarkObservationArray>();
         if (f) frames.push_back(*f);
       } else if (m.getTopic() == gt_topic) {
         const auto g = m.instantiate<geometry_msgs::PoseStamped>();
         if (!g) continue;
-        const Eigen::Vector3d p(g->pose.position.x, g->pose.position.y, tf2::getYaw(g->pose.orientation));
+        const Eigen::Vector3d p(g->pose.position.x, g->pose.position.y,
+                                tf2::getYaw(g->pose.orientation));
         if (p.allFinite()) gt.push_back(Stamped{g->header.stamp.toSec(), p});
       }
     }
@@ -278,8 +279,8 @@ bool runOffline(const OfflineOptions& opt, OfflineResult* res, std::string* erro
         const Stamped& n = next == odom.end() ? odom.back() : *next;
         if (opt.hold_odometry) {
           // the sample at or before tf: its pose, the filter's time stays at that sample
-          const Stamped& h = (next != odom.begin() && (next == odom.end() || next->t > tf))
-                                 ? *(next - 1) : n;
+          const Stamped& h =
+              (next != odom.begin() && (next == odom.end() || next->t > tf)) ? *(next - 1) : n;
           if (h.t > last_t) predictTo(h.t, h.pose, h.v, h.w);
         } else {
           predictTo(tf, interpolate(odom, tf), n.v, n.w);

@@ -33,24 +33,24 @@ struct SlaveAgent::Params {
   std::string base_frame;
   double initial_x = 0.0, initial_y = 0.0, initial_theta = 0.0;
   double sensor_range = 3.0;
-  double grid_wait = 3.0;        ///< s to wait for the OG map after the task list
-  double peer_wait = 1.0;        ///< s to wait for the peers' positions before allocating
-  double scan_duration = 0.0;    ///< 0 = RoSi default
-  double scan_timeout = 60.0;    ///< s to wait for rosi/scan_done (then scan again)
-  double task_timeout = 300.0;   ///< s from leaving for a task until it is given up
-  double replan_after = 3.0;     ///< s blocked before replanning around the other robots
-  double goal_search = 1.0;      ///< m around a place to find a reachable cell
+  double grid_wait = 3.0;       ///< s to wait for the OG map after the task list
+  double peer_wait = 1.0;       ///< s to wait for the peers' positions before allocating
+  double scan_duration = 0.0;   ///< 0 = RoSi default
+  double scan_timeout = 60.0;   ///< s to wait for rosi/scan_done (then scan again)
+  double task_timeout = 300.0;  ///< s from leaving for a task until it is given up
+  double replan_after = 3.0;    ///< s blocked before replanning around the other robots
+  double goal_search = 1.0;     ///< m around a place to find a reachable cell
   double robot_avoid_radius = 0.7;
-  double back_off_time = 2.0;    ///< s of reversing at 0.1 m/s when stuck at an obstacle
-  double stuck_time = 6.0;       ///< s without progress while driving = stuck (back off, replan)
-  double down_grace = 5.0;       ///< wall s a peer must stay down before its tasks are taken
+  double back_off_time = 2.0;  ///< s of reversing at 0.1 m/s when stuck at an obstacle
+  double stuck_time = 6.0;     ///< s without progress while driving = stuck (back off, replan)
+  double down_grace = 5.0;     ///< wall s a peer must stay down before its tasks are taken
   std::string frame_pose_topic = "slam/frame_pose";  ///< EKF pose per fused frame ("" = none)
-  double scan_pose_wait = 3.0;   ///< s (sim) a scan waits for its EKF pose
-  bool face_landmark = true;     ///< turn to a known landmark before scanning (scan_heading.h)
-  double face_timeout = 15.0;    ///< s (sim) at most spent turning
+  double scan_pose_wait = 3.0;                       ///< s (sim) a scan waits for its EKF pose
+  bool face_landmark = true;      ///< turn to a known landmark before scanning (scan_heading.h)
+  double face_timeout = 15.0;     ///< s (sim) at most spent turning
   bool face_task_heading = true;  ///< turn to the task's heading (place.theta) before scanning
-  int max_task_attempts = 3;     ///< failed attempts before a task is handed back / reported
-  double retry_interval = 30.0;  ///< s (sim) before a failed task is retried without a new grid
+  int max_task_attempts = 3;      ///< failed attempts before a task is handed back / reported
+  double retry_interval = 30.0;   ///< s (sim) before a failed task is retried without a new grid
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
@@ -116,8 +116,10 @@ SlaveAgent::SlaveAgent(ros::NodeHandle nh, ros::NodeHandle pnh)
   scan_done_sub_ = nh_.subscribe("rosi/scan_done", 5, &SlaveAgent::onScanDone, this);
   scan_status_sub_ = nh_.subscribe("rosi/scan_status", 5, &SlaveAgent::onScanStatus, this);
   scan_client_ = nh_.serviceClient<StartScan>("rosi/scan");
-  control_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->control_rate), &SlaveAgent::onControl, this);
-  status_timer_ = nh_.createTimer(ros::Duration(1.0 / p_->status_rate), &SlaveAgent::onStatusTimer, this);
+  control_timer_ =
+      nh_.createTimer(ros::Duration(1.0 / p_->control_rate), &SlaveAgent::onControl, this);
+  status_timer_ =
+      nh_.createTimer(ros::Duration(1.0 / p_->status_rate), &SlaveAgent::onStatusTimer, this);
   position_timer_ =
       nh_.createTimer(ros::Duration(p_->position_period), &SlaveAgent::onPositionTimer, this);
   p_master_name_ = p_->master;
@@ -250,9 +252,11 @@ bool SlaveAgent::currentPose(ex::Pose2D* pose) {
       ROS_INFO("slave_agent %s: localization from tf %s -> %s (EKF localization mode)",
                p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str());
     else
-      ROS_WARN("slave_agent %s: no tf %s -> %s; localizing by odometry from %s -- no EKF "
-               "correction", p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str(),
-               source == "odom" ? "~initial_pose" : "the initialpose");
+      ROS_WARN(
+          "slave_agent %s: no tf %s -> %s; localizing by odometry from %s -- no EKF "
+          "correction",
+          p_->self.c_str(), p_->map_frame.c_str(), p_->base_frame.c_str(),
+          source == "odom" ? "~initial_pose" : "the initialpose");
     pose_source_ = source;
   }
   return true;
@@ -272,7 +276,8 @@ void SlaveAgent::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
 void SlaveAgent::onLaser(const sensor_msgs::LaserScan::ConstPtr& msg) {
   if (!laser_offset_known_) {
     try {
-      const auto t = tf_buffer_->lookupTransform(p_->base_frame, msg->header.frame_id, ros::Time(0));
+      const auto t =
+          tf_buffer_->lookupTransform(p_->base_frame, msg->header.frame_id, ros::Time(0));
       laser_offset_x_ = t.transform.translation.x;
       laser_offset_known_ = true;
     } catch (const tf2::TransformException&) {
@@ -343,7 +348,8 @@ void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, 
 
 void SlaveAgent::onGrid(const std::string& source, const nav_msgs::OccupancyGrid& g) {
   if (source != p_->master) {
-    ROS_WARN("slave_agent %s: grid from %s (not my master) ignored", p_->self.c_str(), source.c_str());
+    ROS_WARN("slave_agent %s: grid from %s (not my master) ignored", p_->self.c_str(),
+             source.c_str());
     return;
   }
   // The coordinator's message check (sizes, finite origin) and the exploration conversion.
@@ -442,8 +448,8 @@ void SlaveAgent::maybeStartCommand(const ros::Time& now) {
     return;
   }
   command_pending_ = false;
-  if (!grid_) ROS_WARN("slave_agent %s: no grid received; driving straight to the places",
-                       p_->self.c_str());
+  if (!grid_)
+    ROS_WARN("slave_agent %s: no grid received; driving straight to the places", p_->self.c_str());
 
   std::vector<a::AllocTask> tasks;
   std::vector<uint32_t> mine;
@@ -663,8 +669,8 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
   const std::vector<uint32_t>& open = fresh.empty() ? due : fresh;
   if (open.empty()) {
     if (waiting) {
-      detail_ = "waiting to retry task " + std::to_string(*waiting) + " (" +
-                retries_[*waiting].why + ")";
+      detail_ =
+          "waiting to retry task " + std::to_string(*waiting) + " (" + retries_[*waiting].why + ")";
       if (state_ == State::DONE) state_ = State::IDLE;
       return;
     }
@@ -675,21 +681,20 @@ void SlaveAgent::startNextTask(const ex::Pose2D& pose) {
     return;
   }
   // "The slaves perform the tasks in an order taking into account the navigation cost".
-  const auto route = a::orderRoute({pose.x, pose.y}, negotiator_->tasks(), open,
-                                   [this](const a::Point2& x, const a::Point2& y) {
-                                     return travelCost(x, y);
-                                   });
+  const auto route =
+      a::orderRoute({pose.x, pose.y}, negotiator_->tasks(), open,
+                    [this](const a::Point2& x, const a::Point2& y) { return travelCost(x, y); });
   const uint32_t id = route.front();
   const auto it = tasks_.find(id);
   if (it == tasks_.end()) return;
   if (const auto r = retries_.find(id); r != retries_.end()) {
     ++retries_started_;
-    ROS_WARN("slave_agent %s: retrying task %u (attempt %d of %d, goal within %.1f m; last "
-             "failure: %s; %s)", p_->self.c_str(), id, r->second.attempts + 1,
-             p_->max_task_attempts, p_->goal_search * (r->second.attempts + 1),
-             r->second.why.c_str(),
-             r->second.grid_seq != grid_seq_ ? "the map was updated since"
-                                             : "retry_interval passed");
+    ROS_WARN(
+        "slave_agent %s: retrying task %u (attempt %d of %d, goal within %.1f m; last "
+        "failure: %s; %s)",
+        p_->self.c_str(), id, r->second.attempts + 1, p_->max_task_attempts,
+        p_->goal_search * (r->second.attempts + 1), r->second.why.c_str(),
+        r->second.grid_seq != grid_seq_ ? "the map was updated since" : "retry_interval passed");
   }
   current_ = id;
   goal_ = {it->second.place.x, it->second.place.y};
@@ -741,17 +746,19 @@ bool SlaveAgent::turnToLandmark(const ex::Pose2D& pose, const ros::Time& now) {
       const double d = std::hypot(to.x - from.x, to.y - from.y);
       const double step = 0.5 * g.resolution();
       for (double s = 0.0; s < d - 0.3; s += step) {
-        const ex::Cell c = g.worldToCell(
-            {from.x + (to.x - from.x) * s / d, from.y + (to.y - from.y) * s / d});
+        const ex::Cell c =
+            g.worldToCell({from.x + (to.x - from.x) * s / d, from.y + (to.y - from.y) * s / d});
         if (!g.inBounds(c) || g.classify(c.x, c.y) == ex::CellClass::OCCUPIED) return false;
       }
       return true;
     };
-    face_heading_ = a::scanHeading({pose.x, pose.y}, pose.theta, localization_->landmarks(),
-                                   visible);
+    face_heading_ =
+        a::scanHeading({pose.x, pose.y}, pose.theta, localization_->landmarks(), visible);
     if (face_heading_)
-      ROS_INFO("slave_agent %s: turning from %.2f to %.2f rad to face a known landmark before "
-               "the scan", p_->self.c_str(), pose.theta, *face_heading_);
+      ROS_INFO(
+          "slave_agent %s: turning from %.2f to %.2f rad to face a known landmark before "
+          "the scan",
+          p_->self.c_str(), pose.theta, *face_heading_);
     face_turn_start_ = now;
   }
   if (!face_heading_) {
@@ -836,16 +843,19 @@ void SlaveAgent::sendPendingScan(const ros::Time& now) {
   ScanResult out = std::move(*pending_scan_);
   pending_scan_.reset();
   if (how == SlaveLocalization::ScanPose::kEkf) {
-    ROS_INFO("slave_agent %s: scan of task %u at (%.3f, %.3f) by the EKF (tf at the scan start: "
-             "(%.3f, %.3f))", p_->self.c_str(), out.task_id, ekf_pose.position.x,
-             ekf_pose.position.y, out.scan_pose.position.x, out.scan_pose.position.y);
+    ROS_INFO(
+        "slave_agent %s: scan of task %u at (%.3f, %.3f) by the EKF (tf at the scan start: "
+        "(%.3f, %.3f))",
+        p_->self.c_str(), out.task_id, ekf_pose.position.x, ekf_pose.position.y,
+        out.scan_pose.position.x, out.scan_pose.position.y);
     out.scan_pose = ekf_pose;
   }
   if (out.slave.empty()) out.slave = p_->self;
   // The task's owner: with the task id its identity, whoever relays the scan.
-  if (out.master.empty()) out.master = tasks_.count(out.task_id) && !tasks_[out.task_id].master.empty()
-                                           ? tasks_[out.task_id].master
-                                           : p_->master;
+  if (out.master.empty())
+    out.master = tasks_.count(out.task_id) && !tasks_[out.task_id].master.empty()
+                     ? tasks_[out.task_id].master
+                     : p_->master;
   std::string err;
   if (!client_->sendScan(masterNow(), out, &err))
     ROS_ERROR("slave_agent %s: sending scan of task %u refused: %s", p_->self.c_str(), out.task_id,
@@ -873,9 +883,10 @@ void SlaveAgent::finishTask(bool success, const std::string& why) {
     state_ = State::IDLE;
     if (r.attempts < p_->max_task_attempts) {
       // Not final: the task stays ours (the peers keep seeing our claim) and is tried again.
-      ROS_WARN("slave_agent %s: task %u failed: %s (attempt %d of %d); retrying it after the "
-               "other tasks, on a map update or after %.0f s", p_->self.c_str(), id, why.c_str(),
-               r.attempts, p_->max_task_attempts, p_->retry_interval);
+      ROS_WARN(
+          "slave_agent %s: task %u failed: %s (attempt %d of %d); retrying it after the "
+          "other tasks, on a map update or after %.0f s",
+          p_->self.c_str(), id, why.c_str(), r.attempts, p_->max_task_attempts, p_->retry_interval);
       detail_ = "task " + std::to_string(id) + " failed (" + why + "), will retry";
       return;
     }
@@ -940,9 +951,10 @@ void SlaveAgent::giveUp(uint32_t id, const std::string& why) {
   failed_.push_back(id);
   negotiator_->markDone(id, now);
   flushNegotiator(now);
-  ROS_ERROR("slave_agent %s: task %u failed for good after %d attempts (%s); no live peer to "
-            "take it: reported failed to %s", p_->self.c_str(), id, attempts, why.c_str(),
-            masterNow().c_str());
+  ROS_ERROR(
+      "slave_agent %s: task %u failed for good after %d attempts (%s); no live peer to "
+      "take it: reported failed to %s",
+      p_->self.c_str(), id, attempts, why.c_str(), masterNow().c_str());
   detail_ = "task " + std::to_string(id) + " failed: " + why;
 }
 
@@ -961,9 +973,8 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
     last_handover_check_ = now;
     if (const auto h = negotiator_->handOverToIdle(current_, now.toSec())) {
       const auto it = tasks_.find(h->task);
-      ROS_INFO("slave_agent %s: %s is idle; handing it task %u at (%.2f, %.2f)",
-               p_->self.c_str(), h->to.c_str(), h->task,
-               it != tasks_.end() ? it->second.place.x : 0.0,
+      ROS_INFO("slave_agent %s: %s is idle; handing it task %u at (%.2f, %.2f)", p_->self.c_str(),
+               h->to.c_str(), h->task, it != tasks_.end() ? it->second.place.x : 0.0,
                it != tasks_.end() ? it->second.place.y : 0.0);
       ++handovers_;
     }
@@ -1008,12 +1019,14 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
       const auto cmd = follower_.update(pose, obstacles_, higherPriorityRobots());
       double front = 1e9;
       for (const auto& o : obstacles_)
-        if (o.x > 0.0 && std::fabs(o.y) < p_->follower.front_half_width) front = std::min(front, o.x);
-      ROS_DEBUG_THROTTLE(1.0,
-                         "slave_agent %s: pose (%.2f, %.2f, %.2f) -> v %.2f w %.2f%s (front %.2f m, "
-                         "%zu higher-priority robots)",
-                         p_->self.c_str(), pose.x, pose.y, pose.theta, cmd.linear, cmd.angular,
-                         cmd.blocked ? " blocked" : "", front, higherPriorityRobots().size());
+        if (o.x > 0.0 && std::fabs(o.y) < p_->follower.front_half_width)
+          front = std::min(front, o.x);
+      ROS_DEBUG_THROTTLE(
+          1.0,
+          "slave_agent %s: pose (%.2f, %.2f, %.2f) -> v %.2f w %.2f%s (front %.2f m, "
+          "%zu higher-priority robots)",
+          p_->self.c_str(), pose.x, pose.y, pose.theta, cmd.linear, cmd.angular,
+          cmd.blocked ? " blocked" : "", front, higherPriorityRobots().size());
       if (cmd.reached) {
         if (!faced_ && turnToLandmark(pose, now)) break;
         stop();
@@ -1028,8 +1041,10 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
         progress_time_ = now;
         progress_pose_ = pose;
       } else if ((now - progress_time_).toSec() > p_->stuck_time) {
-        ROS_INFO("slave_agent %s: no progress for %.1f s at (%.2f, %.2f); reversing, then "
-                 "replanning", p_->self.c_str(), (now - progress_time_).toSec(), pose.x, pose.y);
+        ROS_INFO(
+            "slave_agent %s: no progress for %.1f s at (%.2f, %.2f); reversing, then "
+            "replanning",
+            p_->self.c_str(), (now - progress_time_).toSec(), pose.x, pose.y);
         back_off_until_ = now + ros::Duration(p_->back_off_time);
         replan_pending_ = true;
         progress_time_ = now;
@@ -1048,10 +1063,11 @@ void SlaveAgent::onControl(const ros::TimerEvent&) {
             if (o.x > 0.0 && o.x < p_->follower.obstacle_stop &&
                 std::fabs(o.y) < p_->follower.front_half_width)
               obstacle = true;
-          ROS_INFO("slave_agent %s: blocked for %.1f s at (%.2f, %.2f) by %s (front %.2f m); "
-                   "%sreplanning around the robots",
-                   p_->self.c_str(), (now - blocked_since_).toSec(), pose.x, pose.y,
-                   obstacle ? "an obstacle" : "a robot", front, obstacle ? "reversing, then " : "");
+          ROS_INFO(
+              "slave_agent %s: blocked for %.1f s at (%.2f, %.2f) by %s (front %.2f m); "
+              "%sreplanning around the robots",
+              p_->self.c_str(), (now - blocked_since_).toSec(), pose.x, pose.y,
+              obstacle ? "an obstacle" : "a robot", front, obstacle ? "reversing, then " : "");
           if (obstacle) {
             back_off_until_ = now + ros::Duration(p_->back_off_time);
             replan_pending_ = true;

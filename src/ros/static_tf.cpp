@@ -1,8 +1,8 @@
 #include "coop_mapping/ros/static_tf.h"
 
-#include <mutex>
-
 #include <tf2_ros/static_transform_broadcaster.h>
+
+#include <mutex>
 
 namespace coop_mapping {
 
@@ -11,7 +11,8 @@ void sendStaticTransforms(const std::vector<geometry_msgs::TransformStamped>& tr
   std::lock_guard<std::mutex> lock(mu);
   // Never destroyed: a latched publisher torn down by static destruction after ros::shutdown
   // would be worse than one object left at exit.
-  static tf2_ros::StaticTransformBroadcaster* broadcaster = new tf2_ros::StaticTransformBroadcaster();
+  static tf2_ros::StaticTransformBroadcaster* broadcaster =
+      new tf2_ros::StaticTransformBroadcaster();
   broadcaster->sendTransform(transforms);
 }
 

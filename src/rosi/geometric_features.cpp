@@ -197,8 +197,8 @@ bool classifyRegion(const std::vector<Eigen::Vector3d>& pts, const ImageRegion& 
   to_sensor.normalize();
 
   // Alg. 6.4 lines 3-6: side view -> view angle theta, virtual rotation to the front view.
-  const double ratio = (static_cast<double>(region.bbox.width) / region.bbox.height) /
-                       (spec.width / spec.height);
+  const double ratio =
+      (static_cast<double>(region.bbox.width) / region.bbox.height) / (spec.width / spec.height);
   double theta = 0.0;
   const bool side = ratio < spec.ratio_threshold;
   if (side) {
@@ -231,8 +231,8 @@ bool classifyRegion(const std::vector<Eigen::Vector3d>& pts, const ImageRegion& 
   d.view_angle = theta;
   std::ostringstream dims;
   dims.precision(3);
-  dims << w << " x " << h << " m at " << dist << " m (model " << spec.width << " x "
-       << spec.height << ")";
+  dims << w << " x " << h << " m at " << dist << " m (model " << spec.width << " x " << spec.height
+       << ")";
   if (dist < config.min_distance || dist > config.max_distance) {
     return reject("distance outside [" + std::to_string(config.min_distance) + ", " +
                   std::to_string(config.max_distance) + "] m: " + dims.str());
@@ -265,9 +265,11 @@ bool classifyRegion(const std::vector<Eigen::Vector3d>& pts, const ImageRegion& 
   return true;
 }
 
-std::vector<GeometricFeature> extractGeometricFeatures(
-    const cv::Mat& bgr, const std::vector<FeatureClassSpec>& classes,
-    const FeatureConfig& config, RangeImage* image, std::vector<RegionDecision>* decisions) {
+std::vector<GeometricFeature> extractGeometricFeatures(const cv::Mat& bgr,
+                                                       const std::vector<FeatureClassSpec>& classes,
+                                                       const FeatureConfig& config,
+                                                       RangeImage* image,
+                                                       std::vector<RegionDecision>* decisions) {
   std::vector<GeometricFeature> features;
   if (decisions) decisions->clear();
   cv::Mat labels;

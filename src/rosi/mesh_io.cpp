@@ -4,7 +4,6 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
-
 #include "coop_mapping/rosi/triangulation.h"
 
 namespace coop_mapping {

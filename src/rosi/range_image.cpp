@@ -139,10 +139,10 @@ bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig
     const LineData& l = *order[r];
     img.row_beta[r] = l.rotation_angle;
     img.row_line_index[r] = l.line_index;
-    const double rmax = config.max_range > 0.0
-                            ? std::min<double>(config.max_range, l.range_max > 0 ? l.range_max
-                                                                                 : 1e30)
-                            : (l.range_max > 0 ? l.range_max : 1e30);
+    const double rmax =
+        config.max_range > 0.0
+            ? std::min<double>(config.max_range, l.range_max > 0 ? l.range_max : 1e30)
+            : (l.range_max > 0 ? l.range_max : 1e30);
     const double limit = rmax - config.max_range_margin;
     // In-line rotation: beta_i = beta_start + i/(n-1) * RG * t_s (6.5.1).
     const double dbeta = l.rotation_speed * l.line_duration / static_cast<double>(cols - 1);
@@ -155,9 +155,9 @@ bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig
       const float range = l.ranges[c];
       if (std::isfinite(range) && range > config.min_range && range < limit) {
         const double rr = range;
-        img.points[k] = Eigen::Vector3f(static_cast<float>(rr * ca[c]),
-                                        static_cast<float>(rr * sa[c] * cb),
-                                        static_cast<float>(rr * sa[c] * sb));
+        img.points[k] =
+            Eigen::Vector3f(static_cast<float>(rr * ca[c]), static_cast<float>(rr * sa[c] * cb),
+                            static_cast<float>(rr * sa[c] * sb));
         img.ranges[k] = range;
         img.valid[k] = 1;
         ++st.valid_points;

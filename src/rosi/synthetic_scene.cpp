@@ -143,8 +143,8 @@ std::vector<LineData> SyntheticScene::scan(const ScanSpec& spec) const {
       const double alpha = static_cast<double>(l.angle_min) + i * static_cast<double>(inc);
       const double beta = rotationAngleAt(l, i);
       double t = 0.0;
-      const int hit = raycast(Eigen::Vector3d::Zero(), rosiDirection(alpha, beta),
-                              spec.range_max, &t);
+      const int hit =
+          raycast(Eigen::Vector3d::Zero(), rosiDirection(alpha, beta), spec.range_max, &t);
       if (hit < 0) {
         l.ranges[i] = static_cast<float>(spec.range_max);
         l.intensities[i] = 0.0f;

@@ -86,8 +86,8 @@ bool applyTexture(const cv::Mat& bgr, const CameraModel& camera, const TextureCo
   const Eigen::Matrix3d R = camera.camera_from_rosi.linear();
   const Eigen::Vector3d t = camera.camera_from_rosi.translation();
   const bool distorted = !camera.D.empty();
-  const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2),
-               cy = camera.K(1, 2), skew = camera.K(0, 1);
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2),
+               skew = camera.K(0, 1);
   for (size_t k = 0; k < n; ++k) {
     img.pixel_u[k] = img.pixel_v[k] = -1.0f;
     img.coloured[k] = 0;

@@ -31,19 +31,19 @@ Mesh triangulate(const RangeImage& img, const TriangulationConfig& config) {
       const bool bc = vb && vc && ok(b, cc);
       if (va && vb && vc && bc && ok(a, b) && ok(a, cc)) {
         if (swap)
-          mesh.triangles.push_back({static_cast<uint32_t>(a), static_cast<uint32_t>(cc),
-                                    static_cast<uint32_t>(b)});
+          mesh.triangles.push_back(
+              {static_cast<uint32_t>(a), static_cast<uint32_t>(cc), static_cast<uint32_t>(b)});
         else
-          mesh.triangles.push_back({static_cast<uint32_t>(a), static_cast<uint32_t>(b),
-                                    static_cast<uint32_t>(cc)});
+          mesh.triangles.push_back(
+              {static_cast<uint32_t>(a), static_cast<uint32_t>(b), static_cast<uint32_t>(cc)});
       }
       if (vb && vd && vc && bc && ok(b, d) && ok(d, cc)) {
         if (swap)
-          mesh.triangles.push_back({static_cast<uint32_t>(b), static_cast<uint32_t>(cc),
-                                    static_cast<uint32_t>(d)});
+          mesh.triangles.push_back(
+              {static_cast<uint32_t>(b), static_cast<uint32_t>(cc), static_cast<uint32_t>(d)});
         else
-          mesh.triangles.push_back({static_cast<uint32_t>(b), static_cast<uint32_t>(d),
-                                    static_cast<uint32_t>(cc)});
+          mesh.triangles.push_back(
+              {static_cast<uint32_t>(b), static_cast<uint32_t>(d), static_cast<uint32_t>(cc)});
       }
     }
   }

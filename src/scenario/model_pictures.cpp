@@ -2,12 +2,11 @@
 #include "coop_mapping/scenario/model_pictures.h"
 
 #include <Eigen/Geometry>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace coop_mapping {
 namespace scenario {
@@ -123,8 +122,7 @@ cv::Mat renderModelTop(const std::vector<ColoredPoint>& pts, const ModelPictureO
   return img;
 }
 
-cv::Mat renderModelPerspective(const std::vector<ColoredPoint>& pts,
-                               const ModelPictureOptions& o) {
+cv::Mat renderModelPerspective(const std::vector<ColoredPoint>& pts, const ModelPictureOptions& o) {
   const ModelBounds b = modelBounds(pts, o);
   if (!b.valid()) return emptyPicture();
   const double az = o.azimuth_deg * M_PI / 180.0;
@@ -147,8 +145,7 @@ cv::Mat renderModelPerspective(const std::vector<ColoredPoint>& pts,
   double dist = 0.5;
   for (const auto& c : corners) {
     const double z = c.dot(fwd);
-    dist = std::max({dist, std::abs(c.dot(right)) / t - z, std::abs(c.dot(up)) / t - z,
-                     0.5 - z});
+    dist = std::max({dist, std::abs(c.dot(right)) / t - z, std::abs(c.dot(up)) / t - z, 0.5 - z});
   }
   const Eigen::Vector3d eye = centre - dist * fwd;
 

@@ -1,11 +1,10 @@
 #include "coop_mapping/scenario/report.h"
 
 #include <Eigen/Geometry>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace coop_mapping {
 namespace scenario {

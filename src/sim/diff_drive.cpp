@@ -74,8 +74,8 @@ void DiffDrive::odometryStep(const WheelSpeeds& m, double dt) {
   Eigen::Matrix<double, 3, 2> G;
   jacobiansA5(odom_, v, w, dt, &F, &G);
   // eq. A.6 with U of eq. A.8 (G maps (v, w) to the pose; U is the (v, w) covariance).
-  cov_ = F * cov_ * F.transpose() + G * controlCovarianceA8(cfg_.wheel_sigma, cfg_.wheel_distance) *
-                                        G.transpose();
+  cov_ = F * cov_ * F.transpose() +
+         G * controlCovarianceA8(cfg_.wheel_sigma, cfg_.wheel_distance) * G.transpose();
   odom_ = integrateA5(odom_, v, w, dt);
   v_ = v;
   w_ = w;

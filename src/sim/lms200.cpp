@@ -18,7 +18,8 @@ Lms200Noise::Lms200Noise(const Lms200Config& cfg, uint32_t seed) : cfg_(cfg), rn
 float Lms200Noise::apply(double ideal) {
   if (!(ideal < cfg_.max_range)) return std::numeric_limits<float>::infinity();
   double r = ideal + offset_ + cfg_.sigma * gauss_(rng_);
-  if (cfg_.range_resolution > 0.0) r = std::round(r / cfg_.range_resolution) * cfg_.range_resolution;
+  if (cfg_.range_resolution > 0.0)
+    r = std::round(r / cfg_.range_resolution) * cfg_.range_resolution;
   if (r < cfg_.min_range) r = cfg_.min_range;
   return static_cast<float>(r);
 }
@@ -30,8 +31,8 @@ void Lms200::scan(const World& world, const Pose2& s, double z,
   const int n = c.beams();
   ideal_.resize(n);
   mats_.resize(n);
-  world.planarScan(s.x, s.y, z, s.theta - 0.5 * c.fov, c.angular_resolution, n, c.max_range,
-                   others, ideal_.data(), mats_.data());
+  world.planarScan(s.x, s.y, z, s.theta - 0.5 * c.fov, c.angular_resolution, n, c.max_range, others,
+                   ideal_.data(), mats_.data());
   ranges->resize(n);
   if (intensities) intensities->resize(n);
   for (int i = 0; i < n; ++i) {

@@ -76,7 +76,8 @@ double hitCylinder(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Ve
         const double z = o.z() + t * d.z();
         if (z >= p.z0 && z <= p.z1) {
           best = t;
-          if (normal) *normal = Eigen::Vector3d((rx + t * d.x()) / p.radius, (ry + t * d.y()) / p.radius, 0);
+          if (normal)
+            *normal = Eigen::Vector3d((rx + t * d.x()) / p.radius, (ry + t * d.y()) / p.radius, 0);
         }
       }
     }
@@ -103,8 +104,8 @@ double hitPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::V
 }
 }  // namespace
 
-double World::dda(double x, double y, double dx, double dy, double t_max, int* face_axis,
-                  int* hx, int* hy) const {
+double World::dda(double x, double y, double dx, double dy, double t_max, int* face_axis, int* hx,
+                  int* hy) const {
   const double inv = 1.0 / plan_.resolution;
   const double gx = (x - plan_.origin.x()) * inv, gy = (y - plan_.origin.y()) * inv;
   const double tmax_g = t_max * inv;
@@ -246,9 +247,9 @@ RayHit World::castRayImpl(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
         best = t;
         hit.range = t;
         hit.material = Material::WALL;
-        hit.normal = axis == 0 ? Eigen::Vector3d(d.x() > 0 ? -1 : 1, 0, 0)
-                   : axis == 1 ? Eigen::Vector3d(0, d.y() > 0 ? -1 : 1, 0)
-                               : Eigen::Vector3d(-d.x() / h, -d.y() / h, 0);
+        hit.normal = axis == 0   ? Eigen::Vector3d(d.x() > 0 ? -1 : 1, 0, 0)
+                     : axis == 1 ? Eigen::Vector3d(0, d.y() > 0 ? -1 : 1, 0)
+                                 : Eigen::Vector3d(-d.x() / h, -d.y() / h, 0);
         if (axis >= 0) {
           applyDoor(hx, hy, o, d, &hit);
           best = hit.range;
@@ -275,8 +276,8 @@ RayHit World::castRayImpl(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
   return hit;
 }
 
-RayHit World::castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                        double max_range, const std::vector<Primitive>* extra) const {
+RayHit World::castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
+                        const std::vector<Primitive>* extra) const {
   const double n = dir.norm();
   if (!(n > 0.0) || !origin.allFinite() || !dir.allFinite()) {
     RayHit none;
@@ -314,7 +315,8 @@ std::vector<const Primitive*> World::visiblePrimitives(const Eigen::Vector3d& or
       return;
     }
     const Eigen::Vector2d side = Eigen::Vector2d(-d.y(), d.x()) / dist * ext;
-    for (const Eigen::Vector2d& q : {p.centre, Eigen::Vector2d(p.centre + side), Eigen::Vector2d(p.centre - side)}) {
+    for (const Eigen::Vector2d& q :
+         {p.centre, Eigen::Vector2d(p.centre + side), Eigen::Vector2d(p.centre - side)}) {
       const Eigen::Vector2d dq = q - o;
       const double n = dq.norm();
       const double t = castRay(o.x(), o.y(), std::atan2(dq.y(), dq.x()), n + 1.0);

@@ -48,8 +48,8 @@ struct Item {
   int door = -1;           ///< door parts: seen where the wall is hit inside the door opening
   double door_half = 0.0;  ///< half width of that opening (m)
   uint16_t id = 0;
-  double group_key = 0.0;  ///< distance of the group (landmark / robot), drawn far to near
-  double item_key = 0.0;   ///< order inside the group (larger first)
+  double group_key = 0.0;     ///< distance of the group (landmark / robot), drawn far to near
+  double item_key = 0.0;      ///< order inside the group (larger first)
   double cs = 1.0, sn = 0.0;  ///< cos / sin of prim.yaw
 };
 
@@ -65,14 +65,17 @@ const std::vector<int8_t>& noiseTable() {
   return table;
 }
 
-inline uint8_t sat(float v) { return static_cast<uint8_t>(v < 0.f ? 0.f : (v > 255.f ? 255.f : v)); }
+inline uint8_t sat(float v) {
+  return static_cast<uint8_t>(v < 0.f ? 0.f : (v > 255.f ? 255.f : v));
+}
 
 // 2D entry/exit depths of the column ray c + t d (d unnormalised) through a footprint.
 bool intersect2d(const Primitive& p, double cs, double sn, const Eigen::Vector2d& c,
                  const Eigen::Vector2d& d, double* t_in, double* t_out, Eigen::Vector2d* normal) {
   if (p.kind == Primitive::CYLINDER) {
     const Eigen::Vector2d r = c - p.centre;
-    const double a = d.squaredNorm(), b = 2.0 * r.dot(d), cc = r.squaredNorm() - p.radius * p.radius;
+    const double a = d.squaredNorm(), b = 2.0 * r.dot(d),
+                 cc = r.squaredNorm() - p.radius * p.radius;
     const double disc = b * b - 4 * a * cc;
     if (disc < 0) return false;
     const double sq = std::sqrt(disc);
@@ -179,7 +182,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     r.fa = Colour{floor_a.b * af, floor_a.g * af, floor_a.r * af};
     r.fb = Colour{floor_b.b * af, floor_b.g * af, floor_b.r * af};
     if (r.far_floor)
-      r.fa = r.fb = Colour{0.5f * (r.fa.b + r.fb.b), 0.5f * (r.fa.g + r.fb.g), 0.5f * (r.fa.r + r.fb.r)};
+      r.fa = r.fb =
+          Colour{0.5f * (r.fa.b + r.fb.b), 0.5f * (r.fa.g + r.fb.g), 0.5f * (r.fa.r + r.fb.r)};
     r.cc = Colour{ceil_base.b * ac, ceil_base.g * ac, ceil_base.r * ac};
   }
 
@@ -286,7 +290,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     it.prim = p;
     it.colour = fromRgb(p.colour);
     it.top = Colour{it.colour.b * 0.7f, it.colour.g * 0.7f, it.colour.r * 0.7f};
-    if (p.material == Material::BIN) it.top = Colour{it.colour.b * 0.25f, it.colour.g * 0.25f, it.colour.r * 0.25f};
+    if (p.material == Material::BIN)
+      it.top = Colour{it.colour.b * 0.25f, it.colour.g * 0.25f, it.colour.r * 0.25f};
     const Landmark& lm = world_.landmarks()[static_cast<size_t>(p.landmark_id)];
     it.id = static_cast<uint16_t>(1 + lm.id);
     it.group_key = distTo(lm.position);
@@ -335,7 +340,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     double u0 = W, u1 = -1;
     bool behind = false;
     for (int q = 0; q < 4; ++q) {
-      const Eigen::Vector2d d = p.centre + ext * Eigen::Vector2d(q & 1 ? 1 : -1, q & 2 ? 1 : -1) - c;
+      const Eigen::Vector2d d =
+          p.centre + ext * Eigen::Vector2d(q & 1 ? 1 : -1, q & 2 ? 1 : -1) - c;
       const double Z = d.dot(fwd), X = d.dot(right);
       if (Z <= near) {
         behind = true;
@@ -387,11 +393,14 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     if (z < 0.0) {
       if (rt.far_floor) return rt.fa;
       const Eigen::Vector2d q = c + rt.zf * cr.dir;
-      const int parity = (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) & 1;
+      const int parity =
+          (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) &
+          1;
       return parity ? rt.fa : rt.fb;
     }
     if (z > Hw) return rt.cc;
-    if (z < 0.10) return Colour{cr.wall.b * 0.35f, cr.wall.g * 0.35f, cr.wall.r * 0.35f};  // baseboard
+    if (z < 0.10)
+      return Colour{cr.wall.b * 0.35f, cr.wall.g * 0.35f, cr.wall.r * 0.35f};  // baseboard
     return cr.wall;
   };
 
@@ -433,12 +442,14 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
               px[0] = cl[0];
               px[1] = cl[1];
               px[2] = cl[2];
-              if (ids) *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
+              if (ids)
+                *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
             }
           }
           return;
         }
-        const int f0 = static_cast<int>(std::floor(sa + 0.5)), f1 = static_cast<int>(std::ceil(sb - 0.5));
+        const int f0 = static_cast<int>(std::floor(sa + 0.5)),
+                  f1 = static_cast<int>(std::ceil(sb - 0.5));
         if (r_lo) *r_lo = std::min(*r_lo, f0);
         if (r_hi) *r_hi = std::max(*r_hi, f1);
         const int r0 = std::max(v_lo, f0), r1 = std::min(v_hi, f1);
@@ -454,7 +465,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
               px[1] = cl[1];
               px[2] = cl[2];
             } else {
-              for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + 0.5);
+              for (int ch = 0; ch < 3; ++ch)
+                px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + 0.5);
             }
           } else {
             const double rest = 1.0 - cx - cy;
@@ -493,7 +505,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
   const size_t img_step = out->image.step[0];
   uint16_t* ids0 = gt ? out->ids.ptr<uint16_t>(0) : nullptr;
   const size_t ids_step = gt ? out->ids.step[0] : 0;
-  std::vector<int> drawn;               // items drawn per column, column u at [first[u], first[u + 1])
+  std::vector<int> drawn;  // items drawn per column, column u at [first[u], first[u + 1])
   std::vector<int> first(W + 1, 0);
   std::vector<int> r_lo(W, H), r_hi(W, -1);  // rows the items touch per column
   for (int u = 0; u < W; ++u) {
@@ -513,7 +525,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
   // The ids stay those of the centre.
   if (aa) {
     std::vector<std::pair<int, double>> edges;  // (pixel, edge position)
-    auto locate = [&](int u, const std::function<bool(const ColumnRay&, double)>& like_u, bool same_wall) {
+    auto locate = [&](int u, const std::function<bool(const ColumnRay&, double)>& like_u,
+                      bool same_wall) {
       double lo = u, hi = u + 1;
       for (int it = 0; it < 8; ++it) {
         const double mid = 0.5 * (lo + hi);
@@ -527,7 +540,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
       const bool same_wall = rays[u].face_key == rays[u + 1].face_key;
       if (!same_wall) {
         const uint64_t key = rays[u].face_key;
-        locate(u, [key](const ColumnRay& cr, double) { return cr.face_key == key; }, false);
+        locate(
+            u, [key](const ColumnRay& cr, double) { return cr.face_key == key; }, false);
       } else if (std::abs(rays[u + 1].panel - rays[u].panel) == 1 && rays[u].axis >= 0) {
         // A panel edge on one face: where the face coordinate s crosses 1.2 k (projected
         // directly). Farther away, where several panels fall into one pixel, they stay
@@ -535,7 +549,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
         Eigen::Vector2d q;
         const int ax = rays[u].axis;
         (ax == 0 ? q.x() : q.y()) = rays[u].face;
-        (ax == 0 ? q.y() : q.x()) = 1.2 * static_cast<double>(std::max(rays[u].panel, rays[u + 1].panel));
+        (ax == 0 ? q.y() : q.x()) =
+            1.2 * static_cast<double>(std::max(rays[u].panel, rays[u + 1].panel));
         const Eigen::Vector2d d = q - c;
         const double Z = d.dot(fwd);
         if (Z > near) {
@@ -562,11 +577,14 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
           ++b;
           continue;
         }
-        locate(u, [&, k, in_u](const ColumnRay& cr, double um) {
-          double t0, t1;
-          Eigen::Vector2d n2;
-          return itemHit(k, cr, um, &t0, &t1, &n2) == in_u;
-        }, same_wall);
+        locate(
+            u,
+            [&, k, in_u](const ColumnRay& cr, double um) {
+              double t0, t1;
+              Eigen::Vector2d n2;
+              return itemHit(k, cr, um, &t0, &t1, &n2) == in_u;
+            },
+            same_wall);
       }
     }
     std::sort(edges.begin(), edges.end());
@@ -616,7 +634,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
         for (int ch = 0; ch < 3; ++ch) acc[3 * v + ch] = static_cast<float>(w_centre) * px[ch];
       }
       for (const Part& part : parts) {
-        const ColumnRay cr = part.same_face ? castColumnOnFace(part.u, rays[u]) : castColumn(part.u);
+        const ColumnRay cr =
+            part.same_face ? castColumnOnFace(part.u, rays[u]) : castColumn(part.u);
         for (int v = v0; v <= v1; ++v) {
           const Colour cl = background(v, cr);
           sub[3 * v] = sat(cl.b);
@@ -629,7 +648,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
       }
       for (int v = v0; v <= v1; ++v) {
         uint8_t* px = img0 + v * img_step + 3 * u;
-        for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(std::min(255.f, acc[3 * v + ch] + 0.5f));
+        for (int ch = 0; ch < 3; ++ch)
+          px[ch] = static_cast<uint8_t>(std::min(255.f, acc[3 * v + ch] + 0.5f));
       }
     }
   }
@@ -704,7 +724,8 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     for (int i = 0; i < 7; ++i) {
       for (int j = 0; j < 7; ++j) {
         const double a = (i + 0.5) / 7.0, b = (j + 0.5) / 7.0;
-        const Eigen::Vector3d q = corners[0] + a * (corners[1] - corners[0]) + b * (corners[3] - corners[0]);
+        const Eigen::Vector3d q =
+            corners[0] + a * (corners[1] - corners[0]) + b * (corners[3] - corners[0]);
         vis += seen(q);
       }
     }

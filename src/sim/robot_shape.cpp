@@ -1,13 +1,12 @@
 #include "coop_mapping/sim/robot_shape.h"
 
-#include "coop_mapping/common/urdf_util.h"
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "coop_mapping/common/robot_model.h"
+#include "coop_mapping/common/urdf_util.h"
 
 namespace coop_mapping {
 namespace sim {

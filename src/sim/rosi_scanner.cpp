@@ -17,13 +17,17 @@ Lms200Config noiseConfig(const RosiConfig& c) {
 }
 }  // namespace
 
-int RosiConfig::pointsPerLine() const { return static_cast<int>(std::lround(cone / resolution)) + 1; }
-
-int RosiConfig::linesPerScan() const {
-  return std::max(1, static_cast<int>(std::lround(scan_angle / std::abs(rotation_speed) * line_rate)));
+int RosiConfig::pointsPerLine() const {
+  return static_cast<int>(std::lround(cone / resolution)) + 1;
 }
 
-RosiScanner::RosiScanner(const RosiConfig& cfg, uint32_t seed) : cfg_(cfg), noise_(noiseConfig(cfg), seed) {}
+int RosiConfig::linesPerScan() const {
+  return std::max(1,
+                  static_cast<int>(std::lround(scan_angle / std::abs(rotation_speed) * line_rate)));
+}
+
+RosiScanner::RosiScanner(const RosiConfig& cfg, uint32_t seed)
+    : cfg_(cfg), noise_(noiseConfig(cfg), seed) {}
 
 Eigen::Vector3d RosiScanner::direction(double a, double b) {
   return Eigen::Vector3d(std::cos(a), std::sin(a) * std::cos(b), std::sin(a) * std::sin(b));
@@ -31,7 +35,8 @@ Eigen::Vector3d RosiScanner::direction(double a, double b) {
 
 double RosiScanner::betaAt(double beta_start, int i) const {
   const int n = cfg_.pointsPerLine();
-  return beta_start + (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0) * cfg_.rotation_speed * cfg_.line_duration;
+  return beta_start + (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0) * cfg_.rotation_speed *
+                          cfg_.line_duration;
 }
 
 void RosiScanner::scanLine(const World& world, const Eigen::Isometry3d& T, double beta_start,

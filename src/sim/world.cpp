@@ -4,15 +4,14 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "coop_mapping/common/map_server.h"
@@ -28,54 +27,90 @@ double wrapAngle(double a) {
 
 double remission(Material m) {
   switch (m) {
-    case Material::BEACON: return 0.98;  // retro-reflective foil (5.3.2)
-    case Material::WALL: return 0.55;
-    case Material::CEILING: return 0.65;
-    case Material::FLOOR: return 0.30;
-    case Material::DOOR: return 0.25;
-    case Material::DOOR_FRAME: return 0.60;
-    case Material::DOOR_KNOB: return 0.70;
-    case Material::EXTINGUISHER: return 0.35;
-    case Material::HOSE: return 0.05;
-    case Material::BIN: return 0.35;
-    case Material::PANEL: return 0.25;
-    case Material::ROBOT_BODY: return 0.45;
-    case Material::ROBOT_DARK: return 0.08;
-    case Material::CUBE_AXLE: return 0.40;
-    case Material::CUBE_HEAD: return 0.60;
-    case Material::NONE: return 0.0;
+    case Material::BEACON:
+      return 0.98;  // retro-reflective foil (5.3.2)
+    case Material::WALL:
+      return 0.55;
+    case Material::CEILING:
+      return 0.65;
+    case Material::FLOOR:
+      return 0.30;
+    case Material::DOOR:
+      return 0.25;
+    case Material::DOOR_FRAME:
+      return 0.60;
+    case Material::DOOR_KNOB:
+      return 0.70;
+    case Material::EXTINGUISHER:
+      return 0.35;
+    case Material::HOSE:
+      return 0.05;
+    case Material::BIN:
+      return 0.35;
+    case Material::PANEL:
+      return 0.25;
+    case Material::ROBOT_BODY:
+      return 0.45;
+    case Material::ROBOT_DARK:
+      return 0.08;
+    case Material::CUBE_AXLE:
+      return 0.40;
+    case Material::CUBE_HEAD:
+      return 0.60;
+    case Material::NONE:
+      return 0.0;
   }
   return 0.0;
 }
 
 const char* materialName(Material m) {
   switch (m) {
-    case Material::NONE: return "none";
-    case Material::WALL: return "wall";
-    case Material::FLOOR: return "floor";
-    case Material::CEILING: return "ceiling";
-    case Material::DOOR: return "door";
-    case Material::DOOR_FRAME: return "door_frame";
-    case Material::DOOR_KNOB: return "door_knob";
-    case Material::EXTINGUISHER: return "extinguisher";
-    case Material::HOSE: return "hose";
-    case Material::BIN: return "bin";
-    case Material::PANEL: return "panel";
-    case Material::ROBOT_BODY: return "robot_body";
-    case Material::ROBOT_DARK: return "robot_dark";
-    case Material::CUBE_AXLE: return "cube_axle";
-    case Material::CUBE_HEAD: return "cube_head";
-    case Material::BEACON: return "beacon";
+    case Material::NONE:
+      return "none";
+    case Material::WALL:
+      return "wall";
+    case Material::FLOOR:
+      return "floor";
+    case Material::CEILING:
+      return "ceiling";
+    case Material::DOOR:
+      return "door";
+    case Material::DOOR_FRAME:
+      return "door_frame";
+    case Material::DOOR_KNOB:
+      return "door_knob";
+    case Material::EXTINGUISHER:
+      return "extinguisher";
+    case Material::HOSE:
+      return "hose";
+    case Material::BIN:
+      return "bin";
+    case Material::PANEL:
+      return "panel";
+    case Material::ROBOT_BODY:
+      return "robot_body";
+    case Material::ROBOT_DARK:
+      return "robot_dark";
+    case Material::CUBE_AXLE:
+      return "cube_axle";
+    case Material::CUBE_HEAD:
+      return "cube_head";
+    case Material::BEACON:
+      return "beacon";
   }
   return "?";
 }
 
 const char* landmarkTypeName(LandmarkType t) {
   switch (t) {
-    case LandmarkType::DOOR: return "door";
-    case LandmarkType::EXTINGUISHER: return "extinguisher";
-    case LandmarkType::BIN: return "bin";
-    case LandmarkType::PANEL: return "panel";
+    case LandmarkType::DOOR:
+      return "door";
+    case LandmarkType::EXTINGUISHER:
+      return "extinguisher";
+    case LandmarkType::BIN:
+      return "bin";
+    case LandmarkType::PANEL:
+      return "panel";
   }
   return "?";
 }
@@ -112,12 +147,12 @@ Eigen::Vector3d Landmark::centre() const {
 std::pair<Eigen::Vector3d, Eigen::Vector3d> Landmark::bounds() const {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e18), hi = Eigen::Vector3d::Constant(-1e18);
   for (const auto& p : landmarkToPrimitives(*this)) {
-    const double ex = p.kind == Primitive::CYLINDER
-                          ? p.radius
-                          : std::abs(std::cos(p.yaw)) * p.half_x + std::abs(std::sin(p.yaw)) * p.half_y;
-    const double ey = p.kind == Primitive::CYLINDER
-                          ? p.radius
-                          : std::abs(std::sin(p.yaw)) * p.half_x + std::abs(std::cos(p.yaw)) * p.half_y;
+    const double ex = p.kind == Primitive::CYLINDER ? p.radius
+                                                    : std::abs(std::cos(p.yaw)) * p.half_x +
+                                                          std::abs(std::sin(p.yaw)) * p.half_y;
+    const double ey = p.kind == Primitive::CYLINDER ? p.radius
+                                                    : std::abs(std::sin(p.yaw)) * p.half_x +
+                                                          std::abs(std::cos(p.yaw)) * p.half_y;
     lo = lo.cwiseMin(Eigen::Vector3d(p.centre.x() - ex, p.centre.y() - ey, p.z0));
     hi = hi.cwiseMax(Eigen::Vector3d(p.centre.x() + ex, p.centre.y() + ey, p.z1));
   }
@@ -340,12 +375,12 @@ bool readVec(const Ctx& c, const YAML::Node& v, const std::string& field, size_t
 bool readColour(const Ctx& c, const YAML::Node& v, const std::string& field, Rgb* out) {
   if (v.IsScalar()) {
     static const std::map<std::string, Rgb> kNamed = {
-        {"blue", Rgb{30, 60, 190}},    {"red", Rgb{200, 25, 25}},
-        {"green", Rgb{20, 160, 40}},   {"yellow", Rgb{230, 200, 20}},
-        {"white", Rgb{235, 235, 230}}, {"grey", Rgb{140, 140, 140}},
+        {"blue", Rgb{30, 60, 190}},    {"red", Rgb{200, 25, 25}},     {"green", Rgb{20, 160, 40}},
+        {"yellow", Rgb{230, 200, 20}}, {"white", Rgb{235, 235, 230}}, {"grey", Rgb{140, 140, 140}},
         {"brown", Rgb{120, 80, 40}},   {"black", Rgb{20, 20, 20}}};
     const auto it = kNamed.find(v.as<std::string>());
-    if (it == kNamed.end()) return c.fail(field, "unknown colour name '" + v.as<std::string>() + "'");
+    if (it == kNamed.end())
+      return c.fail(field, "unknown colour name '" + v.as<std::string>() + "'");
     *out = it->second;
     return true;
   }
@@ -354,8 +389,8 @@ bool readColour(const Ctx& c, const YAML::Node& v, const std::string& field, Rgb
   for (double d : rgb) {
     if (d < 0 || d > 255) return c.fail(field, "RGB values must be in 0..255");
   }
-  *out = Rgb{static_cast<uint8_t>(rgb[0]), static_cast<uint8_t>(rgb[1]),
-             static_cast<uint8_t>(rgb[2])};
+  *out =
+      Rgb{static_cast<uint8_t>(rgb[0]), static_cast<uint8_t>(rgb[1]), static_cast<uint8_t>(rgb[2])};
   return true;
 }
 
@@ -423,8 +458,8 @@ bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, 
     if (type == k.name) cls = &k;
   }
   if (cls == nullptr) {
-    return c.fail(field + ".type", "unknown landmark type '" + type +
-                                       "' (door, extinguisher, bin, panel)");
+    return c.fail(field + ".type",
+                  "unknown landmark type '" + type + "' (door, extinguisher, bin, panel)");
   }
   lm->type = cls->type;
   lm->width = cls->width;
@@ -438,8 +473,8 @@ bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, 
   if (!readVec(c, v["position"], field + ".position", 2, 3, &pos)) return false;
   lm->position = Eigen::Vector2d(pos[0], pos[1]);
   if (pos.size() == 3) lm->z_min = pos[2];
-  if (!readDouble(c, v, "yaw", field + ".yaw", &lm->yaw, lm->type == LandmarkType::DOOR ||
-                                                              lm->type == LandmarkType::PANEL)) {
+  if (!readDouble(c, v, "yaw", field + ".yaw", &lm->yaw,
+                  lm->type == LandmarkType::DOOR || lm->type == LandmarkType::PANEL)) {
     return false;
   }
   if (!readDouble(c, v, "z", field + ".z", &lm->z_min, false)) return false;
@@ -464,12 +499,14 @@ bool parseLandmark(const Ctx& c, const YAML::Node& v, const std::string& field, 
     return c.fail(field, "frame/knob must be true or false, label a string");
   }
   if (lm->isCylinder()) {
-    if (!(lm->radius > 0.0) || lm->radius > 2.0) return c.fail(field + ".radius", "must be in (0, 2]");
+    if (!(lm->radius > 0.0) || lm->radius > 2.0)
+      return c.fail(field + ".radius", "must be in (0, 2]");
     lm->width = 2.0 * lm->radius;
   } else if (!(lm->width > 0.0) || lm->width > 10.0) {
     return c.fail(field + ".width", "must be in (0, 10]");
   }
-  if (!(lm->height > 0.0) || lm->height > 10.0) return c.fail(field + ".height", "must be in (0, 10]");
+  if (!(lm->height > 0.0) || lm->height > 10.0)
+    return c.fail(field + ".height", "must be in (0, 10]");
   if (lm->depth < 0.0 || lm->depth > 0.5) return c.fail(field + ".depth", "must be in [0, 0.5]");
   return true;
 }
@@ -495,8 +532,10 @@ std::string World::builtinDir() {
   for (const auto& e : entries("ROS_PACKAGE_PATH"))
     for (const fs::path& dir : {fs::path(e), fs::path(e) / "coop_mapping"}) {
       std::ifstream xml(dir / "package.xml");
-      const std::string text((std::istreambuf_iterator<char>(xml)), std::istreambuf_iterator<char>());
-      if (text.find("<name>coop_mapping</name>") != std::string::npos && fs::is_directory(dir / "config/worlds", ec))
+      const std::string text((std::istreambuf_iterator<char>(xml)),
+                             std::istreambuf_iterator<char>());
+      if (text.find("<name>coop_mapping</name>") != std::string::npos &&
+          fs::is_directory(dir / "config/worlds", ec))
         return (dir / "config/worlds").string();
     }
   for (const auto& e : entries("CMAKE_PREFIX_PATH")) {
@@ -548,11 +587,12 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
     path = dir + "/" + b + ".world.yaml";
     if (!fileExists(path)) {
       if (error) {
-        *error = path_or_name + ": no such file and not a built-in world (" +
-                 (dir.empty() ? "no coop_mapping package on ROS_PACKAGE_PATH / CMAKE_PREFIX_PATH and "
-                                "COOP_WORLDS_DIR unset"
-                              : dir) +
-                 ")";
+        *error =
+            path_or_name + ": no such file and not a built-in world (" +
+            (dir.empty() ? "no coop_mapping package on ROS_PACKAGE_PATH / CMAKE_PREFIX_PATH and "
+                           "COOP_WORLDS_DIR unset"
+                         : dir) +
+            ")";
       }
       return std::nullopt;
     }
@@ -728,7 +768,8 @@ void World::computeMainArea() {
     const int m = cv::connectedComponentsWithStats(free_mask, labels, stats, centroids, 4, CV_32S);
     int best = 0;
     for (int i = 1; i < m; ++i) {
-      if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+      if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA))
+        best = i;
     }
     cv::compare(labels, best, main_core_, cv::CMP_EQ);
     main_core_ /= 255;
@@ -843,11 +884,14 @@ bool World::addLandmark(Landmark lm, std::string* error) {
         0.5 * lm.width + (lm.type == LandmarkType::DOOR && lm.frame ? lm.frame_width : 0.0);
     const char* why = nullptr;
     switch (fitWallSpot(&lm.position, &lm.yaw, half, 0.0)) {
-      case SPOT_OK: break;
+      case SPOT_OK:
+        break;
       case SPOT_NO_FRONT:
         why = "position: no free space in front of the wall (yaw must point into the room)";
         break;
-      case SPOT_NO_WALL: why = "position: no wall within 0.7 m behind the landmark"; break;
+      case SPOT_NO_WALL:
+        why = "position: no wall within 0.7 m behind the landmark";
+        break;
       case SPOT_NOT_STRAIGHT:
       case SPOT_BLOCKED:
         why = "position: the wall is not straight over the landmark's width";
@@ -885,8 +929,9 @@ bool World::insertLandmark(Landmark lm, std::string* error) {
     const bool sep = b.second.x() + 0.05 < ob.first.x() || ob.second.x() + 0.05 < b.first.x() ||
                      b.second.y() + 0.05 < ob.first.y() || ob.second.y() + 0.05 < b.first.y() ||
                      b.second.z() < ob.first.z() || ob.second.z() < b.first.z();
-    if (!sep) return fail(std::string("overlaps landmarks[") + std::to_string(o.id) + "] (" +
-                          landmarkTypeName(o.type) + ")");
+    if (!sep)
+      return fail(std::string("overlaps landmarks[") + std::to_string(o.id) + "] (" +
+                  landmarkTypeName(o.type) + ")");
   }
   landmarks_.push_back(lm);
   for (const auto& p : landmarkToPrimitives(lm)) landmark_prims_.push_back(p);

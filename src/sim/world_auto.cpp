@@ -12,10 +12,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
-
-#include <opencv2/imgproc.hpp>
 
 #include "coop_mapping/sim/world.h"
 
@@ -23,12 +22,12 @@ namespace coop_mapping {
 namespace sim {
 
 namespace {
-constexpr double kSpotStep = 0.25;     ///< spacing of the candidate spots along a run (m)
-constexpr double kMinRun = 0.5;        ///< shortest wall run reported (m)
-constexpr double kFreeInFront = 1.0;   ///< free space in front of every auto landmark (m)
-constexpr double kGap = 0.6;           ///< free distance between landmarks (m)
-constexpr double kStartGap = 0.8;      ///< distance of a landmark from an explicit start (m)
-constexpr double kSlotMargin = 0.15;   ///< wall on each side of a door's frame (m)
+constexpr double kSpotStep = 0.25;    ///< spacing of the candidate spots along a run (m)
+constexpr double kMinRun = 0.5;       ///< shortest wall run reported (m)
+constexpr double kFreeInFront = 1.0;  ///< free space in front of every auto landmark (m)
+constexpr double kGap = 0.6;          ///< free distance between landmarks (m)
+constexpr double kStartGap = 0.8;     ///< distance of a landmark from an explicit start (m)
+constexpr double kSlotMargin = 0.15;  ///< wall on each side of a door's frame (m)
 
 struct Spot {
   Eigen::Vector2d face;  ///< point on the wall face (approximate; fitWallSpot refines it)
@@ -180,7 +179,8 @@ std::vector<WallRun> World::wallRuns(double min_length) const {
       // centres of the free cells along it.
       auto world = [&](double s) {
         const Eigen::Vector2d g = p0 + u * s - Eigen::Vector2d(1.0, 1.0);
-        return Eigen::Vector2d(plan_.origin + res * (g + Eigen::Vector2d(0.5, 0.5)) - n * 0.5 * res);
+        return Eigen::Vector2d(plan_.origin + res * (g + Eigen::Vector2d(0.5, 0.5)) -
+                               n * 0.5 * res);
       };
       WallRun r;
       r.a = world(smin);
@@ -274,8 +274,9 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
           if (std::abs(cc.dot(an)) > half + 0.71 * res || cc.dot(nn) > rmax + probe) continue;
           // The cell's outline clipped to the span |s| <= half: its 4 edges.
           const double h2 = 0.5 * res;
-          const Eigen::Vector2d cn[4] = {cc + Eigen::Vector2d(-h2, -h2), cc + Eigen::Vector2d(h2, -h2),
-                                         cc + Eigen::Vector2d(h2, h2), cc + Eigen::Vector2d(-h2, h2)};
+          const Eigen::Vector2d cn[4] = {
+              cc + Eigen::Vector2d(-h2, -h2), cc + Eigen::Vector2d(h2, -h2),
+              cc + Eigen::Vector2d(h2, h2), cc + Eigen::Vector2d(-h2, h2)};
           for (int q = 0; q < 4; ++q) {
             const Eigen::Vector2d& e0 = cn[q];
             const Eigen::Vector2d& e1 = cn[(q + 1) % 4];
@@ -374,77 +375,77 @@ std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int exting
     // Pass 0 keeps to spots whose front lies in the main free area; when they run out,
     // pass 1 takes the others too and the report says how many are outside it.
     for (int pass = 0; pass < 2 && placed[kind] < total[kind]; ++pass) {
-    for (const auto& sp : spots) {
-      if (placed[kind] >= total[kind]) break;
-      if (sp.room < need[kind]) continue;
-      const Eigen::Vector2d n0(std::cos(sp.yaw), std::sin(sp.yaw));
-      if (reachable(sp.face, n0) != (pass == 0)) continue;  // the other pass's spot
-      ++tally.spots;
-      Landmark lm;
-      double fit_half = 0.0, r_keep = 0.0, off = 0.0;
-      if (kind == 0) {
-        lm.type = LandmarkType::DOOR;
-        lm.width = 1.0;
-        lm.frame_width = 0.06;
-        lm.height = std::min(2.0, wall_height_ - 0.3);
-        lm.colour = Rgb{30, 60, 190};
-        fit_half = 0.5 * lm.width + lm.frame_width;
-        r_keep = fit_half;
-      } else if (kind == 1) {
-        lm.type = LandmarkType::EXTINGUISHER;
-        lm.radius = 0.075;
-        lm.height = 0.40;
-        lm.z_min = 0.80;
-        lm.width = 2 * lm.radius;
-        lm.colour = Rgb{200, 25, 25};
-        fit_half = 0.2;
-        r_keep = 0.2;
-        off = lm.radius + 0.03;
-      } else if (placed[2] % 2 == 0) {
-        lm.type = LandmarkType::BIN;
-        lm.radius = 0.20;
-        lm.height = 0.60;
-        lm.width = 0.4;
-        lm.colour = Rgb{200, 25, 25};
-        fit_half = 0.25;
-        r_keep = 0.3;
-        off = lm.radius + 0.05;
-      } else {
-        lm.type = LandmarkType::PANEL;
-        lm.width = 0.5;
-        lm.height = 0.35;
-        lm.z_min = 1.0;
-        lm.depth = 0.02;
-        lm.colour = Rgb{30, 60, 190};
-        fit_half = 0.3;
-        r_keep = 0.3;
+      for (const auto& sp : spots) {
+        if (placed[kind] >= total[kind]) break;
+        if (sp.room < need[kind]) continue;
+        const Eigen::Vector2d n0(std::cos(sp.yaw), std::sin(sp.yaw));
+        if (reachable(sp.face, n0) != (pass == 0)) continue;  // the other pass's spot
+        ++tally.spots;
+        Landmark lm;
+        double fit_half = 0.0, r_keep = 0.0, off = 0.0;
+        if (kind == 0) {
+          lm.type = LandmarkType::DOOR;
+          lm.width = 1.0;
+          lm.frame_width = 0.06;
+          lm.height = std::min(2.0, wall_height_ - 0.3);
+          lm.colour = Rgb{30, 60, 190};
+          fit_half = 0.5 * lm.width + lm.frame_width;
+          r_keep = fit_half;
+        } else if (kind == 1) {
+          lm.type = LandmarkType::EXTINGUISHER;
+          lm.radius = 0.075;
+          lm.height = 0.40;
+          lm.z_min = 0.80;
+          lm.width = 2 * lm.radius;
+          lm.colour = Rgb{200, 25, 25};
+          fit_half = 0.2;
+          r_keep = 0.2;
+          off = lm.radius + 0.03;
+        } else if (placed[2] % 2 == 0) {
+          lm.type = LandmarkType::BIN;
+          lm.radius = 0.20;
+          lm.height = 0.60;
+          lm.width = 0.4;
+          lm.colour = Rgb{200, 25, 25};
+          fit_half = 0.25;
+          r_keep = 0.3;
+          off = lm.radius + 0.05;
+        } else {
+          lm.type = LandmarkType::PANEL;
+          lm.width = 0.5;
+          lm.height = 0.35;
+          lm.z_min = 1.0;
+          lm.depth = 0.02;
+          lm.colour = Rgb{30, 60, 190};
+          fit_half = 0.3;
+          r_keep = 0.3;
+        }
+        if (!farFromOthers(sp.face + n0 * off, r_keep)) {
+          ++tally.crowded;
+          continue;
+        }
+        Eigen::Vector2d pos = sp.face;
+        double yaw = sp.yaw;
+        const SpotResult fit = fitWallSpot(&pos, &yaw, fit_half, kFreeInFront);
+        if (fit == SPOT_BLOCKED) {
+          ++tally.blocked;
+          continue;
+        }
+        if (fit != SPOT_OK) {
+          ++tally.not_straight;
+          continue;
+        }
+        const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
+        lm.position = pos + n * off;
+        lm.yaw = yaw;
+        std::string err;
+        if (!farFromOthers(lm.position, r_keep) || !insertLandmark(lm, &err)) {
+          ++tally.crowded;
+          continue;
+        }
+        ++placed[kind];
+        if (pass == 1) ++counts[kind]->outside_main;
       }
-      if (!farFromOthers(sp.face + n0 * off, r_keep)) {
-        ++tally.crowded;
-        continue;
-      }
-      Eigen::Vector2d pos = sp.face;
-      double yaw = sp.yaw;
-      const SpotResult fit = fitWallSpot(&pos, &yaw, fit_half, kFreeInFront);
-      if (fit == SPOT_BLOCKED) {
-        ++tally.blocked;
-        continue;
-      }
-      if (fit != SPOT_OK) {
-        ++tally.not_straight;
-        continue;
-      }
-      const Eigen::Vector2d n(std::cos(yaw), std::sin(yaw));
-      lm.position = pos + n * off;
-      lm.yaw = yaw;
-      std::string err;
-      if (!farFromOthers(lm.position, r_keep) || !insertLandmark(lm, &err)) {
-        ++tally.crowded;
-        continue;
-      }
-      ++placed[kind];
-      if (pass == 1) ++counts[kind]->outside_main;
-    }
     }
     counts[kind]->placed = placed[kind];
     if (placed[kind] < total[kind]) {

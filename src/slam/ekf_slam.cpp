@@ -263,13 +263,15 @@ bool EkfSlam::update(size_t index, const Observation& obs, double* d2) {
   Eigen::Matrix3d S = Hv * PHt.topRows<3>() + Hf * PHt.middleRows<3>(li) + noiseOf(obs);
   Eigen::LLT<Eigen::Matrix3d> llt;
   switch (factorInnovation(&S, &llt)) {
-    case Factor::kOk: break;
+    case Factor::kOk:
+      break;
     case Factor::kRetry: {
       const bool ok = update(index, obs, d2);
       retrying_ = false;
       return ok;
     }
-    case Factor::kFail: return false;
+    case Factor::kFail:
+      return false;
   }
   if (d2) *d2 = nu.dot(llt.solve(nu));
 
@@ -304,13 +306,15 @@ bool EkfSlam::updateLocalization(size_t index, const Observation& obs, double* d
   Eigen::Matrix3d S = Hv * Pvv * Hv.transpose() + Reff;
   Eigen::LLT<Eigen::Matrix3d> llt;
   switch (factorInnovation(&S, &llt)) {
-    case Factor::kOk: break;
+    case Factor::kOk:
+      break;
     case Factor::kRetry: {
       const bool ok = updateLocalization(index, obs, d2);
       retrying_ = false;
       return ok;
     }
-    case Factor::kFail: return false;
+    case Factor::kFail:
+      return false;
   }
   if (d2) *d2 = nu.dot(llt.solve(nu));
   const Eigen::Matrix3d K = (llt.solve(Hv * Pvv)).transpose();  // Pvv Hv^T S^-1

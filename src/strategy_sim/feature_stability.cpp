@@ -31,8 +31,9 @@ bool sees(const sim::World& w, double x, double y, const sim::Landmark& lm, doub
   return w.castRay(x, y, std::atan2(dy, dx), d + 0.5) >= d - 0.3;
 }
 
-StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& ex, const std::vector<Capture>& stops,
-                   int views, const std::string& name, const std::string& description, double range, uint32_t seed) {
+StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& ex,
+                   const std::vector<Capture>& stops, int views, const std::string& name,
+                   const std::string& description, double range, uint32_t seed) {
   StabilityRow row;
   row.experiment = name;
   row.description = description;
@@ -68,7 +69,8 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
       rig.renderPair(bumblebeeOpticalAt(s.x, s.y, yaw), opt, nullptr, &L, &R);
       const auto t0 = std::chrono::steady_clock::now();
       const features::ExtractionResult res = ex.process(L.image, R.image, cam);
-      ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       ++row.captures;
       for (const auto& t : L.landmarks) {
         if (t.landmark_id < 0 || t.landmark_id >= static_cast<int>(lms.size())) continue;
@@ -86,8 +88,9 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
             best = t.landmark_id;
           }
         }
-        const bool ok = best >= 0 && best_iou >= 0.3 && !lms[best].isDistractor() &&
-                        cls == (lms[best].type == sim::LandmarkType::DOOR ? "door" : "extinguisher");
+        const bool ok =
+            best >= 0 && best_iou >= 0.3 && !lms[best].isDistractor() &&
+            cls == (lms[best].type == sim::LandmarkType::DOOR ? "door" : "extinguisher");
         if (!ok) {
           ++row.false_detections;
           continue;
@@ -111,10 +114,12 @@ StabilityRow score(const sim::World& w, const features::StereoFeatureExtractor& 
 
 bool runStability(const StabilityConfig& c, std::vector<StabilityRow>* rows, std::string* error) {
   if (!features::parseSegmentation(c.segmentation)) {
-    if (error) *error = "unknown segmentation '" + c.segmentation + "' (region_growing | mean_shift)";
+    if (error)
+      *error = "unknown segmentation '" + c.segmentation + "' (region_growing | mean_shift)";
     return false;
   }
-  if (!(c.stop_spacing_m > 0.0) || !(c.view_distance_m > 0.5) || c.sweep_captures < 1 || !(c.range_m > 0.0)) {
+  if (!(c.stop_spacing_m > 0.0) || !(c.view_distance_m > 0.5) || c.sweep_captures < 1 ||
+      !(c.range_m > 0.0)) {
     if (error) *error = "bad stop spacing / view distance / sweep captures / range";
     return false;
   }
@@ -164,10 +169,13 @@ bool runStability(const StabilityConfig& c, std::vector<StabilityRow>* rows, std
   fc.segmentation = *features::parseSegmentation(c.segmentation);  // checked above
   const features::StereoFeatureExtractor ex(fc);
   rows->clear();
-  rows->push_back(score(*w, ex, a, 1, "A", "along the corridor, a front view every 5 m", c.range_m, c.seed));
-  rows->push_back(score(*w, ex, b, 1, "B", "directed to good view points (4 m in front of each feature)", c.range_m, c.seed));
-  rows->push_back(score(*w, ex, stops, c.sweep_captures, "C", "exploration strategy: 4-view sweep at every stop",
-                        c.range_m, c.seed));
+  rows->push_back(
+      score(*w, ex, a, 1, "A", "along the corridor, a front view every 5 m", c.range_m, c.seed));
+  rows->push_back(score(*w, ex, b, 1, "B",
+                        "directed to good view points (4 m in front of each feature)", c.range_m,
+                        c.seed));
+  rows->push_back(score(*w, ex, stops, c.sweep_captures, "C",
+                        "exploration strategy: 4-view sweep at every stop", c.range_m, c.seed));
   return true;
 }
 

@@ -63,15 +63,16 @@ SimNetwork::SimNetwork(const std::vector<std::string>& robots, const NetworkConf
       }
       if (deliver_) deliver_(self, m, now_);
     });
-    ep->onFailed([this](const std::string&, uint64_t, const std::string&) { ++stats_.messages_failed; });
+    ep->onFailed(
+        [this](const std::string&, uint64_t, const std::string&) { ++stats_.messages_failed; });
     endpoints_[self] = std::move(ep);
   }
 }
 
 SimNetwork::~SimNetwork() = default;
 
-bool SimNetwork::send(const std::string& from, const std::string& to, p::DataKind kind, uint8_t id_type,
-                      std::vector<uint8_t> payload, double t, std::string* error) {
+bool SimNetwork::send(const std::string& from, const std::string& to, p::DataKind kind,
+                      uint8_t id_type, std::vector<uint8_t> payload, double t, std::string* error) {
   advanceTo(t);
   auto it = endpoints_.find(from);
   if (it == endpoints_.end()) {
@@ -205,7 +206,8 @@ std::vector<uint8_t> encodeAcknowledgement(const Acknowledgement& a) {
   return w.take();
 }
 
-std::optional<Acknowledgement> decodeAcknowledgement(const std::vector<uint8_t>& bytes, const std::string& robot) {
+std::optional<Acknowledgement> decodeAcknowledgement(const std::vector<uint8_t>& bytes,
+                                                     const std::string& robot) {
   Reader r(bytes);
   Acknowledgement a;
   uint8_t version = 0, has = 0;
@@ -218,8 +220,8 @@ std::optional<Acknowledgement> decodeAcknowledgement(const std::vector<uint8_t>&
     uint8_t type = 0;
     uint32_t sub = 0;
     ex::StrategyEvent e;
-    if (!r.u8(&type) || type > static_cast<uint8_t>(ex::StrategyEventType::ROBOT_DOWN) || !r.u32(&sub) ||
-        !r.f64(&e.position.x) || !r.f64(&e.position.y) || !r.f64(&e.time))
+    if (!r.u8(&type) || type > static_cast<uint8_t>(ex::StrategyEventType::ROBOT_DOWN) ||
+        !r.u32(&sub) || !r.f64(&e.position.x) || !r.f64(&e.position.y) || !r.f64(&e.time))
       return std::nullopt;
     e.type = static_cast<ex::StrategyEventType>(type);
     e.subarea = static_cast<int>(sub) - 1;
@@ -271,8 +273,9 @@ std::optional<ex::EdgeMapData> decodeEdgeMap(const std::vector<uint8_t>& bytes) 
   ex::EdgeMapData m;
   float range = 0.0f;
   uint32_t no = 0, nf = 0;
-  if (!r.f64(&m.scan_pose.x) || !r.f64(&m.scan_pose.y) || !r.f64(&m.scan_pose.theta) || !r.f32(&range) ||
-      !r.u32(&no) || !r.u32(&nf) || static_cast<uint64_t>(no) + nf != r.left() / 16 || r.left() % 16 != 0)
+  if (!r.f64(&m.scan_pose.x) || !r.f64(&m.scan_pose.y) || !r.f64(&m.scan_pose.theta) ||
+      !r.f32(&range) || !r.u32(&no) || !r.u32(&nf) ||
+      static_cast<uint64_t>(no) + nf != r.left() / 16 || r.left() % 16 != 0)
     return std::nullopt;
   m.sensor_range = range;
   auto read = [&](uint32_t n, std::vector<ex::Point2D>* out) {

@@ -3,18 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <memory>
-#include <optional>
-#include <random>
-#include <sstream>
-#include <cstdio>
-#include <cstdlib>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
 
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/allocation/negotiation.h"
@@ -32,7 +31,8 @@ namespace al = coop_mapping::allocation;
 
 namespace {
 
-const char* kMasterStrategies[] = {"single", "frontier", "subareas", "dynamic", "nearest", "utility"};
+const char* kMasterStrategies[] = {"single",  "frontier", "subareas",
+                                   "dynamic", "nearest",  "utility"};
 
 bool knownMasterStrategy(const std::string& s) {
   for (const char* k : kMasterStrategies)
@@ -67,7 +67,7 @@ struct Master {
   bool replan = false;
   ex::Point2D watch_target{1e9, 1e9};  ///< progress watchdog (see PLAN)
   double watch_best = 0.0;
-  int watch_stale = 0;  ///< a peer acknowledged a conflicting target at the same time
+  int watch_stale = 0;         ///< a peer acknowledged a conflicting target at the same time
   std::vector<uint8_t> known;  ///< landmarks this robot knows (own or a peer's FEATURE_EXTRACTED)
   ex::Pose2D pose;
   State state = State::EXTRACT;
@@ -95,7 +95,8 @@ ex::LaserScan2D makeScan(const sim::World& world, const ex::Pose2D& p, double ra
   for (int i = 0; i < 360; ++i) {
     const double a = p.theta + scan.angle_min + i * scan.angle_increment;
     const double r = world.castRay(p.x, p.y, a, range);
-    scan.ranges[i] = static_cast<float>(r >= range - 1e-6 ? std::numeric_limits<double>::infinity() : r);
+    scan.ranges[i] =
+        static_cast<float>(r >= range - 1e-6 ? std::numeric_limits<double>::infinity() : r);
   }
   return scan;
 }
@@ -123,9 +124,9 @@ struct SlaveRun {
   std::unique_ptr<al::Negotiator> negotiator;
   enum class Phase { IDLE, DRIVE, SCAN } phase = Phase::IDLE;
   std::optional<uint32_t> current;
-  al::Point2 pos;                ///< where it stood when the drive began / where it stands
+  al::Point2 pos;  ///< where it stood when the drive began / where it stands
   al::Point2 goal;
-  double until = 0.0;            ///< end of the drive / of the scan
+  double until = 0.0;  ///< end of the drive / of the scan
   double drive_start = 0.0, drive_len = 0.0;
   std::vector<ex::Point2D> pts;  ///< drive path (world)
   std::vector<double> cum;       ///< arc length at pts[i], scaled to drive_len
@@ -139,16 +140,19 @@ al::Point2 slavePosition(const SlaveRun& s, double t, double speed) {
   while (i + 1 < s.cum.size() && s.cum[i] < d) ++i;
   const double seg = s.cum[i] - s.cum[i - 1];
   const double f = seg > 1e-9 ? std::min(1.0, std::max(0.0, (d - s.cum[i - 1]) / seg)) : 1.0;
-  return al::Point2{s.pts[i - 1].x + f * (s.pts[i].x - s.pts[i - 1].x), s.pts[i - 1].y + f * (s.pts[i].y - s.pts[i - 1].y)};
+  return al::Point2{s.pts[i - 1].x + f * (s.pts[i].x - s.pts[i - 1].x),
+                    s.pts[i - 1].y + f * (s.pts[i].y - s.pts[i - 1].y)};
 }
 
 bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::OccupancyGrid& layout,
-                   const std::vector<const ex::OccupancyGrid*>& maps, const std::vector<ex::Pose2D>& starts,
-                   double robot_radius, SimResult* out, double* makespan, std::string* error) {
+                   const std::vector<const ex::OccupancyGrid*>& maps,
+                   const std::vector<ex::Pose2D>& starts, double robot_radius, SimResult* out,
+                   double* makespan, std::string* error) {
   const int n_masters = static_cast<int>(maps.size());
   const int W = layout.params().width, H = layout.params().height;
   const al::Strategy strategy = *al::parseStrategy(cfg.slave_strategy);
-  const bool distributed = strategy == al::Strategy::DISTRIBUTED || strategy == al::Strategy::DISTRIBUTED_V1;
+  const bool distributed =
+      strategy == al::Strategy::DISTRIBUTED || strategy == al::Strategy::DISTRIBUTED_V1;
   const int teams = cfg.slaves >= n_masters ? n_masters : 1;
   ex::TraversabilityParams tp;
   tp.robot_radius = robot_radius;
@@ -172,7 +176,8 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     costs[team_i] = [&, team_i](const al::Point2& a, const al::Point2& b) {
       const ex::DistanceTransform& d = dtFrom(team_i, a);
       const ex::Cell cb = layout.worldToCell(ex::Point2D{b.x, b.y});
-      const double v = d.reachable(cb) ? d.cost(cb, cfg.resolution) : std::numeric_limits<double>::infinity();
+      const double v =
+          d.reachable(cb) ? d.cost(cb, cfg.resolution) : std::numeric_limits<double>::infinity();
       return std::isfinite(v) ? v : 10.0 * al::euclidean(a, b) + 1000.0;
     };
 
@@ -213,9 +218,11 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     al::NegotiationParams np;
     np.alloc.exploration_start = al::Point2{starts[team_i].x, starts[team_i].y};
     np.alloc.cost = costs[team_i];
-    np.strategy = strategy == al::Strategy::DISTRIBUTED_V1 ? al::Strategy::DISTRIBUTED_V1 : al::Strategy::DISTRIBUTED;
+    np.strategy = strategy == al::Strategy::DISTRIBUTED_V1 ? al::Strategy::DISTRIBUTED_V1
+                                                           : al::Strategy::DISTRIBUTED;
     np.idle_handover = cfg.handover != "none";
-    np.handover_rule = cfg.handover == "prospect" ? al::HandoverRule::PROSPECT : al::HandoverRule::BALANCED;
+    np.handover_rule =
+        cfg.handover == "prospect" ? al::HandoverRule::PROSPECT : al::HandoverRule::BALANCED;
     np.scan_time = cfg.scan_time;  // the finish-time estimates of the BALANCED rule
     al::Assignment asg;
     if (!distributed && !tasks.empty()) {
@@ -232,7 +239,8 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
       if (tasks.empty()) continue;
       std::string err;
       const bool ok = distributed ? sr.negotiator->start(tasks, team_slaves[team_i], 0.0, &err)
-                                  : sr.negotiator->startWithList(tasks, team_slaves[team_i], asg.lists[i], 0.0, &err);
+                                  : sr.negotiator->startWithList(tasks, team_slaves[team_i],
+                                                                 asg.lists[i], 0.0, &err);
       if (!ok) {
         if (error) *error = "allocation failed: " + err;
         return false;
@@ -256,31 +264,37 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     const std::vector<uint32_t> open = s.negotiator->openTasks();
     if (open.empty()) return;
     // "The slaves perform the tasks in an order taking into account the navigation cost".
-    const std::vector<uint32_t> route = al::orderRoute(s.pos, s.negotiator->tasks(), open, costs[s.team]);
+    const std::vector<uint32_t> route =
+        al::orderRoute(s.pos, s.negotiator->tasks(), open, costs[s.team]);
     const SimTask& st = out->tasks[task_index[route.front()]];
     s.current = route.front();
     s.goal = al::Point2{st.x, st.y};
     const ex::DistanceTransform& d = dtFrom(s.team, s.pos);
     const ex::Cell goal = layout.worldToCell(ex::Point2D{st.x, st.y});
-    const std::vector<ex::Cell> cells = d.reachable(goal) ? d.pathTo(goal) : std::vector<ex::Cell>{};
-    s.drive_len = cells.empty() ? costs[s.team](s.pos, s.goal) : ex::pathLength(cells) * cfg.resolution;
+    const std::vector<ex::Cell> cells =
+        d.reachable(goal) ? d.pathTo(goal) : std::vector<ex::Cell>{};
+    s.drive_len =
+        cells.empty() ? costs[s.team](s.pos, s.goal) : ex::pathLength(cells) * cfg.resolution;
     s.pts = {ex::Point2D{s.pos.x, s.pos.y}};
     for (const auto& c : ex::simplifyPath(cells)) s.pts.push_back(layout.cellToWorld(c));
     s.pts.push_back(ex::Point2D{st.x, st.y});
     s.cum.assign(1, 0.0);
-    for (size_t i = 1; i < s.pts.size(); ++i) s.cum.push_back(s.cum.back() + ex::distance(s.pts[i - 1], s.pts[i]));
+    for (size_t i = 1; i < s.pts.size(); ++i)
+      s.cum.push_back(s.cum.back() + ex::distance(s.pts[i - 1], s.pts[i]));
     const double scale = s.cum.back() > 1e-9 ? s.drive_len / s.cum.back() : 1.0;
     for (auto& c : s.cum) c *= scale;
     if (std::getenv("COOP_SIM_TRACE"))
-      std::fprintf(stderr, "t=%.2f %s at (%.1f,%.1f) open=%zu -> task %u at (%.1f,%.1f) %.1f m\n", t,
-                   out->robots[s.robot].name.c_str(), s.pos.x, s.pos.y, open.size(), route.front(), st.x, st.y, s.drive_len);
+      std::fprintf(stderr, "t=%.2f %s at (%.1f,%.1f) open=%zu -> task %u at (%.1f,%.1f) %.1f m\n",
+                   t, out->robots[s.robot].name.c_str(), s.pos.x, s.pos.y, open.size(),
+                   route.front(), st.x, st.y, s.drive_len);
     s.phase = SlaveRun::Phase::DRIVE;
     s.drive_start = t;
     s.until = t + s.drive_len / speedOfSlave(s);
   };
   auto endDrive = [&](SlaveRun& s, double t, bool arrived) {
     RobotResult& rr = out->robots[s.robot];
-    const double len = arrived ? s.drive_len : std::min(s.drive_len, (t - s.drive_start) * speedOfSlave(s));
+    const double len =
+        arrived ? s.drive_len : std::min(s.drive_len, (t - s.drive_start) * speedOfSlave(s));
     const al::Point2 at = arrived ? s.goal : slavePosition(s, t, speedOfSlave(s));
     for (size_t i = 1; i < s.pts.size(); ++i) {
       if (s.cum[i] > len + 1e-9) {
@@ -307,7 +321,9 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
     for (const auto& s : slaves) all_idle = all_idle && s.phase == SlaveRun::Phase::IDLE;
     // nobody drives or scans and nothing is in flight for 10 min: the negotiation is stuck
     if (t > cfg.max_time_s || (all_idle && t > last_progress + 600.0)) {
-      if (error) *error = "slave phase stalled: " + std::to_string(total - done) + " tasks left at t = " + std::to_string(t) + " s";
+      if (error)
+        *error = "slave phase stalled: " + std::to_string(total - done) +
+                 " tasks left at t = " + std::to_string(t) + " s";
       return false;
     }
     while (!queue.empty() && queue.begin()->first.first <= t) {
@@ -347,7 +363,8 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
         s.negotiator->setPosition(slavePosition(s, t, speedOfSlave(s)));
         for (int k : members[s.team])
           if (&slaves[k] != &s)
-            s.negotiator->setPeerPosition(out->robots[slaves[k].robot].name, slavePosition(slaves[k], t, speedOfSlave(slaves[k])));
+            s.negotiator->setPeerPosition(out->robots[slaves[k].robot].name,
+                                          slavePosition(slaves[k], t, speedOfSlave(slaves[k])));
         flush(s, t);
       }
       for (int team_i = 0; team_i < teams && distributed; ++team_i) {
@@ -356,14 +373,15 @@ bool runSlavePhase(const sim::World& world, const SimConfig& cfg, const ex::Occu
         bool someone_idle = false;
         for (int k : members[team_i])
           someone_idle = someone_idle || slaves[k].negotiator->hasUnreportedHandovers() ||
-                         (slaves[k].phase == SlaveRun::Phase::IDLE && slaves[k].negotiator->openTasks().empty());
+                         (slaves[k].phase == SlaveRun::Phase::IDLE &&
+                          slaves[k].negotiator->openTasks().empty());
         if (!someone_idle) continue;
         for (int k : members[team_i]) {
           SlaveRun& s = slaves[k];
           if (const auto h = s.negotiator->handOverToIdle(s.current, t)) {
             if (std::getenv("COOP_SIM_TRACE"))
-              std::fprintf(stderr, "t=%.2f %s hands task %u to %s\n", t, out->robots[s.robot].name.c_str(), h->task,
-                           h->to.c_str());
+              std::fprintf(stderr, "t=%.2f %s hands task %u to %s\n", t,
+                           out->robots[s.robot].name.c_str(), h->task, h->to.c_str());
             flush(s, t);
             last_progress = t;
           }
@@ -401,14 +419,19 @@ std::string validateConfig(const SimConfig& c) {
   if (!al::parseStrategy(c.slave_strategy))
     return "unknown slave strategy '" + c.slave_strategy +
            "' (centralized | distributed | centralized_v1 | distributed_v1)";
-  if (c.masters < 1 || c.masters > 2) return "impossible team: --masters must be 1 or 2 (got " + std::to_string(c.masters) + ")";
-  if (c.master_strategy == "single" && c.masters != 1) return "impossible team: strategy 'single' needs --masters 1";
-  if (c.slaves < 0 || c.slaves > 20) return "impossible team: --slaves must be 0..20 (got " + std::to_string(c.slaves) + ")";
+  if (c.masters < 1 || c.masters > 2)
+    return "impossible team: --masters must be 1 or 2 (got " + std::to_string(c.masters) + ")";
+  if (c.master_strategy == "single" && c.masters != 1)
+    return "impossible team: strategy 'single' needs --masters 1";
+  if (c.slaves < 0 || c.slaves > 20)
+    return "impossible team: --slaves must be 0..20 (got " + std::to_string(c.slaves) + ")";
   for (double v : c.speeds)
     if (!(v > 0.0) || !std::isfinite(v)) return "bad --speeds: every speed must be > 0 m/s";
-  if (!(c.sensor_range > 0.5) || !std::isfinite(c.sensor_range)) return "bad --sensor-range: must be > 0.5 m";
+  if (!(c.sensor_range > 0.5) || !std::isfinite(c.sensor_range))
+    return "bad --sensor-range: must be > 0.5 m";
   if (!(c.t_task >= 0.0) || !std::isfinite(c.t_task)) return "bad --t-task: must be >= 0 s";
-  if (!(c.scan_time >= 0.0) || !std::isfinite(c.scan_time)) return "bad --scan-time: must be >= 0 s";
+  if (!(c.scan_time >= 0.0) || !std::isfinite(c.scan_time))
+    return "bad --scan-time: must be >= 0 s";
   if (c.handover != "balanced" && c.handover != "prospect" && c.handover != "none")
     return "bad --handover '" + c.handover + "' (balanced | prospect | none)";
   if (!(c.resolution >= 0.05 && c.resolution <= 1.0)) return "bad resolution: must be 0.05..1 m";
@@ -492,10 +515,12 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   // Truth for coverage: free cells within 0.6 m of a cell the robot can reach.
   cv::Mat reach(H, W, CV_8U, cv::Scalar(0));
   for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) reach.at<uint8_t>(y, x) = truth_dt.reachable(ex::Cell{x, y}) ? 1 : 0;
+    for (int x = 0; x < W; ++x)
+      reach.at<uint8_t>(y, x) = truth_dt.reachable(ex::Cell{x, y}) ? 1 : 0;
   {
     const int k = static_cast<int>(std::ceil(0.6 / cfg.resolution));
-    cv::dilate(reach, reach, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * k + 1, 2 * k + 1)));
+    cv::dilate(reach, reach,
+               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * k + 1, 2 * k + 1)));
   }
   std::vector<uint8_t> truth(N, 0);
   size_t truth_count = 0;
@@ -523,7 +548,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     // the most clearance among those furthest along the long axis from master1.
     const int axis = area.longAxis();
     const double c1 = axis == 0 ? starts[0].x : starts[0].y;
-    const double mid = 0.5 * ((axis == 0 ? area.min_x : area.min_y) + (axis == 0 ? area.max_x : area.max_y));
+    const double mid =
+        0.5 * ((axis == 0 ? area.min_x : area.min_y) + (axis == 0 ? area.max_x : area.max_y));
     double best = -1e18;
     ex::Pose2D p2 = starts[1];
     for (int y = 0; y < H; ++y)
@@ -532,7 +558,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         const ex::Point2D c = layout.cellToWorld(ex::Cell{x, y});
         if (world.clearance(c.x, c.y) < 0.6) continue;
         const double along = (axis == 0 ? c.x : c.y);
-        const double score = (c1 < mid ? along : -along) - 0.3 * std::fabs((axis == 0 ? c.y - starts[0].y : c.x - starts[0].x));
+        const double score = (c1 < mid ? along : -along) -
+                             0.3 * std::fabs((axis == 0 ? c.y - starts[0].y : c.x - starts[0].x));
         if (score > best) {
           best = score;
           p2 = ex::Pose2D{c.x, c.y, c1 < mid ? M_PI : 0.0};
@@ -555,7 +582,9 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   for (int m = 0; m < n_masters; ++m) {
     Master& r = masters[m];
     ex::StrategyParams sp;
-    sp.name = (cfg.master_strategy == "subareas" || cfg.master_strategy == "dynamic") ? cfg.master_strategy : "frontier";
+    sp.name = (cfg.master_strategy == "subareas" || cfg.master_strategy == "dynamic")
+                  ? cfg.master_strategy
+                  : "frontier";
     // No area for frontier / dynamic / nearest / utility: they split what the robots have seen,
     // not the world's true extent. The sub-area strategy (5.4.2) is defined on a known area
     // (the building's size is its input): it alone gets the reachable free space's bounds.
@@ -584,7 +613,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     strategy->reset(team, r.name);
     ex::PlannerParams pp;
     pp.traversability.robot_radius = robot_radius;
-    pp.traversability.comfort_clearance = 0.8;  // master_explorer's defaults (config/master_explorer.yaml)
+    pp.traversability.comfort_clearance =
+        0.8;  // master_explorer's defaults (config/master_explorer.yaml)
     pp.traversability.clearance_cost = 3.0;
     r.planner = std::make_unique<ex::ExplorationPlanner>(pp, std::move(strategy));
     r.own = std::make_unique<ex::OccupancyGrid>(gp);
@@ -608,7 +638,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   for (int i = 0; i < N; ++i)
     if (!free_truth[i]) out->first_seen[i] = 255;
   long epoch = 0;
-  const double coordination_range = cfg.coordination_range >= 0.0 ? cfg.coordination_range : cfg.sensor_range;
+  const double coordination_range =
+      cfg.coordination_range >= 0.0 ? cfg.coordination_range : cfg.sensor_range;
   const int range_cells = static_cast<int>(std::ceil(cfg.sensor_range / cfg.resolution)) + 1;
 
   // ---------------------------------------------------------------- communication (5.2.2)
@@ -622,12 +653,14 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   ncfg.seed = cfg.seed;
   SimNetwork net(names, ncfg);
   std::string net_error;
-  auto sendAll = [&](int from, protocol::DataKind kind, uint8_t id, const std::vector<uint8_t>& payload) {
+  auto sendAll = [&](int from, protocol::DataKind kind, uint8_t id,
+                     const std::vector<uint8_t>& payload) {
     if (n_masters < 2) return;
     for (int k = 0; k < n_masters; ++k) {
       if (k == from) continue;
       std::string err;
-      if (!net.send(masters[from].name, masters[k].name, kind, id, payload, net.now(), &err) && net_error.empty())
+      if (!net.send(masters[from].name, masters[k].name, kind, id, payload, net.now(), &err) &&
+          net_error.empty())
         net_error = err;
     }
   };
@@ -639,13 +672,15 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     a.target = masters[from].target;
     a.events = events;
     out->events_sent += static_cast<int>(events.size());
-    sendAll(from, protocol::DataKind::POSITION, static_cast<uint8_t>(protocol::PositionId::MASTER_DESTINATION),
+    sendAll(from, protocol::DataKind::POSITION,
+            static_cast<uint8_t>(protocol::PositionId::MASTER_DESTINATION),
             encodeAcknowledgement(a));
   };
   const auto& lms = world.landmarks();
   auto landmarkAt = [&](const ex::Point2D& q) {
     for (size_t j = 0; j < lms.size(); ++j)
-      if (std::hypot(lms[j].position.x() - q.x, lms[j].position.y() - q.y) < 1e-3) return static_cast<int>(j);
+      if (std::hypot(lms[j].position.x() - q.x, lms[j].position.y() - q.y) < 1e-3)
+        return static_cast<int>(j);
     return -1;
   };
   net.onDeliver([&](const std::string& to, const protocol::Message& msg, double) {
@@ -656,12 +691,13 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     auto peer = r.peers.find(msg.source);
     if (peer == r.peers.end()) return;
     ++epoch;  // news: a waiting robot plans again
-    if (msg.kind == protocol::DataKind::MAP && msg.id_type == static_cast<uint8_t>(protocol::MapId::EDGE)) {
-      if (auto e = decodeEdgeMap(msg.payload))
-      {
+    if (msg.kind == protocol::DataKind::MAP &&
+        msg.id_type == static_cast<uint8_t>(protocol::MapId::EDGE)) {
+      if (auto e = decodeEdgeMap(msg.payload)) {
         // reconstruction by ray casting from the scanning position (5.2.1); the sender stood
         // there, so its footprint is free space too
-        r.fused->insertEdgeMap(ex::Point2D{e->scan_pose.x, e->scan_pose.y}, e->obstacles, e->free_ends);
+        r.fused->insertEdgeMap(ex::Point2D{e->scan_pose.x, e->scan_pose.y}, e->obstacles,
+                               e->free_ends);
         r.fused->clearDisc(ex::Point2D{e->scan_pose.x, e->scan_pose.y}, robot_radius);
       }
     } else if (msg.kind == protocol::DataKind::POSITION &&
@@ -696,7 +732,6 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
     }
   });
 
-
   auto scanAt = [&](int m) {
     Master& r = masters[m];
     const ex::LaserScan2D scan = makeScan(world, r.pose, cfg.sensor_range);
@@ -714,20 +749,23 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
       // phantom frontiers sent a master 30 m back (at 2.9 kB per scan the link can afford it).
       for (size_t i = 0; i < scan.ranges.size(); ++i) {
         const double rg = scan.ranges[i];
-        const double ang = r.pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+        const double ang =
+            r.pose.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
         const bool hit = std::isfinite(rg) && rg < scan.range_max;
         const double d = hit ? rg : scan.range_max;
         const ex::Point2D q{r.pose.x + d * std::cos(ang), r.pose.y + d * std::sin(ang)};
         (hit ? edges.obstacles : edges.free_ends).push_back(q);
       }
-      sendAll(m, protocol::DataKind::MAP, static_cast<uint8_t>(protocol::MapId::EDGE), encodeEdgeMap(edges));
+      sendAll(m, protocol::DataKind::MAP, static_cast<uint8_t>(protocol::MapId::EDGE),
+              encodeEdgeMap(edges));
     }
     ++epoch;
     const ex::Cell c = layout.worldToCell(ex::Point2D{r.pose.x, r.pose.y});
     for (int y = std::max(0, c.y - range_cells); y <= std::min(H - 1, c.y + range_cells); ++y)
       for (int x = std::max(0, c.x - range_cells); x <= std::min(W - 1, c.x + range_cells); ++x) {
         const int i = layout.index(x, y);
-        if (out->first_seen[i] == 0 && r.own->logOdds()[i] != 0.0f) out->first_seen[i] = static_cast<uint8_t>(m + 1);
+        if (out->first_seen[i] == 0 && r.own->logOdds()[i] != 0.0f)
+          out->first_seen[i] = static_cast<uint8_t>(m + 1);
       }
   };
   auto coverage = [&]() {
@@ -780,10 +818,11 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         px = r.pose.x;
         py = r.pose.y;
       }
-      out->tasks.push_back(SimTask{next_task++, px, py, m, static_cast<uint32_t>(step_group), t, -1});
+      out->tasks.push_back(
+          SimTask{next_task++, px, py, m, static_cast<uint32_t>(step_group), t, -1});
     }
     for (const auto& e : events) r.planner->strategy().onEvent(e);  // dynamic strategy: own event
-    if (!events.empty()) sendAck(m, events);  // ... then to the other (5.4.3)
+    if (!events.empty()) sendAck(m, events);                        // ... then to the other (5.4.3)
   };
 
   // ---------------------------------------------------------------- master phase (5.4)
@@ -819,14 +858,16 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         // 4.2.4's example: "The first one chooses the best region ...; now, the second robot
         // uses a prospect value of 0 for this region": at the start the later masters choose
         // after the first one's acknowledgement arrived (at most 5 s), not in the same instant.
-        if (coordinated && m > 0 && r.stats.steps == 0 && !r.peers[masters[0].name].acked && t < cfg.t_task + 5.0) {
+        if (coordinated && m > 0 && r.stats.steps == 0 && !r.peers[masters[0].name].acked &&
+            t < cfg.t_task + 5.0) {
           r.next_time = t + 0.05;
           break;
         }
         for (const auto& o : masters) {
           if (&o == &r) continue;
           const auto& pi = r.peers[o.name];  // last actual position received (POSITION ID 0)
-          if (pi.pose_known) r.planner->strategy().updateMember(ex::TeamMember{o.name, pi.pose, o.speed, true});
+          if (pi.pose_known)
+            r.planner->strategy().updateMember(ex::TeamMember{o.name, pi.pose, o.speed, true});
         }
         ex::StrategyInput in;
         in.self = r.name;
@@ -836,18 +877,22 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         if (coordinated)
           for (const auto& kv : r.peers)  // the acknowledged targets received (4.3.2)
             if (kv.second.has_target)
-              in.reservations.push_back(ex::Reservation{kv.first, kv.second.target, coordination_range});  // eq. 4.4
+              in.reservations.push_back(
+                  ex::Reservation{kv.first, kv.second.target, coordination_range});  // eq. 4.4
         ex::PlanResult plan = r.planner->plan(*r.map, in);
         if (std::getenv("COOP_SIM_TRACE"))
-          std::fprintf(stderr, "t=%.2f %s at (%.1f,%.1f) res=%zu region=%d target=(%.1f,%.1f) regions=%zu\n", t, r.name.c_str(), r.pose.x, r.pose.y,
-                       in.reservations.size(), plan.region, plan.target.x, plan.target.y, plan.regions.size());
+          std::fprintf(
+              stderr, "t=%.2f %s at (%.1f,%.1f) res=%zu region=%d target=(%.1f,%.1f) regions=%zu\n",
+              t, r.name.c_str(), r.pose.x, r.pose.y, in.reservations.size(), plan.region,
+              plan.target.x, plan.target.y, plan.regions.size());
         const bool had_target = r.has_target;
         const ex::Point2D old_target = r.target;
-        if (ex::distance(ex::Point2D{r.pose.x, r.pose.y}, ex::Point2D{r.sent_pose.x, r.sent_pose.y}) > 1e-6 ||
+        if (ex::distance(ex::Point2D{r.pose.x, r.pose.y},
+                         ex::Point2D{r.sent_pose.x, r.sent_pose.y}) > 1e-6 ||
             r.stats.steps == 0) {
           r.sent_pose = r.pose;  // actual position (POSITION ID 0) at every new stop
-          sendAll(m, protocol::DataKind::POSITION, static_cast<uint8_t>(protocol::PositionId::ACTUAL),
-                  encodePose(r.pose));
+          sendAll(m, protocol::DataKind::POSITION,
+                  static_cast<uint8_t>(protocol::PositionId::ACTUAL), encodePose(r.pose));
         }
         if (plan.region >= 0 && plan.path_cells.size() >= 2) {
           // Progress watchdog, as master_explorer's stuck_timeout ("no progress: count a
@@ -877,7 +922,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
             const double seg = ex::distance(pts[i - 1], pts[i]);
             done += seg;
             since += seg;
-            if (since >= cfg.scan_spacing_m - 1e-9 || i + 1 == pts.size() || done >= cfg.max_step_m - 1e-9) {
+            if (since >= cfg.scan_spacing_m - 1e-9 || i + 1 == pts.size() ||
+                done >= cfg.max_step_m - 1e-9) {
               r.waypoints.push_back(pts[i]);
               since = 0.0;
             }
@@ -902,12 +948,14 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
           r.state = State::WAIT;
           r.failed_epoch = epoch;
           bool all = true;
-          for (const auto& o : masters) all = all && o.state == State::WAIT && o.failed_epoch == epoch;
+          for (const auto& o : masters)
+            all = all && o.state == State::WAIT && o.failed_epoch == epoch;
           if (all && net.inFlight() == 0) ended = true;  // nothing new can arrive
           r.next_time = t + retry_s;
         }
         // 4.3.2: a new target (or none held any more) and the strategy's events go out
-        const bool changed = r.has_target != had_target || (r.has_target && ex::distance(r.target, old_target) > 1e-6);
+        const bool changed = r.has_target != had_target ||
+                             (r.has_target && ex::distance(r.target, old_target) > 1e-6);
         if (changed || !plan.decision.events.empty()) sendAck(m, plan.decision.events);
         break;
       }
@@ -917,8 +965,10 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
         // Physics: the map may be wrong (a thin wall cleared by grazing beams at the coarse
         // grid); the robot cannot drive through a wall. It stops, the target counts as failed
         // (blacklisted, 4.3.1) and it plans again.
-        if (leg > 1e-9 && (world.castRay(r.pose.x, r.pose.y, std::atan2(w.y - r.pose.y, w.x - r.pose.x), leg) < leg - 1e-6 ||
-                           !world.isFreeDisc(w.x, w.y, 0.5 * robot_radius))) {
+        if (leg > 1e-9 &&
+            (world.castRay(r.pose.x, r.pose.y, std::atan2(w.y - r.pose.y, w.x - r.pose.x), leg) <
+                 leg - 1e-6 ||
+             !world.isFreeDisc(w.x, w.y, 0.5 * robot_radius))) {
           r.planner->reportFailure(r.target);
           r.planner->reportFailure(r.target);
           r.has_target = false;
@@ -988,10 +1038,12 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   for (const auto& lm_found : found_by) out->features_found += lm_found >= 0 ? 1 : 0;
   for (auto& r : masters) {
     r.stats.finished_s = r.last_active;
-    r.stats.idle_time_s = std::max(0.0, exploration - r.stats.navigation_time_s - r.stats.task_time_s);
+    r.stats.idle_time_s =
+        std::max(0.0, exploration - r.stats.navigation_time_s - r.stats.task_time_s);
     out->robots.push_back(r.stats);
     std::vector<std::array<double, 4>> owned;
-    for (const auto& a : r.planner->strategy().ownedAreas(r.name)) owned.push_back({a.min_x, a.min_y, a.max_x, a.max_y});
+    for (const auto& a : r.planner->strategy().ownedAreas(r.name))
+      owned.push_back({a.min_x, a.min_y, a.max_x, a.max_y});
     out->owned_areas.push_back(owned);
   }
 
@@ -999,7 +1051,8 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   std::vector<const ex::OccupancyGrid*> team_maps;
   for (const auto& r : masters) team_maps.push_back(r.map);
   double slave_makespan = 0.0;
-  if (cfg.slaves > 0 && !runSlavePhase(world, cfg, layout, team_maps, starts, robot_radius, out, &slave_makespan, error))
+  if (cfg.slaves > 0 && !runSlavePhase(world, cfg, layout, team_maps, starts, robot_radius, out,
+                                       &slave_makespan, error))
     return false;
   out->slave_time_s = slave_makespan;
   out->total_time_s = out->exploration_time_s + slave_makespan;
@@ -1031,12 +1084,20 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   j["tasks"] = r.tasks.size();
   j["events_sent"] = r.events_sent;
   j["events_lost"] = r.events_lost;
-  j["protocol"] = {{"messages_sent", r.messages_sent},         {"messages_delivered", r.messages_delivered},
-                   {"messages_failed", r.messages_failed},     {"packets", r.packets},
-                   {"packets_lost", r.packets_lost},           {"payload_bytes", r.payload_bytes},
-                   {"latency_mean_s", r.message_latency_mean_s}, {"latency_max_s", r.message_latency_max_s}};
-  j["prospect"] = {{"a", c.weight_a}, {"b", c.weight_b}, {"normalize_distance", c.normalize_distance},
-                   {"l_min", c.l_min}, {"coordination_range_m", c.coordination_range >= 0 ? c.coordination_range : c.sensor_range}};
+  j["protocol"] = {{"messages_sent", r.messages_sent},
+                   {"messages_delivered", r.messages_delivered},
+                   {"messages_failed", r.messages_failed},
+                   {"packets", r.packets},
+                   {"packets_lost", r.packets_lost},
+                   {"payload_bytes", r.payload_bytes},
+                   {"latency_mean_s", r.message_latency_mean_s},
+                   {"latency_max_s", r.message_latency_max_s}};
+  j["prospect"] = {
+      {"a", c.weight_a},
+      {"b", c.weight_b},
+      {"normalize_distance", c.normalize_distance},
+      {"l_min", c.l_min},
+      {"coordination_range_m", c.coordination_range >= 0 ? c.coordination_range : c.sensor_range}};
   j["loss"] = c.event_loss;
   j["latency_s"] = c.latency_s;
   nlohmann::json robots = nlohmann::json::array();
@@ -1076,7 +1137,8 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
   return j.dump(1);
 }
 
-bool writePng(const sim::World& world, const SimResult& r, const std::string& file, std::string* error) {
+bool writePng(const sim::World& world, const SimResult& r, const std::string& file,
+              std::string* error) {
   const int px = 4;  // pixels per grid cell
   const int W = r.grid_width, H = r.grid_height;
   if (W <= 0 || H <= 0) {
@@ -1090,13 +1152,15 @@ bool writePng(const sim::World& world, const SimResult& r, const std::string& fi
     for (int x = 0; x < W; ++x) {
       const uint8_t v = r.first_seen[y * W + x];
       const cv::Vec3b c = v == 255 ? cv::Vec3b(60, 60, 60) : colours[std::min<int>(v, 2)];
-      cv::rectangle(img, cv::Rect(x * px, (H - 1 - y) * px, px, px), cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+      cv::rectangle(img, cv::Rect(x * px, (H - 1 - y) * px, px, px), cv::Scalar(c[0], c[1], c[2]),
+                    cv::FILLED);
     }
   auto toPx = [&](double wx, double wy) {
-    return cv::Point(static_cast<int>((wx - r.origin_x) / res * px), static_cast<int>((H - (wy - r.origin_y) / res) * px));
+    return cv::Point(static_cast<int>((wx - r.origin_x) / res * px),
+                     static_cast<int>((H - (wy - r.origin_y) / res) * px));
   };
-  const cv::Scalar robot_col[] = {{200, 60, 0}, {0, 80, 220}, {0, 160, 0}, {160, 0, 160}, {0, 160, 160},
-                                  {100, 100, 0}, {0, 0, 0}};
+  const cv::Scalar robot_col[] = {{200, 60, 0},  {0, 80, 220},  {0, 160, 0}, {160, 0, 160},
+                                  {0, 160, 160}, {100, 100, 0}, {0, 0, 0}};
   for (size_t m = 0; m < r.owned_areas.size(); ++m)
     for (const auto& a : r.owned_areas[m])
       cv::rectangle(img, toPx(a[0], a[3]), toPx(a[2], a[1]), robot_col[m % 7], 1);
@@ -1109,16 +1173,21 @@ bool writePng(const sim::World& world, const SimResult& r, const std::string& fi
     if (!pts.empty()) cv::circle(img, pts.front(), 6, col, cv::FILLED);
   }
   for (const auto& lm : world.landmarks())
-    if (!lm.isDistractor()) cv::circle(img, toPx(lm.position.x(), lm.position.y()), 4, cv::Scalar(0, 0, 255), cv::FILLED);
+    if (!lm.isDistractor())
+      cv::circle(img, toPx(lm.position.x(), lm.position.y()), 4, cv::Scalar(0, 0, 255), cv::FILLED);
   for (const auto& t : r.tasks) {
     const cv::Scalar col = t.slave >= 0 ? robot_col[2 + t.slave % 5] : cv::Scalar(0, 0, 0);
-    cv::rectangle(img, toPx(t.x, t.y) - cv::Point(3, 3), toPx(t.x, t.y) + cv::Point(3, 3), col, cv::FILLED);
+    cv::rectangle(img, toPx(t.x, t.y) - cv::Point(3, 3), toPx(t.x, t.y) + cv::Point(3, 3), col,
+                  cv::FILLED);
   }
   std::ostringstream title;
-  title << r.master_strategy << "  exploration " << static_cast<int>(r.exploration_time_s) << " s  coverage "
-        << static_cast<int>(100 * r.coverage) << "%  overlap " << static_cast<int>(100 * r.overlap_ratio) << "%";
-  if (r.slave_time_s > 0) title << "  slaves (" << r.slave_strategy << ") " << static_cast<int>(r.slave_time_s) << " s";
-  cv::putText(img, title.str(), cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  title << r.master_strategy << "  exploration " << static_cast<int>(r.exploration_time_s)
+        << " s  coverage " << static_cast<int>(100 * r.coverage) << "%  overlap "
+        << static_cast<int>(100 * r.overlap_ratio) << "%";
+  if (r.slave_time_s > 0)
+    title << "  slaves (" << r.slave_strategy << ") " << static_cast<int>(r.slave_time_s) << " s";
+  cv::putText(img, title.str(), cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1);
   try {
     if (!cv::imwrite(file, img)) {
       if (error) *error = "cannot write " + file;

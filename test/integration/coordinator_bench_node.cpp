@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
   coop_mapping::CoordinatorClient master(nh, "master1", "/team1");
   coop_mapping::CoordinatorClient slave(nh, "slave1", "/team1");
   std::atomic<int> got_pos{0}, got_raw{0}, got_scan{0}, failures{0};
-  slave.onPosition([&](const std::string&, p::PositionId, const coop_mapping::Position&) { ++got_pos; });
+  slave.onPosition(
+      [&](const std::string&, p::PositionId, const coop_mapping::Position&) { ++got_pos; });
   master.onScan([&](const std::string&, const coop_mapping::ScanResult&) { ++got_scan; });
   master.onDeliveryFailed([&](const std::string&, uint64_t, const std::string& why) {
     ++failures;
@@ -112,11 +113,12 @@ int main(int argc, char** argv) {
   });
   ros::Publisher raw_pub = nh.advertise<coop_mapping::Position>("raw_in", 10000);
   ros::Subscriber raw_sub = nh.subscribe<coop_mapping::Position>(
-      "raw_out", 10000, [&](const coop_mapping::Position::ConstPtr&) { ++got_raw; }, ros::VoidConstPtr(),
-      ros::TransportHints().tcpNoDelay());
+      "raw_out", 10000, [&](const coop_mapping::Position::ConstPtr&) { ++got_raw; },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 
   if (!waitFor([&] { return master.isUp("slave1") && master.isUp("master1"); }, 30.0) ||
-      !waitFor([&] { return raw_pub.getNumSubscribers() > 0 && raw_sub.getNumPublishers() > 0; }, 30.0)) {
+      !waitFor([&] { return raw_pub.getNumSubscribers() > 0 && raw_sub.getNumPublishers() > 0; },
+               30.0)) {
     ROS_FATAL("bench: coordinator or relay not reachable");
     return 1;
   }
@@ -140,9 +142,9 @@ int main(int argc, char** argv) {
   scan.slave = "slave1";
   scan.scan_pose.orientation.w = 1.0;
   sensor_msgs::PointCloud2Modifier mod(scan.cloud);
-  mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
-                           "intensity", 1, sensor_msgs::PointField::FLOAT32);
+  mod.setPointCloud2Fields(
+      4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32);
   mod.resize(48000);
   {
     sensor_msgs::PointCloud2Iterator<float> x(scan.cloud, "x");
@@ -160,7 +162,8 @@ int main(int argc, char** argv) {
     const double call_ms = ms(Clock::now() - t0);
     if (!waitFor([&] { return got_scan.load() > before; }, 10.0)) break;
     if (k > 0) cloud_ms.push_back(ms(Clock::now() - t0));  // first one warms up
-    ROS_DEBUG("bench: cloud %d: sendScan %.2f ms, end to end %.2f ms", k, call_ms, ms(Clock::now() - t0));
+    ROS_DEBUG("bench: cloud %d: sendScan %.2f ms, end to end %.2f ms", k, call_ms,
+              ms(Clock::now() - t0));
   }
   const double cloud = median(cloud_ms);
   spinner.stop();
@@ -175,7 +178,9 @@ int main(int argc, char** argv) {
     << "  \"coordinator_cloud48k_ms\": " << cloud << ",\n"
     << "  \"coordinator_bench_failures\": " << failures.load() << "\n"
     << "}\n";
-  ROS_INFO("bench: coordinator %.0f msg/s (raw topic %.0f), p50 %.3f ms (raw %.3f), cloud48k %.2f ms, failures %d",
-           coord_rate, raw_rate, coord_p50, raw_p50, cloud, failures.load());
+  ROS_INFO(
+      "bench: coordinator %.0f msg/s (raw topic %.0f), p50 %.3f ms (raw %.3f), cloud48k %.2f ms, "
+      "failures %d",
+      coord_rate, raw_rate, coord_p50, raw_p50, cloud, failures.load());
   return f.good() && coord_rate > 0 && cloud > 0 && failures.load() == 0 ? 0 : 1;
 }

@@ -62,21 +62,22 @@ int main(int argc, char** argv) {
   int sent = 0;
   ros::SteadyTimer sender;
   if (!send_to.empty() && send_count > 0) {
-    sender = nh.createSteadyTimer(ros::WallDuration(send_period), [&](const ros::SteadyTimerEvent&) {
-      if (sent >= send_count || !client.isUp(send_to)) {
-        if (sent == 0) return;  // wait for the destination before the first message
-      }
-      if (sent >= send_count) return;
-      coop_mapping::Position p;
-      p.pose.x = sent;
-      std::string err;
-      if (client.sendPosition(send_to, coop_mapping::protocol::PositionId::ACTUAL, p, &err)) {
-        note("TX " + std::to_string(sent));
-        if (++sent == send_count) note("DONE");
-      } else {
-        note("FAIL " + send_to + " - " + err);
-      }
-    });
+    sender =
+        nh.createSteadyTimer(ros::WallDuration(send_period), [&](const ros::SteadyTimerEvent&) {
+          if (sent >= send_count || !client.isUp(send_to)) {
+            if (sent == 0) return;  // wait for the destination before the first message
+          }
+          if (sent >= send_count) return;
+          coop_mapping::Position p;
+          p.pose.x = sent;
+          std::string err;
+          if (client.sendPosition(send_to, coop_mapping::protocol::PositionId::ACTUAL, p, &err)) {
+            note("TX " + std::to_string(sent));
+            if (++sent == send_count) note("DONE");
+          } else {
+            note("FAIL " + send_to + " - " + err);
+          }
+        });
   }
   ros::spin();
   if (log) std::fclose(log);

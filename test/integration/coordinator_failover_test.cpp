@@ -29,7 +29,8 @@ std::string selfDir() {
 /// A coordinator_echo robot process.
 class RobotProcess {
  public:
-  RobotProcess(std::string robot, std::string team) : robot_(std::move(robot)), team_(std::move(team)) {}
+  RobotProcess(std::string robot, std::string team)
+      : robot_(std::move(robot)), team_(std::move(team)) {}
   ~RobotProcess() { kill(); }
   void start() {
     const std::string exe = selfDir() + "/coordinator_echo";
@@ -62,10 +63,11 @@ bool waitFor(Pred pred, double seconds) {
 
 struct Received {
   explicit Received(const std::string& topic) {
-    sub = ros::NodeHandle().subscribe<coop_mapping::Position>(topic, 10000, [this](const coop_mapping::Position::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(mu);
-      xs.push_back(static_cast<int>(m->pose.x));
-    });
+    sub = ros::NodeHandle().subscribe<coop_mapping::Position>(
+        topic, 10000, [this](const coop_mapping::Position::ConstPtr& m) {
+          std::lock_guard<std::mutex> l(mu);
+          xs.push_back(static_cast<int>(m->pose.x));
+        });
   }
   size_t size() const {
     std::lock_guard<std::mutex> l(mu);
@@ -109,7 +111,8 @@ TEST(CoordinatorFailover, RestartedDestinationGetsItsMessages) {
   EXPECT_EQ(rx.size(), 50u);
 
   slave.start();
-  ASSERT_TRUE(waitFor([&] { return rx.size() >= 100; }, 20.0)) << "restarted slave1 got " << rx.size() - 50 << " of 50";
+  ASSERT_TRUE(waitFor([&] { return rx.size() >= 100; }, 20.0))
+      << "restarted slave1 got " << rx.size() - 50 << " of 50";
   ros::WallDuration(0.5).sleep();
   const std::vector<int> xs = rx.get();
   ASSERT_EQ(xs.size(), 100u) << "duplicates after restart";
@@ -121,7 +124,8 @@ TEST(CoordinatorFailover, KilledMasterIsDeclaredDown) {
   Received rx("/master2/received_positions");
   RobotProcess master2("master2", "team2");
   master2.start();
-  ASSERT_TRUE(waitFor([] { return master1->isUp("master2"); }, 20.0)) << "master2 never seen up by team1";
+  ASSERT_TRUE(waitFor([] { return master1->isUp("master2"); }, 20.0))
+      << "master2 never seen up by team1";
   sendRange("master2", 1000, 5);  // master-to-master through both responders
   ASSERT_TRUE(waitFor([&] { return rx.size() >= 5; }, 15.0)) << rx.size();
   EXPECT_EQ(rx.get().front(), 1000);

@@ -29,9 +29,9 @@ coop_mapping::ScanResult makeScan(size_t points) {
   s.scan_pose.orientation.w = 1.0;
   s.cloud.header.frame_id = "slave1/rosi";
   sensor_msgs::PointCloud2Modifier mod(s.cloud);
-  mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                           sensor_msgs::PointField::FLOAT32, "z", 1, sensor_msgs::PointField::FLOAT32,
-                           "intensity", 1, sensor_msgs::PointField::FLOAT32);
+  mod.setPointCloud2Fields(
+      4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+      sensor_msgs::PointField::FLOAT32, "intensity", 1, sensor_msgs::PointField::FLOAT32);
   mod.resize(points);
   sensor_msgs::PointCloud2Iterator<float> x(s.cloud, "x"), y(s.cloud, "y"), z(s.cloud, "z"),
       in(s.cloud, "intensity");
@@ -46,10 +46,11 @@ coop_mapping::ScanResult makeScan(size_t points) {
 
 struct Robot {
   explicit Robot(const std::string& name) : client(ros::NodeHandle(), name, "/team1") {
-    client.onPosition([this](const std::string& src, p::PositionId id, const coop_mapping::Position& pos) {
-      std::lock_guard<std::mutex> l(mu);
-      positions.push_back({src, id, pos});
-    });
+    client.onPosition(
+        [this](const std::string& src, p::PositionId id, const coop_mapping::Position& pos) {
+          std::lock_guard<std::mutex> l(mu);
+          positions.push_back({src, id, pos});
+        });
     client.onScan([this](const std::string& src, const coop_mapping::ScanResult& s) {
       std::lock_guard<std::mutex> l(mu);
       scans.push_back(s);
@@ -103,7 +104,8 @@ class Transfer : public ::testing::Test {
     master = new Robot("master1");
     slave = new Robot("slave1");
     // Both clients answer the responder's VERIFY: wait until it reports them up.
-    ASSERT_TRUE(waitFor([] { return master->client.isUp("master1") && master->client.isUp("slave1"); }, 20.0))
+    ASSERT_TRUE(waitFor(
+        [] { return master->client.isUp("master1") && master->client.isUp("slave1"); }, 20.0))
         << "team_status never showed master1 and slave1 up";
   }
   static Robot* master;
@@ -128,7 +130,8 @@ TEST_F(Transfer, PositionsArriveOnceInOrder) {
       pos.tasks.push_back(t);
     }
     std::string err;
-    ASSERT_TRUE(master->client.sendPosition("slave1", p::PositionId::SLAVE_DESTINATION, pos, &err)) << err;
+    ASSERT_TRUE(master->client.sendPosition("slave1", p::PositionId::SLAVE_DESTINATION, pos, &err))
+        << err;
   }
   ASSERT_TRUE(waitFor([&] { return slave->nPositions() >= before + n; }, 20.0))
       << "got " << slave->nPositions() - before << " of " << n;
@@ -150,10 +153,12 @@ TEST_F(Transfer, RangeImageOf48kPoints) {
   const coop_mapping::ScanResult scan = makeScan(48000);
   std::string err;
   ASSERT_TRUE(slave->client.sendScan("master1", scan, &err)) << err;
-  ASSERT_TRUE(waitFor([&] {
-    std::lock_guard<std::mutex> l(master->mu);
-    return !master->scans.empty();
-  }, 20.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(master->mu);
+        return !master->scans.empty();
+      },
+      20.0));
   std::lock_guard<std::mutex> l(master->mu);
   ASSERT_EQ(master->scans.size(), 1u);
   EXPECT_EQ(master->scan_from, "slave1");
@@ -188,10 +193,12 @@ TEST_F(Transfer, GridEdgeAndFeatureMaps) {
   ASSERT_TRUE(master->client.sendFeatureMap("slave1", f, &err)) << err;
   ASSERT_TRUE(master->client.sendGrid("slave1", g, &err)) << err;
   ASSERT_TRUE(master->client.sendEdgeMap("slave1", e, &err)) << err;
-  ASSERT_TRUE(waitFor([&] {
-    std::lock_guard<std::mutex> l(slave->mu);
-    return !slave->grids.empty() && !slave->edges.empty() && !slave->features.empty();
-  }, 20.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(slave->mu);
+        return !slave->grids.empty() && !slave->edges.empty() && !slave->features.empty();
+      },
+      20.0));
   std::lock_guard<std::mutex> l(slave->mu);
   EXPECT_EQ(slave->grids[0].data, g.data);
   EXPECT_EQ(slave->edges[0].obstacles.size(), 1u);

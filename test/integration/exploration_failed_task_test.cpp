@@ -33,10 +33,13 @@ TEST(ExplorationFailedTask, MasterMarksAFailedTask) {
   });
   CoordinatorClient client(nh, "slave1", "/team1");
   // master1 records a task where it sweeps at its start (exploration domain).
-  ASSERT_TRUE(coop_test::waitFor([&] {
-    std::lock_guard<std::mutex> l(mu);
-    return !last.tasks.empty();
-  }, 90.0)) << "master1 published no task";
+  ASSERT_TRUE(coop_test::waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(mu);
+        return !last.tasks.empty();
+      },
+      90.0))
+      << "master1 published no task";
   Task task;
   {
     std::lock_guard<std::mutex> l(mu);
@@ -53,7 +56,8 @@ TEST(ExplorationFailedTask, MasterMarksAFailedTask) {
     t.state = Task::STATE_FAILED;
     ack.tasks.push_back(t);
     std::string err;
-    EXPECT_TRUE(client.sendPosition("master1", protocol::PositionId::MASTER_DESTINATION, ack, &err)) << err;
+    EXPECT_TRUE(client.sendPosition("master1", protocol::PositionId::MASTER_DESTINATION, ack, &err))
+        << err;
   };
   // Another master's task with the same id: not ours, nothing changes.
   Task foreign = task;
@@ -69,15 +73,19 @@ TEST(ExplorationFailedTask, MasterMarksAFailedTask) {
     std::lock_guard<std::mutex> l(mu);
     const Task* t = find(last, task.id);
     ASSERT_NE(t, nullptr);
-    EXPECT_NE(t->state, Task::STATE_FAILED) << "a FAILED report for master2's task " << task.id << " was applied";
+    EXPECT_NE(t->state, Task::STATE_FAILED)
+        << "a FAILED report for master2's task " << task.id << " was applied";
   }
   // Ours: the next task list shows it FAILED.
   report(task);
-  EXPECT_TRUE(coop_test::waitFor([&] {
-    std::lock_guard<std::mutex> l(mu);
-    const Task* t = find(last, task.id);
-    return lists > seen && t && t->state == Task::STATE_FAILED;
-  }, 30.0)) << "master1's task_list does not show task " << task.id << " failed";
+  EXPECT_TRUE(coop_test::waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(mu);
+        const Task* t = find(last, task.id);
+        return lists > seen && t && t->state == Task::STATE_FAILED;
+      },
+      30.0))
+      << "master1's task_list does not show task " << task.id << " failed";
 }
 
 int main(int argc, char** argv) {

@@ -60,17 +60,17 @@ class TeamTest : public ::testing::Test {
             views_[r].grid = *m;
             views_[r].have_grid = true;
           }));
-      subs_.push_back(nh_.subscribe<RobotStatus>("/" + r + "/status", 20, [this, r](const RobotStatus::ConstPtr& m) {
-        onStatus(r, *m);
-      }));
-      subs_.push_back(nh_.subscribe<nav_msgs::Path>("/" + r + "/plan", 5, [this, r](const nav_msgs::Path::ConstPtr& m) {
-        if (m->poses.empty()) return;
-        auto& v = views_[r];
-        v.tx = m->poses.back().pose.position.x;
-        v.ty = m->poses.back().pose.position.y;
-        v.have_target = true;
-        checkSeparation(r);
-      }));
+      subs_.push_back(nh_.subscribe<RobotStatus>(
+          "/" + r + "/status", 20, [this, r](const RobotStatus::ConstPtr& m) { onStatus(r, *m); }));
+      subs_.push_back(nh_.subscribe<nav_msgs::Path>("/" + r + "/plan", 5,
+                                                    [this, r](const nav_msgs::Path::ConstPtr& m) {
+                                                      if (m->poses.empty()) return;
+                                                      auto& v = views_[r];
+                                                      v.tx = m->poses.back().pose.position.x;
+                                                      v.ty = m->poses.back().pose.position.y;
+                                                      v.have_target = true;
+                                                      checkSeparation(r);
+                                                    }));
     }
   }
 
@@ -79,7 +79,8 @@ class TeamTest : public ::testing::Test {
     v.state = s.state;
     v.navigating = s.state == RobotStatus::STATE_NAVIGATING;
     if (!v.navigating) v.have_target = false;
-    if (s.state == RobotStatus::STATE_DONE && v.done_since.isZero()) v.done_since = ros::Time::now();
+    if (s.state == RobotStatus::STATE_DONE && v.done_since.isZero())
+      v.done_since = ros::Time::now();
     if (s.state != RobotStatus::STATE_DONE) v.done_since = ros::Time();
   }
 
@@ -93,11 +94,13 @@ class TeamTest : public ::testing::Test {
         const auto& va = a->second;
         const auto& vb = b->second;
         const std::string key = a->first + "|" + b->first;
-        const bool both = va.alive && vb.alive && va.navigating && vb.navigating && va.have_target && vb.have_target;
+        const bool both = va.alive && vb.alive && va.navigating && vb.navigating &&
+                          va.have_target && vb.have_target;
         const double d = both ? std::hypot(va.tx - vb.tx, va.ty - vb.ty) : 1e9;
         if (both && d <= min_separation_) {
           if (!conflict_since_.count(key)) conflict_since_[key] = now;
-          if ((now - conflict_since_[key]).toSec() > grace_) min_held_separation_ = std::min(min_held_separation_, d);
+          if ((now - conflict_since_[key]).toSec() > grace_)
+            min_held_separation_ = std::min(min_held_separation_, d);
         } else {
           conflict_since_.erase(key);
         }
@@ -107,7 +110,8 @@ class TeamTest : public ::testing::Test {
   void checkSeparation(const std::string& r) {
     const auto& a = views_[r];
     for (auto& kv : views_) {
-      if (kv.first == r || !kv.second.alive || !kv.second.have_target || !kv.second.navigating) continue;
+      if (kv.first == r || !kv.second.alive || !kv.second.have_target || !kv.second.navigating)
+        continue;
       const double d = std::hypot(a.tx - kv.second.tx, a.ty - kv.second.ty);
       min_seen_separation_ = std::min(min_seen_separation_, d);
     }
@@ -134,7 +138,8 @@ class TeamTest : public ::testing::Test {
   // Diagnostics: the grid as PGM under $ROS_HOME (white open, black occupied, grey unknown).
   void dumpGrid(const std::string& name, const nav_msgs::OccupancyGrid& g) {
     const char* home = std::getenv("ROS_HOME");
-    const std::string path = std::string(home ? home : "/tmp") + "/exploration_" + name + "_grid.pgm";
+    const std::string path =
+        std::string(home ? home : "/tmp") + "/exploration_" + name + "_grid.pgm";
     FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return;
     std::fprintf(f, "P5\n%u %u\n255\n", g.info.width, g.info.height);
@@ -170,8 +175,10 @@ class TeamTest : public ::testing::Test {
     std::vector<uint8_t> ok(nx * ny, 0), reach(nx * ny, 0);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
-        ok[j * nx + i] = world->clearance(o.x() + (i + 0.5) * step, o.y() + (j + 0.5) * step) >= clearance_;
-    const int si = static_cast<int>((start->x - o.x()) / step), sj = static_cast<int>((start->y - o.y()) / step);
+        ok[j * nx + i] =
+            world->clearance(o.x() + (i + 0.5) * step, o.y() + (j + 0.5) * step) >= clearance_;
+    const int si = static_cast<int>((start->x - o.x()) / step),
+              sj = static_cast<int>((start->y - o.y()) / step);
     std::queue<std::pair<int, int>> q;
     if (si >= 0 && sj >= 0 && si < nx && sj < ny && ok[sj * nx + si]) {
       q.push({si, sj});
@@ -194,13 +201,18 @@ class TeamTest : public ::testing::Test {
       for (int i = 0; i < nx; ++i) {
         if (!reach[j * nx + i]) continue;
         ++total;
-        const double wx = o.x() + (i + 0.5) * step - anchor->x, wy = o.y() + (j + 0.5) * step - anchor->y;
+        const double wx = o.x() + (i + 0.5) * step - anchor->x,
+                     wy = o.y() + (j + 0.5) * step - anchor->y;
         const double mx = c * wx + s * wy, my = -s * wx + c * wy;  // world -> map
         bool open = false;
         for (const auto* g : grids) {
-          const int gx = static_cast<int>(std::floor((mx - g->info.origin.position.x) / g->info.resolution));
-          const int gy = static_cast<int>(std::floor((my - g->info.origin.position.y) / g->info.resolution));
-          if (gx < 0 || gy < 0 || gx >= static_cast<int>(g->info.width) || gy >= static_cast<int>(g->info.height)) continue;
+          const int gx =
+              static_cast<int>(std::floor((mx - g->info.origin.position.x) / g->info.resolution));
+          const int gy =
+              static_cast<int>(std::floor((my - g->info.origin.position.y) / g->info.resolution));
+          if (gx < 0 || gy < 0 || gx >= static_cast<int>(g->info.width) ||
+              gy >= static_cast<int>(g->info.height))
+            continue;
           const int v = g->data[gy * g->info.width + gx];
           open = open || (v >= 0 && v < 50);
         }
@@ -212,7 +224,8 @@ class TeamTest : public ::testing::Test {
   ros::NodeHandle nh_;
   std::vector<std::string> robots_;
   std::string world_name_, kill_;
-  double coverage_min_ = 0.95, clearance_ = 0.3, timeout_ = 1500.0, min_separation_ = 0.0, kill_after_ = 60.0;
+  double coverage_min_ = 0.95, clearance_ = 0.3, timeout_ = 1500.0, min_separation_ = 0.0,
+         kill_after_ = 60.0;
   bool union_ = false;
   std::map<std::string, RobotView> views_;
   std::vector<ros::Subscriber> subs_;
@@ -236,19 +249,22 @@ TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
       views_[kill_].alive = false;
       views_[kill_].have_target = false;
       killed = true;
-      ROS_INFO("exploration_team_test: killed %s at t = %.1f s", kill_.c_str(), (ros::Time::now() - t0).toSec());
+      ROS_INFO("exploration_team_test: killed %s at t = %.1f s", kill_.c_str(),
+               (ros::Time::now() - t0).toSec());
     }
     checkPersistentConflicts();
     all_done = killed;
     for (const auto& kv : views_)
       if (kv.second.alive)
-        all_done = all_done && !kv.second.done_since.isZero() && (ros::Time::now() - kv.second.done_since).toSec() > 3.0;
+        all_done = all_done && !kv.second.done_since.isZero() &&
+                   (ros::Time::now() - kv.second.done_since).toSec() > 3.0;
     if (all_done) break;
     if ((ros::WallTime::now() - last_log).toSec() > 10.0) {
       last_log = ros::WallTime::now();
       std::string st;
       for (const auto& kv : views_) st += kv.first + "=" + std::to_string(kv.second.state) + " ";
-      ROS_INFO("exploration_team_test: t = %.0f s, states %s", (ros::Time::now() - t0).toSec(), st.c_str());
+      ROS_INFO("exploration_team_test: t = %.0f s, states %s", (ros::Time::now() - t0).toSec(),
+               st.c_str());
     }
   }
   // let the latched grids of the final state arrive
@@ -257,7 +273,8 @@ TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
     ros::spinOnce();
     ros::WallDuration(0.02).sleep();
   }
-  EXPECT_TRUE(all_done) << "not every live master reached DONE within " << timeout_ << " s sim time";
+  EXPECT_TRUE(all_done) << "not every live master reached DONE within " << timeout_
+                        << " s sim time";
   std::vector<const nav_msgs::OccupancyGrid*> all;
   for (const auto& kv : views_) {
     if (!kv.second.alive) continue;
@@ -276,8 +293,10 @@ TEST_F(TeamTest, MastersExploreTheWorldAndStop) {
     EXPECT_GE(cov, coverage_min_);
   }
   if (min_separation_ > 0.0) {
-    ROS_INFO("exploration_team_test: closest simultaneous targets %.2f m (at a new plan), closest held > %.1f s: %.2f m",
-             min_seen_separation_, grace_, min_held_separation_);
+    ROS_INFO(
+        "exploration_team_test: closest simultaneous targets %.2f m (at a new plan), closest held "
+        "> %.1f s: %.2f m",
+        min_seen_separation_, grace_, min_held_separation_);
     EXPECT_GT(min_held_separation_, min_separation_) << "two masters held neighbouring targets";
   }
 }

@@ -2,17 +2,16 @@
 // doors in view of master1 at its start pose in corridor_30x10 (ground truth from the world
 // file via coop_sim), with door corners and a debug image; a second instance (namespace
 // badcam) is fed by this test with bad input and then with a good synthetic pair.
+#include <coop_mapping/LandmarkObservationArray.h>
+#include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>
-
-#include <sstream>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
-#include <cv_bridge/cv_bridge.h>
-#include <opencv2/imgproc.hpp>
 
-#include <coop_mapping/LandmarkObservationArray.h>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "coop_mapping/features/synthetic_scene.h"
 #include "coop_mapping/sim/world.h"
@@ -41,10 +40,12 @@ TEST(FeaturesStereoNode, PublishesTheDoorsInViewOfTheSimulatedMaster) {
   std::vector<LandmarkObservationArray> got;
   bool debug_ok = false;
   ros::Subscriber s = nh.subscribe<LandmarkObservationArray>(
-      "master1/landmarks", 10, [&](const coop_mapping::LandmarkObservationArrayConstPtr& m) { got.push_back(*m); });
+      "master1/landmarks", 10,
+      [&](const coop_mapping::LandmarkObservationArrayConstPtr& m) { got.push_back(*m); });
   ros::Subscriber d = nh.subscribe<sensor_msgs::Image>(
       "master1/stereo_features/debug_image", 2, [&](const sensor_msgs::ImageConstPtr& m) {
-        debug_ok = m->encoding == sensor_msgs::image_encodings::BGR8 && m->width == 640 && m->height == 480;
+        debug_ok = m->encoding == sensor_msgs::image_encodings::BGR8 && m->width == 640 &&
+                   m->height == 480;
       });
   ASSERT_TRUE(waitFor([&] { return got.size() >= 3 && debug_ok; }, 90.0))
       << "landmark arrays: " << got.size() << ", debug image: " << debug_ok;
@@ -73,7 +74,8 @@ TEST(FeaturesStereoNode, PublishesTheDoorsInViewOfTheSimulatedMaster) {
     const LandmarkObservation* hit = nullptr;
     for (const LandmarkObservation& o : last.observations) {
       if (o.landmark_class != LandmarkObservation::CLASS_DOOR) continue;
-      const double dist = (Eigen::Vector3d(o.point_base.x, o.point_base.y, o.point_base.z) - e).norm();
+      const double dist =
+          (Eigen::Vector3d(o.point_base.x, o.point_base.y, o.point_base.z) - e).norm();
       if (dist < best) {
         best = dist;
         hit = &o;
@@ -81,8 +83,8 @@ TEST(FeaturesStereoNode, PublishesTheDoorsInViewOfTheSimulatedMaster) {
     }
     std::ostringstream seen;
     for (const LandmarkObservation& o : last.observations)
-      seen << " [class " << int(o.landmark_class) << " at " << o.point_base.x << "," << o.point_base.y << ","
-           << o.point_base.z << "]";
+      seen << " [class " << int(o.landmark_class) << " at " << o.point_base.x << ","
+           << o.point_base.y << "," << o.point_base.z << "]";
     ASSERT_NE(hit, nullptr) << "no door near " << e.transpose() << "; seen:" << seen.str();
     // A door 5 m away measured from its two vertical borders: within 0.3 m.
     EXPECT_LT(best, 0.3) << "door at " << e.transpose();
@@ -90,11 +92,15 @@ TEST(FeaturesStereoNode, PublishesTheDoorsInViewOfTheSimulatedMaster) {
     EXPECT_GT(hit->visibility, 0.2);
     EXPECT_LT(hit->visibility, 0.5);  // 2 m / ~5 m
     EXPECT_GT(hit->covariance[0], 0.0);
-    EXPECT_NEAR(hit->range, std::sqrt(std::pow(hit->point_base.x - 0.2, 2) + std::pow(hit->point_base.y - 0.06, 2) +
-                                      std::pow(hit->point_base.z - 1.1, 2)), 1e-6);
+    EXPECT_NEAR(
+        hit->range,
+        std::sqrt(std::pow(hit->point_base.x - 0.2, 2) + std::pow(hit->point_base.y - 0.06, 2) +
+                  std::pow(hit->point_base.z - 1.1, 2)),
+        1e-6);
   }
   int corners = 0;
-  for (const LandmarkObservation& o : last.observations) corners += o.landmark_class == LandmarkObservation::CLASS_DOOR_CORNER;
+  for (const LandmarkObservation& o : last.observations)
+    corners += o.landmark_class == LandmarkObservation::CLASS_DOOR_CORNER;
   EXPECT_GE(corners, 2);
 }
 
@@ -102,17 +108,22 @@ TEST(FeaturesStereoNode, BadInputIsSkippedAndTheNodeKeepsRunning) {
   ros::NodeHandle nh;
   std::vector<LandmarkObservationArray> got;
   ros::Subscriber s = nh.subscribe<LandmarkObservationArray>(
-      "badcam/landmarks", 10, [&](const coop_mapping::LandmarkObservationArrayConstPtr& m) { got.push_back(*m); });
+      "badcam/landmarks", 10,
+      [&](const coop_mapping::LandmarkObservationArrayConstPtr& m) { got.push_back(*m); });
   ros::Publisher pl = nh.advertise<sensor_msgs::Image>("badcam/stereo/left/image_raw", 2);
   ros::Publisher pr = nh.advertise<sensor_msgs::Image>("badcam/stereo/right/image_raw", 2);
-  ros::Publisher il = nh.advertise<sensor_msgs::CameraInfo>("badcam/stereo/left/camera_info", 2, true);
-  ros::Publisher ir = nh.advertise<sensor_msgs::CameraInfo>("badcam/stereo/right/camera_info", 2, true);
-  ASSERT_TRUE(waitFor([&] { return pl.getNumSubscribers() > 0 && pr.getNumSubscribers() > 0; }, 30.0));
+  ros::Publisher il =
+      nh.advertise<sensor_msgs::CameraInfo>("badcam/stereo/left/camera_info", 2, true);
+  ros::Publisher ir =
+      nh.advertise<sensor_msgs::CameraInfo>("badcam/stereo/right/camera_info", 2, true);
+  ASSERT_TRUE(
+      waitFor([&] { return pl.getNumSubscribers() > 0 && pr.getNumSubscribers() > 0; }, 30.0));
 
   // A good synthetic pair: a door 4 m ahead (the features' own renderer).
   const coop_mapping::features::StereoCamera cam;
   sy::Scene scene;
-  scene.walls.push_back({Eigen::Vector2d(4.0, -10), Eigen::Vector2d(4.0, 10), 2.8, cv::Scalar(205, 215, 220)});
+  scene.walls.push_back(
+      {Eigen::Vector2d(4.0, -10), Eigen::Vector2d(4.0, 10), 2.8, cv::Scalar(205, 215, 220)});
   sy::Door door;
   door.centre = Eigen::Vector2d(4.0, 0.2);
   door.normal_yaw = M_PI;
@@ -161,10 +172,12 @@ TEST(FeaturesStereoNode, BadInputIsSkippedAndTheNodeKeepsRunning) {
   send(cv::Mat(0, 0, CV_8UC3), cv::Mat(0, 0, CV_8UC3), "bgr8");
   EXPECT_TRUE(noOutputFor(1.0));
   // 5. The node is still alive: a good pair gives the door.
-  ASSERT_TRUE(waitFor([&] {
-    if (got.empty()) send(left, right, "bgr8");
-    return !got.empty();
-  }, 20.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        if (got.empty()) send(left, right, "bgr8");
+        return !got.empty();
+      },
+      20.0));
   int doors = 0;
   for (const LandmarkObservation& o : got.back().observations) {
     if (o.landmark_class != LandmarkObservation::CLASS_DOOR) continue;

@@ -80,7 +80,8 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   uint32_t cloud_width = 0;
   nav_msgs::OccupancyGrid grid;
   auto cs = nh.subscribe<sensor_msgs::PointCloud2>(
-      "/global_cloud", 1, [&](const sensor_msgs::PointCloud2::ConstPtr& c) { cloud_width = c->width; });
+      "/global_cloud", 1,
+      [&](const sensor_msgs::PointCloud2::ConstPtr& c) { cloud_width = c->width; });
   auto gs = nh.subscribe<nav_msgs::OccupancyGrid>(
       "/global_grid", 1, [&](const nav_msgs::OccupancyGrid::ConstPtr& g) { grid = *g; });
   // rviz's displays of the growing model: the mesh and the occupied voxels (latched markers).
@@ -124,19 +125,19 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   ASSERT_EQ(expected.addScan(a).status, fusion::FuseStatus::FUSED);
   ASSERT_TRUE(waitFor([&] { return cloud_width == expected.pointCount(); }, 40))
       << cloud_width << " vs " << expected.pointCount();
-  ASSERT_TRUE(waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); },
-                      20))
+  ASSERT_TRUE(
+      waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); }, 20))
       << mesh_triangles << " vs " << expected.globalMesh(cut).triangles.size();
   ASSERT_TRUE(waitFor([&] { return voxel_cubes == expected.occupiedVoxels(cut).size(); }, 20))
       << voxel_cubes << " vs " << expected.occupiedVoxels(cut).size();
   const size_t triangles_a = mesh_triangles, voxels_a = voxel_cubes;
   EXPECT_GT(triangles_a, 0u);
-  fusion::Scan b = scan(pose(5.0, 2.6, 1.1, 0.6), "slave2", 1);  // same task id, another master's task
+  fusion::Scan b =
+      scan(pose(5.0, 2.6, 1.1, 0.6), "slave2", 1);  // same task id, another master's task
   b.pose.translation() += Eigen::Vector3d(0.06, -0.07, 0.0387);
-  b.pose.linear() =
-      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, -0.3, 1).normalized())
-          .toRotationMatrix() *
-      b.pose.linear();
+  b.pose.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.2, -0.3, 1).normalized())
+                        .toRotationMatrix() *
+                    b.pose.linear();
   m1.publish(toMsg(a));
   // After a takeover: slave2 scans master1's task 1 again and master2 relays it; the scan names
   // its owner (ScanResult.master), so it is the same task as A (relayed by master1, which the
@@ -152,8 +153,8 @@ TEST(MapFusionNode, FusesEachTaskOnceIgnoresBadInputAndSaves) {
   ASSERT_TRUE(waitFor([&] { return cloud_width == expected.pointCount(); }, 40))
       << cloud_width << " vs " << expected.pointCount();
   // The model grows in rviz after every fused scan.
-  ASSERT_TRUE(waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); },
-                      20))
+  ASSERT_TRUE(
+      waitFor([&] { return mesh_triangles == expected.globalMesh(cut).triangles.size(); }, 20))
       << mesh_triangles << " vs " << expected.globalMesh(cut).triangles.size();
   EXPECT_GT(mesh_triangles, triangles_a);
   ASSERT_TRUE(waitFor([&] { return voxel_cubes == expected.occupiedVoxels(cut).size(); }, 20))

@@ -30,20 +30,18 @@ struct Listener {
   std::vector<visualization_msgs::Marker> mesh;
   ros::Subscriber s1, s2, s3, s4, s5;
   explicit Listener(ros::NodeHandle& nh) {
-    s1 = nh.subscribe<coop_mapping::ScanResult>(
-        "slave1/rosi/scan_done", 5, [this](const auto& m) { done.push_back(*m); });
+    s1 = nh.subscribe<coop_mapping::ScanResult>("slave1/rosi/scan_done", 5,
+                                                [this](const auto& m) { done.push_back(*m); });
     s2 = nh.subscribe<coop_mapping::RosiScanStatus>(
         "slave1/rosi/scan_status", 5, [this](const auto& m) { status.push_back(*m); });
     s3 = nh.subscribe<coop_mapping::LandmarkObservationArray>(
         "slave1/rosi/features", 5, [this](const auto& m) { features.push_back(*m); });
     s4 = nh.subscribe<coop_mapping::RobotPoseDetection>(
         "slave1/rosi/master_pose", 5, [this](const auto& m) { master.push_back(*m); });
-    s5 = nh.subscribe<visualization_msgs::Marker>(
-        "slave1/rosi/mesh", 5, [this](const auto& m) { mesh.push_back(*m); });
+    s5 = nh.subscribe<visualization_msgs::Marker>("slave1/rosi/mesh", 5,
+                                                  [this](const auto& m) { mesh.push_back(*m); });
   }
-  void clear() {
-    done.clear(), status.clear(), features.clear(), master.clear(), mesh.clear();
-  }
+  void clear() { done.clear(), status.clear(), features.clear(), master.clear(), mesh.clear(); }
 };
 
 // Waits (wall time) for a status of `task`; returns its index or -1.
@@ -78,10 +76,12 @@ void settle(Listener& l, double seconds) {
 
 // The first request of a test: rosi_capture refuses scans ("not ready") until the scanner's
 // line topic is connected, which takes a variable time on a loaded machine; ask again until then.
-coop_mapping::StartScan::Response scanWhenReady(ros::NodeHandle& nh, Listener& l, uint32_t task, double duration) {
+coop_mapping::StartScan::Response scanWhenReady(ros::NodeHandle& nh, Listener& l, uint32_t task,
+                                                double duration) {
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(30.0);
   coop_mapping::StartScan::Response res = scan(nh, task, duration);
-  while (!res.accepted && res.message.find("not ready") != std::string::npos && ros::WallTime::now() < end) {
+  while (!res.accepted && res.message.find("not ready") != std::string::npos &&
+         ros::WallTime::now() < end) {
     settle(l, 0.2);
     res = scan(nh, task, duration);
   }
@@ -167,8 +167,8 @@ TEST(RosiCapture, ReplayModeAssemblesTheSameScanFromTheLines) {
   Listener l(nh);
   std::vector<coop_mapping::ScanResult> replayed;
   std::vector<coop_mapping::RosiScanStatus> replay_status;
-  auto rs = nh.subscribe<coop_mapping::ScanResult>(
-      "replay1/rosi/scan_done", 5, [&](const auto& m) { replayed.push_back(*m); });
+  auto rs = nh.subscribe<coop_mapping::ScanResult>("replay1/rosi/scan_done", 5,
+                                                   [&](const auto& m) { replayed.push_back(*m); });
   auto rst = nh.subscribe<coop_mapping::RosiScanStatus>(
       "replay1/rosi/scan_status", 5, [&](const auto& m) { replay_status.push_back(*m); });
   auto finished = nh.advertise<std_msgs::UInt32>("replay1/rosi/scan_finished", 5);
@@ -270,8 +270,7 @@ TEST(RosiCapture, BadInputIsReportedAndNeverPublishedAsComplete) {
   ASSERT_GE(k, 0);
   settle(l, 0.3);
   EXPECT_TRUE(l.status[k].complete) << l.status[k].message;
-  EXPECT_NE(l.status[k].message.find("no camera image"), std::string::npos)
-      << l.status[k].message;
+  EXPECT_NE(l.status[k].message.find("no camera image"), std::string::npos) << l.status[k].message;
   EXPECT_EQ(l.status[k].features, 0u);
   ASSERT_EQ(l.done.size(), 1u);
   EXPECT_EQ(l.done[0].task_id, 903u);

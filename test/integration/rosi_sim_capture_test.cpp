@@ -29,8 +29,8 @@ TEST(RosiSimCapture, SimulatedScanIsAssembledAndTheDoorFound) {
   std::vector<coop_mapping::RosiScanStatus> status;
   std::vector<coop_mapping::LandmarkObservationArray> features;
   std::vector<coop_mapping::RobotPoseDetection> master;
-  auto s1 = nh.subscribe<coop_mapping::ScanResult>(
-      "slave1/rosi/scan_done", 2, [&](const auto& m) { done.push_back(*m); });
+  auto s1 = nh.subscribe<coop_mapping::ScanResult>("slave1/rosi/scan_done", 2,
+                                                   [&](const auto& m) { done.push_back(*m); });
   auto s2 = nh.subscribe<coop_mapping::RosiScanStatus>(
       "slave1/rosi/scan_status", 2, [&](const auto& m) { status.push_back(*m); });
   auto s3 = nh.subscribe<coop_mapping::LandmarkObservationArray>(

@@ -29,8 +29,7 @@ class TestScanner {
     pnh.param("y", y, 2.0);
     pnh.param("yaw", yaw, 0.3);
     const std::string ns = coop_mapping::robotNameFromNamespace(nh.getNamespace());
-    camera_ = coop_mapping::rosi::makeRosiCamera(rosi_test::kCameraWidth,
-                                                 rosi_test::kCameraHeight,
+    camera_ = coop_mapping::rosi::makeRosiCamera(rosi_test::kCameraWidth, rosi_test::kCameraHeight,
                                                  rosi_test::kCameraHfov);
     image_ = scene_.render(camera_);
     frame_ = ns + "/rosi_camera_optical";
@@ -47,11 +46,10 @@ class TestScanner {
     t.transform.rotation.z = std::sin(0.5 * yaw);
     t.transform.rotation.w = std::cos(0.5 * yaw);
     tf_.sendTransform(t);
-    camera_timer_ = nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) {
-      publishCamera();
-    });
-    line_timer_ = nh_.createTimer(ros::Duration(1.0 / rate_), &TestScanner::onLineTimer, this,
-                                  false, false);
+    camera_timer_ =
+        nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) { publishCamera(); });
+    line_timer_ =
+        nh_.createTimer(ros::Duration(1.0 / rate_), &TestScanner::onLineTimer, this, false, false);
   }
 
  private:

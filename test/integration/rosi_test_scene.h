@@ -13,8 +13,8 @@ namespace rosi_test {
 
 namespace r = coop_mapping::rosi;
 
-constexpr double kRosiX = 0.2, kRosiZ = 0.8;        // base_link -> rosi (URDF)
-const Eigen::Vector3d kDoorA(6.98, -1.5, 0.2);       // visible leaf centres, rosi frame
+constexpr double kRosiX = 0.2, kRosiZ = 0.8;    // base_link -> rosi (URDF)
+const Eigen::Vector3d kDoorA(6.98, -1.5, 0.2);  // visible leaf centres, rosi frame
 const Eigen::Vector3d kDoorB(6.98, 1.5, 0.2);
 constexpr double kMasterX = 3.0, kMasterY = -2.0, kMasterTheta = 0.5;  // in slave base_link
 constexpr int kCameraWidth = 1280, kCameraHeight = 960;

@@ -15,7 +15,6 @@
 #include <cmath>
 
 #include "coop_mapping/sim/world.h"
-
 #include "coop_test/ros_wait.h"
 
 namespace {
@@ -56,9 +55,12 @@ TEST(SimDriver, PublishesSensorsWithConsistentFrames) {
   linfo.start(nh, "stereo/left/camera_info");
   rinfo.start(nh, "stereo/right/camera_info");
   gt.start(nh, "ground_truth/pose");
-  ASSERT_TRUE(waitFor([&] { return scan.count > 0 && odom.count > 0 && left.count > 0 && right.count > 0 &&
-                                   linfo.count > 0 && rinfo.count > 0 && gt.count > 0; },
-                      60.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return scan.count > 0 && odom.count > 0 && left.count > 0 && right.count > 0 &&
+               linfo.count > 0 && rinfo.count > 0 && gt.count > 0;
+      },
+      60.0));
   // Scan: LMS200, 180 deg at 0.5 deg, frame master1/laser; a closed building: all returns.
   EXPECT_EQ(scan.msg->header.frame_id, "master1/laser");
   ASSERT_EQ(scan.msg->ranges.size(), 361u);
@@ -72,8 +74,9 @@ TEST(SimDriver, PublishesSensorsWithConsistentFrames) {
   const auto start = world->startPose("master1");
   ASSERT_TRUE(start);
   std::vector<float> ideal(361);
-  world->planarScan(start->x + 0.30 * std::cos(start->theta), start->y + 0.30 * std::sin(start->theta), 0.30,
-                    start->theta - M_PI / 2, M_PI / 360, 361, 80.0, nullptr, ideal.data());
+  world->planarScan(start->x + 0.30 * std::cos(start->theta),
+                    start->y + 0.30 * std::sin(start->theta), 0.30, start->theta - M_PI / 2,
+                    M_PI / 360, 361, 80.0, nullptr, ideal.data());
   for (size_t i = 0; i < 361; ++i) {
     ASSERT_TRUE(std::isfinite(scan.msg->ranges[i])) << i;
     EXPECT_NEAR(scan.msg->ranges[i], ideal[i], 0.015 + 5 * 0.005 + 0.005) << i;
@@ -99,11 +102,16 @@ TEST(SimDriver, PublishesSensorsWithConsistentFrames) {
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
   geometry_msgs::TransformStamped t;
-  ASSERT_TRUE(waitFor([&] { return buffer.canTransform("master1/odom", "master1/stereo_left_optical", ros::Time(0)); }, 30.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return buffer.canTransform("master1/odom", "master1/stereo_left_optical", ros::Time(0));
+      },
+      30.0));
   t = buffer.lookupTransform("master1/base_link", "master1/laser", ros::Time(0));
   EXPECT_NEAR(t.transform.translation.x, 0.30, 1e-9);
   EXPECT_NEAR(t.transform.translation.z, 0.30, 1e-9);
-  t = buffer.lookupTransform("master1/stereo_left_optical", "master1/stereo_right_optical", ros::Time(0));
+  t = buffer.lookupTransform("master1/stereo_left_optical", "master1/stereo_right_optical",
+                             ros::Time(0));
   EXPECT_NEAR(t.transform.translation.x, 0.12, 1e-9);  // the right camera is +B along x
   // On-request capture.
   const int before = left.count;
@@ -170,7 +178,8 @@ TEST(SimDriver, CollisionStopsAndIsReported) {
   Latest<geometry_msgs::PoseStamped> gt;
   gt.start(nh, "ground_truth/pose");
   std::string report;
-  auto col = nh.subscribe<std_msgs::String>("collision", 5, [&](const std_msgs::String::ConstPtr& m) { report = m->data; });
+  auto col = nh.subscribe<std_msgs::String>(
+      "collision", 5, [&](const std_msgs::String::ConstPtr& m) { report = m->data; });
   ros::Publisher cmd = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
   ASSERT_TRUE(waitFor([&] { return gt.count > 0 && cmd.getNumSubscribers() > 0; }, 30.0));
   geometry_msgs::Twist back;

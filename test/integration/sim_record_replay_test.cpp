@@ -50,16 +50,18 @@ bool exists(const std::string& p) {
 TEST(SimRecordReplay, ReplayReproducesScans) {
   ros::NodeHandle nh;
   std::map<uint64_t, std::vector<float>> live, replayed;
-  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 100000, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
-    live[m->header.stamp.toNSec()] = m->ranges;
-  });
+  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 100000,
+                                                [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+                                                  live[m->header.stamp.toNSec()] = m->ranges;
+                                                });
   ASSERT_TRUE(waitFor([&] { return live.size() >= 2; }, 60.0));
   char tmpl[] = "/tmp/coop_sim_bagXXXXXX";
   ASSERT_NE(mkdtemp(tmpl), nullptr);
   const std::string bag = std::string(tmpl) + "/session.bag";
 
   // Record with record.launch for 3 s of simulated time after the bag opened.
-  const pid_t rec = spawnLaunch({"roslaunch", "coop_mapping", "record.launch", "bag:=" + bag, "images:=false"});
+  const pid_t rec =
+      spawnLaunch({"roslaunch", "coop_mapping", "record.launch", "bag:=" + bag, "images:=false"});
   ASSERT_GT(rec, 0);
   ASSERT_TRUE(waitFor([&] { return exists(bag + ".active"); }, 60.0));
   const ros::Time t0 = ros::Time::now();
@@ -89,11 +91,12 @@ TEST(SimRecordReplay, ReplayReproducesScans) {
   }
 
   // Replay with replay.launch under a prefix; the launch ends when the bag is played.
-  auto r = nh.subscribe<sensor_msgs::LaserScan>("/replay/master1/scan", 100000, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
-    replayed[m->header.stamp.toNSec()] = m->ranges;
-  });
-  const pid_t play = spawnLaunch({"roslaunch", "coop_mapping", "replay.launch", "bag:=" + bag, "prefix:=/replay",
-                                  "rate:=4.0", "delay:=1.0"});
+  auto r = nh.subscribe<sensor_msgs::LaserScan>("/replay/master1/scan", 100000,
+                                                [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+                                                  replayed[m->header.stamp.toNSec()] = m->ranges;
+                                                });
+  const pid_t play = spawnLaunch({"roslaunch", "coop_mapping", "replay.launch", "bag:=" + bag,
+                                  "prefix:=/replay", "rate:=4.0", "delay:=1.0"});
   ASSERT_GT(play, 0);
   EXPECT_TRUE(waitFor([&] { return replayed.size() >= recorded.size(); }, 90.0));
   stopAndWait(play, 20.0);

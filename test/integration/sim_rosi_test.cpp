@@ -20,23 +20,28 @@ TEST(SimRosi, ScanOnRequestBusyAndLines) {
   ros::NodeHandle nh;
   std::vector<coop_mapping::RosiLine::ConstPtr> lines;
   int finished = 0, images = 0;
-  auto sub = nh.subscribe<coop_mapping::RosiLine>("rosi/lines", 500, [&](const coop_mapping::RosiLine::ConstPtr& m) {
-    lines.push_back(m);
-  });
-  auto done = nh.subscribe<std_msgs::UInt32>("rosi/scan_finished", 5, [&](const std_msgs::UInt32::ConstPtr&) { ++finished; });
-  auto img = nh.subscribe<sensor_msgs::Image>("rosi/camera/image_raw", 2, [&](const sensor_msgs::Image::ConstPtr& m) {
-    if (m->width == 1280 && m->height == 960 && m->encoding == "bgr8") ++images;
-  });
+  auto sub = nh.subscribe<coop_mapping::RosiLine>(
+      "rosi/lines", 500, [&](const coop_mapping::RosiLine::ConstPtr& m) { lines.push_back(m); });
+  auto done = nh.subscribe<std_msgs::UInt32>(
+      "rosi/scan_finished", 5, [&](const std_msgs::UInt32::ConstPtr&) { ++finished; });
+  auto img = nh.subscribe<sensor_msgs::Image>(
+      "rosi/camera/image_raw", 2, [&](const sensor_msgs::Image::ConstPtr& m) {
+        if (m->width == 1280 && m->height == 960 && m->encoding == "bgr8") ++images;
+      });
   ASSERT_TRUE(ros::service::waitForService("rosi/start", 30000));
   // Connected to the publishers before the scan starts (no line may be lost).
-  ASSERT_TRUE(waitFor([&] { return sub.getNumPublishers() > 0 && done.getNumPublishers() > 0; }, 30.0));
+  ASSERT_TRUE(
+      waitFor([&] { return sub.getNumPublishers() > 0 && done.getNumPublishers() > 0; }, 30.0));
   coop_mapping::StartScan srv;
   // The pose of the slave must have arrived; retry while rosi_sim says so.
-  ASSERT_TRUE(waitFor([&] {
-    srv.request.task_id = 7;
-    srv.request.duration = 0.0;
-    return ros::service::call("rosi/start", srv) && srv.response.accepted;
-  }, 30.0)) << srv.response.message;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        srv.request.task_id = 7;
+        srv.request.duration = 0.0;
+        return ros::service::call("rosi/start", srv) && srv.response.accepted;
+      },
+      30.0))
+      << srv.response.message;
   const uint32_t id = srv.response.scan_id;
   coop_mapping::StartScan again;
   ASSERT_TRUE(ros::service::call("rosi/start", again));
@@ -44,7 +49,7 @@ TEST(SimRosi, ScanOnRequestBusyAndLines) {
   EXPECT_NE(again.response.message.find("busy"), std::string::npos) << again.response.message;
   ASSERT_TRUE(waitFor([&] { return finished > 0; }, 90.0));
   waitFor([&] { return lines.size() >= 120u; }, 5.0);  // scan_finished may overtake lines
-  ASSERT_EQ(lines.size(), 120u);  // half a turn in 6 s at 20 Hz
+  ASSERT_EQ(lines.size(), 120u);                       // half a turn in 6 s at 20 Hz
   size_t points = 0;
   for (size_t k = 0; k < lines.size(); ++k) {
     const auto& l = *lines[k];
@@ -74,7 +79,9 @@ TEST(SimRosi, ScanOnRequestBusyAndLines) {
   // The rotation tf rosi -> rosi_scanner exists.
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
-  EXPECT_TRUE(waitFor([&] { return buffer.canTransform("slave1/rosi", "slave1/rosi_scanner", ros::Time(0)); }, 20.0));
+  EXPECT_TRUE(waitFor(
+      [&] { return buffer.canTransform("slave1/rosi", "slave1/rosi_scanner", ros::Time(0)); },
+      20.0));
 }
 
 int main(int argc, char** argv) {

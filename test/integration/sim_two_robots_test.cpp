@@ -19,14 +19,16 @@ TEST(SimTwoRobots, SeeEachOther) {
   ros::NodeHandle nh;
   sensor_msgs::LaserScan::ConstPtr m, s;
   int nm = 0, ns = 0;
-  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 5, [&](const sensor_msgs::LaserScan::ConstPtr& x) {
-    m = x;
-    ++nm;
-  });
-  auto b = nh.subscribe<sensor_msgs::LaserScan>("slave1/scan", 5, [&](const sensor_msgs::LaserScan::ConstPtr& x) {
-    s = x;
-    ++ns;
-  });
+  auto a = nh.subscribe<sensor_msgs::LaserScan>("master1/scan", 5,
+                                                [&](const sensor_msgs::LaserScan::ConstPtr& x) {
+                                                  m = x;
+                                                  ++nm;
+                                                });
+  auto b = nh.subscribe<sensor_msgs::LaserScan>("slave1/scan", 5,
+                                                [&](const sensor_msgs::LaserScan::ConstPtr& x) {
+                                                  s = x;
+                                                  ++ns;
+                                                });
   // The first scans may come before the other robot's pose arrived (at 10x sim time the
   // ground-truth subscriptions connect after many scans): wait until both centre beams
   // return something nearer than the corridor, then check the geometry exactly.
@@ -59,17 +61,23 @@ TEST(SimTwoRobots, CollideAndBackApart) {
   ros::NodeHandle nh;
   geometry_msgs::PoseStamped::ConstPtr pm, ps;
   std::string cm, cs;
-  auto a = nh.subscribe<geometry_msgs::PoseStamped>("master1/ground_truth/pose", 5,
-                                                    [&](const geometry_msgs::PoseStamped::ConstPtr& x) { pm = x; });
-  auto b = nh.subscribe<geometry_msgs::PoseStamped>("slave1/ground_truth/pose", 5,
-                                                    [&](const geometry_msgs::PoseStamped::ConstPtr& x) { ps = x; });
-  auto ca = nh.subscribe<std_msgs::String>("master1/collision", 5, [&](const std_msgs::String::ConstPtr& x) { cm = x->data; });
-  auto cb = nh.subscribe<std_msgs::String>("slave1/collision", 5, [&](const std_msgs::String::ConstPtr& x) { cs = x->data; });
+  auto a = nh.subscribe<geometry_msgs::PoseStamped>(
+      "master1/ground_truth/pose", 5,
+      [&](const geometry_msgs::PoseStamped::ConstPtr& x) { pm = x; });
+  auto b = nh.subscribe<geometry_msgs::PoseStamped>(
+      "slave1/ground_truth/pose", 5,
+      [&](const geometry_msgs::PoseStamped::ConstPtr& x) { ps = x; });
+  auto ca = nh.subscribe<std_msgs::String>(
+      "master1/collision", 5, [&](const std_msgs::String::ConstPtr& x) { cm = x->data; });
+  auto cb = nh.subscribe<std_msgs::String>(
+      "slave1/collision", 5, [&](const std_msgs::String::ConstPtr& x) { cs = x->data; });
   ros::Publisher vm = nh.advertise<geometry_msgs::Twist>("master1/cmd_vel", 5);
   ros::Publisher vs = nh.advertise<geometry_msgs::Twist>("slave1/cmd_vel", 5);
-  ASSERT_TRUE(waitFor([&] { return pm && ps && vm.getNumSubscribers() > 0 && vs.getNumSubscribers() > 0; }, 60.0));
+  ASSERT_TRUE(waitFor(
+      [&] { return pm && ps && vm.getNumSubscribers() > 0 && vs.getNumSubscribers() > 0; }, 60.0));
   const auto distance = [&] {
-    return std::hypot(pm->pose.position.x - ps->pose.position.x, pm->pose.position.y - ps->pose.position.y);
+    return std::hypot(pm->pose.position.x - ps->pose.position.x,
+                      pm->pose.position.y - ps->pose.position.y);
   };
   // Commands every 10 wall ms (the drivers stop on a command older than 0.5 sim s = 50 wall ms
   // at 10x) until the condition holds or the wall timeout passes.
@@ -88,9 +96,11 @@ TEST(SimTwoRobots, CollideAndBackApart) {
   };
   const double d_start = distance();
   // Facing each other 2 m apart (centres): forward until both report the collision.
-  ASSERT_TRUE(drive(0.3, [&] { return !cm.empty() && !cs.empty(); }, 30.0))
+  ASSERT_TRUE(drive(
+      0.3, [&] { return !cm.empty() && !cs.empty(); }, 30.0))
       << "collisions: master1 '" << cm << "', slave1 '" << cs << "', distance " << distance();
-  drive(0.0, [] { return false; }, 0.3);
+  drive(
+      0.0, [] { return false; }, 0.3);
   const double d_hit = distance();
   EXPECT_LT(d_hit, d_start - 0.5);
   EXPECT_NE(cm.find("another robot"), std::string::npos) << cm;
@@ -98,10 +108,12 @@ TEST(SimTwoRobots, CollideAndBackApart) {
   // Backwards: each robot must get out of the collision (master1 backs towards the west end
   // wall, so a rule that wants more wall clearance refuses it while the bodies overlap).
   const geometry_msgs::Point hm = pm->pose.position, hs = ps->pose.position;
-  const auto moved = [](const geometry_msgs::PoseStamped::ConstPtr& p, const geometry_msgs::Point& q) {
+  const auto moved = [](const geometry_msgs::PoseStamped::ConstPtr& p,
+                        const geometry_msgs::Point& q) {
     return std::hypot(p->pose.position.x - q.x, p->pose.position.y - q.y);
   };
-  EXPECT_TRUE(drive(-0.3, [&] { return moved(pm, hm) > 0.25 && moved(ps, hs) > 0.25; }, 20.0))
+  EXPECT_TRUE(drive(
+      -0.3, [&] { return moved(pm, hm) > 0.25 && moved(ps, hs) > 0.25; }, 20.0))
       << "stuck in the collision: master1 moved " << moved(pm, hm) << " m, slave1 " << moved(ps, hs)
       << " m back";
   EXPECT_GT(distance(), d_hit + 0.4);
@@ -114,10 +126,12 @@ TEST(SimTwoRobots, CollideAndBackApart) {
 TEST(SimTwoRobots, BackOutOfOverlap) {
   ros::NodeHandle nh;
   geometry_msgs::PoseStamped::ConstPtr pm, ps;
-  auto a = nh.subscribe<geometry_msgs::PoseStamped>("master1/ground_truth/pose", 5,
-                                                    [&](const geometry_msgs::PoseStamped::ConstPtr& x) { pm = x; });
-  auto b = nh.subscribe<geometry_msgs::PoseStamped>("slave1/ground_truth/pose", 5,
-                                                    [&](const geometry_msgs::PoseStamped::ConstPtr& x) { ps = x; });
+  auto a = nh.subscribe<geometry_msgs::PoseStamped>(
+      "master1/ground_truth/pose", 5,
+      [&](const geometry_msgs::PoseStamped::ConstPtr& x) { pm = x; });
+  auto b = nh.subscribe<geometry_msgs::PoseStamped>(
+      "slave1/ground_truth/pose", 5,
+      [&](const geometry_msgs::PoseStamped::ConstPtr& x) { ps = x; });
   ros::Publisher vm = nh.advertise<geometry_msgs::Twist>("master1/cmd_vel", 5);
   ASSERT_TRUE(waitFor([&] { return pm && ps && vm.getNumSubscribers() > 0; }, 60.0));
   // master1's driver must know slave1's pose before the first command (else it is not a collision).
@@ -127,7 +141,9 @@ TEST(SimTwoRobots, BackOutOfOverlap) {
   ASSERT_LT(std::hypot(start.x - ps->pose.position.x, start.y - ps->pose.position.y), 0.75);
   geometry_msgs::Twist back;
   back.linear.x = -0.3;
-  const auto moved = [&] { return std::hypot(pm->pose.position.x - start.x, pm->pose.position.y - start.y); };
+  const auto moved = [&] {
+    return std::hypot(pm->pose.position.x - start.x, pm->pose.position.y - start.y);
+  };
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(20.0);
   while (ros::ok() && ros::WallTime::now() < end && moved() < 0.3) {
     vm.publish(back);

@@ -20,12 +20,12 @@
 #include <map>
 #include <mutex>
 
+#include "allocation_world_grid.h"
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/common/robot_model.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/sim/world.h"
-#include "allocation_world_grid.h"
 #include "coop_mapping/slam/loop_simulation.h"
 
 using namespace coop_mapping;
@@ -57,7 +57,6 @@ bool at(const std::deque<Stamped>& h, const ros::Time& t, Eigen::Vector3d* p) {
   *p = best->p;
   return true;
 }
-
 
 }  // namespace
 
@@ -125,9 +124,9 @@ TEST(SlaveAgentLocalization, EkfBeatsOdometryAtTheScanPlaces) {
   auto odom_sub = nh.subscribe<nav_msgs::Odometry>(
       "/" + slave + "/odom", 100, [&](const nav_msgs::Odometry::ConstPtr& m) {
         std::lock_guard<std::mutex> l(mu);
-        odom.push_back({m->header.stamp,
-                        {m->pose.pose.position.x, m->pose.pose.position.y,
-                         yawOf(m->pose.pose.orientation)}});
+        odom.push_back(
+            {m->header.stamp,
+             {m->pose.pose.position.x, m->pose.pose.position.y, yawOf(m->pose.pose.orientation)}});
         if (odom.size() > 50000) odom.pop_front();
       });
   auto init_sub = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
@@ -176,8 +175,8 @@ TEST(SlaveAgentLocalization, EkfBeatsOdometryAtTheScanPlaces) {
   // Bad input: a NaN initial pose (ekf_slam and slave_agent refuse it, one WARN each).
   {
     // Published on the real topic by a second, non-latched publisher.
-    auto pub = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/" + slave + "/initialpose",
-                                                                      1);
+    auto pub =
+        nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/" + slave + "/initialpose", 1);
     const ros::WallTime w0 = ros::WallTime::now();
     while (pub.getNumSubscribers() < 3 && (ros::WallTime::now() - w0).toSec() < 10.0)
       ros::WallDuration(0.05).sleep();
@@ -251,13 +250,14 @@ TEST(SlaveAgentLocalization, EkfBeatsOdometryAtTheScanPlaces) {
     const Eigen::Vector3d odo = compose(*start, od);
     const double e_ekf = (ekf.head<2>() - truth.head<2>()).norm();
     const double e_odo = (odo.head<2>() - truth.head<2>()).norm();
-    ASSERT_TRUE(sigma_at.count(s.header.stamp)) << "the scan pose of task " << s.task_id
-                                                << " is not an EKF frame pose";
+    ASSERT_TRUE(sigma_at.count(s.header.stamp))
+        << "the scan pose of task " << s.task_id << " is not an EKF frame pose";
     const double sigma = sigma_at[s.header.stamp];
-    ROS_INFO("test: task %u at (%.2f, %.2f): EKF error %.3f m / %.1f deg (EKF sigma %.3f m), "
-             "odometry %.3f m / %.1f deg", s.task_id, truth(0), truth(1), e_ekf,
-             std::fabs(wrap(ekf(2) - truth(2))) * 180 / M_PI, sigma, e_odo,
-             std::fabs(wrap(odo(2) - truth(2))) * 180 / M_PI);
+    ROS_INFO(
+        "test: task %u at (%.2f, %.2f): EKF error %.3f m / %.1f deg (EKF sigma %.3f m), "
+        "odometry %.3f m / %.1f deg",
+        s.task_id, truth(0), truth(1), e_ekf, std::fabs(wrap(ekf(2) - truth(2))) * 180 / M_PI,
+        sigma, e_odo, std::fabs(wrap(odo(2) - truth(2))) * 180 / M_PI);
     // Consistency: within 3 sigma of the filter's own position uncertainty, plus the RoSi
     // feature point's error (map_sigma: the door centre from a partial view of the leaf).
     EXPECT_LE(e_ekf, 3.0 * sigma + map_sigma) << "task " << s.task_id;
@@ -266,8 +266,8 @@ TEST(SlaveAgentLocalization, EkfBeatsOdometryAtTheScanPlaces) {
     max_ekf = std::max(max_ekf, e_ekf);
   }
   const double mean_ekf = sum_ekf / scans.size(), mean_odo = sum_odo / scans.size();
-  ROS_INFO("test: %zu scans, mean position error EKF %.3f m (max %.3f), odometry %.3f m", scans.size(),
-           mean_ekf, max_ekf, mean_odo);
+  ROS_INFO("test: %zu scans, mean position error EKF %.3f m (max %.3f), odometry %.3f m",
+           scans.size(), mean_ekf, max_ekf, mean_odo);
   EXPECT_LE(mean_ekf, max_mean_error);
   EXPECT_LT(mean_ekf, mean_odo) << "the EKF did not improve on odometry";
 }

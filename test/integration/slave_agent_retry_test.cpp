@@ -15,12 +15,12 @@
 #include <map>
 #include <mutex>
 
+#include "allocation_world_grid.h"
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/RobotStatus.h"
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/sim/world.h"
-#include "allocation_world_grid.h"
 
 using namespace coop_mapping;
 
@@ -77,7 +77,8 @@ TEST(SlaveAgentRetry, FailedTaskIsRetriedAndAHopelessOneEnds) {
     if (id == protocol::PositionId::ACTUAL) m.have_position = true;
     if (id == protocol::PositionId::MASTER_DESTINATION)
       for (const auto& t : p.tasks) {
-        if (t.state == Task::STATE_DONE && !m.done_at.count(t.id)) m.done_at[t.id] = ros::Time::now();
+        if (t.state == Task::STATE_DONE && !m.done_at.count(t.id))
+          m.done_at[t.id] = ros::Time::now();
         if (t.state == Task::STATE_FAILED) {
           ++m.failed_acks[t.id];
           if (!m.failed_at.count(t.id)) m.failed_at[t.id] = ros::Time::now();
@@ -106,8 +107,8 @@ TEST(SlaveAgentRetry, FailedTaskIsRetriedAndAHopelessOneEnds) {
   }
 
   // Map frame = master1's start (world (2, 2)); slave1 starts at map (1.5, 0).
-  const double ax = 4.0, ay = 1.0;   // A: open floor, reachable
-  const double bx = 6.0, by = 5.0;   // B: ringed in the first grid only
+  const double ax = 4.0, ay = 1.0;    // A: open floor, reachable
+  const double bx = 6.0, by = 5.0;    // B: ringed in the first grid only
   const double cx = 12.0, cy = 12.0;  // C: ringed in every grid
   std::vector<Task> tasks;
   const double places[3][2] = {{ax, ay}, {bx, by}, {cx, cy}};
@@ -187,9 +188,10 @@ TEST(SlaveAgentRetry, FailedTaskIsRetriedAndAHopelessOneEnds) {
   EXPECT_LE(m.retries, max_attempts + 1);
   // C's last attempt waits retry_interval after the one the map update triggered.
   const double c_after = (m.failed_at[C] - update_at).toSec();
-  ROS_INFO("test: A done, B done at %.1f s, C failed for good %.1f s after the map update, "
-           "%d retries (max_task_attempts %d, retry_interval %.0f s)",
-           (m.done_at[B] - t0).toSec(), c_after, m.retries, max_attempts, retry_interval);
+  ROS_INFO(
+      "test: A done, B done at %.1f s, C failed for good %.1f s after the map update, "
+      "%d retries (max_task_attempts %d, retry_interval %.0f s)",
+      (m.done_at[B] - t0).toSec(), c_after, m.retries, max_attempts, retry_interval);
   EXPECT_GE(c_after, (max_attempts - 2) * retry_interval - 1.0);
   EXPECT_LE(c_after, (max_attempts - 1) * retry_interval + 120.0);
 }

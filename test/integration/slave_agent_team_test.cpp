@@ -19,13 +19,13 @@
 #include <mutex>
 #include <set>
 
+#include "allocation_world_grid.h"
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/RobotStatus.h"
 #include "coop_mapping/ScanResult.h"
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/ros/coordinator_client.h"
 #include "coop_mapping/sim/world.h"
-#include "allocation_world_grid.h"
 
 using namespace coop_mapping;
 
@@ -39,7 +39,6 @@ struct Master {
   std::map<std::string, int> handed_over, received;  // from the slaves' status detail
   std::vector<std::string> bad;
 };
-
 
 bool killNode(const std::string& name) {
   XmlRpc::XmlRpcValue req, res, payload;
@@ -158,8 +157,8 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   {
     Position bad = command;
     bad.tasks.front().place.x = std::nan("");
-    EXPECT_FALSE(client.sendPosition(slaves.front(), protocol::PositionId::SLAVE_DESTINATION, bad,
-                                     &err));
+    EXPECT_FALSE(
+        client.sendPosition(slaves.front(), protocol::PositionId::SLAVE_DESTINATION, bad, &err));
     EXPECT_NE(err.find("NaN"), std::string::npos) << err;
     nav_msgs::OccupancyGrid g = grid;
     g.data.resize(g.data.size() / 2);
@@ -171,7 +170,8 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
     bogus_pubs.push_back(nh.advertise<ScanResult>("/" + s + "/rosi/scan_done", 1, true));
   for (size_t i = 0; i < slaves.size(); ++i) {
     const std::string& s = slaves[i];
-    ASSERT_TRUE(client.sendPosition(s, protocol::PositionId::SLAVE_DESTINATION, command, &err)) << err;
+    ASSERT_TRUE(client.sendPosition(s, protocol::PositionId::SLAVE_DESTINATION, command, &err))
+        << err;
     ASSERT_TRUE(client.sendFeatureMap(s, FeatureMap(), &err)) << err;
     ASSERT_TRUE(client.sendGrid(s, grid, &err)) << err;
     // Bad input that reaches the node: a position id that means nothing to a slave, and a

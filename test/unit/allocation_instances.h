@@ -36,11 +36,9 @@ inline void corridorInstance(std::vector<AllocTask>* tasks, std::vector<AllocSla
 }
 
 /// @brief Random instance in a w x h room explored from (0.5, 0.5).
-inline void randomInstance(std::mt19937* rng, size_t n_tasks, size_t n_slaves, double w,
-                           double h, std::vector<AllocTask>* tasks,
-                           std::vector<AllocSlave>* slaves) {
-  std::uniform_real_distribution<double> ux(0.0, w), uy(0.0, h), noise(0.0, 2.0),
-      near(0.0, 2.0);
+inline void randomInstance(std::mt19937* rng, size_t n_tasks, size_t n_slaves, double w, double h,
+                           std::vector<AllocTask>* tasks, std::vector<AllocSlave>* slaves) {
+  std::uniform_real_distribution<double> ux(0.0, w), uy(0.0, h), noise(0.0, 2.0), near(0.0, 2.0);
   tasks->clear();
   slaves->clear();
   for (size_t k = 0; k < n_tasks; ++k) {

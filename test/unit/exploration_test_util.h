@@ -102,8 +102,10 @@ struct SegmentWorld {
     s.range_max = max_range;
     s.ranges.resize(beams);
     for (int i = 0; i < beams; ++i) {
-      const double r = cast(Point2D{pose.x, pose.y}, pose.theta + s.angle_min + i * s.angle_increment, max_range);
-      s.ranges[i] = std::isfinite(r) ? static_cast<float>(r) : std::numeric_limits<float>::infinity();
+      const double r = cast(Point2D{pose.x, pose.y},
+                            pose.theta + s.angle_min + i * s.angle_increment, max_range);
+      s.ranges[i] =
+          std::isfinite(r) ? static_cast<float>(r) : std::numeric_limits<float>::infinity();
     }
     return s;
   }
@@ -122,13 +124,15 @@ struct SegmentWorld {
 
   /// Ground-truth free mask on the grid's layout: cells reachable from `start` whose centre is
   /// more than `margin` from every wall (flood fill, 4-connected, not crossing walls).
-  std::vector<uint8_t> freeMask(const OccupancyGrid& grid, const Point2D& start, double margin) const {
+  std::vector<uint8_t> freeMask(const OccupancyGrid& grid, const Point2D& start,
+                                double margin) const {
     const int w = grid.width(), h = grid.height();
     std::vector<uint8_t> ok(static_cast<size_t>(w) * h, 0), out(ok.size(), 0);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const Point2D c = grid.cellToWorld(Cell{x, y});
-        ok[grid.index(x, y)] = c.x > min_x && c.x < max_x && c.y > min_y && c.y < max_y && clearance(c) > margin;
+        ok[grid.index(x, y)] =
+            c.x > min_x && c.x < max_x && c.y > min_y && c.y < max_y && clearance(c) > margin;
       }
     const Cell s = grid.worldToCell(start);
     std::queue<Cell> q;

@@ -28,7 +28,7 @@ TEST(AllocationBaselines, MakespanModelIsTravelAtSpeedPlusScanTime) {
   MakespanParams mp;
   mp.scan_time = 10.0;
   const MakespanResult r = evaluateMakespan(a, tasks, slaves, mp);
-  EXPECT_DOUBLE_EQ(r.slave_travel[0], 9.0);           // 5 + 4
+  EXPECT_DOUBLE_EQ(r.slave_travel[0], 9.0);             // 5 + 4
   EXPECT_DOUBLE_EQ(r.slave_time[0], 9.0 / 0.5 + 20.0);  // 38 s
   EXPECT_DOUBLE_EQ(r.slave_time[1], 0.0);
   EXPECT_DOUBLE_EQ(r.makespan, 38.0);
@@ -77,12 +77,10 @@ TEST(AllocationBaselines, OptimumBoundsEveryStrategyOnRandomInstances) {
       lb = std::max(lb, best + mp.scan_time);
     }
     EXPECT_GE(opt, lb - 1e-9);
-    std::vector<Assignment> others{allocateCentralized(tasks, slaves, p),
-                                   allocateDistributed(tasks, slaves, p),
-                                   allocateCentralizedV1(tasks, slaves, p),
-                                   allocateDistributedV1(tasks, slaves, p),
-                                   hungarianAssignment(tasks, slaves, p),
-                                   greedyAuction(tasks, slaves, mp)};
+    std::vector<Assignment> others{
+        allocateCentralized(tasks, slaves, p),   allocateDistributed(tasks, slaves, p),
+        allocateCentralizedV1(tasks, slaves, p), allocateDistributedV1(tasks, slaves, p),
+        hungarianAssignment(tasks, slaves, p),   greedyAuction(tasks, slaves, mp)};
     for (const auto& a : others) {
       ASSERT_TRUE(a.ok());
       ASSERT_EQ(a.totalTasks(), tasks.size());

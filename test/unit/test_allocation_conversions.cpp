@@ -17,14 +17,18 @@ TEST(AllocationConversions, ReserveDoneAckRoundTrip) {
     m.from = "slave2";
     m.to = "slave1";
     m.seq = 77;
-    m.epoch = type == a::AllocationMessage::Type::RESERVE || type == a::AllocationMessage::Type::HANDOVER ? 3 : 0;
+    m.epoch =
+        type == a::AllocationMessage::Type::RESERVE || type == a::AllocationMessage::Type::HANDOVER
+            ? 3
+            : 0;
     if (type == a::AllocationMessage::Type::HANDOVER) m.assignee = "slave3";
     m.position = {1.5, -2.0};
     if (type != a::AllocationMessage::Type::ACK) m.task_ids = {4, 9};
     protocol::PositionId id;
     const Position p = toPosition(m, &id);
-    EXPECT_EQ(id, type == a::AllocationMessage::Type::ACK ? protocol::PositionId::MASTER_DESTINATION
-                                                          : protocol::PositionId::SLAVE_DESTINATION);
+    EXPECT_EQ(id, type == a::AllocationMessage::Type::ACK
+                      ? protocol::PositionId::MASTER_DESTINATION
+                      : protocol::PositionId::SLAVE_DESTINATION);
     std::string err;
     const auto back = fromPosition("slave2", "slave1", id, p, &err);
     ASSERT_TRUE(back.has_value()) << err;

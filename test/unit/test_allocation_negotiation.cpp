@@ -162,8 +162,8 @@ TEST(Negotiation, LostAcksAndInconsistentViewsStillEndFullAndConflictFree) {
       // differ, so some tasks are claimed twice and some by nobody.
       std::vector<AllocSlave> view = slaves;
       for (size_t j = 0; j < view.size(); ++j)
-        if (j != i) view[j].position = {view[j].position.x + jitter(rng),
-                                        view[j].position.y + jitter(rng)};
+        if (j != i)
+          view[j].position = {view[j].position.x + jitter(rng), view[j].position.y + jitter(rng)};
       ASSERT_TRUE(negs[i].start(tasks, view, 0.0));
     }
     std::map<uint32_t, int> claimed;
@@ -380,7 +380,7 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
     std::vector<AllocSlave> slaves;
     randomInstance(&rng, 6 + rep % 9, 2 + rep % 3, 20.0, 20.0, &tasks, &slaves);
     for (auto& s : slaves) s.speed = 1.0;  // as executed below
-    for (int mode : {0, 1, 2}) {  // 0: PROSPECT (4.3.3), 1: none, 2: BALANCED (ours)
+    for (int mode : {0, 1, 2}) {           // 0: PROSPECT (4.3.3), 1: none, 2: BALANCED (ours)
       const bool handover = mode != 1;
       NegotiationParams p = params();
       p.idle_handover = handover;
@@ -420,8 +420,9 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
             const auto open = n.openTasks();
             if (!open.empty()) {
               const auto route = orderRoute(w.pos, tasks, open);
-              const auto t = std::find_if(tasks.begin(), tasks.end(),
-                                          [&](const AllocTask& x) { return x.id == route.front(); });
+              const auto t = std::find_if(tasks.begin(), tasks.end(), [&](const AllocTask& x) {
+                return x.id == route.front();
+              });
               w.busy = t->id;
               w.arrive = now + euclidean(w.pos, t->place);
               w.finish = w.arrive + 5.0;
@@ -436,18 +437,19 @@ TEST(Negotiation, HandoversKeepEveryTaskScannedOnceAndShortenTheMakespan) {
       for (const auto& kv : scanned) EXPECT_EQ(kv.second, 1) << "task " << kv.first;
       now = net.settle(now);
       expectFullAndAgreed(net, tasks);
-      (mode == 0 ? makespan_with : mode == 1 ? makespan_without : makespan_balanced) +=
-          makespan / 20.0;
+      (mode == 0   ? makespan_with
+       : mode == 1 ? makespan_without
+                   : makespan_balanced) += makespan / 20.0;
     }
   }
   EXPECT_GT(handovers_total, 10);
   EXPECT_GT(balanced_total, 10);
   EXPECT_LE(makespan_with, makespan_without);
   EXPECT_LE(makespan_balanced, makespan_with);
-  std::printf("mean makespan with 4.3.3 handovers %.1f s (%d), balanced %.1f s (%d), without "
-              "%.1f s\n",
-              makespan_with, handovers_total, makespan_balanced, balanced_total,
-              makespan_without);
+  std::printf(
+      "mean makespan with 4.3.3 handovers %.1f s (%d), balanced %.1f s (%d), without "
+      "%.1f s\n",
+      makespan_with, handovers_total, makespan_balanced, balanced_total, makespan_without);
 }
 
 // BALANCED rule (ours), early rebalancing: on a corridor, Alg. 5.3 splits by count and sends
@@ -488,8 +490,8 @@ TEST(Negotiation, BalancedRebalancingAtStartMovesTasksOnlyWhenItLowersTheMakespa
   EXPECT_GE(reported, 1) << "the far slave's near task was not handed over";
   std::vector<double> t1;
   for (size_t i = 0; i < team.negs.size(); ++i)
-    t1.push_back(team.negs[i].estimateTime(slaves[i].position, team.negs[i].openTasks(),
-                                           std::nullopt, 1.0));
+    t1.push_back(
+        team.negs[i].estimateTime(slaves[i].position, team.negs[i].openTasks(), std::nullopt, 1.0));
   const double makespan1 = std::max(t1[0], t1[1]);
   EXPECT_LT(makespan1, makespan0 - p.handover_gain);
   // Lower bound: the far pair alone needs 40 m + 1 m + 2 scans from x = 0.
@@ -568,9 +570,8 @@ TEST(Negotiation, BalancedIdleHandoverOnlyWhenItLowersTheLaterFinish) {
     expectFullAndAgreed(team.net, tasks);
     EXPECT_EQ(b.openTasks(), std::vector<uint32_t>{busy});
     EXPECT_EQ(a.openTasks(), std::vector<uint32_t>{h->task});
-    const double after =
-        std::max(b.estimateTime(slaves[ib].position, b.openTasks(), busy, 1.0),
-                 a.estimateTime(idle_at, a.openTasks(), std::nullopt, 1.0));
+    const double after = std::max(b.estimateTime(slaves[ib].position, b.openTasks(), busy, 1.0),
+                                  a.estimateTime(idle_at, a.openTasks(), std::nullopt, 1.0));
     EXPECT_LT(after, before - p.handover_gain);
     // b's lone remaining task is its current one: nothing more to give.
     EXPECT_FALSE(b.handOverToIdle(busy, now).has_value());

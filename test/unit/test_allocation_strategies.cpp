@@ -108,8 +108,7 @@ TEST(AllocationDistributed, CorridorSplitsSixSevenSevenAndAllSlavesAgree) {
   // Each slave's own run of Alg. 5.3 returns exactly its part of the team prediction.
   for (size_t i = 0; i < slaves.size(); ++i) {
     std::string err;
-    EXPECT_EQ(distributedListFor(slaves[i].name, tasks, slaves, corridorParams(), &err),
-              a.lists[i])
+    EXPECT_EQ(distributedListFor(slaves[i].name, tasks, slaves, corridorParams(), &err), a.lists[i])
         << err;
   }
   std::string err;
@@ -296,7 +295,8 @@ TEST(AllocationInput, BadInstancesAreRejectedWithAReason) {
   tasks[1].place.x = 1.0;
   EXPECT_NE(allocateDistributed(tasks, {}, {}).error.find("no slaves"), std::string::npos);
   slaves.push_back({"s1", {1, 1}, 0.5});
-  EXPECT_NE(allocateDistributed(tasks, slaves, {}).error.find("duplicate slave"), std::string::npos);
+  EXPECT_NE(allocateDistributed(tasks, slaves, {}).error.find("duplicate slave"),
+            std::string::npos);
   slaves[1].name = "s2";
   slaves[1].speed = 0.0;
   EXPECT_NE(allocateDistributed(tasks, slaves, {}).error.find("speed"), std::string::npos);

@@ -128,7 +128,8 @@ TEST(Eval, LShapedRoomIsReachableEverywhere) {
   const eval::ModelEvaluator ev(b.plan, 2.5, {pose(6, 2)});
   ASSERT_TRUE(ev.valid()) << ev.error();
   const cv::Mat& r = ev.reachable();
-  EXPECT_EQ(r.at<uint8_t>(static_cast<int>(6.5 / kRes), static_cast<int>(2.0 / kRes)), 1);  // far end
+  EXPECT_EQ(r.at<uint8_t>(static_cast<int>(6.5 / kRes), static_cast<int>(2.0 / kRes)),
+            1);  // far end
   EXPECT_EQ(r.at<uint8_t>(static_cast<int>(2.0 / kRes), static_cast<int>(6.5 / kRes)), 1);
   const double free_area = 12.0 + 12.0 - 4.0;
   EXPECT_GT(ev.reachableAreaM2(), free_area - 0.3);  // five convex corners lost
@@ -143,7 +144,8 @@ TEST(Eval, RoomBehindTooNarrowDoorIsNotReachable) {
     b.free(1, 1, 5, 5).free(5.2, 1, 9.2, 5).free(4.9, 2.8, 5.3, 2.8 + door);
     const eval::ModelEvaluator ev(b.plan, 2.5, {pose(3, 3)});
     ASSERT_TRUE(ev.valid()) << ev.error();
-    const uint8_t in_b = ev.reachable().at<uint8_t>(static_cast<int>(3.0 / kRes), static_cast<int>(7.2 / kRes));
+    const uint8_t in_b =
+        ev.reachable().at<uint8_t>(static_cast<int>(3.0 / kRes), static_cast<int>(7.2 / kRes));
     if (door < 0.8) {
       EXPECT_EQ(in_b, 0) << "door " << door;
       EXPECT_LT(ev.reachableAreaM2(), 16.2);
@@ -266,7 +268,7 @@ TEST(Eval, LandmarkSurfacesAreTrueSurfaces) {
   ASSERT_TRUE(ev.valid());
   EXPECT_NEAR(ev.surfaceDistance({1.2 + 0.075, 3.0, 1.0}), 0.0, 1e-9);  // on the body
   EXPECT_NEAR(ev.surfaceDistance({1.2, 3.0 + 0.175, 1.0}), 0.1, 1e-9);
-  EXPECT_NEAR(ev.surfaceDistance({3.0, 0.96, 1.0}), 0.0, 1e-9);  // on the recessed leaf
+  EXPECT_NEAR(ev.surfaceDistance({3.0, 0.96, 1.0}), 0.0, 1e-9);   // on the recessed leaf
   EXPECT_NEAR(ev.surfaceDistance({3.0, 0.93, 1.0}), 0.03, 1e-9);  // wall face: 0.07
 }
 
@@ -292,10 +294,13 @@ TEST(Eval, OccupiedAndUnknownCellsAreNotExplored) {
   EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 60)}, {}, pose(3, 3)).coverage, 0.0);
   // Uncertain (between map_server's thresholds) is not free either; 20 is.
   EXPECT_EQ(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 30)}, {}, pose(3, 3)).coverage, 0.0);
-  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 20)}, {}, pose(3, 3)).coverage, 1.0, 1e-12);
-  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 0)}, {}, pose(3, 3)).coverage, 1.0, 1e-12);
+  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 20)}, {}, pose(3, 3)).coverage, 1.0,
+              1e-12);
+  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 0)}, {}, pose(3, 3)).coverage, 1.0,
+              1e-12);
   // A grid that covers only part of the room (the rest outside it) covers that part.
-  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 25, 50, 0)}, {}, pose(3, 3)).coverage, 0.5, 1e-9);
+  EXPECT_NEAR(ev.coverage({mapGrid(0.1, -2.5, -2.5, 25, 50, 0)}, {}, pose(3, 3)).coverage, 0.5,
+              1e-9);
   EXPECT_EQ(ev.coverage({fusion::OccupancyGrid2D{}}, {}, pose(3, 3)).coverage, 0.0);
 }
 
@@ -381,18 +386,21 @@ fs::path writeWorld(const fs::path& dir) {
 void writePcd(const fs::path& p, const std::vector<Eigen::Vector3f>& pts) {
   std::ofstream f(p);
   f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
-    << pts.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << pts.size() << "\nDATA ascii\n";
+    << pts.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << pts.size()
+    << "\nDATA ascii\n";
   for (const auto& p3 : pts) f << p3.x() << " " << p3.y() << " " << p3.z() << "\n";
 }
 
 int run(const std::string& args) {
-  const int rc = std::system((std::string(MODEL_EVAL_BIN) + " " + args + " >/dev/null 2>&1").c_str());
+  const int rc =
+      std::system((std::string(MODEL_EVAL_BIN) + " " + args + " >/dev/null 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 }  // namespace
 
 TEST(ModelEvalCli, FiguresAndErrors) {
-  const fs::path dir = fs::temp_directory_path() / ("test_model_eval_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("test_model_eval_" + std::to_string(::getpid()));
   const fs::path world = writeWorld(dir);
   // The cloud in the map frame (anchored at master1's start (3, 3)): walls 0 and 1.
   std::vector<Eigen::Vector3f> pts;
@@ -405,11 +413,14 @@ TEST(ModelEvalCli, FiguresAndErrors) {
   auto g = mapGrid(0.1, -2.5, -2.5, 50, 50, -1);
   setCells(&g, 0, [](double x, double) { return x < 0; });
   std::string err;
-  ASSERT_TRUE(fusion::saveMapServer(g, (dir / "grid.pgm").string(), (dir / "grid.yaml").string(), &err)) << err;
+  ASSERT_TRUE(
+      fusion::saveMapServer(g, (dir / "grid.pgm").string(), (dir / "grid.yaml").string(), &err))
+      << err;
 
   const std::string w = "--world " + world.string();
-  ASSERT_EQ(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --grid " + (dir / "grid.yaml").string() +
-                " --master-grid " + (dir / "grid.yaml").string() + " --json " + (dir / "out.json").string()),
+  ASSERT_EQ(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --grid " +
+                (dir / "grid.yaml").string() + " --master-grid " + (dir / "grid.yaml").string() +
+                " --json " + (dir / "out.json").string()),
             0);
   std::ifstream jf(dir / "out.json");
   const std::string js((std::istreambuf_iterator<char>(jf)), std::istreambuf_iterator<char>());
@@ -423,12 +434,15 @@ TEST(ModelEvalCli, FiguresAndErrors) {
                 (dir / "off.json").string()),
             0);
   std::ifstream of(dir / "off.json");
-  const auto jo = nlohmann::json::parse(std::string((std::istreambuf_iterator<char>(of)), std::istreambuf_iterator<char>()));
+  const auto jo = nlohmann::json::parse(
+      std::string((std::istreambuf_iterator<char>(of)), std::istreambuf_iterator<char>()));
   EXPECT_GT(jo["model_error_mean_m"].get<double>(), 0.3);
 
   EXPECT_NE(run(w + " --cloud " + (dir / "empty.pcd").string()), 0);
   EXPECT_NE(run(w + " --cloud " + (dir / "missing.pcd").string()), 0);
-  EXPECT_NE(run("--world " + (dir / "missing.world.yaml").string() + " --cloud " + (dir / "cloud.pcd").string()), 0);
+  EXPECT_NE(run("--world " + (dir / "missing.world.yaml").string() + " --cloud " +
+                (dir / "cloud.pcd").string()),
+            0);
   EXPECT_NE(run(w + " --grid " + (dir / "missing.yaml").string()), 0);
   EXPECT_NE(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --map-pose 1,2"), 0);
   EXPECT_NE(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --map-pose 1,nan,0"), 0);

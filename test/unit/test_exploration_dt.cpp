@@ -15,13 +15,16 @@ namespace {
 const double kS2 = std::sqrt(2.0);
 
 // Reference: textbook Dijkstra with the same step rules (no diagonal past a blocked lateral).
-std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& blocked, Cell seed) {
+std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& blocked,
+                                      Cell seed) {
   std::vector<double> d(static_cast<size_t>(w) * h, INFINITY);
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
   d[seed.y * w + seed.x] = 0;
   q.push({0, seed.y * w + seed.x});
-  auto free = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x]; };
+  auto free = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x];
+  };
   while (!q.empty()) {
     auto [dist, i] = q.top();
     q.pop();
@@ -50,8 +53,8 @@ TEST(ExplorationDistanceTransform, OpenGridGivesOctileDistances) {
   TraversabilityParams tp;
   tp.robot_radius = 0.0;
   dt.compute(g, tp, {Cell{0, 0}});
-  EXPECT_FLOAT_EQ(dt.value(Cell{0, 0}), 0.0f);  // eq. 4.1: robot cell 0
-  EXPECT_FLOAT_EQ(dt.value(Cell{1, 0}), 1.0f);  // lateral 1
+  EXPECT_FLOAT_EQ(dt.value(Cell{0, 0}), 0.0f);   // eq. 4.1: robot cell 0
+  EXPECT_FLOAT_EQ(dt.value(Cell{1, 0}), 1.0f);   // lateral 1
   EXPECT_NEAR(dt.value(Cell{1, 1}), kS2, 1e-5);  // diagonal sqrt 2
   EXPECT_NEAR(dt.value(Cell{3, 1}), 2.0 + kS2, 1e-5);
   EXPECT_NEAR(dt.value(Cell{5, 5}), 5 * kS2, 1e-4);
@@ -78,8 +81,10 @@ TEST(ExplorationDistanceTransform, WaveStopsAtObstaclesAndGoesAround) {
   for (int y = 0; y < g.height(); ++y)
     for (int x = 0; x < g.width(); ++x) {
       const double r = ref[y * g.width() + x];
-      if (std::isinf(r)) EXPECT_FALSE(dt.reachable(Cell{x, y}));
-      else EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-4) << x << "," << y;
+      if (std::isinf(r))
+        EXPECT_FALSE(dt.reachable(Cell{x, y}));
+      else
+        EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-4) << x << "," << y;
     }
   // Hand value: (0,6) -> (2,0) is 2 diagonal + 4 lateral steps; (2,1) -> (3,0) would cut the
   // wall's corner, so the last step is lateral: 2 sqrt2 + 5.
@@ -118,9 +123,9 @@ TEST(ExplorationDistanceTransform, RobotInsideInflationCanStillLeave) {
   auto g = uniformGrid(20, 5, 0.1, -1.0f);
   for (int x = 0; x < 20; ++x) g.setLogOdds(x, 0, 1.0f);  // wall at row 0
   TraversabilityParams tp;
-  tp.robot_radius = 0.3;                                 // rows 1..3 inflated
+  tp.robot_radius = 0.3;  // rows 1..3 inflated
   DistanceTransform dt;
-  dt.compute(g, tp, {Cell{2, 1}});                       // robot pressed against the wall
+  dt.compute(g, tp, {Cell{2, 1}});  // robot pressed against the wall
   EXPECT_TRUE(dt.reachable(Cell{2, 4}));
   EXPECT_TRUE(dt.reachable(Cell{18, 4}));
   EXPECT_FALSE(dt.reachable(Cell{2, 0}));  // the wall stays blocked
@@ -182,8 +187,8 @@ TEST(ExplorationDistanceTransform, TiesAreBrokenByKeepingTheHeading) {
   const float west = dt.value(Cell{2, 1}), east = dt.value(Cell{4, 1});
   ASSERT_NEAR(west, east, 1e-4);
   ASSERT_LT(west, dt.value(Cell{3, 1}));
-  const auto via_west = dt.descend(goal, M_PI * 0.75);   // facing north-west
-  const auto via_east = dt.descend(goal, M_PI * 0.25);   // facing north-east
+  const auto via_west = dt.descend(goal, M_PI * 0.75);  // facing north-west
+  const auto via_east = dt.descend(goal, M_PI * 0.25);  // facing north-east
   ASSERT_GE(via_west.size(), 2u);
   ASSERT_GE(via_east.size(), 2u);
   EXPECT_EQ(via_west[1], (Cell{2, 1}));
@@ -240,7 +245,8 @@ TEST(ExplorationDistanceTransform, InflatedObstacleAtAgreesWithTheMaskAtKnownCel
         ++known;
         const bool m = mask[g.index(x, y)] != 0;
         blocked += m ? 1 : 0;
-        ASSERT_EQ(inflatedObstacleAt(g, offsets, Cell{x, y}), m) << x << " " << y << " radius " << radius;
+        ASSERT_EQ(inflatedObstacleAt(g, offsets, Cell{x, y}), m)
+            << x << " " << y << " radius " << radius;
       }
   }
   EXPECT_GT(known, 3 * 31 * 19 / 2);
@@ -272,7 +278,8 @@ OccupancyGrid doorwayGrid(double centre, double width, double res) {
 }  // namespace
 
 // Beyond the thesis' dilation: Odete2 (0.8 m across) fits through a 0.9 m doorway (5 cm each
-// side), whatever the doorway's position relative to the cells; a 0.6 m gap never lets it by (the grid shows gaps a little wider than they are: beams through the gap erode the wall ends).
+// side), whatever the doorway's position relative to the cells; a 0.6 m gap never lets it by (the
+// grid shows gaps a little wider than they are: beams through the gap erode the wall ends).
 TEST(ExplorationDistanceTransform, DoorwayFiveCentimetresWiderThanTheBodyIsOpenAtEveryCellOffset) {
   TraversabilityParams tp;
   tp.robot_radius = 0.40;
@@ -281,10 +288,12 @@ TEST(ExplorationDistanceTransform, DoorwayFiveCentimetresWiderThanTheBodyIsOpenA
     const auto open = doorwayGrid(c, 0.90, 0.1);
     DistanceTransform dt;
     dt.compute(open, tp, {open.worldToCell(Point2D{c, 0.8})});
-    EXPECT_TRUE(dt.reachable(open.worldToCell(Point2D{c, 3.2}))) << "0.9 m doorway at offset " << offset;
+    EXPECT_TRUE(dt.reachable(open.worldToCell(Point2D{c, 3.2})))
+        << "0.9 m doorway at offset " << offset;
     const auto narrow = doorwayGrid(c, 0.60, 0.1);
     dt.compute(narrow, tp, {narrow.worldToCell(Point2D{c, 0.8})});
-    EXPECT_FALSE(dt.reachable(narrow.worldToCell(Point2D{c, 3.2}))) << "0.6 m gap at offset " << offset;
+    EXPECT_FALSE(dt.reachable(narrow.worldToCell(Point2D{c, 3.2})))
+        << "0.6 m gap at offset " << offset;
   }
 }
 
@@ -341,7 +350,9 @@ TEST(ExplorationDistanceTransform, WeightedWaveMatchesDijkstra) {
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
   d[0] = 0;
   q.push({0, 0});
-  auto free = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x]; };
+  auto free = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x];
+  };
   while (!q.empty()) {
     auto [dist, i] = q.top();
     q.pop();
@@ -362,7 +373,9 @@ TEST(ExplorationDistanceTransform, WeightedWaveMatchesDijkstra) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const double r = d[y * w + x];
-      if (std::isinf(r)) EXPECT_FALSE(dt.reachable(Cell{x, y}));
-      else EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-3 * (1.0 + r)) << x << "," << y;
+      if (std::isinf(r))
+        EXPECT_FALSE(dt.reachable(Cell{x, y}));
+      else
+        EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-3 * (1.0 + r)) << x << "," << y;
     }
 }

@@ -115,7 +115,8 @@ TEST(PathFollower, SparseTurningPointsReachTheGoal) {
   EXPECT_LT(r.max_deviation, params().lookahead / (2.0 * std::sqrt(2.0)) + 0.1);
   // 10 m at 0.4 m/s = 25 s, less the goal tolerance and the corner cut (< 2 x 0.6 m of
   // arc), plus the slow-down near the goal and at the corner.
-  EXPECT_GT(r.time, (10.0 - params().goal_tolerance - 2.0 * params().lookahead) / params().max_linear);
+  EXPECT_GT(r.time,
+            (10.0 - params().goal_tolerance - 2.0 * params().lookahead) / params().max_linear);
   EXPECT_LT(r.time, 10.0 / params().max_linear + 10.0);
   EXPECT_FALSE(f.active());
 }

@@ -87,7 +87,8 @@ TEST(ExplorationFrontier, CentroidOffTheFrontierIsSnappedToTheNearestRegionCell)
   const Cell centroid_cell = g.worldToCell(r.centroid);
   EXPECT_EQ(centroid_cell, (Cell{4, 4}));  // not a frontier cell
   EXPECT_TRUE(std::find(r.cells.begin(), r.cells.end(), r.target) != r.cells.end());
-  EXPECT_TRUE(r.target == (Cell{4, 5}) || r.target == (Cell{5, 4})) << r.target.x << "," << r.target.y;
+  EXPECT_TRUE(r.target == (Cell{4, 5}) || r.target == (Cell{5, 4}))
+      << r.target.x << "," << r.target.y;
 }
 
 TEST(ExplorationFrontier, SnapTargetsMovesToReachableCellsOrMarksUnreachable) {
@@ -143,14 +144,15 @@ TEST(ExplorationFrontier, FrontierWithinAgreesWithTheWholeGridMask) {
           for (int dy = -radius; dy <= radius; ++dy)
             for (int dx = -radius; dx <= radius; ++dx)
               if (g.inBounds(x + dx, y + dy) && mask[g.index(x + dx, y + dy)]) expect = true;
-          ASSERT_EQ(frontierWithin(g, Cell{x, y}, radius), expect) << x << " " << y << " r " << radius;
+          ASSERT_EQ(frontierWithin(g, Cell{x, y}, radius), expect)
+              << x << " " << y << " r " << radius;
           ++checks;
           positives += expect ? 1 : 0;
         }
     }
   }
   EXPECT_EQ(checks, 5 * 3 * 23 * 17);
-  EXPECT_GT(positives, checks / 10);        // both answers occur
+  EXPECT_GT(positives, checks / 10);  // both answers occur
   EXPECT_LT(positives, checks - checks / 10);
 }
 

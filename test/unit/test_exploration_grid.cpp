@@ -121,7 +121,8 @@ TEST(ExplorationGrid, BadBeamsAreSkippedAndMissesClearUpToRangeMax) {
   s.angle_increment = 0.5 * M_PI;
   s.range_min = 0.1;
   s.range_max = 2.0;
-  s.ranges = {std::numeric_limits<float>::quiet_NaN(), 0.05f, std::numeric_limits<float>::infinity(), 1.0f};
+  s.ranges = {std::numeric_limits<float>::quiet_NaN(), 0.05f,
+              std::numeric_limits<float>::infinity(), 1.0f};
   EXPECT_EQ(g.insertScan(Pose2D{0.01, 0.01, 0.0}, s), 2);
   // beam 2 (angle pi, a miss): free up to 2 m, no occupied cell
   const Cell far = g.worldToCell(Point2D{0.01 - 1.99, 0.01});
@@ -176,7 +177,8 @@ TEST(ExplorationGrid, ClearTrailFreesOnlyOccupiedCellsInTheCapsule) {
   const GridParams p = testing_util::gridParams(40, 20, 0.2);
   OccupancyGrid g(p);
   for (int y = 0; y < p.height; ++y)
-    for (int x = 0; x < p.width; ++x) g.setLogOdds(x, y, (x + y) % 3 == 0 ? 2.0f : ((x + y) % 3 == 1 ? 0.0f : -1.0f));
+    for (int x = 0; x < p.width; ++x)
+      g.setLogOdds(x, y, (x + y) % 3 == 0 ? 2.0f : ((x + y) % 3 == 1 ? 0.0f : -1.0f));
   const OccupancyGrid before = g;
   const Point2D a{1.0, 2.0}, b{6.0, 2.0};
   const double radius = 0.45;

@@ -37,10 +37,10 @@ TEST(ExplorationProspect, LocalizabilityCountsOnlyVisibleFeaturesNearerIsBetter)
   lp.visibility_range = 6.0;
   lp.los_tolerance = 0.2;
   const Point2D from{3.05, 5.05};
-  const Landmark2D near{4.05, 5.05, 1.0};     // 1 m, in sight
-  const Landmark2D behind{7.05, 5.05, 1.0};   // 4 m, behind the wall
-  const Landmark2D side{3.05, 8.05, 1.0};     // 3 m, in sight
-  const Landmark2D far{3.05, 9.95, 1.0};      // 4.9 m
+  const Landmark2D near{4.05, 5.05, 1.0};    // 1 m, in sight
+  const Landmark2D behind{7.05, 5.05, 1.0};  // 4 m, behind the wall
+  const Landmark2D side{3.05, 8.05, 1.0};    // 3 m, in sight
+  const Landmark2D far{3.05, 9.95, 1.0};     // 4.9 m
   EXPECT_NEAR(featureVisibility(g, from, near, lp), 1.0 - 1.0 / 6.0, 1e-9);
   EXPECT_DOUBLE_EQ(featureVisibility(g, from, behind, lp), 0.0);  // occluded
   lp.line_of_sight = false;
@@ -49,14 +49,14 @@ TEST(ExplorationProspect, LocalizabilityCountsOnlyVisibleFeaturesNearerIsBetter)
   EXPECT_GT(featureVisibility(g, from, side, lp), featureVisibility(g, from, far, lp));
   const double q = localizationQuality(g, from, {near, behind, side}, lp);
   EXPECT_NEAR(q, (1.0 - 1.0 / 6.0) + (1.0 - 3.0 / 6.0), 1e-9);
-  EXPECT_NEAR(localizabilityCost(q, lp), 1.0 / q, 1e-12);  // eq. 4.3
+  EXPECT_NEAR(localizabilityCost(q, lp), 1.0 / q, 1e-12);             // eq. 4.3
   EXPECT_DOUBLE_EQ(localizabilityCost(0.0, lp), lp.no_feature_cost);  // 4.2.5
 }
 
 TEST(ExplorationProspect, CoordinationValueIsZeroAtAndAroundReservedTargets) {
   const std::vector<Reservation> res{{"master1", {5.0, 5.0}, 2.0}};
-  EXPECT_EQ(coordinationValue({5.0, 5.0}, res), 0);   // chosen by a robot
-  EXPECT_EQ(coordinationValue({6.5, 5.0}, res), 0);   // in its sensor range
+  EXPECT_EQ(coordinationValue({5.0, 5.0}, res), 0);  // chosen by a robot
+  EXPECT_EQ(coordinationValue({6.5, 5.0}, res), 0);  // in its sensor range
   EXPECT_EQ(coordinationValue({7.5, 5.0}, res), 1);
   EXPECT_EQ(coordinationValue({5.0, 5.0}, res, "master1"), 1);  // own reservation ignored
 }
@@ -83,16 +83,17 @@ TEST(ExplorationProspect, TotalProspectTradesDistanceAgainstLocalizability) {
   const auto dt = openDt(g, Cell{10, 50});
   // near region (2 m) without features in range, far region (4 m) with one feature 1.2 m away
   std::vector<FrontierRegion> regions{regionAt(g, Cell{30, 50}), regionAt(g, Cell{50, 50})};
-  const std::vector<Landmark2D> lms{{g.cellToWorld(Cell{50, 62}).x, g.cellToWorld(Cell{50, 62}).y, 1.0}};
+  const std::vector<Landmark2D> lms{
+      {g.cellToWorld(Cell{50, 62}).x, g.cellToWorld(Cell{50, 62}).y, 1.0}};
   ProspectParams pp;
   pp.localizability.visibility_range = 2.0;
   auto ev = evaluateRegions(g, dt, regions, &lms, {}, "m", pp);
   EXPECT_NEAR(ev[0].distance_m, 2.0, 1e-5);  // eq. 4.2
   EXPECT_NEAR(ev[1].distance_m, 4.0, 1e-5);
-  EXPECT_NEAR(ev[0].e_d, 0.5, 1e-6);         // normalised by the farthest region
+  EXPECT_NEAR(ev[0].e_d, 0.5, 1e-6);  // normalised by the farthest region
   EXPECT_NEAR(ev[1].e_d, 1.0, 1e-6);
   EXPECT_DOUBLE_EQ(ev[0].e_l, pp.localizability.no_feature_cost);
-  EXPECT_NEAR(ev[1].e_l, 1.0 / 0.4, 1e-6);   // vis = 1 - 1.2 / 2
+  EXPECT_NEAR(ev[1].e_l, 1.0 / 0.4, 1e-6);     // vis = 1 - 1.2 / 2
   EXPECT_NEAR(ev[0].total, 0.5 + 10.0, 1e-6);  // eq. 4.5 with a = b = 1
   EXPECT_NEAR(ev[1].total, 1.0 + 2.5, 1e-6);
   EXPECT_EQ(selectTarget(&ev, {}, "m", pp).index, 1);

@@ -44,13 +44,13 @@ SegmentWorld lab20() {
   w.min_y = 0;
   w.max_x = 20;
   w.max_y = 20;
-  w.wall(0, 10, 8, 10);    // horizontal wall with a 3 m door at x 8..11
+  w.wall(0, 10, 8, 10);  // horizontal wall with a 3 m door at x 8..11
   w.wall(11, 10, 20, 10);
-  w.wall(10, 0, 10, 3);    // lower vertical wall, door y 3..6
+  w.wall(10, 0, 10, 3);  // lower vertical wall, door y 3..6
   w.wall(10, 6, 10, 10);
   w.wall(10, 10, 10, 14);  // upper vertical wall, door y 14..17
   w.wall(10, 17, 10, 20);
-  w.wall(3, 14, 7, 14);    // a cupboard
+  w.wall(3, 14, 7, 14);  // a cupboard
   return w;
 }
 
@@ -70,8 +70,8 @@ struct SimRobot {
 };
 
 struct RunResult {
-  double coverage = 0.0;        // of the union of the robots' knowledge (each robot's own grid)
-  double min_coverage = 1.0;    // worst single robot grid (maps are exchanged)
+  double coverage = 0.0;      // of the union of the robots' knowledge (each robot's own grid)
+  double min_coverage = 1.0;  // worst single robot grid (maps are exchanged)
   double min_target_separation = 1e9;
   double time = 0.0;
   std::map<std::string, int> steps;
@@ -80,7 +80,8 @@ struct RunResult {
 
 // Event-driven team run: a robot that reaches its target sweeps (two back-to-back 180 deg LMS200
 // scans), shares the sweep as an edge map, plans and "drives" (scans every 0.5 m along the path).
-RunResult runTeam(const SegmentWorld& world, const std::vector<std::pair<std::string, Pose2D>>& starts,
+RunResult runTeam(const SegmentWorld& world,
+                  const std::vector<std::pair<std::string, Pose2D>>& starts,
                   const std::vector<double>& speeds, const StrategyParams& sp, double sensor_range,
                   double kill_time = -1.0, const std::string& kill = "") {
   std::vector<SimRobot> robots;
@@ -136,7 +137,8 @@ RunResult runTeam(const SegmentWorld& world, const std::vector<std::pair<std::st
         c.has_target = false;
         for (auto& o : robots)
           if (o.alive) {
-            o.planner->strategy().onEvent(StrategyEvent{StrategyEventType::ROBOT_DOWN, c.name, {}, -1, t});
+            o.planner->strategy().onEvent(
+                StrategyEvent{StrategyEventType::ROBOT_DOWN, c.name, {}, -1, t});
             o.planner->strategy().updateMember(TeamMember{c.name, c.pose, c.speed, false});
           }
       }
@@ -159,12 +161,13 @@ RunResult runTeam(const SegmentWorld& world, const std::vector<std::pair<std::st
     if (res.region < 0) {
       r->has_target = false;
       if (res.done) r->done = true;  // nothing reachable left for this robot
-      r->next_time = t + 10.0;        // else excluded for now: wait and look again
+      r->next_time = t + 10.0;       // else excluded for now: wait and look again
       continue;
     }
     for (auto& o : robots)
       if (&o != r && o.alive && o.has_target)
-        out.min_target_separation = std::min(out.min_target_separation, distance(o.target, res.target));
+        out.min_target_separation =
+            std::min(out.min_target_separation, distance(o.target, res.target));
     r->has_target = true;
     r->target = res.target;
     ++r->steps;
@@ -173,7 +176,8 @@ RunResult runTeam(const SegmentWorld& world, const std::vector<std::pair<std::st
     Pose2D p = r->pose;
     for (size_t i = 1; i < res.path.size(); ++i) {
       const double d = distance(res.path[i - 1], res.path[i]);
-      p = Pose2D{res.path[i].x, res.path[i].y, std::atan2(res.path[i].y - res.path[i - 1].y, res.path[i].x - res.path[i - 1].x)};
+      p = Pose2D{res.path[i].x, res.path[i].y,
+                 std::atan2(res.path[i].y - res.path[i - 1].y, res.path[i].x - res.path[i - 1].x)};
       len += d;
       since += d;
       if (since >= 0.5) {
@@ -188,7 +192,11 @@ RunResult runTeam(const SegmentWorld& world, const std::vector<std::pair<std::st
   out.time = t;
   GridParams gp2 = gp;
   OccupancyGrid any(gp2);
-  const auto free = world.freeMask(any, starts.front().second.x < 1e9 ? Point2D{starts.front().second.x, starts.front().second.y} : Point2D{}, 0.3);
+  const auto free = world.freeMask(any,
+                                   starts.front().second.x < 1e9
+                                       ? Point2D{starts.front().second.x, starts.front().second.y}
+                                       : Point2D{},
+                                   0.3);
   size_t total = 0, seen = 0;
   for (size_t i = 0; i < free.size(); ++i) {
     if (!free[i]) continue;
@@ -229,7 +237,8 @@ TEST(ExplorationStrategy, SubareasAreReservedOnceAndRacesResolveByName) {
   sp.area = Area{0, 0, 20, 10};
   sp.subareas = 4;
   SubareasStrategy s1(sp), s2(sp);
-  const std::vector<TeamMember> team{{"master1", {1, 5, 0}, 0.2, true}, {"master2", {19, 5, 0}, 0.2, true}};
+  const std::vector<TeamMember> team{{"master1", {1, 5, 0}, 0.2, true},
+                                     {"master2", {19, 5, 0}, 0.2, true}};
   s1.reset(team, "master1");
   s2.reset(team, "master2");
   // frontier regions in strips 0 and 3 only
@@ -347,7 +356,8 @@ TEST_P(TeamRun, TwoMastersExploreTheLabWithoutNeighbouringTargets) {
   sp.subareas = 4;
   const bool dynamic = sp.name == "dynamic";
   const std::vector<std::pair<std::string, Pose2D>> starts{
-      {"master1", {1.5, 1.5, 0.0}}, {"master2", dynamic ? Pose2D{18.5, 18.5, M_PI} : Pose2D{2.5, 1.5, 0.0}}};
+      {"master1", {1.5, 1.5, 0.0}},
+      {"master2", dynamic ? Pose2D{18.5, 18.5, M_PI} : Pose2D{2.5, 1.5, 0.0}}};
   const auto r = runTeam(lab20(), starts, {0.2, 0.2}, sp, 3.0);
   EXPECT_TRUE(r.all_done);
   EXPECT_GE(r.coverage, 0.95) << sp.name;
@@ -364,15 +374,16 @@ TEST(ExplorationStrategy, SurvivorFinishesWhenTheOtherMasterDies) {
     StrategyParams sp;
     sp.name = name;
     sp.area = Area{0, 0, 20, 20};
-    const auto r = runTeam(lab20(), {{"master1", {1.5, 1.5, 0.0}}, {"master2", {2.5, 1.5, 0.0}}}, {0.2, 0.2}, sp,
-                           3.0, /*kill_time=*/120.0, "master2");
+    const auto r = runTeam(lab20(), {{"master1", {1.5, 1.5, 0.0}}, {"master2", {2.5, 1.5, 0.0}}},
+                           {0.2, 0.2}, sp, 3.0, /*kill_time=*/120.0, "master2");
     EXPECT_TRUE(r.all_done) << name;
     EXPECT_GE(r.min_coverage, 0.95) << name;  // the survivor's own grid
   }
 }
 
 TEST(ExplorationStrategy, SingleRobotAndBaselinesCoverTheLab) {
-  for (auto method : {SelectionMethod::PROSPECT, SelectionMethod::NEAREST_FRONTIER, SelectionMethod::BURGARD}) {
+  for (auto method :
+       {SelectionMethod::PROSPECT, SelectionMethod::NEAREST_FRONTIER, SelectionMethod::BURGARD}) {
     StrategyParams sp;
     sp.prospect.method = method;
     const auto r = runTeam(lab20(), {{"master1", {1.5, 1.5, 0.0}}}, {0.2}, sp, 3.0);

@@ -15,12 +15,15 @@ constexpr double kRes = 0.1;
 
 // w x h m grid at 10 cm, everything Unknown.
 OccupancyGrid unknownGrid(double w, double h) {
-  return OccupancyGrid(gridParams(static_cast<int>(std::lround(w / kRes)), static_cast<int>(std::lround(h / kRes)), kRes));
+  return OccupancyGrid(gridParams(static_cast<int>(std::lround(w / kRes)),
+                                  static_cast<int>(std::lround(h / kRes)), kRes));
 }
 // Sets the cells of the axis-aligned box [x0, x1) x [y0, y1) (metres) to `l`.
 void box(OccupancyGrid* g, double x0, double y0, double x1, double y1, float l) {
-  for (int y = static_cast<int>(std::lround(y0 / kRes)); y < static_cast<int>(std::lround(y1 / kRes)); ++y)
-    for (int x = static_cast<int>(std::lround(x0 / kRes)); x < static_cast<int>(std::lround(x1 / kRes)); ++x)
+  for (int y = static_cast<int>(std::lround(y0 / kRes));
+       y < static_cast<int>(std::lround(y1 / kRes)); ++y)
+    for (int x = static_cast<int>(std::lround(x0 / kRes));
+         x < static_cast<int>(std::lround(x1 / kRes)); ++x)
       if (g->inBounds(x, y)) g->setLogOdds(x, y, l);
 }
 constexpr float kOpen = -1.0f, kOcc = 1.0f;

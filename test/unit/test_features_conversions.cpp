@@ -19,8 +19,8 @@ TEST(FeaturesConversions, ObservationInCameraAndBaseFrames) {
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   C(0, 0) = 1e-4;  // optical x = -base y
   C(2, 2) = 4e-2;  // optical z = base x
-  const LandmarkObservation o =
-      features_ros::makeObservation(LandmarkObservation::CLASS_DOOR, Eigen::Vector3d(0.5, -0.1, 5.0), C, mount());
+  const LandmarkObservation o = features_ros::makeObservation(
+      LandmarkObservation::CLASS_DOOR, Eigen::Vector3d(0.5, -0.1, 5.0), C, mount());
   EXPECT_DOUBLE_EQ(o.point.z, 5.0);
   EXPECT_NEAR(o.point_base.x, 5.2, 1e-12);
   EXPECT_NEAR(o.point_base.y, -0.44, 1e-12);

@@ -141,7 +141,8 @@ TEST(FeaturesDoorCorner, LeafCornerInvertsTheOpeningOcclusion) {
     const Eigen::Vector3d est = leafCorner(px[0], px[1], true, along, recess, cam);
     EXPECT_LT((est - L).norm(), 1e-6) << yaw_deg << " deg: " << est.transpose();
     if (recess > 0) {
-      const Eigen::Vector3d plain = cam.triangulate(px[0].x, 0.5 * (px[0].y + px[1].y), px[0].x - px[1].x);
+      const Eigen::Vector3d plain =
+          cam.triangulate(px[0].x, 0.5 * (px[0].y + px[1].y), px[0].x - px[1].x);
       EXPECT_LT((leafCorner(px[0], px[1], true, along, 0.0, cam) - plain).norm(), 1e-12);
     }
   }

@@ -5,8 +5,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "coop_mapping/features/classification.h"
-#include "coop_mapping/features/extractor.h"
 #include "coop_mapping/features/detection.h"
+#include "coop_mapping/features/extractor.h"
 #include "coop_mapping/features/segmentation.h"
 #include "coop_mapping/features/synthetic_scene.h"
 
@@ -20,7 +20,8 @@ StereoCamera camera() { return StereoCamera(); }  // f = 500 px, B = 0.12 m, 640
 /// A back wall at x = `dist` in front of a camera at the origin looking along +x.
 sy::Scene wallScene(double dist) {
   sy::Scene s;
-  s.walls.push_back({Eigen::Vector2d(dist, -10), Eigen::Vector2d(dist, 10), 2.8, cv::Scalar(205, 215, 220)});
+  s.walls.push_back(
+      {Eigen::Vector2d(dist, -10), Eigen::Vector2d(dist, 10), 2.8, cv::Scalar(205, 215, 220)});
   return s;
 }
 
@@ -56,12 +57,15 @@ ExtractionResult extract(const sy::Scene& s, const FeatureConfig& cfg = FeatureC
 /// first rejection otherwise).
 ::testing::AssertionResult oneDoorAt(const ExtractionResult& res, double depth, double tol) {
   if (res.features.size() != 1)
-    return ::testing::AssertionFailure() << res.features.size() << " features, first rejection: "
-                                         << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
+    return ::testing::AssertionFailure()
+           << res.features.size() << " features, first rejection: "
+           << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
   const StereoFeature& f = res.features[0];
-  if (f.cls != FeatureClass::DOOR) return ::testing::AssertionFailure() << "class " << className(f.cls);
+  if (f.cls != FeatureClass::DOOR)
+    return ::testing::AssertionFailure() << "class " << className(f.cls);
   if (std::fabs(f.point.z() - depth) > tol)
-    return ::testing::AssertionFailure() << "depth " << f.point.z() << ", expected " << depth << " +- " << tol;
+    return ::testing::AssertionFailure()
+           << "depth " << f.point.z() << ", expected " << depth << " +- " << tol;
   return ::testing::AssertionSuccess();
 }
 
@@ -188,7 +192,9 @@ TEST(FeaturesPipeline, ThreeQuartersVisibleRule) {
     ASSERT_EQ(truth.size(), 1u);
     const double vis = std::min(truth[0].visible_left, truth[0].visible_right);
     if (vis >= 0.78) {
-      ASSERT_EQ(res.features.size(), 1u) << "visible " << vis << " rejected " << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
+      ASSERT_EQ(res.features.size(), 1u)
+          << "visible " << vis << " rejected "
+          << (res.rejected.empty() ? "-" : rejectionName(res.rejected[0].reason));
       EXPECT_NEAR(res.features[0].visible_fraction, vis, 0.06);
       EXPECT_NEAR(res.features[0].height, 2.0, 0.08);
     } else {
@@ -234,7 +240,8 @@ TEST(FeaturesPipeline, BadInputIsRejectedWithAReason) {
   EXPECT_NE(err.find("empty"), std::string::npos) << err;
   EXPECT_TRUE(ex.process(good, cv::Mat(240, 320, CV_8UC3), camera(), &err).features.empty());
   EXPECT_NE(err.find("differ"), std::string::npos) << err;
-  EXPECT_TRUE(ex.process(cv::Mat(480, 640, CV_8U), cv::Mat(480, 640, CV_8U), camera(), &err).features.empty());
+  EXPECT_TRUE(ex.process(cv::Mat(480, 640, CV_8U), cv::Mat(480, 640, CV_8U), camera(), &err)
+                  .features.empty());
   EXPECT_NE(err.find("3-channel"), std::string::npos) << err;
   StereoCamera small = camera();
   small.width = 320;

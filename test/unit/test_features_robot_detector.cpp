@@ -33,13 +33,16 @@ RobotDetectorConfig slaveConfig() {
   return c;
 }
 
-double angleError(double a, double b) { return std::fabs(std::atan2(std::sin(a - b), std::cos(a - b))); }
+double angleError(double a, double b) {
+  return std::fabs(std::atan2(std::sin(a - b), std::cos(a - b)));
+}
 
 }  // namespace
 
 TEST(FeaturesRobotDetector, Alg51QuadrantsFromTheHeadPoint) {
   const RobotDetectorConfig cfg;
-  for (double th : {0.0, M_PI / 4, -M_PI / 4, 3 * M_PI / 4, -3 * M_PI / 4, M_PI / 2, -M_PI / 2, M_PI - 0.01}) {
+  for (double th :
+       {0.0, M_PI / 4, -M_PI / 4, 3 * M_PI / 4, -3 * M_PI / 4, M_PI / 2, -M_PI / 2, M_PI - 0.01}) {
     const Eigen::Rotation2Dd R(th);
     const Eigen::Vector2d base(4.0, -1.0);
     auto w = [&](const Eigen::Vector3d& c) {
@@ -48,7 +51,8 @@ TEST(FeaturesRobotDetector, Alg51QuadrantsFromTheHeadPoint) {
     };
     double x, y, t;
     // Left/right given in the "wrong" order on purpose: Alg. 5.1 decides which is which.
-    ASSERT_TRUE(poseFromCubes(w(cfg.cube_right), w(cfg.cube_left), w(cfg.cube_head), cfg, &x, &y, &t));
+    ASSERT_TRUE(
+        poseFromCubes(w(cfg.cube_right), w(cfg.cube_left), w(cfg.cube_head), cfg, &x, &y, &t));
     EXPECT_NEAR(x, 4.0, 1e-9);
     EXPECT_NEAR(y, -1.0, 1e-9);
     EXPECT_LT(angleError(t, th), 1e-9) << "theta " << th;
@@ -60,18 +64,22 @@ TEST(FeaturesRobotDetector, PoseWithin5mmAnd2DegOnNoiseFreeRenders) {
   const RobotDetectorConfig cfg = slaveConfig();
   const RobotDetector det(cfg, mount);
   const StereoCamera cam;
-  struct Case { double x, y, th; };
+  struct Case {
+    double x, y, th;
+  };
   // 2.5-6.5 m (5.3.1), headings as in Fig. 5.7/5.8 (0, +-135, 175 deg) where no cube hides
   // another one in the image (an overlap gives no detection, tested below).
   const std::vector<Case> cases = {
       {2.6, 0.0, 0.0},  {2.6, 0.0, 175 * M_PI / 180}, {3.5, -1.0, -3 * M_PI / 4},
       {3.5, 0.0, 0.0},  {3.5, 1.0, 3 * M_PI / 4},     {4.5, -1.0, 175 * M_PI / 180},
       {4.5, 0.0, 0.0},  {5.5, 0.0, 175 * M_PI / 180}, {5.5, 1.0, 0.0},
-      {5.5, -1.0, 0.0}, {6.3, 0.0, 175 * M_PI / 180}, {6.3, -1.0, 0.0}, {6.3, 1.0, 0.0}};
+      {5.5, -1.0, 0.0}, {6.3, 0.0, 175 * M_PI / 180}, {6.3, -1.0, 0.0},
+      {6.3, 1.0, 0.0}};
   double worst_pos = 0, worst_ang = 0;
   for (const Case& c : cases) {
     sy::Scene s;
-    s.walls.push_back({Eigen::Vector2d(12, -10), Eigen::Vector2d(12, 10), 2.8, cv::Scalar(205, 215, 220)});
+    s.walls.push_back(
+        {Eigen::Vector2d(12, -10), Eigen::Vector2d(12, 10), 2.8, cv::Scalar(205, 215, 220)});
     s.robots.push_back({c.x, c.y, c.th});
     cv::Mat l, r;
     sy::render(s, cam, mount, &l, &r);
@@ -99,7 +107,8 @@ TEST(FeaturesRobotDetector, NoDetectionOutOfRangeOrWithACubeHidden) {
   const RobotDetector det(slaveConfig(), mount);
   const StereoCamera cam;
   sy::Scene s;
-  s.walls.push_back({Eigen::Vector2d(12, -10), Eigen::Vector2d(12, 10), 2.8, cv::Scalar(205, 215, 220)});
+  s.walls.push_back(
+      {Eigen::Vector2d(12, -10), Eigen::Vector2d(12, 10), 2.8, cv::Scalar(205, 215, 220)});
   s.robots.push_back({8.0, 0.0, 0.0});  // beyond 6.5 m
   cv::Mat l, r;
   sy::render(s, cam, mount, &l, &r);
@@ -110,7 +119,8 @@ TEST(FeaturesRobotDetector, NoDetectionOutOfRangeOrWithACubeHidden) {
   sy::Scene h;
   h.walls = s.walls;
   h.robots.push_back({4.0, 0.0, 0.0});
-  h.boxes.push_back({Eigen::Vector3d(3.0, -0.06, 1.1), Eigen::Vector3d(0.1, 0.2, 0.4), 0, cv::Scalar(90, 90, 90), false});
+  h.boxes.push_back({Eigen::Vector3d(3.0, -0.06, 1.1), Eigen::Vector3d(0.1, 0.2, 0.4), 0,
+                     cv::Scalar(90, 90, 90), false});
   sy::render(h, cam, mount, &l, &r);
   why.clear();
   EXPECT_TRUE(det.detect(l, r, cam, &why).empty());

@@ -42,11 +42,11 @@ TEST(FeaturesSegmentation, O1MatchesReferenceWithHueWrap) {
 
 TEST(FeaturesSegmentation, RegionGrowingGivesTheExactRegionSet) {
   cv::Mat img(150, 200, CV_8UC3, kGrey);
-  cv::rectangle(img, cv::Rect(20, 10, 40, 80), kBlue, cv::FILLED);    // A: 3200 px
-  cv::rectangle(img, cv::Rect(100, 30, 40, 40), kBlue, cv::FILLED);   // B: 1600 px
-  cv::rectangle(img, cv::Rect(150, 100, 30, 40), kRed, cv::FILLED);   // C: 1200 px
-  cv::rectangle(img, cv::Rect(62, 40, 2, 2), kBlue, cv::FILLED);      // speck near A: merged
-  cv::rectangle(img, cv::Rect(170, 10, 3, 3), kBlue, cv::FILLED);     // isolated speck: rejected
+  cv::rectangle(img, cv::Rect(20, 10, 40, 80), kBlue, cv::FILLED);   // A: 3200 px
+  cv::rectangle(img, cv::Rect(100, 30, 40, 40), kBlue, cv::FILLED);  // B: 1600 px
+  cv::rectangle(img, cv::Rect(150, 100, 30, 40), kRed, cv::FILLED);  // C: 1200 px
+  cv::rectangle(img, cv::Rect(62, 40, 2, 2), kBlue, cv::FILLED);     // speck near A: merged
+  cv::rectangle(img, cv::Rect(170, 10, 3, 3), kBlue, cv::FILLED);    // isolated speck: rejected
   const FeatureConfig cfg = FeatureConfig::defaults();
   const Preprocessed pre = preprocess(img);
   const std::vector<Region> r = sorted(segmentRegions(pre, cfg));
@@ -94,7 +94,9 @@ TEST(FeaturesSegmentation, UnionFindLabellingEqualsTheAlgorithm61Flood) {
         EXPECT_EQ(a[i].class_index, b[i].class_index);
         EXPECT_EQ(a[i].bbox, b[i].bbox);
         EXPECT_EQ(a[i].pixels, b[i].pixels);
-        auto less = [](const cv::Point& p, const cv::Point& q) { return std::make_pair(p.y, p.x) < std::make_pair(q.y, q.x); };
+        auto less = [](const cv::Point& p, const cv::Point& q) {
+          return std::make_pair(p.y, p.x) < std::make_pair(q.y, q.x);
+        };
         std::vector<cv::Point> pa = a[i].points, pb = b[i].points;
         std::sort(pa.begin(), pa.end(), less);
         std::sort(pb.begin(), pb.end(), less);
@@ -158,7 +160,8 @@ TEST(FeaturesSegmentation, SparseStageOneGivesTheSameRegionsAsTheFullImages) {
   const FeatureConfig cfg = FeatureConfig::defaults();
   for (const bool night : {false, true}) {
     sy::Scene s;
-    s.walls.push_back({Eigen::Vector2d(6, -10), Eigen::Vector2d(6, 10), 2.8, cv::Scalar(205, 215, 220)});
+    s.walls.push_back(
+        {Eigen::Vector2d(6, -10), Eigen::Vector2d(6, 10), 2.8, cv::Scalar(205, 215, 220)});
     for (const double y : {-2.0, 0.6, 2.5}) {
       sy::Door d;
       d.centre = Eigen::Vector2d(6.0, y);
@@ -188,7 +191,8 @@ TEST(FeaturesSegmentation, SparseStageOneGivesTheSameRegionsAsTheFullImages) {
         bad += o1.at<uint8_t>(y, x) != 0 && diff.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0);
     EXPECT_EQ(bad, 0);
     EXPECT_EQ(cv::countNonZero(full.gray != sparse.gray), 0);
-    const std::vector<Region> a = sorted(segmentRegions(full, cfg)), b = sorted(segmentRegions(sparse, cfg));
+    const std::vector<Region> a = sorted(segmentRegions(full, cfg)),
+                              b = sorted(segmentRegions(sparse, cfg));
     ASSERT_EQ(a.size(), b.size()) << "night " << night;
     ASSERT_GE(a.size(), 4u);
     for (size_t i = 0; i < a.size(); ++i) {
@@ -209,7 +213,8 @@ TEST(FeaturesSegmentation, SparseStageOneReusedAcrossFramesEqualsAFreshOne) {
   int compared = 0;
   for (const double y : {-2.0, 1.5, -0.5, 2.2}) {
     sy::Scene s;
-    s.walls.push_back({Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
+    s.walls.push_back(
+        {Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
     sy::Door d;
     d.centre = Eigen::Vector2d(5.0, y);
     d.normal_yaw = M_PI;
@@ -233,7 +238,8 @@ TEST(FeaturesSegmentation, SparseStageOneReusedAcrossFramesEqualsAFreshOne) {
   // starts from scratch again.
   cv::Mat l, r;
   sy::Scene s;
-  s.walls.push_back({Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
+  s.walls.push_back(
+      {Eigen::Vector2d(5, -10), Eigen::Vector2d(5, 10), 2.8, cv::Scalar(205, 215, 220)});
   sy::render(s, StereoCamera(), sy::opticalPose(0, 0, 1.1, 0.0), &l, &r);
   preprocess(l, &reused);
   preprocessSparse(l, cfg.classes, &reused);

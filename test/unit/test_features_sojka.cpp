@@ -12,8 +12,10 @@ TEST(FeaturesSojka, FindsTheCornersOfARectangleWithinOnePixel) {
   const cv::Rect rect(80, 60, 140, 100);  // pixels 80..219 x 60..159
   cv::rectangle(img, rect, cv::Scalar(200), cv::FILLED);
   // Geometric corners in pixel-centre coordinates.
-  const std::vector<cv::Point2d> truth = {{79.5, 59.5}, {219.5, 59.5}, {79.5, 159.5}, {219.5, 159.5}};
-  const std::vector<SojkaCorner> c = detectSojkaCorners(img, cv::Rect(0, 0, 320, 240), SojkaParams());
+  const std::vector<cv::Point2d> truth = {
+      {79.5, 59.5}, {219.5, 59.5}, {79.5, 159.5}, {219.5, 159.5}};
+  const std::vector<SojkaCorner> c =
+      detectSojkaCorners(img, cv::Rect(0, 0, 320, 240), SojkaParams());
   ASSERT_EQ(c.size(), 4u);
   for (const cv::Point2d& t : truth) {
     double best = 1e9;
@@ -49,7 +51,8 @@ TEST(FeaturesSojka, OnlyTheRegionOfInterestIsSearched) {
 
 TEST(FeaturesSojka, AnObtuseCornerHasItsAngleAndLowContrastIsRejectedByApparency) {
   cv::Mat img(200, 200, CV_8U, cv::Scalar(40));
-  std::vector<cv::Point> poly = {{100, 100}, {190, 100}, {190, 190}, {20, 190}};  // 135 deg at (100,100)
+  std::vector<cv::Point> poly = {
+      {100, 100}, {190, 100}, {190, 190}, {20, 190}};  // 135 deg at (100,100)
   cv::fillConvexPoly(img, poly, cv::Scalar(200));
   auto c = detectSojkaCorners(img, cv::Rect(85, 85, 30, 30), SojkaParams());
   ASSERT_FALSE(c.empty());

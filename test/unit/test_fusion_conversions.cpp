@@ -152,8 +152,7 @@ TEST(FusionConversions, Markers) {
   EXPECT_EQ(arr.markers[0].points.size(), 2u);
   EXPECT_FLOAT_EQ(arr.markers[1].scale.x, 0.1f);
   EXPECT_EQ(arr.markers[0].header.frame_id, "map");
-  EXPECT_EQ(voxelMarkers({}, "map", "x").markers[0].action,
-            visualization_msgs::Marker::DELETEALL);
+  EXPECT_EQ(voxelMarkers({}, "map", "x").markers[0].action, visualization_msgs::Marker::DELETEALL);
 
   fusion::TriangleMesh mesh;
   mesh.vertices.resize(4);

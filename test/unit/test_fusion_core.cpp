@@ -268,9 +268,8 @@ TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {
   const auto* n = fast.search(origin);
   ASSERT_NE(n, nullptr);
   EXPECT_FALSE(fast.isNodeOccupied(n));
-  const auto wall = *std::max_element(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-    return a.y < b.y;
-  });
+  const auto wall = *std::max_element(pts.begin(), pts.end(),
+                                      [](const auto& a, const auto& b) { return a.y < b.y; });
   ASSERT_GT(wall.y, 5.9f);
   const auto* w = fast.search(octomap::point3d(wall.x, wall.y, wall.z));
   ASSERT_NE(w, nullptr);
@@ -278,8 +277,8 @@ TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {
 
   // Across scans: a second viewpoint keeps the walls and agrees with the plain map.
   const Eigen::Isometry3d p2 = pose(5.0, 2.0, 1.2, 1.0);
-  const auto pts2 = transformPoints(syntheticScan(room, p2, smallScan(4)).points,
-                                    homogeneousTransform(p2));
+  const auto pts2 =
+      transformPoints(syntheticScan(room, p2, smallScan(4)).points, homogeneousTransform(p2));
   octomap::Pointcloud pc2;
   for (const auto& q : pts2) pc2.push_back(q.x, q.y, q.z);
   const octomap::point3d o2(5.0f, 2.0f, 1.2f);
@@ -294,8 +293,8 @@ TEST(FusionOctomap, FastInsertionAgreesWithPlainInsertion) {
 TEST(FusionOctomap, BoundedRangesKeepOccupiedVoxelsNearTheSensor) {
   const SyntheticRoom room = SyntheticRoom::standard();
   const Eigen::Isometry3d p = pose(3.0, 3.0, 1.0, 0.0);
-  const auto pts = transformPoints(syntheticScan(room, p, smallScan(5)).points,
-                                   homogeneousTransform(p));
+  const auto pts =
+      transformPoints(syntheticScan(room, p, smallScan(5)).points, homogeneousTransform(p));
   octomap::Pointcloud pc;
   for (const auto& q : pts) pc.push_back(q.x, q.y, q.z);
   octomap::OcTree full(0.05), ranged(0.05);

@@ -38,13 +38,13 @@ rosi::RangeImage roomImage() {
   box({6.1, 0.0, 0.4}, {0.2, 8.0, 2.8}, 0.0, {180, 180, 180});      // far wall
   box({3.0, 3.1, 0.4}, {6.0, 0.2, 2.8}, 0.0, {170, 180, 190});      // side wall
   box({2.0, 1.5, -0.3}, {0.8, 0.5, 1.4}, 0.4, {40, 90, 200});       // cabinet
-  scene.addCylinder({3.5, -1.0, -1.0}, 0.25, 2.8, {60, 200, 60});  // pillar
+  scene.addCylinder({3.5, -1.0, -1.0}, 0.25, 2.8, {60, 200, 60});   // pillar
   rosi::ScanSpec spec;
   spec.noise_sigma = 0.005;
   rosi::RangeImage img;
   std::string err;
-  EXPECT_TRUE(rosi::assembleRangeImage(scene.scan(spec), rosi::GeometryConfig(), &img, nullptr,
-                                       &err))
+  EXPECT_TRUE(
+      rosi::assembleRangeImage(scene.scan(spec), rosi::GeometryConfig(), &img, nullptr, &err))
       << err;
   return img;
 }
@@ -101,11 +101,11 @@ float pointTriangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Ei
 // (triangles of the same image; those of the quad and its 8 neighbours are searched, which
 // can only overestimate the distance).
 double centroidsNear(const std::vector<Tri>& from, const std::vector<Tri>& to,
-                     const std::vector<fusion::ColoredPoint>& pts, uint32_t width,
-                     uint32_t height, float tol) {
+                     const std::vector<fusion::ColoredPoint>& pts, uint32_t width, uint32_t height,
+                     float tol) {
   std::vector<std::vector<uint32_t>> by_quad(static_cast<size_t>(width) * height);
-  for (uint32_t i = 0; i < to.size(); ++i) by_quad[*std::min_element(to[i].begin(), to[i].end())]
-                                               .push_back(i);
+  for (uint32_t i = 0; i < to.size(); ++i)
+    by_quad[*std::min_element(to[i].begin(), to[i].end())].push_back(i);
   size_t near = 0;
   for (const auto& t : from) {
     const Eigen::Vector3f g = (at(pts, t[0]) + at(pts, t[1]) + at(pts, t[2])) / 3.f;

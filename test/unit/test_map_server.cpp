@@ -78,8 +78,10 @@ TEST(MapServer, BadInputNamesTheFileAndTheField) {
       {"image: m.pgm\nresolution: abc\n", "resolution: not a number"},
       {"image: m.pgm\nresolution: 0.1\norigin: [1]\n", "origin: expected a list"},
       {"image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n", "origin: a rotated map"},
-      {"image: m.pgm\nresolution: 0.1\nfree_thresh: 0.7\n", "free_thresh: must be in [0, occupied_thresh)"},
-      {"image: m.pgm\nresolution: 0.1\noccupied_thresh: 1.5\n", "occupied_thresh: must be in (0, 1]"},
+      {"image: m.pgm\nresolution: 0.1\nfree_thresh: 0.7\n",
+       "free_thresh: must be in [0, occupied_thresh)"},
+      {"image: m.pgm\nresolution: 0.1\noccupied_thresh: 1.5\n",
+       "occupied_thresh: must be in (0, 1]"},
       {"image: m.pgm\nresolution: 0.1\nnegate: maybe\n", "negate: expected 0 or 1"},
       {"image: none.pgm\nresolution: 0.1\n", "image: file not found"},
   };

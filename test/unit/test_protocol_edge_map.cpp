@@ -25,11 +25,11 @@ p::GridMap room() {
       const auto [mx, my] = g.centre(x, y);
       if (mx < 0 || my < 0 || mx > 12 || my > 10) continue;  // unknown outside
       int8_t v = 0;
-      if (mx < 0.1 || my < 0.1 || mx > 11.9 || my > 9.9) v = 100;            // outer walls
-      if (std::fabs(mx - 6.0) < 0.1 && (my < 4.0 || my > 5.2)) v = 100;      // wall, door 4..5.2
-      if (mx > 2.0 && mx < 3.0 && my > 6.0 && my < 6.6) v = 100;             // box
-      if (std::hypot(mx - 4.0, my - 2.5) < 0.3) v = 100;                     // pillar
-      if (mx > 10.0 && my > 8.0 && v == 0) v = -1;                           // unexplored corner
+      if (mx < 0.1 || my < 0.1 || mx > 11.9 || my > 9.9) v = 100;        // outer walls
+      if (std::fabs(mx - 6.0) < 0.1 && (my < 4.0 || my > 5.2)) v = 100;  // wall, door 4..5.2
+      if (mx > 2.0 && mx < 3.0 && my > 6.0 && my < 6.6) v = 100;         // box
+      if (std::hypot(mx - 4.0, my - 2.5) < 0.3) v = 100;                 // pillar
+      if (mx > 10.0 && my > 8.0 && v == 0) v = -1;                       // unexplored corner
       g.at(x, y) = v;
     }
   }
@@ -75,7 +75,8 @@ TEST(EdgeMap, BresenhamEndpointsAndConnectivity) {
 
 TEST(EdgeMap, ReconstructionGivesBackVisibleCells) {
   const p::GridMap g = room();
-  for (const auto& [sx, sy] : std::vector<std::pair<double, double>>{{3.0, 4.0}, {8.7, 6.3}, {5.5, 8.8}}) {
+  for (const auto& [sx, sy] :
+       std::vector<std::pair<double, double>>{{3.0, 4.0}, {8.7, 6.3}, {5.5, 8.8}}) {
     SCOPED_TRACE("scan at " + std::to_string(sx) + "," + std::to_string(sy));
     p::EdgeMapOptions opt;
     opt.sensor_range = 8.0;
@@ -120,9 +121,14 @@ TEST(EdgeMap, ReconstructionGivesBackVisibleCells) {
     EXPECT_EQ(r.at(ux, uy), -1);
     // Size saving (the reason for edge maps, 5.2.1).
     const double ratio = static_cast<double>(p::edgeMapWireBytes(e)) / p::gridWireBytes(g);
-    EXPECT_LT(ratio, 0.35) << "edge map " << p::edgeMapWireBytes(e) << " B vs grid " << p::gridWireBytes(g) << " B";
+    EXPECT_LT(ratio, 0.35) << "edge map " << p::edgeMapWireBytes(e) << " B vs grid "
+                           << p::gridWireBytes(g) << " B";
     RecordProperty("edge_map_size_ratio", std::to_string(ratio));
-    std::printf("scan (%.1f, %.1f): %zu obstacle + %zu free-end points, %zu B vs grid %zu B (ratio %.3f), free recall %.3f, obstacle recall %.3f\n", sx, sy, e.obstacles.size(), e.free_ends.size(), p::edgeMapWireBytes(e), p::gridWireBytes(g), ratio, double(vis_free_got) / vis_free, double(vis_occ_got) / vis_occ);
+    std::printf(
+        "scan (%.1f, %.1f): %zu obstacle + %zu free-end points, %zu B vs grid %zu B (ratio %.3f), "
+        "free recall %.3f, obstacle recall %.3f\n",
+        sx, sy, e.obstacles.size(), e.free_ends.size(), p::edgeMapWireBytes(e), p::gridWireBytes(g),
+        ratio, double(vis_free_got) / vis_free, double(vis_occ_got) / vis_occ);
   }
 }
 
@@ -156,7 +162,8 @@ TEST(EdgeMap, RosHelpersRoundTrip) {
   scan.y = 4.0;
   const coop_mapping::EdgeMap e = coop_mapping::makeEdgeMap(msg, scan, 8.0);
   EXPECT_EQ(e.header.frame_id, "map");
-  EXPECT_FALSE(coop_mapping::validatePayload(p::DataKind::MAP, 0, coop_mapping::serializePayload(e)));
+  EXPECT_FALSE(
+      coop_mapping::validatePayload(p::DataKind::MAP, 0, coop_mapping::serializePayload(e)));
   EXPECT_GT(e.obstacles.size(), 400u);
   nav_msgs::OccupancyGrid rec = msg;
   std::fill(rec.data.begin(), rec.data.end(), -1);

@@ -32,7 +32,9 @@ class FaultNet {
   FaultNet(uint32_t seed, Faults f) : rng_(seed), f_(f) {}
   struct Port : p::Transport {
     FaultNet* net;
-    void send(const std::string& to, p::Packet packet) override { net->post(to, std::move(packet)); }
+    void send(const std::string& to, p::Packet packet) override {
+      net->post(to, std::move(packet));
+    }
   };
   p::Transport* port() {
     ports_.push_back(std::make_unique<Port>());
@@ -46,7 +48,8 @@ class FaultNet {
     if (u(rng_) < f_.loss) return;
     const int copies = u(rng_) < f_.duplicate ? 2 : 1;
     for (int c = 0; c < copies; ++c) {
-      const int64_t delay = 100'000 + (f_.max_delay > 0 ? static_cast<int64_t>(rng_() % f_.max_delay) : 0);
+      const int64_t delay =
+          100'000 + (f_.max_delay > 0 ? static_cast<int64_t>(rng_() % f_.max_delay) : 0);
       q_.push(Event{now_ + delay, order_++, to, packet});
     }
   }
@@ -106,7 +109,8 @@ class World {
     link.backoff_max_ns = 800 * kMs;
     link.window = 16;
     link.chunk_bytes = 64;  // small chunks: maps are split into many DATA frames
-    auto rcfg = [&](const std::string& name, std::vector<std::string> robots, const std::string& peer) {
+    auto rcfg = [&](const std::string& name, std::vector<std::string> robots,
+                    const std::string& peer) {
       p::ResponderConfig c;
       c.name = name;
       c.robots = std::move(robots);
@@ -118,10 +122,16 @@ class World {
       c.link = link;
       return c;
     };
-    responders["team1"] = std::make_unique<p::Responder>(rcfg("team1", {"master1", "slave1", "slave2"}, "team2"), net.port());
-    responders["team2"] = std::make_unique<p::Responder>(rcfg("team2", {"master2", "slave3"}, "team1"), net.port());
-    for (auto [robot, team] : std::vector<std::pair<std::string, std::string>>{
-             {"master1", "team1"}, {"slave1", "team1"}, {"slave2", "team1"}, {"master2", "team2"}, {"slave3", "team2"}}) {
+    responders["team1"] = std::make_unique<p::Responder>(
+        rcfg("team1", {"master1", "slave1", "slave2"}, "team2"), net.port());
+    responders["team2"] =
+        std::make_unique<p::Responder>(rcfg("team2", {"master2", "slave3"}, "team1"), net.port());
+    for (auto [robot, team] :
+         std::vector<std::pair<std::string, std::string>>{{"master1", "team1"},
+                                                          {"slave1", "team1"},
+                                                          {"slave2", "team1"},
+                                                          {"master2", "team2"},
+                                                          {"slave3", "team2"}}) {
       p::EndpointConfig c;
       c.self = robot;
       c.responder = team;
@@ -176,9 +186,11 @@ class World {
     std::string dst = robots[rng() % robots.size()];
     if (dst == src) return;
     const bool map = rng() % 4 == 0;
-    const uint64_t next_seq = streams[{src, dst}].sent.empty() ? 1 : *streams[{src, dst}].sent.rbegin() + 1;
+    const uint64_t next_seq =
+        streams[{src, dst}].sent.empty() ? 1 : *streams[{src, dst}].sent.rbegin() + 1;
     std::vector<uint8_t> payload(map ? 50 + rng() % 400 : 24);
-    for (size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<uint8_t>((next_seq + i) % 251);
+    for (size_t i = 0; i < payload.size(); ++i)
+      payload[i] = static_cast<uint8_t>((next_seq + i) % 251);
     std::string err;
     auto seq = endpoints[src]->send(dst, map ? p::DataKind::MAP : p::DataKind::POSITION,
                                     static_cast<uint8_t>(rng() % 4), payload, t, &err);
@@ -188,7 +200,8 @@ class World {
   }
 
   /// Checks exactly-once, in-order delivery; returns the number of messages not yet settled.
-  size_t check(bool final_check, const std::string& held_by = "", const std::string& isolated = "") {
+  size_t check(bool final_check, const std::string& held_by = "",
+               const std::string& isolated = "") {
     size_t unsettled = 0;
     for (auto& [key, r] : streams) {
       if (key.first == held_by) continue;  // an isolated robot still holds what it sent
@@ -196,15 +209,18 @@ class World {
         // Received and acknowledged before the cut but waiting in the isolated robot's
         // reorder buffer for an earlier message that was given up: released on reconnection.
         size_t open = 0;
-        for (uint64_t s : r.sent) open += !r.failed.count(s) && !std::count(r.delivered.begin(), r.delivered.end(), s);
+        for (uint64_t s : r.sent)
+          open += !r.failed.count(s) && !std::count(r.delivered.begin(), r.delivered.end(), s);
         isolated_open += open;
         continue;
       }
       for (size_t i = 1; i < r.delivered.size(); ++i) {
-        EXPECT_LT(r.delivered[i - 1], r.delivered[i]) << key.first << "->" << key.second << " out of order or duplicated";
+        EXPECT_LT(r.delivered[i - 1], r.delivered[i])
+            << key.first << "->" << key.second << " out of order or duplicated";
       }
       std::set<uint64_t> got(r.delivered.begin(), r.delivered.end());
-      EXPECT_EQ(got.size(), r.delivered.size()) << "duplicate delivery " << key.first << "->" << key.second;
+      EXPECT_EQ(got.size(), r.delivered.size())
+          << "duplicate delivery " << key.first << "->" << key.second;
       for (uint64_t s : r.sent) {
         if (!got.count(s) && !r.failed.count(s)) ++unsettled;
         if (final_check && !got.count(s) && !r.failed.count(s)) {
@@ -359,7 +375,9 @@ TEST(ProtocolFaults, FullQueueAnswersErrorAndStreamGoesOn) {
   std::vector<uint64_t> got;
   std::vector<std::string> errors;
   s.onDeliver([&](const p::Message& msg) { got.push_back(msg.sequence); });
-  m.onFailed([&](const std::string&, uint64_t seq, const std::string& why) { errors.push_back(std::to_string(seq) + " " + why); });
+  m.onFailed([&](const std::string&, uint64_t seq, const std::string& why) {
+    errors.push_back(std::to_string(seq) + " " + why);
+  });
   bool slave_answers = false;
   auto run = [&](int64_t from, int64_t to) {
     for (int64_t t = from; t < to; t += kMs) {
@@ -381,7 +399,8 @@ TEST(ProtocolFaults, FullQueueAnswersErrorAndStreamGoesOn) {
   }
   run(0, 1000 * kMs);
   ASSERT_EQ(errors.size(), 3u);
-  EXPECT_NE(errors[0].find("queue for 'slave1' is full (5 messages)"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("queue for 'slave1' is full (5 messages)"), std::string::npos)
+      << errors[0];
   EXPECT_EQ(r.metrics().rejected, 3u);
   slave_answers = true;
   run(1000 * kMs, 5000 * kMs);
@@ -392,4 +411,3 @@ TEST(ProtocolFaults, FullQueueAnswersErrorAndStreamGoesOn) {
   run(5000 * kMs, 6000 * kMs);
   EXPECT_EQ(got.back(), 9u);
 }
-

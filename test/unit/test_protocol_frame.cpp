@@ -26,11 +26,14 @@ p::Frame sample(p::Descriptor d, p::DataKind k, uint8_t id) {
 p::DataKind kindFor(p::Descriptor d, bool map) {
   switch (d) {
     case p::Descriptor::REQ_POS_TX:
-    case p::Descriptor::STR_POS_TX: return p::DataKind::POSITION;
+    case p::Descriptor::STR_POS_TX:
+      return p::DataKind::POSITION;
     case p::Descriptor::REQ_MAP_TX:
     case p::Descriptor::STR_MAP_TX:
-    case p::Descriptor::COMP_MAP_TX: return p::DataKind::MAP;
-    default: return map ? p::DataKind::MAP : p::DataKind::POSITION;
+    case p::Descriptor::COMP_MAP_TX:
+      return p::DataKind::MAP;
+    default:
+      return map ? p::DataKind::MAP : p::DataKind::POSITION;
   }
 }
 }  // namespace

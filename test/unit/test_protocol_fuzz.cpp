@@ -3,20 +3,19 @@
 // with an error, every good one is accepted. Also drives the responder with the mutants: it
 // must keep serving a valid message afterwards.
 #include <gtest/gtest.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
 #include <cmath>
 #include <cstring>
 #include <random>
 
-#include "coop_mapping/protocol/endpoint.h"
-#include "coop_mapping/protocol/responder.h"
-#include <nav_msgs/OccupancyGrid.h>
-
 #include "coop_mapping/EdgeMap.h"
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/Position.h"
 #include "coop_mapping/ScanResult.h"
+#include "coop_mapping/protocol/endpoint.h"
+#include "coop_mapping/protocol/responder.h"
 #include "coop_mapping/ros/coordinator_conversions.h"
 
 namespace p = coop_mapping::protocol;
@@ -84,13 +83,22 @@ TEST(ProtocolFuzz, DecoderRejectsEveryMutantAndNeverCrashes) {
     }
     // Mutations: flip bits, truncate, extend, overwrite a byte, splice.
     switch (rng() % 5) {
-      case 0: bytes[rng() % bytes.size()] ^= static_cast<uint8_t>(1u << (rng() % 8)); break;
-      case 1: bytes.resize(rng() % bytes.size()); break;
-      case 2: bytes.push_back(static_cast<uint8_t>(rng())); break;
-      case 3: bytes[rng() % bytes.size()] = static_cast<uint8_t>(rng() | 1u) ^ bytes[0]; break;
+      case 0:
+        bytes[rng() % bytes.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+        break;
+      case 1:
+        bytes.resize(rng() % bytes.size());
+        break;
+      case 2:
+        bytes.push_back(static_cast<uint8_t>(rng()));
+        break;
+      case 3:
+        bytes[rng() % bytes.size()] = static_cast<uint8_t>(rng() | 1u) ^ bytes[0];
+        break;
       default: {
         const size_t at = rng() % bytes.size();
-        bytes.insert(bytes.begin() + static_cast<long>(at), bytes.begin(), bytes.begin() + static_cast<long>(at / 2));
+        bytes.insert(bytes.begin() + static_cast<long>(at), bytes.begin(),
+                     bytes.begin() + static_cast<long>(at / 2));
         break;
       }
     }
@@ -105,7 +113,8 @@ TEST(ProtocolFuzz, DecoderRejectsEveryMutantAndNeverCrashes) {
   EXPECT_EQ(accepted_valid, 10000u);
   EXPECT_GT(mutants, 75000u);
   EXPECT_EQ(random_blobs, 10000u);
-  EXPECT_EQ(accepted_valid + rejected + (100000 - accepted_valid - mutants - random_blobs), 100000u);
+  EXPECT_EQ(accepted_valid + rejected + (100000 - accepted_valid - mutants - random_blobs),
+            100000u);
 }
 
 TEST(ProtocolFuzz, HeaderValidatorNamesTheField) {
@@ -114,12 +123,30 @@ TEST(ProtocolFuzz, HeaderValidatorNamesTheField) {
     p::Frame f = validFrame(rng);
     std::string expect;
     switch (i % 1000 == 0 ? 5 : rng() % 5) {  // 4 MiB payloads are costly: 1 in 1000
-      case 0: f.descriptor = static_cast<p::Descriptor>(11 + rng() % 200); expect = "descriptor"; break;
-      case 1: f.id_type = static_cast<uint8_t>(4 + rng() % 200); expect = "ID"; break;
-      case 2: f.destination = "bad name " + std::to_string(i); expect = "destination"; break;
-      case 3: f.source.clear(); expect = "source"; break;
-      case 4: f.chunk_index = f.chunk_count + rng() % 5; expect = "chunk"; break;
-      default: f.payload.resize(p::kMaxPayloadBytes + 1); expect = "payload"; break;
+      case 0:
+        f.descriptor = static_cast<p::Descriptor>(11 + rng() % 200);
+        expect = "descriptor";
+        break;
+      case 1:
+        f.id_type = static_cast<uint8_t>(4 + rng() % 200);
+        expect = "ID";
+        break;
+      case 2:
+        f.destination = "bad name " + std::to_string(i);
+        expect = "destination";
+        break;
+      case 3:
+        f.source.clear();
+        expect = "source";
+        break;
+      case 4:
+        f.chunk_index = f.chunk_count + rng() % 5;
+        expect = "chunk";
+        break;
+      default:
+        f.payload.resize(p::kMaxPayloadBytes + 1);
+        expect = "payload";
+        break;
     }
     auto why = p::validate(f);
     ASSERT_TRUE(why.has_value());
@@ -146,11 +173,8 @@ TEST(ProtocolFuzz, PayloadValidatorsRejectMutatedMessages) {
   coop_mapping::FeatureMap fm;
   fm.landmarks.resize(3);
   const std::vector<std::pair<uint8_t, std::vector<uint8_t>>> good = {
-      {99, serializePayload(pos)},
-      {0, serializePayload(edge)},
-      {1, serializePayload(grid)},
-      {2, serializePayload(fm)},
-      {3, serializePayload(cloud(50))},
+      {99, serializePayload(pos)}, {0, serializePayload(edge)},      {1, serializePayload(grid)},
+      {2, serializePayload(fm)},   {3, serializePayload(cloud(50))},
   };
   auto check = [](uint8_t id, const std::vector<uint8_t>& b) {
     return id == 99 ? validatePayload(p::DataKind::POSITION, 0, b)
@@ -192,16 +216,20 @@ TEST(ProtocolFuzz, PayloadValidatorsRejectMutatedMessages) {
   EXPECT_NE(check(1, serializePayload(bad_grid))->find("malformed grid"), std::string::npos);
   auto bad_cloud = cloud(10);
   bad_cloud.cloud.row_step = 3;
-  EXPECT_NE(check(3, serializePayload(bad_cloud))->find("malformed point cloud"), std::string::npos);
+  EXPECT_NE(check(3, serializePayload(bad_cloud))->find("malformed point cloud"),
+            std::string::npos);
   auto empty_cloud = cloud(0);
   EXPECT_NE(check(3, serializePayload(empty_cloud))->find("empty point cloud"), std::string::npos);
-  EXPECT_NE(validatePayload(p::DataKind::MAP, 7, good[1].second)->find("unknown"), std::string::npos);
+  EXPECT_NE(validatePayload(p::DataKind::MAP, 7, good[1].second)->find("unknown"),
+            std::string::npos);
 }
 
 TEST(ProtocolFuzz, ResponderSurvivesGarbageAndKeepsServing) {
   struct Capture : p::Transport {
     std::vector<std::pair<std::string, p::Packet>> sent;
-    void send(const std::string& to, p::Packet pk) override { sent.emplace_back(to, std::move(pk)); }
+    void send(const std::string& to, p::Packet pk) override {
+      sent.emplace_back(to, std::move(pk));
+    }
   } net;
   p::ResponderConfig cfg;
   cfg.robots = {"master1", "slave1"};

@@ -17,8 +17,7 @@ RobotModel load(const std::string& name) {
   return *m;
 }
 
-void expectTranslation(const RobotModel& m, const std::string& link, double x, double y,
-                       double z) {
+void expectTranslation(const RobotModel& m, const std::string& link, double x, double y, double z) {
   auto t = m.mount(link);
   ASSERT_TRUE(t.has_value()) << link;
   EXPECT_NEAR(t->translation().x(), x, 1e-9) << link;

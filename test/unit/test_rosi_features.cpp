@@ -26,13 +26,12 @@ Result run(const SyntheticScene& scene, double noise = 0.005) {
   ScanSpec spec;
   spec.noise_sigma = noise;
   std::string err;
-  EXPECT_TRUE(assembleRangeImage(scene.scan(spec), GeometryConfig(), &r.img, nullptr, &err))
-      << err;
+  EXPECT_TRUE(assembleRangeImage(scene.scan(spec), GeometryConfig(), &r.img, nullptr, &err)) << err;
   const CameraModel cam = makeRosiCamera(1280, 960, 70.0 * M_PI / 180.0);
   const cv::Mat bgr = scene.render(cam);
   EXPECT_TRUE(applyTexture(bgr, cam, TextureConfig(), &r.img, nullptr, &err)) << err;
-  r.features = extractGeometricFeatures(bgr, defaultFeatureClasses(), FeatureConfig(), &r.img,
-                                        &r.decisions);
+  r.features =
+      extractGeometricFeatures(bgr, defaultFeatureClasses(), FeatureConfig(), &r.img, &r.decisions);
   for (const auto& d : r.decisions)
     std::cout << "region " << d.region_id << " class " << d.class_index << ": "
               << (d.accepted ? "accepted " : "rejected ") << d.reason << "\n";
@@ -77,7 +76,7 @@ void expectDoorAndNoBin(const Result& r, const Eigen::Vector3d& centre) {
 }  // namespace
 
 TEST(RosiFeatures, DoorSeenFrontallyIsClassifiedAndTheBinRejected) {
-  const Eigen::Vector3d centre(4.5, -0.7, 0.2);  // leaf from the floor (-0.8) to 1.2 m
+  const Eigen::Vector3d centre(4.5, -0.7, 0.2);   // leaf from the floor (-0.8) to 1.2 m
   const Result r = run(doorScene(centre, M_PI));  // facing the scanner
   expectDoorAndNoBin(r, centre);
   for (const auto& f : r.features) {

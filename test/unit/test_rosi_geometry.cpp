@@ -94,8 +94,9 @@ TEST(RosiGeometry, DefaultConfigurationGives48000Points) {
   // Every point lies on the room's surfaces (within float rounding).
   for (size_t k = 0; k < img.size(); k += 97) {
     const Eigen::Vector3f& p = img.points[k];
-    const double d = std::min<double>({std::abs(p.x() + 6), std::abs(p.x() - 8), std::abs(p.y() + 5),
-                               std::abs(p.y() - 5), std::abs(p.z() + 0.8), std::abs(p.z() - 2.2)});
+    const double d =
+        std::min<double>({std::abs(p.x() + 6), std::abs(p.x() - 8), std::abs(p.y() + 5),
+                          std::abs(p.y() - 5), std::abs(p.z() + 0.8), std::abs(p.z() - 2.2)});
     EXPECT_LT(d, 1e-4) << k;
   }
 }
@@ -164,8 +165,7 @@ TEST(RosiGeometry, MalformedLinesAreRejectedWithAReason) {
   RangeImage img;
   EXPECT_FALSE(assembleRangeImage({makeLine(0, 0.0), shortl}, cfg, &img, nullptr, &err));
   EXPECT_NE(err.find("expected 401"), std::string::npos) << err;
-  EXPECT_FALSE(assembleRangeImage({makeLine(0, 0.0), makeLine(0, 0.1)}, cfg, &img, nullptr,
-                                  &err));
+  EXPECT_FALSE(assembleRangeImage({makeLine(0, 0.0), makeLine(0, 0.1)}, cfg, &img, nullptr, &err));
   EXPECT_NE(err.find("duplicate"), std::string::npos) << err;
   EXPECT_FALSE(assembleRangeImage({}, cfg, &img, nullptr, &err));
   LineData other = makeLine(1, 0.1);

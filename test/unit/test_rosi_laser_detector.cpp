@@ -70,11 +70,9 @@ TEST(RosiLaserDetector, MasterPoseWithin1cmAnd1Degree) {
   const Models m = loadModels();
   const struct {
     double x, y, theta;
-  } poses[] = {{3.0, 0.0, 0.0},
-               {3.5, 0.6, 0.5},
-               {2.8, -0.5, -0.8},
-               {4.0, 0.3, M_PI * 0.75},     // 135 deg: Alg. 5.1's opposite-direction case
-               {3.2, -0.4, -M_PI * 0.75},   // -135 deg
+  } poses[] = {{3.0, 0.0, 0.0},           {3.5, 0.6, 0.5}, {2.8, -0.5, -0.8},
+               {4.0, 0.3, M_PI * 0.75},    // 135 deg: Alg. 5.1's opposite-direction case
+               {3.2, -0.4, -M_PI * 0.75},  // -135 deg
                {3.0, 0.2, M_PI / 2.0}};
   for (const auto& p : poses) {
     const SyntheticScene scene = masterScene(m, p.x, p.y, p.theta);
@@ -91,8 +89,7 @@ TEST(RosiLaserDetector, MasterPoseWithin1cmAnd1Degree) {
     const auto pose = poseFromBeacons(xy, m.layout, BeaconDetectorConfig(), &err);
     ASSERT_TRUE(pose.has_value()) << err;
     EXPECT_LT(std::hypot(pose->x - p.x, pose->y - p.y), 0.01)
-        << "pose " << p.x << " " << p.y << " " << p.theta << " got " << pose->x << " "
-        << pose->y;
+        << "pose " << p.x << " " << p.y << " " << p.theta << " got " << pose->x << " " << pose->y;
     EXPECT_LT(std::abs(std::remainder(pose->theta - p.theta, 2 * M_PI)), M_PI / 180.0)
         << "theta " << p.theta << " got " << pose->theta;
   }

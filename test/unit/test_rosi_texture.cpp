@@ -23,8 +23,8 @@ struct Fixture {
 
 void capture(Fixture* f) {
   std::string err;
-  ASSERT_TRUE(assembleRangeImage(f->scene.scan(ScanSpec()), GeometryConfig(), &f->img, nullptr,
-                                 &err))
+  ASSERT_TRUE(
+      assembleRangeImage(f->scene.scan(ScanSpec()), GeometryConfig(), &f->img, nullptr, &err))
       << err;
   const cv::Mat bgr = f->scene.render(f->cam);
   ASSERT_TRUE(applyTexture(bgr, f->cam, TextureConfig(), &f->img, &f->stats, &err)) << err;
@@ -114,8 +114,8 @@ TEST(RosiTexture, WrongImageIsRejected) {
   Fixture f;
   f.scene.addRoom({-6, -5, -0.8}, {4, 5, 2.2}, kWall);
   std::string err;
-  ASSERT_TRUE(assembleRangeImage(f.scene.scan(ScanSpec()), GeometryConfig(), &f.img, nullptr,
-                                 &err));
+  ASSERT_TRUE(
+      assembleRangeImage(f.scene.scan(ScanSpec()), GeometryConfig(), &f.img, nullptr, &err));
   cv::Mat small(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
   EXPECT_FALSE(applyTexture(small, f.cam, TextureConfig(), &f.img, nullptr, &err));
   EXPECT_NE(err.find("320x240"), std::string::npos) << err;

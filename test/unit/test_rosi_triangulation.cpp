@@ -19,8 +19,7 @@ RangeImage scanOf(const SyntheticScene& scene, double noise = 0.0) {
   spec.noise_sigma = noise;
   RangeImage img;
   std::string err;
-  EXPECT_TRUE(assembleRangeImage(scene.scan(spec), GeometryConfig(), &img, nullptr, &err))
-      << err;
+  EXPECT_TRUE(assembleRangeImage(scene.scan(spec), GeometryConfig(), &img, nullptr, &err)) << err;
   return img;
 }
 
@@ -46,7 +45,7 @@ TEST(RosiTriangulation, PlaneGivesConsistentNormalsFacingTheScanner) {
     const Eigen::Vector3f centre = (img.points[t[0]] + img.points[t[1]] + img.points[t[2]]) / 3;
     ++checked;
     if (n.dot(-centre.normalized()) > 0.0f) ++facing;  // towards the scanner at the origin
-    EXPECT_GT(-n.x(), 0.9f);                              // the wall's normal is -x
+    EXPECT_GT(-n.x(), 0.9f);                           // the wall's normal is -x
     ((t[0] % img.cols) < static_cast<uint32_t>(img.cols / 2) ? left_half : right_half)++;
   }
   EXPECT_GT(checked, quads);
@@ -111,8 +110,7 @@ TEST(RosiTriangulation, ExportsPlyAndTriangleList) {
   std::ifstream in(path, std::ios::binary);
   std::string header, line;
   while (std::getline(in, line) && line != "end_header") header += line + "\n";
-  EXPECT_NE(header.find("element face " + std::to_string(mesh.triangles.size())),
-            std::string::npos)
+  EXPECT_NE(header.find("element face " + std::to_string(mesh.triangles.size())), std::string::npos)
       << header;
   EXPECT_NE(header.find("element vertex"), std::string::npos);
   std::remove(path.c_str());

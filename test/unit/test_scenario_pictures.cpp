@@ -13,8 +13,8 @@ namespace {
 
 // Walls of a row of `rooms` rooms (each room_x x size_y) as points every `step` m from the floor
 // to `height`, a floor every 0.5 m and a ceiling at `height` + 0.2 (above any sensible cut).
-std::vector<s::ColoredPoint> building(double x0, double y0, int rooms, double room_x,
-                                      double size_y, double height, double step) {
+std::vector<s::ColoredPoint> building(double x0, double y0, int rooms, double room_x, double size_y,
+                                      double height, double step) {
   std::vector<s::ColoredPoint> pts;
   auto wall = [&](double ax, double ay, double bx, double by) {
     const double len = std::hypot(bx - ax, by - ay);
@@ -31,8 +31,8 @@ std::vector<s::ColoredPoint> building(double x0, double y0, int rooms, double ro
   for (double x = x0; x <= x0 + size_x; x += 0.5)
     for (double y = y0; y <= y0 + size_y; y += 0.5) {
       pts.push_back({static_cast<float>(x), static_cast<float>(y), 0.f, 120, 120, 120});
-      pts.push_back({static_cast<float>(x), static_cast<float>(y),
-                     static_cast<float>(height + 0.2), 255, 255, 255});
+      pts.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(height + 0.2),
+                     255, 255, 255});
     }
   return pts;
 }
@@ -46,8 +46,7 @@ void expectFramed(const cv::Mat& img, int long_side, const char* what) {
   const cv::Rect box = s::contentBox(img);
   ASSERT_GT(box.area(), 0) << "empty picture";
   EXPECT_TRUE(box.width >= 0.5 * img.cols || box.height >= 0.5 * img.rows)
-      << "model " << box.width << " x " << box.height << " px in " << img.cols << " x "
-      << img.rows;
+      << "model " << box.width << " x " << box.height << " px in " << img.cols << " x " << img.rows;
   EXPECT_GT(box.x, 0);
   EXPECT_GT(box.y, 0);
   EXPECT_LT(box.x + box.width, img.cols);

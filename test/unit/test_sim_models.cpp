@@ -132,13 +132,15 @@ TEST(SimLms200, NoiseStatistics) {
 
 TEST(SimRobotShape, FromUrdf) {
   std::string err;
-  const auto m = RobotShape::fromUrdfFile(std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_master.urdf", &err);
+  const auto m = RobotShape::fromUrdfFile(
+      std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_master.urdf", &err);
   ASSERT_TRUE(m) << err;
   int beacons = 0;
   for (const auto& p : m->parts) beacons += p.material == Material::BEACON;
   EXPECT_EQ(beacons, 3);
   EXPECT_NEAR(m->collision_radius, 0.40, 1e-9);
-  const auto s = RobotShape::fromUrdfFile(std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_slave.urdf", &err);
+  const auto s = RobotShape::fromUrdfFile(
+      std::string(COOP_SOURCE_DIR) + "/config/urdf/odete2_slave.urdf", &err);
   ASSERT_TRUE(s) << err;
   int axle = 0, head = 0;
   for (const auto& p : s->parts) {

@@ -1,14 +1,12 @@
 // Stereo rendering: projection, disparity f B / Z, ground truth of landmarks (issue 3).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <cmath>
-#include <cstdlib>
-
 #include "coop_mapping/sim/renderer.h"
-
 #include "coop_test/sim_plans.h"
 
 using namespace coop_mapping::sim;
@@ -117,7 +115,8 @@ TEST(SimRender, WallFloorCeilingLayout) {
   const Eigen::Isometry3d T = cameraLookingX(9.8, 5.0, 1.0);  // wall at x = 19.8: Z = 10
   r.render(T, K, o, nullptr, &out);
   // Wall rows in the centre column: from cy + f (1 - 3) / 10 = 139.5 to cy + f * 1 / 10 = 289.5.
-  const cv::Vec3b floor_px = out.image.at<cv::Vec3b>(300, 320), wall_px = out.image.at<cv::Vec3b>(200, 320),
+  const cv::Vec3b floor_px = out.image.at<cv::Vec3b>(300, 320),
+                  wall_px = out.image.at<cv::Vec3b>(200, 320),
                   ceil_px = out.image.at<cv::Vec3b>(130, 320);
   EXPECT_NE(floor_px, wall_px);
   EXPECT_NE(ceil_px, wall_px);
@@ -176,7 +175,8 @@ TEST(SimRender, DoorGroundTruth) {
     r.render(along, K, od, nullptr, &dump);
     cv::imwrite(std::string(std::getenv("COOP_SIM_DUMP")) + "/corridor_night.png", dump.image);
   }
-  const cv::Vec3b c = img.image.at<cv::Vec3b>(static_cast<int>(0.5 * (t->corners_px[0].y + t->corners_px[3].y)), 320);
+  const cv::Vec3b c = img.image.at<cv::Vec3b>(
+      static_cast<int>(0.5 * (t->corners_px[0].y + t->corners_px[3].y)), 320);
   EXPECT_GT(c[0], 2 * c[2]);  // B > 2 R
   // A landmark behind the camera is not visible.
   Eigen::Isometry3d back = T;

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "coop_mapping/sim/rosi_scanner.h"
-
 #include "coop_test/sim_plans.h"
 
 using namespace coop_mapping::sim;

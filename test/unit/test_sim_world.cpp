@@ -1,11 +1,10 @@
 // World loading and ray casting (issue 3).
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "coop_mapping/sim/world.h"
@@ -163,7 +162,8 @@ TEST(SimWorld, DoorIsRecessedAndHasFrame) {
   ASSERT_EQ(d.type, LandmarkType::DOOR);
   EXPECT_NEAR(d.position.y(), 6.2, 1e-9);
   // Horizontal ray at 1.5 m height towards the leaf from the corridor centre.
-  const auto h = w->castRay3d(Eigen::Vector3d(d.position.x(), 5.0, 1.5), Eigen::Vector3d(0, 1, 0), 20.0);
+  const auto h =
+      w->castRay3d(Eigen::Vector3d(d.position.x(), 5.0, 1.5), Eigen::Vector3d(0, 1, 0), 20.0);
   EXPECT_EQ(h.material, Material::DOOR);
   EXPECT_EQ(h.landmark_id, d.id);
   EXPECT_NEAR(h.range, 1.2 + d.depth, 1e-9);
@@ -312,8 +312,8 @@ TEST(SimWorld, PlanarScanSeesPrimitivesAtHeight) {
   w.planarScan(0.0, 0.0, 0.3, -M_PI / 2, M_PI / 180, 181, 80.0, &robot, r.data(), m.data());
   EXPECT_NEAR(r[90], 4.0 - 0.35, 1e-6);
   EXPECT_EQ(m[90], Material::ROBOT_BODY);
-  EXPECT_NEAR(r[0], 1.8, 1e-6);     // -90 deg: wall at y = -1.8
-  EXPECT_NEAR(r[180], 3.8, 1e-5);   // +90 deg: wall at y = 3.8
+  EXPECT_NEAR(r[0], 1.8, 1e-6);    // -90 deg: wall at y = -1.8
+  EXPECT_NEAR(r[180], 3.8, 1e-5);  // +90 deg: wall at y = 3.8
   // Above the robot the scan passes.
   w.planarScan(0.0, 0.0, 0.6, -M_PI / 2, M_PI / 180, 181, 80.0, &robot, r.data(), m.data());
   EXPECT_NEAR(r[90], 8.8, 1e-6);

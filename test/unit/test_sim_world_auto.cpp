@@ -1,10 +1,9 @@
 // features: auto and starts: auto on plans at any angle and on real building maps (issue 18).
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <fstream>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -63,10 +62,10 @@ FloorPlan rotatedBuilding(double deg) {
   auto rect = [&](double x0, double y0, double x1, double y1, uint8_t v) {
     poly({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, v);
   };
-  rect(-8, -5, 8, 5, 0);            // free inside
-  rect(2.0, -5, 2.2, -0.6, 1);      // partition, doorway y in (-0.6, 0.6)
+  rect(-8, -5, 8, 5, 0);        // free inside
+  rect(2.0, -5, 2.2, -0.6, 1);  // partition, doorway y in (-0.6, 0.6)
   rect(2.0, 0.6, 2.2, 5, 1);
-  rect(-4.5, -0.5, -3.5, 0.5, 1);   // pillar
+  rect(-4.5, -0.5, -3.5, 0.5, 1);  // pillar
   return p;
 }
 
@@ -81,7 +80,8 @@ void expectWellPlaced(const World& w, double wall_deg, const std::string& what) 
     const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
     const Eigen::Vector2d a = lm.alongWall();
     // The wall face: for cylinders the face is behind the body.
-    const double off = lm.isCylinder() ? lm.radius + (lm.type == LandmarkType::BIN ? 0.05 : 0.03) : 0.0;
+    const double off =
+        lm.isCylinder() ? lm.radius + (lm.type == LandmarkType::BIN ? 0.05 : 0.03) : 0.0;
     const Eigen::Vector2d face = lm.position - n * off;
     const double half = lm.type == LandmarkType::DOOR ? 0.5 * lm.width + lm.frame_width : 0.2;
     for (double s : {-half, 0.0, half}) {
@@ -108,8 +108,7 @@ void expectWellPlaced(const World& w, double wall_deg, const std::string& what) 
   };
   for (size_t i = 0; i < lms.size(); ++i) {
     for (size_t j = i + 1; j < lms.size(); ++j) {
-      EXPECT_GE((lms[i].position - lms[j].position).norm(),
-                extent(lms[i]) + extent(lms[j]) + 0.5)
+      EXPECT_GE((lms[i].position - lms[j].position).norm(), extent(lms[i]) + extent(lms[j]) + 0.5)
           << what << " " << i << " " << j;
     }
   }
@@ -189,7 +188,8 @@ TEST(SimWorldAuto, RotatedDoorIsRecessedFramedAndRendered) {
   int doors = 0, frames = 0;
   for (double s = -0.7; s <= 0.7; s += 0.01) {
     const Eigen::Vector2d o = lm.position + n * 1.5 + al * s;
-    const auto h = w.castRay3d(Eigen::Vector3d(o.x(), o.y(), 1.0), Eigen::Vector3d(-n.x(), -n.y(), 0.0), 5.0);
+    const auto h =
+        w.castRay3d(Eigen::Vector3d(o.x(), o.y(), 1.0), Eigen::Vector3d(-n.x(), -n.y(), 0.0), 5.0);
     if (std::abs(s) < 0.5 - 1e-6) {
       EXPECT_EQ(h.material, Material::DOOR) << s;
       EXPECT_NEAR(h.range, 1.5 + lm.depth, 1e-6) << s;
@@ -210,7 +210,8 @@ TEST(SimWorldAuto, RotatedDoorIsRecessedFramedAndRendered) {
   for (double deg : {-40.0, -20.0, 20.0, 40.0}) {
     const Eigen::Vector2d dir = rot(-n, deg * M_PI / 180.0);
     const Eigen::Vector2d o = lm.position - dir * (1.5 / std::cos(deg * M_PI / 180.0));
-    const auto h = w.castRay3d(Eigen::Vector3d(o.x(), o.y(), 1.0), Eigen::Vector3d(dir.x(), dir.y(), 0.0), 5.0);
+    const auto h = w.castRay3d(Eigen::Vector3d(o.x(), o.y(), 1.0),
+                               Eigen::Vector3d(dir.x(), dir.y(), 0.0), 5.0);
     EXPECT_EQ(h.material, Material::DOOR) << deg;
     const Eigen::Vector2d p = o + dir * h.range;
     EXPECT_NEAR((p - lm.position).dot(n), -lm.depth, 1e-6) << deg;
@@ -265,12 +266,14 @@ TEST(SimWorldAuto, ReportSaysAskedPlacedAndWhy) {
   EXPECT_LT(placed[0], 10);
   EXPECT_NE(rep.doors.why.find(std::to_string(10 - placed[0]) + " not placed"), std::string::npos)
       << rep.doors.why;
-  EXPECT_NE(rep.doors.why.find("within 0.6 m of another landmark"), std::string::npos) << rep.doors.why;
+  EXPECT_NE(rep.doors.why.find("within 0.6 m of another landmark"), std::string::npos)
+      << rep.doors.why;
   EXPECT_EQ(rep.extinguishers.asked, 0);
   EXPECT_TRUE(rep.extinguishers.why.empty());
   EXPECT_EQ(rep.distractors.asked, 0);
   const std::string sum = rep.summary();
-  EXPECT_NE(sum.find("doors 10 asked, " + std::to_string(placed[0]) + " placed"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("doors 10 asked, " + std::to_string(placed[0]) + " placed"), std::string::npos)
+      << sum;
   EXPECT_NE(sum.find("extinguishers 0 asked, 0 placed"), std::string::npos) << sum;
 
   p.solid.setTo(1);
@@ -298,7 +301,8 @@ TEST(SimWorldAuto, DeterministicFromSeed) {
     EXPECT_EQ(a.landmarks()[i].position, b.landmarks()[i].position);
     EXPECT_EQ(a.landmarks()[i].yaw, b.landmarks()[i].yaw);
     EXPECT_EQ(a.landmarks()[i].type, b.landmarks()[i].type);
-    if (!differs && (a.landmarks()[i].position - c.landmarks()[i].position).norm() > 1e-6) differs = true;
+    if (!differs && (a.landmarks()[i].position - c.landmarks()[i].position).norm() > 1e-6)
+      differs = true;
   }
   EXPECT_TRUE(differs);
 }
@@ -306,9 +310,9 @@ TEST(SimWorldAuto, DeterministicFromSeed) {
 // The committed crops of real maps (test/data/worlds, scripts/make_test_worlds.py) get what
 // they ask, on straight walls with free space in front; rotated plans at the wall angles.
 TEST(SimWorldAuto, RealMapCropsGetTheirLandmarks) {
-  for (const std::string name : {"uwb_lab_crop15", "willow_crop15", "willow_crop15_rot30",
-                                 "willow_crop15_rot45", "malaga_campus_crop20", "willow_10cm",
-                                 "willow_10cm_rot30"}) {
+  for (const std::string name :
+       {"uwb_lab_crop15", "willow_crop15", "willow_crop15_rot30", "willow_crop15_rot45",
+        "malaga_campus_crop20", "willow_10cm", "willow_10cm_rot30"}) {
     std::string err;
     const auto w = World::load(kData + name + ".world.yaml", &err);
     ASSERT_TRUE(w) << err;
@@ -392,9 +396,9 @@ TEST(SimWorldAuto, AutoStartsInTheMainFreeArea) {
 // Auto starts on the rotated / cropped real maps: free with 0.6 m clearance, in the main
 // free area (so all connected to each other for the 0.8 m robot), 1.2 m apart.
 TEST(SimWorldAuto, AutoStartsOnRealMapCrops) {
-  for (const std::string name : {"uwb_lab_crop15", "willow_crop15", "willow_crop15_rot30",
-                                 "willow_crop15_rot45", "malaga_campus_crop20",
-                                 "willow_10cm_rot30"}) {
+  for (const std::string name :
+       {"uwb_lab_crop15", "willow_crop15", "willow_crop15_rot30", "willow_crop15_rot45",
+        "malaga_campus_crop20", "willow_10cm_rot30"}) {
     std::string err;
     const auto w = World::load(kData + name + ".world.yaml", &err);
     ASSERT_TRUE(w) << err;

@@ -264,8 +264,8 @@ TEST(SlamFilter, BearingNoiseFloorWidensOnlyNarrowerBearings) {
     return std::sqrt(ekf.landmark(0).covariance(1, 1));
   };
   EXPECT_NEAR(lateralSd(0.0, 0.005), 10.0 * 0.005, 1e-3);
-  EXPECT_NEAR(lateralSd(0.02, 0.005), 10.0 * 0.02, 1e-3);   // raised to the floor
-  EXPECT_NEAR(lateralSd(0.02, 0.04), 10.0 * 0.04, 1e-3);    // wider than the floor: kept
+  EXPECT_NEAR(lateralSd(0.02, 0.005), 10.0 * 0.02, 1e-3);  // raised to the floor
+  EXPECT_NEAR(lateralSd(0.02, 0.04), 10.0 * 0.04, 1e-3);   // wider than the floor: kept
 }
 
 TEST(SlamFilter, StaticRobotReobservingLandmarkConverges) {

@@ -1,18 +1,16 @@
 // coop_sim (issue 11): partitions of the master strategies on a tiny corridor, determinism,
 // the analytic times of thesis 5.4 on a corridor with uniform steps, bad arguments.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "coop_mapping/strategy_sim/sim_network.h"
 #include "coop_mapping/strategy_sim/simulator.h"
@@ -25,12 +23,14 @@ std::string makeCorridor(const std::string& tag, double length, double x1, doubl
   const std::string dir = "/tmp/coop_strategy_sim_test_" + std::to_string(::getpid()) + "_" + tag;
   std::system(("mkdir -p " + dir).c_str());
   const double res = 0.05;
-  const int w = static_cast<int>(std::lround((length + 0.4) / res)), h = static_cast<int>(std::lround(2.4 / res));
+  const int w = static_cast<int>(std::lround((length + 0.4) / res)),
+            h = static_cast<int>(std::lround(2.4 / res));
   cv::Mat img(h, w, CV_8U, cv::Scalar(0));
   img(cv::Rect(4, 4, w - 8, h - 8)).setTo(254);
   cv::imwrite(dir + "/corridor.pgm", img);
-  std::ofstream(dir + "/corridor.yaml") << "image: corridor.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n"
-                                           "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  std::ofstream(dir + "/corridor.yaml")
+      << "image: corridor.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n"
+         "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   std::ofstream(dir + "/corridor.world.yaml")
       << "name: corridor_test\nmap: corridor.yaml\nwall_height: 2.5\nstarts:\n  master1: [" << x1
       << ", 1.2, 0.0]\n  master2: [" << x2 << ", 1.2, 3.14159]\nlandmarks: []\n";
@@ -148,7 +148,8 @@ TEST(StrategySim, AnalyticTimesMatchOnUniformCorridor) {
     const auto r = run(c);
     const int NA = static_cast<int>(std::ceil((19.6 - 0.2 - R) / L));
     const int NB = static_cast<int>(std::ceil((40.2 - 20.8 - R) / L));
-    const double analytic = std::max((L / 0.5) * NA + t_task * (NA + 1), (L / 0.25) * NB + t_task * (NB + 1));
+    const double analytic =
+        std::max((L / 0.5) * NA + t_task * (NA + 1), (L / 0.25) * NB + t_task * (NB + 1));
     EXPECT_NEAR(r.exploration_time_s, analytic, 0.15 * analytic);
   }
 }
@@ -240,8 +241,10 @@ TEST(StrategySim, PayloadCodecsRoundTripAndRejectGarbage) {
   ss::Acknowledgement a;
   a.has_target = true;
   a.target = ex::Point2D{3.5, -2.25};
-  a.events.push_back(ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "x", ex::Point2D{1, 2}, 3, 7.5});
-  a.events.push_back(ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, "x", ex::Point2D{4, 5}, -1, 8.0});
+  a.events.push_back(
+      ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "x", ex::Point2D{1, 2}, 3, 7.5});
+  a.events.push_back(
+      ex::StrategyEvent{ex::StrategyEventType::FEATURE_EXTRACTED, "x", ex::Point2D{4, 5}, -1, 8.0});
   auto bytes = ss::encodeAcknowledgement(a);
   auto d = ss::decodeAcknowledgement(bytes, "master2");
   ASSERT_TRUE(d.has_value());
@@ -262,7 +265,8 @@ TEST(StrategySim, PayloadCodecsRoundTripAndRejectGarbage) {
   auto ed = ss::decodeEdgeMap(eb);
   ASSERT_TRUE(ed.has_value());
   EXPECT_EQ(ed->obstacles.size(), 2u);
-  EXPECT_DOUBLE_EQ(ed->obstacles[1].x, 3.3);  // exact: float32 ends shifted rays into the next column
+  EXPECT_DOUBLE_EQ(ed->obstacles[1].x,
+                   3.3);  // exact: float32 ends shifted rays into the next column
   eb.resize(eb.size() - 3);
   EXPECT_FALSE(ss::decodeEdgeMap(eb).has_value());
   EXPECT_FALSE(ss::decodePose(std::vector<uint8_t>(5, 0)).has_value());
@@ -291,7 +295,8 @@ TEST(StrategySim, SubareaRowsLayout) {
   cells.onEvent(ex::StrategyEvent{ex::StrategyEventType::SUBAREA_RESERVED, "master2", {}, 0, 0.0});
   EXPECT_EQ(cells.rows(), 2);
   // the two sides of a ring-shaped building fall into different sub-areas
-  const int top = cells.subareaOf(ex::Point2D{15.0, 19.0}), bottom = cells.subareaOf(ex::Point2D{15.0, 1.0});
+  const int top = cells.subareaOf(ex::Point2D{15.0, 19.0}),
+            bottom = cells.subareaOf(ex::Point2D{15.0, 1.0});
   EXPECT_NE(top, bottom);
   EXPECT_EQ(bottom, 1);
   EXPECT_EQ(top, 7);
@@ -354,7 +359,8 @@ TEST(StrategySim, SlavePhaseThroughTheNegotiator) {
     for (const auto& rr : r->robots) {
       if (rr.role != "slave") continue;
       done += rr.tasks_done;
-      EXPECT_NEAR(rr.navigation_time_s + rr.task_time_s + rr.idle_time_s, r->slave_time_s, 1e-6) << rr.name;
+      EXPECT_NEAR(rr.navigation_time_s + rr.task_time_s + rr.idle_time_s, r->slave_time_s, 1e-6)
+          << rr.name;
       EXPECT_NEAR(rr.navigation_time_s * rr.speed, rr.path_length_m, 1e-6);
     }
     EXPECT_EQ(done, static_cast<int>(r->tasks.size()));

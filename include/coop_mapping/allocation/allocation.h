@@ -116,7 +116,7 @@ Assignment allocateCentralizedV1(const std::vector<AllocTask>& tasks,
 /// A group of tasks found in the same exploration step (Alg. 5.3 preliminary step 1).
 struct TaskGroup {
   uint32_t group = 0;
-  double time = 0.0;              ///< earliest detection time in the group
+  double time = 0.0;               ///< earliest detection time in the group
   std::vector<uint32_t> task_ids;  ///< sorted by (detection time, id)
 };
 

@@ -28,7 +28,8 @@ struct MakespanResult {
 
 /// @brief Evaluates an assignment (lists parallel to slaves) under the makespan model above.
 MakespanResult evaluateMakespan(const Assignment& assignment, const std::vector<AllocTask>& tasks,
-                                const std::vector<AllocSlave>& slaves, const MakespanParams& params);
+                                const std::vector<AllocSlave>& slaves,
+                                const MakespanParams& params);
 
 /// @brief Optimal makespan by exhaustive search over all partitions of the tasks among the
 /// slaves, each subset routed exactly (Held-Karp), for small instances (<= 12 tasks, <= 6

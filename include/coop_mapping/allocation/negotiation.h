@@ -26,14 +26,15 @@
 //     search on the predicted lists (move one task from the slave with the latest estimated
 //     finish to the slave where it lowers the maximum of the two estimates most; stop when no
 //     move gains handover_gain s; a slave gives or receives, never both, and keeps one task
-//     of its own); each slave hands over the moved tasks it owns (HANDOVER, epoch 1). (b) Idle slave: when a peer is idle, the slave with the largest estimated
-//     remaining time hands it the contiguous part of its remaining route that minimises the
-//     maximum of the two estimated finish times, only if that lowers its own by
-//     handover_gain s; a task handed to a slave is not handed on. Both use the HANDOVER claims above, so they stay conflict-free under
-//     lost messages whatever the views; the Alg. 5.3 prediction itself is unchanged.
-//     Without a finite estimate (an unreachable place on this slave's route) the idle
-//     handover falls back to PROSPECT, the thesis' 4.3.3 choice (assignIdleSlave +
-//     handover_slack), which handover_rule PROSPECT selects always;
+//     of its own); each slave hands over the moved tasks it owns (HANDOVER, epoch 1). (b) Idle
+//     slave: when a peer is idle, the slave with the largest estimated remaining time hands it the
+//     contiguous part of its remaining route that minimises the maximum of the two estimated finish
+//     times, only if that lowers its own by handover_gain s; a task handed to a slave is not handed
+//     on. Both use the HANDOVER claims above, so they stay conflict-free under lost messages
+//     whatever the views; the Alg. 5.3 prediction itself is unchanged. Without a finite estimate
+//     (an unreachable place on this slave's route) the idle handover falls back to PROSPECT, the
+//     thesis' 4.3.3 choice (assignIdleSlave + handover_slack), which handover_rule PROSPECT selects
+//     always;
 //   - once a slave is settled (all its messages acknowledged) and nothing was heard for
 //     quiet_time, tasks nobody owns are split among the live slaves with Alg. 5.3 (positions
 //     from the latest messages); if the same tasks are still unowned after another quiet
@@ -198,8 +199,8 @@ class Negotiator {
     double last_sent;
   };
 
-  bool begin(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team,
-             double now, std::string* error);
+  bool begin(const std::vector<AllocTask>& tasks, const std::vector<AllocSlave>& team, double now,
+             std::string* error);
   void claim(const std::vector<uint32_t>& ids, uint32_t epoch, double now);
   void broadcast(AllocationMessage::Type type, const std::vector<uint32_t>& ids, uint32_t epoch,
                  double now);
@@ -231,9 +232,9 @@ class Negotiator {
   std::map<uint32_t, std::set<Claim>> claims_;
   std::map<uint32_t, uint32_t> floor_;  ///< claims below this epoch are void (HANDOVER)
   std::map<std::string, std::vector<uint32_t>> predicted_;  ///< epoch-0 lists of start()
-  std::vector<Handover> my_handovers_;  ///< re-sent to a peer that comes back up
-  std::vector<Handover> unreported_;    ///< made, not yet returned by handOverToIdle
-  std::set<uint32_t> received_;         ///< tasks handed to this slave (not handed on)
+  std::vector<Handover> my_handovers_;    ///< re-sent to a peer that comes back up
+  std::vector<Handover> unreported_;      ///< made, not yet returned by handOverToIdle
+  std::set<uint32_t> received_;           ///< tasks handed to this slave (not handed on)
   std::map<std::string, double> speeds_;  ///< m/s per team member (from start())
   bool handover_enabled_ = false;
   std::map<uint32_t, std::string> done_by_;

@@ -16,9 +16,9 @@ namespace coop_mapping {
 namespace allocation {
 
 struct ScanHeadingParams {
-  double min_range = 2.5;     ///< m (Alg. 6.4 accepts 2-8 m; margins for the pose error)
-  double max_range = 7.0;     ///< m
-  double half_cone = 0.6;     ///< rad: a landmark this close to the heading is seen as is
+  double min_range = 2.5;  ///< m (Alg. 6.4 accepts 2-8 m; margins for the pose error)
+  double max_range = 7.0;  ///< m
+  double half_cone = 0.6;  ///< rad: a landmark this close to the heading is seen as is
 };
 
 /// @brief Heading (rad) the slave at `position` facing `heading` should turn to before a scan

@@ -18,12 +18,12 @@ namespace coop_mapping {
 
 struct MapServerMap {
   enum Cell : int8_t { kUnknown = -1, kFree = 0, kOccupied = 100 };
-  double resolution = 0.0;                   ///< m per cell
+  double resolution = 0.0;                           ///< m per cell
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< map position of cell (0, 0)'s corner
-  int width = 0, height = 0;                 ///< cells
+  int width = 0, height = 0;                         ///< cells
   double occupied_thresh = 0.65, free_thresh = 0.196;
   bool negate = false;
-  std::string image_path;                    ///< the image, resolved against the YAML's folder
+  std::string image_path;  ///< the image, resolved against the YAML's folder
   /// Row-major, row 0 = the image's bottom row (map y up): kFree, kOccupied or kUnknown.
   std::vector<int8_t> cells;
 

@@ -43,8 +43,7 @@ class RobotModel {
   std::optional<double> wheelDistance() const;
 
   /// @brief Stereo baseline from the mounts of the two optical frames.
-  std::optional<double> baseline(const std::string& left_link,
-                                 const std::string& right_link) const;
+  std::optional<double> baseline(const std::string& left_link, const std::string& right_link) const;
 
  private:
   std::optional<Eigen::Isometry3d> toRoot(const std::string& link) const;

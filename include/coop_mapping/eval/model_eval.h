@@ -13,8 +13,8 @@
 //  - coverage of that area by robot grids (a cell counts when the robot grid classifies it
 //    free; occupied and unknown do not), and overlap = sum of per-master explored / union - 1;
 //  - wall_completeness: wall-face samples every 10 cm along every cell face between a solid
-//    cell and a free cell within one footprint radius of the reachable area, at heights 0.1 m .. min(2.0 m, wall height) every
-//    10 cm; the fraction with a model point within 10 cm;
+//    cell and a free cell within one footprint radius of the reachable area, at heights 0.1 m ..
+//    min(2.0 m, wall height) every 10 cm; the fraction with a model point within 10 cm;
 //  - model error: distance of every model point except floor and ceiling points to the true
 //    surfaces (the boundary of the free volume = free cells x [0, wall height], landmark
 //    primitives, door leaves), mean and 95th percentile;
@@ -22,10 +22,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstddef>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,10 +65,10 @@ struct ModelStats {
 /// Coverage of the reachable area by robot grids.
 struct CoverageStats {
   size_t reachable_cells = 0;
-  size_t explored_cells = 0;       ///< reachable cells some grid classifies free (the union)
-  double coverage = 0.0;           ///< explored / reachable
-  std::vector<size_t> per_grid;    ///< reachable cells each grid classifies free
-  double overlap = 0.0;            ///< sum per_grid / union - 1 (0 with fewer than 2 grids)
+  size_t explored_cells = 0;     ///< reachable cells some grid classifies free (the union)
+  double coverage = 0.0;         ///< explored / reachable
+  std::vector<size_t> per_grid;  ///< reachable cells each grid classifies free
+  double overlap = 0.0;          ///< sum per_grid / union - 1 (0 with fewer than 2 grids)
 };
 
 /// @brief Composes two planar poses (a then b in a's frame).

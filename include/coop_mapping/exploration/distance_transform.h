@@ -34,10 +34,10 @@ namespace exploration {
 /// less than comfort_clearance pay up to clearance_cost extra per step, so paths keep to the
 /// middle of corridors and doorways where there is room (a costmap's inflation cost).
 struct TraversabilityParams {
-  double robot_radius = 0.30;        ///< the body's radius (metres)
+  double robot_radius = 0.30;         ///< the body's radius (metres)
   double clearance_tolerance = -1.0;  ///< metres subtracted from robot_radius; < 0: half a cell
-  double comfort_clearance = 0.0;    ///< metres of clearance below which steps cost more (0: off)
-  double clearance_cost = 0.0;       ///< extra step cost (x the step) at the hard limit, 0 at comfort
+  double comfort_clearance = 0.0;     ///< metres of clearance below which steps cost more (0: off)
+  double clearance_cost = 0.0;  ///< extra step cost (x the step) at the hard limit, 0 at comfort
   bool unknown_traversable = false;  ///< let the wave cross unknown cells (slaves with a prior map)
   /// Inflated-but-free cells within this radius of the start are released so a robot that
   /// stands close to a wall can still leave (metres; < 0: robot_radius).
@@ -51,12 +51,15 @@ struct TraversabilityParams {
 /// @brief Blocked mask (1 = the wave may not enter) from a grid: cells closer than
 /// hardClearance() to an Occupied cell (cv::distanceTransform, exact L2), plus Unknown cells
 /// unless unknown_traversable.
-std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params);
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
+                                        const TraversabilityParams& params);
 /// @brief Same mask, and per-cell step weights (>= 1; empty when clearance_cost is 0).
-std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid, const TraversabilityParams& params,
+std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
+                                        const TraversabilityParams& params,
                                         std::vector<float>* weights);
 
-/// @brief Offsets (x, y) within hardClearance() of a cell (the cells whose Occupied state blocks it).
+/// @brief Offsets (x, y) within hardClearance() of a cell (the cells whose Occupied state blocks
+/// it).
 std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params);
 /// @brief True when an Occupied cell lies at `c` + one of `offsets` (inflationOffsets()): at a
 /// known cell the same answer as traversabilityMask(), in O(offsets) instead of a whole-grid
@@ -84,7 +87,9 @@ class DistanceTransform {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  bool inBounds(const Cell& c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
+  bool inBounds(const Cell& c) const {
+    return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_;
+  }
   /// @brief Transform value in cell units (lateral step 1), kInfinity when unreachable.
   float value(const Cell& c) const;
   bool reachable(const Cell& c) const { return inBounds(c) && value(c) < kInfinity; }

@@ -23,13 +23,13 @@ struct FrontierParams {
 };
 
 struct FrontierRegion {
-  int id = 0;                 ///< index in the list returned by findFrontierRegions()
-  std::vector<Cell> cells;    ///< the region's frontier cells
-  Point2D centroid;           ///< mean of the cell centres (world)
-  Cell target;                ///< snapped target cell (a frontier cell of the region)
-  Point2D target_world;       ///< centre of `target`
-  bool reachable = true;      ///< false when snapTargets() found no reachable cell
-  double extent = 0.0;        ///< cells * resolution (metres): the region's "length"
+  int id = 0;               ///< index in the list returned by findFrontierRegions()
+  std::vector<Cell> cells;  ///< the region's frontier cells
+  Point2D centroid;         ///< mean of the cell centres (world)
+  Cell target;              ///< snapped target cell (a frontier cell of the region)
+  Point2D target_world;     ///< centre of `target`
+  bool reachable = true;    ///< false when snapTargets() found no reachable cell
+  double extent = 0.0;      ///< cells * resolution (metres): the region's "length"
 };
 
 /// @brief Frontier mask (1 = frontier cell): Open with an Unknown 4-neighbour (Fig. 4.2b).
@@ -41,7 +41,8 @@ bool frontierWithin(const OccupancyGrid& grid, const Cell& c, int radius);
 
 /// @brief Region growing over the frontier mask (8-connected), minimum size, centroid, target
 /// snapped to the region cell nearest the centroid (Fig. 4.2c). Regions ordered by first cell.
-std::vector<FrontierRegion> findFrontierRegions(const OccupancyGrid& grid, const FrontierParams& params);
+std::vector<FrontierRegion> findFrontierRegions(const OccupancyGrid& grid,
+                                                const FrontierParams& params);
 /// @brief Same, from a precomputed mask.
 std::vector<FrontierRegion> groupFrontierRegions(const OccupancyGrid& grid,
                                                  const std::vector<uint8_t>& frontier_mask,

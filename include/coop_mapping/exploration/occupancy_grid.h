@@ -21,15 +21,15 @@ enum class CellClass : uint8_t { OPEN = 0, UNKNOWN = 1, OCCUPIED = 2 };
 
 /// Sensor model and layout of a grid.
 struct GridParams {
-  int width = 200;             ///< cells along x
-  int height = 200;            ///< cells along y
-  double resolution = 0.20;    ///< cell size in metres (Table 4.1: 0.20 m)
-  double origin_x = -20.0;     ///< world x of the lower-left corner of cell (0,0)
-  double origin_y = -20.0;     ///< world y of the lower-left corner of cell (0,0)
-  double prior = 0.5;          ///< prior probability of occupancy
-  float log_odds_hit = 0.85f;  ///< increment for the end cell of a beam that hit (p ~ 0.70)
+  int width = 200;               ///< cells along x
+  int height = 200;              ///< cells along y
+  double resolution = 0.20;      ///< cell size in metres (Table 4.1: 0.20 m)
+  double origin_x = -20.0;       ///< world x of the lower-left corner of cell (0,0)
+  double origin_y = -20.0;       ///< world y of the lower-left corner of cell (0,0)
+  double prior = 0.5;            ///< prior probability of occupancy
+  float log_odds_hit = 0.85f;    ///< increment for the end cell of a beam that hit (p ~ 0.70)
   float log_odds_miss = -0.41f;  ///< increment for a cell a beam crossed (p ~ 0.40)
-  float log_odds_min = -2.0f;  ///< clamping keeps the map able to change
+  float log_odds_min = -2.0f;    ///< clamping keeps the map able to change
   float log_odds_max = 3.5f;
 };
 
@@ -44,7 +44,9 @@ class OccupancyGrid {
   double resolution() const { return params_.resolution; }
   size_t size() const { return log_odds_.size(); }
 
-  bool inBounds(int x, int y) const { return x >= 0 && y >= 0 && x < params_.width && y < params_.height; }
+  bool inBounds(int x, int y) const {
+    return x >= 0 && y >= 0 && x < params_.width && y < params_.height;
+  }
   bool inBounds(const Cell& c) const { return inBounds(c.x, c.y); }
   int index(int x, int y) const { return y * params_.width + x; }
   Cell cellOf(int index) const { return Cell{index % params_.width, index / params_.width}; }

@@ -18,14 +18,14 @@ namespace coop_mapping {
 namespace exploration {
 
 struct FollowerParams {
-  double max_linear = 0.4;        ///< m/s (Table 4.1 uses 0.2)
-  double max_angular = 1.0;       ///< rad/s
-  double lookahead = 0.6;         ///< pure-pursuit lookahead (m)
-  double goal_tolerance = 0.25;   ///< goal reached within this distance (m)
-  double turn_in_place = 0.8;     ///< heading error above which the robot turns on the spot (rad)
-  double obstacle_stop = 0.35;    ///< stop when a laser return in the front sector is closer (m)
-  double front_half_width = 0.30; ///< half width of the front corridor checked (m)
-  double robot_stop = 1.0;        ///< stop when another robot ahead is closer (m)
+  double max_linear = 0.4;         ///< m/s (Table 4.1 uses 0.2)
+  double max_angular = 1.0;        ///< rad/s
+  double lookahead = 0.6;          ///< pure-pursuit lookahead (m)
+  double goal_tolerance = 0.25;    ///< goal reached within this distance (m)
+  double turn_in_place = 0.8;      ///< heading error above which the robot turns on the spot (rad)
+  double obstacle_stop = 0.35;     ///< stop when a laser return in the front sector is closer (m)
+  double front_half_width = 0.30;  ///< half width of the front corridor checked (m)
+  double robot_stop = 1.0;         ///< stop when another robot ahead is closer (m)
 };
 
 struct FollowerCommand {

@@ -22,17 +22,18 @@ namespace exploration {
 struct PlannerParams {
   TraversabilityParams traversability;
   FrontierParams frontier;
-  double blacklist_radius = 0.6;  ///< a region whose target is this close to a blacklisted one is skipped
-  int max_failures = 2;           ///< failures before a target is blacklisted
+  double blacklist_radius =
+      0.6;               ///< a region whose target is this close to a blacklisted one is skipped
+  int max_failures = 2;  ///< failures before a target is blacklisted
 };
 
 struct PlanResult {
   std::vector<FrontierRegion> regions;
   StrategyDecision decision;
-  int region = -1;                  ///< chosen region (-1: none)
+  int region = -1;  ///< chosen region (-1: none)
   Point2D target;
-  std::vector<Cell> path_cells;     ///< from the robot to the target
-  std::vector<Point2D> path;        ///< simplified to the turning points, world frame
+  std::vector<Cell> path_cells;  ///< from the robot to the target
+  std::vector<Point2D> path;     ///< simplified to the turning points, world frame
   double path_length_m = 0.0;
   /// true when no reachable, selectable region is left for this robot (Fig. 4.6 "finished")
   bool done = false;
@@ -44,16 +45,18 @@ class ExplorationPlanner;
 /// What is left when a robot is done: frontier it cannot reach or gave up on.
 struct FrontierLeft {
   int unreachable_regions = 0;
-  double unreachable_m = 0.0;       ///< frontier length (cells x resolution) of those regions
-  int blacklisted_regions = 0;      ///< reachable regions whose target failed too often
+  double unreachable_m = 0.0;   ///< frontier length (cells x resolution) of those regions
+  int blacklisted_regions = 0;  ///< reachable regions whose target failed too often
   double blacklisted_m = 0.0;
-  std::vector<FrontierRegion> largest;  ///< the largest unreachable / blacklisted ones, longest first
+  std::vector<FrontierRegion>
+      largest;  ///< the largest unreachable / blacklisted ones, longest first
   /// One line for the "done" log: e.g. "3 frontier regions (4.2 m) unreachable, largest 2.1 m at
   /// (12.3, -4.0); 1 (0.9 m) given up after failures".
   std::string describe() const;
 };
 /// @brief Sums up the regions of a plan that are left (unreachable or blacklisted).
-FrontierLeft frontierLeft(const PlanResult& plan, const ExplorationPlanner& planner, size_t keep = 3);
+FrontierLeft frontierLeft(const PlanResult& plan, const ExplorationPlanner& planner,
+                          size_t keep = 3);
 
 class ExplorationPlanner {
  public:
@@ -67,7 +70,8 @@ class ExplorationPlanner {
   /// Returns false when the ranking is exhausted.
   bool nextBest(PlanResult* result) const;
 
-  /// @brief Records a planning / navigation failure at a target; after max_failures it is blacklisted.
+  /// @brief Records a planning / navigation failure at a target; after max_failures it is
+  /// blacklisted.
   void reportFailure(const Point2D& target);
   bool isBlacklisted(const Point2D& target) const;
   const std::vector<Point2D>& blacklist() const { return blacklist_; }

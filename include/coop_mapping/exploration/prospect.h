@@ -29,8 +29,10 @@ namespace exploration {
 struct LocalizabilityParams {
   double visibility_range = 6.0;  ///< stereo range: vis_j = weight_j * (1 - d / range), 0 beyond
   bool line_of_sight = true;      ///< a feature is visible only if no Occupied cell blocks the ray
-  double los_tolerance = 0.3;     ///< the last metres before the feature are not checked (it sits on a wall)
-  double no_feature_cost = 10.0;  ///< E^l of a region without any visible feature (4.2.5: "high value")
+  double los_tolerance =
+      0.3;  ///< the last metres before the feature are not checked (it sits on a wall)
+  double no_feature_cost =
+      10.0;  ///< E^l of a region without any visible feature (4.2.5: "high value")
 };
 
 /// @brief vis_j of one landmark seen from `from` (0 when out of range or occluded), eq. 4.3.
@@ -38,7 +40,8 @@ double featureVisibility(const OccupancyGrid& grid, const Point2D& from, const L
                          const LocalizabilityParams& params);
 /// @brief sum_j vis_j over all landmarks visible from `from` (the localization quality).
 double localizationQuality(const OccupancyGrid& grid, const Point2D& from,
-                           const std::vector<Landmark2D>& landmarks, const LocalizabilityParams& params);
+                           const std::vector<Landmark2D>& landmarks,
+                           const LocalizabilityParams& params);
 /// @brief E^l = 1 / quality (eq. 4.3); params.no_feature_cost when quality == 0 (4.2.5).
 double localizabilityCost(double quality, const LocalizabilityParams& params);
 
@@ -57,8 +60,8 @@ bool parseSelectionMethod(const std::string& name, SelectionMethod* method);
 const char* selectionMethodName(SelectionMethod method);
 
 struct ProspectParams {
-  double a = 1.0;                  ///< exponent of E^d (eq. 4.5)
-  double b = 1.0;                  ///< exponent of E^l (eq. 4.5)
+  double a = 1.0;  ///< exponent of E^d (eq. 4.5)
+  double b = 1.0;  ///< exponent of E^l (eq. 4.5)
   /// E^d in metres divided by the largest E^d among the reachable regions, so E^d and E^l are of
   /// comparable size and a, b set the priority (the thesis' totals of 0.1..0.5 in 4.4.1 suggest
   /// normalised terms). false: E^d in metres as eq. 4.2 reads.
@@ -67,32 +70,33 @@ struct ProspectParams {
   /// l_min of 4.2.3 on the localization quality sum(vis_j): if the best region's quality is
   /// below it, the evaluation is "not validated" and the nearest region is chosen instead.
   double l_min = 0.0;
-  bool use_coordination = true;    ///< eq. 4.7 (true) or eq. 4.5 (false)
+  bool use_coordination = true;  ///< eq. 4.7 (true) or eq. 4.5 (false)
   SelectionMethod method = SelectionMethod::PROSPECT;
-  double burgard_beta = 1.0;       ///< weight of the normalised cost against utility 1
+  double burgard_beta = 1.0;  ///< weight of the normalised cost against utility 1
   LocalizabilityParams localizability;
 };
 
 /// All prospect values of one region for one robot.
 struct RegionEvaluation {
-  int region = -1;           ///< index into the region list
-  Point2D target;            ///< the region's target point
+  int region = -1;  ///< index into the region list
+  Point2D target;   ///< the region's target point
   bool reachable = false;
-  bool allowed = true;       ///< false when a strategy or a blacklist removed the region
-  double distance_m = 0.0;   ///< E_{x,y} * resolution at the target (metres), eq. 4.2
-  double e_d = 0.0;          ///< E^d as used in eq. 4.5 (normalised when normalize_distance)
-  double quality = 0.0;      ///< sum vis_j
+  bool allowed = true;      ///< false when a strategy or a blacklist removed the region
+  double distance_m = 0.0;  ///< E_{x,y} * resolution at the target (metres), eq. 4.2
+  double e_d = 0.0;         ///< E^d as used in eq. 4.5 (normalised when normalize_distance)
+  double quality = 0.0;     ///< sum vis_j
   bool localizability_evaluated = false;  ///< false: no feature map, e_l neutral
-  double e_l = 1.0;          ///< eq. 4.3
-  int e_cor = 1;             ///< eq. 4.4
-  double total = 0.0;        ///< eq. 4.5 or 4.7 (before the exclusion)
-  double utility = 0.0;      ///< Burgard baseline only: U - beta * cost
+  double e_l = 1.0;                       ///< eq. 4.3
+  int e_cor = 1;                          ///< eq. 4.4
+  double total = 0.0;                     ///< eq. 4.5 or 4.7 (before the exclusion)
+  double utility = 0.0;                   ///< Burgard baseline only: U - beta * cost
 };
 
 /// @brief Evaluates every region for one robot (eq. 4.2-4.5, 4.7). `landmarks` may be null
 /// (no feature map: E^l neutral = 1). `allowed` (optional, one flag per region) comes from the
 /// strategy; disallowed regions are still evaluated but never selected.
-std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid, const DistanceTransform& dt,
+std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid,
+                                              const DistanceTransform& dt,
                                               const std::vector<FrontierRegion>& regions,
                                               const std::vector<Landmark2D>* landmarks,
                                               const std::vector<Reservation>& reservations,
@@ -101,9 +105,9 @@ std::vector<RegionEvaluation> evaluateRegions(const OccupancyGrid& grid, const D
 
 /// Outcome of a selection.
 struct Selection {
-  int index = -1;            ///< index into the evaluations (== region index), -1: none left
+  int index = -1;                 ///< index into the evaluations (== region index), -1: none left
   bool fallback_nearest = false;  ///< l_min fallback of 4.2.3 was applied
-  std::vector<int> ranking;  ///< selectable regions, best first (next best on failure)
+  std::vector<int> ranking;       ///< selectable regions, best first (next best on failure)
 };
 
 /// @brief Eq. 4.6 (or the baseline of params.method) over the selectable regions (reachable,

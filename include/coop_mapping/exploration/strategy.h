@@ -42,7 +42,9 @@ namespace exploration {
 struct Area {
   double min_x = 0.0, min_y = 0.0, max_x = 0.0, max_y = 0.0;
   bool valid() const { return max_x > min_x && max_y > min_y; }
-  bool contains(const Point2D& p) const { return p.x >= min_x && p.x <= max_x && p.y >= min_y && p.y <= max_y; }
+  bool contains(const Point2D& p) const {
+    return p.x >= min_x && p.x <= max_x && p.y >= min_y && p.y <= max_y;
+  }
   Point2D center() const { return Point2D{0.5 * (min_x + max_x), 0.5 * (min_y + max_y)}; }
   /// @brief 0 = x is the longer axis, 1 = y.
   int longAxis() const { return (max_x - min_x) >= (max_y - min_y) ? 0 : 1; }
@@ -52,7 +54,7 @@ struct Area {
 struct TeamMember {
   std::string name;
   Pose2D pose;
-  double speed = 0.2;   ///< nominal speed (m/s), Table 4.1
+  double speed = 0.2;  ///< nominal speed (m/s), Table 4.1
   bool up = true;
 };
 
@@ -73,15 +75,15 @@ struct StrategyEvent {
 
 struct StrategyParams {
   std::string name = "frontier";  ///< frontier | subareas | dynamic
-  Area area;                      ///< area to share out; invalid: the bounding box of the cells seen so far
-  int subareas = 4;               ///< n of 5.4.2 (strips along the longer axis)
+  Area area;         ///< area to share out; invalid: the bounding box of the cells seen so far
+  int subareas = 4;  ///< n of 5.4.2 (strips along the longer axis)
   /// Rows of sub-areas along the shorter axis: 1 = the thesis' n strips (default); k > 1 = an
   /// n x k layout; 0 = automatic, as many rows as make the cells closest to square. A strip
   /// across a ring-shaped building holds two corridors far apart by path (both sides of the
   /// ring), which makes the reserving robot drive round the ring for every strip; rows keep
   /// each sub-area on one corridor (the thesis does not fix the shape of its n sub-areas).
   int subarea_rows = 1;
-  double t_task = 10.0;           ///< seconds per feature extraction (5.4.1 case 2, 5.4.3)
+  double t_task = 10.0;  ///< seconds per feature extraction (5.4.1 case 2, 5.4.3)
   ProspectParams prospect;
 };
 
@@ -91,18 +93,18 @@ struct StrategyInput {
   double time = 0.0;
   Pose2D pose;
   const OccupancyGrid* grid = nullptr;
-  const DistanceTransform* dt = nullptr;           ///< from the robot's position
+  const DistanceTransform* dt = nullptr;  ///< from the robot's position
   const std::vector<FrontierRegion>* regions = nullptr;
   const std::vector<Landmark2D>* landmarks = nullptr;  ///< null: no feature map (E^l neutral)
-  std::vector<Reservation> reservations;           ///< the other robots' acknowledged targets
-  std::vector<uint8_t> blocked_regions;            ///< optional, 1 = blacklisted (per region)
+  std::vector<Reservation> reservations;               ///< the other robots' acknowledged targets
+  std::vector<uint8_t> blocked_regions;                ///< optional, 1 = blacklisted (per region)
 };
 
 struct StrategyDecision {
   std::vector<RegionEvaluation> evaluations;
-  Selection selection;                  ///< selection.index == -1: nothing left for this robot
-  std::vector<StrategyEvent> events;    ///< to deliver to the other robots (and already applied here)
-  std::vector<uint8_t> allowed;         ///< regions the strategy let this robot consider
+  Selection selection;                ///< selection.index == -1: nothing left for this robot
+  std::vector<StrategyEvent> events;  ///< to deliver to the other robots (and already applied here)
+  std::vector<uint8_t> allowed;       ///< regions the strategy let this robot consider
 };
 
 class MasterStrategy {
@@ -128,7 +130,8 @@ class MasterStrategy {
 
  protected:
   /// @brief Strategy-specific: flags (1 = allowed) per region, may emit events.
-  virtual std::vector<uint8_t> allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) = 0;
+  virtual std::vector<uint8_t> allowedRegions(const StrategyInput& in,
+                                              std::vector<StrategyEvent>* events) = 0;
   Area areaFor(const OccupancyGrid& grid) const;
   StrategyParams params_;
   std::map<std::string, TeamMember> team_;
@@ -143,7 +146,8 @@ class FrontierStrategy : public MasterStrategy {
   void onEvent(const StrategyEvent& event) override {}
 
  protected:
-  std::vector<uint8_t> allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) override;
+  std::vector<uint8_t> allowedRegions(const StrategyInput& in,
+                                      std::vector<StrategyEvent>* events) override;
 };
 
 class SubareasStrategy : public MasterStrategy {
@@ -167,7 +171,8 @@ class SubareasStrategy : public MasterStrategy {
   std::map<std::string, int> finishedCounts() const;
 
  protected:
-  std::vector<uint8_t> allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) override;
+  std::vector<uint8_t> allowedRegions(const StrategyInput& in,
+                                      std::vector<StrategyEvent>* events) override;
 
  private:
   void ensureLayout(const OccupancyGrid& grid);
@@ -196,12 +201,13 @@ class DynamicStrategy : public MasterStrategy {
   int updates() const { return updates_; }
 
  protected:
-  std::vector<uint8_t> allowedRegions(const StrategyInput& in, std::vector<StrategyEvent>* events) override;
+  std::vector<uint8_t> allowedRegions(const StrategyInput& in,
+                                      std::vector<StrategyEvent>* events) override;
 
  private:
   struct Progress {
-    double start = 0.0;     ///< coordinate along the axis at reset
-    double reached = 0.0;   ///< furthest coordinate towards the other end
+    double start = 0.0;    ///< coordinate along the axis at reset
+    double reached = 0.0;  ///< furthest coordinate towards the other end
     int features = 0;
     bool finished = false;
   };

@@ -29,7 +29,9 @@ struct Pose2D {
   double theta = 0.0;
 };
 
-inline double distance(const Point2D& a, const Point2D& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+inline double distance(const Point2D& a, const Point2D& b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
 inline double normalizeAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 /// One planar laser scan as the LMS200 delivers it (sensor_msgs/LaserScan fields).

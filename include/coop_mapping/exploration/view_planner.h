@@ -43,21 +43,21 @@ namespace coop_mapping {
 namespace exploration {
 
 struct ViewPlannerParams {
-  double range = 7.0;              ///< planning range, m (LMS200: 8 m; a margin for the pose)
-  double min_range = 0.5;          ///< m: closer walls are not counted
+  double range = 7.0;      ///< planning range, m (LMS200: 8 m; a margin for the pose)
+  double min_range = 0.5;  ///< m: closer walls are not counted
   double half_cone = 50.0 * M_PI / 180.0;  ///< RoSi cone half angle (100 deg cone, 6.5.1)
-  double sensor_height = 0.95;     ///< RoSi centre above the floor, m (odete2_slave.urdf)
-  double wall_z_min = 0.1;         ///< wall band to be seen, m above the floor
+  double sensor_height = 0.95;             ///< RoSi centre above the floor, m (odete2_slave.urdf)
+  double wall_z_min = 0.1;                 ///< wall band to be seen, m above the floor
   double wall_z_max = 2.0;
-  double min_height_fraction = 0.75;  ///< of the wall band inside the cone
+  double min_height_fraction = 0.75;           ///< of the wall band inside the cone
   double max_incidence = 75.0 * M_PI / 180.0;  ///< line of sight vs. wall normal, rad
-  double candidate_spacing = 1.0;  ///< m between candidate places
-  int headings = 12;               ///< headings tried per place (evenly spaced)
-  double min_clearance = 0.45;     ///< m from the place to every Occupied cell
-  int min_new_cells = 25;          ///< a new scan must add at least this many wall cells ...
-  double min_new_fraction = 0.0;   ///< ... and this fraction of all wall cells
-  int max_scans = 40;              ///< new scans of one plan() call at most
-  double landmark_bonus = 20.0;    ///< gain (wall cells) for facing an unfaced landmark
+  double candidate_spacing = 1.0;              ///< m between candidate places
+  int headings = 12;                           ///< headings tried per place (evenly spaced)
+  double min_clearance = 0.45;                 ///< m from the place to every Occupied cell
+  int min_new_cells = 25;           ///< a new scan must add at least this many wall cells ...
+  double min_new_fraction = 0.0;    ///< ... and this fraction of all wall cells
+  int max_scans = 40;               ///< new scans of one plan() call at most
+  double landmark_bonus = 20.0;     ///< gain (wall cells) for facing an unfaced landmark
   double landmark_min_range = 2.0;  ///< Alg. 6.4 window for the features in a range image
   double landmark_max_range = 8.0;
 };
@@ -73,23 +73,23 @@ struct ExistingScan {
 
 /// A scan chosen by plan().
 struct PlannedScan {
-  Pose2D pose;          ///< place (cell centre) and heading
-  int new_cells = 0;    ///< wall cells it adds to the cover
-  int seen_cells = 0;   ///< wall cells in its cone that no existing scan covers
-  int landmarks = 0;    ///< unfaced landmarks it faces (bonus)
+  Pose2D pose;         ///< place (cell centre) and heading
+  int new_cells = 0;   ///< wall cells it adds to the cover
+  int seen_cells = 0;  ///< wall cells in its cone that no existing scan covers
+  int landmarks = 0;   ///< unfaced landmarks it faces (bonus)
 };
 
 struct ViewPlanResult {
   bool ok = false;
-  std::string error;                 ///< one line when !ok
-  std::vector<PlannedScan> scans;    ///< new scans, in the order the greedy chose them
+  std::string error;               ///< one line when !ok
+  std::vector<PlannedScan> scans;  ///< new scans, in the order the greedy chose them
   /// Per ExistingScan (same order): the wall cells it sees that no done scan covers. A planned
   /// scan with fewer than the minimum gain here is redundant (the caller may skip it).
   std::vector<int> existing_remaining;
-  int wall_cells = 0;                ///< wall cells of the grid
-  int covered_before = 0;            ///< covered by the existing scans
-  int covered_after = 0;             ///< ... plus the new ones
-  int candidates = 0;                ///< reachable candidate places (with clearance)
+  int wall_cells = 0;      ///< wall cells of the grid
+  int covered_before = 0;  ///< covered by the existing scans
+  int covered_after = 0;   ///< ... plus the new ones
+  int candidates = 0;      ///< reachable candidate places (with clearance)
 };
 
 class ViewPlanner {

@@ -40,11 +40,13 @@ struct ClassScore {
   std::vector<double> centre_errors;  ///< m, true positives
   double precision() const {
     return true_positives + false_positives > 0
-               ? double(true_positives) / (true_positives + false_positives) : 1.0;
+               ? double(true_positives) / (true_positives + false_positives)
+               : 1.0;
   }
   double recall() const {
     return true_positives + false_negatives > 0
-               ? double(true_positives) / (true_positives + false_negatives) : 1.0;
+               ? double(true_positives) / (true_positives + false_negatives)
+               : 1.0;
   }
 };
 
@@ -52,11 +54,11 @@ struct ClassScore {
 struct Miss {
   int pair = -1;
   std::string world, cls;
-  double range = 0;        ///< m, face centre
-  double view_angle = 0;   ///< rad between the face normal and the line of sight
-  double visible = 0;      ///< min visible fraction of both images
+  double range = 0;       ///< m, face centre
+  double view_angle = 0;  ///< rad between the face normal and the line of sight
+  double visible = 0;     ///< min visible fraction of both images
   bool night = false;
-  std::string reason;      ///< rejection reason, "no_correspondence", or "no_region"
+  std::string reason;            ///< rejection reason, "no_correspondence", or "no_region"
   double width = 0, height = 0;  ///< measured size when rejected for it
 };
 
@@ -72,8 +74,8 @@ struct EvaluationResult {
   /// apparentDoorCorner: where the opening's edge on the wall face hides the recessed leaf's
   /// edge, that edge at the leaf's top, up to the recess (4 cm) in front of the leaf's corner.
   std::vector<double> visible_corner_errors, visible_corner_errors_5m;
-  double ms_per_pair = 0;                     ///< extractor time (wall clock)
-  std::vector<Miss> misses;                   ///< false negatives, for diagnosis
+  double ms_per_pair = 0;    ///< extractor time (wall clock)
+  std::vector<Miss> misses;  ///< false negatives, for diagnosis
 };
 
 /// @brief Generates the set and scores `extractor` on it; false + error when no world loads.

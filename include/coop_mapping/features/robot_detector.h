@@ -23,14 +23,14 @@ struct RobotDetectorConfig {
   double min_range = 2.5, max_range = 6.5;
   int min_pixels = 10;
   double epipolar_tolerance = 3;
-  double pixel_sigma = 0.1;   ///< centroid noise (px) for the covariance
-  bool refine = true;         ///< model-based refinement of the Alg. 5.1 estimate
+  double pixel_sigma = 0.1;  ///< centroid noise (px) for the covariance
+  bool refine = true;        ///< model-based refinement of the Alg. 5.1 estimate
 };
 
 /// One cube seen in both images.
 struct CubeObservation {
   bool head = false;
-  cv::Point2d left, right;   ///< soft (coverage-weighted) silhouette centroids
+  cv::Point2d left, right;  ///< soft (coverage-weighted) silhouette centroids
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< cube centre estimate, master base frame
 };
 

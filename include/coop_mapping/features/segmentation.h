@@ -14,9 +14,9 @@ namespace features {
 
 /// Stage-1 images of one camera.
 struct Preprocessed {
-  cv::Mat bgr;   ///< input (CV_8UC3)
-  cv::Mat hsv;   ///< CV_8UC3, OpenCV scale (h in [0,180))
-  cv::Mat gray;  ///< CV_8U
+  cv::Mat bgr;         ///< input (CV_8UC3)
+  cv::Mat hsv;         ///< CV_8UC3, OpenCV scale (h in [0,180))
+  cv::Mat gray;        ///< CV_8U
   cv::Mat channel[3];  ///< B, G, R planes (edges of a colour region are sharpest in one)
   cv::Mat smooth;      ///< scratch: the 3x3-smoothed copy the HSV image is computed from
   /// O1 when preprocessSparse computed it with the HSV image (segmentRegions then uses it);
@@ -44,7 +44,8 @@ void preprocess(const cv::Mat& bgr, Preprocessed* out);
 /// within widened tolerances of a class; HSV and O1 are 0 elsewhere. Within those tiles the
 /// images equal preprocess()'s and colourSegmentation()'s (a class patch the sampling
 /// misses, narrower than 2 px or lower than 4, is lost: too small to be a feature).
-void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes, Preprocessed* out);
+void preprocessSparse(const cv::Mat& bgr, const std::vector<ClassPrior>& classes,
+                      Preprocessed* out);
 
 /// @brief Canny edge image (Fig. 6.16b) of `roi` of the grey image (CV_8U, 255 = edge).
 cv::Mat cannyEdges(const cv::Mat& gray, const cv::Rect& roi, double low, double high);

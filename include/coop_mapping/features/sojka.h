@@ -24,21 +24,21 @@ namespace coop_mapping {
 namespace features {
 
 struct SojkaParams {
-  int radius = 5;              ///< radius of Omega(Q) (px)
-  double smoothing = 1.0;      ///< Gaussian sigma applied before the gradient
-  double min_gradient = 20;    ///< |g| of candidates (grey levels per pixel)
-  double min_apparency = 40;   ///< apparency threshold
-  double min_angle_dev = 0.35; ///< min |pi - alpha| (rad)
-  double noise = 2.0;          ///< brightness noise (grey levels) for the angle precision
-  int candidate_window = 0;    ///< > 0: candidates only within this many px of the ROI centre
+  int radius = 5;               ///< radius of Omega(Q) (px)
+  double smoothing = 1.0;       ///< Gaussian sigma applied before the gradient
+  double min_gradient = 20;     ///< |g| of candidates (grey levels per pixel)
+  double min_apparency = 40;    ///< apparency threshold
+  double min_angle_dev = 0.35;  ///< min |pi - alpha| (rad)
+  double noise = 2.0;           ///< brightness noise (grey levels) for the angle precision
+  int candidate_window = 0;     ///< > 0: candidates only within this many px of the ROI centre
 };
 
 struct SojkaCorner {
-  cv::Point2d position;   ///< full-image pixel coordinates (subpixel)
-  double response = 0;    ///< Corr(Q)
-  double apparency = 0;   ///< A(Q)
-  double angle = 0;       ///< estimated corner angle alpha (rad)
-  double direction = 0;   ///< mean gradient direction mu (rad)
+  cv::Point2d position;  ///< full-image pixel coordinates (subpixel)
+  double response = 0;   ///< Corr(Q)
+  double apparency = 0;  ///< A(Q)
+  double angle = 0;      ///< estimated corner angle alpha (rad)
+  double direction = 0;  ///< mean gradient direction mu (rad)
 };
 
 /// @brief Sojka corners (6.4.3) inside `roi` of a grey image (CV_8U), strongest first.

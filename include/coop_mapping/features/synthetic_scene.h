@@ -33,11 +33,11 @@ struct Door {
   Eigen::Vector2d centre;
   double normal_yaw = 0;
   double width = 1.0, height = 2.0;
-  double frame = 0.08;  ///< frame width around the leaf (sides and top)
-  cv::Scalar leaf_bgr{180, 90, 30};   ///< blue
-  cv::Scalar frame_bgr{60, 60, 70};   ///< dark grey
+  double frame = 0.08;               ///< frame width around the leaf (sides and top)
+  cv::Scalar leaf_bgr{180, 90, 30};  ///< blue
+  cv::Scalar frame_bgr{60, 60, 70};  ///< dark grey
   bool knob = true;
-  bool highlight = false;             ///< specular reflection on the leaf
+  bool highlight = false;  ///< specular reflection on the leaf
 };
 
 /// An upright cylinder: extinguisher (red, 0.15 x 0.40 m) or bin (hose and label not drawn).
@@ -69,8 +69,8 @@ struct Scene {
   std::vector<Robot> robots;
   cv::Scalar floor_bgr{110, 120, 130}, ceiling_bgr{235, 235, 235};
   double ceiling_height = 2.8;
-  bool night = false;       ///< dimmer, warmer artificial light
-  double noise_sigma = 0;   ///< Gaussian pixel noise (grey levels)
+  bool night = false;      ///< dimmer, warmer artificial light
+  double noise_sigma = 0;  ///< Gaussian pixel noise (grey levels)
   uint64_t seed = 1;
 };
 
@@ -80,13 +80,13 @@ struct RenderOptions {
 
 /// Ground truth of one landmark in one rendered pair.
 struct Truth {
-  FeatureClass cls = FeatureClass::UNKNOWN;  ///< UNKNOWN: a distractor
-  int index = 0;                   ///< index in Scene::doors or Scene::cylinders
-  Eigen::Vector3d centre_cam;      ///< centre in the left optical frame
-  Eigen::Vector3d corner_ul, corner_ur;  ///< door: upper leaf corners (left optical)
-  double range = 0;                ///< distance camera -> centre
+  FeatureClass cls = FeatureClass::UNKNOWN;    ///< UNKNOWN: a distractor
+  int index = 0;                               ///< index in Scene::doors or Scene::cylinders
+  Eigen::Vector3d centre_cam;                  ///< centre in the left optical frame
+  Eigen::Vector3d corner_ul, corner_ur;        ///< door: upper leaf corners (left optical)
+  double range = 0;                            ///< distance camera -> centre
   double visible_left = 0, visible_right = 0;  ///< visible fraction in each image
-  cv::Rect bbox_left;              ///< visible part in the left image
+  cv::Rect bbox_left;                          ///< visible part in the left image
 };
 
 /// @brief Renders the pair seen by the left optical frame at `world_T_left` (the right

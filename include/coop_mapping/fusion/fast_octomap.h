@@ -21,7 +21,7 @@ namespace coop_mapping {
 namespace fusion {
 
 struct InsertStats {
-  size_t points = 0;          ///< input end points
+  size_t points = 0;  ///< input end points
   size_t unique_endpoints = 0;
   size_t free_updates = 0;
   size_t occupied_updates = 0;

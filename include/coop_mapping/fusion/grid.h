@@ -18,7 +18,9 @@ struct OccupancyGrid2D {
   std::vector<int8_t> data;
 
   bool valid() const;
-  int8_t at(uint32_t col, uint32_t row) const { return data[static_cast<size_t>(row) * width + col]; }
+  int8_t at(uint32_t col, uint32_t row) const {
+    return data[static_cast<size_t>(row) * width + col];
+  }
   /// @brief Value of the cell holding world point (x, y); -1 outside the grid.
   int8_t valueAt(double x, double y) const;
 };

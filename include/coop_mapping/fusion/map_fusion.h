@@ -32,15 +32,15 @@ struct FusionOptions {
   bool registration = true;          ///< refine each scan against the global cloud
   RegistrationOptions registration_options;
   FastInsertOptions insert_options;
-  bool build_mesh = true;            ///< keep per-scan meshes (given or triangulated)
+  bool build_mesh = true;  ///< keep per-scan meshes (given or triangulated)
   /// Organized scans (range images) without triangles: the scan-order triangulation of
   /// Fig. 6.28 with its variable range threshold (triangulateOrganized).
   OrganizedMeshOptions organized_mesh;
-  double mesh_max_edge = 0.3;        ///< longest triangle edge of unorganized scans' meshes
+  double mesh_max_edge = 0.3;  ///< longest triangle edge of unorganized scans' meshes
   /// Unorganized scans without triangles are meshed (triangulateUnorganized) on this leaf
   /// (<= 0: not meshed).
   double mesh_voxel = 0.05;
-  size_t min_points = 10;            ///< fewer finite points -> scan rejected
+  size_t min_points = 10;  ///< fewer finite points -> scan rejected
 };
 
 enum class FuseStatus { FUSED, DUPLICATE, REJECTED };
@@ -89,8 +89,8 @@ class MapFusion {
   bool hasScan(const std::string& owner, uint32_t task_id) const;
 
   size_t scanCount() const;
-  size_t inputPointCount() const;  ///< finite points of all fused scans
-  size_t pointCount() const;       ///< points of the downsampled global cloud
+  size_t inputPointCount() const;     ///< finite points of all fused scans
+  size_t pointCount() const;          ///< points of the downsampled global cloud
   size_t occupiedVoxelCount() const;  ///< occupied leaves at the finest resolution
   size_t meshTriangleCount() const;
 

@@ -44,13 +44,13 @@ struct RegistrationResult {
   bool accepted = false;
   /// Correction applied on the left of the map-frame source: p' = correction * p.
   Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
-  double origin_shift = 0.0;  ///< displacement of the sensor origin by the correction (m)
-  double rotation = 0.0;      ///< rotation angle of the correction (rad)
-  double overlap = 0.0;      ///< fraction of source points with a close target point
-  double rmse = 0.0;         ///< RMS distance of those inlier correspondences (m)
+  double origin_shift = 0.0;   ///< displacement of the sensor origin by the correction (m)
+  double rotation = 0.0;       ///< rotation angle of the correction (rad)
+  double overlap = 0.0;        ///< fraction of source points with a close target point
+  double rmse = 0.0;           ///< RMS distance of those inlier correspondences (m)
   double observability = 0.0;  ///< smallest eigenvalue of the mean n n^T of matched normals
   int iterations = 0;
-  std::string message;       ///< why a result was rejected
+  std::string message;  ///< why a result was rejected
 };
 
 /// Registers map-frame scans against a target cloud (the global map).

@@ -37,7 +37,7 @@ struct SyntheticScanOptions {
   uint32_t lines = 200;            ///< rotation steps over 360 deg about sensor z
   uint32_t points_per_line = 240;  ///< elevation samples per line
   double min_elevation = -1.35, max_elevation = 1.35;  ///< rad
-  double range_noise = 0.003;      ///< Gaussian sigma (m)
+  double range_noise = 0.003;                          ///< Gaussian sigma (m)
   double max_range = 30.0;
   uint32_t seed = 1;
 };

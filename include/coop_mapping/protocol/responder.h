@@ -26,16 +26,15 @@ namespace coop_mapping {
 namespace protocol {
 
 /// @brief Checks a message payload; returns an error naming the problem, or nullopt.
-using PayloadValidator =
-    std::function<std::optional<std::string>(DataKind kind, uint8_t id_type,
-                                             const std::vector<uint8_t>& payload)>;
+using PayloadValidator = std::function<std::optional<std::string>(
+    DataKind kind, uint8_t id_type, const std::vector<uint8_t>& payload)>;
 /// Log sink: level 0 debug, 1 info, 2 warn, 3 error.
 using LogFn = std::function<void(int level, const std::string& text)>;
 
 struct ResponderConfig {
-  std::string name = "team1";        ///< responder address ("team1")
-  std::vector<std::string> robots;   ///< registered members (only they may send)
-  std::string peer;                  ///< linked responder ("team2"), empty: none
+  std::string name = "team1";            ///< responder address ("team1")
+  std::vector<std::string> robots;       ///< registered members (only they may send)
+  std::string peer;                      ///< linked responder ("team2"), empty: none
   std::vector<std::string> peer_robots;  ///< peer's members known in advance (also learned)
   int64_t verify_period_ns = 500'000'000;
   int64_t down_timeout_ns = 3'000'000'000;
@@ -126,7 +125,7 @@ class Responder {
   std::map<std::string, std::vector<Frame>> out_;
   ResponderMetrics m_;
   std::set<std::string> strangers_;  ///< unregistered senders already warned about
-  std::vector<double> latency_ms_;  ///< ring of recent samples
+  std::vector<double> latency_ms_;   ///< ring of recent samples
   size_t latency_pos_ = 0;
 };
 

@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "coop_mapping/FeatureMap.h"
-#include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/ScanResult.h"
+#include "coop_mapping/allocation/allocation.h"
 
 namespace tf2_ros {
 class Buffer;

@@ -35,10 +35,11 @@ namespace coop_mapping {
 
 class CoordinatorClient {
  public:
-  using PositionCallback = std::function<void(const std::string& source,
-                                              protocol::PositionId id, const Position& position)>;
+  using PositionCallback = std::function<void(const std::string& source, protocol::PositionId id,
+                                              const Position& position)>;
   using EdgeMapCallback = std::function<void(const std::string& source, const EdgeMap&)>;
-  using GridCallback = std::function<void(const std::string& source, const nav_msgs::OccupancyGrid&)>;
+  using GridCallback =
+      std::function<void(const std::string& source, const nav_msgs::OccupancyGrid&)>;
   using FeatureMapCallback = std::function<void(const std::string& source, const FeatureMap&)>;
   using ScanCallback = std::function<void(const std::string& source, const ScanResult&)>;
   using TeamStatusCallback = std::function<void(const TeamStatus&)>;
@@ -58,7 +59,8 @@ class CoordinatorClient {
                     const Position& position, std::string* error = nullptr);
   /// @brief Sends a map (Fig. 5.4b/5.5b): VERIFY, REQ_MAP_TX, STR_MAP_TX, data chunks,
   /// COMP_MAP_TX, ACKNOWLEDGE.
-  bool sendEdgeMap(const std::string& destination, const EdgeMap& map, std::string* error = nullptr);
+  bool sendEdgeMap(const std::string& destination, const EdgeMap& map,
+                   std::string* error = nullptr);
   bool sendGrid(const std::string& destination, const nav_msgs::OccupancyGrid& grid,
                 std::string* error = nullptr);
   bool sendFeatureMap(const std::string& destination, const FeatureMap& map,

@@ -3,6 +3,8 @@
 // validator the responder and the client apply (NaN poses, malformed grids and clouds, ...).
 #pragma once
 
+#include <geometry_msgs/Pose2D.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <ros/callback_queue_interface.h>
 #include <ros/serialization.h>
 
@@ -12,15 +14,12 @@
 #include <string>
 #include <vector>
 
-#include <geometry_msgs/Pose2D.h>
-#include <nav_msgs/OccupancyGrid.h>
-
 #include "coop_mapping/EdgeMap.h"
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/Position.h"
 #include "coop_mapping/ProtocolMessage.h"
-#include "coop_mapping/ScanResult.h"
 #include "coop_mapping/ProtocolPacket.h"
+#include "coop_mapping/ScanResult.h"
 #include "coop_mapping/protocol/edge_map.h"
 #include "coop_mapping/protocol/link.h"
 

@@ -27,13 +27,14 @@ constexpr uint32_t kStrategyEventGroup = 0xFFFF0000u;
 /// @brief sensor_msgs/LaserScan -> LaserScan2D; nullopt (and *error) for an inconsistent scan
 /// (no beams, non-finite angles or increments, range_max <= 0). Ranges beyond `max_use_range`
 /// (if > 0) become misses there (free up to max_use_range, no hit).
-std::optional<exploration::LaserScan2D> fromLaserScan(const sensor_msgs::LaserScan& msg, double max_use_range,
-                                                      std::string* error);
+std::optional<exploration::LaserScan2D> fromLaserScan(const sensor_msgs::LaserScan& msg,
+                                                      double max_use_range, std::string* error);
 
 /// @brief Grid -> nav_msgs/OccupancyGrid (frame, stamp set by the caller).
 void toGridMsg(const exploration::OccupancyGrid& grid, nav_msgs::OccupancyGrid* msg);
 /// @brief nav_msgs/OccupancyGrid -> grid (identity orientation only); nullopt + *error otherwise.
-std::optional<exploration::OccupancyGrid> fromGridMsg(const nav_msgs::OccupancyGrid& msg, std::string* error);
+std::optional<exploration::OccupancyGrid> fromGridMsg(const nav_msgs::OccupancyGrid& msg,
+                                                      std::string* error);
 
 /// @brief Edge map data <-> EdgeMap message (map ID 0).
 EdgeMap toEdgeMapMsg(const exploration::EdgeMapData& data);

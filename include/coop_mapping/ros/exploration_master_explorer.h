@@ -91,7 +91,8 @@ class MasterExplorer {
   void sendAcknowledgement(const std::vector<exploration::StrategyEvent>& events);
   void sendEdgeMap();
   void sendActualPosition();
-  void applyEvents(const std::vector<exploration::StrategyEvent>& events, const std::string& source);
+  void applyEvents(const std::vector<exploration::StrategyEvent>& events,
+                   const std::string& source);
   void recordTask();
   void planScanPlaces();
   void sendTasksToSlaves();
@@ -122,7 +123,7 @@ class MasterExplorer {
   std::string coordinator_ns_;
   bool use_coordinator_ = true;
   double max_insert_range_ = 8.0;
-  bool grid_grow_ = true;           ///< ~grow: the grid grows with what is seen (no size needed)
+  bool grid_grow_ = true;            ///< ~grow: the grid grows with what is seen (no size needed)
   double grid_growth_chunk_ = 20.0;  ///< ~growth_chunk: metres added per side at a time
   double grid_max_size_ = 600.0;     ///< ~max_size: no side grows beyond this (metres)
   bool grid_clipped_warned_ = false;
@@ -139,7 +140,8 @@ class MasterExplorer {
   // max_blocked_replans_ in a row (targets within 2 m count as the same) the target is
   // blacklisted, so a frontier that is never reachable cannot hold a master forever.
   int max_blocked_replans_ = 4;
-  int blacklist_retries_ = 2, blacklist_retries_done_ = 0;  // see plan(): blacklist forgiven when done
+  int blacklist_retries_ = 2,
+      blacklist_retries_done_ = 0;  // see plan(): blacklist forgiven when done
   int blocked_replans_ = 0;
   bool has_blocked_target_ = false;
   exploration::Point2D blocked_target_{0, 0};
@@ -224,7 +226,8 @@ class MasterExplorer {
   bool done_reported_ = false;
 
   ros::Subscriber scan_sub_, odom_sub_, feature_sub_;
-  ros::Publisher cmd_pub_, grid_pub_, frontier_pub_, plan_pub_, status_pub_, task_pub_, scan_results_pub_;
+  ros::Publisher cmd_pub_, grid_pub_, frontier_pub_, plan_pub_, status_pub_, task_pub_,
+      scan_results_pub_;
   ros::ServiceClient capture_client_;
   ros::Timer control_timer_, publish_timer_, position_timer_, edge_timer_, task_timer_;
 };

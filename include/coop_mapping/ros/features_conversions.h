@@ -1,11 +1,12 @@
 // Pure conversions between the features library and ROS messages (no NodeHandle).
 #pragma once
 
-#include <Eigen/Geometry>
 #include <coop_mapping/LandmarkObservationArray.h>
 #include <coop_mapping/RobotPoseDetection.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <std_msgs/Header.h>
+
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 

@@ -10,17 +10,17 @@
 //   "<ns>/base_link") through tf2, falling back to the URDF in ~urdf_file.
 #pragma once
 
-#include <Eigen/Geometry>
-#include <memory>
-#include <optional>
-#include <string>
-
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/synchronizer.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include "coop_mapping/features/extractor.h"
 #include "coop_mapping/features/robot_detector.h"
@@ -44,7 +44,8 @@ class StereoFeaturesNode {
   bool ok() const { return ok_; }
 
  private:
-  using Policy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
+  using Policy =
+      message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
   void onPair(const sensor_msgs::ImageConstPtr& left, const sensor_msgs::ImageConstPtr& right);
   void onInfo(const sensor_msgs::CameraInfoConstPtr& msg, bool left);
   bool cameraMount(const std::string& camera_frame, const ros::Time& stamp, Eigen::Isometry3d* out);

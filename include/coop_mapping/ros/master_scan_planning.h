@@ -44,10 +44,11 @@ class MasterScanPlanning {
   /// `tasks` (ids from *next_id, group = `step`), drops our redundant ones. `starts`: where
   /// the slaves (and the master) are: the places must be reachable from there. `robots`: every
   /// robot's position (their bodies in the grid are not walls). True when the list changed.
-  bool update(const exploration::OccupancyGrid& grid, const std::vector<exploration::Point2D>& starts,
+  bool update(const exploration::OccupancyGrid& grid,
+              const std::vector<exploration::Point2D>& starts,
               const std::vector<exploration::Point2D>& robots,
-              const std::vector<exploration::Landmark2D>& landmarks, int step, std::vector<Task>* tasks,
-              uint32_t* next_id);
+              const std::vector<exploration::Landmark2D>& landmarks, int step,
+              std::vector<Task>* tasks, uint32_t* next_id);
   /// @brief A scan result relayed to us: the task (ours if its master is us or empty) is done.
   void onScanResult(const ScanResult& r);
   /// @brief The peer master's planned tasks (position ID 3).
@@ -70,8 +71,8 @@ class MasterScanPlanning {
   int max_total_ = 60;
   ros::Time last_plan_, last_peer_msg_;
   bool peer_dirty_ = true;
-  std::set<uint32_t> done_;                         ///< our task ids with a scan result
-  std::map<std::string, std::vector<Task>> peer_;   ///< the peer masters' tasks
+  std::set<uint32_t> done_;                        ///< our task ids with a scan result
+  std::map<std::string, std::vector<Task>> peer_;  ///< the peer masters' tasks
 };
 
 }  // namespace exploration_ros

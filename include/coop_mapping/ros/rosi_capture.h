@@ -59,8 +59,8 @@ class RosiCapture {
     uint32_t task_id = 0;
     uint32_t scan_id = 0;
     ros::Time start;
-    ros::Time deadline;   // start + duration + margin
-    ros::Time last_line;  // arrival of the latest line
+    ros::Time deadline;      // start + duration + margin
+    ros::Time last_line;     // arrival of the latest line
     ros::Time finish_after;  // replay mode: scan_finished came before all lines; finish then
     uint32_t expected_lines = 0;
     uint32_t rejected = 0;
@@ -112,7 +112,7 @@ class RosiCapture {
   ActiveScan scan_;
   uint32_t next_local_scan_id_ = 1;
   uint32_t last_replayed_scan_ = 0;  // replay mode: the latest scan_id begun
-  cv::Mat image_;  // latest bgr8 camera image
+  cv::Mat image_;                    // latest bgr8 camera image
   ros::Time image_stamp_;
   bool have_info_ = false;
   sensor_msgs::CameraInfo info_;

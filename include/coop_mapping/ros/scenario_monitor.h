@@ -67,10 +67,11 @@ class ScenarioMonitor {
   cv::Mat reachable_;  ///< CV_8U on the floor plan (row = bottom): free and connected to a start
   std::unique_ptr<eval::ModelEvaluator> evaluator_;  ///< the truth-side figures (doc/eval.md)
   std::map<std::string, RobotInfo> robots_;
-  std::map<std::string, nav_msgs::OccupancyGrid::ConstPtr> grids_;  // shared, not copied (0.4 MB each)
+  std::map<std::string, nav_msgs::OccupancyGrid::ConstPtr>
+      grids_;  // shared, not copied (0.4 MB each)
   std::map<std::string, FeatureMap> feature_maps_;
   std::map<std::string, TaskList> task_lists_;
-  std::set<std::pair<std::string, uint32_t>> scanned_;  ///< (owner master, task id)
+  std::set<std::pair<std::string, uint32_t>> scanned_;                  ///< (owner master, task id)
   std::map<std::pair<std::string, uint32_t>, std::string> scanned_by_;  ///< task -> slave
   std::vector<Eigen::Vector2d> scan_places_;
   std::map<std::string, size_t> tasks_per_slave_;

@@ -29,16 +29,16 @@ class SimClock {
   bool lagging(const ros::WallTime& wall);
   struct Heartbeat {
     std::string topic;
-    double max_lag = 0.45;    ///< sim s
-    ros::Time stamp;          ///< clock value when the newest message arrived
-    ros::WallTime received;   ///< wall time of the newest message (zero: none yet)
-    size_t holds = 0;         ///< ticks held for this one (reset with each report)
+    double max_lag = 0.45;   ///< sim s
+    ros::Time stamp;         ///< clock value when the newest message arrived
+    ros::WallTime received;  ///< wall time of the newest message (zero: none yet)
+    size_t holds = 0;        ///< ticks held for this one (reset with each report)
   };
   std::vector<Heartbeat> heartbeats_;
   std::vector<ros::Subscriber> heartbeat_subs_;
   double heartbeat_timeout_ = 0.5;  ///< wall s: a heartbeat silent this long is ignored (node down)
   ros::WallTime last_hold_log_;
-  double held_wall_ = 0.0;          ///< wall s the clock was held (reported now and then)
+  double held_wall_ = 0.0;  ///< wall s the clock was held (reported now and then)
   size_t ticks_ = 0;
   ros::NodeHandle nh_;
   ros::WallTimer wait_timer_;
@@ -49,11 +49,11 @@ class SimClock {
   ros::Time now_;
   ros::Duration step_;
   ros::Time end_;
-  int wait_subscribers_ = 0;   ///< hold the clock at start_time until /clock has this many
-  ros::WallTime wait_until_;   ///< ... or until this wall time (then start anyway, warned)
-  std::string wait_manager_;   ///< nodelet manager whose nodelets the clock also waits for
-  int wait_nodelets_ = 0;      ///< ... this many loaded (its ~list service), '' / 0: none
-  int loaded_nodelets_ = 0;    ///< last count from the manager
+  int wait_subscribers_ = 0;  ///< hold the clock at start_time until /clock has this many
+  ros::WallTime wait_until_;  ///< ... or until this wall time (then start anyway, warned)
+  std::string wait_manager_;  ///< nodelet manager whose nodelets the clock also waits for
+  int wait_nodelets_ = 0;     ///< ... this many loaded (its ~list service), '' / 0: none
+  int loaded_nodelets_ = 0;   ///< last count from the manager
   /// Nodelets loaded in wait_manager_ (asked at most every 0.5 wall s; -1: no answer yet).
   int nodeletsLoaded();
   ros::WallTime next_list_;

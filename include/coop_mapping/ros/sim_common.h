@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "coop_mapping/sim/robot_shape.h"
 #include "coop_mapping/common/robot_names.h"
+#include "coop_mapping/sim/robot_shape.h"
 #include "coop_mapping/sim/world.h"
 
 namespace coop_mapping {

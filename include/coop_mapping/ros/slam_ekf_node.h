@@ -47,7 +47,7 @@ class EkfSlamNode {
  private:
   struct OdomSample {
     ros::Time t;
-    Eigen::Vector3d pose;  ///< (x, y, yaw) in the odom frame
+    Eigen::Vector3d pose;     ///< (x, y, yaw) in the odom frame
     double v = 0.0, w = 0.0;  ///< the driver's speeds (twist) of the step ending at t
   };
   bool readParameters();

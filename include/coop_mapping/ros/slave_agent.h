@@ -137,14 +137,14 @@ class SlaveAgent {
   bool blocked_ = false;
   ros::Time back_off_until_;
   bool replan_pending_ = false;
-  bool faced_ = false;                 ///< turned towards a known landmark at this place
+  bool faced_ = false;                  ///< turned towards a known landmark at this place
   std::optional<double> face_heading_;  ///< heading to turn to before the scan
-  ros::Time face_start_;       ///< task_start_ of the place the heading was chosen for
+  ros::Time face_start_;                ///< task_start_ of the place the heading was chosen for
   ros::Time face_turn_start_;
   std::optional<ScanResult> pending_scan_;  ///< RoSi result waiting for its EKF scan pose
   ros::Time pending_scan_since_;
   int scan_attempts_ = 0;
-  uint32_t scan_id_ = 0;  ///< RoSi scan id of the current attempt
+  uint32_t scan_id_ = 0;      ///< RoSi scan id of the current attempt
   ros::Time scan_retry_at_;   ///< no new scan attempt before this
   ros::Time scan_first_try_;  ///< first rosi/scan request at the current place
   uint32_t tasks_done_ = 0;
@@ -156,16 +156,16 @@ class SlaveAgent {
   // retry_interval passed, up to max_task_attempts; then it is handed to a live peer
   // (Negotiator::handBack) or, with none, reported failed to the master.
   struct Retry {
-    int attempts = 0;        ///< failed attempts so far
-    ros::Time failed_at;     ///< sim time of the last failure
-    uint64_t grid_seq = 0;   ///< grid_seq_ at the last failure
+    int attempts = 0;       ///< failed attempts so far
+    ros::Time failed_at;    ///< sim time of the last failure
+    uint64_t grid_seq = 0;  ///< grid_seq_ at the last failure
     std::string why;
   };
   std::map<uint32_t, Retry> retries_;
-  uint64_t grid_seq_ = 0;              ///< grids received so far (a map update)
-  uint32_t retries_started_ = 0;       ///< attempts after a failure (status detail "retries N")
-  std::set<uint32_t> given_up_;        ///< tasks this slave handed back or reported failed
-  std::vector<uint32_t> failed_;       ///< tasks reported failed to the master (final)
+  uint64_t grid_seq_ = 0;         ///< grids received so far (a map update)
+  uint32_t retries_started_ = 0;  ///< attempts after a failure (status detail "retries N")
+  std::set<uint32_t> given_up_;   ///< tasks this slave handed back or reported failed
+  std::vector<uint32_t> failed_;  ///< tasks reported failed to the master (final)
   void giveUp(uint32_t id, const std::string& why);
   std::string detail_;
 };

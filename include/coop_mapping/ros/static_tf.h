@@ -1,8 +1,8 @@
 #pragma once
 // One /tf_static publisher per process for every node class in it.
-#include <vector>
-
 #include <geometry_msgs/TransformStamped.h>
+
+#include <vector>
 
 namespace coop_mapping {
 

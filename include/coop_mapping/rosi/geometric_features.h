@@ -35,30 +35,30 @@ namespace rosi {
 /// Prior knowledge of one feature class: colour (HSV) and dimensions (Alg. 6.4 lines 1-2).
 struct FeatureClassSpec {
   std::string name = "door";
-  uint8_t landmark_class = 1;     ///< LandmarkObservation.CLASS_*
-  double hue = 220.0;             ///< reference hue (degrees, 0-360)
-  double hue_tolerance = 25.0;    ///< degrees
-  double min_saturation = 0.35;   ///< 0-1
-  double min_value = 0.15;        ///< 0-1
-  double width = 1.0;             ///< w_f (m)
-  double height = 2.0;            ///< h_f (m)
-  double width_tolerance = 0.25;  ///< m
-  double height_tolerance = 0.35; ///< m
-  double ratio_threshold = 0.85;  ///< tau_f
+  uint8_t landmark_class = 1;      ///< LandmarkObservation.CLASS_*
+  double hue = 220.0;              ///< reference hue (degrees, 0-360)
+  double hue_tolerance = 25.0;     ///< degrees
+  double min_saturation = 0.35;    ///< 0-1
+  double min_value = 0.15;         ///< 0-1
+  double width = 1.0;              ///< w_f (m)
+  double height = 2.0;             ///< h_f (m)
+  double width_tolerance = 0.25;   ///< m
+  double height_tolerance = 0.35;  ///< m
+  double ratio_threshold = 0.85;   ///< tau_f
 };
 
 /// Parameters of region growing and classification.
 struct FeatureConfig {
-  int min_region_pixels = 150;     ///< smaller regions are insignificant (6.2.2 step 3)
-  double grow_hue_step = 10.0;     ///< epsilon of Alg. 6.1: max hue step between neighbours (deg)
-  double grow_sat_step = 0.20;     ///< max saturation step (0-1)
-  double grow_val_step = 0.20;     ///< max value step (0-1)
+  int min_region_pixels = 150;  ///< smaller regions are insignificant (6.2.2 step 3)
+  double grow_hue_step = 10.0;  ///< epsilon of Alg. 6.1: max hue step between neighbours (deg)
+  double grow_sat_step = 0.20;  ///< max saturation step (0-1)
+  double grow_val_step = 0.20;  ///< max value step (0-1)
   double grow_tolerance_scale = 1.5;  ///< grown pixels may deviate this much more than seeds
   bool reject_border_regions = true;  ///< a feature must appear whole in the image
-  double min_distance = 2.0;       ///< m (6.5.2)
-  double max_distance = 8.0;       ///< m
-  int min_points = 15;             ///< range points needed in a region
-  double plane_inlier = 0.06;      ///< m, distance to the fitted plane
+  double min_distance = 2.0;          ///< m (6.5.2)
+  double max_distance = 8.0;          ///< m
+  int min_points = 15;                ///< range points needed in a region
+  double plane_inlier = 0.06;         ///< m, distance to the fitted plane
 };
 
 /// One region of the camera image (Alg. 6.1 output, after the quick filter of Alg. 6.3).
@@ -103,9 +103,11 @@ std::vector<ImageRegion> growRegions(const cv::Mat& bgr,
 /// @brief Extracts the geometric features of a textured range image (Alg. 6.3 with the
 /// classifier of Alg. 6.4). The range image must have pixel_u/v and coloured set
 /// (applyTexture with the same image); labels of the fused regions are written into it.
-std::vector<GeometricFeature> extractGeometricFeatures(
-    const cv::Mat& bgr, const std::vector<FeatureClassSpec>& classes,
-    const FeatureConfig& config, RangeImage* image, std::vector<RegionDecision>* decisions);
+std::vector<GeometricFeature> extractGeometricFeatures(const cv::Mat& bgr,
+                                                       const std::vector<FeatureClassSpec>& classes,
+                                                       const FeatureConfig& config,
+                                                       RangeImage* image,
+                                                       std::vector<RegionDecision>* decisions);
 
 /// @brief The classifier of Alg. 6.4 on the 3D points of one region; fills *feature when the
 /// region matches its class, sets decision->reason either way.

@@ -62,8 +62,7 @@ Eigen::Vector2d fitCircleCentre(const std::vector<Eigen::Vector2d>& points, doub
 /// @brief Alg. 5.1: pose of the robot from its three beacon centres (any order).
 std::optional<DetectedPose> poseFromBeacons(const std::vector<Eigen::Vector2d>& centres,
                                             const BeaconLayout& layout,
-                                            const BeaconDetectorConfig& config,
-                                            std::string* error);
+                                            const BeaconDetectorConfig& config, std::string* error);
 
 }  // namespace rosi
 }  // namespace coop_mapping

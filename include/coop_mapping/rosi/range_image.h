@@ -48,10 +48,10 @@ struct LineData {
 
 /// Parameters of the geometry step.
 struct GeometryConfig {
-  int points_per_line = 401;      ///< expected line length (100 deg at 0.25 deg)
-  double min_range = 0.05;        ///< closer returns are dropped (m)
-  double max_range = 0.0;         ///< 0: use each line's range_max
-  double max_range_margin = 1e-3; ///< r >= max_range - margin counts as "no return"
+  int points_per_line = 401;             ///< expected line length (100 deg at 0.25 deg)
+  double min_range = 0.05;               ///< closer returns are dropped (m)
+  double max_range = 0.0;                ///< 0: use each line's range_max
+  double max_range_margin = 1e-3;        ///< r >= max_range - margin counts as "no return"
   double max_abs_rotation_speed = 20.0;  ///< rad/s; larger is a malformed line
   double max_line_duration = 1.0;        ///< s; larger (or <= 0) is a malformed line
 };
@@ -60,19 +60,19 @@ struct GeometryConfig {
 struct RangeImage {
   int rows = 0;
   int cols = 0;
-  std::vector<Eigen::Vector3f> points;  ///< rosi frame, rows*cols, row-major
-  std::vector<float> ranges;            ///< measured range, 0 where invalid
-  std::vector<float> intensities;       ///< remission, 0 where none
-  std::vector<uint8_t> valid;           ///< 1 = a real return
+  std::vector<Eigen::Vector3f> points;      ///< rosi frame, rows*cols, row-major
+  std::vector<float> ranges;                ///< measured range, 0 where invalid
+  std::vector<float> intensities;           ///< remission, 0 where none
+  std::vector<uint8_t> valid;               ///< 1 = a real return
   std::vector<std::array<uint8_t, 3>> rgb;  ///< texture (r, g, b); grey where not coloured
-  std::vector<uint8_t> coloured;        ///< 1 = colour from the camera (visible, in view)
-  std::vector<float> pixel_u, pixel_v;  ///< camera pixel of the point, -1 when not in view
-  std::vector<int32_t> label;           ///< feature region id (Alg. 6.3 "Fuse"), -1 = none
-  std::vector<double> row_beta;         ///< rotation angle at each line start (rad)
-  std::vector<uint32_t> row_line_index; ///< RosiLine.line_index of each row
-  std::vector<float> col_alpha;         ///< scan angle of each column (rad)
-  double rotation_per_row = 0.0;        ///< mean beta step between rows (rad)
-  double stamp = 0.0;                   ///< start of the first line (s)
+  std::vector<uint8_t> coloured;            ///< 1 = colour from the camera (visible, in view)
+  std::vector<float> pixel_u, pixel_v;      ///< camera pixel of the point, -1 when not in view
+  std::vector<int32_t> label;               ///< feature region id (Alg. 6.3 "Fuse"), -1 = none
+  std::vector<double> row_beta;             ///< rotation angle at each line start (rad)
+  std::vector<uint32_t> row_line_index;     ///< RosiLine.line_index of each row
+  std::vector<float> col_alpha;             ///< scan angle of each column (rad)
+  double rotation_per_row = 0.0;            ///< mean beta step between rows (rad)
+  double stamp = 0.0;                       ///< start of the first line (s)
   uint32_t scan_id = 0;
 
   size_t size() const { return points.size(); }

@@ -39,8 +39,8 @@ class SyntheticScene {
   void addBox(const Eigen::Isometry3d& pose, const Eigen::Vector3d& size, const cv::Vec3b& bgr,
               float remission = 0.2f);
   /// @brief A vertical cylinder standing at base (x, y, z of its bottom).
-  void addCylinder(const Eigen::Vector3d& base, double radius, double height,
-                   const cv::Vec3b& bgr, float remission = 0.2f);
+  void addCylinder(const Eigen::Vector3d& base, double radius, double height, const cv::Vec3b& bgr,
+                   float remission = 0.2f);
   /// @brief A room seen from inside: walls, floor and ceiling of an axis-aligned box.
   void addRoom(const Eigen::Vector3d& min, const Eigen::Vector3d& max, const cv::Vec3b& bgr,
                float remission = 0.2f);

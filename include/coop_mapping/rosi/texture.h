@@ -39,16 +39,16 @@ struct CameraModel {
 };
 
 struct TextureConfig {
-  int zbuffer_cell = 8;                 ///< z-buffer cell size in pixels
-  double depth_tolerance = 0.05;        ///< m
-  double depth_tolerance_factor = 0.03; ///< per metre of depth
-  double splat_scale = 0.6;             ///< footprint radius = scale * angular spacing
+  int zbuffer_cell = 8;                  ///< z-buffer cell size in pixels
+  double depth_tolerance = 0.05;         ///< m
+  double depth_tolerance_factor = 0.03;  ///< per metre of depth
+  double splat_scale = 0.6;              ///< footprint radius = scale * angular spacing
 };
 
 struct TextureStats {
-  size_t in_view = 0;    ///< valid points that project into the image
-  size_t coloured = 0;   ///< of those, visible (passed the z-buffer)
-  size_t occluded = 0;   ///< in view but hidden behind a nearer surface
+  size_t in_view = 0;   ///< valid points that project into the image
+  size_t coloured = 0;  ///< of those, visible (passed the z-buffer)
+  size_t occluded = 0;  ///< in view but hidden behind a nearer surface
 };
 
 /// @brief Colours the valid points of the range image from a bgr8 image (6.5.3, z-buffer).

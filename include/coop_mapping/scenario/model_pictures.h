@@ -5,9 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
-
 #include <cstddef>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "coop_mapping/scenario/report.h"
@@ -52,8 +51,7 @@ ModelBounds modelBounds(const std::vector<ColoredPoint>& points,
 
 /// @brief Top view (x right, y up) scaled so the model's box fills the long side; z-buffered
 /// (the highest point below the cut wins). No points: a small grey picture.
-cv::Mat renderModelTop(const std::vector<ColoredPoint>& points,
-                       const ModelPictureOptions& options);
+cv::Mat renderModelTop(const std::vector<ColoredPoint>& points, const ModelPictureOptions& options);
 
 /// @brief Perspective view from above at options.azimuth/elevation, the camera distance the
 /// least at which every corner of the model's box is inside the picture (with the margin);

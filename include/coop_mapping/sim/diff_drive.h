@@ -2,7 +2,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <random>
 
 #include "coop_mapping/sim/world.h"

@@ -15,9 +15,9 @@ struct Lms200Config {
   double angular_resolution = M_PI / 360;  ///< 1, 0.5 or 0.25 deg
   double max_range = 80.0;                 ///< m
   double min_range = 0.05;
-  double sigma = 0.005;             ///< statistical error (1 sigma), 5 mm
-  double systematic_max = 0.015;    ///< systematic error bound, +-15 mm
-  double range_resolution = 0.01;   ///< output resolution 10 mm (0 = none)
+  double sigma = 0.005;            ///< statistical error (1 sigma), 5 mm
+  double systematic_max = 0.015;   ///< systematic error bound, +-15 mm
+  double range_resolution = 0.01;  ///< output resolution 10 mm (0 = none)
   /// @brief Beams per scan: fov / resolution + 1 (361 at 0.5 deg, 401 for 100 deg at 0.25).
   int beams() const;
 };
@@ -46,9 +46,8 @@ class Lms200 {
   Lms200(const Lms200Config& cfg, uint32_t seed) : noise_(cfg, seed) {}
   /// @brief One scan from the sensor pose (world frame, scan plane at height z), beams
   /// counter-clockwise from -fov/2 to +fov/2; ranges with noise, intensities = remission.
-  void scan(const World& world, const Pose2& sensor, double z,
-            const std::vector<Primitive>* others, std::vector<float>* ranges,
-            std::vector<float>* intensities);
+  void scan(const World& world, const Pose2& sensor, double z, const std::vector<Primitive>* others,
+            std::vector<float>* ranges, std::vector<float>* intensities);
   const Lms200Config& config() const { return noise_.config(); }
   Lms200Noise& noise() { return noise_; }
 

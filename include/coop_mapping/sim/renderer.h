@@ -16,10 +16,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "coop_mapping/sim/world.h"
@@ -39,11 +38,11 @@ struct CameraIntrinsics {
 
 /// Rendering options.
 struct RenderOptions {
-  bool night = false;          ///< night: dim light that falls off with distance, more noise
-  double brightness = 1.0;     ///< global gain (day 1.0)
-  double noise_sigma = 2.0;    ///< sensor noise, grey levels (night: x3)
-  uint32_t noise_seed = 1;     ///< seed of this frame's noise (vary it per frame)
-  bool ground_truth = false;   ///< also fill the id buffer and RenderOutput::landmarks
+  bool night = false;         ///< night: dim light that falls off with distance, more noise
+  double brightness = 1.0;    ///< global gain (day 1.0)
+  double noise_sigma = 2.0;   ///< sensor noise, grey levels (night: x3)
+  uint32_t noise_seed = 1;    ///< seed of this frame's noise (vary it per frame)
+  bool ground_truth = false;  ///< also fill the id buffer and RenderOutput::landmarks
   /// Area sampling of the edges of landmarks, robots and wall panels/corners (a pixel cut
   /// by an edge shows the coverage-weighted mix, as a real camera integrates its pixel
   /// area); off: one sample at every pixel centre (whole-pixel edges).
@@ -55,12 +54,12 @@ struct RenderOptions {
 struct LandmarkTruth {
   int landmark_id = -1;
   LandmarkType type = LandmarkType::DOOR;
-  int pixels = 0;                 ///< pixels showing this landmark (after occlusion)
-  cv::Rect bbox;                  ///< bounding box of those pixels (empty if none)
-  double visible_fraction = 0.0;  ///< share of a 7x7 grid on its face that is seen
-  bool in_front = false;          ///< the face centre is in front of the camera
-  std::array<cv::Point2d, 4> corners_px;      ///< projected corners (Landmark::corners order)
-  std::array<bool, 4> corners_visible{};      ///< corner in the image and not occluded
+  int pixels = 0;                         ///< pixels showing this landmark (after occlusion)
+  cv::Rect bbox;                          ///< bounding box of those pixels (empty if none)
+  double visible_fraction = 0.0;          ///< share of a 7x7 grid on its face that is seen
+  bool in_front = false;                  ///< the face centre is in front of the camera
+  std::array<cv::Point2d, 4> corners_px;  ///< projected corners (Landmark::corners order)
+  std::array<bool, 4> corners_visible{};  ///< corner in the image and not occluded
   Eigen::Vector3d centre_camera = Eigen::Vector3d::Zero();  ///< face centre, optical frame
 };
 

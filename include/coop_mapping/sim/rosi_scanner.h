@@ -13,7 +13,6 @@
 #pragma once
 
 #include <Eigen/Geometry>
-
 #include <random>
 #include <vector>
 
@@ -31,7 +30,7 @@ struct RosiConfig {
   double rotation_speed = M_PI / 6.0;       ///< RG (rad/s): half a turn in 6 s
   double scan_angle = M_PI;                 ///< rotation per range image (half a turn)
   double max_range = 80.0;
-  double sigma = 0.01;                      ///< RoSi depth error (+-2 cm bound, 6.5.1)
+  double sigma = 0.01;  ///< RoSi depth error (+-2 cm bound, 6.5.1)
   double systematic_max = 0.015;
   double range_resolution = 0.01;
 
@@ -43,9 +42,9 @@ struct RosiConfig {
 /// One simulated line scan.
 struct RosiLineScan {
   uint32_t line_index = 0;
-  double rotation_angle = 0.0;  ///< beta at the start of the line
-  double time_offset = 0.0;     ///< start of the line after the start of the scan (s)
-  std::vector<float> ranges;    ///< +inf = no return
+  double rotation_angle = 0.0;     ///< beta at the start of the line
+  double time_offset = 0.0;        ///< start of the line after the start of the scan (s)
+  std::vector<float> ranges;       ///< +inf = no return
   std::vector<float> intensities;  ///< remission of the hit material (beacons 0.98)
 };
 

@@ -20,11 +20,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstdint>
 #include <map>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,7 +49,7 @@ enum class Material : uint8_t {
   WALL,
   FLOOR,
   CEILING,
-  DOOR,          ///< door leaf (recessed into the wall)
+  DOOR,  ///< door leaf (recessed into the wall)
   DOOR_FRAME,
   DOOR_KNOB,
   EXTINGUISHER,  ///< red body
@@ -58,10 +57,10 @@ enum class Material : uint8_t {
   BIN,           ///< red distractor bin
   PANEL,         ///< blue distractor panel
   ROBOT_BODY,
-  ROBOT_DARK,    ///< wheels, sensor housings
-  CUBE_AXLE,     ///< green axle cubes of a slave (5.3.1)
-  CUBE_HEAD,     ///< yellow head cube of a slave
-  BEACON,        ///< high-remission beacon of a master (5.3.2)
+  ROBOT_DARK,  ///< wheels, sensor housings
+  CUBE_AXLE,   ///< green axle cubes of a slave (5.3.1)
+  CUBE_HEAD,   ///< yellow head cube of a slave
+  BEACON,      ///< high-remission beacon of a master (5.3.2)
 };
 
 /// @brief Laser remission (0..1) of a material; beacons are very high (thesis 5.3.2).
@@ -92,7 +91,7 @@ struct Landmark {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   double yaw = 0.0;
   double z_min = 0.0;
-  double width = 1.0;   ///< doors/panels: along the wall; cylinders: 2 * radius
+  double width = 1.0;  ///< doors/panels: along the wall; cylinders: 2 * radius
   double height = 2.0;
   double radius = 0.0;  ///< cylinders only
   double depth = 0.04;  ///< doors: recess into the wall; panels: thickness (protrudes)
@@ -160,8 +159,8 @@ struct FeatureReport {
   bool requested = false;
   uint32_t seed = 0;
   FeatureCount doors, extinguishers, distractors;
-  int wall_runs = 0;          ///< straight wall runs >= 0.5 m at any angle
-  double wall_run_m = 0.0;    ///< their total length (m)
+  int wall_runs = 0;        ///< straight wall runs >= 0.5 m at any angle
+  double wall_run_m = 0.0;  ///< their total length (m)
   /// @brief One line: "features: doors 20 asked, 20 placed; extinguishers 4 asked, 4 placed;
   /// distractors 2 asked, 2 placed (312 wall runs, 1480 m)", with the reasons when fewer.
   std::string summary() const;
@@ -250,14 +249,13 @@ class World {
                    const std::vector<Primitive>* extra = nullptr) const;
   /// @brief Fast path for many rays: castRay3d against a precollected primitive list
   /// (e.g. visiblePrimitives()); `unit_dir` must be normalised.
-  RayHit castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir,
-                   double max_range, const std::vector<const Primitive*>& prims) const;
+  RayHit castRay3d(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir, double max_range,
+                   const std::vector<const Primitive*>& prims) const;
   /// @brief Landmark primitives and `extra` that a sensor at `origin` can see: within
   /// max_range, in the half space (p - origin) . forward >= -extent (forward = 0: all
   /// directions), and not hidden behind walls (2D line of sight to the centre or a side).
   std::vector<const Primitive*> visiblePrimitives(const Eigen::Vector3d& origin,
-                                                  const Eigen::Vector2d& forward,
-                                                  double max_range,
+                                                  const Eigen::Vector2d& forward, double max_range,
                                                   const std::vector<Primitive>* extra) const;
 
   /// @brief Landmarks with their 3D geometry (ground truth). Ids are indices.
@@ -338,11 +336,11 @@ class World {
   std::string name_, path_;
   FloorPlan plan_;
   double wall_height_ = 2.5;
-  cv::Mat cheb_;        ///< CV_8U chessboard distance (cells, capped 255) of free cells
-  cv::Mat edt_;         ///< CV_32F Euclidean distance (m) of free cells to solid
-  cv::Mat door_mask_;   ///< CV_16S: door index + 1 of wall cells behind a door, else 0
-  cv::Mat main_area_;   ///< CV_8U, 1 = main free area (mainFreeArea())
-  cv::Mat main_core_;   ///< CV_8U, 1 = its core: cells the largest robot's centre can reach
+  cv::Mat cheb_;       ///< CV_8U chessboard distance (cells, capped 255) of free cells
+  cv::Mat edt_;        ///< CV_32F Euclidean distance (m) of free cells to solid
+  cv::Mat door_mask_;  ///< CV_16S: door index + 1 of wall cells behind a door, else 0
+  cv::Mat main_area_;  ///< CV_8U, 1 = main free area (mainFreeArea())
+  cv::Mat main_core_;  ///< CV_8U, 1 = its core: cells the largest robot's centre can reach
   FeatureReport feature_report_;
   std::vector<Landmark> landmarks_;
   std::vector<Primitive> landmark_prims_;

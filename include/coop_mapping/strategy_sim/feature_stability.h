@@ -33,16 +33,17 @@ struct StabilityConfig {
 struct StabilityRow {
   std::string experiment;  ///< "A" | "B" | "C"
   std::string description;
-  int positions = 0;       ///< capture positions (stops)
-  int captures = 0;        ///< stereo pairs rendered and processed
-  int features = 0;        ///< features to find
+  int positions = 0;  ///< capture positions (stops)
+  int captures = 0;   ///< stereo pairs rendered and processed
+  int features = 0;   ///< features to find
   int correct = 0, occlusion = 0, out_of_view = 0;
   int false_detections = 0;
   double ms_per_pair = 0.0;  ///< extractor time (wall clock)
 };
 
 /// @brief Runs A, B, C; false with *error (bad world, unknown segmentation).
-bool runStability(const StabilityConfig& config, std::vector<StabilityRow>* rows, std::string* error);
+bool runStability(const StabilityConfig& config, std::vector<StabilityRow>* rows,
+                  std::string* error);
 
 }  // namespace strategy_sim
 }  // namespace coop_mapping

@@ -47,28 +47,31 @@ struct NetworkStats {
   uint64_t messages_failed = 0;     ///< reported failed by the protocol
   uint64_t packets = 0;             ///< packets handed to the network
   uint64_t packets_lost = 0;
-  uint64_t payload_bytes = 0;       ///< application payload bytes sent
-  double latency_mean_s = 0.0;      ///< send -> delivery of application messages
+  uint64_t payload_bytes = 0;   ///< application payload bytes sent
+  double latency_mean_s = 0.0;  ///< send -> delivery of application messages
   double latency_max_s = 0.0;
 };
 
 /// Simulated network + protocol core for the masters of one run.
 class SimNetwork {
  public:
-  using DeliverFn = std::function<void(const std::string& to, const protocol::Message& m, double t)>;
+  using DeliverFn =
+      std::function<void(const std::string& to, const protocol::Message& m, double t)>;
 
   /// @brief One team per master ("team1" for robots[0], ...); responders linked pairwise.
   SimNetwork(const std::vector<std::string>& robots, const NetworkConfig& config);
   ~SimNetwork();
 
   /// @brief Queues an application message at sim time t; false with *error when refused.
-  bool send(const std::string& from, const std::string& to, protocol::DataKind kind, uint8_t id_type,
-            std::vector<uint8_t> payload, double t, std::string* error);
+  bool send(const std::string& from, const std::string& to, protocol::DataKind kind,
+            uint8_t id_type, std::vector<uint8_t> payload, double t, std::string* error);
   /// @brief Runs the network (packets, protocol timers) up to sim time t.
   void advanceTo(double t);
   void onDeliver(DeliverFn f) { deliver_ = std::move(f); }
   /// @brief Application messages neither delivered nor failed yet.
-  uint64_t inFlight() const { return stats_.messages_sent - stats_.messages_delivered - stats_.messages_failed; }
+  uint64_t inFlight() const {
+    return stats_.messages_sent - stats_.messages_delivered - stats_.messages_failed;
+  }
   const NetworkStats& stats() const { return stats_; }
   double now() const { return now_; }
 
@@ -108,7 +111,8 @@ struct Acknowledgement {
 };
 
 std::vector<uint8_t> encodeAcknowledgement(const Acknowledgement& ack);
-std::optional<Acknowledgement> decodeAcknowledgement(const std::vector<uint8_t>& bytes, const std::string& robot);
+std::optional<Acknowledgement> decodeAcknowledgement(const std::vector<uint8_t>& bytes,
+                                                     const std::string& robot);
 std::vector<uint8_t> encodePose(const exploration::Pose2D& pose);
 std::optional<exploration::Pose2D> decodePose(const std::vector<uint8_t>& bytes);
 std::vector<uint8_t> encodeEdgeMap(const exploration::EdgeMapData& edges);

@@ -21,8 +21,9 @@
 // (sim_network.h: responders + endpoints of 5.2.2 over a simulated network with latency and
 // seeded packet loss, which the protocol's retransmissions turn into delay): each master plans
 // on its own scans fused with the edge maps it received, with the targets and events it
-// received. Uncoordinated "nearest" masters have private grids and no messages. Features become visible by line of sight within feature_range; each found feature
-// becomes a task (a place 1 m in front of it) of the finding master's step (Alg. 5.3 groups).
+// received. Uncoordinated "nearest" masters have private grids and no messages. Features become
+// visible by line of sight within feature_range; each found feature becomes a task (a place 1 m in
+// front of it) of the finding master's step (Alg. 5.3 groups).
 //
 // Slave phase (5.5): after the exploration the task list of each master is allocated among its
 // slaves with the chosen strategy; every slave orders its list (orderRoute), drives the
@@ -41,33 +42,36 @@ namespace strategy_sim {
 
 struct SimConfig {
   std::string world = "computer_center_60x20";
-  int masters = 2;                  ///< 1-2
-  int slaves = 0;                   ///< 0-20 (split between the masters' teams)
+  int masters = 2;                           ///< 1-2
+  int slaves = 0;                            ///< 0-20 (split between the masters' teams)
   std::string master_strategy = "subareas";  ///< single|frontier|subareas|dynamic|nearest|utility
-  std::string slave_strategy = "distributed";  ///< centralized|distributed|centralized_v1|distributed_v1
-  std::vector<double> speeds;       ///< masters first, then slaves; missing -> last given or 0.2
-  double sensor_range = 8.0;        ///< laser range (m), LMS200
-  double feature_range = 6.0;       ///< stereo range for features (m)
-  double t_task = 10.0;             ///< feature extraction per movement step (s), 5.4.1 case 2
-  double scan_time = 30.0;          ///< RoSi scan per task (s)
+  std::string slave_strategy =
+      "distributed";           ///< centralized|distributed|centralized_v1|distributed_v1
+  std::vector<double> speeds;  ///< masters first, then slaves; missing -> last given or 0.2
+  double sensor_range = 8.0;   ///< laser range (m), LMS200
+  double feature_range = 6.0;  ///< stereo range for features (m)
+  double t_task = 10.0;        ///< feature extraction per movement step (s), 5.4.1 case 2
+  double scan_time = 30.0;     ///< RoSi scan per task (s)
   /// Distributed slaves' handover rule (allocation::HandoverRule): "balanced" (ours: early
   /// rebalancing + travel-aware idle handover, the negotiator's default) | "prospect" (thesis
   /// 4.3.3 idle handover only) | "none" (the Alg. 5.3 prediction stands).
   std::string handover = "balanced";
-  double resolution = 0.1;          ///< grid cell (m); Table 4.1 has 0.2 (master_explorer uses 0.1: doorways)
-  double max_step_m = 3.0;          ///< longest movement step before re-planning (m)
-  double scan_spacing_m = 0.5;      ///< laser scans while driving
-  int subareas = 7;                 ///< n of 5.4.2
-  int subarea_rows = 0;             ///< rows along the short axis (0: automatic, 1: thesis strips)
-  double event_loss = 0.0;          ///< probability that a network packet is lost (protocol retransmits)
-  double latency_s = 0.02;          ///< one-way network delay of a packet (s)
+  double resolution =
+      0.1;  ///< grid cell (m); Table 4.1 has 0.2 (master_explorer uses 0.1: doorways)
+  double max_step_m = 3.0;      ///< longest movement step before re-planning (m)
+  double scan_spacing_m = 0.5;  ///< laser scans while driving
+  int subareas = 7;             ///< n of 5.4.2
+  int subarea_rows = 0;         ///< rows along the short axis (0: automatic, 1: thesis strips)
+  double event_loss = 0.0;  ///< probability that a network packet is lost (protocol retransmits)
+  double latency_s = 0.02;  ///< one-way network delay of a packet (s)
   /// E^l of eq. 4.3 from the features found so far (false: E^l neutral, pure navigation cost)
   bool localizability = true;
-  double weight_a = 1.0;            ///< exponent a of E^d (eq. 4.5)
-  double weight_b = 1.0;            ///< exponent b of E^l (eq. 4.5)
-  bool normalize_distance = true;   ///< E^d / max E^d (false: metres, eq. 4.2 literally)
-  double l_min = 0.0;               ///< 4.2.3 l_min on sum vis_j (0: off)
-  double coordination_range = -1.0; ///< eq. 4.4 radius around the other's target (< 0: sensor range)
+  double weight_a = 1.0;           ///< exponent a of E^d (eq. 4.5)
+  double weight_b = 1.0;           ///< exponent b of E^l (eq. 4.5)
+  bool normalize_distance = true;  ///< E^d / max E^d (false: metres, eq. 4.2 literally)
+  double l_min = 0.0;              ///< 4.2.3 l_min on sum vis_j (0: off)
+  double coordination_range =
+      -1.0;  ///< eq. 4.4 radius around the other's target (< 0: sensor range)
   /// "world": start poses of the world file; "opposite": master2 starts at the far end of the
   /// long axis (5.4.3: the dynamic strategy needs opposite starts); "auto": opposite for
   /// dynamic, world otherwise.
@@ -89,7 +93,8 @@ struct RobotResult {
   int tasks_done = 0;              ///< features extracted (masters) / places scanned (slaves)
   double finished_s = 0.0;
   std::vector<std::pair<double, double>> path;  ///< world points driven
-  std::vector<std::array<double, 3>> stops;     ///< masters: x, y, heading of every stop (feature extraction)
+  std::vector<std::array<double, 3>>
+      stops;  ///< masters: x, y, heading of every stop (feature extraction)
 };
 
 struct SimTask {
@@ -111,7 +116,8 @@ struct SimResult {
   double overlap_ratio = 0.0;  ///< cells seen by >= 2 masters / cells seen by any
   int features_total = 0;
   int features_found = 0;
-  int events_sent = 0, events_lost = 0;  ///< strategy events sent; lost = reported failed by the protocol
+  int events_sent = 0,
+      events_lost = 0;  ///< strategy events sent; lost = reported failed by the protocol
   /// protocol traffic: messages sent / delivered / failed, packets, packets lost, payload bytes
   uint64_t messages_sent = 0, messages_delivered = 0, messages_failed = 0;
   uint64_t packets = 0, packets_lost = 0, payload_bytes = 0;
@@ -131,7 +137,8 @@ struct SimResult {
 std::string validateConfig(const SimConfig& config);
 
 /// @brief Runs the simulation on `world`. Returns false with *error on a bad configuration.
-bool simulate(const sim::World& world, const SimConfig& config, SimResult* result, std::string* error);
+bool simulate(const sim::World& world, const SimConfig& config, SimResult* result,
+              std::string* error);
 
 /// @brief Loads config.world and runs simulate().
 bool simulate(const SimConfig& config, SimResult* result, std::string* error);
