@@ -15,6 +15,7 @@
   <arg name="slave_strategy" default="distributed"/>
   <arg name="perception" default="true" doc="stereo features + EKF-SLAM (false: true map->odom)"/>
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver = the EKF's sigma_v"/>
+  <arg name="view_planning" default="true" doc="scan places planned for wall coverage while exploring (issue 19); false: a task where the master stops"/>
   <arg name="grid_size" default="0" doc="m, side of the explorer's fixed grid (centred on the map origin); 0: starts at 40 m and grows with the map"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
@@ -73,6 +74,7 @@
     <param name="master_explorer/size_x" value="$(eval 40.0 if float(arg('grid_size')) &lt;= 0 else float(arg('grid_size')))"/>
     <param name="master_explorer/size_y" value="$(eval 40.0 if float(arg('grid_size')) &lt;= 0 else float(arg('grid_size')))"/>
     <param name="master_explorer/grow" value="$(eval float(arg('grid_size')) &lt;= 0)"/>
+    <param name="master_explorer/view_planning" value="$(arg view_planning)"/>
     <rosparam param="master_explorer/peer_slaves" subst_value="true">$(arg peer_slaves)</rosparam>
     <param name="master_explorer/slave_strategy" value="$(arg slave_strategy)"/>
   </group>

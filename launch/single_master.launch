@@ -24,6 +24,8 @@
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
   <arg name="nodelets" default="false" doc="the run's C++ nodes as nodelets of /coop_nodelets (as two_masters.launch)"/>
   <arg name="manager" value="$(eval '/coop_nodelets' if arg('nodelets') else '')"/>
+  <arg name="view_planning" default="true"
+       doc="the masters plan scan places for wall coverage while they explore (issue 19, doc/exploration.md); false: a task where a master stops for a sweep"/>
   <arg name="grid_size" default="0"
        doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids
             start at 40 m and grow with the map (master_explorer ~grow), no size needed for any world"/>
@@ -71,6 +73,7 @@
     <arg name="perception" value="$(arg perception)"/>
     <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="grid_size" value="$(arg grid_size)"/>
+    <arg name="view_planning" value="$(arg view_planning)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>

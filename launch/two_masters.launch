@@ -47,6 +47,8 @@
        doc="every C++ node of the run (drivers, explorers, slaves, responders, fusion) as a nodelet of one
             manager process, /coop_nodelets (not with machines:=true): one /clock subscriber instead of
             ~30 and messages between nodes inside one process; make demo sets it (doc/scenario.md)"/>
+  <arg name="view_planning" default="true"
+       doc="the masters plan scan places for wall coverage while they explore (issue 19, doc/exploration.md); false: a task where a master stops for a sweep"/>
   <arg name="grid_size" default="0"
        doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids
             start at 40 m and grow with the map (master_explorer ~grow), no size needed for any world"/>
@@ -143,6 +145,7 @@
     <arg name="perception" value="$(arg perception)"/>
     <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="grid_size" value="$(arg grid_size)"/>
+    <arg name="view_planning" value="$(arg view_planning)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 1)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -162,6 +165,7 @@
     <arg name="perception" value="$(arg perception)"/>
     <arg name="wheel_sigma" value="$(arg wheel_sigma)"/>
     <arg name="grid_size" value="$(arg grid_size)"/>
+    <arg name="view_planning" value="$(arg view_planning)"/>
     <arg name="seed" value="$(eval int(arg('seed')) + 2)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
