@@ -34,6 +34,12 @@ fig = {
     "demo_tasks_total": s.get("tasks_total", 0),
     "demo_completed": 1 if s.get("completed") else 0,
     "demo_model_error_mean_m": s.get("model_error_mean_m", 0.0),
+    "demo_model_error_p95_m": s.get("model_error_p95_m", 0.0),
+    "demo_wall_completeness": s.get("wall_completeness", 0.0),
+    "demo_reachable_coverage": s.get("reachable_coverage", 0.0),
+    "demo_sim_time_exploration_s": s.get("sim_time_exploration_s", 0.0),
+    "demo_fused_points": s.get("fused_points", 0),
+    "demo_tasks_failed": s.get("tasks_failed", 0),
     "demo_protocol_lost": s.get("protocol", {}).get("lost", 0),
     "demo_load_avg_1min": load,
 }
