@@ -1,6 +1,8 @@
-// Table 5.3/5.1/5.2/5.4: every descriptor and ID is a valid frame; the header rejects unknown
-// descriptors and IDs with an error that names them.
+// Table 5.3/5.1/5.2/5.4: every descriptor and ID survives encode/decode; the header rejects
+// unknown descriptors and IDs with an error that names them.
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "coop_mapping/protocol/frame.h"
 
@@ -38,7 +40,7 @@ p::DataKind kindFor(p::Descriptor d, bool map) {
 }
 }  // namespace
 
-TEST(ProtocolFrame, EveryDescriptorAndIdIsValid) {
+TEST(ProtocolFrame, RoundTripEveryDescriptorAndId) {
   int checked = 0;
   for (uint8_t d = 1; d <= 10; ++d) {
     for (bool map : {false, true}) {
@@ -46,7 +48,11 @@ TEST(ProtocolFrame, EveryDescriptorAndIdIsValid) {
       const auto kind = kindFor(desc, map);
       for (uint8_t id = 0; id <= 3; ++id) {
         p::Frame f = sample(desc, kind, id);
-        ASSERT_FALSE(p::validate(f).has_value()) << p::descriptorName(d) << ": " << *p::validate(f);
+        ASSERT_FALSE(p::validate(f).has_value()) << *p::validate(f);
+        std::string err;
+        auto back = p::decode(p::encode(f), &err);
+        ASSERT_TRUE(back.has_value()) << p::descriptorName(d) << " " << err;
+        EXPECT_TRUE(*back == f) << p::descriptorName(d);
         ++checked;
       }
     }
@@ -67,7 +73,10 @@ TEST(ProtocolFrame, NamesFollowTheTables) {
 TEST(ProtocolFrame, VerifyWithoutDataKind) {
   p::Frame f = sample(p::Descriptor::VERIFY, p::DataKind::NONE, 0);
   f.payload.clear();
-  EXPECT_FALSE(p::validate(f).has_value());
+  std::string err;
+  auto back = p::decode(p::encode(f), &err);
+  ASSERT_TRUE(back) << err;
+  EXPECT_EQ(back->descriptor, p::Descriptor::VERIFY);
 }
 
 TEST(ProtocolFrame, RejectsUnknownDescriptor) {
@@ -77,21 +86,23 @@ TEST(ProtocolFrame, RejectsUnknownDescriptor) {
     auto why = p::validate(f);
     ASSERT_TRUE(why.has_value());
     EXPECT_NE(why->find("unknown descriptor " + std::to_string(bad)), std::string::npos) << *why;
+    std::string err;
+    EXPECT_FALSE(p::decode(p::encode(f), &err).has_value());
+    EXPECT_NE(err.find("unknown descriptor"), std::string::npos) << err;
   }
 }
 
 TEST(ProtocolFrame, RejectsUnknownIds) {
   p::Frame f = sample(p::Descriptor::REQ_MAP_TX, p::DataKind::MAP, 4);
-  auto why = p::validate(f);
-  ASSERT_TRUE(why);
-  EXPECT_NE(why->find("unknown map ID 4"), std::string::npos) << *why;
+  std::string err;
+  EXPECT_FALSE(p::decode(p::encode(f), &err));
+  EXPECT_NE(err.find("unknown map ID 4"), std::string::npos) << err;
   f = sample(p::Descriptor::REQ_POS_TX, p::DataKind::POSITION, 9);
-  why = p::validate(f);
-  ASSERT_TRUE(why);
-  EXPECT_NE(why->find("unknown position ID 9"), std::string::npos) << *why;
+  EXPECT_FALSE(p::decode(p::encode(f), &err));
+  EXPECT_NE(err.find("unknown position ID 9"), std::string::npos) << err;
   // A position request that claims to carry a map is inconsistent.
   f = sample(p::Descriptor::REQ_POS_TX, p::DataKind::MAP, 1);
-  why = p::validate(f);
+  auto why = p::validate(f);
   ASSERT_TRUE(why);
   EXPECT_NE(why->find("REQ_POS_TX"), std::string::npos);
 }
@@ -105,4 +116,19 @@ TEST(ProtocolFrame, RejectsBadAddressesAndChunks) {
   f.destination = "slave1";
   f.chunk_index = 5;
   EXPECT_NE(p::validate(f)->find("chunk index"), std::string::npos);
+}
+
+TEST(ProtocolFrame, CorruptionIsDetected) {
+  const auto bytes = p::encode(sample(p::Descriptor::DATA, p::DataKind::POSITION, 0));
+  std::mt19937 rng(42);
+  for (int i = 0; i < 2000; ++i) {
+    auto b = bytes;
+    b[rng() % b.size()] ^= static_cast<uint8_t>(1u + rng() % 255u);
+    std::string err;
+    EXPECT_FALSE(p::decode(b, &err).has_value());
+    EXPECT_FALSE(err.empty());
+  }
+  std::string err;
+  EXPECT_FALSE(p::decode(nullptr, 0, &err));
+  EXPECT_NE(err.find("too short"), std::string::npos);
 }

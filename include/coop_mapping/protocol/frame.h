@@ -1,8 +1,9 @@
 // ROS-free core of the responder protocol (thesis 5.2.2): the message descriptors of
 // Table 5.3, the map IDs of Table 5.1, the position IDs of Table 5.2 and the data-message
 // header of Table 5.4 (ID type, destination address, data), extended with source, sequence
-// number, session, stream base, stamp and chunking. Frames travel as coop_mapping/ProtocolMessage
-// ROS messages (coordinator_conversions.h), which carry the fields one to one.
+// number, session, stream base, stamp and chunking (codec version 2). A Frame encodes to a compact
+// little-endian byte string with a CRC-32 trailer so any transport (ROS topic, socket, the test's
+// fault injector) can carry it.
 #pragma once
 
 #include <cstdint>
@@ -81,6 +82,16 @@ bool isKnownIdType(DataKind kind, uint8_t id_type);
 
 /// @brief Checks a frame's header fields; returns an error naming the field, or nullopt.
 std::optional<std::string> validate(const Frame& frame);
+
+/// @brief Serializes a frame (header of Table 5.4 + payload + CRC-32).
+std::vector<uint8_t> encode(const Frame& frame);
+
+/// @brief Parses and validates bytes; on failure returns nullopt and a clear *error.
+std::optional<Frame> decode(const std::vector<uint8_t>& bytes, std::string* error);
+std::optional<Frame> decode(const uint8_t* data, size_t size, std::string* error);
+
+/// @brief CRC-32 (IEEE 802.3, reflected) of a byte range.
+uint32_t crc32(const uint8_t* data, size_t size);
 
 }  // namespace protocol
 }  // namespace coop_mapping
