@@ -71,7 +71,7 @@ edge_map_period: 4.0            # edge map of the latest scan while driving (kee
 task_spacing: 3.0               # minimum distance between two places to 3D-scan (view_planning: false only)
 
 # scan places for the slaves (view planning, exploration/view_planner.h, doc/exploration.md)
-view_planning: true             # false: a task where the master stops for a sweep (task_spacing apart)
+view_planning: false            # true: scan places for wall coverage while exploring (make demo; issue 19); false: a task where the master stops for a sweep (task_spacing apart)
 view_period: 5.0                # s (sim) between two plans; tasks go out while the exploration goes on
 view_min_step: 2                # first plan once the master is in this exploration step (the slaves do not start
                                 # driving while every robot still stands in the start area)

@@ -15,7 +15,7 @@
   <arg name="slave_strategy" default="distributed"/>
   <arg name="perception" default="true" doc="stereo features + EKF-SLAM (false: true map->odom)"/>
   <arg name="wheel_sigma" default="0.02" doc="odometry noise (eq. A.8) of the driver = the EKF's sigma_v"/>
-  <arg name="view_planning" default="true" doc="scan places planned for wall coverage while exploring (issue 19); false: a task where the master stops"/>
+  <arg name="view_planning" default="false" doc="scan places planned for wall coverage while exploring (issue 19); false: a task where the master stops"/>
   <arg name="grid_size" default="0" doc="m, side of the explorer's fixed grid (centred on the map origin); 0: starts at 40 m and grows with the map"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>

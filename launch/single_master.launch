@@ -24,7 +24,7 @@
   <arg name="message_ttl" default="60.0" doc="wall s a message to a down robot is kept"/>
   <arg name="nodelets" default="false" doc="the run's C++ nodes as nodelets of /coop_nodelets (as two_masters.launch)"/>
   <arg name="manager" value="$(eval '/coop_nodelets' if arg('nodelets') else '')"/>
-  <arg name="view_planning" default="true"
+  <arg name="view_planning" default="false"
        doc="the masters plan scan places for wall coverage while they explore (issue 19, doc/exploration.md); false: a task where a master stops for a sweep"/>
   <arg name="grid_size" default="0"
        doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids

@@ -47,7 +47,7 @@
        doc="every C++ node of the run (drivers, explorers, slaves, responders, fusion) as a nodelet of one
             manager process, /coop_nodelets (not with machines:=true): one /clock subscriber instead of
             ~30 and messages between nodes inside one process; make demo sets it (doc/scenario.md)"/>
-  <arg name="view_planning" default="true"
+  <arg name="view_planning" default="false"
        doc="the masters plan scan places for wall coverage while they explore (issue 19, doc/exploration.md); false: a task where a master stops for a sweep"/>
   <arg name="grid_size" default="0"
        doc="m, side of the masters' square grids centred on master1's start, fixed; 0 (default): the grids

@@ -28,7 +28,7 @@ mkdir -p "$out"
 # with ~31 processes the machine spent half its time in the kernel delivering /clock and the
 # drivers' messages between processes and the factor stayed at 8-11x; as nodelets it is 30-38x
 # (doc/scenario.md "Nodelets"). DEMO_DEFAULT_ARGS replaces these defaults.
-demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true nodelets:=true}"
+demo_defaults="${DEMO_DEFAULT_ARGS-perception:=false clock_step:=0.1 real_time_factor:=40 lock_step_drivers:=true nodelets:=true view_planning:=true}"
 echo "demo: roslaunch coop_mapping two_masters.launch $demo_defaults ${DEMO_ARGS:-} (log: $out/roslaunch.log)"
 echo "demo: load average at the start $(cut -d' ' -f1-3 /proc/loadavg) (2 cores shared: figures depend on it)"
 demo_start=$(date +%s)

@@ -486,7 +486,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
   }
   const int W = gp.width, H = gp.height, N = W * H;
   ex::OccupancyGrid layout(gp);
-  const double robot_radius = 0.40;  // Odete2's body, as master_explorer's robot_radius
+  const double robot_radius = 0.3;
   std::vector<uint8_t> free_truth(N, 0), blocked_truth(N, 1);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {

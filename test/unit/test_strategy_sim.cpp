@@ -231,9 +231,11 @@ TEST(StrategySim, MessagesTravelThroughTheProtocolCore) {
   EXPECT_EQ(lossy.messages_delivered, lossy.messages_sent);
   EXPECT_GT(lossy.message_latency_mean_s, clean.message_latency_mean_s);
   EXPECT_GT(lossy.coverage, 0.95);
-  // nearest-frontier masters exchange nothing
+  // nearest-frontier masters (explore_lite-style pair, issue 18) share one merged map through
+  // the edge maps but coordinate no targets: no acknowledgement, no strategy event
   const auto nearest = run(corridorConfig(w, "nearest"));
-  EXPECT_EQ(nearest.messages_sent, 0u);
+  EXPECT_GT(nearest.messages_sent, 0u);
+  EXPECT_EQ(nearest.events_sent, 0);
 }
 
 TEST(StrategySim, PayloadCodecsRoundTripAndRejectGarbage) {

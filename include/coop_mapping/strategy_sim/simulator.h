@@ -56,8 +56,7 @@ struct SimConfig {
   /// rebalancing + travel-aware idle handover, the negotiator's default) | "prospect" (thesis
   /// 4.3.3 idle handover only) | "none" (the Alg. 5.3 prediction stands).
   std::string handover = "balanced";
-  double resolution =
-      0.1;  ///< grid cell (m); Table 4.1 has 0.2 (master_explorer uses 0.1: doorways)
+  double resolution = 0.2;      ///< grid cell (m), Table 4.1
   double max_step_m = 3.0;      ///< longest movement step before re-planning (m)
   double scan_spacing_m = 0.5;  ///< laser scans while driving
   int subareas = 7;             ///< n of 5.4.2
