@@ -11,7 +11,7 @@ initial_pose: [0.0, 0.0, 0.0] # odom origin in the map frame, used only without 
 frame_pose_topic: slam/frame_pose  # ekf_slam's pose per fused landmark frame: the scanning pose ("" = rosi_capture's tf pose)
 face_landmark: true           # turn on the spot to face a known door / extinguisher 2.5-7 m away before a scan (RoSi features for the EKF)
 face_timeout: 15.0            # s (sim) at most spent turning
-face_task_heading: true       # turn to the task's heading (the master's view plan) before a scan; before face_landmark
+face_task_heading: false      # turn to the task's heading (the master's view plan) before a scan; before face_landmark
 scan_pose_wait: 3.0           # s (sim) a RoSi result waits for its EKF pose before it is sent with the tf pose
 sensor_range: 3.0             # m, CheckCoordination / eq. 4.4
 grid_wait: 3.0                # s to wait for the OG map after the task list

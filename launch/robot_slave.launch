@@ -20,6 +20,7 @@
             Default: on with noisy odometry (wheel_sigma > 0, as two_masters.launch sets it with
             perception on); with exact odometry (perception off) there is nothing to correct and
             the masters send no landmarks"/>
+  <arg name="face_task_heading" default="false" doc="turn to the task's heading before a scan (the masters' view planning; two_masters.launch view_planning)"/>
   <arg name="seed" default="1"/>
   <arg name="output" default="log"/>
 
@@ -79,6 +80,7 @@
        occupied in the grids, and with the inflation (robot_radius 0.65) no cell within
        0.40 + 0.65 m of the place is traversable. Search 1.5 m around it for the scan place. -->
   <param name="$(arg ns)/slave_agent/goal_search" value="$(arg goal_search)"/>
+  <param name="$(arg ns)/slave_agent/face_task_heading" value="$(arg face_task_heading)"/>
   <!-- The sim clock runs on while a starved rosi_sim computes its lines: on a loaded machine the
        last lines of a 6 s scan arrived after the default 2 s margin and the scan was refused
        as partial. Wait longer (sim s) for them. -->

@@ -78,6 +78,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
@@ -92,6 +93,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
@@ -106,6 +108,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
@@ -120,6 +123,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval int(arg('slaves')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>

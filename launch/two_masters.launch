@@ -173,6 +173,7 @@
   <group if="$(arg machines)"><machine name="slave1" address="$(arg slave1_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave1"/>
@@ -189,6 +190,7 @@
   <group if="$(arg machines)"><machine name="slave2" address="$(arg slave2_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave2"/>
@@ -205,6 +207,7 @@
   <group if="$(arg machines)"><machine name="slave3" address="$(arg slave3_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave3"/>
@@ -221,6 +224,7 @@
   <group if="$(arg machines)"><machine name="slave4" address="$(arg slave4_host)" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="slave4"/>
@@ -237,6 +241,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 1) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 1)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 1))"/>
@@ -253,6 +258,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 2) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 2)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 2))"/>
@@ -269,6 +275,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 3) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 3)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 3))"/>
@@ -285,6 +292,7 @@
   <group if="$(arg machines)"><machine name="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))" address="$(eval arg('slave' + str(int(arg('slaves_per_master')) + 4) + '_host'))" user="$(arg ssh_user)"
     env-loader="$(arg env_loader)" timeout="$(arg machine_timeout)" default="true"/></group>
   <include if="$(eval int(arg('slaves_per_master')) &gt;= 4)" file="$(find coop_mapping)/launch/robot_slave.launch">
+    <arg name="face_task_heading" value="$(arg view_planning)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="localization" value="$(arg slave_localization)"/>
     <arg name="ns" value="$(eval 'slave' + str(int(arg('slaves_per_master')) + 4))"/>
