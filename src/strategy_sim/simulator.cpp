@@ -84,15 +84,15 @@ struct Master {
 };
 
 ex::LaserScan2D makeScan(const sim::World& world, const ex::Pose2D& p, double range) {
-  // 720 beams of 0.5 degree (odete_sim's LMS200 setting, 180 degrees front plus the backward
-  // half: the robot turns on the spot at every stop, a simplification that keeps steps uniform).
+  // 360 beams of 1 degree (the LMS200's 180 degrees front plus the backward half: the robot
+  // turns on the spot at every stop, a simplification that keeps steps uniform).
   ex::LaserScan2D scan;
   scan.angle_min = -M_PI;
-  scan.angle_increment = M_PI / 360.0;
+  scan.angle_increment = M_PI / 180.0;
   scan.range_min = 0.05;
   scan.range_max = range;
-  scan.ranges.resize(720);
-  for (int i = 0; i < 720; ++i) {
+  scan.ranges.resize(360);
+  for (int i = 0; i < 360; ++i) {
     const double a = p.theta + scan.angle_min + i * scan.angle_increment;
     const double r = world.castRay(p.x, p.y, a, range);
     scan.ranges[i] =
@@ -969,9 +969,7 @@ bool simulate(const sim::World& world, const SimConfig& cfg, SimResult* out, std
             (world.castRay(r.pose.x, r.pose.y, std::atan2(w.y - r.pose.y, w.x - r.pose.x), leg) <
                  leg - 1e-6 ||
              !world.isFreeDisc(w.x, w.y, 0.5 * robot_radius))) {
-          // The laser sees what stopped the robot (clutter the coarse beams missed from afar):
-          // a scan here, then one failure of the target (blacklisted after max_failures).
-          scanAt(m);
+          r.planner->reportFailure(r.target);
           r.planner->reportFailure(r.target);
           r.has_target = false;
           r.state = State::PLAN;
