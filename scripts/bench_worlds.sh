@@ -17,7 +17,7 @@ if [ -z "$worlds" ]; then
   exit 0
 fi
 eval_out="$COOP_ROOT/out/bench/worlds"
-EVAL_BUILD=0 EVAL_SIM=0 EVAL_OUT="$eval_out" WORLDS="$worlds" \
+EVAL_BUILD=0 EVAL_SIM=0 EVAL_OUT="$eval_out" WORLDS="$worlds" EVAL_TIMEOUT="${EVAL_TIMEOUT:-600}" \
   bash "$COOP_ROOT/scripts/run_eval_worlds.sh" >"$COOP_BUILD/bench_worlds.log" 2>&1 || true
 python3 - "$eval_out/table.csv" "$out" <<'PY'
 import csv, json, sys
