@@ -15,8 +15,9 @@ namespace {
 const double kS2 = std::sqrt(2.0);
 
 // Reference: textbook Dijkstra with the same step rules (no diagonal past a blocked lateral).
-std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& blocked,
-                                      Cell seed) {
+// Step cost = length x the entered cell's weight when `weight` is given.
+std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& blocked, Cell seed,
+                                      const std::vector<float>* weight = nullptr) {
   std::vector<double> d(static_cast<size_t>(w) * h, INFINITY);
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
@@ -35,9 +36,9 @@ std::vector<double> referenceDijkstra(int w, int h, const std::vector<uint8_t>& 
         if (!dx && !dy) continue;
         if (!free(x + dx, y + dy)) continue;
         if (dx && dy && (!free(x + dx, y) || !free(x, y + dy))) continue;
-        const double nd = dist + ((dx && dy) ? kS2 : 1.0);
         const int j = (y + dy) * w + x + dx;
-        if (nd < d[j] - 1e-12) {
+        const double nd = dist + ((dx && dy) ? kS2 : 1.0) * (weight ? (*weight)[j] : 1.0);
+        if (nd < d[j] - 1e-9) {
           d[j] = nd;
           q.push({nd, j});
         }
@@ -345,31 +346,7 @@ TEST(ExplorationDistanceTransform, WeightedWaveMatchesDijkstra) {
   blocked[0] = 0;
   DistanceTransform dt;
   dt.compute(w, h, blocked, {Cell{0, 0}}, &weight);
-  std::vector<double> d(w * h, INFINITY);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  d[0] = 0;
-  q.push({0, 0});
-  auto free = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < w && y < h && !blocked[y * w + x];
-  };
-  while (!q.empty()) {
-    auto [dist, i] = q.top();
-    q.pop();
-    if (dist > d[i]) continue;
-    const int x = i % w, y = i / w;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if ((!dx && !dy) || !free(x + dx, y + dy)) continue;
-        if (dx && dy && (!free(x + dx, y) || !free(x, y + dy))) continue;
-        const int j = (y + dy) * w + x + dx;
-        const double nd = dist + ((dx && dy) ? kS2 : 1.0) * weight[j];
-        if (nd < d[j] - 1e-9) {
-          d[j] = nd;
-          q.push({nd, j});
-        }
-      }
-  }
+  const std::vector<double> d = referenceDijkstra(w, h, blocked, Cell{0, 0}, &weight);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const double r = d[y * w + x];
