@@ -46,11 +46,11 @@ struct SlaveAgent::Params {
   double down_grace = 5.0;     ///< wall s a peer must stay down before its tasks are taken
   std::string frame_pose_topic = "slam/frame_pose";  ///< EKF pose per fused frame ("" = none)
   double scan_pose_wait = 3.0;                       ///< s (sim) a scan waits for its EKF pose
-  bool face_landmark = true;      ///< turn to a known landmark before scanning (scan_heading.h)
-  double face_timeout = 15.0;     ///< s (sim) at most spent turning
+  bool face_landmark = true;       ///< turn to a known landmark before scanning (scan_heading.h)
+  double face_timeout = 15.0;      ///< s (sim) at most spent turning
   bool face_task_heading = false;  ///< turn to the task's heading (place.theta) before scanning
-  int max_task_attempts = 3;      ///< failed attempts before a task is handed back / reported
-  double retry_interval = 30.0;   ///< s (sim) before a failed task is retried without a new grid
+  int max_task_attempts = 3;       ///< failed attempts before a task is handed back / reported
+  double retry_interval = 30.0;    ///< s (sim) before a failed task is retried without a new grid
   double control_rate = 10.0, status_rate = 2.0, position_period = 1.0;
   ex::TraversabilityParams traversability;
   ex::FollowerParams follower;
