@@ -27,6 +27,7 @@ robot_avoid_radius: 0.9       # m blocked around other robots when replanning (t
 robot_radius: 0.65            # m, inflation: body r 0.40 + corner cut of the follower (lookahead / 2 sqrt 2 = 0.14) + 0.1
                               # (0.40 let the slaves plan through 0.9 m doorways of willow, but their follower then hit
                               # the door frames ~800 times a run: the follower must get better before the body alone)
+footprint_clear_radius: 0.5    # m around the slave kept free when it plans: its own body (r 0.40 + a cell), which the masters' lasers put into the grid they send, is no obstacle for it
 comfort_clearance: 0.9        # m: less clearance costs more (keeps paths off walls and corners where there is room)
 clearance_cost: 3.0           #    the follower cuts corners by up to lookahead / 2 sqrt 2)
 unknown_traversable: false    # let paths cross unknown cells of the master's grid

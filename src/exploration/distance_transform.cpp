@@ -102,6 +102,43 @@ void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m
     }
 }
 
+void releaseFootprint(const OccupancyGrid& grid, const Cell& start, double body_radius_m,
+                      const TraversabilityParams& params, std::vector<uint8_t>* blocked) {
+  const size_t cells = static_cast<size_t>(grid.width()) * static_cast<size_t>(grid.height());
+  if (!blocked || blocked->size() != cells || !grid.inBounds(start) || !(body_radius_m > 0.0))
+    return;
+  const double res = grid.resolution();
+  const int body = static_cast<int>(std::floor(body_radius_m / res));
+  const auto inBody = [&](int x, int y) {
+    const int dx = x - start.x, dy = y - start.y;
+    return dx * dx + dy * dy <= body * body;
+  };
+  const std::vector<Cell> offsets = inflationOffsets(grid, params);
+  int reach = 0;
+  for (const Cell& o : offsets) reach = std::max({reach, std::abs(o.x), std::abs(o.y)});
+  const int r = body + reach;
+  for (int y = start.y - r; y <= start.y + r; ++y)
+    for (int x = start.x - r; x <= start.x + r; ++x) {
+      if (!grid.inBounds(x, y)) continue;
+      uint8_t& b = (*blocked)[grid.index(x, y)];
+      if (inBody(x, y)) {
+        b = 0;
+        continue;
+      }
+      const float l = grid.logOdds(x, y);
+      if (l > 0.0f || (!params.unknown_traversable && l == 0.0f)) continue;  // stays blocked
+      bool near_obstacle = false;
+      for (const Cell& o : offsets) {
+        const int ox = x + o.x, oy = y + o.y;
+        if (grid.inBounds(ox, oy) && !inBody(ox, oy) && grid.logOdds(ox, oy) > 0.0f) {
+          near_obstacle = true;
+          break;
+        }
+      }
+      b = near_obstacle ? 1 : 0;
+    }
+}
+
 void DistanceTransform::compute(int width, int height, const std::vector<uint8_t>& blocked,
                                 const std::vector<Cell>& seeds, const std::vector<float>* weights) {
   width_ = std::max(0, width);
@@ -196,6 +233,9 @@ void DistanceTransform::compute(const OccupancyGrid& grid, const TraversabilityP
   std::vector<uint8_t> blocked = traversabilityMask(grid, params, &weights);
   const double release =
       params.start_release_radius >= 0.0 ? params.start_release_radius : params.robot_radius;
+  if (params.footprint_radius > 0.0)
+    for (const Cell& s : seeds)
+      releaseFootprint(grid, s, params.footprint_radius, params, &blocked);
   for (const Cell& s : seeds) releaseAround(grid, s, release, &blocked);
   compute(grid.width(), grid.height(), blocked, seeds, weights.empty() ? nullptr : &weights);
 }

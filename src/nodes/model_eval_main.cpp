@@ -84,7 +84,8 @@ int main(int argc, char** argv) {
   std::string png_path;
   app.add_option("--png", png_path,
                  "picture of the truth side: solid black, free grey, reachable "
-                 "white, sampled wall faces red, starts blue");
+                 "white (orange: not explored by the grids given), sampled wall faces red, "
+                 "starts blue");
   app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")
       ->capture_default_str();
   app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")
@@ -115,6 +116,42 @@ int main(int argc, char** argv) {
   j["reachable_area_m2"] = ev.reachableAreaM2();
   j["wall_face_length_m"] = ev.wallFaceLengthM();
   j["free_area_m2"] = double(world->freeCellCount()) * world->resolution() * world->resolution();
+  std::printf(
+      "model_eval: world %s: reachable free area %.1f m^2 of %.1f m^2 free (%zu cells), "
+      "wall faces %.1f m\n",
+      world->name().c_str(), ev.reachableAreaM2(), j["free_area_m2"].get<double>(),
+      ev.reachableCells(), ev.wallFaceLengthM());
+
+  cv::Mat explored;  // reachable cells the grids have free (empty: no grid given)
+  if (!grid_path.empty() || !master_grids.empty()) {
+    std::vector<fusion::OccupancyGrid2D> grids, masters;
+    if (!grid_path.empty()) {
+      grids.emplace_back();
+      if (!loadGrid(grid_path, &grids.back(), &err)) return fail(err);
+    }
+    for (const auto& m : master_grids) {
+      masters.emplace_back();
+      if (!loadGrid(m, &masters.back(), &err)) return fail(err);
+    }
+    const auto c = ev.coverage(grids, masters, map_pose);
+    explored = cv::Mat::zeros(ev.reachable().size(), CV_8U);
+    for (const auto& g : grids) explored |= ev.exploredMask(g, map_pose);
+    for (const auto& g : masters) explored |= ev.exploredMask(g, map_pose);
+    j["reachable_coverage"] = c.coverage;
+    j["explored_cells"] = c.explored_cells;
+    if (!masters.empty()) {
+      nlohmann::json per = nlohmann::json::array();
+      for (size_t k = 0; k < masters.size(); ++k)
+        per.push_back(c.reachable_cells ? double(c.per_grid[k]) / double(c.reachable_cells) : 0.0);
+      j["master_coverage"] = per;
+      j["overlap"] = c.overlap;
+    }
+    std::printf("model_eval: reachable_coverage %.4f", c.coverage);
+    if (!masters.empty())
+      std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
+    std::printf("\n");
+  }
+
   if (!png_path.empty()) {
     const auto& plan = world->plan();
     cv::Mat img(plan.height, plan.width, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -122,7 +159,8 @@ int main(int argc, char** argv) {
       for (int c = 0; c < plan.width; ++c) {
         cv::Vec3b& px = img.at<cv::Vec3b>(plan.height - 1 - r, c);
         if (ev.reachable().at<uint8_t>(r, c))
-          px = cv::Vec3b(255, 255, 255);
+          px = (explored.empty() || explored.at<uint8_t>(r, c)) ? cv::Vec3b(255, 255, 255)
+                                                                : cv::Vec3b(0, 165, 255);
         else if (!plan.solid.at<uint8_t>(r, c))
           px = cv::Vec3b(150, 150, 150);
       }
@@ -140,38 +178,6 @@ int main(int argc, char** argv) {
                  cv::Scalar(255, 0, 0), -1);
     if (!cv::imwrite(png_path, img)) return fail("cannot write " + png_path);
   }
-  std::printf(
-      "model_eval: world %s: reachable free area %.1f m^2 of %.1f m^2 free (%zu cells), "
-      "wall faces %.1f m\n",
-      world->name().c_str(), ev.reachableAreaM2(), j["free_area_m2"].get<double>(),
-      ev.reachableCells(), ev.wallFaceLengthM());
-
-  if (!grid_path.empty() || !master_grids.empty()) {
-    std::vector<fusion::OccupancyGrid2D> grids, masters;
-    if (!grid_path.empty()) {
-      grids.emplace_back();
-      if (!loadGrid(grid_path, &grids.back(), &err)) return fail(err);
-    }
-    for (const auto& m : master_grids) {
-      masters.emplace_back();
-      if (!loadGrid(m, &masters.back(), &err)) return fail(err);
-    }
-    const auto c = ev.coverage(grids, masters, map_pose);
-    j["reachable_coverage"] = c.coverage;
-    j["explored_cells"] = c.explored_cells;
-    if (!masters.empty()) {
-      nlohmann::json per = nlohmann::json::array();
-      for (size_t k = 0; k < masters.size(); ++k)
-        per.push_back(c.reachable_cells ? double(c.per_grid[k]) / double(c.reachable_cells) : 0.0);
-      j["master_coverage"] = per;
-      j["overlap"] = c.overlap;
-    }
-    std::printf("model_eval: reachable_coverage %.4f", c.coverage);
-    if (!masters.empty())
-      std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
-    std::printf("\n");
-  }
-
   if (!cloud_path.empty()) {
     if (!std::filesystem::exists(cloud_path)) return fail("no such cloud file: " + cloud_path);
     pcl::PointCloud<pcl::PointXYZ> cloud;

@@ -160,6 +160,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param("comfort_clearance", p.traversability.comfort_clearance, 0.9);
   pnh.param("clearance_cost", p.traversability.clearance_cost, 3.0);
   pnh.param("unknown_traversable", p.traversability.unknown_traversable, false);
+  pnh.param("footprint_clear_radius", p.traversability.footprint_radius, 0.5);
   pnh.param("max_linear", p.follower.max_linear, p.follower.max_linear);
   pnh.param("max_angular", p.follower.max_angular, p.follower.max_angular);
   pnh.param("lookahead", p.follower.lookahead, p.follower.lookahead);
@@ -577,6 +578,8 @@ bool SlaveAgent::planTo(const ex::Pose2D& pose, const a::Point2& goal, bool avoi
     const ex::Cell start = grid_->worldToCell({pose.x, pose.y});
     ex::DistanceTransform dt;
     std::vector<uint8_t> blocked = ex::traversabilityMask(*grid_, p_->traversability);
+    ex::releaseFootprint(*grid_, start, p_->traversability.footprint_radius, p_->traversability,
+                         &blocked);
     ex::releaseAround(*grid_, start, p_->traversability.robot_radius, &blocked);
     if (avoid_robots) {
       // Replanning around the other robots (they block a corridor or scan on the path).

@@ -132,6 +132,52 @@ TEST(ExplorationDistanceTransform, RobotInsideInflationCanStillLeave) {
   EXPECT_FALSE(dt.reachable(Cell{2, 0}));  // the wall stays blocked
 }
 
+// A peer's laser saw this robot: its body outline (a ring of Occupied cells at 0.3-0.4 m) is in
+// the shared grid. With robot_radius 0.65 the ring's inflation (to ~1.05 m) encloses the
+// start, which releaseAround (0.65 m, inflation only) does not open: the robot is boxed in by
+// its own body. releaseFootprint (0.5 m) clears the body and its inflation; a real obstacle
+// farther away still blocks, and so does another robot's body.
+TEST(ExplorationDistanceTransform, OwnBodyInTheGridIsNoObstacleButOthersAre) {
+  auto g = uniformGrid(60, 40, 0.1, -1.0f);
+  const Cell me{20, 20}, other{45, 20};
+  for (const Cell& c : {me, other})
+    for (int dy = -4; dy <= 4; ++dy)
+      for (int dx = -4; dx <= 4; ++dx) {
+        const double r = std::hypot(dx, dy) * 0.1;
+        if (r >= 0.3 && r <= 0.4) g.setLogOdds(c.x + dx, c.y + dy, 2.0f);
+      }
+  TraversabilityParams tp;
+  tp.robot_radius = 0.65;
+  DistanceTransform boxed;
+  boxed.compute(g, tp, {me});
+  EXPECT_FALSE(boxed.reachable(Cell{5, 5}));  // without the footprint release: an island
+
+  std::vector<uint8_t> blocked = traversabilityMask(g, tp);
+  releaseFootprint(g, me, 0.5, tp, &blocked);
+  releaseAround(g, me, tp.robot_radius, &blocked);
+  DistanceTransform dt;
+  dt.compute(g.width(), g.height(), blocked, {me});
+  EXPECT_TRUE(dt.reachable(Cell{5, 5}));
+  EXPECT_TRUE(dt.reachable(Cell{55, 35}));
+  // The other robot's body and the cells within robot_radius of it stay blocked.
+  EXPECT_FALSE(dt.reachable(other));
+  EXPECT_FALSE(dt.reachable(Cell{other.x + 9, other.y}));  // 0.9 m: ring 0.4 + 0.5 < 0.65+0.4
+  EXPECT_TRUE(dt.reachable(Cell{other.x + 12, other.y}));
+  // The same through TraversabilityParams::footprint_radius on the seeds.
+  tp.footprint_radius = 0.5;
+  DistanceTransform seeded;
+  seeded.compute(g, tp, {me});
+  EXPECT_TRUE(seeded.reachable(Cell{5, 5}));
+  EXPECT_FALSE(seeded.reachable(Cell{other.x + 9, other.y}));
+  // Bad input changes nothing: a start outside the grid, a wrong mask size.
+  std::vector<uint8_t> before = traversabilityMask(g, tp), m = before;
+  releaseFootprint(g, Cell{-5, 3}, 0.5, tp, &m);
+  EXPECT_EQ(m, before);
+  std::vector<uint8_t> small(10, 1);
+  releaseFootprint(g, me, 0.5, tp, &small);
+  EXPECT_EQ(small, std::vector<uint8_t>(10, 1));
+}
+
 TEST(ExplorationDistanceTransform, MultipleSeedsGiveTheNearestSeedCost) {
   const auto g = uniformGrid(11, 1, 1.0, -1.0f);
   DistanceTransform dt;

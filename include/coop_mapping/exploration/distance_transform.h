@@ -42,6 +42,8 @@ struct TraversabilityParams {
   /// Inflated-but-free cells within this radius of the start are released so a robot that
   /// stands close to a wall can still leave (metres; < 0: robot_radius).
   double start_release_radius = -1.0;
+  /// The robot's own body around each seed is no obstacle (releaseFootprint(); metres; 0: off).
+  double footprint_radius = 0.0;
   /// The hard clearance: blocked below this many metres from an Occupied cell centre.
   double hardClearance(double resolution) const {
     return robot_radius - (clearance_tolerance >= 0.0 ? clearance_tolerance : 0.5 * resolution);
@@ -70,6 +72,15 @@ bool inflatedObstacleAt(const OccupancyGrid& grid, const std::vector<Cell>& offs
 /// TraversabilityParams::start_release_radius.
 void releaseAround(const OccupancyGrid& grid, const Cell& start, double radius_m,
                    std::vector<uint8_t>* blocked);
+
+/// @brief The robot's own body is no obstacle for it (costmap_2d clears the footprint the
+/// same way): Occupied and Unknown cells within `body_radius_m` of `start` are released, and
+/// the blocking they caused around them is recomputed from the Occupied cells that remain.
+/// Another robot's laser sees the body and the shared grid keeps it; without this the robot
+/// stands in an island of inflation it can never leave. Cells farther than body_radius_m +
+/// hardClearance() are untouched; use a radius no larger than the body (+ a cell).
+void releaseFootprint(const OccupancyGrid& grid, const Cell& start, double body_radius_m,
+                      const TraversabilityParams& params, std::vector<uint8_t>* blocked);
 
 class DistanceTransform {
  public:
