@@ -37,6 +37,7 @@ fig = {
     "demo_model_error_p95_m": s.get("model_error_p95_m", 0.0),
     "demo_wall_completeness": s.get("wall_completeness", 0.0),
     "demo_reachable_coverage": s.get("reachable_coverage", 0.0),
+    "demo_reachable_coverage_free_only": s.get("reachable_coverage_free_only", 0.0),
     "demo_sim_time_exploration_s": s.get("sim_time_exploration_s", 0.0),
     "demo_fused_points": s.get("fused_points", 0),
     "demo_tasks_failed": s.get("tasks_failed", 0),

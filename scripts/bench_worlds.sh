@@ -33,7 +33,9 @@ def num(v):
         return None
 for r in rows:
     n = r["world"]
-    for key, col in (("coverage", "reachable_coverage"), ("exploration_s", "exploration_sim_s"),
+    for key, col in (("coverage", "reachable_coverage"),
+                     ("coverage_free_only", "reachable_coverage_free_only"),
+                     ("exploration_s", "exploration_sim_s"),
                      ("overlap", "overlap"), ("wall_completeness", "wall_completeness"),
                      ("wall_s", "wall_time_s")):
         v = num(r.get(col))

@@ -136,7 +136,7 @@ def done_reasons(log):
         pass
     return "; ".join(f"{k}: {v}" for k, v in sorted(last.items()))
 
-cols = ["world", "reachable_coverage", "exploration_sim_s", "overlap", "tasks", "wall_completeness",
+cols = ["world", "reachable_coverage", "reachable_coverage_free_only", "exploration_sim_s", "overlap", "tasks", "wall_completeness",
         "model_error_mean_m", "model_error_p95_m", "wall_points_per_m2", "wall_time_s", "completed",
         "done_reason"]
 rows = []
@@ -151,6 +151,7 @@ for w in worlds:
     rows.append({
         "world": n,
         "reachable_coverage": e.get("reachable_coverage"),
+        "reachable_coverage_free_only": e.get("reachable_coverage_free_only"),
         "exploration_sim_s": s.get("sim_time_exploration_s"),
         # Ray cast from each master's true path on the true plan (summary.json overlap_ratio):
         # the masters' own grids hold the peer's edge maps, so their overlap is close to 1.

@@ -332,8 +332,27 @@ double ModelEvaluator::surfaceDistance(const Eigen::Vector3d& p) const {
   return d;
 }
 
+bool ModelEvaluator::cellHoldsSolid(double x0, double y0, double size,
+                                    const sim::Pose2& map_in_world) const {
+  // Points inside the square [x0, x0 + size)^2 (map frame), spaced at most half a plan
+  // cell, none on its border: a wall along the border belongs to the neighbour cell.
+  const double res = plan_.resolution;
+  const int n = std::max(2, static_cast<int>(std::ceil(2.0 * size / res)));
+  const double cs = std::cos(map_in_world.theta), sn = std::sin(map_in_world.theta);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double mx = x0 + (i + 0.5) * size / n, my = y0 + (j + 0.5) * size / n;
+      const double wx = map_in_world.x + cs * mx - sn * my, wy = map_in_world.y + sn * mx + cs * my;
+      const int c = static_cast<int>(std::floor((wx - plan_.origin.x()) / res));
+      const int r = static_cast<int>(std::floor((wy - plan_.origin.y()) / res));
+      if (c < 0 || r < 0 || c >= plan_.width || r >= plan_.height) return true;
+      if (plan_.solid.at<uint8_t>(r, c)) return true;
+    }
+  return false;
+}
+
 cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
-                                     const sim::Pose2& map_in_world) const {
+                                     const sim::Pose2& map_in_world, bool mixed_cells) const {
   cv::Mat m = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
   if (!valid() || !grid.valid()) return m;
   const sim::Pose2 to_map = inverse(map_in_world);
@@ -342,6 +361,8 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
   // Free as map_server's trinary mode reads the saved grid (p <= free_thresh): the figure of
   // an in-memory grid equals that of its grid.yaml / pgm.
   const int free_max = static_cast<int>(std::lround(fusion::MapServerThresholds{}.free * 100));
+  const int occ_min =
+      static_cast<int>(std::ceil(fusion::MapServerThresholds{}.occupied * 100 - 1e-9));
   for (int r = 0; r < plan_.height; ++r) {
     const uint8_t* reach = reachable_.ptr<uint8_t>(r);
     const double wy = plan_.origin.y() + (r + 0.5) * res;
@@ -353,7 +374,18 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
                    gy = std::floor((my - grid.origin_y) * inv);
       if (gx < 0 || gy < 0 || gx >= grid.width || gy >= grid.height) continue;
       const int8_t v = grid.at(static_cast<uint32_t>(gx), static_cast<uint32_t>(gy));
-      if (v >= 0 && v <= free_max) m.at<uint8_t>(r, c) = 1;
+      if (v >= 0 && v <= free_max) {
+        m.at<uint8_t>(r, c) = 1;
+      } else if (v >= occ_min && mixed_cells &&
+                 cellHoldsSolid(grid.origin_x + gx * grid.resolution,
+                                grid.origin_y + gy * grid.resolution, grid.resolution,
+                                map_in_world)) {
+        // An Occupied grid cell that a true wall passes through is right: the free part of
+        // it is as explored as a grid of that resolution can say (a 10 cm map of a 5 cm
+        // plan would otherwise lose a rim along every wall). A free cell marked Occupied
+        // (no wall in its square) stays unexplored.
+        m.at<uint8_t>(r, c) = 1;
+      }
     }
   }
   return m;
@@ -375,6 +407,12 @@ CoverageStats ModelEvaluator::coverage(const std::vector<fusion::OccupancyGrid2D
   }
   s.explored_cells = static_cast<size_t>(cv::countNonZero(uni));
   s.coverage = reachable_cells_ ? double(s.explored_cells) / double(reachable_cells_) : 0.0;
+  cv::Mat strict = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
+  for (const auto* list : {&grids, &per_master})
+    for (const auto& g : *list) strict |= exploredMask(g, map_in_world, false);
+  s.explored_free_cells = static_cast<size_t>(cv::countNonZero(strict));
+  s.coverage_free_only =
+      reachable_cells_ ? double(s.explored_free_cells) / double(reachable_cells_) : 0.0;
   s.overlap = overlapRatio(masks);
   return s;
 }

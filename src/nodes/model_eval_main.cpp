@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
     for (const auto& g : grids) explored |= ev.exploredMask(g, map_pose);
     for (const auto& g : masters) explored |= ev.exploredMask(g, map_pose);
     j["reachable_coverage"] = c.coverage;
+    j["reachable_coverage_free_only"] = c.coverage_free_only;
     j["explored_cells"] = c.explored_cells;
     if (!masters.empty()) {
       nlohmann::json per = nlohmann::json::array();
@@ -146,7 +147,8 @@ int main(int argc, char** argv) {
       j["master_coverage"] = per;
       j["overlap"] = c.overlap;
     }
-    std::printf("model_eval: reachable_coverage %.4f", c.coverage);
+    std::printf("model_eval: reachable_coverage %.4f (free cells only %.4f)", c.coverage,
+                c.coverage_free_only);
     if (!masters.empty())
       std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
     std::printf("\n");

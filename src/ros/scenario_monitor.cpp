@@ -440,6 +440,7 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   const eval::CoverageStats cs = evaluator_->coverage({}, master_grids, anchor_);
   j["reachable_area_m2"] = evaluator_->reachableAreaM2();
   j["reachable_coverage"] = cs.coverage;
+  j["reachable_coverage_free_only"] = cs.coverage_free_only;
   j["overlap_grid_ratio"] = cs.overlap;
   // Each master's own coverage, ray cast from its true path with the laser's sensing radius,
   // for overlap_ratio.

@@ -304,6 +304,45 @@ TEST(Eval, OccupiedAndUnknownCellsAreNotExplored) {
   EXPECT_EQ(ev.coverage({fusion::OccupancyGrid2D{}}, {}, pose(3, 3)).coverage, 0.0);
 }
 
+// A perfect 10 cm robot grid of a 5 cm plan whose walls run through the middle of grid
+// cells: the cells a wall passes through are Occupied, so the free 5 cm strip in them is not
+// free in any 10 cm grid. Counted as explored (coverage 1.0); the free-cells-only figure
+// loses the strip. A free cell wrongly marked Occupied (no wall in it) is still unexplored,
+// and an all-Occupied grid covers only the strip.
+TEST(Eval, OccupiedCellsAWallPassesThroughAreExplored) {
+  PlanBuilder b(6, 6);
+  b.free(1.05, 1.05, 4.95, 4.95);
+  const eval::ModelEvaluator ev(b.plan, 2.5, {pose(3, 3)});
+  ASSERT_TRUE(ev.valid()) << ev.error();
+  // Map frame at (3, 3): grid origin -2.5 = world 0.5, cells [0.5 + 0.1 k, 0.6 + 0.1 k).
+  auto g = mapGrid(0.1, -2.5, -2.5, 50, 50, 100);
+  setCells(&g, 0, [](double x, double y) {
+    const double wx = x + 3.0, wy = y + 3.0;  // the cell's centre in the world
+    return wx - 0.05 > 1.05 - 1e-9 && wx + 0.05 < 4.95 + 1e-9 && wy - 0.05 > 1.05 - 1e-9 &&
+           wy + 0.05 < 4.95 + 1e-9;
+  });
+  const auto c = ev.coverage({g}, {}, pose(3, 3));
+  EXPECT_NEAR(c.coverage, 1.0, 1e-12);
+  EXPECT_LT(c.coverage_free_only, 0.97);
+  EXPECT_GT(c.coverage_free_only, 0.90);
+  EXPECT_EQ(c.explored_free_cells,
+            static_cast<size_t>(cv::countNonZero(ev.exploredMask(g, pose(3, 3), false))));
+  // One free 10 cm cell in the middle of the room marked Occupied: its 4 plan cells are lost.
+  auto wrong = g;
+  wrong.data[25 * 50 + 25] = 100;
+  EXPECT_EQ(ev.coverage({wrong}, {}, pose(3, 3)).explored_cells, c.explored_cells - 4);
+  // All Occupied: only the plan cells that share a grid cell with a wall.
+  const auto all = ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, 100)}, {}, pose(3, 3));
+  EXPECT_NEAR(all.coverage, 1.0 - c.coverage_free_only, 1e-12);
+  EXPECT_EQ(all.coverage_free_only, 0.0);
+  // Unknown cells where a wall passes are not explored.
+  const auto unknown = ev.coverage({mapGrid(0.1, -2.5, -2.5, 50, 50, -1)}, {}, pose(3, 3));
+  EXPECT_EQ(unknown.coverage, 0.0);
+  // The square test itself: the cell [1.0, 1.1) holds the wall at 1.05, [1.1, 1.2) does not.
+  EXPECT_TRUE(ev.cellHoldsSolid(-2.0, 0.0, 0.1, pose(3, 3)));
+  EXPECT_FALSE(ev.cellHoldsSolid(-1.9, 0.0, 0.1, pose(3, 3)));
+}
+
 TEST(Eval, OverlapOfTwoMasterGrids) {
   const auto ev = squareRoom();
   auto a = mapGrid(0.1, -2.5, -2.5, 50, 50, -1), b = a;

@@ -65,8 +65,11 @@ struct ModelStats {
 /// Coverage of the reachable area by robot grids.
 struct CoverageStats {
   size_t reachable_cells = 0;
-  size_t explored_cells = 0;     ///< reachable cells some grid classifies free (the union)
-  double coverage = 0.0;         ///< explored / reachable
+  size_t explored_cells = 0;  ///< reachable cells some grid explored (exploredMask, union)
+  double coverage = 0.0;      ///< explored / reachable
+  /// The same with free grid cells only (an Occupied cell a wall passes through not counted).
+  size_t explored_free_cells = 0;
+  double coverage_free_only = 0.0;
   std::vector<size_t> per_grid;  ///< reachable cells each grid classifies free
   double overlap = 0.0;          ///< sum per_grid / union - 1 (0 with fewer than 2 grids)
 };
@@ -132,9 +135,15 @@ class ModelEvaluator {
   bool isFloorOrCeiling(double z) const;
 
   /// @brief CV_8U on the plan: 1 = reachable cell whose centre the grid classifies free
-  /// (0 <= value <= 20: map_server's free_thresh 0.196, as the saved grid.pgm reads).
-  /// `map_in_world` is the pose of the grid's frame in the world.
-  cv::Mat exploredMask(const fusion::OccupancyGrid2D& grid, const sim::Pose2& map_in_world) const;
+  /// (0 <= value <= 20: map_server's free_thresh 0.196, as the saved grid.pgm reads) or, with
+  /// `mixed_cells`, Occupied (>= 65) where a true wall passes through that grid cell's square
+  /// (the grid's resolution cannot say more of the free part of it). `map_in_world` is the
+  /// pose of the grid's frame in the world.
+  cv::Mat exploredMask(const fusion::OccupancyGrid2D& grid, const sim::Pose2& map_in_world,
+                       bool mixed_cells = true) const;
+  /// @brief True when a solid plan cell (or the outside of the plan) lies in the grid-frame
+  /// square [x0, x0 + size)^2 (sampled at half a plan cell, border excluded).
+  bool cellHoldsSolid(double x0, double y0, double size, const sim::Pose2& map_in_world) const;
   /// @brief Coverage of the reachable area by `grids` (union) and, when `per_master` is
   /// given, each master grid's share and the overlap between them. The union counts the
   /// cells of every grid of both lists.
