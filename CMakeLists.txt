@@ -17,7 +17,7 @@ set(COOP_WARNINGS -Wall -Wextra -Werror -Wno-unused-parameter)
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib xmlrpcpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
   visualization_msgs rosgraph_msgs tf2 tf2_ros tf2_geometry_msgs message_filters topic_tools
-  cv_bridge nodelet pluginlib message_generation)
+  cv_bridge nodelet pluginlib diagnostic_updater diagnostic_msgs message_generation)
 
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -40,7 +40,7 @@ catkin_package(
   INCLUDE_DIRS include
   CATKIN_DEPENDS roscpp roslib xmlrpcpp rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
     visualization_msgs rosgraph_msgs tf2 tf2_ros tf2_geometry_msgs message_filters topic_tools
-    cv_bridge nodelet pluginlib message_runtime
+    cv_bridge nodelet pluginlib diagnostic_updater diagnostic_msgs message_runtime
   DEPENDS EIGEN3 OpenCV PCL OCTOMAP urdfdom YAML_CPP
 )
 

@@ -51,6 +51,8 @@
   <!-- src/ros/nodelets.cpp; pluginlib finds nodelet_plugins.xml through the export below -->
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
 
   <exec_depend>rviz</exec_depend>
 

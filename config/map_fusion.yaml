@@ -24,6 +24,7 @@ registration_max_translation: 0.5  # m, bound on the sensor-pose change
 registration_max_rotation: 0.2     # rad
 registration_min_overlap: 0.2
 registration_min_observability: 0.01  # smallest eigenvalue of mean n n^T (corridor guard)
+registration_min_improvement: 0.2     # the correction must cut the mean truncated squared distance by 20 % (a scan placed right keeps its pose)
 # per-scan meshes: range images (organized clouds, or dense clouds with ScanResult.image_mask,
 # as rosi_capture sends) by the scan-order triangulation of Fig. 6.28, an edge only where the
 # ranges differ by <= mesh_jump_base + mesh_jump_factor * range (m, per m)

@@ -22,6 +22,8 @@ PKGS=(
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs
   python3-tf2-msgs python3-rosgraph-msgs python3-std-srvs python3-visualization-msgs
   ros-robot-state-publisher
+  # diagnostics of the drivers and the coordinator (/diagnostics, diagnostic_updater)
+  libdiagnostic-updater-dev libdiagnostic-msgs-dev ros-diagnostic-msgs python3-diagnostic-msgs
   # nodelets (src/ros/nodelets.cpp, launch manager:=...): the library, pluginlib, the manager
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools python3-nodelet pluginlib-dev
   libgtest-dev googletest libbenchmark-dev

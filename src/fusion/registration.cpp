@@ -161,12 +161,33 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   std::vector<int> idx(1);
   std::vector<float> d2(1);
   size_t inl = 0, with_normal = 0;
-  double se = 0;
+  double se = 0, fit_before = 0, fit_after = 0;
   Eigen::Matrix3d nnt = Eigen::Matrix3d::Zero();
   const double max_d2 = o.fine_max_correspondence * o.fine_max_correspondence;
+  size_t fit_points = 0;
   for (const auto& p : src->points) {
+    // The fit before and after, over the points close to the target in either pose (the
+    // rest sees what the map does not hold yet and says nothing about the pose).
+    // Point-to-plane where the target has a normal (the voxel spacing would dominate a
+    // point-to-point distance).
+    const auto fit = [&](const Eigen::Vector3f& x) {
+      if (kd.nearestKSearch(pcl::PointXYZ(x.x(), x.y(), x.z()), 1, idx, d2) != 1 || d2[0] >= max_d2)
+        return max_d2;
+      const Eigen::Vector3f n = tn[idx[0]].getNormalVector3fMap();
+      if (!n.allFinite()) return static_cast<double>(d2[0]);
+      const double e = n.dot(x - tgt->points[idx[0]].getVector3fMap());
+      return std::min(e * e, max_d2);
+    };
+    const double b = fit(p.getVector3fMap());
     const Eigen::Vector3f q = T.block<3, 3>(0, 0) * p.getVector3fMap() + T.block<3, 1>(0, 3);
-    if (kd.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] < max_d2) {
+    const double a = fit(q);
+    const bool found = kd.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1;
+    if (std::min(a, b) < max_d2) {
+      fit_before += b;
+      fit_after += a;
+      ++fit_points;
+    }
+    if (found && d2[0] < max_d2) {
       ++inl;
       se += d2[0];
       const Eigen::Vector3d n = tn[idx[0]].getNormalVector3fMap().cast<double>();
@@ -181,6 +202,8 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
     res.observability = es.eigenvalues()(0);
   }
   res.overlap = static_cast<double>(inl) / src->size();
+  res.fit_before = fit_points ? fit_before / fit_points : 0.0;
+  res.fit_after = fit_points ? fit_after / fit_points : 0.0;
   res.rmse = inl ? std::sqrt(se / inl) : 0.0;
   res.correction.matrix() = T.cast<double>();
   // The correction rotates about the map origin: bound what it does to the sensor pose.
@@ -198,6 +221,9 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   else if (res.observability < o.min_observability)
     why << "ill-conditioned: observability " << res.observability << " below "
         << o.min_observability << " (a direction is unconstrained)";
+  else if (res.fit_after > (1.0 - o.min_improvement) * res.fit_before)
+    why << "no clear improvement: fit " << res.fit_after << " m^2 against " << res.fit_before
+        << " m^2 at the scan's pose (needs " << o.min_improvement * 100 << " % less)";
   res.message = why.str();
   res.accepted = res.message.empty();
   if (!res.accepted) res.correction = Eigen::Isometry3d::Identity();

@@ -429,5 +429,47 @@ ResponderMetrics Responder::metrics() const {
   return m;
 }
 
+ResponderHealth assessHealth(const ResponderMetrics& m, const std::vector<RobotState>& robots,
+                             size_t queue_bound, bool has_peer, bool peer_up) {
+  ResponderHealth h;
+  std::vector<std::string> down, full, deep;
+  size_t up = 0, deepest = 0;
+  for (const auto& r : robots) {
+    if (r.up)
+      ++up;
+    else
+      down.push_back(r.name);
+  }
+  for (const auto& q : m.queues) {
+    deepest = std::max(deepest, q.second);
+    if (queue_bound > 0 && q.second >= queue_bound)
+      full.push_back(q.first);
+    else if (queue_bound > 0 && q.second * 5 >= queue_bound * 4)
+      deep.push_back(q.first);
+  }
+  const auto join = [](const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
+    return out;
+  };
+  std::vector<std::string> parts;
+  if (!full.empty()) {
+    h.level = 2;
+    parts.push_back("queue full (messages refused) to " + join(full));
+  }
+  if (!down.empty()) parts.push_back("down: " + join(down));
+  if (has_peer && !peer_up) parts.push_back("peer responder down");
+  if (!deep.empty())
+    parts.push_back("queue >= 80 % of " + std::to_string(queue_bound) + " to " + join(deep));
+  if (m.lost > 0) parts.push_back(std::to_string(m.lost) + " messages lost (destination down)");
+  if (parts.empty()) {
+    h.message = std::to_string(up) + " robots up, deepest queue " + std::to_string(deepest);
+    return h;
+  }
+  if (h.level == 0) h.level = 1;
+  h.message = join(parts);
+  return h;
+}
+
 }  // namespace protocol
 }  // namespace coop_mapping

@@ -128,6 +128,24 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   metrics_timer_ = nh.createSteadyTimer(ros::WallDuration(metrics_period),
                                         &CoordinatorResponder::onMetricsTimer, this);
   last_log_ = ros::WallTime::now();
+  diag_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, pnh.getNamespace());
+  diag_->setHardwareID(cfg.name);
+  diag_->add("coordinator", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+    const p::ResponderMetrics m = responder_->metrics();
+    const auto robots = responder_->status();
+    const auto h = p::assessHealth(m, robots, responder_->config().queue_bound,
+                                   !responder_->config().peer.empty(), responder_->peerUp());
+    st.summary(static_cast<unsigned char>(h.level), h.message);
+    size_t up = 0;
+    for (const auto& r : robots) up += r.up ? 1 : 0;
+    st.add("robots up", up);
+    st.add("robots", robots.size());
+    st.add("sent", m.sent);
+    st.add("delivered", m.delivered);
+    st.add("rejected", m.rejected);
+    st.add("lost", m.lost);
+    for (const auto& q : m.queues) st.add("queue " + q.first, q.second);
+  });
   publishStatus();
 }
 
@@ -158,7 +176,10 @@ void CoordinatorResponder::onTick(const ros::SteadyTimerEvent&) {
   if (responder_->takeStatusChanged()) publishStatus();
 }
 
-void CoordinatorResponder::onStatusTimer(const ros::SteadyTimerEvent&) { publishStatus(); }
+void CoordinatorResponder::onStatusTimer(const ros::SteadyTimerEvent&) {
+  publishStatus();
+  diag_->update();  // rate-limited by ~diagnostic_period (default 1 s)
+}
 
 void CoordinatorResponder::publishStatus() {
   TeamStatus s;

@@ -328,6 +328,7 @@ fusion::FusionOptions readFusionOptions(const ros::NodeHandle& pnh) {
   pnh.param("registration_max_rotation", r.max_rotation_rad, r.max_rotation_rad);
   pnh.param("registration_min_overlap", r.min_overlap, r.min_overlap);
   pnh.param("registration_min_observability", r.min_observability, r.min_observability);
+  pnh.param("registration_min_improvement", r.min_improvement, r.min_improvement);
   auto& ins = o.insert_options;
   pnh.param("octomap_max_range", ins.max_range, ins.max_range);
   pnh.param("octomap_max_free_range", ins.max_free_range, ins.max_free_range);

@@ -75,6 +75,22 @@ OdeteSim::OdeteSim(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh)
   pnh_.param("scan_rate", scan_rate, 10.0);
   if (!(odom_rate > 0 && odom_rate <= 1000)) odom_rate = 50.0;
   if (!(scan_rate > 0 && scan_rate <= 100)) scan_rate = 10.0;
+  odom_rate_ = odom_rate;
+  scan_rate_ = scan_rate;
+  diag_ = std::make_unique<diagnostic_updater::Updater>(nh_, pnh_, pnh_.getNamespace());
+  diag_->setHardwareID(robot_ + " (simulated " + type_ + ")");
+  odom_diag_ = std::make_unique<diagnostic_updater::HeaderlessTopicDiagnostic>(
+      "odom", *diag_, diagnostic_updater::FrequencyStatusParam(&odom_rate_, &odom_rate_, 0.1, 10));
+  scan_diag_ = std::make_unique<diagnostic_updater::HeaderlessTopicDiagnostic>(
+      "scan", *diag_, diagnostic_updater::FrequencyStatusParam(&scan_rate_, &scan_rate_, 0.1, 10));
+  diag_->add("body", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+    if (in_collision_)
+      st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "in collision");
+    else
+      st.summary(diagnostic_msgs::DiagnosticStatus::OK, "free");
+  });
+  diag_timer_ =
+      nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) { diag_->update(); });
   step_timer_ = nh_.createTimer(ros::Duration(1.0 / odom_rate), &OdeteSim::onStep, this);
   scan_period_ = 1.0 / scan_rate;
   scan_timer_ = nh_.createTimer(ros::Duration(scan_period_), &OdeteSim::onScan, this);
@@ -320,6 +336,7 @@ void OdeteSim::publishOdometry(const ros::Time& now) {
   odom.twist.twist.linear.x = drive_->odomV();
   odom.twist.twist.angular.z = drive_->odomW();
   odom_pub_.publish(odom);
+  odom_diag_->tick();
   if (publish_tf_) tf_->sendTransform(toTf(o, odom_frame_, base_frame_, now));
   // Ground truth at ~ground_truth_rate (the other robots' drivers subscribe to it).
   if (!last_gt_.isZero() && now >= last_gt_ && (now - last_gt_).toSec() < gt_period_ - 1e-9) return;
@@ -349,6 +366,7 @@ void OdeteSim::onScan(const ros::TimerEvent&) {
   scan.time_increment = 0.0f;
   scan.scan_time = static_cast<float>(scan_period_);
   scan_pub_.publish(scan);
+  scan_diag_->tick();
 }
 
 }  // namespace sim_ros

@@ -3,6 +3,7 @@
 //    slave1 gets every one of them, once, in order.
 //  - master2 (the other team) killed: declared down within down_timeout (1 s) and seen so by
 //    master1 through the linked responders.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <signal.h>
@@ -138,6 +139,19 @@ TEST(CoordinatorFailover, KilledMasterIsDeclaredDown) {
   // plus one VERIFY round between the responders and the status publication.
   EXPECT_GE(t, 0.6);
   EXPECT_LE(t, 1.0 + 0.2 + 0.5) << "declared down after " << t << " s";
+  // team1's coordinator says so on /diagnostics: WARN naming master2.
+  diagnostic_msgs::DiagnosticStatus last;
+  ros::NodeHandle nh;
+  auto sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 20, [&last](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
+        for (const auto& st : a->status)
+          if (st.hardware_id == "team1" && st.name.find("coordinator") != std::string::npos)
+            last = st;
+      });
+  ASSERT_TRUE(waitFor([&] { return last.message.find("master2") != std::string::npos; }, 10.0))
+      << "last team1 diagnostics: '" << last.message << "'";
+  EXPECT_EQ(last.level, diagnostic_msgs::DiagnosticStatus::WARN);
+  EXPECT_NE(last.message.find("down: "), std::string::npos) << last.message;
 }
 
 int main(int argc, char** argv) {

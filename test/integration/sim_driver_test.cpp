@@ -1,4 +1,5 @@
 // rostest for odete_sim (issue 3): topics, frames, tf, motion, bad input.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <cmath>
+#include <map>
 
 #include "coop_mapping/sim/world.h"
 #include "coop_test/ros_wait.h"
@@ -196,6 +198,44 @@ TEST(SimDriver, CollisionStopsAndIsReported) {
   const double disc_x = 3.0 + gt.msg->pose.position.x + 0.05;
   EXPECT_GE(disc_x - 0.40, 0.2 - 1e-6);
   EXPECT_LT(disc_x - 0.40, 0.2 + 0.1);  // and it did drive up to the wall
+}
+
+// /diagnostics: the driver's odom and scan rates (configured 50 / 10 Hz, sim time) are OK and
+// named after the node; the body's collision state is reported.
+TEST(SimDriver, DiagnosticsReportTopicRates) {
+  ros::NodeHandle nh;
+  std::map<std::string, diagnostic_msgs::DiagnosticStatus> seen;
+  auto sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 20, [&seen](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
+        for (const auto& st : a->status) seen[st.name] = st;
+      });
+  const auto find = [&seen](const std::string& suffix) -> const diagnostic_msgs::DiagnosticStatus* {
+    for (const auto& kv : seen)
+      if (kv.first.size() >= suffix.size() &&
+          kv.first.compare(kv.first.size() - suffix.size(), suffix.size(), suffix) == 0)
+        return &kv.second;
+    return nullptr;
+  };
+  // The rate window fills within a few seconds of sim time; the first reports may still warn.
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto* o = find(": odom topic status");
+        const auto* sc = find(": scan topic status");
+        return o && sc && o->level == diagnostic_msgs::DiagnosticStatus::OK &&
+               sc->level == diagnostic_msgs::DiagnosticStatus::OK;
+      },
+      60.0));
+  const auto* o = find(": odom topic status");
+  ASSERT_NE(o, nullptr);
+  EXPECT_NE(o->name.find("odete_sim"), std::string::npos) << o->name;
+  EXPECT_NE(o->hardware_id.find("master1"), std::string::npos) << o->hardware_id;
+  const auto* body = find(": body");
+  ASSERT_NE(body, nullptr);
+  // The previous test drove the robot into a wall: WARN "in collision" (OK "free" otherwise).
+  if (body->message == "in collision")
+    EXPECT_EQ(body->level, diagnostic_msgs::DiagnosticStatus::WARN);
+  else
+    EXPECT_EQ(body->message, "free");
 }
 
 int main(int argc, char** argv) {

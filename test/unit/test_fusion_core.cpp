@@ -190,6 +190,8 @@ TEST(FusionRegistration, RemovesInjected10cm3degError) {
   EXPECT_NEAR(r.registration.origin_shift, 0.10, 0.01);
   EXPECT_NEAR(r.registration.rotation * 180 / M_PI, 3.0, 0.3);
   EXPECT_GT(r.registration.observability, 0.05);
+  EXPECT_LT(r.registration.fit_after, 0.5 * r.registration.fit_before)
+      << r.registration.fit_after << " / " << r.registration.fit_before;
 
   // Control: without registration the error stays in the map.
   FusionOptions off;
@@ -198,6 +200,23 @@ TEST(FusionRegistration, RemovesInjected10cm3degError) {
   g.addScan(roomScan(pa, 1, 1, smallScan(1)));
   const auto r2 = g.addScan(b);
   EXPECT_NEAR((r2.pose.translation() - pb.translation()).norm(), 0.10, 0.001);
+}
+
+// A scan whose pose is right keeps it: the alignment cannot fit clearly better than the pose
+// itself (min_improvement), so no "correction" moves it along the room's structure.
+TEST(FusionRegistration, RightPoseIsKept) {
+  MapFusion f;
+  const Eigen::Isometry3d pa = pose(3.0, 3.0, 1.0, 0.0);
+  const Eigen::Isometry3d pb = pose(4.6, 2.6, 1.1, 0.6);
+  ASSERT_EQ(f.addScan(roomScan(pa, 1, 1, smallScan(1))).status, FuseStatus::FUSED);
+  const auto r = f.addScan(roomScan(pb, 2, 2, smallScan(2)));
+  ASSERT_EQ(r.status, FuseStatus::FUSED) << r.message;
+  EXPECT_FALSE(r.registration.accepted);
+  EXPECT_NE(r.registration.message.find("no clear improvement"), std::string::npos)
+      << r.registration.message;
+  EXPECT_GT(r.registration.fit_after, 0.8 * r.registration.fit_before);  // no clear gain
+  EXPECT_NEAR((r.pose.translation() - pb.translation()).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(angleBetween(r.pose.linear(), pb.linear()), 0.0, 1e-9);
 }
 
 TEST(FusionRegistration, ImplausibleCorrectionIsRejected) {

@@ -411,3 +411,41 @@ TEST(ProtocolFaults, FullQueueAnswersErrorAndStreamGoesOn) {
   run(5000 * kMs, 6000 * kMs);
   EXPECT_EQ(got.back(), 9u);
 }
+
+// The coordinator's /diagnostics summary (assessHealth): OK, WARN for a robot or the peer
+// down, a deep queue or lost messages, ERROR for a full queue (new messages refused).
+TEST(ResponderHealth, LevelsAndMessages) {
+  p::ResponderMetrics m;
+  std::vector<p::RobotState> robots(2);
+  robots[0].name = "master1";
+  robots[0].up = true;
+  robots[1].name = "slave1";
+  robots[1].up = true;
+  m.queues = {{"master1", 3}, {"slave1", 0}};
+  auto h = p::assessHealth(m, robots, 1000, true, true);
+  EXPECT_EQ(h.level, 0);
+  EXPECT_EQ(h.message, "2 robots up, deepest queue 3");
+
+  robots[1].up = false;
+  h = p::assessHealth(m, robots, 1000, true, false);
+  EXPECT_EQ(h.level, 1);
+  EXPECT_EQ(h.message, "down: slave1, peer responder down");
+
+  robots[1].up = true;
+  m.queues = {{"master1", 800}};
+  m.lost = 4;
+  h = p::assessHealth(m, robots, 1000, false, false);  // no peer configured: not "down"
+  EXPECT_EQ(h.level, 1);
+  EXPECT_EQ(h.message, "queue >= 80 % of 1000 to master1, 4 messages lost (destination down)");
+
+  m.queues = {{"master1", 1000}, {"slave1", 900}};
+  m.lost = 0;
+  h = p::assessHealth(m, robots, 1000, false, false);
+  EXPECT_EQ(h.level, 2);
+  EXPECT_EQ(h.message, "queue full (messages refused) to master1, queue >= 80 % of 1000 to slave1");
+
+  // No robots, no queues: OK with zeros (a responder before its members register).
+  h = p::assessHealth(p::ResponderMetrics{}, {}, 1000, false, false);
+  EXPECT_EQ(h.level, 0);
+  EXPECT_EQ(h.message, "0 robots up, deepest queue 0");
+}

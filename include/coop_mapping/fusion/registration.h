@@ -38,6 +38,12 @@ struct RegistrationOptions {
   /// mean n n^T of the matched target normals (0..1/3) must reach this, so a scan in a
   /// featureless corridor is not slid along it (point-to-plane observability).
   double min_observability = 0.01;
+  /// ... and only when the alignment fits clearly better than the scan's own pose: the mean
+  /// truncated squared distance (to fine_max_correspondence) to the target, over the source
+  /// points within it before or after, must drop by at least this fraction. A scan placed right
+  /// gains nothing from a slide along a corridor or a room's repeating structure, so it keeps its
+  /// pose (a willow crop: 0.40 m "corrections" at overlap 0.24 put the model error at 8 cm).
+  double min_improvement = 0.2;
 };
 
 struct RegistrationResult {
@@ -49,6 +55,8 @@ struct RegistrationResult {
   double overlap = 0.0;        ///< fraction of source points with a close target point
   double rmse = 0.0;           ///< RMS distance of those inlier correspondences (m)
   double observability = 0.0;  ///< smallest eigenvalue of the mean n n^T of matched normals
+  double fit_before = 0.0;     ///< mean truncated squared distance at the scan's pose (m^2)
+  double fit_after = 0.0;      ///< the same after the correction (m^2)
   int iterations = 0;
   std::string message;  ///< why a result was rejected
 };

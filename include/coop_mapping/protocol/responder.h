@@ -65,6 +65,17 @@ struct ResponderMetrics {
   double latency_p99_ms = 0.0;
 };
 
+/// @brief A responder's health for /diagnostics (diagnostic_msgs levels 0 OK, 1 WARN, 2 ERROR).
+struct ResponderHealth {
+  int level = 0;
+  std::string message;
+};
+/// @brief ERROR: a destination queue is full (new messages to it are refused). WARN: a robot
+/// or the peer is down, a queue is >= 80 % of queue_bound, or messages were lost (given up
+/// past message_ttl; reported to their senders). OK otherwise ("n robots up, deepest queue k").
+ResponderHealth assessHealth(const ResponderMetrics& m, const std::vector<RobotState>& robots,
+                             size_t queue_bound, bool has_peer, bool peer_up);
+
 class Responder {
  public:
   Responder(ResponderConfig cfg, Transport* transport, PayloadValidator validator = {},

@@ -8,9 +8,12 @@
 //   <peer_ns>/inbox  (out)                              frames for the linked responder
 //   team_status      (coop_mapping/TeamStatus, latched) liveness of own and linked robots
 //   metrics          (coop_mapping/ProtocolMetrics)     counters, queue depths, latency
+//   /diagnostics     (diagnostic_msgs/DiagnosticArray)  "<team>: coordinator": robots up /
+//                                                       down, queues, lost (assessHealth)
 // Private params: see config/coordinator.yaml.
 #pragma once
 
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 
 #include <memory>
@@ -48,6 +51,7 @@ class CoordinatorResponder : public protocol::Transport {
   ros::Publisher metrics_pub_;
   ros::SteadyTimer tick_timer_, status_timer_, metrics_timer_;
   std::unique_ptr<DeferredCall> flusher_;
+  std::unique_ptr<diagnostic_updater::Updater> diag_;
   double log_period_ = 10.0;
   ros::WallTime last_log_;
   uint64_t logged_sent_ = UINT64_MAX;

@@ -3,6 +3,9 @@
 // (Table B.3), Bumblebee stereo pair (Table B.1), ground truth. See doc/sim.md.
 #pragma once
 
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/publisher.h>
+#include <diagnostic_updater/update_functions.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -84,6 +87,12 @@ class OdeteSim {
   ros::ServiceServer capture_srv_;
   ros::Timer step_timer_, scan_timer_, stereo_timer_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
+  // /diagnostics: odom and scan rates against the configured ones (+-10 %, sim time), and
+  // the body's collision state.
+  std::unique_ptr<diagnostic_updater::Updater> diag_;
+  std::unique_ptr<diagnostic_updater::HeaderlessTopicDiagnostic> odom_diag_, scan_diag_;
+  double odom_rate_ = 50.0, scan_rate_ = 10.0;
+  ros::Timer diag_timer_;
 };
 
 }  // namespace sim_ros
