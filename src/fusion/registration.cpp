@@ -17,6 +17,25 @@
 namespace coop_mapping {
 namespace fusion {
 
+std::optional<RegistrationMethod> parseRegistrationMethod(const std::string& s) {
+  if (s == "gicp") return RegistrationMethod::kGicp;
+  if (s == "point_to_plane") return RegistrationMethod::kPointToPlane;
+  if (s == "point_to_point") return RegistrationMethod::kPointToPoint;
+  return std::nullopt;
+}
+
+const char* registrationMethodName(RegistrationMethod m) {
+  switch (m) {
+    case RegistrationMethod::kPointToPlane:
+      return "point_to_plane";
+    case RegistrationMethod::kPointToPoint:
+      return "point_to_point";
+    case RegistrationMethod::kGicp:
+      break;
+  }
+  return "gicp";
+}
+
 namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using NCloud = pcl::PointCloud<pcl::PointNormal>;
@@ -47,9 +66,9 @@ NCloud::Ptr withNormals(const Cloud::ConstPtr& in) {
 }
 
 // One bounded registration pass from `guess`; returns the final transformation.
-Eigen::Matrix4f pass(const std::string& method, const Cloud::Ptr& src, const Cloud::Ptr& tgt,
+Eigen::Matrix4f pass(RegistrationMethod method, const Cloud::Ptr& src, const Cloud::Ptr& tgt,
                      double max_corr, int max_it, const Eigen::Matrix4f& guess, bool* converged) {
-  if (method == "point_to_plane") {
+  if (method == RegistrationMethod::kPointToPlane) {
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
     auto s = withNormals(src), t = withNormals(tgt);
     icp.setInputSource(s);
@@ -62,7 +81,7 @@ Eigen::Matrix4f pass(const std::string& method, const Cloud::Ptr& src, const Clo
     *converged = icp.hasConverged();
     return icp.getFinalTransformation();
   }
-  if (method == "point_to_point") {
+  if (method == RegistrationMethod::kPointToPoint) {
     pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
     icp.setInputSource(src);
     icp.setInputTarget(tgt);
@@ -101,10 +120,6 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
                                            const Eigen::Vector3d& sensor_origin) const {
   const RegistrationOptions& o = impl_->o;
   RegistrationResult res;
-  if (o.method != "gicp" && o.method != "point_to_plane" && o.method != "point_to_point") {
-    res.message = "unknown registration method '" + o.method + "'";
-    return res;
-  }
   Cloud::Ptr src_raw(new Cloud), tgt_raw(new Cloud);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
   Eigen::Vector3f hi = -lo;

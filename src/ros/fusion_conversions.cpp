@@ -315,7 +315,15 @@ fusion::FusionOptions readFusionOptions(const ros::NodeHandle& pnh) {
   pnh.param("min_points", min_points, min_points);
   o.min_points = static_cast<size_t>(std::max(1, min_points));
   auto& r = o.registration_options;
-  pnh.param("registration_method", r.method, r.method);
+  const std::string method =
+      pnh.param<std::string>("registration_method", fusion::registrationMethodName(r.method));
+  if (const auto m = fusion::parseRegistrationMethod(method))
+    r.method = *m;
+  else
+    ROS_ERROR(
+        "map_fusion: ~registration_method must be gicp, point_to_plane or point_to_point, "
+        "not '%s'; using %s",
+        method.c_str(), fusion::registrationMethodName(r.method));
   pnh.param("registration_coarse_voxel", r.coarse_voxel, r.coarse_voxel);
   pnh.param("registration_fine_voxel", r.fine_voxel, r.fine_voxel);
   pnh.param("registration_coarse_max_correspondence", r.coarse_max_correspondence,

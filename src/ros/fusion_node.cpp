@@ -69,7 +69,9 @@ MapFusionNode::MapFusionNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh),
       "map_fusion: %zu scan topics, %zu grid topics, OctoMap %.3f m, cloud voxel %.3f m, "
       "registration %s, out_dir %s",
       scan_topics.size(), grid_topics.size(), options.octomap_resolution, options.cloud_voxel,
-      options.registration ? options.registration_options.method.c_str() : "off", out_dir_.c_str());
+      options.registration ? fusion::registrationMethodName(options.registration_options.method)
+                           : "off",
+      out_dir_.c_str());
 }
 
 void MapFusionNode::onScan(const ScanResult::ConstPtr& msg, const std::string& topic) {

@@ -474,3 +474,13 @@ TEST(FusionModelError, DistancesToSyntheticRoomSurfaces) {
   OccupancyGrid2D empty;
   EXPECT_FALSE(ModelErrorEvaluator(empty, 2.8).valid());
 }
+
+// The registration method is parsed once at the boundary (map_fusion's ~registration_method).
+TEST(FusionRegistration, MethodNamesRoundTrip) {
+  for (const auto m : {RegistrationMethod::kGicp, RegistrationMethod::kPointToPlane,
+                       RegistrationMethod::kPointToPoint})
+    EXPECT_EQ(parseRegistrationMethod(registrationMethodName(m)), m);
+  EXPECT_FALSE(parseRegistrationMethod("GICP").has_value());
+  EXPECT_FALSE(parseRegistrationMethod("").has_value());
+  EXPECT_FALSE(parseRegistrationMethod("point-to-plane").has_value());
+}

@@ -5,15 +5,21 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace coop_mapping {
 namespace fusion {
 
+enum class RegistrationMethod { kGicp, kPointToPlane, kPointToPoint };
+/// @brief "gicp", "point_to_plane" or "point_to_point"; nullopt for anything else.
+std::optional<RegistrationMethod> parseRegistrationMethod(const std::string& s);
+const char* registrationMethodName(RegistrationMethod m);
+
 struct RegistrationOptions {
-  /// "gicp" (Generalized-ICP, default), "point_to_plane" or "point_to_point".
-  std::string method = "gicp";
+  /// Generalized-ICP (default), point-to-plane or point-to-point ICP.
+  RegistrationMethod method = RegistrationMethod::kGicp;
   /// Source/target are voxel-downsampled with these leaves (coarse pass, fine pass).
   double coarse_voxel = 0.16;
   double fine_voxel = 0.08;
