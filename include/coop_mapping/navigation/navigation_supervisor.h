@@ -1,0 +1,129 @@
+// Navigation supervision for the "navigate to the target" step of Figs. 4.6 / 4.8: follows a
+// path with the pure-pursuit exploration::PathFollower and watches it -- progress and stuck
+// detection, blocked by a robot (wait, then replan around the robots), an obstacle touching
+// the front (back off, then replan), a time budget. ROS-free with an injected clock (`now`, s):
+// the caller feeds poses, laser end points and the positions of the robots it yields to, and
+// sends the returned velocity command. It knows paths, not tasks: replanning goes through a
+// callback (the caller's planner), and what an event means for the mission is the caller's
+// business. The thesis only says that robots yield to higher-priority ones (4.3.3); the
+// recovery rules (wait, replan around the robots, reverse) are ours.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/exploration/path_follower.h"
+#include "coop_mapping/exploration/types.h"
+
+namespace coop_mapping {
+namespace navigation {
+
+struct SupervisorParams {
+  exploration::FollowerParams follower;
+  /// s without progress while a motion is commanded before STUCK.
+  double stuck_time = 6.0;
+  double progress_distance = 0.15;  ///< m moved since the last progress that count as progress
+  double progress_turn = 0.5;       ///< rad turned since the last progress that count as progress
+  /// A step the follower reports blocked (waiting for a robot or an obstacle) counts as
+  /// progress: waiting is handled by replan_after / blocked_timeout, not by the stuck rule.
+  bool blocked_is_progress = true;
+  /// STUCK: reverse for back_off_time, then replan (true); or only report it (false: the
+  /// caller gives the goal up).
+  bool stuck_backs_off = true;
+  /// s blocked before reacting: replan around the robots, or back off first when an obstacle
+  /// touches the front (closer than follower.obstacle_stop). <= 0: never.
+  double replan_after = 3.0;
+  /// s blocked without a break before BLOCKED_TIMEOUT (<= 0: never).
+  double blocked_timeout = 0.0;
+  double back_off_time = 2.0;   ///< s of reversing
+  double back_off_speed = 0.1;  ///< m/s while reversing
+  /// s from start() before BUDGET_EXCEEDED (<= 0: no budget). Replans keep the budget.
+  double budget = 300.0;
+};
+
+/// What one step did. FOLLOWING / BLOCKED / BACKING_OFF continue by themselves; ARRIVED,
+/// STUCK (without stuck_backs_off), BUDGET_EXCEEDED and BLOCKED_TIMEOUT need the caller.
+enum class NavEvent {
+  IDLE,                  ///< no navigation started
+  FOLLOWING,             ///< driving along the path
+  BLOCKED,               ///< the follower stopped for a robot or an obstacle; waiting
+  ARRIVED,               ///< the goal is reached (the command is a stop)
+  REPLAN_AROUND_ROBOTS,  ///< blocked for replan_after by a robot: replanned around the robots
+  OBSTACLE_AHEAD,        ///< blocked for replan_after by an obstacle at the front: backing off
+  BACKING_OFF,           ///< reversing (after STUCK or OBSTACLE_AHEAD); a replan follows
+  STUCK,                 ///< no progress for stuck_time
+  BUDGET_EXCEEDED,       ///< the time budget is used up (the command is a stop)
+  BLOCKED_TIMEOUT,       ///< blocked for blocked_timeout (the command is a stop)
+};
+
+const char* navEventName(NavEvent e);
+
+struct NavStep {
+  double linear = 0.0;   ///< m/s
+  double angular = 0.0;  ///< rad/s
+  NavEvent event = NavEvent::IDLE;
+  std::string reason;      ///< one line for the log (empty for FOLLOWING / BLOCKED / BACKING_OFF)
+  bool replanned = false;  ///< the replanner gave a new path in this step
+};
+
+/// Plans around the other robots from `pose` to the caller's goal; nullopt: no path (the old
+/// path is kept).
+using Replanner = std::function<std::optional<std::vector<exploration::Point2D>>(
+    const exploration::Pose2D& pose)>;
+
+class NavigationSupervisor {
+ public:
+  explicit NavigationSupervisor(const SupervisorParams& params = SupervisorParams{});
+  const SupervisorParams& params() const { return params_; }
+  void setReplanner(Replanner replanner) { replanner_ = std::move(replanner); }
+
+  /// @brief Starts a navigation along `path` (world frame) from `pose`: the budget, progress
+  /// and blocked timers start at `now`. A back-off in progress (the robot was stuck where it
+  /// is) continues and its replan goes to the new path's goal through the replanner.
+  void start(const std::vector<exploration::Point2D>& path, const exploration::Pose2D& pose,
+             double now);
+  /// @brief Replaces the path (a replan by the caller); timers and budget continue.
+  void setPath(const std::vector<exploration::Point2D>& path) { follower_.setPath(path); }
+  /// @brief Ends the navigation (path cleared, nothing pending).
+  void clear();
+  bool started() const { return started_; }
+  /// @brief The robot moved in a way the follower does not command (e.g. turning on the spot
+  /// at the goal): no stuck detection before stuck_time from `now`.
+  void markProgress(double now) { progress_time_ = now; }
+  /// @brief Moves every timer `dt` s later (time the robot could not act, e.g. a late driver).
+  void shift(double dt);
+  /// @brief One control step. `obstacles`: laser end points in the robot frame (x forward);
+  /// `yield_to`: world positions of the robots this one stops for. A non-finite pose gives a
+  /// stop and BLOCKED with a reason, changing nothing.
+  NavStep step(const exploration::Pose2D& pose, const std::vector<exploration::Point2D>& obstacles,
+               const std::vector<exploration::Point2D>& yield_to, double now);
+
+  const exploration::PathFollower& follower() const { return follower_; }
+  bool backingOff(double now) const { return now < back_off_until_; }
+
+ private:
+  void replan(const exploration::Pose2D& pose, NavStep* out);
+  /// The reaction to a follower step that stopped (blocked); may change *out.
+  void onBlocked(const exploration::Pose2D& pose,
+                 const std::vector<exploration::Point2D>& obstacles, double front, double now,
+                 NavStep* out);
+
+  SupervisorParams params_;
+  exploration::PathFollower follower_;
+  Replanner replanner_;
+  bool started_ = false;
+  double start_time_ = 0.0;
+  double progress_time_ = 0.0;
+  exploration::Pose2D progress_pose_;
+  bool blocked_ = false;         ///< blocked and not yet reacted to (replan_after)
+  bool blocked_spell_ = false;   ///< blocked without a break (blocked_timeout)
+  double blocked_since_ = 0.0;   ///< start of the blocked spell replan_after counts
+  double blocked_origin_ = 0.0;  ///< start of the blocked spell blocked_timeout counts
+  double back_off_until_ = -1e300;
+  bool replan_pending_ = false;
+};
+
+}  // namespace navigation
+}  // namespace coop_mapping
