@@ -1,8 +1,11 @@
-# allocation: slave task allocation (thesis 4.3.3, 5.5, 7.1.2) -- ROS-free library, gtests,
-# benchmark. The slave_agent node is added below once its sources exist.
+# allocation: slave task allocation (thesis 4.3.3, 5.5, 7.1.2) and the slave's task executor
+# (plans on the exploration grid, drives with the navigation supervisor) -- ROS-free library,
+# gtests, benchmark; the slave_agent node on top.
 coop_library(coop_allocation
   SOURCES src/allocation/allocation.cpp src/allocation/baselines.cpp
-          src/allocation/negotiation.cpp src/allocation/scan_heading.cpp)
+          src/allocation/negotiation.cpp src/allocation/scan_heading.cpp
+          src/allocation/slave_task_executor.cpp
+  LIBS coop_navigation coop_exploration)
 
 coop_gtest(test_allocation_strategies
   SOURCES test/unit/test_allocation_strategies.cpp
@@ -10,6 +13,10 @@ coop_gtest(test_allocation_strategies
 
 coop_gtest(test_allocation_negotiation
   SOURCES test/unit/test_allocation_negotiation.cpp
+  LIBS coop_allocation)
+
+coop_gtest(test_slave_task_executor
+  SOURCES test/unit/test_slave_task_executor.cpp
   LIBS coop_allocation)
 
 coop_gtest(test_allocation_baselines

@@ -1,0 +1,551 @@
+// SlaveTaskExecutor (slave_task_executor.h): scripted runs at the node's control rate (10 Hz)
+// on a 12 x 6 m grid, with a unicycle robot integrated from the executor's commands, a RoSi
+// stand-in answering the scan requests, and, where the team has two slaves, a Negotiator playing
+// the peer. Checked: the sequence of states, acknowledgements and log lines for a task done,
+// waiting for a master and replanning around it, backing off from an obstacle at the front, a
+// stuck robot whose task fails and is retried (after the other tasks, on a map update, after
+// retry_interval), the hand-back to a live peer and the final FAILED acknowledgement, a peer
+// down and its tasks taken over, and bad inputs (NaN pose, an empty grid, an unknown task id in
+// a scan result, a NaN place, a refused and an incomplete scan).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "coop_mapping/allocation/slave_task_executor.h"
+#include "exploration_test_util.h"
+
+using namespace coop_mapping;
+using namespace coop_mapping::allocation;
+using coop_mapping::exploration::OccupancyGrid;
+using coop_mapping::exploration::Point2D;
+using coop_mapping::exploration::Pose2D;
+
+namespace {
+
+constexpr double kDt = 0.1;
+
+/// 12 x 6 m of free cells at 0.2 m with a wall round the border; `blocked` (x0, y0, x1, y1 in
+/// m) are occupied boxes.
+OccupancyGrid room(const std::vector<std::vector<double>>& blocked = {}) {
+  OccupancyGrid g = exploration::testing_util::uniformGrid(60, 30, 0.2, -2.0f);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 60; ++x) {
+      bool occ = x == 0 || y == 0 || x == 59 || y == 29;
+      const double wx = (x + 0.5) * 0.2, wy = (y + 0.5) * 0.2;
+      for (const auto& b : blocked)
+        if (wx >= b[0] && wx <= b[2] && wy >= b[1] && wy <= b[3]) occ = true;
+      if (occ) g.setLogOdds(x, y, 2.0f);
+    }
+  return g;
+}
+
+ExecutorParams params(std::vector<std::string> team = {"slave1"}) {
+  ExecutorParams p;
+  p.self = "slave1";
+  p.master = "master1";
+  p.team = std::move(team);
+  p.masters = {"master1", "master2"};
+  p.traversability.robot_radius = 0.3;
+  p.face_landmark = false;
+  p.nav.budget = 120.0;
+  p.negotiation.idle_handover = false;
+  return p;
+}
+
+ExecTask task(uint32_t id, double x, double y, const std::string& assigned = "") {
+  ExecTask t;
+  t.id = id;
+  t.place = {x, y};
+  t.assigned_slave = assigned;
+  t.detection_time = id;
+  return t;
+}
+
+bool contains(const std::vector<ExecLog>& logs, const std::string& s,
+              ExecLog::Level* level = nullptr) {
+  for (const auto& l : logs)
+    if (l.text.find(s) != std::string::npos) {
+      if (level) *level = l.level;
+      return true;
+    }
+  return false;
+}
+
+/// Index of the first log line containing `s` (or -1).
+int logIndex(const std::vector<ExecLog>& logs, const std::string& s) {
+  for (size_t i = 0; i < logs.size(); ++i)
+    if (logs[i].text.find(s) != std::string::npos) return static_cast<int>(i);
+  return -1;
+}
+
+std::string dump(const std::vector<ExecLog>& logs) {
+  std::string s;
+  for (const auto& l : logs)
+    if (l.level != ExecLog::Level::DEBUG) s += l.text + "\n";
+  return s;
+}
+
+/// The executor, a unicycle robot, a RoSi stand-in and (optionally) a peer's Negotiator.
+struct Sim {
+  explicit Sim(ExecutorParams p, Pose2D start = {1.0, 3.0, 0.0}) : ex(std::move(p)), pose(start) {
+    states.push_back(ex.state());
+  }
+
+  SlaveTaskExecutor ex;
+  Pose2D pose;
+  double now = 0.0;
+  double wall = 0.0;
+  bool frozen = false;       ///< the wheels spin, the robot does not move
+  Velocity cmd;              ///< last command (held, like the driver)
+  int refuse_scans = 0;      ///< the next N scan requests are refused
+  int incomplete_scans = 0;  ///< the next N accepted scans end incomplete
+  double scan_time = 4.0;
+  std::function<std::vector<Point2D>(const Pose2D&)> obstacles;
+  std::function<void(Sim&)> each_step;
+  Negotiator* peer = nullptr;
+
+  std::vector<ExecLog> logs;
+  std::vector<ExecAck> acks;
+  std::vector<std::vector<Point2D>> plans;
+  std::vector<ExecState> states;  ///< collapsed
+  std::vector<Velocity> cmds;
+  int scans_requested = 0;
+
+  struct Scan {
+    uint32_t task, id;
+    double end;
+    bool complete;
+  };
+  std::optional<Scan> scanning;
+  uint32_t next_scan_id = 1;
+
+  void drain() {
+    for (;;) {
+      ExecOutbox o = ex.takeOutbox();
+      if (o.empty()) break;
+      logs.insert(logs.end(), o.logs.begin(), o.logs.end());
+      acks.insert(acks.end(), o.acks.begin(), o.acks.end());
+      plans.insert(plans.end(), o.plans.begin(), o.plans.end());
+      cmds.insert(cmds.end(), o.cmds.begin(), o.cmds.end());
+      if (!o.cmds.empty()) cmd = o.cmds.back();
+      if (states.back() != ex.state()) states.push_back(ex.state());
+      for (const auto& m : o.messages)
+        if (peer && m.to == peer->self()) peer->receive(m, now);
+      for (const auto& r : o.scans) {
+        ++scans_requested;
+        if (refuse_scans > 0) {
+          --refuse_scans;
+          ex.scanRequestResult(now, false, 0, "scanner busy");
+          continue;
+        }
+        const bool complete = incomplete_scans <= 0;
+        if (!complete) --incomplete_scans;
+        scanning = Scan{r.task, next_scan_id, now + scan_time, complete};
+        ex.scanRequestResult(now, true, next_scan_id++, "");
+      }
+    }
+    if (states.back() != ex.state()) states.push_back(ex.state());
+  }
+
+  void step() {
+    if (each_step) each_step(*this);
+    if (peer) {
+      peer->setPosition({10.0, 3.0});
+      ex.robotPosition(peer->self(), {10.0, 3.0}, now);
+      peer->setPeerPosition("slave1", {pose.x, pose.y});
+      for (const auto& m : peer->poll(now))
+        if (m.to == "slave1") ex.negotiation(m, now);
+    }
+    if (scanning && now >= scanning->end) {
+      const Scan s = *scanning;
+      scanning.reset();
+      if (!s.complete)
+        ex.scanStatus(now, s.task, s.id, false, "lines missing");
+      else if (ex.scanResult(s.task, now))
+        ex.scanSent(now);
+      drain();
+    }
+    ex.tick(now, pose, obstacles ? obstacles(pose) : std::vector<Point2D>{});
+    drain();
+    if (!frozen) {
+      pose.x += cmd.linear * std::cos(pose.theta) * kDt;
+      pose.y += cmd.linear * std::sin(pose.theta) * kDt;
+      pose.theta = exploration::normalizeAngle(pose.theta + cmd.angular * kDt);
+    }
+    now += kDt;
+    wall += kDt;
+  }
+
+  /// Steps until `done` holds or `max_s` simulated seconds passed; true if it held.
+  bool runUntil(const std::function<bool()>& done, double max_s) {
+    const double end = now + max_s;
+    while (now < end) {
+      step();
+      if (done()) return true;
+    }
+    return false;
+  }
+  bool runUntilLog(const std::string& s, double max_s) {
+    return runUntil([&] { return contains(logs, s); }, max_s);
+  }
+  bool runUntilDone(double max_s) {
+    return runUntil([&] { return ex.state() == ExecState::DONE; }, max_s);
+  }
+};
+
+}  // namespace
+
+TEST(SlaveTaskExecutor, DoesATaskAndAcknowledgesItDone) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  sim.ex.command("master1", {task(7, 6.0, 4.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  EXPECT_EQ(sim.states,
+            (std::vector<ExecState>{ExecState::IDLE, ExecState::NAVIGATING, ExecState::SCANNING,
+                                    ExecState::IDLE, ExecState::DONE}));
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_EQ(sim.acks[0].task, 7u);
+  EXPECT_TRUE(sim.acks[0].done);
+  EXPECT_EQ(sim.acks[0].to, "master1");
+  EXPECT_NEAR(std::hypot(sim.pose.x - 6.0, sim.pose.y - 4.0), 0.0, 0.3);
+  EXPECT_EQ(sim.scans_requested, 1);
+  // The log lines the rostests and readers rely on, in order.
+  const int a = logIndex(sim.logs, "slave_agent slave1: command from master1 with 1 tasks");
+  const int b = logIndex(sim.logs, "distributed strategy, 1 tasks in the list, 1 mine");
+  const int c = logIndex(sim.logs, "task 7 at (6.00, 4.00)");
+  const int d = logIndex(sim.logs, "task 7 done (1 so far)");
+  const int e = logIndex(sim.logs, "no task left (1 done)");
+  EXPECT_TRUE(a >= 0 && a < b && b < c && c < d && d < e) << dump(sim.logs);
+  const ExecStatus st = sim.ex.status();
+  EXPECT_EQ(st.tasks_done, 1u);
+  EXPECT_EQ(st.tasks_total, 1u);
+  EXPECT_EQ(st.detail, "done; handed over 0, received 0, retries 0");
+  ASSERT_FALSE(sim.plans.empty());
+}
+
+TEST(SlaveTaskExecutor, WaitsForAMasterOnThePathThenReplansAroundIt) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  // master1 (priority over every slave) parked on the straight line to the place; it drives
+  // off to a corner once the slave has replanned around it. (Facing a robot parked within
+  // robot_stop the follower stops turning as well, so the detour alone does not get the
+  // slave past it: the same as SlaveAgent before.)
+  sim.each_step = [](Sim& s) {
+    const bool replanned = contains(s.logs, "by a robot");
+    s.ex.robotPosition("master1", replanned ? Point2{11.0, 5.5} : Point2{4.0, 3.0}, s.now);
+  };
+  sim.ex.command("master1", {task(1, 8.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilDone(120.0)) << dump(sim.logs);
+  ExecLog::Level level;
+  ASSERT_TRUE(contains(sim.logs, "by a robot (front 1000000000.00 m); replanning around the robots",
+                       &level))
+      << dump(sim.logs);
+  EXPECT_EQ(level, ExecLog::Level::INFO);
+  EXPECT_LT(logIndex(sim.logs, "task 1 at"), logIndex(sim.logs, "by a robot"));
+  EXPECT_LT(logIndex(sim.logs, "by a robot"), logIndex(sim.logs, "task 1 done"));
+  EXPECT_FALSE(contains(sim.logs, "no progress")) << dump(sim.logs);  // waiting is not stuck
+  EXPECT_GE(sim.plans.size(), 2u);  // the first path and the one around the master
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_TRUE(sim.acks[0].done);
+}
+
+TEST(SlaveTaskExecutor, ObstacleAtTheFrontBacksOffThenReplans) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  // A box the grid does not have at x = 4 m, until the robot has backed off from it once.
+  bool box = true;
+  sim.obstacles = [&box](const Pose2D& p) {
+    std::vector<Point2D> out;
+    if (!box) return out;
+    for (double y = 2.5; y <= 3.5; y += 0.05) {
+      const double dx = 4.0 - p.x, dy = y - p.y;
+      const double c = std::cos(p.theta), s = std::sin(p.theta);
+      out.push_back({c * dx + s * dy, -s * dx + c * dy});
+    }
+    return out;
+  };
+  sim.ex.command("master1", {task(1, 8.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilLog("by an obstacle", 60.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "reversing, then replanning around the robots"));
+  const size_t plans_before = sim.plans.size();
+  const size_t cmds_before = sim.cmds.size();
+  const double x_before = sim.pose.x;
+  // The next 2 s: reversing at 0.1 m/s; then a replan.
+  sim.runUntil([&] { return sim.plans.size() > plans_before; }, 3.0);
+  ASSERT_GT(sim.plans.size(), plans_before);
+  int reversing = 0;
+  for (size_t i = cmds_before; i < sim.cmds.size(); ++i)
+    if (sim.cmds[i].linear == -0.1) ++reversing;
+  EXPECT_NEAR(reversing * kDt, 2.0, 0.15);
+  EXPECT_LT(sim.pose.x, x_before - 0.15);
+  box = false;  // moved away
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_TRUE(sim.acks[0].done);
+}
+
+TEST(SlaveTaskExecutor, StuckTaskFailsAndIsRetriedAfterTheOtherTasksAndRetryInterval) {
+  ExecutorParams p = params();
+  p.nav.budget = 20.0;  // task_timeout
+  p.retry_interval = 30.0;
+  Sim sim(p);
+  sim.ex.setGrid(room());
+  sim.frozen = true;  // wheels slip: no progress
+  // Task 1 is nearer: first on the route.
+  sim.ex.command("master1", {task(1, 3.0, 3.0), task(2, 8.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilLog("task 1 failed: navigation timeout", 60.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs,
+                       "no progress for 6.1 s at (1.00, 3.00); reversing, then "
+                       "replanning"))
+      << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs,
+                       "task 1 failed: navigation timeout (attempt 1 of 3); retrying it "
+                       "after the other tasks, on a map update or after 30 s"));
+  EXPECT_LT(logIndex(sim.logs, "no progress"), logIndex(sim.logs, "task 1 failed"));
+  EXPECT_TRUE(sim.acks.empty());  // not final: no acknowledgement
+  sim.frozen = false;
+  // The other task first, then waiting for retry_interval (no new grid), then the retry.
+  ASSERT_TRUE(sim.runUntilLog("task 2 done", 60.0)) << dump(sim.logs);
+  EXPECT_LT(logIndex(sim.logs, "task 1 failed"), logIndex(sim.logs, "task 2 at"));
+  sim.step();
+  sim.step();
+  EXPECT_EQ(sim.ex.state(), ExecState::IDLE);
+  EXPECT_NE(sim.ex.status().detail.find("waiting to retry task 1 (navigation timeout)"),
+            std::string::npos)
+      << sim.ex.status().detail;
+  const double failed_at = sim.now;
+  ASSERT_TRUE(sim.runUntilLog("retrying task 1", 60.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs,
+                       "retrying task 1 (attempt 2 of 3, goal within 2.0 m; last "
+                       "failure: navigation timeout; retry_interval passed)"));
+  EXPECT_GT(sim.now - failed_at, 5.0);
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "task 1 done at attempt 2 (2 so far)"));
+  ASSERT_EQ(sim.acks.size(), 2u);
+  EXPECT_TRUE(sim.acks[0].done && sim.acks[1].done);
+  EXPECT_EQ(sim.ex.status().detail, "done; handed over 0, received 0, retries 1");
+}
+
+TEST(SlaveTaskExecutor, EmptyGridFailsThenRetriedOnAMapUpdate) {
+  Sim sim(params());
+  // A grid with no known cell (nothing traversable): no path.
+  sim.ex.setGrid(exploration::testing_util::uniformGrid(60, 30, 0.2, 0.0f));
+  sim.ex.command("master1", {task(3, 6.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilLog("task 3 failed: no path (attempt 1 of 3)", 10.0)) << dump(sim.logs);
+  sim.runUntil([] { return false; }, 2.0);
+  EXPECT_FALSE(contains(sim.logs, "retrying task 3"));  // the same grid, retry_interval not over
+  sim.ex.setGrid(room());                               // the map update
+  ASSERT_TRUE(sim.runUntilLog("retrying task 3", 1.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "the map was updated since"));
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_TRUE(sim.acks[0].done);
+}
+
+TEST(SlaveTaskExecutor, MaxAttemptsHandBackToAPeerGivenBackAgainThenFailed) {
+  ExecutorParams p = params({"slave1", "slave2"});
+  p.goal_search = 0.4;  // attempt 3 searches 1.2 m around the place: still inside the wall
+  Sim sim(p);
+  NegotiationParams np = p.negotiation;
+  Negotiator peer("slave2", np);
+  sim.peer = &peer;
+  // Task 1 lies inside a wall across the room (unreachable in every grid); task 2, slave2's,
+  // on the far side.
+  const std::vector<std::vector<double>> block{{4.0, 0.0, 8.0, 6.0}};
+  sim.ex.setGrid(room(block));
+  std::vector<ExecTask> list{task(1, 6.0, 3.0, "slave1"), task(2, 10.0, 4.0, "slave2")};
+  std::vector<AllocTask> alloc;
+  for (const auto& t : list) alloc.push_back({t.id, t.place, 0, t.detection_time});
+  ASSERT_TRUE(
+      peer.startWithList(alloc, {{"slave1", {1.0, 3.0}}, {"slave2", {10.0, 3.0}}}, {2}, sim.now));
+  sim.ex.command("master1", list, sim.now);
+  ASSERT_TRUE(sim.runUntilLog("centralized strategy, 2 tasks in the list, 1 mine", 5.0))
+      << dump(sim.logs);
+  // Three attempts, each retried on a map update.
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    ASSERT_TRUE(sim.runUntilLog(
+        "task 1 failed: no path (attempt " + std::to_string(attempt) + " of 3)", 5.0))
+        << dump(sim.logs);
+    sim.ex.setGrid(room(block));
+  }
+  ASSERT_TRUE(
+      sim.runUntilLog("giving task 1 up after 3 failed attempts (no path); handed to "
+                      "slave2",
+                      5.0))
+      << dump(sim.logs);
+  EXPECT_TRUE(sim.acks.empty());
+  ASSERT_TRUE(sim.runUntil([&] { return peer.owner(1) == std::string("slave2"); }, 5.0));
+  // slave2 cannot do it either and gives it back.
+  const auto back = peer.handBack(1, {}, sim.now);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->to, "slave1");
+  ASSERT_TRUE(
+      sim.runUntilLog("task 1 failed for good after 3 attempts (handed back again); no "
+                      "live peer to take it: reported failed to master1",
+                      5.0))
+      << dump(sim.logs);
+  ExecLog::Level level;
+  ASSERT_TRUE(contains(sim.logs, "failed for good", &level));
+  EXPECT_EQ(level, ExecLog::Level::ERROR);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_EQ(sim.acks[0].task, 1u);
+  EXPECT_FALSE(sim.acks[0].done);  // FAILED
+  EXPECT_EQ(sim.acks[0].to, "master1");
+  EXPECT_DOUBLE_EQ(sim.acks[0].position.x, 6.0);
+  // The peers hear it as finished: nobody retries it.
+  ASSERT_TRUE(sim.runUntil([&] { return peer.isDone(1); }, 5.0));
+  EXPECT_TRUE(sim.ex.negotiator().isDone(1));
+  sim.runUntil([] { return false; }, 3.0);
+  EXPECT_EQ(sim.acks.size(), 1u);
+  EXPECT_NE(sim.ex.status().detail.find("task 1 failed: handed back again"), std::string::npos)
+      << sim.ex.status().detail;
+}
+
+TEST(SlaveTaskExecutor, PeerDownItsTasksAreTakenOver) {
+  ExecutorParams p = params({"slave1", "slave2"});
+  p.down_grace = 5.0;
+  Sim sim(p);
+  Negotiator peer("slave2", p.negotiation);
+  sim.peer = &peer;
+  sim.ex.setGrid(room());
+  std::vector<ExecTask> list{task(1, 3.0, 4.0, "slave1"), task(2, 9.0, 2.0, "slave2")};
+  std::vector<AllocTask> alloc;
+  for (const auto& t : list) alloc.push_back({t.id, t.place, 0, t.detection_time});
+  ASSERT_TRUE(
+      peer.startWithList(alloc, {{"slave1", {1.0, 3.0}}, {"slave2", {10.0, 3.0}}}, {2}, sim.now));
+  sim.ex.command("master1", list, sim.now);
+  ASSERT_TRUE(
+      sim.runUntil([&] { return sim.ex.negotiator().owner(2) == std::string("slave2"); }, 5.0));
+  ASSERT_TRUE(sim.runUntilLog("task 1 done", 60.0)) << dump(sim.logs);
+  // slave2 dies: no more messages; the coordinator reports it down.
+  sim.peer = nullptr;
+  const std::vector<Liveness> report{{"master1", true}, {"slave1", true}, {"slave2", false}};
+  sim.each_step = [&](Sim& s) { s.ex.teamStatus(report, s.now, s.wall); };
+  ASSERT_TRUE(sim.runUntilLog("slave2 is down; taking over its open tasks", 10.0))
+      << dump(sim.logs);
+  const double down_at = sim.now;
+  ASSERT_TRUE(sim.runUntilLog("task 2 done", 60.0)) << dump(sim.logs);
+  EXPECT_LT(logIndex(sim.logs, "slave2 is down"), logIndex(sim.logs, "task 2 at"));
+  EXPECT_GT(down_at, 4.9);  // down_grace
+  ASSERT_EQ(sim.acks.size(), 2u);
+  EXPECT_EQ(sim.acks[1].task, 2u);
+  EXPECT_TRUE(sim.acks[1].done);
+  ASSERT_TRUE(sim.runUntilDone(5.0)) << dump(sim.logs);  // settled: slave2 is not waited for
+  // slave2 comes back: it counts as live again.
+  const std::vector<Liveness> up{{"slave2", true}};
+  sim.ex.teamStatus(up, sim.now, sim.wall);
+  EXPECT_TRUE(contains(sim.ex.takeOutbox().logs, "slave2 is up again"));
+  EXPECT_TRUE(sim.ex.negotiator().live().count("slave2"));
+}
+
+TEST(SlaveTaskExecutor, MasterDownResultsGoToTheSurvivor) {
+  ExecutorParams p = params();
+  Sim sim(p);
+  sim.ex.teamStatus({{"master1", true}, {"master2", true}}, 0.0, 0.0);
+  EXPECT_EQ(sim.ex.masterNow(), "master1");
+  sim.ex.teamStatus({{"master1", false}, {"master2", true}}, 1.0, 1.0);
+  EXPECT_FALSE(sim.ex.takeOutbox().relay);  // within down_grace
+  sim.ex.teamStatus({{"master1", false}, {"master2", true}}, 7.0, 7.0);
+  const auto out = sim.ex.takeOutbox();
+  ASSERT_TRUE(out.relay);
+  EXPECT_EQ(*out.relay, "master2");
+  EXPECT_EQ(sim.ex.masterNow(), "master2");
+  sim.ex.teamStatus({{"master1", true}, {"master2", true}}, 8.0, 8.0);
+  EXPECT_TRUE(contains(sim.ex.takeOutbox().logs, "master master1 is up again; results go to it"));
+  EXPECT_EQ(sim.ex.masterNow(), "master1");
+}
+
+TEST(SlaveTaskExecutor, NaNPoseIsRejectedAndNothingIsLost) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  sim.ex.command("master1", {task(4, 5.0, 3.0)}, sim.now);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  sim.pose = {nan, 3.0, 0.0};
+  sim.runUntil([] { return false; }, 5.0);
+  ExecLog::Level level;
+  ASSERT_TRUE(contains(sim.logs, "non-finite pose (nan, 3.000000, 0.000000) rejected", &level))
+      << dump(sim.logs);
+  EXPECT_EQ(level, ExecLog::Level::ERROR);
+  int errors = 0;
+  for (const auto& l : sim.logs)
+    if (l.level == ExecLog::Level::ERROR) ++errors;
+  EXPECT_EQ(errors, 1);  // one clear line, not one per step
+  EXPECT_TRUE(contains(sim.logs, "no pose yet (no odom, no tf); waiting"));
+  EXPECT_FALSE(sim.ex.negotiator().started());  // the command waits
+  EXPECT_TRUE(sim.cmds.empty());
+  sim.pose = {1.0, 3.0, 0.0};
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_EQ(sim.acks[0].task, 4u);
+  // NaN while driving: a stop, then it goes on.
+  Sim sim2(params());
+  sim2.ex.setGrid(room());
+  sim2.ex.command("master1", {task(5, 8.0, 3.0)}, sim2.now);
+  ASSERT_TRUE(sim2.runUntilLog("task 5 at", 5.0));
+  sim2.runUntil([] { return false; }, 2.0);
+  const Pose2D good = sim2.pose;
+  sim2.pose.theta = nan;
+  sim2.step();
+  EXPECT_EQ(sim2.cmd.linear, 0.0);
+  EXPECT_EQ(sim2.ex.state(), ExecState::NAVIGATING);
+  sim2.pose = good;
+  ASSERT_TRUE(sim2.runUntilDone(60.0)) << dump(sim2.logs);
+  EXPECT_EQ(sim2.acks.size(), 1u);
+}
+
+TEST(SlaveTaskExecutor, BadTaskListAndUnknownScanResult) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ExecTask done = task(9, 4.0, 4.0);
+  done.state = ExecTask::State::DONE;
+  sim.ex.command("master1", {task(1, nan, 2.0), done, task(2, 6.0, 2.0)}, sim.now);
+  sim.drain();
+  ExecLog::Level level;
+  ASSERT_TRUE(contains(sim.logs, "task 1 with a non-finite place dropped", &level));
+  EXPECT_EQ(level, ExecLog::Level::WARN);
+  EXPECT_TRUE(contains(sim.logs, "command from master1 with 1 tasks"));
+  // A scan result for a task nobody asked for: ignored, with a warning; the task goes on.
+  ASSERT_TRUE(sim.runUntilLog("task 2 at", 5.0));
+  EXPECT_FALSE(sim.ex.scanResult(42, sim.now));
+  sim.drain();
+  EXPECT_TRUE(contains(sim.logs, "scan result for task 42 not expected; ignored", &level));
+  EXPECT_EQ(level, ExecLog::Level::WARN);
+  ASSERT_TRUE(sim.runUntil([&] { return sim.ex.state() == ExecState::SCANNING; }, 60.0));
+  EXPECT_FALSE(sim.ex.scanResult(43, sim.now));  // while scanning another one
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_EQ(sim.acks[0].task, 2u);
+}
+
+TEST(SlaveTaskExecutor, RefusedAndIncompleteScansAreAskedAgain) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  sim.refuse_scans = 2;
+  sim.incomplete_scans = 1;
+  sim.ex.command("master1", {task(1, 4.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilDone(60.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "rosi/scan for task 1 refused: scanner busy"));
+  EXPECT_TRUE(
+      contains(sim.logs, "RoSi scan 1 of task 1 incomplete (lines missing); scanning again"));
+  EXPECT_EQ(sim.scans_requested, 4);  // 2 refused, 1 incomplete, 1 complete
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_TRUE(sim.acks[0].done);
+}
+
+TEST(SlaveTaskExecutor, IncompleteScansGiveTheAttemptUp) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  sim.incomplete_scans = 3;
+  sim.ex.command("master1", {task(1, 4.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilLog("task 1 failed: RoSi scan incomplete (attempt 1 of 3)", 60.0))
+      << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs,
+                       "RoSi scan 3 of task 1 incomplete (lines missing); giving the "
+                       "task up"));
+  EXPECT_TRUE(sim.acks.empty());
+}
