@@ -67,6 +67,24 @@ const char* execStateName(ExecState s) {
   return "?";
 }
 
+std::optional<std::string> checkParams(const ExecutorParams& p) {
+  const NegotiationParams& n = p.negotiation;
+  if (!(p.position_period > 0))
+    return "~control_rate, ~status_rate and ~position_period must be > 0";
+  if (!(n.alloc.sensor_range >= 0) || !(p.scan_timeout > 0) || !(p.nav.budget > 0))
+    return "~sensor_range >= 0, ~scan_timeout > 0 and ~task_timeout > 0 required";
+  if (!(p.nav.stuck_time > 0) || !(p.nav.back_off_time >= 0))
+    return "~stuck_time > 0 and ~back_off_time >= 0 required";
+  if (!(n.handover_slack >= 0)) return "~handover_slack must be >= 0 (m)";
+  if (p.max_task_attempts < 1 || !(p.retry_interval >= 0))
+    return "~max_task_attempts >= 1 and ~retry_interval >= 0 (s) required";
+  if (!parseStrategy(p.variant_name) ||
+      (p.variant_name != "distributed" && p.variant_name != "distributed_v1"))
+    return "~distributed_variant must be distributed or distributed_v1, not '" + p.variant_name +
+           "'";
+  return std::nullopt;
+}
+
 SlaveTaskExecutor::SlaveTaskExecutor(ExecutorParams params) : p_(std::move(params)), nav_(p_.nav) {
   if (std::find(p_.team.begin(), p_.team.end(), p_.self) == p_.team.end())
     p_.team.push_back(p_.self);

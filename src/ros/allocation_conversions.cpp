@@ -18,6 +18,88 @@ std::optional<a::AllocTask> toAllocTask(const Task& task) {
   return t;
 }
 
+a::ExecTask toExecTask(const Task& task) {
+  a::ExecTask e;
+  e.id = task.id;
+  e.place = {task.place.x, task.place.y};
+  e.heading = task.place.theta;
+  e.group = task.group;
+  e.detection_time = task.detection_time.toSec();
+  e.assigned_slave = task.assigned_slave;
+  e.master = task.master;
+  e.state = task.state == Task::STATE_DONE     ? a::ExecTask::State::DONE
+            : task.state == Task::STATE_FAILED ? a::ExecTask::State::FAILED
+                                               : a::ExecTask::State::OPEN;
+  return e;
+}
+
+Position toAckPosition(const a::ExecAck& ack, Task task, const std::string& self,
+                       const std::string& frame, const ros::Time& stamp) {
+  Position p;
+  p.header.stamp = stamp;
+  p.header.frame_id = frame;
+  p.pose.x = ack.position.x;
+  p.pose.y = ack.position.y;
+  task.id = ack.task;
+  task.assigned_slave = self;
+  task.state = ack.done ? Task::STATE_DONE : Task::STATE_FAILED;
+  p.tasks.push_back(task);
+  return p;
+}
+
+nav_msgs::Path toPathMsg(const std::vector<exploration::Point2D>& path, const std::string& frame,
+                         const ros::Time& stamp) {
+  nav_msgs::Path msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = frame;
+  for (const auto& q : path) {
+    geometry_msgs::PoseStamped ps;
+    ps.header = msg.header;
+    ps.pose.position.x = q.x;
+    ps.pose.position.y = q.y;
+    ps.pose.orientation.w = 1.0;
+    msg.poses.push_back(ps);
+  }
+  return msg;
+}
+
+RobotStatus toStatusMsg(const a::ExecStatus& status, const std::string& robot) {
+  RobotStatus s;
+  s.robot = robot;
+  s.role = RobotStatus::ROLE_SLAVE;
+  switch (status.state) {
+    case a::ExecState::IDLE:
+      s.state = RobotStatus::STATE_IDLE;
+      break;
+    case a::ExecState::NAVIGATING:
+      s.state = RobotStatus::STATE_NAVIGATING;
+      break;
+    case a::ExecState::SCANNING:
+      s.state = RobotStatus::STATE_SCANNING;
+      break;
+    case a::ExecState::DONE:
+      s.state = RobotStatus::STATE_DONE;
+      break;
+  }
+  s.current_task = status.current_task;
+  s.tasks_done = status.tasks_done;
+  s.tasks_total = status.tasks_total;
+  s.detail = status.detail;
+  return s;
+}
+
+std::vector<exploration::Point2D> laserObstacles(const sensor_msgs::LaserScan& scan,
+                                                 double offset_x) {
+  std::vector<exploration::Point2D> out;
+  for (size_t i = 0; i < scan.ranges.size(); ++i) {
+    const float r = scan.ranges[i];
+    if (!std::isfinite(r) || r < scan.range_min || r >= scan.range_max) continue;
+    const double ang = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    out.push_back({offset_x + r * std::cos(ang), r * std::sin(ang)});
+  }
+  return out;
+}
+
 Position toPosition(const a::AllocationMessage& m, protocol::PositionId* id) {
   Position p;
   p.header.seq = static_cast<uint32_t>(m.seq);

@@ -1,7 +1,10 @@
 // slave_agent's localization glue (see allocation_localization.h).
 #include "coop_mapping/ros/allocation_localization.h"
 
+#include <tf2/utils.h>
 #include <tf2_ros/buffer.h>
+
+#include <cmath>
 
 #include "coop_mapping/ros/allocation_conversions.h"
 #include "coop_mapping/ros/coordinator_conversions.h"
@@ -12,6 +15,7 @@ SlaveLocalization::SlaveLocalization(ros::NodeHandle nh, const Params& p, tf2_ro
     : p_(p), tf_(tf) {
   map_pub_ = nh.advertise<FeatureMap>(p_.map_out_topic, 1, true);
   initial_sub_ = nh.subscribe("initialpose", 2, &SlaveLocalization::onInitialPose, this);
+  odom_sub_ = nh.subscribe("odom", 20, &SlaveLocalization::onOdom, this);
   if (!p_.frame_pose_topic.empty())
     frame_sub_ = nh.subscribe(p_.frame_pose_topic, 10, &SlaveLocalization::onFramePose, this);
 }
@@ -108,6 +112,74 @@ SlaveLocalization::ScanPose SlaveLocalization::scanPose(const ScanResult& scan,
   if (!base) return ScanPose::kUnchanged;
   *pose = sensorPoseInMap(*base, mount.transform);
   return ScanPose::kEkf;
+}
+
+void SlaveLocalization::onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+  const auto& q = msg->pose.pose.orientation;
+  if (!std::isfinite(msg->pose.pose.position.x) || !std::isfinite(msg->pose.pose.position.y) ||
+      !std::isfinite(q.x + q.y + q.z + q.w)) {
+    ROS_WARN_THROTTLE(5.0, "slave_agent %s: odometry with a non-finite pose ignored",
+                      p_.self.c_str());
+    return;
+  }
+  odom_ = *msg;
+}
+
+std::optional<exploration::Pose2D> SlaveLocalization::pose() {
+  exploration::Pose2D pose;
+  std::string source;
+  try {
+    const auto t = tf_->lookupTransform(p_.map_frame, p_.base_frame, ros::Time(0));
+    pose = {t.transform.translation.x, t.transform.translation.y,
+            tf2::getYaw(t.transform.rotation)};
+    source = "tf";
+  } catch (const tf2::TransformException&) {
+    if (!odom_) return std::nullopt;
+    // The odom origin in the map: the known start pose (initialpose) or ~initial_pose.
+    double ix = p_.initial_x, iy = p_.initial_y, ith = p_.initial_theta;
+    const bool known = initialPose(&ix, &iy, &ith);
+    const auto& o = odom_->pose.pose;
+    const double c = std::cos(ith), s = std::sin(ith);
+    pose = {ix + c * o.position.x - s * o.position.y, iy + s * o.position.x + c * o.position.y,
+            exploration::normalizeAngle(ith + tf2::getYaw(o.orientation))};
+    source = known ? "odom+initialpose" : "odom";
+  }
+  if (source != pose_source_) {
+    if (source == "tf")
+      ROS_INFO("slave_agent %s: localization from tf %s -> %s (EKF localization mode)",
+               p_.self.c_str(), p_.map_frame.c_str(), p_.base_frame.c_str());
+    else
+      ROS_WARN(
+          "slave_agent %s: no tf %s -> %s; localizing by odometry from %s -- no EKF "
+          "correction",
+          p_.self.c_str(), p_.map_frame.c_str(), p_.base_frame.c_str(),
+          source == "odom" ? "~initial_pose" : "the initialpose");
+    pose_source_ = source;
+  }
+  return pose;
+}
+
+void SlaveLocalization::holdScan(const ScanResult& scan, const ros::Time& now) {
+  held_ = scan;
+  held_since_ = now;
+}
+
+std::optional<ScanResult> SlaveLocalization::readyScan(const ros::Time& now) {
+  if (!held_) return std::nullopt;
+  geometry_msgs::Pose ekf_pose;
+  const auto how = scanPose(*held_, held_since_, now, &ekf_pose);
+  if (how == ScanPose::kWait) return std::nullopt;
+  ScanResult out = std::move(*held_);
+  held_.reset();
+  if (how == ScanPose::kEkf) {
+    ROS_INFO(
+        "slave_agent %s: scan of task %u at (%.3f, %.3f) by the EKF (tf at the scan start: "
+        "(%.3f, %.3f))",
+        p_.self.c_str(), out.task_id, ekf_pose.position.x, ekf_pose.position.y,
+        out.scan_pose.position.x, out.scan_pose.position.y);
+    out.scan_pose = ekf_pose;
+  }
+  return out;
 }
 
 }  // namespace coop_mapping

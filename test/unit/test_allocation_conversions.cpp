@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "coop_mapping/ros/allocation_conversions.h"
 
@@ -135,4 +136,88 @@ TEST(AllocationConversions, SensorPoseInMapComposesTheMount) {
   const auto b = sensorPoseInMap({-3.0, 0.5, -2.0}, id);
   EXPECT_NEAR(b.position.x, -3.0, 1e-12);
   EXPECT_NEAR((*planarPose(b))[2], -2.0, 1e-12);
+}
+
+TEST(AllocationConversions, TaskToExecTaskAndAck) {
+  Task t;
+  t.id = 12;
+  t.place.x = 1.5;
+  t.place.y = -2.0;
+  t.place.theta = 0.7;
+  t.group = 3;
+  t.detection_time = ros::Time(42.5);
+  t.assigned_slave = "slave2";
+  t.master = "master2";
+  t.state = Task::STATE_ASSIGNED;
+  const a::ExecTask e = toExecTask(t);
+  EXPECT_EQ(e.id, 12u);
+  EXPECT_DOUBLE_EQ(e.place.x, 1.5);
+  EXPECT_DOUBLE_EQ(e.place.y, -2.0);
+  EXPECT_DOUBLE_EQ(e.heading, 0.7);
+  EXPECT_EQ(e.group, 3u);
+  EXPECT_DOUBLE_EQ(e.detection_time, 42.5);
+  EXPECT_EQ(e.assigned_slave, "slave2");
+  EXPECT_EQ(e.master, "master2");
+  EXPECT_EQ(e.state, a::ExecTask::State::OPEN);
+  t.state = Task::STATE_DONE;
+  EXPECT_EQ(toExecTask(t).state, a::ExecTask::State::DONE);
+  t.state = Task::STATE_FAILED;
+  EXPECT_EQ(toExecTask(t).state, a::ExecTask::State::FAILED);
+
+  a::ExecAck ack;
+  ack.task = 12;
+  ack.done = false;
+  ack.position = {3.0, 4.0};
+  const Position p = toAckPosition(ack, t, "slave1", "map", ros::Time(7.0));
+  EXPECT_EQ(p.header.frame_id, "map");
+  EXPECT_DOUBLE_EQ(p.header.stamp.toSec(), 7.0);
+  EXPECT_DOUBLE_EQ(p.pose.x, 3.0);
+  EXPECT_DOUBLE_EQ(p.pose.y, 4.0);
+  ASSERT_EQ(p.tasks.size(), 1u);
+  EXPECT_EQ(p.tasks[0].id, 12u);
+  EXPECT_EQ(p.tasks[0].assigned_slave, "slave1");
+  EXPECT_EQ(p.tasks[0].state, Task::STATE_FAILED);
+  EXPECT_EQ(p.tasks[0].master, "master2");  // the rest of the master's message kept
+  ack.done = true;
+  EXPECT_EQ(toAckPosition(ack, Task(), "slave1", "map", ros::Time(7.0)).tasks[0].state,
+            Task::STATE_DONE);
+}
+
+TEST(AllocationConversions, PathStatusAndLaserObstacles) {
+  const nav_msgs::Path path = toPathMsg({{1.0, 2.0}, {3.0, 4.0}}, "map", ros::Time(5.0));
+  ASSERT_EQ(path.poses.size(), 2u);
+  EXPECT_EQ(path.header.frame_id, "map");
+  EXPECT_EQ(path.poses[1].header.frame_id, "map");
+  EXPECT_DOUBLE_EQ(path.poses[1].pose.position.x, 3.0);
+  EXPECT_DOUBLE_EQ(path.poses[1].pose.orientation.w, 1.0);
+
+  a::ExecStatus st;
+  st.state = a::ExecState::SCANNING;
+  st.current_task = 4;
+  st.tasks_done = 2;
+  st.tasks_total = 5;
+  st.detail = "scanning; handed over 0, received 0, retries 0";
+  const RobotStatus s = toStatusMsg(st, "slave3");
+  EXPECT_EQ(s.robot, "slave3");
+  EXPECT_EQ(s.role, RobotStatus::ROLE_SLAVE);
+  EXPECT_EQ(s.state, RobotStatus::STATE_SCANNING);
+  EXPECT_EQ(s.current_task, 4u);
+  EXPECT_EQ(s.tasks_done, 2u);
+  EXPECT_EQ(s.tasks_total, 5u);
+  EXPECT_EQ(s.detail, st.detail);
+  st.state = a::ExecState::DONE;
+  EXPECT_EQ(toStatusMsg(st, "slave3").state, RobotStatus::STATE_DONE);
+
+  sensor_msgs::LaserScan scan;
+  scan.angle_min = -M_PI / 2;
+  scan.angle_increment = M_PI / 2;
+  scan.range_min = 0.1f;
+  scan.range_max = 8.0f;
+  scan.ranges = {1.0f, std::numeric_limits<float>::quiet_NaN(), 2.0f, 8.0f, 0.05f};
+  const auto obs = laserObstacles(scan, 0.2);  // float angles: 1e-5 m
+  ASSERT_EQ(obs.size(), 2u);                   // NaN, max range and below min range skipped
+  EXPECT_NEAR(obs[0].x, 0.2, 1e-5);
+  EXPECT_NEAR(obs[0].y, -1.0, 1e-5);
+  EXPECT_NEAR(obs[1].x, 0.2, 1e-5);
+  EXPECT_NEAR(obs[1].y, 2.0, 1e-5);
 }

@@ -549,3 +549,22 @@ TEST(SlaveTaskExecutor, IncompleteScansGiveTheAttemptUp) {
                        "task up"));
   EXPECT_TRUE(sim.acks.empty());
 }
+
+TEST(SlaveTaskExecutor, CheckParamsNamesTheBadParameter) {
+  EXPECT_FALSE(checkParams(params()));
+  ExecutorParams p = params();
+  p.nav.budget = 0.0;
+  ASSERT_TRUE(checkParams(p));
+  EXPECT_NE(checkParams(p)->find("~task_timeout"), std::string::npos);
+  p = params();
+  p.nav.stuck_time = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(checkParams(p));
+  EXPECT_NE(checkParams(p)->find("~stuck_time"), std::string::npos);
+  p = params();
+  p.max_task_attempts = 0;
+  EXPECT_NE(checkParams(p).value_or("").find("~max_task_attempts"), std::string::npos);
+  p = params();
+  p.variant_name = "distributd";
+  EXPECT_EQ(checkParams(p).value_or(""),
+            "~distributed_variant must be distributed or distributed_v1, not 'distributd'");
+}

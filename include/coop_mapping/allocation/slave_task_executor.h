@@ -66,6 +66,10 @@ struct ExecutorParams {
   NegotiationParams negotiation;  ///< alloc.cost is set by the executor (grid travel cost)
 };
 
+/// @brief The first invalid value of `p` as one line naming the node parameter
+/// ("~task_timeout ..."), nullopt when every value is valid.
+std::optional<std::string> checkParams(const ExecutorParams& p);
+
 /// A task of the master's list without ROS types.
 struct ExecTask {
   enum class State : uint8_t { OPEN, DONE, FAILED };

@@ -12,6 +12,8 @@
 
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Transform.h>
+#include <nav_msgs/Path.h>
+#include <sensor_msgs/LaserScan.h>
 
 #include <array>
 #include <optional>
@@ -19,8 +21,10 @@
 #include <vector>
 
 #include "coop_mapping/Position.h"
+#include "coop_mapping/RobotStatus.h"
 #include "coop_mapping/Task.h"
 #include "coop_mapping/allocation/negotiation.h"
+#include "coop_mapping/allocation/slave_task_executor.h"
 #include "coop_mapping/protocol/frame.h"
 
 namespace coop_mapping {
@@ -28,6 +32,29 @@ namespace coop_mapping {
 /// @brief Task.msg -> AllocTask (detection time in seconds). Returns nullopt for a non-finite
 /// place.
 std::optional<allocation::AllocTask> toAllocTask(const Task& task);
+
+/// @brief Task.msg -> the executor's task (place.theta is the heading; state DONE / FAILED
+/// map to the finished states, every other to OPEN). A non-finite place is kept (the
+/// executor drops it with a warning).
+allocation::ExecTask toExecTask(const Task& task);
+
+/// @brief The acknowledgement (position ID 1) of `ack`: `task` (the master's message for it,
+/// or a default one) with its id, `self` as the slave and the outcome (DONE / FAILED); the
+/// pose is the acknowledged place.
+Position toAckPosition(const allocation::ExecAck& ack, Task task, const std::string& self,
+                       const std::string& frame, const ros::Time& stamp);
+
+/// @brief A planned path (world frame points) as nav_msgs/Path.
+nav_msgs::Path toPathMsg(const std::vector<exploration::Point2D>& path, const std::string& frame,
+                         const ros::Time& stamp);
+
+/// @brief The executor's status as RobotStatus (role slave; pose and header left to the caller).
+RobotStatus toStatusMsg(const allocation::ExecStatus& status, const std::string& robot);
+
+/// @brief Laser end points in the robot frame (x forward), the laser `offset_x` m ahead of the
+/// base; returns outside [range_min, range_max) and non-finite ones are skipped.
+std::vector<exploration::Point2D> laserObstacles(const sensor_msgs::LaserScan& scan,
+                                                 double offset_x);
 
 /// @brief A negotiation message as a Position with its Table 5.2 id.
 Position toPosition(const allocation::AllocationMessage& m, protocol::PositionId* id);
