@@ -176,9 +176,7 @@ void SlaveAgent::onLaser(const sensor_msgs::LaserScan::ConstPtr& msg) {
   obstacles_ = laserObstacles(*msg, laser_offset_x_);
 }
 
-// ------------------------------------------------------------------------------------------
-// Coordinator: command packet, grid, negotiation, liveness
-// ------------------------------------------------------------------------------------------
+// ---- Coordinator: command packet, grid, negotiation, liveness
 void SlaveAgent::onPosition(const std::string& source, protocol::PositionId id, const Position& p) {
   const double now = ros::Time::now().toSec();
   const auto& team = p_->ex.team;
@@ -250,9 +248,7 @@ void SlaveAgent::onPositionTimer(const ros::TimerEvent&) {
     client_->sendPosition(r, protocol::PositionId::ACTUAL, p);
 }
 
-// ------------------------------------------------------------------------------------------
-// Control step and the executor's outputs
-// ------------------------------------------------------------------------------------------
+// ---- Control step and the executor's outputs
 void SlaveAgent::onControl(const ros::TimerEvent&) {
   const ros::Time now = ros::Time::now();
   const bool scanning = executor_->state() == a::ExecState::SCANNING;
@@ -266,11 +262,8 @@ void SlaveAgent::drain() {
   for (a::ExecOutbox o = executor_->takeOutbox(); !o.empty(); o = executor_->takeOutbox()) {
     for (const auto& l : o.logs) {
       using L = ros::console::levels::Level;
-      const L level = l.level == a::ExecLog::Level::DEBUG  ? L::Debug
-                      : l.level == a::ExecLog::Level::INFO ? L::Info
-                      : l.level == a::ExecLog::Level::WARN ? L::Warn
-                                                           : L::Error;
-      ROS_LOG(level, ROSCONSOLE_DEFAULT_NAME, "%s", l.text.c_str());
+      static const L kLevel[] = {L::Debug, L::Info, L::Warn, L::Error};  // ExecLog::Level order
+      ROS_LOG(kLevel[static_cast<int>(l.level)], ROSCONSOLE_DEFAULT_NAME, "%s", l.text.c_str());
     }
     for (const auto& c : o.cmds) {
       geometry_msgs::Twist tw;
@@ -320,9 +313,7 @@ void SlaveAgent::relayTo(const std::string& survivor) {
   }
 }
 
-// ------------------------------------------------------------------------------------------
-// RoSi results
-// ------------------------------------------------------------------------------------------
+// ---- RoSi results
 void SlaveAgent::onScanStatus(const RosiScanStatus::ConstPtr& msg) {
   executor_->scanStatus(ros::Time::now().toSec(), msg->task_id, msg->scan_id, msg->complete,
                         msg->message);
