@@ -27,9 +27,8 @@ coop_bench(allocation
   SOURCES bench/bench_allocation.cpp
   LIBS coop_allocation)
 
-# ROS glue: pure conversions (own gtest) and the slave_agent node. The node plans with the
-# exploration library's distance transform and path follower and talks through the
-# coordinator client, so it is built only when those targets exist.
+# ROS glue: pure conversions (own gtest) and the slave_agent node (the wiring of
+# SlaveTaskExecutor: parameters, topics, tf, the coordinator client).
 coop_library(coop_ros_allocation ROS
   SOURCES src/ros/allocation_conversions.cpp
   LIBS coop_allocation)
