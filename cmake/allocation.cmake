@@ -1,8 +1,11 @@
-# allocation: slave task allocation (thesis 4.3.3, 5.5, 7.1.2) -- ROS-free library, gtests,
-# benchmark. The slave_agent node is added below once its sources exist.
+# allocation: slave task allocation (thesis 4.3.3, 5.5, 7.1.2) and the slave's task executor
+# (plans on the exploration grid, drives with the navigation supervisor) -- ROS-free library,
+# gtests, benchmark; the slave_agent node on top.
 coop_library(coop_allocation
   SOURCES src/allocation/allocation.cpp src/allocation/baselines.cpp
-          src/allocation/negotiation.cpp src/allocation/scan_heading.cpp)
+          src/allocation/negotiation.cpp src/allocation/scan_heading.cpp
+          src/allocation/slave_task_executor.cpp
+  LIBS coop_navigation coop_exploration)
 
 coop_gtest(test_allocation_strategies
   SOURCES test/unit/test_allocation_strategies.cpp
@@ -10,6 +13,10 @@ coop_gtest(test_allocation_strategies
 
 coop_gtest(test_allocation_negotiation
   SOURCES test/unit/test_allocation_negotiation.cpp
+  LIBS coop_allocation)
+
+coop_gtest(test_slave_task_executor
+  SOURCES test/unit/test_slave_task_executor.cpp
   LIBS coop_allocation)
 
 coop_gtest(test_allocation_baselines
@@ -20,9 +27,8 @@ coop_bench(allocation
   SOURCES bench/bench_allocation.cpp
   LIBS coop_allocation)
 
-# ROS glue: pure conversions (own gtest) and the slave_agent node. The node plans with the
-# exploration library's distance transform and path follower and talks through the
-# coordinator client, so it is built only when those targets exist.
+# ROS glue: pure conversions (own gtest) and the slave_agent node (the wiring of
+# SlaveTaskExecutor: parameters, topics, tf, the coordinator client).
 coop_library(coop_ros_allocation ROS
   SOURCES src/ros/allocation_conversions.cpp
   LIBS coop_allocation)
