@@ -1,5 +1,6 @@
 # exploration: occupancy grid, frontier regions, prospect values (eq. 4.1-4.7), master
-# strategies (5.4) -- ROS-free library coop_exploration; the master_explorer node on top.
+# strategies (5.4), the master's exploration loop (Figs. 4.6 / 4.7) -- ROS-free library
+# coop_exploration; the master_explorer node on top.
 coop_library(coop_exploration
   SOURCES
     src/exploration/occupancy_grid.cpp
@@ -10,7 +11,9 @@ coop_library(coop_exploration
     src/exploration/planner.cpp
     src/exploration/path_follower.cpp
     src/exploration/view_planner.cpp
-  LIBS opencv_core opencv_imgproc)
+    src/exploration/master_scan_planning.cpp
+    src/exploration/master_exploration_loop.cpp
+  LIBS coop_allocation opencv_core opencv_imgproc)
 
 foreach(t grid frontier dt prospect strategy follower view_planner)
   coop_gtest(test_exploration_${t}
@@ -18,13 +21,18 @@ foreach(t grid frontier dt prospect strategy follower view_planner)
     LIBS coop_exploration)
 endforeach()
 
+# the master loop with scripted inputs on small built grids
+coop_gtest(test_master_exploration_loop
+  SOURCES test/unit/test_master_exploration_loop.cpp
+  LIBS coop_exploration)
+
 coop_bench(exploration
   SOURCES bench/bench_exploration.cpp
   LIBS coop_exploration opencv_core)
 
 # ROS glue: pure message conversions (own gtest) and the master_explorer node.
 coop_library(coop_ros_exploration ROS
-  SOURCES src/ros/exploration_conversions.cpp
+  SOURCES src/ros/exploration_conversions.cpp src/ros/log_sink.cpp
   LIBS coop_exploration)
 
 coop_gtest(test_exploration_conversions
@@ -33,7 +41,8 @@ coop_gtest(test_exploration_conversions
 
 # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
 coop_library(coop_ros_master_explorer ROS
-  SOURCES src/ros/exploration_master_explorer.cpp src/ros/master_scan_planning.cpp
+  SOURCES src/ros/exploration_master_explorer.cpp src/ros/master_explorer_params.cpp
+          src/ros/robot_pose_source.cpp
   LIBS coop_ros_exploration coop_ros_coordinator coop_allocation coop_common)
 coop_node(master_explorer
   SOURCES src/nodes/master_explorer_node.cpp

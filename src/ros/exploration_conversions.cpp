@@ -1,8 +1,10 @@
 // Conversions between ROS messages and the exploration library.
 #include "coop_mapping/ros/exploration_conversions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace coop_mapping {
 namespace exploration_ros {
@@ -152,6 +154,225 @@ std::optional<ex::StrategyEvent> fromTask(const Task& t) {
   e.robot = t.master;
   e.time = t.detection_time.toSec();
   return e;
+}
+
+Task toTaskMsg(const ex::ScanTask& s) {
+  Task t;
+  t.id = s.id;
+  t.place.x = s.place.x;
+  t.place.y = s.place.y;
+  t.place.theta = s.place.theta;
+  t.group = s.group;
+  t.detection_time = ros::Time(std::max(0.0, s.detection_time));
+  t.master = s.master;
+  t.assigned_slave = s.assigned_slave;
+  t.state = s.state;
+  t.epoch = s.epoch;
+  return t;
+}
+
+ex::ScanTask fromTaskMsg(const Task& t) {
+  ex::ScanTask s;
+  s.id = t.id;
+  s.place = ex::Pose2D{t.place.x, t.place.y, t.place.theta};
+  s.group = t.group;
+  s.detection_time = t.detection_time.toSec();
+  s.master = t.master;
+  s.assigned_slave = t.assigned_slave;
+  s.state = t.state;
+  s.epoch = t.epoch;
+  return s;
+}
+
+std::vector<ex::ScanTask> fromTaskMsgs(const std::vector<Task>& tasks) {
+  std::vector<ex::ScanTask> out;
+  out.reserve(tasks.size());
+  for (const auto& t : tasks) out.push_back(fromTaskMsg(t));
+  return out;
+}
+
+Position toAcknowledgementMsg(const ex::Acknowledgement& a, const std::string& robot,
+                              const std::string& frame) {
+  Position p;
+  p.header.stamp = ros::Time(std::max(0.0, a.stamp));
+  p.header.frame_id = frame;
+  p.pose.x = a.target.x;
+  p.pose.y = a.target.y;
+  for (const auto& e : a.events) p.tasks.push_back(toTask(e));
+  if (a.release) {
+    Task rel;
+    rel.group = kReleaseGroup;
+    rel.master = robot;
+    p.tasks.push_back(rel);
+  }
+  return p;
+}
+
+ex::Acknowledgement fromAcknowledgementMsg(const Position& p) {
+  ex::Acknowledgement a;
+  a.stamp = p.header.stamp.toSec();
+  a.target = ex::Point2D{p.pose.x, p.pose.y};
+  for (const auto& t : p.tasks) {
+    if (t.group == kReleaseGroup) a.release = true;
+    if (auto e = fromTask(t)) a.events.push_back(*e);
+  }
+  return a;
+}
+
+nav_msgs::Path toPathMsg(const std::vector<ex::Point2D>& path, const std::string& frame,
+                         const ros::Time& stamp) {
+  nav_msgs::Path p;
+  p.header.stamp = stamp;
+  p.header.frame_id = frame;
+  for (const auto& q : path) {
+    geometry_msgs::PoseStamped ps;
+    ps.header = p.header;
+    ps.pose.position.x = q.x;
+    ps.pose.position.y = q.y;
+    ps.pose.orientation.w = 1.0;
+    p.poses.push_back(ps);
+  }
+  return p;
+}
+
+namespace {
+visualization_msgs::Marker prospectText(const visualization_msgs::Marker& target,
+                                        const ex::RegionEvaluation& e) {
+  visualization_msgs::Marker txt = target;
+  txt.ns = "prospects";
+  txt.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+  txt.pose.position.z = 0.5;
+  txt.scale.z = 0.25;
+  txt.color.r = txt.color.g = txt.color.b = 1.0;
+  std::ostringstream os;
+  os.precision(2);
+  os << "Ed " << e.e_d << " El " << e.e_l << " cor " << e.e_cor << " E " << e.total
+     << (e.allowed ? "" : " (x)");
+  txt.text = os.str();
+  return txt;
+}
+}  // namespace
+
+visualization_msgs::MarkerArray toFrontierMarkers(const ex::PlanResult& r,
+                                                  const ex::OccupancyGrid& grid,
+                                                  const std::string& frame,
+                                                  const ros::Time& stamp) {
+  visualization_msgs::MarkerArray arr;
+  visualization_msgs::Marker clear;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  arr.markers.push_back(clear);
+  for (size_t i = 0; i < r.regions.size(); ++i) {
+    const auto& reg = r.regions[i];
+    const bool chosen = static_cast<int>(i) == r.region;
+    visualization_msgs::Marker cells;
+    cells.header.frame_id = frame;
+    cells.header.stamp = stamp;
+    cells.ns = "regions";
+    cells.id = static_cast<int>(i);
+    cells.type = visualization_msgs::Marker::POINTS;
+    cells.scale.x = cells.scale.y = grid.resolution();
+    cells.color.g = 1.0;
+    cells.color.r = chosen ? 1.0 : 0.0;
+    cells.color.a = 1.0;
+    cells.pose.orientation.w = 1.0;
+    for (const auto& c : reg.cells) {
+      const auto w = grid.cellToWorld(c);
+      geometry_msgs::Point p;
+      p.x = w.x;
+      p.y = w.y;
+      cells.points.push_back(p);
+    }
+    arr.markers.push_back(cells);
+    visualization_msgs::Marker t = cells;
+    t.ns = "targets";
+    t.type = visualization_msgs::Marker::SPHERE;
+    t.points.clear();
+    t.pose.position.x = reg.target_world.x;
+    t.pose.position.y = reg.target_world.y;
+    t.scale.x = t.scale.y = t.scale.z = 0.3;
+    t.color.r = chosen ? 1.0 : 0.2;
+    t.color.g = reg.reachable ? 0.2 : 0.6;
+    t.color.b = 1.0;
+    arr.markers.push_back(t);
+    if (i < r.decision.evaluations.size())
+      arr.markers.push_back(prospectText(t, r.decision.evaluations[i]));
+  }
+  return arr;
+}
+
+TaskList toTaskListMsg(const ex::TaskListOut& out, const std::string& master,
+                       const std::string& strategy, const std::string& frame,
+                       const ros::Time& stamp) {
+  TaskList list;
+  list.header.stamp = stamp;
+  list.header.frame_id = frame;
+  list.master = master;
+  list.strategy = strategy;
+  for (const auto& t : out.tasks) list.tasks.push_back(toTaskMsg(t));
+  return list;
+}
+
+Position toCommandMsg(const ex::SlaveCommand& c, const ex::Point2D& master,
+                      const std_msgs::Header& header) {
+  Position cmd;
+  cmd.header = header;
+  cmd.pose.x = master.x;
+  cmd.pose.y = master.y;
+  for (const auto& t : c.tasks) cmd.tasks.push_back(toTaskMsg(t));
+  return cmd;
+}
+
+Position toScanPlacesMsg(const ex::Pose2D& me, const std::vector<ex::ScanTask>& tasks,
+                         const ros::Time& stamp) {
+  Position p;
+  p.header.stamp = stamp;
+  p.pose.x = me.x;
+  p.pose.y = me.y;
+  p.pose.theta = me.theta;
+  for (const auto& t : tasks) p.tasks.push_back(toTaskMsg(t));
+  return p;
+}
+
+uint8_t toStatusState(ex::MasterState s) {
+  switch (s) {
+    case ex::MasterState::WAIT_INPUT:
+      return RobotStatus::STATE_IDLE;
+    case ex::MasterState::SWEEPING:
+      return RobotStatus::STATE_SWEEPING;
+    case ex::MasterState::PLANNING:
+    case ex::MasterState::WAITING:
+      return RobotStatus::STATE_PLANNING;
+    case ex::MasterState::NAVIGATING:
+      return RobotStatus::STATE_NAVIGATING;
+    case ex::MasterState::DONE:
+      return RobotStatus::STATE_DONE;
+  }
+  return RobotStatus::STATE_ERROR;
+}
+
+RobotStatus toMasterStatus(const ex::MasterExplorationLoop& loop, const std::string& robot,
+                           const std::optional<ex::Pose2D>& pose, size_t open_cells,
+                           size_t unknown_cells, const ex::Area& a) {
+  RobotStatus s;
+  s.robot = robot;
+  s.role = RobotStatus::ROLE_MASTER;
+  s.state = toStatusState(loop.state());
+  if (pose) s.pose.x = pose->x, s.pose.y = pose->y, s.pose.theta = pose->theta;
+  s.current_task = static_cast<uint32_t>(loop.step());
+  const auto& grid = loop.grid();
+  const double cell = grid.resolution() * grid.resolution();
+  if (a.valid())
+    s.explored_fraction =
+        std::min(1.0, open_cells * cell / ((a.max_x - a.min_x) * (a.max_y - a.min_y)));
+  else
+    s.explored_fraction =
+        static_cast<float>(open_cells) / std::max<size_t>(1, grid.size() - unknown_cells);
+  s.tasks_total = static_cast<uint32_t>(loop.tasks().size());
+  std::ostringstream os;
+  os << ex::masterStateName(loop.state()) << "; " << loop.detail();
+  if (loop.hasTarget()) os << "; target " << loop.target().x << " " << loop.target().y;
+  s.detail = os.str();
+  return s;
 }
 
 }  // namespace exploration_ros

@@ -29,7 +29,7 @@
 //              Greedy set cover is within ln(n) + 1 of the optimum.
 // Re-planning with a grown grid keeps every existing scan (their cover is recomputed on the
 // new grid) and adds scans only for the walls nobody covers: the plan grows incrementally.
-// ROS-free; master_explorer uses it through src/ros/master_scan_planning.cpp.
+// ROS-free; the master exploration loop uses it through exploration/master_scan_planning.h.
 #pragma once
 
 #include <cstdint>

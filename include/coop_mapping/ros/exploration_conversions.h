@@ -7,7 +7,9 @@
 
 #include <geometry_msgs/Pose2D.h>
 #include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Path.h>
 #include <sensor_msgs/LaserScan.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <optional>
 #include <string>
@@ -15,14 +17,21 @@
 
 #include "coop_mapping/EdgeMap.h"
 #include "coop_mapping/FeatureMap.h"
+#include "coop_mapping/Position.h"
+#include "coop_mapping/RobotStatus.h"
 #include "coop_mapping/Task.h"
+#include "coop_mapping/TaskList.h"
+#include "coop_mapping/exploration/master_exploration_loop.h"
 #include "coop_mapping/exploration/occupancy_grid.h"
+#include "coop_mapping/exploration/planner.h"
 #include "coop_mapping/exploration/strategy.h"
 
 namespace coop_mapping {
 namespace exploration_ros {
 
 constexpr uint32_t kStrategyEventGroup = 0xFFFF0000u;
+/// An acknowledgement's task with this group: "I hold no target now".
+constexpr uint32_t kReleaseGroup = kStrategyEventGroup + 0xFFu;
 
 /// @brief sensor_msgs/LaserScan -> LaserScan2D; nullopt (and *error) for an inconsistent scan
 /// (no beams, non-finite angles or increments, range_max <= 0). Ranges beyond `max_use_range`
@@ -48,6 +57,45 @@ std::vector<exploration::Landmark2D> toLandmarks(const FeatureMap& map);
 Task toTask(const exploration::StrategyEvent& e);
 /// @brief nullopt when the task is not an encoded strategy event.
 std::optional<exploration::StrategyEvent> fromTask(const Task& t);
+
+/// @brief Scan task <-> Task message (the same fields).
+Task toTaskMsg(const exploration::ScanTask& t);
+exploration::ScanTask fromTaskMsg(const Task& t);
+std::vector<exploration::ScanTask> fromTaskMsgs(const std::vector<Task>& tasks);
+
+/// @brief Acknowledgement (position ID 1) of `robot` -> Position: the target in `pose`, one
+/// Task per strategy event, a task of group kReleaseGroup when it holds no target.
+Position toAcknowledgementMsg(const exploration::Acknowledgement& a, const std::string& robot,
+                              const std::string& frame);
+/// @brief Position ID 1 -> acknowledgement (events that are not finite are dropped).
+exploration::Acknowledgement fromAcknowledgementMsg(const Position& p);
+
+/// @brief A master's task list (all its tasks) as the task_list topic carries it.
+TaskList toTaskListMsg(const exploration::TaskListOut& out, const std::string& master,
+                       const std::string& strategy, const std::string& frame,
+                       const ros::Time& stamp);
+/// @brief A slave's command packet position (ID 2): the master's position and the slave's list.
+Position toCommandMsg(const exploration::SlaveCommand& c, const exploration::Point2D& master,
+                      const std_msgs::Header& header);
+/// @brief The ID 3 position with our planned scan places (master_scan_planning.h).
+Position toScanPlacesMsg(const exploration::Pose2D& me,
+                         const std::vector<exploration::ScanTask>& tasks, const ros::Time& stamp);
+/// @brief RobotStatus state code of a master state (WAITING counts as planning).
+uint8_t toStatusState(exploration::MasterState s);
+/// @brief A master's RobotStatus: state, pose (when known), step, task count, detail, and the
+/// explored fraction = open area over `area` (or over the known cells when `area` is invalid).
+RobotStatus toMasterStatus(const exploration::MasterExplorationLoop& loop, const std::string& robot,
+                           const std::optional<exploration::Pose2D>& pose, size_t open_cells,
+                           size_t unknown_cells, const exploration::Area& area);
+
+/// @brief The path of a plan as nav_msgs/Path.
+nav_msgs::Path toPathMsg(const std::vector<exploration::Point2D>& path, const std::string& frame,
+                         const ros::Time& stamp);
+/// @brief rviz markers of a plan: the frontier regions (chosen one yellow), their targets and
+/// their prospect values (eq. 4.2-4.7).
+visualization_msgs::MarkerArray toFrontierMarkers(const exploration::PlanResult& r,
+                                                  const exploration::OccupancyGrid& grid,
+                                                  const std::string& frame, const ros::Time& stamp);
 
 }  // namespace exploration_ros
 }  // namespace coop_mapping

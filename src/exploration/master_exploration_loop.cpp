@@ -1,0 +1,889 @@
+// The master's exploration loop (Figs. 4.6 / 4.7, 5.2): see master_exploration_loop.h.
+#include "coop_mapping/exploration/master_exploration_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "coop_mapping/allocation/allocation.h"
+#include "coop_mapping/exploration/distance_transform.h"
+#include "coop_mapping/exploration/frontier.h"
+
+namespace coop_mapping {
+namespace exploration {
+
+const char* masterStateName(MasterState s) {
+  static const char* names[] = {"wait_input", "sweeping", "planning",
+                                "navigating", "waiting",  "done"};
+  return names[static_cast<int>(s)];
+}
+
+/// What the master knows about a peer master.
+struct MasterExplorationLoop::Peer {
+  bool up = true;
+  bool seen_up = false;  ///< reported up once: a peer not started yet is not "down" (3.2)
+  bool has_target = false;
+  Point2D target;
+  bool has_pose = false;
+  Pose2D pose;
+  double pose_stamp = 0.0;
+  bool has_ack = false;
+  double ack_stamp = 0.0;     ///< sender's stamp of the newest acknowledgement applied
+  double ack_received = 0.0;  ///< when it arrived (reservations expire without refresh)
+};
+
+/// Supervision of one navigation (beyond the thesis: progress, stuck, blocked, budget, and the
+/// blocked-path replans of one target). Times are the loop's clock; `driven` the driven time.
+struct MasterExplorationLoop::NavSupervision {
+  explicit NavSupervision(const MasterNavParams& p) : params(p) {}
+  MasterNavParams params;
+  double start = 0.0, start_driven = 0.0, budget = 0.0;
+  double last_check = 0.0;
+  double progress_time = 0.0, progress_driven = 0.0;
+  Pose2D progress_pose;
+  bool blocked = false;
+  double blocked_since = 0.0;
+  double backup_until = 0.0;
+  bool backup = false;
+  // blocked-path replans of one target
+  int blocked_replans = 0;
+  bool has_blocked_target = false;
+  Point2D blocked_target;
+
+  void begin(double now, double driven, const Pose2D& prog, double path_length, double speed) {
+    start = progress_time = last_check = now;
+    start_driven = progress_driven = driven;
+    progress_pose = prog;
+    blocked = false;
+    budget = path_length / speed * params.timeout_factor + 30.0;
+  }
+  void shift(double gap) {
+    start += gap;
+    progress_time += gap;
+    if (blocked) blocked_since += gap;
+  }
+  /// A replan because the path ran into an obstacle: true when the target is to be given up.
+  bool blockedReplan(const Point2D& target) {
+    if (has_blocked_target && distance(target, blocked_target) <= 2.0)
+      ++blocked_replans;
+    else
+      blocked_replans = 1;
+    has_blocked_target = true;
+    blocked_target = target;
+    if (blocked_replans < params.max_blocked_replans) return false;
+    blocked_replans = 0;
+    has_blocked_target = false;
+    return true;
+  }
+  /// Progress check: true when moved 0.3 m (or stopped for an obstacle, which is not stuck).
+  void progress(const Pose2D& prog, bool stopped, double now, double driven, bool* moved) {
+    *moved = std::hypot(prog.x - progress_pose.x, prog.y - progress_pose.y) > 0.3 || stopped;
+    if (!*moved) return;
+    progress_pose = prog;
+    progress_time = now;
+    progress_driven = driven;
+  }
+  /// Stopped for an obstacle / robot: true once that lasted blocked_timeout.
+  bool blockedTooLong(bool stopped, double now) {
+    if (!stopped) {
+      blocked = false;
+      return false;
+    }
+    if (!blocked) blocked = true, blocked_since = now;
+    return now - blocked_since > params.blocked_timeout;
+  }
+};
+
+MasterExplorationLoop::MasterExplorationLoop(const MasterLoopParams& params, LogSink log)
+    : params_(params), log_(std::move(log)) {
+  speed_ = params_.follower.max_linear;
+  grid_ = std::make_unique<OccupancyGrid>(params_.grid);
+  std::string err;
+  auto strategy = makeStrategy(params_.strategy, &err);
+  if (!strategy) {
+    this->log(LogLevel::ERROR, err + ": the frontier strategy instead");
+    StrategyParams sp = params_.strategy;
+    sp.name = "frontier";
+    strategy = makeStrategy(sp, &err);
+  }
+  planner_ = std::make_unique<ExplorationPlanner>(params_.planner, std::move(strategy));
+  follower_ = PathFollower(params_.follower);
+  inflation_ = inflationOffsets(*grid_, params_.planner.traversability);
+  scan_planning_ = std::make_unique<MasterScanPlanning>(params_.scan_planning, params_.robot, log_);
+  nav_ = std::make_unique<NavSupervision>(params_.nav);
+  for (const auto& p : params_.peers)
+    if (p != params_.robot) peers_[p] = Peer{};
+}
+
+MasterExplorationLoop::~MasterExplorationLoop() = default;
+
+void MasterExplorationLoop::log(LogLevel level, const std::string& text, double throttle,
+                                const char* key) {
+  if (log_) log_(LogLine{level, text, throttle, key});
+}
+
+MasterOutbox MasterExplorationLoop::takeOutbox() {
+  MasterOutbox o = std::move(out_);
+  out_ = MasterOutbox{};
+  return o;
+}
+
+bool MasterExplorationLoop::peerUp(const std::string& peer) const {
+  auto it = peers_.find(peer);
+  return it != peers_.end() && it->second.up;
+}
+
+std::vector<std::string> MasterExplorationLoop::peersUp() const {
+  std::vector<std::string> out;
+  for (const auto& kv : peers_)
+    if (kv.second.up) out.push_back(kv.first);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------- inputs
+void MasterExplorationLoop::onOdometry(const Pose2D& p, double stamp, double now) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) ||
+      !std::isfinite(stamp)) {
+    log(LogLevel::WARN, "odometry with a non-finite pose ignored", 5.0, "odom_nan");
+    return;
+  }
+  odom_pose_ = p;
+  have_odom_ = true;
+  // Driven time: the sim time the driver integrated motion over (it steps at most
+  // driver_max_step per odometry message, odete_sim 0.2 s). A driver the loaded machine starves
+  // steps rarely and its robot falls behind the clock; the stuck and navigation timeouts count
+  // this time, not the clock's, so a slow driver is not a robot that is stuck.
+  if (odom_stamped_ && stamp > last_odom_stamp_)
+    driven_s_ += std::min(stamp - last_odom_stamp_, params_.nav.driver_max_step);
+  if (!odom_stamped_ || stamp > last_odom_stamp_) last_odom_stamp_ = stamp;
+  odom_stamped_ = true;
+  last_odom_received_ = now;
+}
+
+bool MasterExplorationLoop::odomFresh(double now) const {
+  return have_odom_ && now - last_odom_received_ < 5.0;
+}
+
+double MasterExplorationLoop::elapsed(double since, double driven_since, double now) const {
+  const double sim = now - since;
+  // odometry heard within the last 5 s: the driven time (never more than the clock's)
+  return odomFresh(now) ? std::min(sim, driven_s_ - driven_since) : sim;
+}
+
+Pose2D MasterExplorationLoop::progressPose(const Pose2D& pose, double now) const {
+  // Progress is measured on the odometry (the same messages as the driven time) while it is
+  // heard: the caller's pose of a starved node may be seconds old, and a frozen pose looked
+  // like a robot that does not move ("stuck").
+  return odomFresh(now) ? odom_pose_ : pose;
+}
+
+void MasterExplorationLoop::onScan(const Pose2D& lp, const LaserScan2D& scan,
+                                   const std::optional<Pose2D>& base_pose, double now) {
+  if (!std::isfinite(lp.x) || !std::isfinite(lp.y) || !std::isfinite(lp.theta)) {
+    log(LogLevel::WARN, "scan with a non-finite sensor pose ignored", 5.0, "scan_nan");
+    return;
+  }
+  if (scan.ranges.empty()) {
+    log(LogLevel::WARN, "scan without beams ignored", 5.0, "scan_empty");
+    return;
+  }
+  const double r = params_.max_insert_range;
+  ensureGridContains(Point2D{lp.x - r, lp.y - r}, Point2D{lp.x + r, lp.y + r});
+  grid_->insertScan(lp, scan);
+  have_scan_ = true;
+  // obstacles in the base frame for the follower's stop check
+  if (base_pose && std::isfinite(base_pose->x) && std::isfinite(base_pose->y) &&
+      std::isfinite(base_pose->theta)) {
+    const Pose2D& base = *base_pose;
+    grid_->clearDisc(Point2D{base.x, base.y}, params_.planner.traversability.robot_radius);
+    if (own_trail_.empty() || distance(own_trail_.back(), Point2D{base.x, base.y}) >= 0.3) {
+      own_trail_.push_back(Point2D{base.x, base.y});
+      while (own_trail_.size() > 400) own_trail_.pop_front();  // the last ~120 m
+    }
+    obstacles_base_.clear();
+    const double c = std::cos(base.theta), s = std::sin(base.theta);
+    for (size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double d = scan.ranges[i];
+      if (!std::isfinite(d) || d < scan.range_min) continue;
+      const double a = lp.theta + scan.angle_min + i * scan.angle_increment;
+      const double wx = lp.x + d * std::cos(a) - base.x, wy = lp.y + d * std::sin(a) - base.y;
+      obstacles_base_.push_back(Point2D{c * wx + s * wy, -s * wx + c * wy});
+    }
+  }
+  // edge maps (map ID 0): the sweep's scans from the scanning position; while driving the
+  // latest scan with its own pose
+  if (state_ == MasterState::SWEEPING) {
+    sweep_edges_.scan_pose = lp;
+    appendScanToEdgeMap(lp, scan, grid_->resolution(), &sweep_edges_);
+  } else if (state_ == MasterState::NAVIGATING) {
+    drive_edges_ = EdgeMapData{};
+    drive_edges_.scan_pose = lp;
+    appendScanToEdgeMap(lp, scan, grid_->resolution(), &drive_edges_);
+  }
+  (void)now;
+}
+
+bool MasterExplorationLoop::setGrid(const OccupancyGrid& grid) {
+  if (grid.size() == 0 || !(grid.resolution() > 0.0)) {  // (OccupancyGrid holds >= 1 cell)
+    log(LogLevel::WARN, "grid without cells rejected: the map is kept");
+    return false;
+  }
+  *grid_ = grid;
+  inflation_ = inflationOffsets(*grid_, params_.planner.traversability);
+  have_scan_ = true;
+  return true;
+}
+
+void MasterExplorationLoop::onLandmarks(const std::vector<Landmark2D>& landmarks, double now) {
+  landmarks_ = landmarks;
+  if (!have_landmarks_) log(LogLevel::INFO, "feature map received, E^l (eq. 4.3) in use");
+  have_landmarks_ = true;
+  // each newly extracted feature is an event of the dynamic strategy (5.4.3)
+  std::vector<StrategyEvent> events;
+  for (size_t i = landmarks_seen_; i < landmarks_.size(); ++i)
+    events.push_back(StrategyEvent{StrategyEventType::FEATURE_EXTRACTED, params_.robot,
+                                   Point2D{landmarks_[i].x, landmarks_[i].y}, -1, now});
+  landmarks_seen_ = std::max(landmarks_seen_, landmarks_.size());
+  if (!events.empty()) {
+    for (const auto& e : events) planner_->strategy().onEvent(e);
+    sendAcknowledgement(events, now);
+  }
+}
+
+// -------------------------------------------------------------------------------- master approach
+bool MasterExplorationLoop::isSlave(const std::string& name) const {
+  if (std::find(params_.slaves.begin(), params_.slaves.end(), name) != params_.slaves.end())
+    return true;
+  return std::any_of(params_.peer_slaves.begin(), params_.peer_slaves.end(), [&](const auto& kv) {
+    return std::find(kv.second.begin(), kv.second.end(), name) != kv.second.end();
+  });
+}
+
+bool MasterExplorationLoop::isPeer(const std::string& name) const { return peers_.count(name) > 0; }
+
+void MasterExplorationLoop::onSlavePosition(const std::string& slave, const Point2D& p) {
+  if (!isSlave(slave) || !std::isfinite(p.x) || !std::isfinite(p.y)) return;
+  slave_positions_[slave] = p;
+  clearRobotTrail(slave, p);
+}
+
+void MasterExplorationLoop::onSlaveReport(const std::string& slave,
+                                          const std::vector<ScanTask>& tasks) {
+  if (!isSlave(slave)) return;
+  // A slave's acknowledgement with a task FAILED: it gave the task up after its retries and
+  // no live peer took it (slave_agent). Marked failed in our list: the task list tells the
+  // slaves and the monitor that nobody will scan it (the run ends instead of waiting for it).
+  for (const auto& t : tasks) {
+    if (t.state != ScanTask::FAILED || (!t.master.empty() && t.master != params_.robot)) continue;
+    auto mine =
+        std::find_if(tasks_.begin(), tasks_.end(), [&](const ScanTask& m) { return m.id == t.id; });
+    if (mine == tasks_.end()) {
+      log(LogLevel::WARN,
+          formatString("%s reports task %u failed, which is not in our list: ignored",
+                       slave.c_str(), t.id),
+          10.0, "unknown_task");
+      continue;
+    }
+    if (mine->state == ScanTask::FAILED) continue;
+    mine->state = ScanTask::FAILED;
+    tasks_dirty_ = true;
+    log(LogLevel::WARN,
+        formatString("%s reports task %u at (%.2f, %.2f) failed for good: not scanned",
+                     slave.c_str(), mine->id, mine->place.x, mine->place.y));
+  }
+}
+
+void MasterExplorationLoop::onPeerPose(const std::string& source, const Pose2D& pose, double now) {
+  auto it = peers_.find(source);
+  if (it == peers_.end()) return;
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y)) {
+    log(LogLevel::WARN, formatString("position from %s is not finite: ignored", source.c_str()));
+    return;
+  }
+  Peer& peer = it->second;
+  peer.up = true;
+  peer.pose = Pose2D{pose.x, pose.y, std::isfinite(pose.theta) ? pose.theta : 0.0};
+  peer.has_pose = true;
+  peer.pose_stamp = now;
+  planner_->strategy().updateMember(TeamMember{source, peer.pose, speed_, true});
+  clearRobotTrail(source, Point2D{pose.x, pose.y});
+}
+
+void MasterExplorationLoop::onPeerAcknowledgement(const std::string& source,
+                                                  const Acknowledgement& ack, double now) {
+  auto it = peers_.find(source);
+  if (it == peers_.end()) return;
+  if (!std::isfinite(ack.target.x) || !std::isfinite(ack.target.y)) {
+    log(LogLevel::WARN, formatString("position from %s is not finite: ignored", source.c_str()));
+    return;
+  }
+  Peer& peer = it->second;
+  peer.up = true;
+  // The responder may re-order after a reschedule: only the newest acknowledgement counts.
+  if (peer.has_ack && ack.stamp < peer.ack_stamp) {
+    log(LogLevel::INFO, formatString("stale acknowledgement from %s ignored", source.c_str()));
+    return;
+  }
+  peer.has_ack = true;
+  peer.ack_stamp = ack.stamp;
+  peer.ack_received = now;
+  // Receive acknowledgement (Fig. 5.2 step 2a): the sender's next target; the E^cor exclusion
+  // deletes it and every target in its sensor range from our list at the next evaluation.
+  for (auto e : ack.events) {
+    e.robot = source;
+    planner_->strategy().onEvent(e);
+  }
+  if (!ack.events.empty())
+    log(LogLevel::DEBUG,
+        formatString("%zu strategy events from %s", ack.events.size(), source.c_str()));
+  if (ack.release) {
+    log(LogLevel::INFO, formatString("%s holds no target now", source.c_str()));
+    peer.has_target = false;
+    return;
+  }
+  peer.has_target = true;
+  peer.target = ack.target;
+  log(LogLevel::INFO, formatString("%s acknowledged target (%.2f, %.2f)", source.c_str(),
+                                   ack.target.x, ack.target.y));
+  // both chose neighbouring targets at the same time: the larger name yields and replans
+  if (has_target_ && (state_ == MasterState::NAVIGATING || state_ == MasterState::PLANNING) &&
+      params_.robot > source && distance(peer.target, target_) <= params_.coordination_range) {
+    log(LogLevel::INFO, formatString("%s acknowledged a target %.1f m from ours: replanning",
+                                     source.c_str(), distance(peer.target, target_)));
+    stop();
+    has_target_ = false;
+    setState(MasterState::PLANNING, "target taken by " + source);
+  }
+}
+
+void MasterExplorationLoop::onPeerScanPlaces(const std::string& peer,
+                                             const std::vector<ScanTask>& tasks) {
+  if (!isPeer(peer)) return;
+  scan_planning_->onPeerTasks(peer, tasks);
+}
+
+void MasterExplorationLoop::onScanResult(const std::string& master, uint32_t task_id) {
+  scan_planning_->onScanResult(master, task_id);
+}
+
+void MasterExplorationLoop::onPeerEdgeMap(const std::string& source, const EdgeMapData& d) {
+  if (!isPeer(source)) return;
+  if (!std::isfinite(d.scan_pose.x) || !std::isfinite(d.scan_pose.y)) {
+    log(LogLevel::WARN,
+        formatString("edge map from %s rejected: scanning position not finite", source.c_str()));
+    return;
+  }
+  // Receive edge map + scanning position: reconstruct by ray casting and fuse (5.2.1).
+  Point2D lo{d.scan_pose.x, d.scan_pose.y}, hi = lo;
+  for (const auto* pts : {&d.obstacles, &d.free_ends})
+    for (const auto& q : *pts) {
+      if (!std::isfinite(q.x) || !std::isfinite(q.y)) continue;
+      lo = Point2D{std::min(lo.x, q.x), std::min(lo.y, q.y)};
+      hi = Point2D{std::max(hi.x, q.x), std::max(hi.y, q.y)};
+    }
+  ensureGridContains(lo, hi);
+  grid_->insertEdgeMap(Point2D{d.scan_pose.x, d.scan_pose.y}, d.obstacles, d.free_ends);
+  // The peer's laser saw our body where it stood: that floor is free (its range + our radius).
+  clearOwnTrail(Point2D{d.scan_pose.x, d.scan_pose.y},
+                (std::isfinite(d.sensor_range) ? std::min(d.sensor_range, 30.0) : 8.0) + 1.0);
+}
+
+void MasterExplorationLoop::ensureGridContains(const Point2D& lo, const Point2D& hi) {
+  if (!params_.grid_grow) return;
+  const double margin =
+      1.0;  // a cell ring of unknown around everything seen keeps frontiers closed
+  const auto g = grid_->growToContain(Point2D{lo.x - margin, lo.y - margin},
+                                      Point2D{hi.x + margin, hi.y + margin}, params_.growth_chunk,
+                                      params_.max_size);
+  if (g.grew) {
+    const auto& p = grid_->params();
+    log(LogLevel::INFO,
+        formatString("grid grown to %.0f x %.0f m (origin %.1f, %.1f)", p.width * p.resolution,
+                     p.height * p.resolution, p.origin_x, p.origin_y));
+  }
+  if (g.clipped && !grid_clipped_warned_) {
+    grid_clipped_warned_ = true;
+    log(LogLevel::WARN,
+        formatString("the map reaches ~max_size (%.0f m per side): the grid stops growing there",
+                     params_.max_size));
+  }
+}
+
+void MasterExplorationLoop::clearRobotTrail(const std::string& robot, const Point2D& p) {
+  if (!(params_.trail_clear_radius > 0.0)) return;
+  auto it = last_reported_.find(robot);
+  if (it == last_reported_.end()) {
+    last_reported_[robot] = p;
+    return;
+  }
+  // The way from the trail's start to the reported position, but not the robot's body there
+  // now (keep radius: body 0.40 m + a cell); a robot standing still clears nothing. A jump of
+  // more than 5 m between two reports (a lost position, a restart) is no trail.
+  const double d = distance(it->second, p);
+  if (d >= 5.0) {
+    it->second = p;
+    return;
+  }
+  const double r = params_.trail_clear_radius;
+  grid_->clearTrail(it->second, p, r, r + 0.35);
+  // The trail starts anew once the robot is clear of its start (its cells there are cleared).
+  if (d >= 2.0 * r + 0.35) it->second = p;
+}
+
+void MasterExplorationLoop::clearOwnTrail(const Point2D& near, double range) {
+  if (!(params_.trail_clear_radius > 0.0)) return;
+  for (size_t i = 1; i < own_trail_.size(); ++i)
+    if (distance(own_trail_[i], near) <= range)
+      grid_->clearTrail(own_trail_[i - 1], own_trail_[i], params_.trail_clear_radius);
+}
+
+void MasterExplorationLoop::onTeamStatus(const std::vector<std::pair<std::string, bool>>& robots,
+                                         double now) {
+  for (const auto& r : robots) {
+    auto it = peers_.find(r.first);
+    if (it == peers_.end()) continue;
+    Peer& peer = it->second;
+    if (r.second) peer.seen_up = true;
+    // A peer that was never up has not started yet (a large launch takes a while): only one
+    // that was up and went silent is taken over.
+    if (peer.up && !r.second && peer.seen_up) {
+      // 3.2: the survivor explores what is left, including the other's share, and takes over
+      // its slaves.
+      log(LogLevel::WARN,
+          formatString("coordinator declared %s down: taking over its share and slaves",
+                       r.first.c_str()));
+      peer.up = false;
+      peer.has_target = false;
+      planner_->strategy().onEvent(
+          StrategyEvent{StrategyEventType::ROBOT_DOWN, r.first, {}, -1, now});
+      planner_->strategy().updateMember(TeamMember{r.first, peer.pose, speed_, false});
+      for (const auto& sl : params_.peer_slaves[r.first])
+        if (std::find(params_.slaves.begin(), params_.slaves.end(), sl) == params_.slaves.end())
+          params_.slaves.push_back(sl);
+      tasks_dirty_ = true;
+      if (state_ == MasterState::DONE || state_ == MasterState::WAITING)
+        setState(MasterState::PLANNING, r.first + " down");
+    } else if (!peer.up && r.second) {
+      log(LogLevel::INFO, formatString("%s is up again", r.first.c_str()));
+      peer.up = true;
+      planner_->strategy().updateMember(TeamMember{r.first, peer.pose, speed_, true});
+    }
+  }
+}
+
+std::vector<Reservation> MasterExplorationLoop::reservations(double now) const {
+  std::vector<Reservation> out;
+  for (const auto& kv : peers_)
+    if (kv.second.up && kv.second.has_target &&
+        now - kv.second.ack_received <= params_.reservation_timeout)
+      out.push_back(Reservation{kv.first, kv.second.target, params_.coordination_range});
+  return out;
+}
+
+void MasterExplorationLoop::sendAcknowledgement(const std::vector<StrategyEvent>& events,
+                                                double now) {
+  last_ack_sent_ = now;
+  Acknowledgement a;
+  a.stamp = now;
+  if (has_target_)
+    a.target = target_;
+  else if (have_pose_)
+    a.target = Point2D{pose_.x, pose_.y};
+  a.events = events;
+  a.release = !has_target_;
+  out_.acks.emplace_back(std::move(a), peersUp());
+}
+
+void MasterExplorationLoop::sendEdgeMap() {
+  if (sweep_edges_.obstacles.empty() && sweep_edges_.free_ends.empty()) return;
+  out_.edge_maps.emplace_back(sweep_edges_, peersUp());
+}
+
+void MasterExplorationLoop::onPositionTimer(double now) {
+  if (have_pose_) out_.actual_position = std::make_pair(pose_, peersUp());
+  // refresh the acknowledgement so that the peer's reservation of our target does not expire
+  if (now - last_ack_sent_ >= params_.ack_refresh) sendAcknowledgement({}, now);
+}
+
+void MasterExplorationLoop::onEdgeMapTimer(double now) {
+  (void)now;
+  if (state_ != MasterState::NAVIGATING ||
+      (drive_edges_.obstacles.empty() && drive_edges_.free_ends.empty()))
+    return;
+  out_.edge_maps.emplace_back(drive_edges_, peersUp());
+  drive_edges_ = EdgeMapData{};
+}
+
+void MasterExplorationLoop::onTaskTimer(double now) {
+  planScanPlaces(now);
+  sendTasksToSlaves(now);
+}
+
+void MasterExplorationLoop::sendTasksIfDirty(double now) {
+  if (tasks_dirty_) sendTasksToSlaves(now);
+}
+
+void MasterExplorationLoop::recordTask(double now) {
+  if (scan_planning_->enabled()) return;  // the view planner chooses the places
+  if (!have_pose_) return;
+  for (const auto& t : tasks_)
+    if (std::hypot(t.place.x - pose_.x, t.place.y - pose_.y) < params_.task_spacing) return;
+  ScanTask t;
+  t.id = next_task_id_++;
+  t.place = pose_;
+  t.group = static_cast<uint32_t>(step_);  // exploration step of detection
+  t.detection_time = now;
+  t.master = params_.robot;
+  t.state = ScanTask::OPEN;
+  tasks_.push_back(t);
+  tasks_dirty_ = true;
+}
+
+void MasterExplorationLoop::planScanPlaces(double now) {
+  // View planning (master_scan_planning.h): places reachable from us and every slave we know.
+  if (!scan_planning_->enabled()) return;
+  std::vector<Point2D> starts;
+  if (have_pose_) starts.push_back({pose_.x, pose_.y});
+  for (const auto& kv : slave_positions_) starts.push_back(kv.second);
+  std::vector<Point2D> robots = starts;
+  for (const auto& kv : peers_)
+    if (kv.second.has_pose) robots.push_back({kv.second.pose.x, kv.second.pose.y});
+  if (scan_planning_->update(*grid_, starts, robots, landmarks_, step_, now, &tasks_,
+                             &next_task_id_))
+    tasks_dirty_ = true;
+  if (!have_pose_ || !scan_planning_->peerMessageDue(now)) return;
+  out_.scan_places = std::make_pair(pose_, scan_planning_->peerMessage(tasks_));
+  out_.scan_places_to = peersUp();
+  scan_planning_->peerMessageSent(now);
+}
+
+void MasterExplorationLoop::allocateCentralized(TaskListOut* list) const {
+  // Alg. 5.2 (allocation library): the master computes every slave's list itself.
+  const auto& slaves = params_.slaves;
+  std::vector<allocation::AllocTask> at;
+  for (const auto& t : tasks_)
+    if (t.state != ScanTask::FAILED)
+      at.push_back(allocation::AllocTask{t.id, {t.place.x, t.place.y}, t.group, t.detection_time});
+  std::vector<allocation::AllocSlave> as;
+  for (const auto& s : slaves) {
+    auto it = slave_positions_.find(s);
+    allocation::Point2 p =
+        it != slave_positions_.end()
+            ? allocation::Point2{it->second.x, it->second.y}
+            : allocation::Point2{have_pose_ ? pose_.x : 0.0, have_pose_ ? pose_.y : 0.0};
+    as.push_back(allocation::AllocSlave{s, p, 0.5});
+  }
+  allocation::AllocationParams ap;
+  ap.exploration_start = allocation::Point2{params_.start_pose.x, params_.start_pose.y};
+  const auto asg = allocation::allocateCentralized(at, as, ap);
+  if (!asg.ok()) {
+    const_cast<MasterExplorationLoop*>(this)->log(
+        LogLevel::WARN, formatString("centralized allocation failed: %s", asg.error.c_str()));
+    return;
+  }
+  for (size_t i = 0; i < slaves.size(); ++i)
+    for (uint32_t id : asg.lists[i])
+      for (auto& t : list->tasks)
+        if (t.id == id) {
+          t.assigned_slave = slaves[i];
+          t.state = ScanTask::ASSIGNED;
+          list->commands[i].tasks.push_back(t);
+        }
+}
+
+void MasterExplorationLoop::sendTasksToSlaves(double now) {
+  if (!tasks_dirty_) return;
+  tasks_dirty_ = false;
+  TaskListOut list;
+  list.stamp = now;
+  list.tasks = tasks_;
+  if (have_pose_) list.master_position = Point2D{pose_.x, pose_.y};
+  for (const auto& s : params_.slaves) list.commands.push_back(SlaveCommand{s, {}});
+  if (params_.centralized && !params_.slaves.empty()) {
+    allocateCentralized(&list);
+  } else {
+    for (auto& c : list.commands) c.tasks = tasks_;
+  }
+  out_.task_list = std::move(list);
+}
+
+// ------------------------------------------------------------------------------ Fig. 4.6 loop
+void MasterExplorationLoop::setState(MasterState s, const std::string& detail) {
+  if (s != state_) {
+    log(LogLevel::INFO, formatString("%s -> %s%s%s", masterStateName(state_), masterStateName(s),
+                                     detail.empty() ? "" : ": ", detail.c_str()));
+    out_.state_changes.push_back(StateChange{state_, s, detail});
+  }
+  state_ = s;
+  detail_ = detail;
+}
+
+void MasterExplorationLoop::startSweep(double now) {
+  if (!have_pose_) return;
+  sweep_turned_ = 0.0;
+  sweep_last_yaw_ = pose_.theta;
+  captures_done_ = 0;
+  sweep_start_ = now;
+  sweep_edges_ = EdgeMapData{};
+  sweep_edges_.scan_pose = pose_;
+  setState(MasterState::SWEEPING, "step " + std::to_string(step_));
+}
+
+void MasterExplorationLoop::shiftTimers(double gap) {
+  // Time in which the caller did not run (the clock went on while the machine was busy) is not
+  // time in which the robot was commanded: the drivers stop on stale commands.
+  nav_->shift(gap);
+  sweep_start_ += gap;
+  ++control_gaps_;
+  control_gap_total_ += gap;
+  log(LogLevel::INFO,
+      formatString("control loop late by %.1f s sim (%d times, %.0f s in all): not counted "
+                   "towards the timeouts",
+                   gap, control_gaps_, control_gap_total_),
+      10.0, "control_gap");
+}
+
+void MasterExplorationLoop::tick(double now, const std::optional<Pose2D>& pose) {
+  if (controlled_ && now > last_control_) {
+    const double gap = (now - last_control_) - 0.1;
+    if (gap > params_.nav.control_gap) shiftTimers(gap);
+  }
+  controlled_ = true;
+  last_control_ = now;
+  have_pose_ = false;
+  if (pose) {
+    if (std::isfinite(pose->x) && std::isfinite(pose->y) && std::isfinite(pose->theta)) {
+      pose_ = *pose;
+      have_pose_ = true;
+    } else {
+      log(LogLevel::WARN, "robot pose not finite: ignored (the robot stops until a valid one)", 5.0,
+          "pose_nan");
+    }
+  }
+  if (!have_scan_ || !have_pose_) {
+    if (state_ != MasterState::WAIT_INPUT) stop();
+    return;
+  }
+  switch (state_) {
+    case MasterState::WAIT_INPUT:
+      startSweep(now);
+      break;
+    case MasterState::SWEEPING:
+      sweep(now);
+      break;
+    case MasterState::PLANNING:
+      if (nav_->backup && now < nav_->backup_until) {  // recovery after getting stuck: back off
+        out_.cmd = Velocity{-0.1, 0.0};
+        break;
+      }
+      plan(now);
+      break;
+    case MasterState::NAVIGATING:
+      navigate(now);
+      break;
+    case MasterState::WAITING:
+      stop();
+      if (now >= wait_until_) setState(MasterState::PLANNING, "");
+      break;
+    case MasterState::DONE:
+      stop();
+      if (now >= wait_until_) {  // new regions may arrive with the other's edge maps
+        wait_until_ = now + 10.0;
+        plan(now);
+      }
+      break;
+  }
+}
+
+void MasterExplorationLoop::sweep(double now) {
+  sweep_turned_ += std::fabs(normalizeAngle(pose_.theta - sweep_last_yaw_));
+  sweep_last_yaw_ = pose_.theta;
+  // stereo captures at evenly spaced headings (features for E^l and the FB map)
+  const int n = params_.stereo_captures;
+  if (n > 0 && captures_done_ < n && sweep_turned_ >= captures_done_ * params_.sweep_angle / n) {
+    ++captures_done_;
+    ++out_.stereo_captures;
+  }
+  const double timeout = params_.sweep_angle / params_.sweep_speed * 3.0 + 10.0;
+  if (sweep_turned_ >= params_.sweep_angle || now - sweep_start_ > timeout) {
+    stop();
+    recordTask(now);
+    sendEdgeMap();
+    setState(MasterState::PLANNING, "");
+  } else {
+    out_.cmd = Velocity{0.0, params_.sweep_speed};
+  }
+}
+
+void MasterExplorationLoop::plan(double now) {
+  if (!have_pose_) return;
+  const bool was_done = state_ == MasterState::DONE;
+  StrategyInput in;
+  in.self = params_.robot;
+  in.time = now;
+  in.pose = pose_;
+  in.landmarks = have_landmarks_ ? &landmarks_ : nullptr;  // no feature map: E^l neutral
+  in.reservations = reservations(now);
+  auto& strategy = planner_->strategy();
+  for (const auto& kv : peers_)
+    if (kv.second.has_pose)
+      strategy.updateMember(TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
+  if (step_ == 0 && strategy.team().size() <= 1) {
+    std::vector<TeamMember> team{TeamMember{params_.robot, pose_, speed_, true}};
+    for (const auto& kv : peers_)
+      if (kv.second.has_pose)
+        team.push_back(TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
+    strategy.reset(team, params_.robot);
+  }
+  last_plan_ = planner_->plan(*grid_, in);
+  out_.new_plan = true;
+  if (last_plan_.region < 0) {
+    if (planNoTarget(now, was_done, in)) plan(now);
+    return;
+  }
+  has_target_ = true;
+  target_ = last_plan_.target;
+  ++step_;
+  sendAcknowledgement(last_plan_.decision.events, now);  // Fig. 4.7: the chosen target
+  follower_.setPath(last_plan_.path);
+  out_.path = last_plan_.path;
+  nav_->begin(now, driven_s_, progressPose(pose_, now), last_plan_.path_length_m,
+              params_.follower.max_linear);
+  const auto& e = last_plan_.decision.evaluations[last_plan_.region];
+  std::ostringstream os;
+  os.precision(3);
+  os << "target (" << target_.x << ", " << target_.y << ") E^d " << e.e_d << " E^l " << e.e_l
+     << " total " << e.total << ", " << last_plan_.reachable_regions << " regions, path "
+     << last_plan_.path_length_m << " m";
+  setState(MasterState::NAVIGATING, os.str());
+}
+
+bool MasterExplorationLoop::planNoTarget(double now, bool was_done, const StrategyInput& in) {
+  const auto& events = last_plan_.decision.events;
+  const bool had_target = has_target_;
+  has_target_ = false;
+  if (had_target || !events.empty()) sendAcknowledgement(events, now);
+  if (last_plan_.done && !planner_->blacklist().empty() &&
+      blacklist_retries_done_ < params_.blacklist_retries) {
+    // Beyond the thesis: targets given up after failures (a robot in the way, a slow driver)
+    // are the last regions left: they get another chance before the master is done.
+    ++blacklist_retries_done_;
+    log(LogLevel::WARN,
+        formatString("no region left but %zu blacklisted targets: trying them again (%d of %d)",
+                     planner_->blacklist().size(), blacklist_retries_done_,
+                     params_.blacklist_retries));
+    planner_->forgiveFailures();
+    nav_->has_blocked_target = false;
+    return true;  // plan again
+  }
+  if (last_plan_.done) {
+    // Fig. 4.6 "finished": no frontier this robot can reach is left; what is left is said.
+    const std::string left = frontierLeft(last_plan_, *planner_).describe();
+    if (!was_done) {
+      log(LogLevel::INFO,
+          formatString("no reachable frontier left after %d steps: exploration done (%s)", step_,
+                       left.c_str()));
+      wait_until_ = now + 10.0;
+    }
+    setState(MasterState::DONE, "no reachable frontier: " + left);
+    return false;
+  }
+  wait_until_ = now + params_.wait_period;
+  std::string why;
+  for (const auto& r : in.reservations)
+    why +=
+        " " + r.robot + "@(" + std::to_string(r.target.x) + "," + std::to_string(r.target.y) + ")";
+  if (!was_done)
+    setState(MasterState::WAITING, std::to_string(last_plan_.reachable_regions) +
+                                       " regions, none for us now; reserved:" + why);
+  return false;
+}
+
+void MasterExplorationLoop::fail(const std::string& why) {
+  stop();
+  planner_->reportFailure(target_);
+  log(LogLevel::WARN,
+      formatString("navigation to (%.2f, %.2f) failed (%s)%s", target_.x, target_.y, why.c_str(),
+                   planner_->isBlacklisted(target_) ? ": blacklisted" : ": next best target"));
+  has_target_ = false;
+  follower_.clear();
+  setState(MasterState::PLANNING, why);
+}
+
+bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
+  // (per path cell: the inflated obstacles of traversabilityMask() at that cell only)
+  const Cell here = grid_->worldToCell(Point2D{pose.x, pose.y});
+  const auto& path = follower_.path();
+  for (size_t k = follower_.progressIndex(); k < path.size(); ++k) {
+    const Cell c = grid_->worldToCell(path[k]);
+    if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
+    if (grid_->inBounds(c) && grid_->classify(c.x, c.y) != CellClass::UNKNOWN &&
+        inflatedObstacleAt(*grid_, inflation_, c))
+      return true;
+  }
+  return false;
+}
+
+void MasterExplorationLoop::navigate(double now) {
+  std::vector<Point2D> others;
+  for (const auto& kv : peers_)
+    if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
+      others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
+  const FollowerCommand cmd = follower_.update(pose_, obstacles_base_, others);
+  if (cmd.reached) {
+    nav_->has_blocked_target = false;
+    stop();
+    startSweep(now);
+    return;
+  }
+  if (now - nav_->last_check >= 1.0) {
+    nav_->last_check = now;
+    // early arrival: the target region has been seen on the way (no frontier cell left there)
+    // (regional: the frontier cells around the target only, not the whole grid)
+    const Cell tc = grid_->worldToCell(target_);
+    const int r = std::max(
+        1, static_cast<int>(std::ceil(params_.nav.early_arrival_radius / grid_->resolution())));
+    if (!frontierWithin(*grid_, tc, r)) {
+      nav_->has_blocked_target = false;
+      stop();
+      follower_.clear();
+      setState(MasterState::PLANNING, "target region explored on the way");
+      return;
+    }
+    // the path ahead runs into a newly seen obstacle: plan again (not a failure)
+    if (pathBlocked(pose_)) {
+      // Beyond the thesis: a target whose every new path runs into an obstacle (typically a
+      // frontier behind a gap narrower than the robot) is given up after a few replans.
+      if (nav_->blockedReplan(target_)) {
+        while (!planner_->isBlacklisted(target_)) planner_->reportFailure(target_);
+        return fail("path blocked " + std::to_string(params_.nav.max_blocked_replans) +
+                    " times in a row");
+      }
+      stop();
+      follower_.clear();
+      setState(MasterState::PLANNING, "path blocked by a new obstacle");
+      return;
+    }
+  }
+  const Pose2D prog = progressPose(pose_, now);
+  bool moved = false;
+  nav_->progress(prog, cmd.blocked, now, driven_s_, &moved);
+  if (!moved &&
+      elapsed(nav_->progress_time, nav_->progress_driven, now) > params_.nav.stuck_timeout) {
+    nav_->backup = true;
+    nav_->backup_until = now + 2.0;
+    std::ostringstream os;
+    os.precision(3);
+    os << "stuck: no 0.3 m in " << elapsed(nav_->progress_time, nav_->progress_driven, now)
+       << " s driven (" << (now - nav_->progress_time) << " s sim), at (" << pose_.x << ", "
+       << pose_.y << "), cmd " << cmd.linear << " m/s " << cmd.angular << " rad/s";
+    log(LogLevel::WARN, os.str());
+    return fail("stuck");
+  }
+  if (nav_->blockedTooLong(cmd.blocked, now)) return fail("blocked");
+  if (elapsed(nav_->start, nav_->start_driven, now) > nav_->budget) return fail("timeout");
+  out_.cmd = Velocity{cmd.linear, cmd.angular};
+}
+
+}  // namespace exploration
+}  // namespace coop_mapping
