@@ -101,3 +101,43 @@ TEST(ExplorationConversions, FeatureMapSkipsNonFiniteLandmarks) {
   ASSERT_EQ(l.size(), 1u);
   EXPECT_DOUBLE_EQ(l[0].y, 2.0);
 }
+
+TEST(ExplorationConversions, AcknowledgementsAndScanTasksRoundTrip) {
+  ex::Acknowledgement a;
+  a.stamp = 42.5;
+  a.target = ex::Point2D{3.0, -1.0};
+  a.events = {ex::StrategyEvent{ex::StrategyEventType::SUBAREA_FINISHED, "master1", {1, 2}, 1, 40}};
+  const Position p = toAcknowledgementMsg(a, "master1", "map");
+  EXPECT_EQ(p.header.frame_id, "map");
+  ASSERT_EQ(p.tasks.size(), 1u);  // holds a target: no release task
+  ex::Acknowledgement back = fromAcknowledgementMsg(p);
+  EXPECT_NEAR(back.stamp, 42.5, 1e-6);
+  EXPECT_DOUBLE_EQ(back.target.x, 3.0);
+  EXPECT_FALSE(back.release);
+  ASSERT_EQ(back.events.size(), 1u);
+  EXPECT_EQ(back.events[0].type, ex::StrategyEventType::SUBAREA_FINISHED);
+  a.release = true;
+  a.events.clear();
+  const Position r = toAcknowledgementMsg(a, "master1", "map");
+  ASSERT_EQ(r.tasks.size(), 1u);
+  EXPECT_EQ(r.tasks[0].group, kReleaseGroup);
+  EXPECT_TRUE(fromAcknowledgementMsg(r).release);
+  EXPECT_TRUE(fromAcknowledgementMsg(r).events.empty());  // the release task is no event
+
+  ex::ScanTask t;
+  t.id = 7;
+  t.place = ex::Pose2D{1.5, 2.5, 0.3};
+  t.group = 4;
+  t.detection_time = 12.25;
+  t.master = "master2";
+  t.assigned_slave = "slave3";
+  t.state = ex::ScanTask::FAILED;
+  const ex::ScanTask u = fromTaskMsg(toTaskMsg(t));
+  EXPECT_EQ(u.id, 7u);
+  EXPECT_DOUBLE_EQ(u.place.theta, 0.3);
+  EXPECT_EQ(u.group, 4u);
+  EXPECT_NEAR(u.detection_time, 12.25, 1e-6);
+  EXPECT_EQ(u.master, "master2");
+  EXPECT_EQ(u.assigned_slave, "slave3");
+  EXPECT_EQ(u.state, Task::STATE_FAILED);  // the same codes
+}
