@@ -2,7 +2,8 @@
 // grids: the sequence of states and outputs for sweep -> plan -> navigate -> reached -> task,
 // a target taken by the peer, a region explored on the way, a blocked path, a stuck robot with
 // blacklisting and forgiveness, done and resumed by a peer's edge map, a peer down (takeover),
-// a slave's failed task, and bad inputs (NaN pose, empty grid, unknown task id). The robot
+// a slave's failed task, view planning, the centralized lists, edge maps, control gaps, and bad
+// inputs (NaN pose, a scan without beams, an all-unknown grid, unknown task id). The robot
 // follows the loop's velocity commands exactly (unicycle, 0.1 s steps); the grid is given as a
 // whole (setGrid), so nothing but the script changes it.
 #include <gtest/gtest.h>
@@ -461,4 +462,81 @@ TEST(MasterExplorationLoop, ViewPlanningPlansScanPlacesForTheSlaves) {
   // the peer learns our planned places (ID 3); within view_period nothing is planned again
   run.loop.onTaskTimer(run.now + 1.0);
   EXPECT_EQ(run.logged("view plan: "), 1);
+}
+
+TEST(MasterExplorationLoop, CentralizedStrategyAssignsEveryTaskToOneSlave) {
+  MasterLoopParams p = testParams();
+  p.slaves = {"slave1", "slave2"};
+  p.centralized = true;
+  Script run(p, Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(run.loop.setGrid(room()));
+  ASSERT_TRUE(run.until([&] { return run.loop.tasks().size() >= 2; }, 120.0));
+  run.loop.onSlavePosition("slave1", Point2D{1.0, 3.0});
+  run.loop.onSlavePosition("slave2", Point2D{7.0, 3.0});
+  run.loop.onTaskTimer(run.now);
+  run.collect();
+  ASSERT_EQ(run.task_lists.size(), 1u);
+  const TaskListOut& list = run.task_lists[0];
+  ASSERT_EQ(list.commands.size(), 2u);
+  size_t assigned = 0;
+  for (const auto& c : list.commands)
+    for (const auto& t : c.tasks) {
+      EXPECT_EQ(t.assigned_slave, c.slave);
+      EXPECT_EQ(t.state, ScanTask::ASSIGNED);
+      ++assigned;
+    }
+  EXPECT_EQ(assigned, run.loop.tasks().size());  // each task in exactly one slave's list
+  for (const auto& t : list.tasks) EXPECT_EQ(t.state, ScanTask::ASSIGNED);
+}
+
+TEST(MasterExplorationLoop, EdgeMapsOfTheSweepAndWhileDrivingGoToThePeers) {
+  MasterLoopParams p = testParams();
+  p.peers = {"master2"};
+  Script run(p, Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(run.loop.setGrid(room()));
+  testing_util::SegmentWorld w;
+  w.wall(0.8, 0.8, 12.0, 0.8);  // the room's walls, open towards +x
+  w.wall(0.8, 5.0, 12.0, 5.0);
+  w.wall(0.8, 0.8, 0.8, 5.0);
+  run.step();
+  ASSERT_EQ(run.loop.state(), MasterState::SWEEPING);
+  // scans during the sweep build one edge map of the scanning position, sent when it ends
+  ASSERT_TRUE(run.until(
+      [&] {
+        run.loop.onScan(run.pose, w.scan(run.pose, 181, M_PI, 8.0), run.pose, run.now);
+        return run.loop.state() != MasterState::SWEEPING;
+      },
+      20.0));
+  ASSERT_EQ(run.edge_maps.size(), 1u);
+  EXPECT_NEAR(run.edge_maps[0].scan_pose.x, 2.0, 1e-9);
+  EXPECT_GT(run.edge_maps[0].obstacles.size(), 20u);
+  // driving: the latest scan's edge map at every edge-map period, nothing in between
+  ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 1.0));
+  run.loop.onEdgeMapTimer(run.now);
+  run.collect();
+  EXPECT_EQ(run.edge_maps.size(), 1u);  // no scan since the sweep
+  run.step();
+  run.loop.onScan(run.pose, w.scan(run.pose, 181, M_PI, 8.0), run.pose, run.now);
+  run.loop.onEdgeMapTimer(run.now);
+  run.collect();
+  ASSERT_EQ(run.edge_maps.size(), 2u);
+  EXPECT_NEAR(run.edge_maps[1].scan_pose.x, run.pose.x, 1e-9);
+  run.loop.onEdgeMapTimer(run.now);
+  run.collect();
+  EXPECT_EQ(run.edge_maps.size(), 2u);  // sent once
+}
+
+TEST(MasterExplorationLoop, ControlGapsDoNotCountTowardsTheStuckTimeout) {
+  Script run(testParams(), Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(run.loop.setGrid(room()));
+  ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 20.0));
+  run.move = false;
+  ASSERT_FALSE(run.untilState(MasterState::PLANNING, 12.0));
+  run.now += 10.0;  // the caller did not run for 10 s of the clock
+  run.step();
+  EXPECT_EQ(run.logged("control loop late by 10.0 s sim (1 times, 10 s in all)"), 1);
+  // 12 + 7 s commanded (< stuck_timeout 20 s) although 29 s passed on the clock
+  ASSERT_FALSE(run.untilState(MasterState::PLANNING, 7.0));
+  ASSERT_TRUE(run.untilState(MasterState::PLANNING, 3.0));
+  EXPECT_EQ(run.states().back(), "planning: stuck");
 }
