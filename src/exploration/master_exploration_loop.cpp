@@ -178,7 +178,7 @@ Pose2D MasterExplorationLoop::progressPose(const Pose2D& pose, double now) const
 }
 
 void MasterExplorationLoop::onScan(const Pose2D& lp, const LaserScan2D& scan,
-                                   const std::optional<Pose2D>& base_pose, double now) {
+                                   const std::optional<Pose2D>& base_pose, double /*now*/) {
   if (!std::isfinite(lp.x) || !std::isfinite(lp.y) || !std::isfinite(lp.theta)) {
     log(LogLevel::WARN, "scan with a non-finite sensor pose ignored", 5.0, "scan_nan");
     return;
@@ -220,7 +220,6 @@ void MasterExplorationLoop::onScan(const Pose2D& lp, const LaserScan2D& scan,
     drive_edges_.scan_pose = lp;
     appendScanToEdgeMap(lp, scan, grid_->resolution(), &drive_edges_);
   }
-  (void)now;
 }
 
 bool MasterExplorationLoop::setGrid(const OccupancyGrid& grid) {
@@ -505,8 +504,7 @@ void MasterExplorationLoop::onPositionTimer(double now) {
   if (now - last_ack_sent_ >= params_.ack_refresh) sendAcknowledgement({}, now);
 }
 
-void MasterExplorationLoop::onEdgeMapTimer(double now) {
-  (void)now;
+void MasterExplorationLoop::onEdgeMapTimer(double /*now*/) {
   if (state_ != MasterState::NAVIGATING ||
       (drive_edges_.obstacles.empty() && drive_edges_.free_ends.empty()))
     return;
@@ -557,7 +555,7 @@ void MasterExplorationLoop::planScanPlaces(double now) {
   scan_planning_->peerMessageSent(now);
 }
 
-void MasterExplorationLoop::allocateCentralized(TaskListOut* list) const {
+void MasterExplorationLoop::allocateCentralized(TaskListOut* list) {
   // Alg. 5.2 (allocation library): the master computes every slave's list itself.
   const auto& slaves = params_.slaves;
   std::vector<allocation::AllocTask> at;
@@ -577,8 +575,7 @@ void MasterExplorationLoop::allocateCentralized(TaskListOut* list) const {
   ap.exploration_start = allocation::Point2{params_.start_pose.x, params_.start_pose.y};
   const auto asg = allocation::allocateCentralized(at, as, ap);
   if (!asg.ok()) {
-    const_cast<MasterExplorationLoop*>(this)->log(
-        LogLevel::WARN, formatString("centralized allocation failed: %s", asg.error.c_str()));
+    log(LogLevel::WARN, formatString("centralized allocation failed: %s", asg.error.c_str()));
     return;
   }
   for (size_t i = 0; i < slaves.size(); ++i)

@@ -224,7 +224,7 @@ class MasterExplorationLoop {
   void recordTask(double now);
   void planScanPlaces(double now);
   void sendTasksToSlaves(double now);
-  void allocateCentralized(TaskListOut* list) const;
+  void allocateCentralized(TaskListOut* list);
   std::vector<Reservation> reservations(double now) const;
   void ensureGridContains(const Point2D& lo, const Point2D& hi);
   void clearRobotTrail(const std::string& robot, const Point2D& p);
