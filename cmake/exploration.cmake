@@ -1,6 +1,6 @@
 # exploration: occupancy grid, frontier regions, prospect values (eq. 4.1-4.7), master
-# strategies (5.4), the master's exploration loop (Figs. 4.6 / 4.7) -- ROS-free library
-# coop_exploration; the master_explorer node on top.
+# strategies (5.4) -- ROS-free library coop_exploration; the master's exploration loop
+# (Figs. 4.6 / 4.7) in coop_master_loop; the master_explorer node on top.
 coop_library(coop_exploration
   SOURCES
     src/exploration/occupancy_grid.cpp
@@ -12,8 +12,14 @@ coop_library(coop_exploration
     src/exploration/path_follower.cpp
     src/exploration/view_planner.cpp
     src/exploration/master_scan_planning.cpp
-    src/exploration/master_exploration_loop.cpp
-  LIBS coop_allocation opencv_core opencv_imgproc)
+  LIBS opencv_core opencv_imgproc)
+
+# The master's loop (Figs. 4.6 / 4.7) on top of exploration and allocation (Alg. 5.1 for the
+# centralized task lists): its own library, as coop_allocation's slave executor needs
+# coop_exploration's grids.
+coop_library(coop_master_loop
+  SOURCES src/exploration/master_exploration_loop.cpp
+  LIBS coop_exploration coop_allocation)
 
 foreach(t grid frontier dt prospect strategy follower view_planner)
   coop_gtest(test_exploration_${t}
@@ -24,7 +30,7 @@ endforeach()
 # the master loop with scripted inputs on small built grids
 coop_gtest(test_master_exploration_loop
   SOURCES test/unit/test_master_exploration_loop.cpp
-  LIBS coop_exploration)
+  LIBS coop_master_loop)
 
 coop_bench(exploration
   SOURCES bench/bench_exploration.cpp
@@ -33,7 +39,7 @@ coop_bench(exploration
 # ROS glue: pure message conversions (own gtest) and the master_explorer node.
 coop_library(coop_ros_exploration ROS
   SOURCES src/ros/exploration_conversions.cpp src/ros/log_sink.cpp
-  LIBS coop_exploration)
+  LIBS coop_master_loop)
 
 coop_gtest(test_exploration_conversions
   SOURCES test/unit/test_exploration_conversions.cpp
