@@ -20,6 +20,7 @@ scan_duration: 0.0            # s, 0 = RoSi default
 scan_timeout: 60.0            # s (sim) to wait for rosi/scan_done before scanning again (3 attempts)
 task_timeout: 300.0           # s (sim time) to reach a place before giving it up
 replan_after: 3.0             # s blocked before replanning around the other robots
+scan_if_blocked_within: 2.0   # m: blocked this close to a place (a robot parked on it, a dead robot), the slave scans from where it stands
 goal_search: 1.0              # m around a place searched for a reachable cell (attempt k: k x goal_search)
 max_task_attempts: 3          # failed attempts (no path, navigation timeout, scan failure) before a task is handed to a live peer / reported failed
 retry_interval: 30.0          # s (sim) before a failed task is tried again without a map update (retries come after the other tasks)

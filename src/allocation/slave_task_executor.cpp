@@ -76,6 +76,7 @@ std::optional<std::string> checkParams(const ExecutorParams& p) {
   if (!(p.nav.stuck_time > 0) || !(p.nav.back_off_time >= 0))
     return "~stuck_time > 0 and ~back_off_time >= 0 required";
   if (!(n.handover_slack >= 0)) return "~handover_slack must be >= 0 (m)";
+  if (!(p.scan_if_blocked_within >= 0)) return "~scan_if_blocked_within must be >= 0 (m)";
   if (p.max_task_attempts < 1 || !(p.retry_interval >= 0))
     return "~max_task_attempts >= 1 and ~retry_interval >= 0 (s) required";
   if (!parseStrategy(p.variant_name) ||
@@ -417,6 +418,7 @@ void SlaveTaskExecutor::startNextTask(const ex::Pose2D& pose, double now) {
   task_start_ = now;
   scan_attempts_ = 0;
   faced_ = false;
+  scan_here_ = false;
   face_heading_.reset();
   scan_retry_at_ = -1e300;
   scan_first_try_.reset();
@@ -443,21 +445,43 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
     state_ = ExecState::IDLE;
     return;
   }
+  const auto arrived = [&] {
+    if (!faced_ && turnToFace(pose, now)) return;
+    stop();
+    if (now >= scan_retry_at_ && !scan_request_out_) startScan(now);
+  };
+  if (scan_here_) {
+    arrived();
+    return;
+  }
   const navigation::NavStep step = nav_.step(pose, obstacles, higherPriorityRobots(now), now);
   switch (step.event) {
     case navigation::NavEvent::BUDGET_EXCEEDED:
       finishTask(false, "navigation timeout", now);
       return;
     case navigation::NavEvent::ARRIVED:
-      if (!faced_ && turnToFace(pose, now)) return;
-      stop();
-      if (now >= scan_retry_at_ && !scan_request_out_) startScan(now);
+      arrived();
       return;
     case navigation::NavEvent::STUCK:
-    case navigation::NavEvent::REPLAN_AROUND_ROBOTS:
-    case navigation::NavEvent::OBSTACLE_AHEAD:
       log(Level::INFO, step.reason);
       break;
+    case navigation::NavEvent::REPLAN_AROUND_ROBOTS:
+    case navigation::NavEvent::OBSTACLE_AHEAD: {
+      const double d = std::hypot(pose.x - goal_.x, pose.y - goal_.y);
+      if (d <= p_.scan_if_blocked_within) {
+        // Something stands on or before the place (a master parked on its last task place, a
+        // dead robot): driving round it again and again reaches nothing; RoSi sees 8 m.
+        log(Level::INFO,
+            format("task %u: blocked %.1f m from its place by %s; scanning from here", *current_, d,
+                   step.event == navigation::NavEvent::OBSTACLE_AHEAD ? "an obstacle" : "a robot"));
+        scan_here_ = true;
+        nav_.clear();
+        arrived();
+        return;
+      }
+      log(Level::INFO, step.reason);
+      break;
+    }
     default:
       break;
   }

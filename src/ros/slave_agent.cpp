@@ -116,6 +116,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
       {"peer_wait", &e.peer_wait}, {"scan_duration", &e.scan_duration},
       {"scan_timeout", &e.scan_timeout}, {"task_timeout", &e.nav.budget},
       {"replan_after", &e.nav.replan_after}, {"goal_search", &e.goal_search},
+      {"scan_if_blocked_within", &e.scan_if_blocked_within},
       {"robot_avoid_radius", &e.robot_avoid_radius}, {"control_rate", &p.control_rate},
       {"status_rate", &p.status_rate}, {"position_period", &e.position_period},
       {"robot_radius", &e.traversability.robot_radius},

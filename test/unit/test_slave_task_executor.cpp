@@ -318,6 +318,45 @@ TEST(SlaveTaskExecutor, ObstacleAtTheFrontBacksOffThenReplans) {
   EXPECT_TRUE(sim.acks[0].done);
 }
 
+// A master parked on its last task place (its body in the laser, not in the grid): the slave
+// is blocked about a metre short of the place and scans from there instead of backing off
+// and replanning round it until the task's time is up (scenario_kill_master1: 151 back-offs,
+// the run timed out).
+TEST(SlaveTaskExecutor, BlockedNearThePlaceScansFromWhereItStands) {
+  Sim sim(params());
+  sim.ex.setGrid(room());
+  sim.obstacles = [](const Pose2D& p) {
+    std::vector<Point2D> out;
+    for (double a = 0.0; a < 2.0 * M_PI; a += 0.1) {
+      const double dx = 8.0 + 0.4 * std::cos(a) - p.x, dy = 3.0 + 0.4 * std::sin(a) - p.y;
+      const double c = std::cos(p.theta), s = std::sin(p.theta);
+      out.push_back({c * dx + s * dy, -s * dx + c * dy});
+    }
+    return out;
+  };
+  sim.ex.command("master1", {task(5, 8.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntilDone(90.0)) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "task 5: blocked")) << dump(sim.logs);
+  EXPECT_TRUE(contains(sim.logs, "scanning from here")) << dump(sim.logs);
+  EXPECT_FALSE(contains(sim.logs, "reversing")) << dump(sim.logs);
+  ASSERT_EQ(sim.acks.size(), 1u);
+  EXPECT_TRUE(sim.acks[0].done);
+  const double d = std::hypot(sim.pose.x - 8.0, sim.pose.y - 3.0);
+  EXPECT_GT(d, 0.5);
+  EXPECT_LE(d, 2.0);
+  // With the rule off (0 m) the same place is never reached: back-offs until the budget.
+  ExecutorParams off = params();
+  off.scan_if_blocked_within = 0.0;
+  off.nav.budget = 40.0;
+  off.max_task_attempts = 1;
+  Sim sim2(off);
+  sim2.ex.setGrid(room());
+  sim2.obstacles = sim.obstacles;
+  sim2.ex.command("master1", {task(5, 8.0, 3.0)}, sim2.now);
+  ASSERT_TRUE(sim2.runUntilLog("failed for good", 90.0)) << dump(sim2.logs);
+  EXPECT_TRUE(contains(sim2.logs, "reversing")) << dump(sim2.logs);
+}
+
 TEST(SlaveTaskExecutor, StuckTaskFailsAndIsRetriedAfterTheOtherTasksAndRetryInterval) {
   ExecutorParams p = params();
   p.nav.budget = 20.0;  // task_timeout

@@ -46,10 +46,13 @@ struct ExecutorParams {
   std::vector<std::string> masters;          ///< robots that always have priority (masters)
   std::string variant_name = "distributed";  ///< for the log (the strategy is in negotiation)
   double grid_wait = 3.0;                    ///< s to wait for the OG map after the task list
-  double peer_wait = 1.0;           ///< s to wait for the peers' positions before allocating
-  double scan_duration = 0.0;       ///< requested RoSi scan duration (0 = RoSi default)
-  double scan_timeout = 60.0;       ///< s to wait for a scan result (then scan again)
-  double goal_search = 1.0;         ///< m around a place to find a reachable cell (x attempt)
+  double peer_wait = 1.0;      ///< s to wait for the peers' positions before allocating
+  double scan_duration = 0.0;  ///< requested RoSi scan duration (0 = RoSi default)
+  double scan_timeout = 60.0;  ///< s to wait for a scan result (then scan again)
+  double goal_search = 1.0;    ///< m around a place to find a reachable cell (x attempt)
+  /// Blocked (a robot or an obstacle ahead, no progress) this close to the place (m): scan from
+  /// where it stands; RoSi sees 8 m (a master parked on its last task place, a dead robot).
+  double scan_if_blocked_within = 2.0;
   double robot_avoid_radius = 0.7;  ///< m blocked around other robots when replanning
   double down_grace = 5.0;          ///< wall s a peer must stay down before its tasks are taken
   double position_period = 1.0;     ///< s between position messages (5 x = stale)
@@ -260,6 +263,7 @@ class SlaveTaskExecutor {
   double goal_radius_ = 1.0;  ///< m around goal_ searched for a reachable cell (this attempt)
   double task_start_ = 0.0;
   bool faced_ = false;
+  bool scan_here_ = false;  ///< blocked near the place: scan from the current position
   std::optional<double> face_heading_;
   std::optional<double> face_start_;  ///< task_start_ of the place the heading was chosen for
   double face_turn_start_ = 0.0;
