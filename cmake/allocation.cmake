@@ -31,7 +31,7 @@ coop_bench(allocation
 # SlaveTaskExecutor: parameters, topics, tf, the coordinator client).
 coop_library(coop_ros_allocation ROS
   SOURCES src/ros/allocation_conversions.cpp
-  LIBS coop_allocation)
+  LIBS coop_allocation coop_ros_exploration)
 
 # The node class in a library: the executable and the nodelet (cmake/nodelets.cmake) share it.
 coop_library(coop_ros_slave_agent ROS

@@ -47,22 +47,6 @@ Position toAckPosition(const a::ExecAck& ack, Task task, const std::string& self
   return p;
 }
 
-nav_msgs::Path toPathMsg(const std::vector<exploration::Point2D>& path, const std::string& frame,
-                         const ros::Time& stamp) {
-  nav_msgs::Path msg;
-  msg.header.stamp = stamp;
-  msg.header.frame_id = frame;
-  for (const auto& q : path) {
-    geometry_msgs::PoseStamped ps;
-    ps.header = msg.header;
-    ps.pose.position.x = q.x;
-    ps.pose.position.y = q.y;
-    ps.pose.orientation.w = 1.0;
-    msg.poses.push_back(ps);
-  }
-  return msg;
-}
-
 RobotStatus toStatusMsg(const a::ExecStatus& status, const std::string& robot) {
   RobotStatus s;
   s.robot = robot;

@@ -274,7 +274,7 @@ void SlaveAgent::drain() {
       cmd_pub_.publish(tw);
     }
     for (const auto& path : o.plans)
-      plan_pub_.publish(toPathMsg(path, p_->map_frame, ros::Time::now()));
+      plan_pub_.publish(exploration_ros::toPathMsg(path, p_->map_frame, ros::Time::now()));
     for (const auto& ack : o.acks) {
       // The acknowledgement to the master (position ID 1), naming the task and its outcome.
       const auto t = tasks_.find(ack.task);

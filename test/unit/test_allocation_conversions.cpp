@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "coop_mapping/ros/allocation_conversions.h"
+#include "coop_mapping/ros/exploration_conversions.h"  // toPathMsg
 
 using namespace coop_mapping;
 namespace a = coop_mapping::allocation;
@@ -184,7 +185,8 @@ TEST(AllocationConversions, TaskToExecTaskAndAck) {
 }
 
 TEST(AllocationConversions, PathStatusAndLaserObstacles) {
-  const nav_msgs::Path path = toPathMsg({{1.0, 2.0}, {3.0, 4.0}}, "map", ros::Time(5.0));
+  const nav_msgs::Path path =
+      exploration_ros::toPathMsg({{1.0, 2.0}, {3.0, 4.0}}, "map", ros::Time(5.0));
   ASSERT_EQ(path.poses.size(), 2u);
   EXPECT_EQ(path.header.frame_id, "map");
   EXPECT_EQ(path.poses[1].header.frame_id, "map");

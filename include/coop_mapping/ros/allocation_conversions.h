@@ -12,7 +12,6 @@
 
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Transform.h>
-#include <nav_msgs/Path.h>
 #include <sensor_msgs/LaserScan.h>
 
 #include <array>
@@ -43,10 +42,6 @@ allocation::ExecTask toExecTask(const Task& task);
 /// pose is the acknowledged place.
 Position toAckPosition(const allocation::ExecAck& ack, Task task, const std::string& self,
                        const std::string& frame, const ros::Time& stamp);
-
-/// @brief A planned path (world frame points) as nav_msgs/Path.
-nav_msgs::Path toPathMsg(const std::vector<exploration::Point2D>& path, const std::string& frame,
-                         const ros::Time& stamp);
 
 /// @brief The executor's status as RobotStatus (role slave; pose and header left to the caller).
 RobotStatus toStatusMsg(const allocation::ExecStatus& status, const std::string& robot);
