@@ -353,6 +353,12 @@ bool ModelEvaluator::cellHoldsSolid(double x0, double y0, double size,
 
 cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
                                      const sim::Pose2& map_in_world, bool mixed_cells) const {
+  const cv::Mat l = exploredLabels(grid, map_in_world, mixed_cells);
+  return mixed_cells ? (l > 0) / 255 : (l == 1) / 255;
+}
+
+cv::Mat ModelEvaluator::exploredLabels(const fusion::OccupancyGrid2D& grid,
+                                       const sim::Pose2& map_in_world, bool mixed_cells) const {
   cv::Mat m = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
   if (!valid() || !grid.valid()) return m;
   const sim::Pose2 to_map = inverse(map_in_world);
@@ -384,7 +390,7 @@ cv::Mat ModelEvaluator::exploredMask(const fusion::OccupancyGrid2D& grid,
         // it is as explored as a grid of that resolution can say (a 10 cm map of a 5 cm
         // plan would otherwise lose a rim along every wall). A free cell marked Occupied
         // (no wall in its square) stays unexplored.
-        m.at<uint8_t>(r, c) = 1;
+        m.at<uint8_t>(r, c) = 2;
       }
     }
   }
@@ -398,18 +404,24 @@ CoverageStats ModelEvaluator::coverage(const std::vector<fusion::OccupancyGrid2D
   s.reachable_cells = reachable_cells_;
   if (!valid()) return s;
   cv::Mat uni = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
-  for (const auto& g : grids) uni |= exploredMask(g, map_in_world);
+  // One labelling per grid (1 free, 2 an Occupied cell a wall passes through) gives both
+  // the coverage and the free-cells-only figure.
+  cv::Mat strict = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
+  for (const auto& g : grids) {
+    const cv::Mat l = exploredLabels(g, map_in_world, true);
+    uni |= (l > 0) / 255;
+    strict |= (l == 1) / 255;
+  }
   std::vector<cv::Mat> masks;
   for (const auto& g : per_master) {
-    masks.push_back(exploredMask(g, map_in_world));
+    const cv::Mat l = exploredLabels(g, map_in_world, true);
+    masks.push_back((l > 0) / 255);
+    strict |= (l == 1) / 255;
     s.per_grid.push_back(static_cast<size_t>(cv::countNonZero(masks.back())));
     uni |= masks.back();
   }
   s.explored_cells = static_cast<size_t>(cv::countNonZero(uni));
   s.coverage = reachable_cells_ ? double(s.explored_cells) / double(reachable_cells_) : 0.0;
-  cv::Mat strict = cv::Mat::zeros(plan_.height, plan_.width, CV_8U);
-  for (const auto* list : {&grids, &per_master})
-    for (const auto& g : *list) strict |= exploredMask(g, map_in_world, false);
   s.explored_free_cells = static_cast<size_t>(cv::countNonZero(strict));
   s.coverage_free_only =
       reachable_cells_ ? double(s.explored_free_cells) / double(reachable_cells_) : 0.0;

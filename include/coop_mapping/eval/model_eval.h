@@ -144,6 +144,13 @@ class ModelEvaluator {
   /// @brief True when a solid plan cell (or the outside of the plan) lies in the grid-frame
   /// square [x0, x0 + size)^2 (sampled at half a plan cell, border excluded).
   bool cellHoldsSolid(double x0, double y0, double size, const sim::Pose2& map_in_world) const;
+
+ private:
+  /// 1 = free in the grid, 2 = Occupied where a wall passes (only with mixed_cells), 0 = not.
+  cv::Mat exploredLabels(const fusion::OccupancyGrid2D& grid, const sim::Pose2& map_in_world,
+                         bool mixed_cells) const;
+
+ public:
   /// @brief Coverage of the reachable area by `grids` (union) and, when `per_master` is
   /// given, each master grid's share and the overlap between them. The union counts the
   /// cells of every grid of both lists.
