@@ -19,7 +19,7 @@ coop_library(coop_exploration
 # coop_exploration's grids.
 coop_library(coop_master_loop
   SOURCES src/exploration/master_exploration_loop.cpp
-  LIBS coop_exploration coop_allocation)
+  LIBS coop_exploration coop_allocation coop_navigation)
 
 foreach(t grid frontier dt prospect strategy follower view_planner)
   coop_gtest(test_exploration_${t}

@@ -32,17 +32,13 @@ struct MasterExplorationLoop::Peer {
   double ack_received = 0.0;  ///< when it arrived (reservations expire without refresh)
 };
 
-/// Supervision of one navigation (beyond the thesis: progress, stuck, blocked, budget, and the
-/// blocked-path replans of one target). Times are the loop's clock; `driven` the driven time.
+/// What the master adds to the NavigationSupervisor of one navigation (beyond the thesis): the
+/// regional checks every second, the blocked-path replans of one target and the back-off after
+/// getting stuck. Times are the loop's clock.
 struct MasterExplorationLoop::NavSupervision {
   explicit NavSupervision(const MasterNavParams& p) : params(p) {}
   MasterNavParams params;
-  double start = 0.0, start_driven = 0.0, budget = 0.0;
   double last_check = 0.0;
-  double progress_time = 0.0, progress_driven = 0.0;
-  Pose2D progress_pose;
-  bool blocked = false;
-  double blocked_since = 0.0;
   double backup_until = 0.0;
   bool backup = false;
   // blocked-path replans of one target
@@ -50,17 +46,9 @@ struct MasterExplorationLoop::NavSupervision {
   bool has_blocked_target = false;
   Point2D blocked_target;
 
-  void begin(double now, double driven, const Pose2D& prog, double path_length, double speed) {
-    start = progress_time = last_check = now;
-    start_driven = progress_driven = driven;
-    progress_pose = prog;
-    blocked = false;
-    budget = path_length / speed * params.timeout_factor + 30.0;
-  }
   void shift(double gap) {
-    start += gap;
-    progress_time += gap;
-    if (blocked) blocked_since += gap;
+    last_check += gap;
+    if (backup) backup_until += gap;
   }
   /// A replan because the path ran into an obstacle: true when the target is to be given up.
   bool blockedReplan(const Point2D& target) {
@@ -75,24 +63,22 @@ struct MasterExplorationLoop::NavSupervision {
     has_blocked_target = false;
     return true;
   }
-  /// Progress check: true when moved 0.3 m (or stopped for an obstacle, which is not stuck).
-  void progress(const Pose2D& prog, bool stopped, double now, double driven, bool* moved) {
-    *moved = std::hypot(prog.x - progress_pose.x, prog.y - progress_pose.y) > 0.3 || stopped;
-    if (!*moved) return;
-    progress_pose = prog;
-    progress_time = now;
-    progress_driven = driven;
-  }
-  /// Stopped for an obstacle / robot: true once that lasted blocked_timeout.
-  bool blockedTooLong(bool stopped, double now) {
-    if (!stopped) {
-      blocked = false;
-      return false;
-    }
-    if (!blocked) blocked = true, blocked_since = now;
-    return now - blocked_since > params.blocked_timeout;
-  }
 };
+
+navigation::SupervisorParams masterSupervisorParams(const FollowerParams& follower,
+                                                    const MasterNavParams& nav) {
+  navigation::SupervisorParams p;
+  p.follower = follower;
+  p.stuck_time = nav.stuck_timeout;
+  p.progress_distance = 0.3;
+  p.progress_turn = 1e9;         // turning on the spot is no progress towards the target
+  p.blocked_is_progress = true;  // stopped for an obstacle / robot is not stuck
+  p.stuck_backs_off = false;     // the loop gives the target up, then backs off
+  p.replan_after = 0.0;          // blocked: wait (a peer moves on) until blocked_timeout
+  p.blocked_timeout = nav.blocked_timeout;
+  p.budget = 0.0;  // per path: start()
+  return p;
+}
 
 MasterExplorationLoop::MasterExplorationLoop(const MasterLoopParams& params, LogSink log)
     : params_(params), log_(std::move(log)) {
@@ -107,7 +93,8 @@ MasterExplorationLoop::MasterExplorationLoop(const MasterLoopParams& params, Log
     strategy = makeStrategy(sp, &err);
   }
   planner_ = std::make_unique<ExplorationPlanner>(params_.planner, std::move(strategy));
-  follower_ = PathFollower(params_.follower);
+  supervisor_ =
+      navigation::NavigationSupervisor(masterSupervisorParams(params_.follower, params_.nav));
   inflation_ = inflationOffsets(*grid_, params_.planner.traversability);
   scan_planning_ = std::make_unique<MasterScanPlanning>(params_.scan_planning, params_.robot, log_);
   nav_ = std::make_unique<NavSupervision>(params_.nav);
@@ -630,6 +617,7 @@ void MasterExplorationLoop::shiftTimers(double gap) {
   // Time in which the caller did not run (the clock went on while the machine was busy) is not
   // time in which the robot was commanded: the drivers stop on stale commands.
   nav_->shift(gap);
+  supervisor_.shift(gap);
   sweep_start_ += gap;
   ++control_gaps_;
   control_gap_total_ += gap;
@@ -742,10 +730,13 @@ void MasterExplorationLoop::plan(double now) {
   target_ = last_plan_.target;
   ++step_;
   sendAcknowledgement(last_plan_.decision.events, now);  // Fig. 4.7: the chosen target
-  follower_.setPath(last_plan_.path);
   out_.path = last_plan_.path;
-  nav_->begin(now, driven_s_, progressPose(pose_, now), last_plan_.path_length_m,
-              params_.follower.max_linear);
+  const navigation::ProgressClock clock = progressClock(now);
+  nav_->last_check = now;
+  supervisor_.start(
+      last_plan_.path, pose_, now,
+      last_plan_.path_length_m / params_.follower.max_linear * params_.nav.timeout_factor + 30.0,
+      &clock);
   const auto& e = last_plan_.decision.evaluations[last_plan_.region];
   std::ostringstream os;
   os.precision(3);
@@ -803,15 +794,15 @@ void MasterExplorationLoop::fail(const std::string& why) {
       formatString("navigation to (%.2f, %.2f) failed (%s)%s", target_.x, target_.y, why.c_str(),
                    planner_->isBlacklisted(target_) ? ": blacklisted" : ": next best target"));
   has_target_ = false;
-  follower_.clear();
+  supervisor_.clear();
   setState(MasterState::PLANNING, why);
 }
 
 bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
   // (per path cell: the inflated obstacles of traversabilityMask() at that cell only)
   const Cell here = grid_->worldToCell(Point2D{pose.x, pose.y});
-  const auto& path = follower_.path();
-  for (size_t k = follower_.progressIndex(); k < path.size(); ++k) {
+  const auto& path = supervisor_.follower().path();
+  for (size_t k = supervisor_.follower().progressIndex(); k < path.size(); ++k) {
     const Cell c = grid_->worldToCell(path[k]);
     if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
     if (grid_->inBounds(c) && grid_->classify(c.x, c.y) != CellClass::UNKNOWN &&
@@ -821,15 +812,29 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
   return false;
 }
 
+navigation::ProgressClock MasterExplorationLoop::progressClock(double now) const {
+  // Progress is measured on the odometry, and the stuck and navigation timeouts count its
+  // driven time, while it is heard: the caller's pose of a starved node may be seconds old (a
+  // frozen pose looked like a robot that does not move), and a slow driver is not a robot that
+  // is stuck.
+  navigation::ProgressClock c;
+  c.pose = progressPose(pose_, now);
+  c.driven = driven_s_;
+  c.use_driven = odomFresh(now);
+  return c;
+}
+
 void MasterExplorationLoop::navigate(double now) {
   std::vector<Point2D> others;
   for (const auto& kv : peers_)
     if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
       others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
-  const FollowerCommand cmd = follower_.update(pose_, obstacles_base_, others);
-  if (cmd.reached) {
+  const navigation::ProgressClock clock = progressClock(now);
+  const navigation::NavStep step = supervisor_.step(pose_, obstacles_base_, others, now, &clock);
+  if (step.event == navigation::NavEvent::ARRIVED) {
     nav_->has_blocked_target = false;
     stop();
+    supervisor_.clear();
     startSweep(now);
     return;
   }
@@ -843,7 +848,7 @@ void MasterExplorationLoop::navigate(double now) {
     if (!frontierWithin(*grid_, tc, r)) {
       nav_->has_blocked_target = false;
       stop();
-      follower_.clear();
+      supervisor_.clear();
       setState(MasterState::PLANNING, "target region explored on the way");
       return;
     }
@@ -857,29 +862,31 @@ void MasterExplorationLoop::navigate(double now) {
                     " times in a row");
       }
       stop();
-      follower_.clear();
+      supervisor_.clear();
       setState(MasterState::PLANNING, "path blocked by a new obstacle");
       return;
     }
   }
-  const Pose2D prog = progressPose(pose_, now);
-  bool moved = false;
-  nav_->progress(prog, cmd.blocked, now, driven_s_, &moved);
-  if (!moved &&
-      elapsed(nav_->progress_time, nav_->progress_driven, now) > params_.nav.stuck_timeout) {
-    nav_->backup = true;
-    nav_->backup_until = now + 2.0;
-    std::ostringstream os;
-    os.precision(3);
-    os << "stuck: no 0.3 m in " << elapsed(nav_->progress_time, nav_->progress_driven, now)
-       << " s driven (" << (now - nav_->progress_time) << " s sim), at (" << pose_.x << ", "
-       << pose_.y << "), cmd " << cmd.linear << " m/s " << cmd.angular << " rad/s";
-    log(LogLevel::WARN, os.str());
-    return fail("stuck");
+  switch (step.event) {
+    case navigation::NavEvent::STUCK: {
+      nav_->backup = true;
+      nav_->backup_until = now + 2.0;
+      log(LogLevel::WARN,
+          formatString("stuck: no %.1f m in %.1f s driven, at (%.2f, %.2f), last command %.3f "
+                       "m/s %.3f rad/s",
+                       supervisor_.params().progress_distance, step.still, pose_.x, pose_.y,
+                       last_cmd_.linear, last_cmd_.angular));
+      return fail("stuck");
+    }
+    case navigation::NavEvent::BLOCKED_TIMEOUT:
+      return fail("blocked");
+    case navigation::NavEvent::BUDGET_EXCEEDED:
+      return fail("timeout");
+    default:
+      break;
   }
-  if (nav_->blockedTooLong(cmd.blocked, now)) return fail("blocked");
-  if (elapsed(nav_->start, nav_->start_driven, now) > nav_->budget) return fail("timeout");
-  out_.cmd = Velocity{cmd.linear, cmd.angular};
+  last_cmd_ = Velocity{step.linear, step.angular};
+  out_.cmd = last_cmd_;
 }
 
 }  // namespace exploration

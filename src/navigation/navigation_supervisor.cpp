@@ -53,12 +53,14 @@ NavigationSupervisor::NavigationSupervisor(const SupervisorParams& params)
     : params_(params), follower_(params.follower) {}
 
 void NavigationSupervisor::start(const std::vector<ex::Point2D>& path, const ex::Pose2D& pose,
-                                 double now) {
+                                 double now, double budget, const ProgressClock* progress) {
   follower_.setPath(path);
   started_ = true;
   start_time_ = now;
+  budget_ = budget >= 0.0 ? budget : params_.budget;
   progress_time_ = now;
-  progress_pose_ = pose;
+  progress_pose_ = progress ? progress->pose : pose;
+  start_driven_ = progress_driven_ = progress ? progress->driven : 0.0;
   blocked_ = false;
   blocked_spell_ = false;
 }
@@ -78,6 +80,13 @@ void NavigationSupervisor::shift(double dt) {
   if (back_off_until_ > -1e299) back_off_until_ += dt;
 }
 
+double NavigationSupervisor::elapsed(double since, double since_driven, double now,
+                                     const ProgressClock* progress) const {
+  const double clock = now - since;
+  return progress && progress->use_driven ? std::min(clock, progress->driven - since_driven)
+                                          : clock;
+}
+
 void NavigationSupervisor::replan(const ex::Pose2D& pose, NavStep* out) {
   if (!replanner_) return;
   if (auto path = replanner_(pose)) {
@@ -88,19 +97,24 @@ void NavigationSupervisor::replan(const ex::Pose2D& pose, NavStep* out) {
 
 NavStep NavigationSupervisor::step(const ex::Pose2D& pose,
                                    const std::vector<ex::Point2D>& obstacles,
-                                   const std::vector<ex::Point2D>& yield_to, double now) {
+                                   const std::vector<ex::Point2D>& yield_to, double now,
+                                   const ProgressClock* progress) {
   NavStep out;
   if (!started_) return out;
-  if (!finitePose(pose) || !std::isfinite(now)) {
+  const ex::Pose2D& at = progress ? progress->pose : pose;  // where progress is measured
+  if (!finitePose(pose) || !finitePose(at) || !std::isfinite(now) ||
+      (progress && !std::isfinite(progress->driven))) {
     out.event = NavEvent::BLOCKED;
     out.reason = "non-finite pose or time; stopped";
     return out;
   }
-  if (params_.budget > 0.0 && now - start_time_ > params_.budget) {
+  const double driven = progress ? progress->driven : 0.0;
+  const double used = elapsed(start_time_, start_driven_, now, progress);
+  if (budget_ > 0.0 && used > budget_) {
     out.event = NavEvent::BUDGET_EXCEEDED;
     char buf[128];
     std::snprintf(buf, sizeof(buf), "navigation budget of %.0f s used up (%.0f s since the start)",
-                  params_.budget, now - start_time_);
+                  budget_, used);
     out.reason = buf;
     return out;
   }
@@ -108,7 +122,8 @@ NavStep NavigationSupervisor::step(const ex::Pose2D& pose,
     out.linear = -params_.back_off_speed;
     out.event = NavEvent::BACKING_OFF;
     progress_time_ = now;
-    progress_pose_ = pose;
+    progress_driven_ = driven;
+    progress_pose_ = at;
     return out;
   }
   if (replan_pending_) {
@@ -123,22 +138,25 @@ NavStep NavigationSupervisor::step(const ex::Pose2D& pose,
   // No progress although motion is commanded (e.g. a wall grazed at the side, outside the
   // front stop box, or a body the laser does not see). Turning counts as progress.
   if ((cmd.blocked && params_.blocked_is_progress) ||
-      std::hypot(pose.x - progress_pose_.x, pose.y - progress_pose_.y) >
-          params_.progress_distance ||
-      std::fabs(ex::normalizeAngle(pose.theta - progress_pose_.theta)) > params_.progress_turn) {
+      std::hypot(at.x - progress_pose_.x, at.y - progress_pose_.y) > params_.progress_distance ||
+      std::fabs(ex::normalizeAngle(at.theta - progress_pose_.theta)) > params_.progress_turn) {
     progress_time_ = now;
-    progress_pose_ = pose;
-  } else if (now - progress_time_ > params_.stuck_time) {
+    progress_driven_ = driven;
+    progress_pose_ = at;
+  } else if (elapsed(progress_time_, progress_driven_, now, progress) > params_.stuck_time) {
     out.event = NavEvent::STUCK;
+    const double still = elapsed(progress_time_, progress_driven_, now, progress);
+    out.still = still;
     out.reason = format(params_.stuck_backs_off
                             ? "no progress for %.1f s at (%.2f, %.2f); reversing, then replanning"
                             : "no progress for %.1f s at (%.2f, %.2f)",
-                        now - progress_time_, pose.x, pose.y);
+                        still, pose.x, pose.y);
     if (params_.stuck_backs_off) {
       back_off_until_ = now + params_.back_off_time;
       replan_pending_ = true;
     }
     progress_time_ = now;
+    progress_driven_ = driven;
     return out;
   }
   out.linear = cmd.linear;

@@ -300,3 +300,101 @@ TEST(NavigationSupervisor, NonFinitePoseStopsAndChangesNothing) {
   }
   EXPECT_EQ(s.event, NavEvent::ARRIVED);
 }
+
+namespace {
+
+/// The master's parameter set (MasterExplorationLoop: masterSupervisorParams()).
+SupervisorParams masterParams() {
+  SupervisorParams p;
+  p.stuck_time = 20.0;
+  p.progress_distance = 0.3;
+  p.progress_turn = 1e9;
+  p.stuck_backs_off = false;
+  p.replan_after = 0.0;
+  p.blocked_timeout = 15.0;
+  p.budget = 0.0;
+  return p;
+}
+
+}  // namespace
+
+TEST(NavigationSupervisor, DrivenTimeCountsForStuckAndBudgetNotTheClock) {
+  // A starved driver integrates 0.05 s per 0.1 s of clock: the stuck rule waits for 20 s of
+  // driven time (40 s of clock), and the budget given to start() counts driven time too.
+  NavigationSupervisor sup(masterParams());
+  const Pose2D pose{0, 0, 0};
+  navigation::ProgressClock clock{pose, 0.0, true};
+  sup.start({{0, 0}, {10, 0}}, pose, 0.0, 100.0, &clock);
+  double t = 0.0, stuck_at = -1.0;
+  for (int i = 0; i < 600 && stuck_at < 0.0; ++i) {
+    t += kDt;
+    clock.driven += 0.05;
+    const NavStep s = sup.step(pose, {}, {}, t, &clock);  // the robot does not move
+    if (s.event == NavEvent::STUCK) {
+      stuck_at = t;
+      EXPECT_NEAR(s.still, 20.0, 0.1);
+      EXPECT_EQ(s.linear, 0.0);
+    }
+  }
+  EXPECT_NEAR(stuck_at, 40.0, 0.2);
+  // without the driven time (odometry not heard) the clock counts: stuck after 20 s
+  NavigationSupervisor clock_only(masterParams());
+  navigation::ProgressClock stale{pose, 0.0, false};
+  clock_only.start({{0, 0}, {10, 0}}, pose, 0.0, 100.0, &stale);
+  t = 0.0;
+  stuck_at = -1.0;
+  for (int i = 0; i < 600 && stuck_at < 0.0; ++i) {
+    t += kDt;
+    stale.driven += 0.05;
+    if (clock_only.step(pose, {}, {}, t, &stale).event == NavEvent::STUCK) stuck_at = t;
+  }
+  EXPECT_NEAR(stuck_at, 20.0, 0.2);
+}
+
+TEST(NavigationSupervisor, ProgressIsMeasuredAtTheProgressPose) {
+  // The follower's pose is frozen (a starved pose source) while the odometry moves on: no
+  // STUCK; with the odometry frozen too, STUCK after stuck_time. Turning is no progress here.
+  NavigationSupervisor sup(masterParams());
+  const Pose2D frozen{0, 0, 0};
+  navigation::ProgressClock clock{frozen, 0.0, true};
+  sup.start({{0, 0}, {50, 0}}, frozen, 0.0, 0.0, &clock);
+  double t = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    t += kDt;
+    clock.driven += kDt;
+    clock.pose.x += 0.02;  // 0.2 m/s on the odometry
+    ASSERT_NE(sup.step(frozen, {}, {}, t, &clock).event, NavEvent::STUCK) << t;
+  }
+  NavEvent last = NavEvent::IDLE;
+  for (int i = 0; i < 400 && last != NavEvent::STUCK; ++i) {
+    t += kDt;
+    clock.driven += kDt;
+    clock.pose.theta = exploration::normalizeAngle(clock.pose.theta + 0.05);  // turning only
+    last = sup.step(frozen, {}, {}, t, &clock).event;
+  }
+  EXPECT_EQ(last, NavEvent::STUCK);
+}
+
+TEST(NavigationSupervisor, BudgetGivenToStartReplacesTheParameter) {
+  SupervisorParams p = slaveParams();
+  p.budget = 300.0;
+  NavigationSupervisor sup(p);
+  Pose2D pose{0, 0, 0};
+  sup.start({{0, 0}, {100, 0}}, pose, 0.0, 5.0);
+  NavEvent e = NavEvent::IDLE;
+  double t = 0.0;
+  for (int i = 0; i < 100 && e != NavEvent::BUDGET_EXCEEDED; ++i) {
+    t += kDt;
+    const NavStep s = sup.step(pose, {}, {}, t);
+    e = s.event;
+    integrate(s, &pose);
+  }
+  EXPECT_EQ(e, NavEvent::BUDGET_EXCEEDED);
+  EXPECT_NEAR(t, 5.0, 0.15);
+  // a NaN driven time is bad input: a stop, nothing changes
+  navigation::ProgressClock bad{pose, std::numeric_limits<double>::quiet_NaN(), true};
+  sup.start({{0, 0}, {100, 0}}, pose, t, 50.0, &bad);
+  const NavStep s = sup.step(pose, {}, {}, t + kDt, &bad);
+  EXPECT_EQ(s.event, NavEvent::BLOCKED);
+  EXPECT_EQ(s.linear, 0.0);
+}

@@ -32,6 +32,7 @@
 #include "coop_mapping/exploration/path_follower.h"
 #include "coop_mapping/exploration/planner.h"
 #include "coop_mapping/exploration/strategy.h"
+#include "coop_mapping/navigation/navigation_supervisor.h"
 
 namespace coop_mapping {
 namespace exploration {
@@ -232,6 +233,7 @@ class MasterExplorationLoop {
   bool odomFresh(double now) const;
   double elapsed(double since, double driven_since, double now) const;
   Pose2D progressPose(const Pose2D& pose, double now) const;
+  navigation::ProgressClock progressClock(double now) const;
 
   MasterLoopParams params_;
   LogSink log_;
@@ -239,7 +241,8 @@ class MasterExplorationLoop {
   double speed_ = 0.3;
   std::unique_ptr<OccupancyGrid> grid_;
   std::unique_ptr<ExplorationPlanner> planner_;
-  PathFollower follower_;
+  navigation::NavigationSupervisor supervisor_;
+  Velocity last_cmd_;  // the last navigation command (for the stuck line)
   std::unique_ptr<MasterScanPlanning> scan_planning_;
   std::vector<Cell> inflation_;  // inflationOffsets() of the traversability
   bool grid_clipped_warned_ = false;

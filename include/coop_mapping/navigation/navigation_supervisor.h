@@ -6,7 +6,10 @@
 // sends the returned velocity command. It knows paths, not tasks: replanning goes through a
 // callback (the caller's planner), and what an event means for the mission is the caller's
 // business. The thesis only says that robots yield to higher-priority ones (4.3.3); the
-// recovery rules (wait, replan around the robots, reverse) are ours.
+// recovery rules (wait, replan around the robots, reverse) are ours. One class for both robot
+// types, with two parameter sets: the slave's (SlaveTaskExecutor: replans around robots, backs
+// off when stuck) and the master's (MasterExplorationLoop: progress and timeouts on the
+// odometry's driven time, a target given up when stuck or blocked; ProgressClock).
 #pragma once
 
 #include <functional>
@@ -39,8 +42,19 @@ struct SupervisorParams {
   double blocked_timeout = 0.0;
   double back_off_time = 2.0;   ///< s of reversing
   double back_off_speed = 0.1;  ///< m/s while reversing
-  /// s from start() before BUDGET_EXCEEDED (<= 0: no budget). Replans keep the budget.
+  /// s from start() before BUDGET_EXCEEDED (<= 0: no budget; start() may give its own).
+  /// Replans keep the budget.
   double budget = 300.0;
+};
+
+/// Where and on which clock progress, stuck and the budget are measured when not at the
+/// follower's pose on the step's clock (the master: on its odometry, whose driven time leaves
+/// out the time a starved driver did not integrate; MasterExplorationLoop::onOdometry()).
+struct ProgressClock {
+  exploration::Pose2D pose;  ///< where progress is measured
+  double driven = 0.0;       ///< s of driven time so far (the caller's counter)
+  /// The stuck and budget timers count min(clock, driven time) since their start.
+  bool use_driven = false;
 };
 
 /// What one step did. FOLLOWING / BLOCKED / BACKING_OFF continue by themselves; ARRIVED,
@@ -66,6 +80,7 @@ struct NavStep {
   NavEvent event = NavEvent::IDLE;
   std::string reason;      ///< one line for the log (empty for FOLLOWING / BLOCKED / BACKING_OFF)
   bool replanned = false;  ///< the replanner gave a new path in this step
+  double still = 0.0;      ///< STUCK: s without progress (on the clock of the ProgressClock)
 };
 
 /// Plans around the other robots from `pose` to the caller's goal; nullopt: no path (the old
@@ -82,8 +97,10 @@ class NavigationSupervisor {
   /// @brief Starts a navigation along `path` (world frame) from `pose`: the budget, progress
   /// and blocked timers start at `now`. A back-off in progress (the robot was stuck where it
   /// is) continues and its replan goes to the new path's goal through the replanner.
+  /// `budget` >= 0 replaces params().budget for this navigation (0: none); `progress`: see
+  /// ProgressClock (nullptr: progress at `pose`, timers on `now`).
   void start(const std::vector<exploration::Point2D>& path, const exploration::Pose2D& pose,
-             double now);
+             double now, double budget = -1.0, const ProgressClock* progress = nullptr);
   /// @brief Replaces the path (a replan by the caller); timers and budget continue.
   void setPath(const std::vector<exploration::Point2D>& path) { follower_.setPath(path); }
   /// @brief Ends the navigation (path cleared, nothing pending).
@@ -96,15 +113,19 @@ class NavigationSupervisor {
   void shift(double dt);
   /// @brief One control step. `obstacles`: laser end points in the robot frame (x forward);
   /// `yield_to`: world positions of the robots this one stops for. A non-finite pose gives a
-  /// stop and BLOCKED with a reason, changing nothing.
+  /// stop and BLOCKED with a reason, changing nothing. `progress`: see ProgressClock.
   NavStep step(const exploration::Pose2D& pose, const std::vector<exploration::Point2D>& obstacles,
-               const std::vector<exploration::Point2D>& yield_to, double now);
+               const std::vector<exploration::Point2D>& yield_to, double now,
+               const ProgressClock* progress = nullptr);
 
   const exploration::PathFollower& follower() const { return follower_; }
   bool backingOff(double now) const { return now < back_off_until_; }
 
  private:
   void replan(const exploration::Pose2D& pose, NavStep* out);
+  /// s since (`since`, `since_driven`) on the clock of `progress` (see ProgressClock).
+  double elapsed(double since, double since_driven, double now,
+                 const ProgressClock* progress) const;
   /// The reaction to a follower step that stopped (blocked); may change *out.
   void onBlocked(const exploration::Pose2D& pose,
                  const std::vector<exploration::Point2D>& obstacles, double front, double now,
@@ -114,8 +135,9 @@ class NavigationSupervisor {
   exploration::PathFollower follower_;
   Replanner replanner_;
   bool started_ = false;
-  double start_time_ = 0.0;
-  double progress_time_ = 0.0;
+  double start_time_ = 0.0, start_driven_ = 0.0;
+  double budget_ = 0.0;
+  double progress_time_ = 0.0, progress_driven_ = 0.0;
   exploration::Pose2D progress_pose_;
   bool blocked_ = false;         ///< blocked and not yet reacted to (replan_after)
   bool blocked_spell_ = false;   ///< blocked without a break (blocked_timeout)
