@@ -250,7 +250,6 @@ bool MasterExplorationLoop::isPeer(const std::string& name) const { return peers
 void MasterExplorationLoop::onSlavePosition(const std::string& slave, const Point2D& p) {
   if (!isSlave(slave) || !std::isfinite(p.x) || !std::isfinite(p.y)) return;
   slave_positions_[slave] = p;
-  slave_seen_[slave] = last_control_;
   clearRobotTrail(slave, p);
 }
 
@@ -826,17 +825,10 @@ navigation::ProgressClock MasterExplorationLoop::progressClock(double now) const
 }
 
 void MasterExplorationLoop::navigate(double now) {
-  // The follower stops for the peers and the slaves ahead (a slave is no obstacle of the grid:
-  // its trail is cleared; the laser does not see a body beside it, whose disc still touches).
-  // A slave yields to us and replans around us; we wait at most blocked_timeout.
   std::vector<Point2D> others;
   for (const auto& kv : peers_)
     if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
       others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
-  for (const auto& kv : slave_positions_) {
-    auto seen = slave_seen_.find(kv.first);
-    if (seen != slave_seen_.end() && now - seen->second < 5.0) others.push_back(kv.second);
-  }
   const navigation::ProgressClock clock = progressClock(now);
   const navigation::NavStep step = supervisor_.step(pose_, obstacles_base_, others, now, &clock);
   if (step.event == navigation::NavEvent::ARRIVED) {

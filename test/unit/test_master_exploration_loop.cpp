@@ -540,35 +540,3 @@ TEST(MasterExplorationLoop, ControlGapsDoNotCountTowardsTheStuckTimeout) {
   ASSERT_TRUE(run.untilState(MasterState::PLANNING, 3.0));
   EXPECT_EQ(run.states().back(), "planning: stuck");
 }
-
-TEST(MasterExplorationLoop, StopsForASlaveAheadAndGivesTheTargetUpWhenItStays) {
-  // A slave stands on the master's path (it scans there): the master stops 1 m before it
-  // instead of driving into it (the slave is no obstacle of the grid), waits blocked_timeout,
-  // then gives the target up. A position older than 5 s is not waited for.
-  MasterLoopParams p = testParams();
-  p.slaves = {"slave1"};
-  Script run(p, Pose2D{2.0, 3.0, 0.0});
-  ASSERT_TRUE(run.loop.setGrid(room()));
-  ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 20.0));
-  const Point2D slave{run.pose.x + 1.6 * std::cos(run.pose.theta),
-                      run.pose.y + 1.6 * std::sin(run.pose.theta)};
-  const auto reported = [&] {  // the slave reports its position at every step
-    run.loop.onSlavePosition("slave1", slave);
-    return run.last_cmd && run.last_cmd->linear == 0.0;
-  };
-  ASSERT_TRUE(run.until(reported, 10.0));
-  EXPECT_GT(distance(Point2D{run.pose.x, run.pose.y}, slave), 0.8);  // the discs do not touch
-  ASSERT_TRUE(run.until(
-      [&] {
-        reported();
-        return run.loop.state() == MasterState::PLANNING;
-      },
-      p.nav.blocked_timeout + 2.0));
-  EXPECT_EQ(run.states().back(), "planning: blocked");
-  EXPECT_GT(distance(Point2D{run.pose.x, run.pose.y}, slave), 0.8);
-  // the slave's position goes stale (no update for 5 s): the master drives on
-  ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 3.0));
-  const Pose2D before = run.pose;
-  for (int i = 0; i < 70; ++i) run.step();
-  EXPECT_GT(std::hypot(run.pose.x - before.x, run.pose.y - before.y), 0.3);
-}

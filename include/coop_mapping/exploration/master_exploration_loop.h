@@ -284,7 +284,6 @@ class MasterExplorationLoop {
   uint32_t next_task_id_ = 1;
   bool tasks_dirty_ = false;
   std::map<std::string, Point2D> slave_positions_;
-  std::map<std::string, double> slave_seen_;  // the loop's clock when the position came
 };
 
 }  // namespace exploration
