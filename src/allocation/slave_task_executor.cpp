@@ -222,11 +222,14 @@ void SlaveTaskExecutor::setPosition(const ex::Pose2D& pose) {
 }
 
 std::vector<std::string> SlaveTaskExecutor::positionRecipients() const {
+  // The team's live slaves and the master the results go to now (the survivor after a
+  // takeover: it plans the scan places and yields to us with our position).
+  const std::string master = masterNow();
   std::vector<std::string> to = p_.team, out;
-  to.push_back(masterNow());
+  to.push_back(master);
   for (const auto& r : to) {
-    if (r == p_.self) continue;
-    if (negotiator_->started() && r != p_.master && !negotiator_->live().count(r)) continue;
+    if (r == p_.self || std::find(out.begin(), out.end(), r) != out.end()) continue;
+    if (negotiator_->started() && r != master && !negotiator_->live().count(r)) continue;
     out.push_back(r);
   }
   return out;

@@ -523,6 +523,11 @@ TEST(SlaveTaskExecutor, MasterDownResultsGoToTheSurvivor) {
   ASSERT_TRUE(out.relay);
   EXPECT_EQ(*out.relay, "master2");
   EXPECT_EQ(sim.ex.masterNow(), "master2");
+  // our positions go to the survivor (it yields to us and plans scan places with them)
+  sim.ex.command("master1", {task(4, 5.0, 3.0)}, sim.now);
+  ASSERT_TRUE(sim.runUntil([&] { return sim.ex.negotiator().started(); }, 10.0));
+  const auto to = sim.ex.positionRecipients();
+  EXPECT_NE(std::find(to.begin(), to.end(), "master2"), to.end());
   sim.ex.teamStatus({{"master1", true}, {"master2", true}}, 8.0, 8.0);
   EXPECT_TRUE(contains(sim.ex.takeOutbox().logs, "master master1 is up again; results go to it"));
   EXPECT_EQ(sim.ex.masterNow(), "master1");
