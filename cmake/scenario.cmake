@@ -58,9 +58,10 @@ coop_rostest(test/integration/scenario_replay.test
 # (coverage >= 0.95, every task of both masters, model error <= 5 cm). Passed 3 of 3 in a row
 # on the loaded machine (97-254 s wall with start-up, load 22-33).
 coop_rostest(test/integration/scenario_kill_master.test DEPENDENCIES ${COOP_SCENARIO_NODES})
-# scenario_kill_master1.test (master1, the map-frame anchor, killed) is not in make test yet: it
-# passed 3 of 5 runs (a task of the survivor fails for good after the takeover; open, issue 17).
-# Run it with: rostest coop_mapping scenario_kill_master1.test
+# The same with master1 (the map-frame anchor) killed: master2 takes over slave1 and finishes.
+# The slave's positions now go to the surviving master too (SlaveTaskExecutor::
+# positionRecipients); passed 7 of 7 runs on the loaded machine (185-295 s sim).
+coop_rostest(test/integration/scenario_kill_master1.test DEPENDENCIES ${COOP_SCENARIO_NODES})
 
 # Slave failure (issue 10, thesis 4.3.3): lab_20x20, 1 master x 2 slaves; the first slave on
 # its way to / scanning a task is killed; the survivor takes the task over (its first plan

@@ -4,3 +4,6 @@
 Header header
 geometry_msgs/Pose2D pose
 Task[] tasks
+# id 1 (a master's acknowledgement): its strategy events, and release = it holds no target now
+StrategyEvent[] events
+bool release

@@ -355,6 +355,10 @@ std::optional<std::string> checkMessage(const Position& pos) {
   for (const auto& t : pos.tasks) {
     if (auto e = checkPose2D(t.place, "task place")) return e;
   }
+  for (const auto& e : pos.events) {
+    if (!finite(e.position.x) || !finite(e.position.y))
+      return std::string("NaN strategy event position");
+  }
   return std::nullopt;
 }
 

@@ -132,27 +132,35 @@ std::vector<ex::Landmark2D> toLandmarks(const FeatureMap& map) {
   return out;
 }
 
-Task toTask(const ex::StrategyEvent& e) {
-  Task t;
-  t.group = kStrategyEventGroup + static_cast<uint32_t>(e.type);
-  t.id = e.subarea >= 0 ? static_cast<uint32_t>(e.subarea + 1) : 0u;
-  t.place.x = e.position.x;
-  t.place.y = e.position.y;
-  t.master = e.robot;
-  t.detection_time = ros::Time(std::max(0.0, e.time));
-  t.state = Task::STATE_OPEN;
-  return t;
+StrategyEvent toEventMsg(const ex::StrategyEvent& e) {
+  StrategyEvent m;
+  m.type = static_cast<uint8_t>(e.type);
+  m.robot = e.robot;
+  m.position.x = e.position.x;
+  m.position.y = e.position.y;
+  m.subarea = e.subarea;
+  m.stamp = ros::Time(std::max(0.0, e.time));
+  return m;
 }
 
-std::optional<ex::StrategyEvent> fromTask(const Task& t) {
-  if (t.group < kStrategyEventGroup || t.group > kStrategyEventGroup + 3u) return std::nullopt;
-  if (!std::isfinite(t.place.x) || !std::isfinite(t.place.y)) return std::nullopt;
+std::optional<ex::StrategyEvent> fromEventMsg(const StrategyEvent& m, std::string* error) {
+  std::string why;
+  if (m.type > StrategyEvent::ROBOT_DOWN)
+    why = "unknown strategy event type " + std::to_string(m.type);
+  else if (!std::isfinite(m.position.x) || !std::isfinite(m.position.y))
+    why = "strategy event with a non-finite position";
+  else if (m.subarea < -1)
+    why = "strategy event with sub-area " + std::to_string(m.subarea);
+  if (!why.empty()) {
+    if (error) *error = why;
+    return std::nullopt;
+  }
   ex::StrategyEvent e;
-  e.type = static_cast<ex::StrategyEventType>(t.group - kStrategyEventGroup);
-  e.subarea = t.id == 0 ? -1 : static_cast<int>(t.id) - 1;
-  e.position = ex::Point2D{t.place.x, t.place.y};
-  e.robot = t.master;
-  e.time = t.detection_time.toSec();
+  e.type = static_cast<ex::StrategyEventType>(m.type);
+  e.robot = m.robot;
+  e.position = ex::Point2D{m.position.x, m.position.y};
+  e.subarea = m.subarea;
+  e.time = m.stamp.toSec();
   return e;
 }
 
@@ -191,30 +199,28 @@ std::vector<ex::ScanTask> fromTaskMsgs(const std::vector<Task>& tasks) {
   return out;
 }
 
-Position toAcknowledgementMsg(const ex::Acknowledgement& a, const std::string& robot,
-                              const std::string& frame) {
+Position toAcknowledgementMsg(const ex::Acknowledgement& a, const std::string& frame) {
   Position p;
   p.header.stamp = ros::Time(std::max(0.0, a.stamp));
   p.header.frame_id = frame;
   p.pose.x = a.target.x;
   p.pose.y = a.target.y;
-  for (const auto& e : a.events) p.tasks.push_back(toTask(e));
-  if (a.release) {
-    Task rel;
-    rel.group = kReleaseGroup;
-    rel.master = robot;
-    p.tasks.push_back(rel);
-  }
+  for (const auto& e : a.events) p.events.push_back(toEventMsg(e));
+  p.release = a.release;
   return p;
 }
 
-ex::Acknowledgement fromAcknowledgementMsg(const Position& p) {
+ex::Acknowledgement fromAcknowledgementMsg(const Position& p, std::vector<std::string>* dropped) {
   ex::Acknowledgement a;
   a.stamp = p.header.stamp.toSec();
   a.target = ex::Point2D{p.pose.x, p.pose.y};
-  for (const auto& t : p.tasks) {
-    if (t.group == kReleaseGroup) a.release = true;
-    if (auto e = fromTask(t)) a.events.push_back(*e);
+  a.release = p.release;
+  for (const auto& m : p.events) {
+    std::string why;
+    if (auto e = fromEventMsg(m, &why))
+      a.events.push_back(*e);
+    else if (dropped)
+      dropped->push_back(why);
   }
   return a;
 }

@@ -166,7 +166,12 @@ void MasterExplorer::onPeerPosition(const std::string& source, PositionId id, co
   } else if (id == PositionId::ACTUAL) {
     loop_->onPeerPose(source, ex::Pose2D{p.pose.x, p.pose.y, p.pose.theta}, now);
   } else if (id == PositionId::MASTER_DESTINATION) {
-    loop_->onPeerAcknowledgement(source, fromAcknowledgementMsg(p), now);
+    std::vector<std::string> dropped;
+    const ex::Acknowledgement ack = fromAcknowledgementMsg(p, &dropped);
+    for (const auto& why : dropped)
+      ROS_WARN_THROTTLE(5.0, "master_explorer %s: acknowledgement of %s: %s: event dropped",
+                        robot_.c_str(), source.c_str(), why.c_str());
+    loop_->onPeerAcknowledgement(source, ack, now);
   }
   flush();
 }
@@ -223,7 +228,7 @@ void MasterExplorer::sendMessages(ex::MasterOutbox& o) {
   if (!client_) return;
   std::string err;
   for (const auto& a : o.acks) {
-    const Position p = toAcknowledgementMsg(a.first, robot_, cfg_.map_frame);
+    const Position p = toAcknowledgementMsg(a.first, cfg_.map_frame);
     for (const auto& peer : a.second)
       if (!client_->sendPosition(peer, PositionId::MASTER_DESTINATION, p, &err))
         ROS_WARN_THROTTLE(5.0, "master_explorer %s: acknowledgement to %s refused: %s",

@@ -75,20 +75,32 @@ TEST(ExplorationConversions, EdgeMapRoundTripAndNonFiniteRejected) {
   EXPECT_NE(err.find("non-finite"), std::string::npos);
 }
 
-TEST(ExplorationConversions, StrategyEventsTravelAsTasks) {
+TEST(ExplorationConversions, StrategyEventsTravelInTheirOwnMessage) {
   ex::StrategyEvent e{ex::StrategyEventType::SUBAREA_RESERVED, "master2", {4.0, 5.0}, 2, 12.5};
-  const Task t = toTask(e);
-  auto back = fromTask(t);
+  const StrategyEvent m = toEventMsg(e);
+  EXPECT_EQ(m.type, StrategyEvent::SUBAREA_RESERVED);
+  auto back = fromEventMsg(m);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->type, ex::StrategyEventType::SUBAREA_RESERVED);
   EXPECT_EQ(back->subarea, 2);
   EXPECT_EQ(back->robot, "master2");
+  EXPECT_DOUBLE_EQ(back->position.y, 5.0);
   EXPECT_NEAR(back->time, 12.5, 1e-6);
   ex::StrategyEvent none{ex::StrategyEventType::FEATURE_EXTRACTED, "master1", {1.0, 1.0}, -1, 3.0};
-  EXPECT_EQ(fromTask(toTask(none))->subarea, -1);
-  Task ordinary;
-  ordinary.group = 3;
-  EXPECT_FALSE(fromTask(ordinary));
+  EXPECT_EQ(fromEventMsg(toEventMsg(none))->subarea, -1);
+  // bad input: an unknown type, a NaN position, a sub-area < -1
+  std::string err;
+  StrategyEvent bad = m;
+  bad.type = 9;
+  EXPECT_FALSE(fromEventMsg(bad, &err));
+  EXPECT_EQ(err, "unknown strategy event type 9");
+  bad = m;
+  bad.position.x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(fromEventMsg(bad, &err));
+  EXPECT_EQ(err, "strategy event with a non-finite position");
+  bad = m;
+  bad.subarea = -2;
+  EXPECT_FALSE(fromEventMsg(bad, &err));
 }
 
 TEST(ExplorationConversions, FeatureMapSkipsNonFiniteLandmarks) {
@@ -107,9 +119,11 @@ TEST(ExplorationConversions, AcknowledgementsAndScanTasksRoundTrip) {
   a.stamp = 42.5;
   a.target = ex::Point2D{3.0, -1.0};
   a.events = {ex::StrategyEvent{ex::StrategyEventType::SUBAREA_FINISHED, "master1", {1, 2}, 1, 40}};
-  const Position p = toAcknowledgementMsg(a, "master1", "map");
+  const Position p = toAcknowledgementMsg(a, "map");
   EXPECT_EQ(p.header.frame_id, "map");
-  ASSERT_EQ(p.tasks.size(), 1u);  // holds a target: no release task
+  EXPECT_TRUE(p.tasks.empty());  // events are no tasks
+  ASSERT_EQ(p.events.size(), 1u);
+  EXPECT_FALSE(p.release);  // holds a target
   ex::Acknowledgement back = fromAcknowledgementMsg(p);
   EXPECT_NEAR(back.stamp, 42.5, 1e-6);
   EXPECT_DOUBLE_EQ(back.target.x, 3.0);
@@ -118,11 +132,19 @@ TEST(ExplorationConversions, AcknowledgementsAndScanTasksRoundTrip) {
   EXPECT_EQ(back.events[0].type, ex::StrategyEventType::SUBAREA_FINISHED);
   a.release = true;
   a.events.clear();
-  const Position r = toAcknowledgementMsg(a, "master1", "map");
-  ASSERT_EQ(r.tasks.size(), 1u);
-  EXPECT_EQ(r.tasks[0].group, kReleaseGroup);
+  Position r = toAcknowledgementMsg(a, "map");
+  EXPECT_TRUE(r.release);
   EXPECT_TRUE(fromAcknowledgementMsg(r).release);
-  EXPECT_TRUE(fromAcknowledgementMsg(r).events.empty());  // the release task is no event
+  EXPECT_TRUE(fromAcknowledgementMsg(r).events.empty());
+  // a malformed event is dropped with its reason, the rest of the acknowledgement stays
+  r.events.push_back(toEventMsg(a.events.empty() ? ex::StrategyEvent{} : a.events[0]));
+  r.events.back().type = 200;
+  std::vector<std::string> dropped;
+  const ex::Acknowledgement partial = fromAcknowledgementMsg(r, &dropped);
+  EXPECT_TRUE(partial.release);
+  EXPECT_TRUE(partial.events.empty());
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_EQ(dropped[0], "unknown strategy event type 200");
 
   ex::ScanTask t;
   t.id = 7;

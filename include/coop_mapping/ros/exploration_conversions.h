@@ -1,8 +1,7 @@
 // Pure conversions between ROS messages and the ROS-free exploration library (no NodeHandle).
-// The strategy events of 5.4 travel to the other master inside the `tasks` of a Position with
-// id MASTER_DESTINATION (the acknowledgement): one Task per event with
-//   group = kStrategyEventGroup + event type, id = sub-area + 1 (0 = none),
-//   place = where it happened, master = the robot, detection_time = event time.
+// The strategy events of 5.4 travel to the other master in the `events` of a Position with
+// id MASTER_DESTINATION (the acknowledgement, StrategyEvent.msg); `release` says that the
+// sender holds no target.
 #pragma once
 
 #include <geometry_msgs/Pose2D.h>
@@ -19,6 +18,7 @@
 #include "coop_mapping/FeatureMap.h"
 #include "coop_mapping/Position.h"
 #include "coop_mapping/RobotStatus.h"
+#include "coop_mapping/StrategyEvent.h"
 #include "coop_mapping/Task.h"
 #include "coop_mapping/TaskList.h"
 #include "coop_mapping/exploration/master_exploration_loop.h"
@@ -28,10 +28,6 @@
 
 namespace coop_mapping {
 namespace exploration_ros {
-
-constexpr uint32_t kStrategyEventGroup = 0xFFFF0000u;
-/// An acknowledgement's task with this group: "I hold no target now".
-constexpr uint32_t kReleaseGroup = kStrategyEventGroup + 0xFFu;
 
 /// @brief sensor_msgs/LaserScan -> LaserScan2D; nullopt (and *error) for an inconsistent scan
 /// (no beams, non-finite angles or increments, range_max <= 0). Ranges beyond `max_use_range`
@@ -53,22 +49,24 @@ std::optional<exploration::EdgeMapData> fromEdgeMapMsg(const EdgeMap& msg, std::
 /// @brief FeatureMap (map frame) -> floor-plane landmarks for eq. 4.3 (non-finite skipped).
 std::vector<exploration::Landmark2D> toLandmarks(const FeatureMap& map);
 
-/// @brief Strategy event <-> Task (encoding in the file comment).
-Task toTask(const exploration::StrategyEvent& e);
-/// @brief nullopt when the task is not an encoded strategy event.
-std::optional<exploration::StrategyEvent> fromTask(const Task& t);
+/// @brief Strategy event <-> StrategyEvent message.
+StrategyEvent toEventMsg(const exploration::StrategyEvent& e);
+/// @brief nullopt (and *error) for an unknown type, a non-finite position or a sub-area < -1.
+std::optional<exploration::StrategyEvent> fromEventMsg(const StrategyEvent& m,
+                                                       std::string* error = nullptr);
 
 /// @brief Scan task <-> Task message (the same fields).
 Task toTaskMsg(const exploration::ScanTask& t);
 exploration::ScanTask fromTaskMsg(const Task& t);
 std::vector<exploration::ScanTask> fromTaskMsgs(const std::vector<Task>& tasks);
 
-/// @brief Acknowledgement (position ID 1) of `robot` -> Position: the target in `pose`, one
-/// Task per strategy event, a task of group kReleaseGroup when it holds no target.
-Position toAcknowledgementMsg(const exploration::Acknowledgement& a, const std::string& robot,
-                              const std::string& frame);
-/// @brief Position ID 1 -> acknowledgement (events that are not finite are dropped).
-exploration::Acknowledgement fromAcknowledgementMsg(const Position& p);
+/// @brief Acknowledgement (position ID 1) -> Position: the target in `pose`, the strategy events
+/// in `events`, `release` when the sender holds no target.
+Position toAcknowledgementMsg(const exploration::Acknowledgement& a, const std::string& frame);
+/// @brief Position ID 1 -> acknowledgement; malformed events are dropped, the reasons go to
+/// *dropped (if given).
+exploration::Acknowledgement fromAcknowledgementMsg(const Position& p,
+                                                    std::vector<std::string>* dropped = nullptr);
 
 /// @brief A master's task list (all its tasks) as the task_list topic carries it.
 TaskList toTaskListMsg(const exploration::TaskListOut& out, const std::string& master,
