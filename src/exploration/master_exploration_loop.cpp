@@ -812,6 +812,14 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
   return false;
 }
 
+double MasterExplorationLoop::frontDistance() const {
+  double front = 1e9;
+  for (const auto& o : obstacles_base_)
+    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width)
+      front = std::min(front, o.x);
+  return front;
+}
+
 navigation::ProgressClock MasterExplorationLoop::progressClock(double now) const {
   // Progress is measured on the odometry, and the stuck and navigation timeouts count its
   // driven time, while it is heard: the caller's pose of a starved node may be seconds old (a
@@ -879,8 +887,10 @@ void MasterExplorationLoop::navigate(double now) {
       return fail("stuck");
     }
     case navigation::NavEvent::BLOCKED_TIMEOUT:
+      log(LogLevel::WARN, step.reason + formatString(" (front %.2f m)", frontDistance()));
       return fail("blocked");
     case navigation::NavEvent::BUDGET_EXCEEDED:
+      log(LogLevel::WARN, step.reason);
       return fail("timeout");
     default:
       break;

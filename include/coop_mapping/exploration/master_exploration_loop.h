@@ -234,6 +234,7 @@ class MasterExplorationLoop {
   double elapsed(double since, double driven_since, double now) const;
   Pose2D progressPose(const Pose2D& pose, double now) const;
   navigation::ProgressClock progressClock(double now) const;
+  double frontDistance() const;  // nearest laser return in the front box (m), 1e9: none
 
   MasterLoopParams params_;
   LogSink log_;
