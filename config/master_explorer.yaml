@@ -56,6 +56,8 @@ goal_tolerance: 0.3
 obstacle_stop: 0.55             # from base_link: the body reaches 0.40 m
 front_half_width: 0.40
 robot_stop: 1.0
+body_radius: 0.40               # m: the body disc (URDF collision cylinder) the follower keeps off the laser returns; 0 = front box only
+body_offset: 0.05               # m: its centre ahead of base_link
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
 max_blocked_replans: 4        # replans of one target (within 2 m) whose path hit a new obstacle before it is blacklisted

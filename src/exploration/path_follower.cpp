@@ -101,6 +101,17 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
         break;
       }
     }
+    // With a body model, the pursuit command itself must keep the body off every return for
+    // a short look ahead (the front box misses a jamb beside the body while turning into it).
+    if (params_.body_radius > 0.0 && !cmd.blocked &&
+        !arcClear(cmd.linear, cmd.angular, 0.5, obstacles)) {
+      cmd.linear = 0.0;
+      cmd.blocked = true;
+    }
+    if (cmd.blocked && params_.body_radius > 0.0 && escapeArc(pose, target, obstacles, &cmd)) {
+      cmd.blocked = false;
+      cmd.escaped = true;
+    }
     const double c = std::cos(pose.theta), s = std::sin(pose.theta);
     for (const auto& r : other_robots) {
       const double dx = r.x - p.x, dy = r.y - p.y;
@@ -115,6 +126,73 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     }
   }
   return cmd;
+}
+
+namespace {
+
+double nearestReturn(const std::vector<Point2D>& obstacles, double cx, double cy) {
+  double d = 1e9;
+  for (const auto& o : obstacles) d = std::min(d, std::hypot(o.x - cx, o.y - cy));
+  return d;
+}
+
+}  // namespace
+
+bool PathFollower::arcClear(double v, double w, double horizon,
+                            const std::vector<Point2D>& obstacles, double* end_x, double* end_y,
+                            double* end_th) const {
+  // The arc (v, w) integrated in the robot frame of now (x forward) in 0.1 s steps. Clear when
+  // the body disc keeps body_radius + body_margin from every return at each step, or --
+  // already closer than that -- never gets closer than it is now (moving away from a wall it
+  // grazes). Returns the laser sees only count; a body beside the laser's field of view is the
+  // driver's collision check's business.
+  const double clear = params_.body_radius + params_.body_margin;
+  const double limit = std::min(clear, nearestReturn(obstacles, params_.body_offset, 0.0));
+  const double dt = 0.1;
+  const int steps = std::max(1, static_cast<int>(std::ceil(horizon / dt)));
+  double x = 0.0, y = 0.0, th = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    th += w * dt;
+    x += v * std::cos(th) * dt;
+    y += v * std::sin(th) * dt;
+    const double d = nearestReturn(obstacles, x + params_.body_offset * std::cos(th),
+                                   y + params_.body_offset * std::sin(th));
+    if (d < limit) return false;
+  }
+  if (end_x) *end_x = x;
+  if (end_y) *end_y = y;
+  if (end_th) *end_th = th;
+  return true;
+}
+
+bool PathFollower::escapeArc(const Pose2D& pose, const Point2D& target,
+                             const std::vector<Point2D>& obstacles, FollowerCommand* cmd) const {
+  // Candidate arcs (v, w) checked for escape_horizon s (arcClear()). Among the clear arcs
+  // that end nearer to the pursuit point than the robot is (no wandering round an obstacle),
+  // the one whose end heading points best at the pursuit point wins (ties: the faster).
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double tx = c * (target.x - pose.x) + s * (target.y - pose.y);
+  const double ty = -s * (target.x - pose.x) + c * (target.y - pose.y);
+  double best = 1e9;
+  bool found = false;
+  for (double vf : {0.5, 0.25}) {
+    const double v = vf * params_.max_linear;
+    for (int k = -4; k <= 4; ++k) {
+      const double w = params_.max_angular * k / 4.0;
+      double x = 0.0, y = 0.0, th = 0.0;
+      if (!arcClear(v, w, params_.escape_horizon, obstacles, &x, &y, &th)) continue;
+      if (std::hypot(tx - x, ty - y) > std::hypot(tx, ty) - 0.05) continue;
+      const double err = std::fabs(normalizeAngle(std::atan2(ty - y, tx - x) - th));
+      const double score = err + 0.05 * (1.0 - vf);
+      if (score < best) {
+        best = score;
+        found = true;
+        cmd->linear = v;
+        cmd->angular = w;
+      }
+    }
+  }
+  return found;
 }
 
 }  // namespace exploration

@@ -97,6 +97,8 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   e.traversability.robot_radius = 0.65;
   e.traversability.comfort_clearance = 0.9;
   e.traversability.clearance_cost = 3.0;
+  f.body_radius = 0.40;  // URDF collision cylinder
+  f.body_offset = 0.05;
   // nh_'s namespace, not ros::this_node's: as a nodelet the process is the manager.
   const std::string ns = robotNameFromNamespace(nh_.getNamespace());
   pnh.param<std::string>("robot_name", e.self, ns.empty() ? "slave1" : ns);
@@ -125,6 +127,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
       {"max_angular", &f.max_angular}, {"lookahead", &f.lookahead},
       {"goal_tolerance", &f.goal_tolerance}, {"obstacle_stop", &f.obstacle_stop},
       {"robot_stop", &f.robot_stop}, {"front_half_width", &f.front_half_width},
+      {"body_radius", &f.body_radius}, {"body_offset", &f.body_offset},
       {"back_off_time", &e.nav.back_off_time}, {"stuck_time", &e.nav.stuck_time},
       {"down_grace", &e.down_grace}, {"scan_pose_wait", &p.loc.scan_pose_wait},
       {"face_timeout", &e.face_timeout}, {"retry_interval", &e.retry_interval},

@@ -176,3 +176,102 @@ TEST(PathFollower, SinglePointEmptyPathAndStops) {
   EXPECT_TRUE(c.blocked);
   EXPECT_EQ(c.linear, 0.0);
 }
+
+namespace {
+
+/// Laser returns (robot frame) of wall segments sampled every 2 cm, seen from `pose` over the
+/// front half-plane of a laser `laser_x` m ahead of base_link (the LMS200's 180 deg).
+std::vector<Point2D> wallReturns(const Pose2D& pose,
+                                 const std::vector<std::pair<Point2D, Point2D>>& walls,
+                                 double laser_x) {
+  std::vector<Point2D> out;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  for (const auto& w : walls) {
+    const double len = distance(w.first, w.second);
+    const int n = std::max(1, static_cast<int>(len / 0.02));
+    for (int i = 0; i <= n; ++i) {
+      const double f = static_cast<double>(i) / n;
+      const double wx = w.first.x + f * (w.second.x - w.first.x) - pose.x;
+      const double wy = w.first.y + f * (w.second.y - w.first.y) - pose.y;
+      const Point2D r{c * wx + s * wy, -s * wx + c * wy};
+      if (r.x > laser_x && std::hypot(r.x, r.y) < 8.0) out.push_back(r);
+    }
+  }
+  return out;
+}
+
+FollowerParams odeteMaster(bool escape) {
+  FollowerParams p;  // master_explorer.yaml
+  p.max_linear = 0.3;
+  p.lookahead = 0.6;
+  p.goal_tolerance = 0.3;
+  p.obstacle_stop = 0.55;
+  p.front_half_width = 0.40;
+  if (escape) {
+    p.body_radius = 0.40;  // URDF collision cylinder
+    p.body_offset = 0.05;
+  }
+  return p;
+}
+
+/// Drives `follower` from `pose` for at most `seconds`; returns the closest any wall return came
+/// to the body disc's centre and counts the steps that were blocked.
+double drive(PathFollower* follower, Pose2D* pose,
+             const std::vector<std::pair<Point2D, Point2D>>& walls, double seconds,
+             int* blocked_steps) {
+  double closest = 1e9;
+  *blocked_steps = 0;
+  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+    const auto returns = wallReturns(*pose, walls, 0.0);
+    const FollowerCommand cmd = follower->update(*pose, returns, {});
+    if (cmd.reached) break;
+    *blocked_steps += cmd.blocked ? 1 : 0;
+    pose->theta = normalizeAngle(pose->theta + cmd.angular * 0.1);
+    pose->x += cmd.linear * std::cos(pose->theta) * 0.1;
+    pose->y += cmd.linear * std::sin(pose->theta) * 0.1;
+    for (const auto& o : wallReturns(*pose, walls, -1e9))
+      closest = std::min(closest, std::hypot(o.x - 0.05, o.y));
+  }
+  return closest;
+}
+
+}  // namespace
+
+TEST(PathFollower, DoorwayEnteredOffCentreIsPassedOnAFreeArc) {
+  // A wall at y = 2.0 with a 1.0 m doorway (x 1.5 .. 2.5); the robot comes from (1.0, 0.2) on a
+  // path that runs to the door 0.2 m off its centre line (a cell path on a 0.2 m grid) and on to
+  // (2.2, 4.0). Stopping for the jamb in the front box only, the robot waits there for good
+  // (the master failed "blocked" 50 times in a row at such a door, 800 s); with the escape
+  // arcs it passes with the body clear of the jambs.
+  const std::vector<std::pair<Point2D, Point2D>> walls{{{-2.0, 2.0}, {1.5, 2.0}},
+                                                       {{2.5, 2.0}, {6.0, 2.0}}};
+  const std::vector<Point2D> path{{1.0, 0.2}, {1.8, 1.5}, {1.8, 2.6}, {2.2, 4.0}};
+  for (bool escape : {false, true}) {
+    PathFollower f(odeteMaster(escape));
+    f.setPath(path);
+    Pose2D pose{1.0, 0.2, 0.9};
+    int blocked = 0;
+    const double closest = drive(&f, &pose, walls, 60.0, &blocked);
+    if (!escape) {
+      EXPECT_LT(pose.y, 2.0) << "without escape arcs the robot does not pass";
+      EXPECT_GT(blocked, 300);
+    } else {
+      EXPECT_GT(pose.y, 3.5) << pose.x << ", " << pose.y;
+      EXPECT_GT(closest, 0.40) << "the body touched a jamb";
+    }
+  }
+}
+
+TEST(PathFollower, WallAcrossThePathStaysBlocked) {
+  // The path runs into a wall the grid did not hold: no arc gets nearer without touching it,
+  // so the robot stops (and its supervisor reacts), it does not wander along the wall.
+  const std::vector<std::pair<Point2D, Point2D>> walls{{{-3.0, 1.0}, {3.0, 1.0}}};
+  PathFollower f(odeteMaster(true));
+  f.setPath({{0.0, 0.0}, {0.0, 3.0}});
+  Pose2D pose{0.0, 0.0, M_PI / 2};
+  int blocked = 0;
+  const double closest = drive(&f, &pose, walls, 20.0, &blocked);
+  EXPECT_GT(blocked, 150);
+  EXPECT_GT(closest, 0.40);
+  EXPECT_LT(std::fabs(pose.x), 0.3);
+}

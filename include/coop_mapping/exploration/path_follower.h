@@ -26,6 +26,15 @@ struct FollowerParams {
   double obstacle_stop = 0.35;     ///< stop when a laser return in the front sector is closer (m)
   double front_half_width = 0.30;  ///< half width of the front corridor checked (m)
   double robot_stop = 1.0;         ///< stop when another robot ahead is closer (m)
+  /// Beyond the thesis: when a laser return in the front box stops the pursuit command, or
+  /// the command's arc would bring the body onto a return within 0.5 s, the follower looks for
+  /// a short arc the body can drive without touching any return (a doorway entered
+  /// off-centre, a path along a wall). The body: a disc of this radius (m; 0: off, the
+  /// robot only stops) centred `body_offset` m ahead of base_link (the URDF collision cylinder).
+  double body_radius = 0.0;
+  double body_offset = 0.0;
+  double body_margin = 0.03;    ///< m kept between the body and every return on an arc
+  double escape_horizon = 1.5;  ///< s of each candidate arc checked
 };
 
 struct FollowerCommand {
@@ -33,6 +42,7 @@ struct FollowerCommand {
   double angular = 0.0;
   bool reached = false;
   bool blocked = false;  ///< stopped for an obstacle or another robot
+  bool escaped = false;  ///< the pursuit command was blocked; a free arc replaced it
 };
 
 class PathFollower {
@@ -69,6 +79,14 @@ class PathFollower {
   /// Moves the projection (index_, fraction_, progress_) to the closest point of the path
   /// within a bounded arc length ahead of the current one (never backwards).
   void project(const Point2D& p);
+  /// The best free arc towards `target` (world) when the pursuit command is blocked by a
+  /// return in the front box; false when every candidate touches a return.
+  /// True when the arc (v, w) driven for `horizon` s keeps the body off the returns; its end
+  /// pose (robot frame of now) in *end_*.
+  bool arcClear(double v, double w, double horizon, const std::vector<Point2D>& obstacles,
+                double* end_x = nullptr, double* end_y = nullptr, double* end_th = nullptr) const;
+  bool escapeArc(const Pose2D& pose, const Point2D& target, const std::vector<Point2D>& obstacles,
+                 FollowerCommand* cmd) const;
 
   FollowerParams params_;
   std::vector<Point2D> path_;
