@@ -457,7 +457,10 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
     arrived();
     return;
   }
-  const navigation::NavStep step = nav_.step(pose, obstacles, higherPriorityRobots(now), now);
+  // with the returns of the last seconds: a jamb beside the body is out of the laser's view
+  obstacle_memory_.add(pose, obstacles, now);
+  const navigation::NavStep step =
+      nav_.step(pose, obstacle_memory_.around(pose, now), higherPriorityRobots(now), now);
   switch (step.event) {
     case navigation::NavEvent::BUDGET_EXCEEDED:
       finishTask(false, "navigation timeout", now);

@@ -165,7 +165,7 @@ Pose2D MasterExplorationLoop::progressPose(const Pose2D& pose, double now) const
 }
 
 void MasterExplorationLoop::onScan(const Pose2D& lp, const LaserScan2D& scan,
-                                   const std::optional<Pose2D>& base_pose, double /*now*/) {
+                                   const std::optional<Pose2D>& base_pose, double now) {
   if (!std::isfinite(lp.x) || !std::isfinite(lp.y) || !std::isfinite(lp.theta)) {
     log(LogLevel::WARN, "scan with a non-finite sensor pose ignored", 5.0, "scan_nan");
     return;
@@ -196,6 +196,7 @@ void MasterExplorationLoop::onScan(const Pose2D& lp, const LaserScan2D& scan,
       const double wx = lp.x + d * std::cos(a) - base.x, wy = lp.y + d * std::sin(a) - base.y;
       obstacles_base_.push_back(Point2D{c * wx + s * wy, -s * wx + c * wy});
     }
+    obstacle_memory_.add(base, obstacles_base_, now);
   }
   // edge maps (map ID 0): the sweep's scans from the scanning position; while driving the
   // latest scan with its own pose
@@ -838,7 +839,9 @@ void MasterExplorationLoop::navigate(double now) {
     if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
       others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
   const navigation::ProgressClock clock = progressClock(now);
-  const navigation::NavStep step = supervisor_.step(pose_, obstacles_base_, others, now, &clock);
+  // the returns of the last seconds: a jamb beside the body is out of the laser's view
+  const navigation::NavStep step =
+      supervisor_.step(pose_, obstacle_memory_.around(pose_, now), others, now, &clock);
   if (step.event == navigation::NavEvent::ARRIVED) {
     nav_->has_blocked_target = false;
     stop();

@@ -35,6 +35,7 @@
 #include "coop_mapping/exploration/distance_transform.h"
 #include "coop_mapping/exploration/occupancy_grid.h"
 #include "coop_mapping/navigation/navigation_supervisor.h"
+#include "coop_mapping/navigation/obstacle_memory.h"
 
 namespace coop_mapping {
 namespace allocation {
@@ -234,6 +235,7 @@ class SlaveTaskExecutor {
   ExecutorParams p_;
   std::unique_ptr<Negotiator> negotiator_;
   navigation::NavigationSupervisor nav_;
+  navigation::ObstacleMemory obstacle_memory_;  // the last seconds' laser returns (follower)
   ExecOutbox out_;
 
   // Maps and planning.

@@ -33,6 +33,7 @@
 #include "coop_mapping/exploration/planner.h"
 #include "coop_mapping/exploration/strategy.h"
 #include "coop_mapping/navigation/navigation_supervisor.h"
+#include "coop_mapping/navigation/obstacle_memory.h"
 
 namespace coop_mapping {
 namespace exploration {
@@ -260,7 +261,8 @@ class MasterExplorationLoop {
   bool controlled_ = false;
   double last_control_ = 0.0, control_gap_total_ = 0.0;
   int control_gaps_ = 0;
-  std::vector<Point2D> obstacles_base_;  // last scan end points, base frame
+  std::vector<Point2D> obstacles_base_;         // last scan end points, base frame
+  navigation::ObstacleMemory obstacle_memory_;  // the last seconds' end points (the follower)
   EdgeMapData sweep_edges_, drive_edges_;
   bool have_landmarks_ = false;
   std::vector<Landmark2D> landmarks_;
