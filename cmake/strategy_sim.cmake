@@ -1,7 +1,10 @@
 # strategy_sim (issue 11): the ROS-free cooperative-strategy simulator coop_sim and the evaluation.
 coop_library(coop_strategy_sim
-  SOURCES src/strategy_sim/simulator.cpp src/strategy_sim/sim_network.cpp
-  LIBS coop_sim coop_exploration coop_allocation coop_protocol nlohmann_json::nlohmann_json
+  SOURCES src/strategy_sim/simulator.cpp src/strategy_sim/steps_model.cpp
+    src/strategy_sim/slave_phase.cpp src/strategy_sim/robots_model.cpp
+    src/strategy_sim/robot_config.cpp src/strategy_sim/sim_network.cpp
+  LIBS coop_sim coop_exploration coop_master_loop coop_allocation coop_protocol coop_common
+    ${YAML_CPP_LIBRARIES} nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs)
 
 # A ROS-free command-line tool in lib/coop_mapping (CLI11 when found), installed:

@@ -14,6 +14,13 @@ int main(int argc, char** argv) {
   std::string speeds, png;
   int masters = 0;
   CLI::App app{"coop_sim: cooperative-strategy simulator (thesis 5.4, 5.5, 7.1)"};
+  app.add_option("--model", c.model,
+                 "steps (discrete-event 5.4.1, default) | robots (the robots' own classes, "
+                 "time-stepped)");
+  app.add_option("--robot-config", c.robot_config_dir,
+                 "robots model: directory of master_explorer.yaml, slave_agent.yaml, "
+                 "odete_sim.yaml, rosi_capture.yaml, urdf/ (default: the package's config/)");
+  app.add_option("--max-time", c.max_time_s, "sim seconds before a run is cut off");
   app.add_option("--world", c.world, "built-in world name or world/map YAML path");
   app.add_option("--masters", masters, "number of masters 1-2 (default: 1 for single, else 2)");
   app.add_option("--slaves", c.slaves, "number of slaves 0-20");

@@ -33,6 +33,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "coop_mapping/sim/world.h"
@@ -41,6 +42,12 @@ namespace coop_mapping {
 namespace strategy_sim {
 
 struct SimConfig {
+  /// "steps": the discrete-event model of 5.4.1 above (the thesis' ch. 5 figures); "robots":
+  /// the robots' own decision classes time-stepped on simulated kinematics (robots_model.h).
+  std::string model = "steps";
+  /// robots model: the directory of master_explorer.yaml, odete_sim.yaml, slave_agent.yaml and
+  /// urdf/ (the parameters of the ROS run); empty: the package's config/ (next to its worlds).
+  std::string robot_config_dir;
   std::string world = "computer_center_60x20";
   int masters = 2;                           ///< 1-2
   int slaves = 0;                            ///< 0-20 (split between the masters' teams)
@@ -94,6 +101,10 @@ struct RobotResult {
   std::vector<std::pair<double, double>> path;  ///< world points driven
   std::vector<std::array<double, 3>>
       stops;  ///< masters: x, y, heading of every stop (feature extraction)
+  /// masters: the first exploration target chosen (world frame; map frame = master1's start)
+  bool has_first_target = false;
+  std::pair<double, double> first_target{0.0, 0.0}, first_target_map{0.0, 0.0};
+  double first_target_s = 0.0;  ///< when it was chosen
 };
 
 struct SimTask {
@@ -107,6 +118,7 @@ struct SimTask {
 
 struct SimResult {
   std::string world;
+  std::string model;
   std::string master_strategy, slave_strategy;
   double exploration_time_s = 0.0;
   double slave_time_s = 0.0;   ///< makespan of the slave phase
