@@ -38,6 +38,11 @@ endfunction()
 # Passed 3 times in a row on the 2-core machine loaded by builds (77-155 s wall each).
 coop_rostest(test/integration/scenario_lab.test DEPENDENCIES ${COOP_SCENARIO_NODES})
 
+# coop_sim's robots model and a perception-off two-master run choose the same first targets
+# (issue 17, test/integration/sim_first_targets.py); the run ends once both are in.
+coop_rostest(test/integration/sim_first_targets.test
+  DEPENDENCIES ${COOP_SCENARIO_NODES} coop_sim_cli)
+
 # Real buildings (issue 18): a rotated crop of willow (test/data/worlds), reachable coverage by
 # the evaluator >= 0.95.
 coop_rostest(test/integration/scenario_real_crop.test DEPENDENCIES ${COOP_SCENARIO_NODES} coop_nodelets)

@@ -48,3 +48,10 @@ strategy_sim_cli(coop_feature_stability SOURCE src/nodes/coop_feature_stability_
 coop_gtest(test_strategy_sim_features
   SOURCES test/unit/test_strategy_sim_features.cpp
   LIBS coop_strategy_sim_features)
+
+# The robots model (issue 17): the robots' own classes on the simulated kinematics.
+coop_gtest(test_strategy_sim_robots
+  SOURCES test/unit/test_strategy_sim_robots.cpp
+  LIBS coop_strategy_sim
+  DEFINITIONS COOP_SIM_BIN="$<TARGET_FILE:coop_sim_cli>"
+  DEPENDS coop_sim_cli)

@@ -303,7 +303,7 @@ class RobotsModel {
   // Command packet (Fig. 5.3): the task list, then the grid (as master_explorer sends them).
   void sendTaskLists(int m, const ex::TaskListOut& list) {
     SimMaster& sm = masters_[m];
-    for (const auto& t : list.tasks) tasks_[t.id] = t;
+    for (const auto& t : list.tasks) tasks_[{t.master, t.id}] = t;
     ex::OccupancyGrid grid = sm.loop->grid();
     grid.fromInt8(grid.toInt8());  // what nav_msgs/OccupancyGrid carries (percent per cell)
     auto shared = std::make_shared<const ex::OccupancyGrid>(std::move(grid));
@@ -354,7 +354,7 @@ class RobotsModel {
           t.id = ack.task;
           t.state = ex::ScanTask::FAILED;
           t.master = ack.to;
-          failed_.insert(ack.task);
+          failed_.insert({ack.to, ack.task});
           post(cfg_.latency_s, [this, k, me, t] {
             masters_[k].loop->onSlaveReport(me, {t});
             flushMaster(k);
@@ -384,7 +384,7 @@ class RobotsModel {
       sl.exec->scanSent(now_);
       ++sl.body.stats.tasks_done;
       ++sl.body.stats.steps;
-      scanned_[sl.scan_task] = static_cast<int>(s);
+      scanned_[{owner, sl.scan_task}] = static_cast<int>(s);
       if (const int k = masterIndex(to); k >= 0)
         post(cfg_.latency_s, [this, k, owner, task = sl.scan_task] {
           masters_[k].loop->onScanResult(owner, task);
@@ -579,7 +579,9 @@ class RobotsModel {
           kv.second.state != ex::ScanTask::FAILED)
         return false;
     for (const auto& sm : masters_)  // every task a master recorded went out
-      if (sm.loop->tasks().size() > 0 && !tasks_.count(sm.loop->tasks().back().id)) return false;
+      if (!sm.loop->tasks().empty() &&
+          !tasks_.count({sm.body.name, sm.loop->tasks().back().id}))
+        return false;
     return true;
   }
 
@@ -634,7 +636,7 @@ class RobotsModel {
       const ex::ScanTask& t = kv.second;
       const ex::Point2D w = frame_.toWorld(ex::Point2D{t.place.x, t.place.y});
       const int m = masterIndex(t.master);
-      const auto s = scanned_.find(t.id);
+      const auto s = scanned_.find(kv.first);
       out_->tasks.push_back(
           SimTask{t.id, w.x, w.y, std::max(0, m), t.group, t.detection_time,
                   s == scanned_.end() ? -1 : static_cast<int>(masters_.size()) + s->second});
@@ -689,9 +691,10 @@ class RobotsModel {
   std::vector<SimSlave> slaves_;
   std::map<std::pair<double, uint64_t>, std::function<void()>> queue_;
   uint64_t seq_ = 0;
-  std::map<uint32_t, ex::ScanTask> tasks_;  ///< every task sent to slaves, by id
-  std::map<uint32_t, int> scanned_;         ///< task -> slave index that scanned it
-  std::set<uint32_t> failed_;
+  using TaskKey = std::pair<std::string, uint32_t>;  ///< owner master, task id
+  std::map<TaskKey, ex::ScanTask> tasks_;            ///< every task sent to the slaves
+  std::map<TaskKey, int> scanned_;                   ///< task -> slave index that scanned it
+  std::set<TaskKey> failed_;
 };
 
 }  // namespace
