@@ -111,11 +111,14 @@ TEST(StrategySimRobots, BadModelAndConfigAreOneClearError) {
   EXPECT_EQ(err.find('\n'), std::string::npos);
   // a misspelt value in a parameter file names the file and the key
   const std::string dir = "/tmp/coop_sim_robots_cfg_" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("mkdir -p " + dir + " && cp -r " + ss::defaultRobotConfigDir() +
-                         "/. " + dir + "/")
-                            .c_str()),
+  ASSERT_EQ(std::system(
+                ("mkdir -p " + dir + " && cp -r " + ss::defaultRobotConfigDir() + "/. " + dir + "/")
+                    .c_str()),
             0);
-  std::ofstream(dir + "/master_explorer.yaml", std::ios::app) << "\nmax_linear: fast\n";
+  ASSERT_EQ(
+      std::system(("sed -i 's/^max_linear: .*/max_linear: fast/' " + dir + "/master_explorer.yaml")
+                      .c_str()),
+      0);
   c.robot_config_dir = dir;
   EXPECT_FALSE(ss::simulate(c, &r, &err));
   EXPECT_NE(err.find("master_explorer.yaml: bad value of 'max_linear'"), std::string::npos) << err;
