@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   app.add_option("--robot-config", c.robot_config_dir,
                  "robots model: directory of master_explorer.yaml, slave_agent.yaml, "
                  "odete_sim.yaml, rosi_capture.yaml, urdf/ (default: the package's config/)");
+  app.add_option("--start-delays", c.start_delays_s,
+                 "robots model: s after the start at which each robot's nodes start (masters "
+                 "first), e.g. 0,0.1")
+      ->delimiter(',');
   app.add_option("--max-time", c.max_time_s, "sim seconds before a run is cut off");
   app.add_option("--world", c.world, "built-in world name or world/map YAML path");
   app.add_option("--masters", masters, "number of masters 1-2 (default: 1 for single, else 2)");

@@ -66,6 +66,7 @@ struct Body {
   sim::Pose2 start, truth;
   double cmd_v = 0.0, cmd_w = 0.0, cmd_time = -1e18;
   bool moving = false;
+  long start_step = 0;  ///< its nodes start at this driver step (SimConfig::start_delays_s)
   std::unique_ptr<sim::Lms200> laser;
   std::unique_ptr<sim::DiffDrive> drive;  ///< its limit() (odometry = truth, perception off)
   RobotResult stats;
@@ -150,6 +151,12 @@ class RobotsModel {
     b->last_path_point = ex::Point2D{start.x, start.y};
   }
 
+  /// The start delay of robot `index` (masters first) in driver steps.
+  long startStep(size_t index) const {
+    const auto& d = cfg_.start_delays_s;
+    return index < d.size() ? std::lround(d[index] / dt_) : 0;
+  }
+
   bool setupMasters(const std::vector<ex::Pose2D>& starts, std::string* error) {
     const int n = cfg_.masters;
     const int teams = cfg_.slaves >= n ? n : 1;
@@ -170,6 +177,7 @@ class RobotsModel {
       SimMaster& sm = masters_[m];
       initBody(&sm.body, name, &rc_.master_body, starts[m], "master");
       sm.body.stats.speed = lp.follower.max_linear;
+      sm.body.start_step = startStep(m);
       ex::LogSink sink = nullptr;
       if (std::getenv("COOP_SIM_TRACE"))
         sink = [this, name](const ex::LogLine& l) {
@@ -222,6 +230,7 @@ class RobotsModel {
       }
       ep.negotiation.idle_handover = ep.negotiation.idle_handover && cfg_.handover != "none";
       sl.body.stats.speed = ep.nav.follower.max_linear;
+      sl.body.start_step = startStep(n + s);
       if (const auto bad = al::checkParams(ep)) {
         if (error) *error = "robots model: " + *bad;
         return false;
@@ -266,6 +275,8 @@ class RobotsModel {
       sm.body.stats.has_first_target = true;
       sm.body.stats.first_target = {t.x, t.y};
       sm.body.stats.first_target_s = now_;
+      for (const auto& reg : sm.loop->lastPlan().regions)
+        sm.body.stats.first_candidates_map.emplace_back(reg.target_world.x, reg.target_world.y);
     }
     for (const auto& c : o.state_changes) {
       if (c.to == ex::MasterState::DONE) sm.done_since = now_;
@@ -473,7 +484,12 @@ class RobotsModel {
   }
 
   // odete_sim onScan() + master_explorer processScan() / slave_agent onLaser()
-  void scanStep() {
+  /// A robot's periodic work of `every` driver steps, phased from its start (its own timers).
+  static bool due(const Body& b, long k, long every) {
+    return k >= b.start_step && (k - b.start_step) % every == 0;
+  }
+
+  void scanStep(long k) {
     std::vector<sim::Primitive> others;
     std::vector<float> ranges, intensities;
     auto scanOf = [&](Body& b) {
@@ -487,6 +503,7 @@ class RobotsModel {
     };
     const auto& lc = rc_.laser;
     for (auto& sm : masters_) {
+      if (!due(sm.body, k, scan_every_)) continue;  // its driver's 10 Hz, from its start
       const sim::Pose2 sensor = scanOf(sm.body);
       ex::LaserScan2D scan;
       scan.angle_min = -0.5 * lc.fov;
@@ -502,6 +519,7 @@ class RobotsModel {
       sm.loop->onScan(frame_.toMap(sensor), scan, mapPose(sm.body), now_);
     }
     for (auto& sl : slaves_) {
+      if (!due(sl.body, k, scan_every_)) continue;
       scanOf(sl.body);
       sl.obstacles.clear();
       for (size_t i = 0; i < ranges.size(); ++i) {  // laserObstacles()
@@ -523,16 +541,20 @@ class RobotsModel {
   void controlStep(long k) {
     for (size_t m = 0; m < masters_.size(); ++m) {
       SimMaster& sm = masters_[m];
+      if (!due(sm.body, k, control_every_)) continue;  // its timers start with its node
+      const long km = k - sm.body.start_step;
       sm.loop->tick(now_, mapPose(sm.body));
       flushMaster(static_cast<int>(m));
-      if (every(k, rc_.position_period)) sm.loop->onPositionTimer(now_);
-      if (every(k, rc_.edge_map_period)) sm.loop->onEdgeMapTimer(now_);
-      if (every(k, rc_.task_period)) sm.loop->onTaskTimer(now_);
+      if (every(km, rc_.position_period)) sm.loop->onPositionTimer(now_);
+      if (every(km, rc_.edge_map_period)) sm.loop->onEdgeMapTimer(now_);
+      if (every(km, rc_.task_period)) sm.loop->onTaskTimer(now_);
       flushMaster(static_cast<int>(m));
     }
     for (size_t s = 0; s < slaves_.size(); ++s) {
       SimSlave& sl = slaves_[s];
-      if (every(k, rc_.slave.position_period)) slavePosition(static_cast<int>(s));
+      if (!due(sl.body, k, control_every_)) continue;
+      const long ks = k - sl.body.start_step;
+      if (every(ks, rc_.slave.position_period)) slavePosition(static_cast<int>(s));
       sl.exec->tick(now_, mapPose(sl.body), sl.obstacles);
       drainSlave(static_cast<int>(s));
     }
@@ -579,27 +601,26 @@ class RobotsModel {
           kv.second.state != ex::ScanTask::FAILED)
         return false;
     for (const auto& sm : masters_)  // every task a master recorded went out
-      if (!sm.loop->tasks().empty() &&
-          !tasks_.count({sm.body.name, sm.loop->tasks().back().id}))
+      if (!sm.loop->tasks().empty() && !tasks_.count({sm.body.name, sm.loop->tasks().back().id}))
         return false;
     return true;
   }
 
   void timeLoop() {
-    const long control_every = std::max(1L, std::lround(0.1 / dt_));
-    const long scan_every = std::max(1L, std::lround(1.0 / rc_.scan_rate / dt_));
+    control_every_ = std::max(1L, std::lround(0.1 / dt_));
+    scan_every_ = std::max(1L, std::lround(1.0 / rc_.scan_rate / dt_));
     for (long k = 0;; ++k) {
       now_ = static_cast<double>(k) * dt_;
       if (now_ > cfg_.max_time_s) break;
       for (auto& sm : masters_) {
         driveStep(&sm.body);
-        sm.loop->onOdometry(odomPose(sm.body), now_, now_);
+        if (k >= sm.body.start_step) sm.loop->onOdometry(odomPose(sm.body), now_, now_);
       }
       for (auto& sl : slaves_) driveStep(&sl.body);
-      if (k % scan_every == 0) scanStep();
+      scanStep(k);
       deliverDue();
       finishScans();
-      if (k % control_every == 0) controlStep(k);
+      controlStep(k);
       accountTime();
       if (now_ + 1e-9 >= next_sample_) {
         out_->coverage_over_time.emplace_back(next_sample_, coverage(true));
@@ -687,6 +708,7 @@ class RobotsModel {
   std::unique_ptr<ex::OccupancyGrid> layout_;
   MapFrame frame_;
   double dt_ = 0.02, now_ = 0.0, next_sample_ = 0.0;
+  long control_every_ = 5, scan_every_ = 5;
   std::vector<SimMaster> masters_;
   std::vector<SimSlave> slaves_;
   std::map<std::pair<double, uint64_t>, std::function<void()>> queue_;

@@ -145,6 +145,8 @@ void applyOppositeStart(const sim::World& world, const SimConfig& cfg, const Gro
 std::string validateConfig(const SimConfig& c) {
   if (c.model != "steps" && c.model != "robots")
     return "unknown --model '" + c.model + "' (steps | robots)";
+  for (double d : c.start_delays_s)
+    if (!(d >= 0.0 && d <= 3600.0)) return "bad --start-delays: every delay must be 0..3600 s";
   if (!knownMasterStrategy(c.master_strategy))
     return "unknown master strategy '" + c.master_strategy +
            "' (single | frontier | subareas | dynamic | nearest | utility)";
@@ -277,6 +279,11 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
                                        {"map_x", rr.first_target_map.first},
                                        {"map_y", rr.first_target_map.second},
                                        {"t_s", rr.first_target_s}};
+    if (!rr.first_candidates_map.empty()) {
+      nlohmann::json c = nlohmann::json::array();
+      for (const auto& p : rr.first_candidates_map) c.push_back({p.first, p.second});
+      robots.back()["first_target"]["candidates_map"] = c;
+    }
   }
   j["robots"] = robots;
   nlohmann::json cov = nlohmann::json::array();

@@ -48,6 +48,9 @@ struct SimConfig {
   /// robots model: the directory of master_explorer.yaml, odete_sim.yaml, slave_agent.yaml and
   /// urdf/ (the parameters of the ROS run); empty: the package's config/ (next to its worlds).
   std::string robot_config_dir;
+  /// robots model: when each robot's nodes start (s; masters first, missing: 0): a ROS run's
+  /// robots start their sweeps up to a control period apart.
+  std::vector<double> start_delays_s;
   std::string world = "computer_center_60x20";
   int masters = 2;                           ///< 1-2
   int slaves = 0;                            ///< 0-20 (split between the masters' teams)
@@ -105,6 +108,9 @@ struct RobotResult {
   bool has_first_target = false;
   std::pair<double, double> first_target{0.0, 0.0}, first_target_map{0.0, 0.0};
   double first_target_s = 0.0;  ///< when it was chosen
+  /// robots model: the targets of every frontier region of that first plan (map frame), the
+  /// candidates the strategy ranked
+  std::vector<std::pair<double, double>> first_candidates_map;
 };
 
 struct SimTask {
