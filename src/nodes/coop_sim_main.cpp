@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
                  "robots model: s after the start at which each robot's nodes start (masters "
                  "first), e.g. 0,0.1")
       ->delimiter(',');
+  app.add_flag("--view-planning", c.view_planning,
+               "robots model: the masters plan scan places for wall coverage (make demo)");
   app.add_option("--max-time", c.max_time_s, "sim seconds before a run is cut off");
   app.add_option("--world", c.world, "built-in world name or world/map YAML path");
   app.add_option("--masters", masters, "number of masters 1-2 (default: 1 for single, else 2)");

@@ -172,14 +172,14 @@ class RobotsModel {
       lp.centralized =
           cfg_.slave_strategy == "centralized" || cfg_.slave_strategy == "centralized_v1";
       // the launch files' settings (two_masters.launch, robot_master.launch defaults)
-      lp.scan_planning.enabled = false;
+      lp.scan_planning.enabled = cfg_.view_planning;
       if (!applyStrategy(&lp.strategy, error)) return false;
       SimMaster& sm = masters_[m];
       initBody(&sm.body, name, &rc_.master_body, starts[m], "master");
       sm.body.stats.speed = lp.follower.max_linear;
       sm.body.start_step = startStep(m);
       ex::LogSink sink = nullptr;
-      if (std::getenv("COOP_SIM_TRACE"))
+      if (trace_)
         sink = [this, name](const ex::LogLine& l) {
           std::fprintf(stderr, "t=%.2f %s: %s\n", now_, name.c_str(), l.text.c_str());
         };
@@ -314,6 +314,10 @@ class RobotsModel {
   // Command packet (Fig. 5.3): the task list, then the grid (as master_explorer sends them).
   void sendTaskLists(int m, const ex::TaskListOut& list) {
     SimMaster& sm = masters_[m];
+    // the master's whole list: view planning may drop a planned place nobody scanned yet
+    for (auto it = tasks_.begin(); it != tasks_.end();)
+      it = it->first.first == sm.body.name && !scanned_.count(it->first) ? tasks_.erase(it)
+                                                                         : std::next(it);
     for (const auto& t : list.tasks) tasks_[{t.master, t.id}] = t;
     ex::OccupancyGrid grid = sm.loop->grid();
     grid.fromInt8(grid.toInt8());  // what nav_msgs/OccupancyGrid carries (percent per cell)
@@ -351,6 +355,9 @@ class RobotsModel {
     SimSlave& sl = slaves_[s];
     const std::string me = sl.body.name;
     for (al::ExecOutbox o = sl.exec->takeOutbox(); !o.empty(); o = sl.exec->takeOutbox()) {
+      if (trace_)
+        for (const auto& l : o.logs)
+          std::fprintf(stderr, "t=%.2f %s: %s\n", now_, me.c_str(), l.text.c_str());
       for (const auto& c : o.cmds) setCommand(&sl.body, c.linear, c.angular);
       for (const auto& msg : o.messages)
         if (const int k = slaveIndex(msg.to); k >= 0)
@@ -709,13 +716,14 @@ class RobotsModel {
   MapFrame frame_;
   double dt_ = 0.02, now_ = 0.0, next_sample_ = 0.0;
   long control_every_ = 5, scan_every_ = 5;
+  const bool trace_ = std::getenv("COOP_SIM_TRACE") != nullptr;
   std::vector<SimMaster> masters_;
   std::vector<SimSlave> slaves_;
   std::map<std::pair<double, uint64_t>, std::function<void()>> queue_;
   uint64_t seq_ = 0;
   using TaskKey = std::pair<std::string, uint32_t>;  ///< owner master, task id
-  std::map<TaskKey, ex::ScanTask> tasks_;            ///< every task sent to the slaves
-  std::map<TaskKey, int> scanned_;                   ///< task -> slave index that scanned it
+  std::map<TaskKey, ex::ScanTask> tasks_;  ///< the masters' lists as sent + every task scanned
+  std::map<TaskKey, int> scanned_;         ///< task -> slave index that scanned it
   std::set<TaskKey> failed_;
 };
 

@@ -51,6 +51,9 @@ struct SimConfig {
   /// robots model: when each robot's nodes start (s; masters first, missing: 0): a ROS run's
   /// robots start their sweeps up to a control period apart.
   std::vector<double> start_delays_s;
+  /// robots model: the masters plan scan places for wall coverage (two_masters.launch
+  /// view_planning; make demo sets it); false: a task where a master stops for a sweep.
+  bool view_planning = false;
   std::string world = "computer_center_60x20";
   int masters = 2;                           ///< 1-2
   int slaves = 0;                            ///< 0-20 (split between the masters' teams)
