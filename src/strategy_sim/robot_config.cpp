@@ -130,6 +130,8 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("obstacle_stop", &fp.obstacle_stop);
   f.get("front_half_width", &fp.front_half_width);
   f.get("robot_stop", &fp.robot_stop);
+  f.get("body_radius", &fp.body_radius);
+  f.get("body_offset", &fp.body_offset);
   auto& sp = lp->scan_planning;
   auto& v = sp.view;
   f.get("view_planning", &sp.enabled);
@@ -169,6 +171,8 @@ bool readMaster(const std::string& path, RobotsConfig* cfg, std::string* error) 
   lp.follower.goal_tolerance = 0.3;
   lp.follower.obstacle_stop = 0.55;
   lp.follower.front_half_width = 0.40;
+  lp.follower.body_radius = 0.40;
+  lp.follower.body_offset = 0.05;
   lp.scan_planning.enabled = true;
   lp.scan_planning.max_total = 60;
   ParamFile f;
@@ -200,6 +204,8 @@ bool readSlave(const std::string& path, RobotsConfig* cfg, std::string* error) {
   e.traversability.comfort_clearance = 0.9;
   e.traversability.clearance_cost = 3.0;
   e.traversability.footprint_radius = 0.5;
+  f.body_radius = 0.40;
+  f.body_offset = 0.05;
   ParamFile p;
   if (!p.open(path, error)) return false;
   const std::vector<std::pair<const char*, double*>> doubles{
@@ -225,6 +231,8 @@ bool readSlave(const std::string& path, RobotsConfig* cfg, std::string* error) {
       {"obstacle_stop", &f.obstacle_stop},
       {"robot_stop", &f.robot_stop},
       {"front_half_width", &f.front_half_width},
+      {"body_radius", &f.body_radius},
+      {"body_offset", &f.body_offset},
       {"back_off_time", &e.nav.back_off_time},
       {"stuck_time", &e.nav.stuck_time},
       {"down_grace", &e.down_grace},
