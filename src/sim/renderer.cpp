@@ -135,48 +135,150 @@ bool Renderer::project(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
   return true;
 }
 
-void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
-                      const RenderOptions& opt, const std::vector<Primitive>* extra,
-                      RenderOutput* out) const {
-  const int W = K.width, H = K.height;
-  if (out->image.rows != H || out->image.cols != W || out->image.type() != CV_8UC3) {
-    out->image.create(H, W, CV_8UC3);
+namespace {
+
+// Floor and ceiling terms of one image row (they depend on the row only).
+struct RowTerms {
+  double yv, zf;
+  bool far_floor;
+  Colour fa, fb, cc;
+};
+
+// The wall seen along the vertical plane of image column u (fractional for sub-columns).
+struct ColumnRay {
+  Eigen::Vector2d dir;
+  double zw;
+  Colour wall;
+  uint64_t face_key;  ///< which wall face (axis and position): changes at a corner
+  int64_t panel;      ///< wall panel along that face
+  int axis;           ///< of the wall face (-1: none)
+  double face;        ///< its coordinate along that axis
+};
+
+// Where drawItems() writes one column: `col` points at row 0 of the column, `step` bytes per
+// row; ids (may be null) likewise; rows outside [v_lo, v_hi] are left alone. *drawn (may be
+// null) gets the drawn items; [*r_lo, *r_hi] (may be null) is widened to the rows they touch.
+struct ColumnTarget {
+  uint8_t* col;
+  size_t step;
+  uint16_t* ids;
+  size_t id_step;
+  int v_lo, v_hi;
+  std::vector<int>* drawn;
+  int* r_lo;
+  int* r_hi;
+};
+
+// One part of an edge pixel (anti-aliasing along u): its centre u, width and whether it sees
+// the wall face of the pixel's centre column.
+struct Part {
+  double u, w;
+  bool same_face;
+};
+
+// The state of one Renderer::render() call, its steps as member functions.
+class Frame {
+ public:
+  Frame(const World& world, const Eigen::Isometry3d& T, const CameraIntrinsics& K,
+        const RenderOptions& opt, RenderOutput* out)
+      : world_(world), T_(T), K_(K), opt_(opt), out_(out), W(K.width), H(K.height) {
+    const Eigen::Vector3d zc = T.linear().col(2);
+    psi_ = std::atan2(zc.y(), zc.x());
+    c_ = Eigen::Vector2d(T.translation().x(), T.translation().y());
+    fwd_ = Eigen::Vector2d(std::cos(psi_), std::sin(psi_));
+    right_ = Eigen::Vector2d(std::sin(psi_), -std::cos(psi_));
+    hc_ = T.translation().z();
+    Hw_ = world_.wallHeight();
+    gain_ = static_cast<float>(opt.brightness * (opt.night ? 0.45 : 1.0));
+    aa_ = opt.anti_aliasing;
   }
-  const bool gt = opt.ground_truth;
-  if (gt) {
-    out->ids.create(H, W, CV_16U);
-    out->ids.setTo(0);
+
+  void prepareOutput();
+  void buildRows();
+  void collectItems(const std::vector<Primitive>* extra);
+  void computeSpans();
+  void drawCentres();
+  void antiAlias();
+  void addNoise();
+  void groundTruth();
+
+ private:
+  float atten(double Z) const {
+    return opt_.night ? gain_ / static_cast<float>(1.0 + 0.02 * Z * Z)
+                      : gain_ / static_cast<float>(1.0 + 0.012 * Z);
+  }
+  double distTo(const Eigen::Vector2d& p) const { return (p - c_).norm(); }
+  void shadeWall(ColumnRay* cr, const Eigen::Vector2d& p, int axis) const;
+  ColumnRay castColumn(double u) const;
+  ColumnRay castColumnOnFace(double u, const ColumnRay& ref) const;
+  void addDoorItems();
+  void addPrimitiveItems();
+  void addRobotItems(const std::vector<Primitive>& extra);
+  bool itemHit(int k, const ColumnRay& cr, double u, double* t_in, double* t_out,
+               Eigen::Vector2d* n2) const;
+  Colour background(int v, const ColumnRay& cr) const;
+  void drawItems(double u, const ColumnRay& cr, const ColumnTarget& tg) const;
+  void fill(const ColumnTarget& tg, uint16_t id, double sa, double sm, double sb, const uint8_t* X,
+            const uint8_t* Y) const;
+  void fillAntiAliased(const ColumnTarget& tg, uint16_t id, double sa, double sm, double sb,
+                       const uint8_t* X, const uint8_t* Y) const;
+  void locate(int u, const std::function<bool(const ColumnRay&, double)>& like_u, bool same_wall,
+              std::vector<std::pair<int, double>>* edges) const;
+  void addPanelEdge(int u, std::vector<std::pair<int, double>>* edges) const;
+  void addItemEdges(int u, bool same_wall, std::vector<std::pair<int, double>>* edges) const;
+  std::vector<std::pair<int, double>> findEdges() const;
+  void mixEdgePixel(int u, const std::vector<double>& bounds, std::vector<float>* acc,
+                    std::vector<uint8_t>* sub);
+  void countIds(std::map<int, LandmarkTruth>* lms, std::map<int, RobotTruth>* robots) const;
+  void landmarkTruth(const Landmark& lm, LandmarkTruth* t) const;
+
+  const World& world_;
+  const Eigen::Isometry3d& T_;
+  const CameraIntrinsics& K_;
+  const RenderOptions& opt_;
+  RenderOutput* out_;
+  const int W, H;
+  double psi_;
+  Eigen::Vector2d c_, fwd_, right_;
+  double hc_, Hw_;
+  float gain_;
+  bool aa_;
+  const double near_ = 0.05;
+  std::vector<RowTerms> rows_;
+  std::vector<Item> items_;
+  int n_items_ = 0;
+  std::vector<std::pair<double, double>> span_;
+  std::vector<ColumnRay> rays_;
+  uint8_t* img0_ = nullptr;
+  size_t img_step_ = 0;
+  std::vector<int> drawn_;  // items drawn per column, column u at [first_[u], first_[u + 1])
+  std::vector<int> first_;
+  std::vector<int> r_lo_, r_hi_;  // rows the items touch per column
+};
+
+void Frame::prepareOutput() {
+  if (out_->image.rows != H || out_->image.cols != W || out_->image.type() != CV_8UC3) {
+    out_->image.create(H, W, CV_8UC3);
+  }
+  if (opt_.ground_truth) {
+    out_->ids.create(H, W, CV_16U);
+    out_->ids.setTo(0);
   } else {
-    out->ids.release();
+    out_->ids.release();
   }
-  out->landmarks.clear();
-  out->robots.clear();
+  out_->landmarks.clear();
+  out_->robots.clear();
+}
 
-  const Eigen::Vector3d zc = T.linear().col(2);
-  const double psi = std::atan2(zc.y(), zc.x());
-  const Eigen::Vector2d c(T.translation().x(), T.translation().y());
-  const Eigen::Vector2d fwd(std::cos(psi), std::sin(psi)), right(std::sin(psi), -std::cos(psi));
-  const double hc = T.translation().z();
-  const double Hw = world_.wallHeight();
-  const float gain = static_cast<float>(opt.brightness * (opt.night ? 0.45 : 1.0));
-  auto atten = [&](double Z) -> float {
-    return opt.night ? gain / static_cast<float>(1.0 + 0.02 * Z * Z)
-                     : gain / static_cast<float>(1.0 + 0.012 * Z);
-  };
-
-  // Floor and ceiling depend on the row only.
-  struct RowTerms {
-    double yv, zf;
-    bool far_floor;
-    Colour fa, fb, cc;
-  };
-  std::vector<RowTerms> rows(H);
+// Floor and ceiling depend on the row only.
+void Frame::buildRows() {
+  rows_.resize(H);
   const Colour floor_a{120, 130, 140}, floor_b{100, 110, 118}, ceil_base{225, 228, 230};
   for (int v = 0; v < H; ++v) {
-    RowTerms& r = rows[v];
-    r.yv = (v - K.cy) / K.fy;
-    r.zf = r.yv > 1e-9 ? hc / r.yv : kInf;
-    const double zcl = r.yv < -1e-9 ? (Hw - hc) / -r.yv : kInf;
+    RowTerms& r = rows_[v];
+    r.yv = (v - K_.cy) / K_.fy;
+    r.zf = r.yv > 1e-9 ? hc_ / r.yv : kInf;
+    const double zcl = r.yv < -1e-9 ? (Hw_ - hc_) / -r.yv : kInf;
     const float af = atten(r.zf), ac = atten(zcl);
     r.far_floor = r.zf > 12.0;
     r.fa = Colour{floor_a.b * af, floor_a.g * af, floor_a.r * af};
@@ -186,64 +288,66 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
           Colour{0.5f * (r.fa.b + r.fb.b), 0.5f * (r.fa.g + r.fb.g), 0.5f * (r.fa.r + r.fb.r)};
     r.cc = Colour{ceil_base.b * ac, ceil_base.g * ac, ceil_base.r * ac};
   }
+}
 
-  // The wall seen along the vertical plane of image column u (fractional for sub-columns).
-  struct ColumnRay {
-    Eigen::Vector2d dir;
-    double zw;
-    Colour wall;
-    uint64_t face_key;  ///< which wall face (axis and position): changes at a corner
-    int64_t panel;      ///< wall panel along that face
-    int axis;           ///< of the wall face (-1: none)
-    double face;        ///< its coordinate along that axis
-  };
+// Wall colour and keys from the hit point p on a face of `axis`.
+void Frame::shadeWall(ColumnRay* cr, const Eigen::Vector2d& p, int axis) const {
   const Colour wall_base{185, 200, 208};
-  // Wall colour and keys from the hit point p on a face of `axis`.
-  auto shadeWall = [&](ColumnRay* cr, const Eigen::Vector2d& p, int axis) {
-    const double s = axis == 0 ? p.y() : p.x();
-    // Wall panels of 1.2 m with slightly different shades (texture for stereo matching).
-    const int64_t panel_index = static_cast<int64_t>(std::floor(s / 1.2));
-    const uint32_t panel = static_cast<uint32_t>(panel_index * 2654435761u);
-    const float tex = 0.96f + 0.08f * static_cast<float>((panel >> 16) & 0xff) / 255.0f;
-    const float shade = (axis == 0 ? 0.80f : 1.0f) * tex * atten(cr->zw);
-    cr->wall = Colour{wall_base.b * shade, wall_base.g * shade, wall_base.r * shade};
-    cr->axis = axis;
-    cr->face = axis == 0 ? p.x() : p.y();
-    cr->panel = panel_index;
-    const int64_t face = axis < 0 ? 0 : std::llround(cr->face / 0.05);
-    cr->face_key = (static_cast<uint64_t>(axis + 2) * 0x9E3779B97F4A7C15ull) ^
-                   (static_cast<uint64_t>(face) * 0x165667B19E3779F9ull);
-  };
-  auto castColumn = [&](double u) {
-    ColumnRay cr;
-    cr.dir = fwd + ((u - K.cx) / K.fx) * right;
-    const Eigen::Vector2d& d = cr.dir;
-    const double n = d.norm();
-    int axis = -1;
-    const double t = world_.castRay(c.x(), c.y(), std::atan2(d.y(), d.x()), opt.max_range, &axis);
-    cr.zw = axis >= 0 ? t / n : kInf;
-    if (t == 0.0) cr.zw = 0.0;
-    shadeWall(&cr, c + (t / n) * d, axis);
-    return cr;
-  };
-  // The same for a column u near a column that sees the same wall face (an item or panel
-  // edge between them): the face plane intersected directly, no ray cast.
-  auto castColumnOnFace = [&](double u, const ColumnRay& ref) {
-    if (ref.axis < 0 || !std::isfinite(ref.zw) || ref.zw <= 0.0) return castColumn(u);
-    ColumnRay cr;
-    cr.dir = fwd + ((u - K.cx) / K.fx) * right;
-    const double den = ref.axis == 0 ? cr.dir.x() : cr.dir.y();
-    if (std::abs(den) < 1e-12) return castColumn(u);
-    cr.zw = (ref.face - (ref.axis == 0 ? c.x() : c.y())) / den;
-    Eigen::Vector2d p = c + cr.zw * cr.dir;
-    (ref.axis == 0 ? p.x() : p.y()) = ref.face;
-    shadeWall(&cr, p, ref.axis);
-    return cr;
-  };
+  const double s = axis == 0 ? p.y() : p.x();
+  // Wall panels of 1.2 m with slightly different shades (texture for stereo matching).
+  const int64_t panel_index = static_cast<int64_t>(std::floor(s / 1.2));
+  const uint32_t panel = static_cast<uint32_t>(panel_index * 2654435761u);
+  const float tex = 0.96f + 0.08f * static_cast<float>((panel >> 16) & 0xff) / 255.0f;
+  const float shade = (axis == 0 ? 0.80f : 1.0f) * tex * atten(cr->zw);
+  cr->wall = Colour{wall_base.b * shade, wall_base.g * shade, wall_base.r * shade};
+  cr->axis = axis;
+  cr->face = axis == 0 ? p.x() : p.y();
+  cr->panel = panel_index;
+  const int64_t face = axis < 0 ? 0 : std::llround(cr->face / 0.05);
+  cr->face_key = (static_cast<uint64_t>(axis + 2) * 0x9E3779B97F4A7C15ull) ^
+                 (static_cast<uint64_t>(face) * 0x165667B19E3779F9ull);
+}
 
-  // Items: landmark parts, door frames and leaves, other robots.
-  std::vector<Item> items;
-  auto distTo = [&](const Eigen::Vector2d& p) { return (p - c).norm(); };
+ColumnRay Frame::castColumn(double u) const {
+  ColumnRay cr;
+  cr.dir = fwd_ + ((u - K_.cx) / K_.fx) * right_;
+  const Eigen::Vector2d& d = cr.dir;
+  const double n = d.norm();
+  int axis = -1;
+  const double t = world_.castRay(c_.x(), c_.y(), std::atan2(d.y(), d.x()), opt_.max_range, &axis);
+  cr.zw = axis >= 0 ? t / n : kInf;
+  if (t == 0.0) cr.zw = 0.0;
+  shadeWall(&cr, c_ + (t / n) * d, axis);
+  return cr;
+}
+
+// The same for a column u near a column that sees the same wall face (an item or panel
+// edge between them): the face plane intersected directly, no ray cast.
+ColumnRay Frame::castColumnOnFace(double u, const ColumnRay& ref) const {
+  if (ref.axis < 0 || !std::isfinite(ref.zw) || ref.zw <= 0.0) return castColumn(u);
+  ColumnRay cr;
+  cr.dir = fwd_ + ((u - K_.cx) / K_.fx) * right_;
+  const double den = ref.axis == 0 ? cr.dir.x() : cr.dir.y();
+  if (std::abs(den) < 1e-12) return castColumn(u);
+  cr.zw = (ref.face - (ref.axis == 0 ? c_.x() : c_.y())) / den;
+  Eigen::Vector2d p = c_ + cr.zw * cr.dir;
+  (ref.axis == 0 ? p.x() : p.y()) = ref.face;
+  shadeWall(&cr, p, ref.axis);
+  return cr;
+}
+
+// Items: landmark parts, door frames and leaves, other robots; drawn far to near.
+void Frame::collectItems(const std::vector<Primitive>* extra) {
+  addDoorItems();
+  addPrimitiveItems();
+  if (extra) addRobotItems(*extra);
+  std::stable_sort(items_.begin(), items_.end(), [](const Item& a, const Item& b) {
+    if (a.group_key != b.group_key) return a.group_key > b.group_key;
+    return a.item_key > b.item_key;
+  });
+}
+
+void Frame::addDoorItems() {
   for (const auto& lm : world_.landmarks()) {
     if (lm.type != LandmarkType::DOOR) continue;
     const Eigen::Vector2d n(std::cos(lm.yaw), std::sin(lm.yaw));
@@ -264,7 +368,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
       f.id = static_cast<uint16_t>(1 + lm.id);
       f.group_key = key;
       f.item_key = 3;
-      items.push_back(f);
+      items_.push_back(f);
     }
     Item l;
     l.prim.kind = Primitive::BOX;
@@ -283,8 +387,11 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     l.id = static_cast<uint16_t>(1 + lm.id);
     l.group_key = key;
     l.item_key = 2;
-    items.push_back(l);
+    items_.push_back(l);
   }
+}
+
+void Frame::addPrimitiveItems() {
   for (const auto& p : world_.landmarkPrimitives()) {
     Item it;
     it.prim = p;
@@ -304,35 +411,33 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
       it.tolerance = 0.01f;
       it.item_key = p.material == Material::HOSE ? 0 : 1;  // hose and head after the body
     }
-    items.push_back(it);
+    items_.push_back(it);
   }
-  if (extra) {
-    std::map<int, Eigen::Vector2d> robot_pos;
-    for (const auto& p : *extra) robot_pos.emplace(p.robot_id, p.centre);
-    for (const auto& p : *extra) {
-      Item it;
-      it.prim = p;
-      it.colour = fromRgb(p.colour);
-      it.top = Colour{it.colour.b * 0.8f, it.colour.g * 0.8f, it.colour.r * 0.8f};
-      it.id = p.robot_id >= 0 ? static_cast<uint16_t>(kRobotIdBase + p.robot_id)
-                              : (p.landmark_id >= 0 ? static_cast<uint16_t>(1 + p.landmark_id) : 0);
-      it.group_key = distTo(robot_pos[p.robot_id]);
-      it.item_key = distTo(p.centre);
-      items.push_back(it);
-    }
-  }
-  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
-    if (a.group_key != b.group_key) return a.group_key > b.group_key;
-    return a.item_key > b.item_key;
-  });
+}
 
-  // Column range of every item from its projected footprint (conservative: the bounding
-  // square); empty when entirely behind the camera.
-  const double near = 0.05;
-  const int n_items = static_cast<int>(items.size());
-  std::vector<std::pair<double, double>> span(items.size());
-  for (int k = 0; k < n_items; ++k) {
-    Item& item = items[k];
+void Frame::addRobotItems(const std::vector<Primitive>& extra) {
+  std::map<int, Eigen::Vector2d> robot_pos;
+  for (const auto& p : extra) robot_pos.emplace(p.robot_id, p.centre);
+  for (const auto& p : extra) {
+    Item it;
+    it.prim = p;
+    it.colour = fromRgb(p.colour);
+    it.top = Colour{it.colour.b * 0.8f, it.colour.g * 0.8f, it.colour.r * 0.8f};
+    it.id = p.robot_id >= 0 ? static_cast<uint16_t>(kRobotIdBase + p.robot_id)
+                            : (p.landmark_id >= 0 ? static_cast<uint16_t>(1 + p.landmark_id) : 0);
+    it.group_key = distTo(robot_pos[p.robot_id]);
+    it.item_key = distTo(p.centre);
+    items_.push_back(it);
+  }
+}
+
+// Column range of every item from its projected footprint (conservative: the bounding
+// square); empty when entirely behind the camera.
+void Frame::computeSpans() {
+  n_items_ = static_cast<int>(items_.size());
+  span_.resize(items_.size());
+  for (int k = 0; k < n_items_; ++k) {
+    Item& item = items_[k];
     item.cs = std::cos(item.prim.yaw);
     item.sn = std::sin(item.prim.yaw);
     const Primitive& p = item.prim;
@@ -341,354 +446,381 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
     bool behind = false;
     for (int q = 0; q < 4; ++q) {
       const Eigen::Vector2d d =
-          p.centre + ext * Eigen::Vector2d(q & 1 ? 1 : -1, q & 2 ? 1 : -1) - c;
-      const double Z = d.dot(fwd), X = d.dot(right);
-      if (Z <= near) {
+          p.centre + ext * Eigen::Vector2d(q & 1 ? 1 : -1, q & 2 ? 1 : -1) - c_;
+      const double Z = d.dot(fwd_), X = d.dot(right_);
+      if (Z <= near_) {
         behind = true;
         continue;
       }
-      const double u = K.fx * X / Z + K.cx;
+      const double u = K_.fx * X / Z + K_.cx;
       u0 = std::min(u0, std::floor(u));
       u1 = std::max(u1, std::ceil(u));
     }
     if (behind) {
-      if ((p.centre - c).dot(fwd) + ext <= near) {
-        span[k] = {1.0, 0.0};  // entirely behind
+      if ((p.centre - c_).dot(fwd_) + ext <= near_) {
+        span_[k] = {1.0, 0.0};  // entirely behind
         continue;
       }
       u0 = 0;
       u1 = W - 1;
     }
-    span[k] = {std::max(u0, -0.5), std::min(u1, W - 0.5)};
+    span_[k] = {std::max(u0, -0.5), std::min(u1, W - 0.5)};
   }
+}
 
-  // Is item k drawn in the column of ray cr (hit in front of the near plane and not behind
-  // the wall, or a recessed door part seen through its opening)?
-  auto itemHit = [&](int k, const ColumnRay& cr, double u, double* t_in, double* t_out,
-                     Eigen::Vector2d* n2) {
-    if (u < span[k].first || u > span[k].second) return false;
-    const Item& it = items[k];
-    if (!intersect2d(it.prim, it.cs, it.sn, c, cr.dir, t_in, t_out, n2)) return false;
-    if (*t_in <= near) return false;
-    if (*t_in > cr.zw + it.tolerance) {
-      // Recessed door parts: visible where the ray enters the wall inside the opening
-      // (the reveal of the recess is not modelled). A wall at an angle is a staircase of
-      // cells up to the wall-face tolerance behind the door's fitted face line.
-      if (it.door < 0) return false;
-      const Landmark& lm = world_.landmarks()[static_cast<size_t>(it.door)];
-      const Eigen::Vector2d hit = c + cr.zw * cr.dir - lm.position;
-      const Eigen::Vector2d nn(std::cos(lm.yaw), std::sin(lm.yaw));
-      if (std::abs(hit.dot(lm.alongWall())) > it.door_half ||
-          std::abs(hit.dot(nn)) > world_.wallFaceTolerance() + world_.resolution() + 0.01) {
-        return false;
-      }
+// Is item k drawn in the column of ray cr (hit in front of the near plane and not behind
+// the wall, or a recessed door part seen through its opening)?
+bool Frame::itemHit(int k, const ColumnRay& cr, double u, double* t_in, double* t_out,
+                    Eigen::Vector2d* n2) const {
+  if (u < span_[k].first || u > span_[k].second) return false;
+  const Item& it = items_[k];
+  if (!intersect2d(it.prim, it.cs, it.sn, c_, cr.dir, t_in, t_out, n2)) return false;
+  if (*t_in <= near_) return false;
+  if (*t_in > cr.zw + it.tolerance) {
+    // Recessed door parts: visible where the ray enters the wall inside the opening
+    // (the reveal of the recess is not modelled). A wall at an angle is a staircase of
+    // cells up to the wall-face tolerance behind the door's fitted face line.
+    if (it.door < 0) return false;
+    const Landmark& lm = world_.landmarks()[static_cast<size_t>(it.door)];
+    const Eigen::Vector2d hit = c_ + cr.zw * cr.dir - lm.position;
+    const Eigen::Vector2d nn(std::cos(lm.yaw), std::sin(lm.yaw));
+    if (std::abs(hit.dot(lm.alongWall())) > it.door_half ||
+        std::abs(hit.dot(nn)) > world_.wallFaceTolerance() + world_.resolution() + 0.01) {
+      return false;
     }
-    return true;
-  };
+  }
+  return true;
+}
 
-  // Floor, wall and ceiling at row v of column ray cr.
-  auto background = [&](int v, const ColumnRay& cr) -> Colour {
-    const RowTerms& rt = rows[v];
-    const double z = hc - rt.yv * cr.zw;
-    if (z < 0.0) {
-      if (rt.far_floor) return rt.fa;
-      const Eigen::Vector2d q = c + rt.zf * cr.dir;
-      const int parity =
-          (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) &
-          1;
-      return parity ? rt.fa : rt.fb;
+// Floor, wall and ceiling at row v of column ray cr.
+Colour Frame::background(int v, const ColumnRay& cr) const {
+  const RowTerms& rt = rows_[v];
+  const double z = hc_ - rt.yv * cr.zw;
+  if (z < 0.0) {
+    if (rt.far_floor) return rt.fa;
+    const Eigen::Vector2d q = c_ + rt.zf * cr.dir;
+    const int parity =
+        (static_cast<int>(std::floor(q.x() * 2.0)) + static_cast<int>(std::floor(q.y() * 2.0))) & 1;
+    return parity ? rt.fa : rt.fb;
+  }
+  if (z > Hw_) return rt.cc;
+  if (z < 0.10)
+    return Colour{cr.wall.b * 0.35f, cr.wall.g * 0.35f, cr.wall.r * 0.35f};  // baseboard
+  return cr.wall;
+}
+
+// Spans [a, m] in colour X and [m, b] in colour Y (either may be empty). Pixel v
+// (centre at v) covers [v - 0.5, v + 0.5]; its id is set when its centre is covered.
+void Frame::fill(const ColumnTarget& tg, uint16_t id, double sa, double sm, double sb,
+                 const uint8_t* X, const uint8_t* Y) const {
+  if (!(sb > sa)) return;
+  if (aa_) {
+    fillAntiAliased(tg, id, sa, sm, sb, X, Y);
+    return;
+  }
+  for (int part = 0; part < 2; ++part) {
+    const double va = part ? sm : sa, vb = part ? sb : sm;
+    const uint8_t* cl = part ? Y : X;
+    const int r0 = std::max(tg.v_lo, static_cast<int>(std::ceil(va)));
+    const int r1 = std::min(tg.v_hi, static_cast<int>(std::floor(vb)));
+    for (int v = r0; v <= r1; ++v) {
+      uint8_t* px = tg.col + v * tg.step;
+      px[0] = cl[0];
+      px[1] = cl[1];
+      px[2] = cl[2];
+      if (tg.ids)
+        *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(tg.ids) + v * tg.id_step) = id;
     }
-    if (z > Hw) return rt.cc;
-    if (z < 0.10)
-      return Colour{cr.wall.b * 0.35f, cr.wall.g * 0.35f, cr.wall.r * 0.35f};  // baseboard
-    return cr.wall;
-  };
+  }
+}
 
-  // The items of one image column, far to near. `col` points at row 0 of the column, `step`
-  // bytes per row; ids (may be null) likewise; rows outside [v_lo, v_hi] are left alone.
-  // Appends the drawn items to *drawn (may be null) and widens [*r_lo, *r_hi] to the rows
-  // they touch. Anti-aliasing (opt.anti_aliasing): a part's vertical span covers its first
-  // and last pixel partly; those get the coverage-weighted mix (area sampling along v).
-  const bool aa = opt.anti_aliasing;
-  auto drawItems = [&](double u, const ColumnRay& cr, uint8_t* col, size_t step, uint16_t* ids,
-                       size_t id_step, int v_lo, int v_hi, std::vector<int>* drawn, int* r_lo,
-                       int* r_hi) {
-    for (int k = 0; k < n_items; ++k) {
-      double t_in, t_out;
-      Eigen::Vector2d n2;
-      if (!itemHit(k, cr, u, &t_in, &t_out, &n2)) continue;
-      if (drawn) drawn->push_back(k);
-      const Item& it = items[k];
-      const Primitive& p = it.prim;
-      const Eigen::Vector2d vd = cr.dir.normalized();
-      const float shade = 0.55f + 0.45f * static_cast<float>(std::abs(n2.dot(vd)));
-      const float a = atten(t_in) * shade;
-      const uint8_t body[3] = {sat(it.colour.b * a), sat(it.colour.g * a), sat(it.colour.r * a)};
-      const float at = atten(t_in);
-      const uint8_t top[3] = {sat(it.top.b * at), sat(it.top.g * at), sat(it.top.r * at)};
-      auto rowOf = [&](double z, double Z) { return K.cy + K.fy * (hc - z) / Z; };
-      // Spans [a, m] in colour X and [m, b] in colour Y (either may be empty). Pixel v
-      // (centre at v) covers [v - 0.5, v + 0.5]; its id is set when its centre is covered.
-      auto fill = [&](double sa, double sm, double sb, const uint8_t* X, const uint8_t* Y) {
-        if (!(sb > sa)) return;
-        if (!aa) {
-          for (int part = 0; part < 2; ++part) {
-            const double va = part ? sm : sa, vb = part ? sb : sm;
-            const uint8_t* cl = part ? Y : X;
-            const int r0 = std::max(v_lo, static_cast<int>(std::ceil(va)));
-            const int r1 = std::min(v_hi, static_cast<int>(std::floor(vb)));
-            for (int v = r0; v <= r1; ++v) {
-              uint8_t* px = col + v * step;
-              px[0] = cl[0];
-              px[1] = cl[1];
-              px[2] = cl[2];
-              if (ids)
-                *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
-            }
-          }
-          return;
-        }
-        const int f0 = static_cast<int>(std::floor(sa + 0.5)),
-                  f1 = static_cast<int>(std::ceil(sb - 0.5));
-        if (r_lo) *r_lo = std::min(*r_lo, f0);
-        if (r_hi) *r_hi = std::max(*r_hi, f1);
-        const int r0 = std::max(v_lo, f0), r1 = std::min(v_hi, f1);
-        for (int v = r0; v <= r1; ++v) {
-          const double lo = v - 0.5, hi = v + 0.5;
-          const double cx = std::max(0.0, std::min(sm, hi) - std::max(sa, lo));
-          const double cy = std::max(0.0, std::min(sb, hi) - std::max(sm, lo));
-          uint8_t* px = col + v * step;
-          if (cx + cy >= 1.0 - 1e-9) {
-            if (cy <= 1e-9 || cx <= 1e-9) {
-              const uint8_t* cl = cx >= cy ? X : Y;
-              px[0] = cl[0];
-              px[1] = cl[1];
-              px[2] = cl[2];
-            } else {
-              for (int ch = 0; ch < 3; ++ch)
-                px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + 0.5);
-            }
-          } else {
-            const double rest = 1.0 - cx - cy;
-            for (int ch = 0; ch < 3; ++ch)
-              px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + rest * px[ch] + 0.5);
-          }
-          if (ids && v >= sa && v <= sb)
-            *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(ids) + v * id_step) = it.id;
-        }
-      };
-      const double vb0 = rowOf(p.z1, t_in), vb1 = rowOf(p.z0, t_in);
-      const double t_far = std::min(t_out, std::max(t_in, cr.zw + it.tolerance));
-      if (hc > p.z1 && t_far > t_in) {
-        fill(std::min(rowOf(p.z1, t_far), vb0), vb0, vb1, top, body);  // top face, then body
-      } else if (hc < p.z0 && t_far > t_in) {
-        fill(vb0, vb1, std::max(vb1, rowOf(p.z0, t_far)), body, top);  // body, then bottom face
+// fill() with anti-aliasing (opt.anti_aliasing): a part's vertical span covers its first
+// and last pixel partly; those get the coverage-weighted mix (area sampling along v).
+void Frame::fillAntiAliased(const ColumnTarget& tg, uint16_t id, double sa, double sm, double sb,
+                            const uint8_t* X, const uint8_t* Y) const {
+  const int f0 = static_cast<int>(std::floor(sa + 0.5)), f1 = static_cast<int>(std::ceil(sb - 0.5));
+  if (tg.r_lo) *tg.r_lo = std::min(*tg.r_lo, f0);
+  if (tg.r_hi) *tg.r_hi = std::max(*tg.r_hi, f1);
+  const int r0 = std::max(tg.v_lo, f0), r1 = std::min(tg.v_hi, f1);
+  for (int v = r0; v <= r1; ++v) {
+    const double lo = v - 0.5, hi = v + 0.5;
+    const double cx = std::max(0.0, std::min(sm, hi) - std::max(sa, lo));
+    const double cy = std::max(0.0, std::min(sb, hi) - std::max(sm, lo));
+    uint8_t* px = tg.col + v * tg.step;
+    if (cx + cy >= 1.0 - 1e-9) {
+      if (cy <= 1e-9 || cx <= 1e-9) {
+        const uint8_t* cl = cx >= cy ? X : Y;
+        px[0] = cl[0];
+        px[1] = cl[1];
+        px[2] = cl[2];
       } else {
-        fill(vb0, vb1, vb1, body, body);
+        for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + 0.5);
       }
+    } else {
+      const double rest = 1.0 - cx - cy;
+      for (int ch = 0; ch < 3; ++ch)
+        px[ch] = static_cast<uint8_t>(cx * X[ch] + cy * Y[ch] + rest * px[ch] + 0.5);
     }
-  };
+    if (tg.ids && v >= sa && v <= sb)
+      *reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(tg.ids) + v * tg.id_step) = id;
+  }
+}
 
-  // Every pixel column at its centre: the background row by row, then the items per column.
-  std::vector<ColumnRay> rays(W);
-  for (int u = 0; u < W; ++u) rays[u] = castColumn(u);
+// The items of one image column, far to near, into the column `tg`.
+void Frame::drawItems(double u, const ColumnRay& cr, const ColumnTarget& tg) const {
+  for (int k = 0; k < n_items_; ++k) {
+    double t_in, t_out;
+    Eigen::Vector2d n2;
+    if (!itemHit(k, cr, u, &t_in, &t_out, &n2)) continue;
+    if (tg.drawn) tg.drawn->push_back(k);
+    const Item& it = items_[k];
+    const Primitive& p = it.prim;
+    const Eigen::Vector2d vd = cr.dir.normalized();
+    const float shade = 0.55f + 0.45f * static_cast<float>(std::abs(n2.dot(vd)));
+    const float a = atten(t_in) * shade;
+    const uint8_t body[3] = {sat(it.colour.b * a), sat(it.colour.g * a), sat(it.colour.r * a)};
+    const float at = atten(t_in);
+    const uint8_t top[3] = {sat(it.top.b * at), sat(it.top.g * at), sat(it.top.r * at)};
+    auto rowOf = [&](double z, double Z) { return K_.cy + K_.fy * (hc_ - z) / Z; };
+    const double vb0 = rowOf(p.z1, t_in), vb1 = rowOf(p.z0, t_in);
+    const double t_far = std::min(t_out, std::max(t_in, cr.zw + it.tolerance));
+    if (hc_ > p.z1 && t_far > t_in) {
+      // Top face, then body.
+      fill(tg, it.id, std::min(rowOf(p.z1, t_far), vb0), vb0, vb1, top, body);
+    } else if (hc_ < p.z0 && t_far > t_in) {
+      // Body, then bottom face.
+      fill(tg, it.id, vb0, vb1, std::max(vb1, rowOf(p.z0, t_far)), body, top);
+    } else {
+      fill(tg, it.id, vb0, vb1, vb1, body, body);
+    }
+  }
+}
+
+// Every pixel column at its centre: the background row by row, then the items per column.
+void Frame::drawCentres() {
+  rays_.resize(W);
+  for (int u = 0; u < W; ++u) rays_[u] = castColumn(u);
   for (int v = 0; v < H; ++v) {
-    uint8_t* row = out->image.ptr<uint8_t>(v);
+    uint8_t* row = out_->image.ptr<uint8_t>(v);
     for (int u = 0; u < W; ++u) {
-      const Colour cl = background(v, rays[u]);
+      const Colour cl = background(v, rays_[u]);
       row[3 * u] = sat(cl.b);
       row[3 * u + 1] = sat(cl.g);
       row[3 * u + 2] = sat(cl.r);
     }
   }
-  uint8_t* img0 = out->image.ptr<uint8_t>(0);
-  const size_t img_step = out->image.step[0];
-  uint16_t* ids0 = gt ? out->ids.ptr<uint16_t>(0) : nullptr;
-  const size_t ids_step = gt ? out->ids.step[0] : 0;
-  std::vector<int> drawn;  // items drawn per column, column u at [first[u], first[u + 1])
-  std::vector<int> first(W + 1, 0);
-  std::vector<int> r_lo(W, H), r_hi(W, -1);  // rows the items touch per column
+  img0_ = out_->image.ptr<uint8_t>(0);
+  img_step_ = out_->image.step[0];
+  const bool gt = opt_.ground_truth;
+  uint16_t* ids0 = gt ? out_->ids.ptr<uint16_t>(0) : nullptr;
+  const size_t ids_step = gt ? out_->ids.step[0] : 0;
+  first_.assign(W + 1, 0);
+  r_lo_.assign(W, H);
+  r_hi_.assign(W, -1);
   for (int u = 0; u < W; ++u) {
-    first[u] = static_cast<int>(drawn.size());
-    drawItems(u, rays[u], img0 + 3 * u, img_step, ids0 ? ids0 + u : nullptr, ids_step, 0, H - 1,
-              aa ? &drawn : nullptr, &r_lo[u], &r_hi[u]);
+    first_[u] = static_cast<int>(drawn_.size());
+    drawItems(u, rays_[u],
+              ColumnTarget{img0_ + 3 * u, img_step_, ids0 ? ids0 + u : nullptr, ids_step, 0, H - 1,
+                           aa_ ? &drawn_ : nullptr, &r_lo_[u], &r_hi_[u]});
   }
-  first[W] = static_cast<int>(drawn.size());
+  first_[W] = static_cast<int>(drawn_.size());
+}
 
-  // Anti-aliasing along u (area sampling of the vertical edges): the level camera keeps
-  // every silhouette edge of the extruded scene vertical, so a pixel column is split by the
-  // edges crossing it into parts that each show one column image. Between two neighbouring
-  // columns that differ in their wall face/panel or in an item drawn, each such edge is
-  // located by bisection (1/256 px) on that wall key or on that item's visibility; the pixel
-  // it falls in becomes the length-weighted mix of its centre column and one column
-  // rendered in each other part (only the rows of the items when the wall is the same).
-  // The ids stay those of the centre.
-  if (aa) {
-    std::vector<std::pair<int, double>> edges;  // (pixel, edge position)
-    auto locate = [&](int u, const std::function<bool(const ColumnRay&, double)>& like_u,
-                      bool same_wall) {
-      double lo = u, hi = u + 1;
-      for (int it = 0; it < 8; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        const ColumnRay cr = same_wall ? castColumnOnFace(mid, rays[u]) : castColumn(mid);
-        (like_u(cr, mid) ? lo : hi) = mid;
-      }
-      const double e = 0.5 * (lo + hi);
-      edges.emplace_back(e < u + 0.5 ? u : u + 1, e);
-    };
-    for (int u = 0; u + 1 < W; ++u) {
-      const bool same_wall = rays[u].face_key == rays[u + 1].face_key;
-      if (!same_wall) {
-        const uint64_t key = rays[u].face_key;
-        locate(
-            u, [key](const ColumnRay& cr, double) { return cr.face_key == key; }, false);
-      } else if (std::abs(rays[u + 1].panel - rays[u].panel) == 1 && rays[u].axis >= 0) {
-        // A panel edge on one face: where the face coordinate s crosses 1.2 k (projected
-        // directly). Farther away, where several panels fall into one pixel, they stay
-        // aliased.
-        Eigen::Vector2d q;
-        const int ax = rays[u].axis;
-        (ax == 0 ? q.x() : q.y()) = rays[u].face;
-        (ax == 0 ? q.y() : q.x()) =
-            1.2 * static_cast<double>(std::max(rays[u].panel, rays[u + 1].panel));
-        const Eigen::Vector2d d = q - c;
-        const double Z = d.dot(fwd);
-        if (Z > near) {
-          const double e = K.fx * d.dot(right) / Z + K.cx;
-          if (e > u && e < u + 1) edges.emplace_back(e < u + 0.5 ? u : u + 1, e);
-        }
-      }
-      // Items drawn in one of the two columns only (both lists ascending).
-      const int* a = drawn.data() + first[u];
-      const int* ae = drawn.data() + first[u + 1];
-      const int* b = ae;
-      const int* be = drawn.data() + first[u + 2 <= W ? u + 2 : W];
-      while (a != ae || b != be) {
-        int k;
-        bool in_u;
-        if (b == be || (a != ae && *a < *b)) {
-          k = *a++;
-          in_u = true;
-        } else if (a == ae || *b < *a) {
-          k = *b++;
-          in_u = false;
-        } else {
-          ++a;
-          ++b;
-          continue;
-        }
-        locate(
-            u,
-            [&, k, in_u](const ColumnRay& cr, double um) {
-              double t0, t1;
-              Eigen::Vector2d n2;
-              return itemHit(k, cr, um, &t0, &t1, &n2) == in_u;
-            },
-            same_wall);
-      }
+// Adds the (pixel, edge position) of the edge between columns u and u + 1 on which like_u
+// changes, located by bisection (1/256 px).
+void Frame::locate(int u, const std::function<bool(const ColumnRay&, double)>& like_u,
+                   bool same_wall, std::vector<std::pair<int, double>>* edges) const {
+  double lo = u, hi = u + 1;
+  for (int it = 0; it < 8; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const ColumnRay cr = same_wall ? castColumnOnFace(mid, rays_[u]) : castColumn(mid);
+    (like_u(cr, mid) ? lo : hi) = mid;
+  }
+  const double e = 0.5 * (lo + hi);
+  edges->emplace_back(e < u + 0.5 ? u : u + 1, e);
+}
+
+// A panel edge on one face between columns u and u + 1: where the face coordinate s crosses
+// 1.2 k (projected directly). Farther away, where several panels fall into one pixel, they
+// stay aliased.
+void Frame::addPanelEdge(int u, std::vector<std::pair<int, double>>* edges) const {
+  Eigen::Vector2d q;
+  const int ax = rays_[u].axis;
+  (ax == 0 ? q.x() : q.y()) = rays_[u].face;
+  (ax == 0 ? q.y() : q.x()) =
+      1.2 * static_cast<double>(std::max(rays_[u].panel, rays_[u + 1].panel));
+  const Eigen::Vector2d d = q - c_;
+  const double Z = d.dot(fwd_);
+  if (Z > near_) {
+    const double e = K_.fx * d.dot(right_) / Z + K_.cx;
+    if (e > u && e < u + 1) edges->emplace_back(e < u + 0.5 ? u : u + 1, e);
+  }
+}
+
+// Items drawn in one of the columns u and u + 1 only (both lists ascending): their edges.
+void Frame::addItemEdges(int u, bool same_wall, std::vector<std::pair<int, double>>* edges) const {
+  const int* a = drawn_.data() + first_[u];
+  const int* ae = drawn_.data() + first_[u + 1];
+  const int* b = ae;
+  const int* be = drawn_.data() + first_[u + 2 <= W ? u + 2 : W];
+  while (a != ae || b != be) {
+    int k;
+    bool in_u;
+    if (b == be || (a != ae && *a < *b)) {
+      k = *a++;
+      in_u = true;
+    } else if (a == ae || *b < *a) {
+      k = *b++;
+      in_u = false;
+    } else {
+      ++a;
+      ++b;
+      continue;
     }
-    std::sort(edges.begin(), edges.end());
-    std::vector<float> acc(static_cast<size_t>(H) * 3);
-    std::vector<uint8_t> sub(static_cast<size_t>(H) * 3);
-    std::vector<double> bounds;
-    for (size_t i = 0; i < edges.size();) {
-      const int u = edges[i].first;
-      bounds.assign(1, u - 0.5);
-      for (; i < edges.size() && edges[i].first == u; ++i)
-        bounds.push_back(std::min(u + 0.5, std::max(u - 0.5, edges[i].second)));
-      bounds.push_back(u + 0.5);
-      std::sort(bounds.begin(), bounds.end());
-      // Rows to mix: all when a part sees another wall, else those of the items nearby.
-      int v0 = H, v1 = -1;
-      double w_centre = 0;
-      struct Part {
-        double u, w;
-        bool same_face;
-      };
-      std::vector<Part> parts;
-      for (size_t s = 0; s + 1 < bounds.size(); ++s) {
-        const double w = bounds[s + 1] - bounds[s];
-        if (w <= 0) continue;
-        if (bounds[s] <= u && u < bounds[s + 1]) {
-          w_centre += w;
-          continue;
-        }
-        const double um = 0.5 * (bounds[s] + bounds[s + 1]);
-        const int nb = um < u ? u - 1 : u + 1;
-        const bool sw = nb >= 0 && nb < W && rays[nb].face_key == rays[u].face_key;
-        parts.push_back({um, w, sw});
-        if (sw && rays[nb].panel == rays[u].panel) {
-          v0 = std::min({v0, r_lo[u], r_lo[nb]});
-          v1 = std::max({v1, r_hi[u], r_hi[nb]});
-        } else {
-          v0 = 0;
-          v1 = H - 1;
-        }
-      }
-      if (parts.empty()) continue;
-      v0 = std::max(0, v0 - 2);
-      v1 = std::min(H - 1, v1 + 2);
-      if (v1 < v0) continue;
-      for (int v = v0; v <= v1; ++v) {
-        const uint8_t* px = img0 + v * img_step + 3 * u;
-        for (int ch = 0; ch < 3; ++ch) acc[3 * v + ch] = static_cast<float>(w_centre) * px[ch];
-      }
-      for (const Part& part : parts) {
-        const ColumnRay cr =
-            part.same_face ? castColumnOnFace(part.u, rays[u]) : castColumn(part.u);
-        for (int v = v0; v <= v1; ++v) {
-          const Colour cl = background(v, cr);
-          sub[3 * v] = sat(cl.b);
-          sub[3 * v + 1] = sat(cl.g);
-          sub[3 * v + 2] = sat(cl.r);
-        }
-        drawItems(part.u, cr, sub.data(), 3, nullptr, 0, v0, v1, nullptr, nullptr, nullptr);
-        const float w = static_cast<float>(part.w);
-        for (int j = 3 * v0; j < 3 * (v1 + 1); ++j) acc[j] += w * sub[j];
-      }
-      for (int v = v0; v <= v1; ++v) {
-        uint8_t* px = img0 + v * img_step + 3 * u;
-        for (int ch = 0; ch < 3; ++ch)
-          px[ch] = static_cast<uint8_t>(std::min(255.f, acc[3 * v + ch] + 0.5f));
-      }
+    locate(
+        u,
+        [&, k, in_u](const ColumnRay& cr, double um) {
+          double t0, t1;
+          Eigen::Vector2d n2;
+          return itemHit(k, cr, um, &t0, &t1, &n2) == in_u;
+        },
+        same_wall, edges);
+  }
+}
+
+// Between two neighbouring columns that differ in their wall face/panel or in an item
+// drawn, each edge (pixel, position), sorted.
+std::vector<std::pair<int, double>> Frame::findEdges() const {
+  std::vector<std::pair<int, double>> edges;
+  for (int u = 0; u + 1 < W; ++u) {
+    const bool same_wall = rays_[u].face_key == rays_[u + 1].face_key;
+    if (!same_wall) {
+      const uint64_t key = rays_[u].face_key;
+      locate(
+          u, [key](const ColumnRay& cr, double) { return cr.face_key == key; }, false, &edges);
+    } else if (std::abs(rays_[u + 1].panel - rays_[u].panel) == 1 && rays_[u].axis >= 0) {
+      addPanelEdge(u, &edges);
+    }
+    addItemEdges(u, same_wall, &edges);
+  }
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+// Pixel column u split at `bounds` (sorted, from u - 0.5 to u + 0.5): the length-weighted
+// mix of its centre column and one column rendered in each other part.
+void Frame::mixEdgePixel(int u, const std::vector<double>& bounds, std::vector<float>* acc,
+                         std::vector<uint8_t>* sub) {
+  // Rows to mix: all when a part sees another wall, else those of the items nearby.
+  int v0 = H, v1 = -1;
+  double w_centre = 0;
+  std::vector<Part> parts;
+  for (size_t s = 0; s + 1 < bounds.size(); ++s) {
+    const double w = bounds[s + 1] - bounds[s];
+    if (w <= 0) continue;
+    if (bounds[s] <= u && u < bounds[s + 1]) {
+      w_centre += w;
+      continue;
+    }
+    const double um = 0.5 * (bounds[s] + bounds[s + 1]);
+    const int nb = um < u ? u - 1 : u + 1;
+    const bool sw = nb >= 0 && nb < W && rays_[nb].face_key == rays_[u].face_key;
+    parts.push_back({um, w, sw});
+    if (sw && rays_[nb].panel == rays_[u].panel) {
+      v0 = std::min({v0, r_lo_[u], r_lo_[nb]});
+      v1 = std::max({v1, r_hi_[u], r_hi_[nb]});
+    } else {
+      v0 = 0;
+      v1 = H - 1;
     }
   }
-
-  // Sensor noise: a shifted window of the shared Gaussian table.
-  const int sigma = static_cast<int>(std::lround(opt.noise_sigma * (opt.night ? 3.0 : 1.0)));
-  if (sigma > 0) {
-    const auto& table = noiseTable();
-    const size_t n = static_cast<size_t>(W) * H * 3;
-    std::mt19937 rng(opt.noise_seed);
-    const size_t off = table.size() > n ? rng() % (table.size() - n) : 0;
-    const int8_t* t = table.data() + off;
-    for (int v = 0; v < H; ++v) {
-      uint8_t* row = out->image.ptr<uint8_t>(v);
-      const int8_t* tr = t + static_cast<size_t>(v) * W * 3;
-      for (int i = 0; i < W * 3; ++i) {
-        const int x = row[i] + ((tr[i] * sigma) >> 3);
-        row[i] = static_cast<uint8_t>(x < 0 ? 0 : (x > 255 ? 255 : x));
-      }
-    }
+  if (parts.empty()) return;
+  v0 = std::max(0, v0 - 2);
+  v1 = std::min(H - 1, v1 + 2);
+  if (v1 < v0) return;
+  for (int v = v0; v <= v1; ++v) {
+    const uint8_t* px = img0_ + v * img_step_ + 3 * u;
+    for (int ch = 0; ch < 3; ++ch) (*acc)[3 * v + ch] = static_cast<float>(w_centre) * px[ch];
   }
+  for (const Part& part : parts) {
+    const ColumnRay cr = part.same_face ? castColumnOnFace(part.u, rays_[u]) : castColumn(part.u);
+    for (int v = v0; v <= v1; ++v) {
+      const Colour cl = background(v, cr);
+      (*sub)[3 * v] = sat(cl.b);
+      (*sub)[3 * v + 1] = sat(cl.g);
+      (*sub)[3 * v + 2] = sat(cl.r);
+    }
+    drawItems(part.u, cr,
+              ColumnTarget{sub->data(), 3, nullptr, 0, v0, v1, nullptr, nullptr, nullptr});
+    const float w = static_cast<float>(part.w);
+    for (int j = 3 * v0; j < 3 * (v1 + 1); ++j) (*acc)[j] += w * (*sub)[j];
+  }
+  for (int v = v0; v <= v1; ++v) {
+    uint8_t* px = img0_ + v * img_step_ + 3 * u;
+    for (int ch = 0; ch < 3; ++ch)
+      px[ch] = static_cast<uint8_t>(std::min(255.f, (*acc)[3 * v + ch] + 0.5f));
+  }
+}
 
-  if (!gt) return;
-  // Ground truth from the id buffer.
-  std::map<int, LandmarkTruth> lms;
-  std::map<int, RobotTruth> robots;
+// Anti-aliasing along u (area sampling of the vertical edges): the level camera keeps
+// every silhouette edge of the extruded scene vertical, so a pixel column is split by the
+// edges crossing it into parts that each show one column image. Between two neighbouring
+// columns that differ in their wall face/panel or in an item drawn, each such edge is
+// located by bisection (1/256 px) on that wall key or on that item's visibility; the pixel
+// it falls in becomes the length-weighted mix of its centre column and one column
+// rendered in each other part (only the rows of the items when the wall is the same).
+// The ids stay those of the centre.
+void Frame::antiAlias() {
+  if (!aa_) return;
+  const std::vector<std::pair<int, double>> edges = findEdges();
+  std::vector<float> acc(static_cast<size_t>(H) * 3);
+  std::vector<uint8_t> sub(static_cast<size_t>(H) * 3);
+  std::vector<double> bounds;
+  for (size_t i = 0; i < edges.size();) {
+    const int u = edges[i].first;
+    bounds.assign(1, u - 0.5);
+    for (; i < edges.size() && edges[i].first == u; ++i)
+      bounds.push_back(std::min(u + 0.5, std::max(u - 0.5, edges[i].second)));
+    bounds.push_back(u + 0.5);
+    std::sort(bounds.begin(), bounds.end());
+    mixEdgePixel(u, bounds, &acc, &sub);
+  }
+}
+
+// Sensor noise: a shifted window of the shared Gaussian table.
+void Frame::addNoise() {
+  const int sigma = static_cast<int>(std::lround(opt_.noise_sigma * (opt_.night ? 3.0 : 1.0)));
+  if (sigma <= 0) return;
+  const auto& table = noiseTable();
+  const size_t n = static_cast<size_t>(W) * H * 3;
+  std::mt19937 rng(opt_.noise_seed);
+  const size_t off = table.size() > n ? rng() % (table.size() - n) : 0;
+  const int8_t* t = table.data() + off;
   for (int v = 0; v < H; ++v) {
-    const uint16_t* row = out->ids.ptr<uint16_t>(v);
+    uint8_t* row = out_->image.ptr<uint8_t>(v);
+    const int8_t* tr = t + static_cast<size_t>(v) * W * 3;
+    for (int i = 0; i < W * 3; ++i) {
+      const int x = row[i] + ((tr[i] * sigma) >> 3);
+      row[i] = static_cast<uint8_t>(x < 0 ? 0 : (x > 255 ? 255 : x));
+    }
+  }
+}
+
+// Pixels and boxes per landmark and robot from the id buffer.
+void Frame::countIds(std::map<int, LandmarkTruth>* lms, std::map<int, RobotTruth>* robots) const {
+  for (int v = 0; v < H; ++v) {
+    const uint16_t* row = out_->ids.ptr<uint16_t>(v);
     for (int u = 0; u < W; ++u) {
       const uint16_t id = row[u];
       if (id == 0) continue;
       cv::Rect* box;
       if (id >= kRobotIdBase) {
-        RobotTruth& r = robots[id - kRobotIdBase];
+        RobotTruth& r = (*robots)[id - kRobotIdBase];
         r.robot_id = id - kRobotIdBase;
         ++r.pixels;
         box = &r.bbox;
       } else {
-        LandmarkTruth& l = lms[id - 1];
+        LandmarkTruth& l = (*lms)[id - 1];
         l.landmark_id = id - 1;
         ++l.pixels;
         box = &l.bbox;
@@ -696,43 +828,72 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
       *box = box->area() == 0 ? cv::Rect(u, v, 1, 1) : (*box | cv::Rect(u, v, 1, 1));
     }
   }
+}
+
+// Projection, corner visibility and visible fraction of one landmark.
+void Frame::landmarkTruth(const Landmark& lm, LandmarkTruth* t) const {
+  t->landmark_id = lm.id;
+  t->type = lm.type;
+  const auto corners = lm.corners();
+  const Eigen::Vector3d ctr = lm.centre();
+  double depth;
+  cv::Point2d px;
+  t->in_front = Renderer::project(T_, K_, ctr, &px, &depth);
+  const Eigen::Vector3d d = ctr - T_.translation();
+  t->centre_camera = Eigen::Vector3d(std::sin(psi_) * d.x() - std::cos(psi_) * d.y(), -d.z(),
+                                     std::cos(psi_) * d.x() + std::sin(psi_) * d.y());
+  auto seen = [&](const Eigen::Vector3d& q) {
+    cv::Point2d pp;
+    double z;
+    if (!Renderer::project(T_, K_, q, &pp, &z)) return false;
+    const int u = static_cast<int>(std::lround(pp.x)), v = static_cast<int>(std::lround(pp.y));
+    if (u < 0 || v < 0 || u >= W || v >= H) return false;
+    return out_->ids.at<uint16_t>(v, u) == lm.id + 1;
+  };
+  for (int k = 0; k < 4; ++k) {
+    Renderer::project(T_, K_, corners[k], &t->corners_px[k], &depth);
+    t->corners_visible[k] = seen(corners[k] + 0.03 * (ctr - corners[k]));
+  }
+  int vis = 0;
+  for (int i = 0; i < 7; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      const double a = (i + 0.5) / 7.0, b = (j + 0.5) / 7.0;
+      const Eigen::Vector3d q =
+          corners[0] + a * (corners[1] - corners[0]) + b * (corners[3] - corners[0]);
+      vis += seen(q);
+    }
+  }
+  t->visible_fraction = vis / 49.0;
+}
+
+// Ground truth from the id buffer.
+void Frame::groundTruth() {
+  if (!opt_.ground_truth) return;
+  std::map<int, LandmarkTruth> lms;
+  std::map<int, RobotTruth> robots;
+  countIds(&lms, &robots);
   for (const auto& lm : world_.landmarks()) {
     LandmarkTruth& t = lms[lm.id];
-    t.landmark_id = lm.id;
-    t.type = lm.type;
-    const auto corners = lm.corners();
-    const Eigen::Vector3d ctr = lm.centre();
-    double depth;
-    cv::Point2d px;
-    t.in_front = project(T, K, ctr, &px, &depth);
-    const Eigen::Vector3d d = ctr - T.translation();
-    t.centre_camera = Eigen::Vector3d(std::sin(psi) * d.x() - std::cos(psi) * d.y(), -d.z(),
-                                      std::cos(psi) * d.x() + std::sin(psi) * d.y());
-    auto seen = [&](const Eigen::Vector3d& q) {
-      cv::Point2d pp;
-      double z;
-      if (!project(T, K, q, &pp, &z)) return false;
-      const int u = static_cast<int>(std::lround(pp.x)), v = static_cast<int>(std::lround(pp.y));
-      if (u < 0 || v < 0 || u >= W || v >= H) return false;
-      return out->ids.at<uint16_t>(v, u) == lm.id + 1;
-    };
-    for (int k = 0; k < 4; ++k) {
-      project(T, K, corners[k], &t.corners_px[k], &depth);
-      t.corners_visible[k] = seen(corners[k] + 0.03 * (ctr - corners[k]));
-    }
-    int vis = 0;
-    for (int i = 0; i < 7; ++i) {
-      for (int j = 0; j < 7; ++j) {
-        const double a = (i + 0.5) / 7.0, b = (j + 0.5) / 7.0;
-        const Eigen::Vector3d q =
-            corners[0] + a * (corners[1] - corners[0]) + b * (corners[3] - corners[0]);
-        vis += seen(q);
-      }
-    }
-    t.visible_fraction = vis / 49.0;
-    if (t.pixels > 0 || t.in_front) out->landmarks.push_back(t);
+    landmarkTruth(lm, &t);
+    if (t.pixels > 0 || t.in_front) out_->landmarks.push_back(t);
   }
-  for (const auto& kv : robots) out->robots.push_back(kv.second);
+  for (const auto& kv : robots) out_->robots.push_back(kv.second);
+}
+
+}  // namespace
+
+void Renderer::render(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
+                      const RenderOptions& opt, const std::vector<Primitive>* extra,
+                      RenderOutput* out) const {
+  Frame frame(world_, T, K, opt, out);
+  frame.prepareOutput();
+  frame.buildRows();
+  frame.collectItems(extra);
+  frame.computeSpans();
+  frame.drawCentres();
+  frame.antiAlias();
+  frame.addNoise();
+  frame.groundTruth();
 }
 
 RenderOutput Renderer::groundTruth(const Eigen::Isometry3d& T, const CameraIntrinsics& K,
