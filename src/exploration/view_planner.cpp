@@ -82,6 +82,15 @@ struct ViewPlanner::Context {
   std::vector<float> nx, ny;       // wall normals (towards the free side), 0 = unknown
   mutable std::vector<int> stamp;  // de-duplication per cast
   mutable int stamp_id = 0;
+  // plan() only:
+  int min_gain = 0;
+  std::vector<Landmark2D> lms;    // the finite landmarks
+  std::vector<uint8_t> faced;     // per lms: faced by a scan so far
+  std::vector<uint8_t> covered;   // per cell: a wall cell some scan covers
+  std::vector<Cell> cands;        // candidate places
+  std::vector<size_t> offset{0};  // cands[k] sees all_seen[offset[k] .. offset[k + 1])
+  std::vector<Seen> all_seen;
+  std::vector<float> heading;  // the headings tried
 };
 
 void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out) const {
@@ -201,58 +210,57 @@ std::vector<int> ViewPlanner::visibleWalls(const OccupancyGrid& grid, const Pose
   return out;
 }
 
-ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Point2D>& reach_from,
-                                 const std::vector<ExistingScan>& existing,
-                                 const std::vector<Landmark2D>& landmarks) const {
-  ViewPlanResult res;
-  if (const std::string e = validateViewPlannerParams(params_); !e.empty()) {
-    res.error = "view planner: " + e;
-    return res;
-  }
-  if (grid.size() == 0 || grid.width() <= 0 || grid.height() <= 0) {
-    res.error = "view planner: the grid has no cells";
-    return res;
-  }
+namespace {
+// The first bad input of plan() ("" when none).
+std::string planInputError(const ViewPlannerParams& params, const OccupancyGrid& grid,
+                           const std::vector<Point2D>& reach_from,
+                           const std::vector<ExistingScan>& existing) {
+  if (const std::string e = validateViewPlannerParams(params); !e.empty()) return e;
+  if (grid.size() == 0 || grid.width() <= 0 || grid.height() <= 0) return "the grid has no cells";
   for (const auto& p : reach_from)
-    if (!finite(p)) {
-      res.error = "view planner: a start position is not finite";
-      return res;
-    }
+    if (!finite(p)) return "a start position is not finite";
   for (const auto& s : existing)
-    if (!finite(s.pose)) {
-      res.error = "view planner: an existing scan's pose is not finite";
-      return res;
-    }
-  const int w = grid.width(), h = grid.height();
+    if (!finite(s.pose)) return "an existing scan's pose is not finite";
+  return "";
+}
+
+// A (candidate, heading) of the lazy greedy with its gain bound.
+struct QueueItem {
+  double gain;
+  size_t cand;
+  int heading;
+  bool operator<(const QueueItem& o) const {
+    if (gain != o.gain) return gain < o.gain;
+    if (cand != o.cand) return cand > o.cand;  // deterministic ties: lower index first
+    return heading > o.heading;
+  }
+};
+}  // namespace
+
+// Landmarks a scan from cell c with heading theta faces (Alg. 6.4 window, line of sight).
+bool ViewPlanner::faces(const Context& ctx, const Point2D& from, double theta,
+                        const Landmark2D& lm) const {
+  const OccupancyGrid& grid = *ctx.grid;
   const double cell = grid.resolution();
-  Context ctx;
-  ctx.grid = &grid;
-  wallsOf(grid, &ctx.wall, &ctx.nx, &ctx.ny);
-  ctx.stamp.assign(grid.size(), 0);
-  for (uint8_t v : ctx.wall) res.wall_cells += v;
-  const int min_gain = minGain(res.wall_cells);
+  const double d = std::hypot(lm.x - from.x, lm.y - from.y);
+  if (d < params_.landmark_min_range || d > params_.landmark_max_range) return false;
+  if (angleOff(static_cast<float>(std::atan2(lm.y - from.y, lm.x - from.x)),
+               static_cast<float>(theta)) > params_.half_cone)
+    return false;
+  for (double s = 0.0; s < d - 0.3; s += 0.5 * cell) {  // it sits in a wall: stop short
+    const Cell q =
+        grid.worldToCell({from.x + (lm.x - from.x) * s / d, from.y + (lm.y - from.y) * s / d});
+    if (!grid.inBounds(q) || grid.classify(q.x, q.y) == CellClass::OCCUPIED) return false;
+  }
+  return true;
+}
 
-  // Landmarks a scan from cell c with heading theta faces (Alg. 6.4 window, line of sight).
-  const auto faces = [&](const Point2D& from, double theta, const Landmark2D& lm) {
-    const double d = std::hypot(lm.x - from.x, lm.y - from.y);
-    if (d < params_.landmark_min_range || d > params_.landmark_max_range) return false;
-    if (angleOff(static_cast<float>(std::atan2(lm.y - from.y, lm.x - from.x)),
-                 static_cast<float>(theta)) > params_.half_cone)
-      return false;
-    for (double s = 0.0; s < d - 0.3; s += 0.5 * cell) {  // it sits in a wall: stop short
-      const Cell q =
-          grid.worldToCell({from.x + (lm.x - from.x) * s / d, from.y + (lm.y - from.y) * s / d});
-      if (!grid.inBounds(q) || grid.classify(q.x, q.y) == CellClass::OCCUPIED) return false;
-    }
-    return true;
-  };
-  std::vector<Landmark2D> lms;
-  for (const auto& l : landmarks)
-    if (std::isfinite(l.x) && std::isfinite(l.y)) lms.push_back(l);
-  std::vector<uint8_t> faced(lms.size(), 0);
-
-  // Cover of the existing scans: done ones first (for existing_remaining), then all.
-  std::vector<uint8_t> covered(grid.size(), 0);
+// Cover of the existing scans: done ones first (for existing_remaining), then all.
+void ViewPlanner::coverExisting(Context& ctx, const std::vector<ExistingScan>& existing,
+                                ViewPlanResult* res) const {
+  const OccupancyGrid& grid = *ctx.grid;
+  ctx.covered.assign(grid.size(), 0);
+  std::vector<uint8_t>& covered = ctx.covered;
   std::vector<std::vector<int>> ex_cells(existing.size());
   std::vector<Seen> seen;
   for (size_t k = 0; k < existing.size(); ++k) {
@@ -264,126 +272,134 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
     for (const Seen& s : seen)
       if (angleOff(s.bearing, static_cast<float>(p.theta)) <= s.max_off)
         ex_cells[k].push_back(s.cell);
-    for (size_t j = 0; j < lms.size(); ++j)
-      if (!faced[j] && faces({p.x, p.y}, p.theta, lms[j])) faced[j] = 1;
+    for (size_t j = 0; j < ctx.lms.size(); ++j)
+      if (!ctx.faced[j] && faces(ctx, {p.x, p.y}, p.theta, ctx.lms[j])) ctx.faced[j] = 1;
   }
   for (size_t k = 0; k < existing.size(); ++k)
     if (existing[k].done)
       for (int i : ex_cells[k]) covered[i] = 1;
-  res.existing_remaining.resize(existing.size(), 0);
+  res->existing_remaining.resize(existing.size(), 0);
   for (size_t k = 0; k < existing.size(); ++k)
-    for (int i : ex_cells[k]) res.existing_remaining[k] += covered[i] ? 0 : 1;
+    for (int i : ex_cells[k]) res->existing_remaining[k] += covered[i] ? 0 : 1;
   for (size_t k = 0; k < existing.size(); ++k)
     for (int i : ex_cells[k]) covered[i] = 1;
-  for (uint8_t v : covered) res.covered_before += v;
-  res.covered_after = res.covered_before;
-  res.ok = true;
-  if (params_.max_scans == 0 || res.wall_cells == 0) return res;
+  for (uint8_t v : covered) res->covered_before += v;
+  res->covered_after = res->covered_before;
+}
 
-  // Candidate places: clearance (inflated mask) and reachable from the seeds (eq. 4.1).
-  TraversabilityParams tp;
-  tp.robot_radius = params_.min_clearance;
-  const std::vector<uint8_t> mask = traversabilityMask(grid, tp);
+// Cells reachable from the seeds through the clearance mask (eq. 4.1); empty without seeds.
+std::vector<uint8_t> ViewPlanner::reachableFrom(const OccupancyGrid& grid,
+                                                const std::vector<uint8_t>& mask,
+                                                const std::vector<Point2D>& reach_from) const {
   std::vector<uint8_t> reachable;
-  if (!reach_from.empty()) {
-    std::vector<uint8_t> wave_mask = mask;
-    std::vector<Cell> seeds;
-    for (const auto& p : reach_from) {
-      const Cell c = grid.worldToCell(p);
-      if (!grid.inBounds(c)) continue;
-      seeds.push_back(c);
-      releaseAround(grid, c, params_.min_clearance + 2.0 * cell, &wave_mask);
-    }
-    DistanceTransform dt;
-    dt.compute(w, h, wave_mask, seeds);
-    reachable.assign(grid.size(), 0);
-    if (!seeds.empty())
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) reachable[y * w + x] = dt.reachable({x, y}) ? 1 : 0;
+  if (reach_from.empty()) return reachable;
+  const int w = grid.width(), h = grid.height();
+  std::vector<uint8_t> wave_mask = mask;
+  std::vector<Cell> seeds;
+  for (const auto& p : reach_from) {
+    const Cell c = grid.worldToCell(p);
+    if (!grid.inBounds(c)) continue;
+    seeds.push_back(c);
+    releaseAround(grid, c, params_.min_clearance + 2.0 * grid.resolution(), &wave_mask);
   }
+  DistanceTransform dt;
+  dt.compute(w, h, wave_mask, seeds);
+  reachable.assign(grid.size(), 0);
+  if (!seeds.empty())
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) reachable[y * w + x] = dt.reachable({x, y}) ? 1 : 0;
+  return reachable;
+}
+
+// Candidate places (every candidate_spacing, with clearance, reachable) and the uncovered
+// wall cells each sees (ctx.all_seen[ctx.offset[k] .. ctx.offset[k + 1]) for ctx.cands[k]).
+void ViewPlanner::collectCandidates(Context& ctx, const std::vector<uint8_t>& mask,
+                                    const std::vector<uint8_t>& reachable,
+                                    ViewPlanResult* res) const {
+  const OccupancyGrid& grid = *ctx.grid;
+  const int w = grid.width(), h = grid.height();
+  const double cell = grid.resolution();
   // Distance to the nearest wall cell nobody covers yet (OpenCV): a place farther than the
   // planning range from all of them cannot add anything and is not ray cast (the re-plan of a
   // grid that grew a little casts only near the new walls).
   cv::Mat uncovered(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y) {
     uint8_t* row = uncovered.ptr<uint8_t>(y);
-    for (int x = 0; x < w; ++x) row[x] = (ctx.wall[y * w + x] && !covered[y * w + x]) ? 0 : 255;
+    for (int x = 0; x < w; ++x) row[x] = (ctx.wall[y * w + x] && !ctx.covered[y * w + x]) ? 0 : 255;
   }
   cv::Mat near_uncovered;
   cv::distanceTransform(uncovered, near_uncovered, cv::DIST_L2, 3);
   const float range_cells = static_cast<float>(params_.range / cell) + 1.0f;
   const int step = std::max(1, static_cast<int>(std::lround(params_.candidate_spacing / cell)));
-  std::vector<Cell> cands;
-  std::vector<size_t> offset{0};
-  std::vector<Seen> all_seen;
+  std::vector<Seen>& all_seen = ctx.all_seen;
   for (int y = step / 2; y < h; y += step)
     for (int x = step / 2; x < w; x += step) {
       const int i = y * w + x;
       if (mask[i] || !(grid.logOdds()[i] < 0.0f) || (!reachable.empty() && !reachable[i])) continue;
-      ++res.candidates;
+      ++res->candidates;
       if (near_uncovered.at<float>(y, x) > range_cells) continue;
       const size_t before = all_seen.size();
       castFrom(ctx, {x, y}, &all_seen);
       // only the cells nobody covers yet matter from here on
       size_t keep = before;
       for (size_t k = before; k < all_seen.size(); ++k)
-        if (!covered[all_seen[k].cell]) all_seen[keep++] = all_seen[k];
-      if (static_cast<int>(keep - before) < min_gain) keep = before;  // can never be chosen
+        if (!ctx.covered[all_seen[k].cell]) all_seen[keep++] = all_seen[k];
+      if (static_cast<int>(keep - before) < ctx.min_gain) keep = before;  // can never be chosen
       all_seen.resize(keep);
       if (keep == before) continue;
-      cands.push_back({x, y});
-      offset.push_back(all_seen.size());
+      ctx.cands.push_back({x, y});
+      ctx.offset.push_back(all_seen.size());
     }
+}
 
+// Gain of (candidate, heading): uncovered wall cells in the cone.
+int ViewPlanner::cellsGain(const Context& ctx, size_t ci, int k) const {
+  int g = 0;
+  for (size_t j = ctx.offset[ci]; j < ctx.offset[ci + 1]; ++j) {
+    const Seen& s = ctx.all_seen[j];
+    if (!ctx.covered[s.cell] && angleOff(s.bearing, ctx.heading[k]) <= s.max_off) ++g;
+  }
+  return g;
+}
+
+// Unfaced landmarks (candidate, heading) faces (the landmark bonus).
+int ViewPlanner::landmarkCount(const Context& ctx, size_t ci, int k) const {
+  int n = 0;
+  const Point2D p = ctx.grid->cellToWorld(ctx.cands[ci]);
+  for (size_t j = 0; j < ctx.lms.size(); ++j)
+    if (!ctx.faced[j] && faces(ctx, p, ctx.heading[k], ctx.lms[j])) ++n;
+  return n;
+}
+
+// Greedy set cover over (candidate, heading) with the gain of cellsGain() + the landmark bonus.
+void ViewPlanner::chooseScans(Context& ctx, ViewPlanResult* res) const {
   const int H = params_.headings;
-  std::vector<float> heading(H);
-  for (int k = 0; k < H; ++k) heading[k] = static_cast<float>(2.0 * M_PI * k / H);
-  // Gain of (candidate, heading): uncovered wall cells in the cone (+ the landmark bonus).
-  auto cells_gain = [&](size_t ci, int k) {
-    int g = 0;
-    for (size_t j = offset[ci]; j < offset[ci + 1]; ++j) {
-      const Seen& s = all_seen[j];
-      if (!covered[s.cell] && angleOff(s.bearing, heading[k]) <= s.max_off) ++g;
-    }
-    return g;
-  };
-  auto lm_count = [&](size_t ci, int k) {
-    int n = 0;
-    const Point2D p = grid.cellToWorld(cands[ci]);
-    for (size_t j = 0; j < lms.size(); ++j)
-      if (!faced[j] && faces(p, heading[k], lms[j])) ++n;
-    return n;
-  };
-  struct Item {
-    double gain;
-    size_t cand;
-    int heading;
-    bool operator<(const Item& o) const {
-      if (gain != o.gain) return gain < o.gain;
-      if (cand != o.cand) return cand > o.cand;  // deterministic ties: lower index first
-      return heading > o.heading;
-    }
-  };
-  std::priority_queue<Item> queue;
-  for (size_t ci = 0; ci < cands.size(); ++ci) {
+  const int min_gain = ctx.min_gain;
+  ctx.heading.resize(H);
+  for (int k = 0; k < H; ++k) ctx.heading[k] = static_cast<float>(2.0 * M_PI * k / H);
+  const std::vector<float>& heading = ctx.heading;
+  const bool no_lms = ctx.lms.empty();
+  std::priority_queue<QueueItem> queue;
+  for (size_t ci = 0; ci < ctx.cands.size(); ++ci) {
     std::vector<int> g(H, 0);
-    for (size_t j = offset[ci]; j < offset[ci + 1]; ++j) {
-      const Seen& s = all_seen[j];
+    for (size_t j = ctx.offset[ci]; j < ctx.offset[ci + 1]; ++j) {
+      const Seen& s = ctx.all_seen[j];
       for (int k = 0; k < H; ++k)
         if (angleOff(s.bearing, heading[k]) <= s.max_off) ++g[k];
     }
     for (int k = 0; k < H; ++k) {
-      const double gain = g[k] + (lms.empty() ? 0.0 : params_.landmark_bonus * lm_count(ci, k));
+      const double gain =
+          g[k] + (no_lms ? 0.0 : params_.landmark_bonus * landmarkCount(ctx, ci, k));
       if (gain >= min_gain) queue.push({gain, ci, k});
     }
   }
   // Lazy greedy: gains only shrink as the cover grows, so a re-evaluated top that still beats
   // the next bound is the true maximum.
-  while (!queue.empty() && static_cast<int>(res.scans.size()) < params_.max_scans) {
-    Item top = queue.top();
+  while (!queue.empty() && static_cast<int>(res->scans.size()) < params_.max_scans) {
+    QueueItem top = queue.top();
     queue.pop();
-    const int cells_now = cells_gain(top.cand, top.heading);
-    const int lm_now = lms.empty() ? 0 : lm_count(top.cand, top.heading);
+    const int cells_now = cellsGain(ctx, top.cand, top.heading);
+    const int lm_now = no_lms ? 0 : landmarkCount(ctx, top.cand, top.heading);
     const double gain_now = cells_now + params_.landmark_bonus * lm_now;
     if (gain_now < min_gain || cells_now < min_gain) continue;  // a landmark alone is no scan
     if (!queue.empty() && gain_now < queue.top().gain) {
@@ -391,22 +407,52 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
       continue;
     }
     PlannedScan s;
-    const Point2D p = grid.cellToWorld(cands[top.cand]);
+    const Point2D p = ctx.grid->cellToWorld(ctx.cands[top.cand]);
     s.pose = Pose2D{p.x, p.y, normalizeAngle(heading[top.heading])};
     s.new_cells = cells_now;
     s.landmarks = lm_now;
-    for (size_t j = offset[top.cand]; j < offset[top.cand + 1]; ++j) {
-      const Seen& q = all_seen[j];
+    for (size_t j = ctx.offset[top.cand]; j < ctx.offset[top.cand + 1]; ++j) {
+      const Seen& q = ctx.all_seen[j];
       if (angleOff(q.bearing, heading[top.heading]) <= q.max_off) {
         ++s.seen_cells;
-        covered[q.cell] = 1;
+        ctx.covered[q.cell] = 1;
       }
     }
-    for (size_t j = 0; j < lms.size(); ++j)
-      if (!faced[j] && faces(p, heading[top.heading], lms[j])) faced[j] = 1;
-    res.covered_after += cells_now;
-    res.scans.push_back(s);
+    for (size_t j = 0; j < ctx.lms.size(); ++j)
+      if (!ctx.faced[j] && faces(ctx, p, heading[top.heading], ctx.lms[j])) ctx.faced[j] = 1;
+    res->covered_after += cells_now;
+    res->scans.push_back(s);
   }
+}
+
+ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Point2D>& reach_from,
+                                 const std::vector<ExistingScan>& existing,
+                                 const std::vector<Landmark2D>& landmarks) const {
+  ViewPlanResult res;
+  if (const std::string e = planInputError(params_, grid, reach_from, existing); !e.empty()) {
+    res.error = "view planner: " + e;
+    return res;
+  }
+  Context ctx;
+  ctx.grid = &grid;
+  wallsOf(grid, &ctx.wall, &ctx.nx, &ctx.ny);
+  ctx.stamp.assign(grid.size(), 0);
+  for (uint8_t v : ctx.wall) res.wall_cells += v;
+  ctx.min_gain = minGain(res.wall_cells);
+  for (const auto& l : landmarks)
+    if (std::isfinite(l.x) && std::isfinite(l.y)) ctx.lms.push_back(l);
+  ctx.faced.assign(ctx.lms.size(), 0);
+  coverExisting(ctx, existing, &res);
+  res.ok = true;
+  if (params_.max_scans == 0 || res.wall_cells == 0) return res;
+
+  // Candidate places: clearance (inflated mask) and reachable from the seeds (eq. 4.1).
+  TraversabilityParams tp;
+  tp.robot_radius = params_.min_clearance;
+  const std::vector<uint8_t> mask = traversabilityMask(grid, tp);
+  const std::vector<uint8_t> reachable = reachableFrom(grid, mask, reach_from);
+  collectCandidates(ctx, mask, reachable, &res);
+  chooseScans(ctx, &res);
   return res;
 }
 

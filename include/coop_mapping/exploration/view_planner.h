@@ -118,6 +118,17 @@ class ViewPlanner {
   struct Context;
   void castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out) const;
   double maxOffHeading(double d) const;
+  // Steps of plan() (view_planner.cpp).
+  bool faces(const Context& ctx, const Point2D& from, double theta, const Landmark2D& lm) const;
+  void coverExisting(Context& ctx, const std::vector<ExistingScan>& existing,
+                     ViewPlanResult* res) const;
+  std::vector<uint8_t> reachableFrom(const OccupancyGrid& grid, const std::vector<uint8_t>& mask,
+                                     const std::vector<Point2D>& reach_from) const;
+  void collectCandidates(Context& ctx, const std::vector<uint8_t>& mask,
+                         const std::vector<uint8_t>& reachable, ViewPlanResult* res) const;
+  int cellsGain(const Context& ctx, size_t ci, int k) const;
+  int landmarkCount(const Context& ctx, size_t ci, int k) const;
+  void chooseScans(Context& ctx, ViewPlanResult* res) const;
 
   ViewPlannerParams params_;
   double band_half_ = 0.0;  ///< half height of the band about the scanner needed (see .cpp)
