@@ -173,138 +173,205 @@ void RobotDetector::predictCentroids(double x, double y, double theta, const Ste
   }
 }
 
+namespace {
+
+// A cube's silhouette in one image.
+struct Blob {
+  int cls;
+  cv::Point2d c;
+  int pixels;
+  cv::Rect bbox;
+  bool touching;
+};
+
+// A cube seen in both images: its centroids and its centre in the master's base frame.
+struct Cube {
+  int cls;
+  cv::Point2d l, r;
+  Eigen::Vector3d p;
+  bool touching;
+};
+
+std::vector<Blob> cubeBlobs(const cv::Mat& bgr, const std::vector<ClassPrior>& classes,
+                            const FeatureConfig& fc) {
+  const Preprocessed pre = preprocess(bgr);
+  const cv::Mat o1 = colourSegmentation(pre.hsv, classes);
+  cv::Mat labels;
+  // Flat-coloured targets: connectivity alone (no colour-step criterion), so that the
+  // partly covered border pixels stay with their cube.
+  std::vector<Region> rs = postProcessRegions(growRegions(o1, pre.hsv, 1e9, &labels), fc);
+  std::vector<Blob> b;
+  for (const Region& r : rs)
+    b.push_back({r.class_index, softCentroid(bgr, r), r.pixels, r.bbox, false});
+  // Cubes whose silhouettes touch occlude each other: their centroids are unusable.
+  for (size_t i = 0; i < b.size(); ++i)
+    for (size_t j = i + 1; j < b.size(); ++j) {
+      const cv::Rect gi(b[i].bbox.x - 2, b[i].bbox.y - 2, b[i].bbox.width + 4,
+                        b[i].bbox.height + 4);
+      if ((gi & b[j].bbox).area() > 0) b[i].touching = b[j].touching = true;
+    }
+  return b;
+}
+
+// Stereo correspondence of the cubes of colour `cls`: the blobs with plausible disparity
+// [d_min, d_max] and size on the same rows, matched in left-to-right order (ordering
+// constraint; all cubes sit at one height, so the epipolar line alone is ambiguous).
+void matchCubes(int cls, const std::vector<Blob>& bl, const std::vector<Blob>& br,
+                const StereoCamera& cam, const RobotDetectorConfig& cfg,
+                const Eigen::Isometry3d& base_T_camera, double d_min, double d_max,
+                std::vector<Cube>* cubes) {
+  std::vector<const Blob*> L, Rb;
+  for (const Blob& a : bl)
+    if (a.cls == cls) L.push_back(&a);
+  for (const Blob& a : br)
+    if (a.cls == cls) Rb.push_back(&a);
+  auto byX = [](const Blob* a, const Blob* b) { return a->c.x < b->c.x; };
+  std::sort(L.begin(), L.end(), byX);
+  std::sort(Rb.begin(), Rb.end(), byX);
+  // Dynamic programming over the two ordered lists (monotone matching, max pairs, then
+  // min total row difference).
+  const size_t n = L.size(), m = Rb.size();
+  auto ok = [&](size_t i, size_t j) {
+    const double d = L[i]->c.x - Rb[j]->c.x, dy = std::fabs(L[i]->c.y - Rb[j]->c.y);
+    return d >= d_min && d <= d_max && dy <= cfg.epipolar_tolerance &&
+           std::min(L[i]->pixels, Rb[j]->pixels) >= 0.5 * std::max(L[i]->pixels, Rb[j]->pixels);
+  };
+  std::vector<std::vector<std::pair<int, double>>> best(
+      n + 1, std::vector<std::pair<int, double>>(m + 1, {0, 0.0}));
+  auto better = [](const std::pair<int, double>& a, const std::pair<int, double>& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  };
+  for (size_t i = 1; i <= n; ++i)
+    for (size_t j = 1; j <= m; ++j) {
+      best[i][j] = better(best[i - 1][j], best[i][j - 1]) ? best[i - 1][j] : best[i][j - 1];
+      if (ok(i - 1, j - 1)) {
+        std::pair<int, double> c = best[i - 1][j - 1];
+        c.first += 1;
+        c.second += std::fabs(L[i - 1]->c.y - Rb[j - 1]->c.y);
+        if (better(c, best[i][j])) best[i][j] = c;
+      }
+    }
+  for (size_t i = n, j = m; i > 0 && j > 0;) {
+    std::pair<int, double> diag = best[i - 1][j - 1];
+    if (ok(i - 1, j - 1)) {
+      diag.first += 1;
+      diag.second += std::fabs(L[i - 1]->c.y - Rb[j - 1]->c.y);
+    }
+    if (ok(i - 1, j - 1) && diag == best[i][j]) {
+      const Blob& a = *L[i - 1];
+      const Blob& b = *Rb[j - 1];
+      Eigen::Vector3d pc = cam.triangulate(a.c.x, 0.5 * (a.c.y + b.c.y), a.c.x - b.c.x);
+      // The silhouette centroid lies on the visible faces: move half a cube along the ray.
+      pc += 0.5 * cfg.cube_size * pc.normalized();
+      cubes->push_back({cls, a.c, b.c, base_T_camera * pc, a.touching || b.touching});
+      --i;
+      --j;
+    } else if (best[i - 1][j] == best[i][j]) {
+      --i;
+    } else {
+      --j;
+    }
+  }
+}
+
+// The two axle cubes that fit head cube h best at the URDF distances; false when none fits
+// within 0.3 m.
+bool axleCubesOf(const std::vector<Cube>& cubes, const Cube& h, const RobotDetectorConfig& cfg,
+                 int* ia, int* ib) {
+  const double d_axle = (cfg.cube_left - cfg.cube_right).norm();
+  const double d_lh = (cfg.cube_left - cfg.cube_head).norm(),
+               d_rh = (cfg.cube_right - cfg.cube_head).norm();
+  *ia = -1;
+  *ib = -1;
+  double best = 1e9;
+  for (size_t i = 0; i < cubes.size(); ++i)
+    for (size_t j = i + 1; j < cubes.size(); ++j) {
+      if (cubes[i].cls != 0 || cubes[j].cls != 0) continue;
+      const double e = std::fabs((cubes[i].p - cubes[j].p).norm() - d_axle) +
+                       std::min(std::fabs((cubes[i].p - h.p).norm() - d_lh) +
+                                    std::fabs((cubes[j].p - h.p).norm() - d_rh),
+                                std::fabs((cubes[i].p - h.p).norm() - d_rh) +
+                                    std::fabs((cubes[j].p - h.p).norm() - d_lh));
+      if (e < best) {
+        best = e;
+        *ia = static_cast<int>(i);
+        *ib = static_cast<int>(j);
+      }
+    }
+  return !(*ia < 0 || best > 0.3);
+}
+
+// Gauss-Newton on (x, y, theta): predicted silhouette centroids of the cube model against
+// the measured ones ml / mr (left, right, head) in both images (12 residuals). Returns
+// J^T J of the last iteration.
+Eigen::Matrix3d refinePose(const RobotDetector& detector, const StereoCamera& cam,
+                           const std::vector<cv::Point2d>& ml, const std::vector<cv::Point2d>& mr,
+                           RobotDetection* det) {
+  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Identity() * 1e6;
+  Eigen::Vector3d p(det->x, det->y, det->theta);
+  auto residual = [&](const Eigen::Vector3d& q) {
+    std::vector<cv::Point2d> pl, pr;
+    detector.predictCentroids(q.x(), q.y(), q.z(), cam, &pl, &pr);
+    Eigen::VectorXd r(12);
+    for (int k = 0; k < 3; ++k) {
+      r(4 * k + 0) = pl[k].x - ml[k].x;
+      r(4 * k + 1) = pl[k].y - ml[k].y;
+      r(4 * k + 2) = pr[k].x - mr[k].x;
+      r(4 * k + 3) = pr[k].y - mr[k].y;
+    }
+    return r;
+  };
+  for (int it = 0; it < 20; ++it) {
+    const Eigen::VectorXd r0 = residual(p);
+    Eigen::MatrixXd J(12, 3);
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Vector3d q = p;
+      const double hstep = 1e-5;
+      q(c) += hstep;
+      J.col(c) = (residual(q) - r0) / hstep;
+    }
+    JtJ = J.transpose() * J;
+    const Eigen::Vector3d step = JtJ.ldlt().solve(-J.transpose() * r0);
+    if (!step.allFinite()) break;
+    p += step;
+    if (step.head<2>().norm() < 1e-7 && std::fabs(step.z()) < 1e-8) break;
+  }
+  if (p.allFinite() && (p.head<2>() - Eigen::Vector2d(det->x, det->y)).norm() < 0.5) {
+    det->x = p.x();
+    det->y = p.y();
+    det->theta = std::atan2(std::sin(p.z()), std::cos(p.z()));
+  }
+  return JtJ;
+}
+
+}  // namespace
+
 std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
                                                   const StereoCamera& cam, std::string* why) const {
   std::vector<RobotDetection> out;
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return out;
-  };
   if (left_bgr.empty() || left_bgr.type() != CV_8UC3 || left_bgr.size() != right_bgr.size() ||
-      right_bgr.type() != CV_8UC3)
-    return fail("invalid stereo pair");
+      right_bgr.type() != CV_8UC3) {
+    if (why) *why = "invalid stereo pair";
+    return out;
+  }
   ClassPrior axle, head;
   axle.colour = cfg_.axle_colour;
   head.colour = cfg_.head_colour;
   const std::vector<ClassPrior> classes = {axle, head};
   FeatureConfig fc;
   fc.min_region_pixels = cfg_.min_pixels;
-  struct Blob {
-    int cls;
-    cv::Point2d c;
-    int pixels;
-    cv::Rect bbox;
-    bool touching;
-  };
-  auto blobs = [&](const cv::Mat& bgr) {
-    const Preprocessed pre = preprocess(bgr);
-    const cv::Mat o1 = colourSegmentation(pre.hsv, classes);
-    cv::Mat labels;
-    // Flat-coloured targets: connectivity alone (no colour-step criterion), so that the
-    // partly covered border pixels stay with their cube.
-    std::vector<Region> rs = postProcessRegions(growRegions(o1, pre.hsv, 1e9, &labels), fc);
-    std::vector<Blob> b;
-    for (const Region& r : rs)
-      b.push_back({r.class_index, softCentroid(bgr, r), r.pixels, r.bbox, false});
-    // Cubes whose silhouettes touch occlude each other: their centroids are unusable.
-    for (size_t i = 0; i < b.size(); ++i)
-      for (size_t j = i + 1; j < b.size(); ++j) {
-        const cv::Rect gi(b[i].bbox.x - 2, b[i].bbox.y - 2, b[i].bbox.width + 4,
-                          b[i].bbox.height + 4);
-        if ((gi & b[j].bbox).area() > 0) b[i].touching = b[j].touching = true;
-      }
-    return b;
-  };
-  const std::vector<Blob> bl = blobs(left_bgr), br = blobs(right_bgr);
-  // Stereo correspondence of the cubes: per colour, the blobs with plausible disparity and
-  // size on the same rows, matched in left-to-right order (ordering constraint; all cubes
-  // sit at one height, so the epipolar line alone is ambiguous).
+  const std::vector<Blob> bl = cubeBlobs(left_bgr, classes, fc),
+                          br = cubeBlobs(right_bgr, classes, fc);
   const double d_min = cam.fx * cam.baseline / (1.5 * cfg_.max_range + 1.0);
   const double d_max = cam.fx * cam.baseline / std::max(0.3, cfg_.min_range - 1.0);
-  struct Cube {
-    int cls;
-    cv::Point2d l, r;
-    Eigen::Vector3d p;
-    bool touching;
-  };
   std::vector<Cube> cubes;
-  for (int cls = 0; cls < 2; ++cls) {
-    std::vector<const Blob*> L, Rb;
-    for (const Blob& a : bl)
-      if (a.cls == cls) L.push_back(&a);
-    for (const Blob& a : br)
-      if (a.cls == cls) Rb.push_back(&a);
-    auto byX = [](const Blob* a, const Blob* b) { return a->c.x < b->c.x; };
-    std::sort(L.begin(), L.end(), byX);
-    std::sort(Rb.begin(), Rb.end(), byX);
-    // Dynamic programming over the two ordered lists (monotone matching, max pairs, then
-    // min total row difference).
-    const size_t n = L.size(), m = Rb.size();
-    auto ok = [&](size_t i, size_t j) {
-      const double d = L[i]->c.x - Rb[j]->c.x, dy = std::fabs(L[i]->c.y - Rb[j]->c.y);
-      return d >= d_min && d <= d_max && dy <= cfg_.epipolar_tolerance &&
-             std::min(L[i]->pixels, Rb[j]->pixels) >= 0.5 * std::max(L[i]->pixels, Rb[j]->pixels);
-    };
-    std::vector<std::vector<std::pair<int, double>>> best(
-        n + 1, std::vector<std::pair<int, double>>(m + 1, {0, 0.0}));
-    auto better = [](const std::pair<int, double>& a, const std::pair<int, double>& b) {
-      return a.first > b.first || (a.first == b.first && a.second < b.second);
-    };
-    for (size_t i = 1; i <= n; ++i)
-      for (size_t j = 1; j <= m; ++j) {
-        best[i][j] = better(best[i - 1][j], best[i][j - 1]) ? best[i - 1][j] : best[i][j - 1];
-        if (ok(i - 1, j - 1)) {
-          std::pair<int, double> c = best[i - 1][j - 1];
-          c.first += 1;
-          c.second += std::fabs(L[i - 1]->c.y - Rb[j - 1]->c.y);
-          if (better(c, best[i][j])) best[i][j] = c;
-        }
-      }
-    for (size_t i = n, j = m; i > 0 && j > 0;) {
-      std::pair<int, double> diag = best[i - 1][j - 1];
-      if (ok(i - 1, j - 1)) {
-        diag.first += 1;
-        diag.second += std::fabs(L[i - 1]->c.y - Rb[j - 1]->c.y);
-      }
-      if (ok(i - 1, j - 1) && diag == best[i][j]) {
-        const Blob& a = *L[i - 1];
-        const Blob& b = *Rb[j - 1];
-        Eigen::Vector3d pc = cam.triangulate(a.c.x, 0.5 * (a.c.y + b.c.y), a.c.x - b.c.x);
-        // The silhouette centroid lies on the visible faces: move half a cube along the ray.
-        pc += 0.5 * cfg_.cube_size * pc.normalized();
-        cubes.push_back({cls, a.c, b.c, base_T_camera_ * pc, a.touching || b.touching});
-        --i;
-        --j;
-      } else if (best[i - 1][j] == best[i][j]) {
-        --i;
-      } else {
-        --j;
-      }
-    }
-  }
+  for (int cls = 0; cls < 2; ++cls)
+    matchCubes(cls, bl, br, cam, cfg_, base_T_camera_, d_min, d_max, &cubes);
   // Group: one head cube with the two axle cubes at the URDF distances.
-  const double d_axle = (cfg_.cube_left - cfg_.cube_right).norm();
-  const double d_lh = (cfg_.cube_left - cfg_.cube_head).norm(),
-               d_rh = (cfg_.cube_right - cfg_.cube_head).norm();
   for (const Cube& h : cubes) {
     if (h.cls != 1) continue;
-    int ia = -1, ib = -1;
-    double best = 1e9;
-    for (size_t i = 0; i < cubes.size(); ++i)
-      for (size_t j = i + 1; j < cubes.size(); ++j) {
-        if (cubes[i].cls != 0 || cubes[j].cls != 0) continue;
-        const double e = std::fabs((cubes[i].p - cubes[j].p).norm() - d_axle) +
-                         std::min(std::fabs((cubes[i].p - h.p).norm() - d_lh) +
-                                      std::fabs((cubes[j].p - h.p).norm() - d_rh),
-                                  std::fabs((cubes[i].p - h.p).norm() - d_rh) +
-                                      std::fabs((cubes[j].p - h.p).norm() - d_lh));
-        if (e < best) {
-          best = e;
-          ia = static_cast<int>(i);
-          ib = static_cast<int>(j);
-        }
-      }
-    if (ia < 0 || best > 0.3) continue;
+    int ia, ib;
+    if (!axleCubesOf(cubes, h, cfg_, &ia, &ib)) continue;
     if (h.touching || cubes[ia].touching || cubes[ib].touching) {
       if (why) *why = "the slave's cubes overlap in the image (occlusion)";
       continue;
@@ -317,45 +384,9 @@ std::vector<RobotDetection> RobotDetector::detect(const cv::Mat& left_bgr, const
     const bool a_left = dir.x() * pa.y() - dir.y() * pa.x() > 0;
     const Cube& cl = a_left ? cubes[ia] : cubes[ib];
     const Cube& cr = a_left ? cubes[ib] : cubes[ia];
-    std::vector<cv::Point2d> ml = {cl.l, cr.l, h.l}, mr = {cl.r, cr.r, h.r};
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Identity() * 1e6;
-    if (cfg_.refine) {
-      // Gauss-Newton on (x, y, theta): predicted silhouette centroids of the cube model
-      // against the measured ones in both images (12 residuals).
-      Eigen::Vector3d p(det.x, det.y, det.theta);
-      auto residual = [&](const Eigen::Vector3d& q) {
-        std::vector<cv::Point2d> pl, pr;
-        predictCentroids(q.x(), q.y(), q.z(), cam, &pl, &pr);
-        Eigen::VectorXd r(12);
-        for (int k = 0; k < 3; ++k) {
-          r(4 * k + 0) = pl[k].x - ml[k].x;
-          r(4 * k + 1) = pl[k].y - ml[k].y;
-          r(4 * k + 2) = pr[k].x - mr[k].x;
-          r(4 * k + 3) = pr[k].y - mr[k].y;
-        }
-        return r;
-      };
-      for (int it = 0; it < 20; ++it) {
-        const Eigen::VectorXd r0 = residual(p);
-        Eigen::MatrixXd J(12, 3);
-        for (int c = 0; c < 3; ++c) {
-          Eigen::Vector3d q = p;
-          const double hstep = 1e-5;
-          q(c) += hstep;
-          J.col(c) = (residual(q) - r0) / hstep;
-        }
-        JtJ = J.transpose() * J;
-        const Eigen::Vector3d step = JtJ.ldlt().solve(-J.transpose() * r0);
-        if (!step.allFinite()) break;
-        p += step;
-        if (step.head<2>().norm() < 1e-7 && std::fabs(step.z()) < 1e-8) break;
-      }
-      if (p.allFinite() && (p.head<2>() - Eigen::Vector2d(det.x, det.y)).norm() < 0.5) {
-        det.x = p.x();
-        det.y = p.y();
-        det.theta = std::atan2(std::sin(p.z()), std::cos(p.z()));
-      }
-    }
+    const std::vector<cv::Point2d> ml = {cl.l, cr.l, h.l}, mr = {cl.r, cr.r, h.r};
+    const Eigen::Matrix3d JtJ =
+        cfg_.refine ? refinePose(*this, cam, ml, mr, &det) : Eigen::Matrix3d::Identity() * 1e6;
     det.covariance = cfg_.pixel_sigma * cfg_.pixel_sigma * JtJ.inverse();
     // Range master base -> slave base (the 2.5-6.5 m of 5.3.1).
     det.range = std::hypot(det.x, det.y);
