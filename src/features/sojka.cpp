@@ -87,13 +87,24 @@ void refineCorner(const cv::Mat& b, const cv::Mat& gx, const cv::Mat& gy, const 
 
 }  // namespace
 
-std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect& roi_in,
-                                            const SojkaParams& p) {
-  std::vector<SojkaCorner> out;
-  const cv::Rect image(0, 0, gray.cols, gray.rows);
-  const cv::Rect roi = roi_in & image;
-  if (roi.area() == 0) return out;
-  const int R = std::max(2, p.radius);
+namespace {
+
+// A neighbourhood offset with its radial weight w_r, and the offset as an index step in the
+// per-pixel arrays.
+struct Off {
+  int dx, dy, step;
+  float dist2, wr;
+};
+
+// Per-pixel terms every candidate reuses (a pixel X lies in up to (2R+1)^2 neighbourhoods).
+struct PixelTerms {
+  std::vector<float> nxv, nyv, invg, sdir2, bv, phiv;
+};
+
+// The image area the candidates of the ROI need (the ROI padded by R + 3), cut down to the
+// candidates' window when there is one.
+cv::Rect workArea(const cv::Rect& roi_in, const cv::Rect& roi, const cv::Rect& image, int R,
+                  const SojkaParams& p) {
   const int pad = R + 3;
   cv::Rect big =
       cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad, roi.height + 2 * pad) & image;
@@ -106,40 +117,31 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
     const int h = p.candidate_window + 2 + R + 1 + support;
     big &= cv::Rect(ccx - h, ccy - h, 2 * h + 1, 2 * h + 1);
   }
-  // Scratch of this thread (the ROI sizes repeat: no allocation after the first frames).
-  thread_local cv::Mat b, gx, gy, mag, phi, corr, appar, angle, mean_dir;
-  gray(big).convertTo(b, CV_32F);
-  if (p.smoothing > 0) cv::GaussianBlur(b, b, cv::Size(0, 0), p.smoothing);
-  // Sobel / 8 = brightness change per pixel.
-  cv::Sobel(b, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
-  cv::Sobel(b, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
-  cv::cartToPolar(gx, gy, mag, phi);  // phi in [0, 2pi)
+  return big;
+}
 
-  // Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2), and the
-  // offset as an index step in the per-pixel arrays below.
-  const int bw = big.width;
-  struct Off {
-    int dx, dy, step;
-    float dist2, wr;
-  };
-  thread_local std::vector<Off> offs;
-  offs.clear();
+// Neighbourhood offsets with their radial weights w_r (Gaussian, sigma = R / 2).
+void neighbourhoodOffsets(int R, int bw, std::vector<Off>* offs) {
+  offs->clear();
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx) {
       const double d = std::hypot(dx, dy);
       if ((dx == 0 && dy == 0) || d > R + 0.01) continue;
-      offs.push_back({dx, dy, dy * bw + dx, static_cast<float>(d * d),
-                      static_cast<float>(std::exp(-d * d / (0.5 * R * R)))});
+      offs->push_back({dx, dy, dy * bw + dx, static_cast<float>(d * d),
+                       static_cast<float>(std::exp(-d * d / (0.5 * R * R)))});
     }
-  // Per-pixel terms every candidate reuses (a pixel X lies in up to (2R+1)^2 neighbourhoods):
-  // the unit gradient n = g / |g| (cos / sin of phi), noise^2 / |g|^2 for the direction
-  // spread, 1 / |g|; pixels below the weight threshold (0.25 min_gradient) get inv_g = 0.
-  const int npx = big.area();
-  thread_local std::vector<float> nxv, nyv, invg, sdir2, bv, phiv;
-  for (auto* v : {&nxv, &nyv, &invg, &sdir2, &bv, &phiv}) v->resize(npx);
+}
+
+// The unit gradient n = g / |g| (cos / sin of phi), noise^2 / |g|^2 for the direction
+// spread, 1 / |g|; pixels below the weight threshold (0.25 min_gradient) get inv_g = 0.
+void pixelTerms(const cv::Mat& b, const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& mag,
+                const cv::Mat& phi, const SojkaParams& p, PixelTerms* t) {
+  const int bw = b.cols;
+  const int npx = b.cols * b.rows;
+  for (auto* v : {&t->nxv, &t->nyv, &t->invg, &t->sdir2, &t->bv, &t->phiv}) v->resize(npx);
   const float g_min = static_cast<float>(0.25 * p.min_gradient);
   const float noise2 = static_cast<float>(p.noise * p.noise);
-  for (int y = 0; y < big.height; ++y) {
+  for (int y = 0; y < b.rows; ++y) {
     const float* gxr = gx.ptr<float>(y);
     const float* gyr = gy.ptr<float>(y);
     const float* mr = mag.ptr<float>(y);
@@ -149,14 +151,119 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
       const int i = y * bw + x;
       const float g = mr[x];
       const float ig = g >= g_min && g > 0 ? 1.0f / g : 0.0f;
-      invg[i] = ig;
-      nxv[i] = gxr[x] * ig;
-      nyv[i] = gyr[x] * ig;
-      sdir2[i] = noise2 * ig * ig;
-      bv[i] = br[x];
-      phiv[i] = pr[x];
+      t->invg[i] = ig;
+      t->nxv[i] = gxr[x] * ig;
+      t->nyv[i] = gyr[x] * ig;
+      t->sdir2[i] = noise2 * ig * ig;
+      t->bv[i] = br[x];
+      t->phiv[i] = pr[x];
     }
   }
+}
+
+// Candidate Q at index qi: its apparency (sum of P_sg |g| w_r), mean gradient direction mu
+// and direction variance over Omega(Q). False when Q is no corner candidate.
+bool candidateTerms(const std::vector<Off>& offs, const PixelTerms& t, int qi, const SojkaParams& p,
+                    std::vector<float>* wbuf, std::vector<float>* pbuf, double* app, double* mu,
+                    double* var, double* dev) {
+  const float bq = t.bv[qi];
+  const size_t n_offs = offs.size();
+  // Sums in double (weights span many orders of magnitude), terms in float.
+  double sw = 0, sc = 0, ss = 0, sw2_noise = 0;
+  for (size_t k = 0; k < n_offs; ++k) {
+    const Off& o = offs[k];
+    const int xi = qi + o.step;
+    const float ig = t.invg[xi];
+    (*wbuf)[k] = 0;
+    if (ig == 0.0f) continue;  // |g(X)| < 0.25 min_gradient
+    const float nx = t.nxv[xi], ny = t.nyv[xi];
+    // Distance of X from the isoline b(Q), and of Q from the isoline tangent at X.
+    const float d_iso = (t.bv[xi] - bq) * ig;
+    const float d_tan = nx * o.dx + ny * o.dy;
+    // Spread: 0.7 px for the position, plus the direction uncertainty times distance.
+    const float s2 = 0.5f + t.sdir2[xi] * o.dist2;
+    const float e = (d_iso * d_iso + d_tan * d_tan) / (2.0f * s2);
+    if (e > 30.0f) continue;  // P_sg < 1e-13: X is irrelevant (area C of Fig. 6.22)
+    const float psg = std::exp(-e);
+    const float w = psg * o.wr / ig;  // P_sg |g| w_r
+    (*wbuf)[k] = w;
+    (*pbuf)[k] = t.phiv[xi];
+    sw += w;
+    sc += w * nx;  // cos(phi(X)) = gx / |g|
+    ss += w * ny;  // sin(phi(X)) = gy / |g|
+    sw2_noise += double(w) * w * t.sdir2[xi];
+  }
+  *app = sw;
+  if (sw <= 1e-9 || *app < p.min_apparency) return false;
+  *mu = std::atan2(ss, sc);
+  *var = 0;
+  for (size_t k = 0; k < n_offs; ++k) {
+    if ((*wbuf)[k] <= 0) continue;
+    const double d = angleDiff((*pbuf)[k], *mu);
+    *var += (*wbuf)[k] * d * d;
+  }
+  *var /= sw;
+  const double sigma_phi = std::sqrt(*var);
+  // Two arms of angle alpha: their gradient directions differ by pi - alpha.
+  *dev = 2.0 * sigma_phi;
+  const double precision = std::sqrt(sw2_noise) / sw;  // of the mean direction
+  return !(*dev < p.min_angle_dev || sigma_phi < 3.0 * precision);
+}
+
+// Is Corr at (x, y) > 0 the maximum of its 5x5 neighbourhood? Ties resolved towards the first
+// in raster order.
+bool isLocalMax(const cv::Mat& corr, int x, int y) {
+  const float c = corr.at<float>(y, x);
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      const int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= corr.cols || yy >= corr.rows) continue;
+      const float o = corr.at<float>(yy, xx);
+      if (o > c || (o == c && (dy < 0 || (dy == 0 && dx < 0)))) return false;
+    }
+  return true;
+}
+
+// Quadratic subpixel refinement of the maximum of Corr at (x, y): the offset from (x, y).
+cv::Point2d subpixelOffset(const cv::Mat& corr, int x, int y) {
+  const float c = corr.at<float>(y, x);
+  auto at = [&](int xx, int yy) {
+    if (xx < 0 || yy < 0 || xx >= corr.cols || yy >= corr.rows) return 0.0;
+    return static_cast<double>(corr.at<float>(yy, xx));
+  };
+  auto offset = [](double m, double c0, double pl) {
+    const double den = m - 2 * c0 + pl;
+    if (den >= -1e-12) return 0.0;
+    return std::max(-0.5, std::min(0.5, 0.5 * (m - pl) / den));
+  };
+  return cv::Point2d(offset(at(x - 1, y), c, at(x + 1, y)), offset(at(x, y - 1), c, at(x, y + 1)));
+}
+
+}  // namespace
+
+std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect& roi_in,
+                                            const SojkaParams& p) {
+  std::vector<SojkaCorner> out;
+  const cv::Rect image(0, 0, gray.cols, gray.rows);
+  const cv::Rect roi = roi_in & image;
+  if (roi.area() == 0) return out;
+  const int R = std::max(2, p.radius);
+  const cv::Rect big = workArea(roi_in, roi, image, R, p);
+  // Scratch of this thread (the ROI sizes repeat: no allocation after the first frames).
+  thread_local cv::Mat b, gx, gy, mag, phi, corr, appar, angle, mean_dir;
+  gray(big).convertTo(b, CV_32F);
+  if (p.smoothing > 0) cv::GaussianBlur(b, b, cv::Size(0, 0), p.smoothing);
+  // Sobel / 8 = brightness change per pixel.
+  cv::Sobel(b, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(b, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  cv::cartToPolar(gx, gy, mag, phi);  // phi in [0, 2pi)
+
+  const int bw = big.width;
+  thread_local std::vector<Off> offs;
+  neighbourhoodOffsets(R, bw, &offs);
+  thread_local PixelTerms terms;
+  pixelTerms(b, gx, gy, mag, phi, p, &terms);
 
   const int rx0 = roi.x - big.x, ry0 = roi.y - big.y;
   for (cv::Mat* m : {&corr, &appar, &angle, &mean_dir}) {
@@ -178,55 +285,15 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
     cy0 = std::max(cy0, ccy - h);
     cy1 = std::min(cy1, ccy + h);
   }
-  const size_t n_offs = offs.size();
   for (int y = cy0; y <= cy1; ++y) {
     for (int x = cx0; x <= cx1; ++x) {
       const int qx = x + rx0, qy = y + ry0;
       const double gq = mag.at<float>(qy, qx);
       if (gq < p.min_gradient) continue;
       if (qx - R < 0 || qy - R < 0 || qx + R >= big.width || qy + R >= big.height) continue;
-      const int qi = qy * bw + qx;
-      const float bq = bv[qi];
-      // Sums in double (weights span many orders of magnitude), terms in float.
-      double sw = 0, sc = 0, ss = 0, sw2_noise = 0;
-      for (size_t k = 0; k < n_offs; ++k) {
-        const Off& o = offs[k];
-        const int xi = qi + o.step;
-        const float ig = invg[xi];
-        wbuf[k] = 0;
-        if (ig == 0.0f) continue;  // |g(X)| < 0.25 min_gradient
-        const float nx = nxv[xi], ny = nyv[xi];
-        // Distance of X from the isoline b(Q), and of Q from the isoline tangent at X.
-        const float d_iso = (bv[xi] - bq) * ig;
-        const float d_tan = nx * o.dx + ny * o.dy;
-        // Spread: 0.7 px for the position, plus the direction uncertainty times distance.
-        const float s2 = 0.5f + sdir2[xi] * o.dist2;
-        const float e = (d_iso * d_iso + d_tan * d_tan) / (2.0f * s2);
-        if (e > 30.0f) continue;  // P_sg < 1e-13: X is irrelevant (area C of Fig. 6.22)
-        const float psg = std::exp(-e);
-        const float w = psg * o.wr / ig;  // P_sg |g| w_r
-        wbuf[k] = w;
-        pbuf[k] = phiv[xi];
-        sw += w;
-        sc += w * nx;  // cos(phi(X)) = gx / |g|
-        ss += w * ny;  // sin(phi(X)) = gy / |g|
-        sw2_noise += double(w) * w * sdir2[xi];
-      }
-      const double app = sw;
-      if (sw <= 1e-9 || app < p.min_apparency) continue;
-      const double mu = std::atan2(ss, sc);
-      double var = 0;
-      for (size_t k = 0; k < n_offs; ++k) {
-        if (wbuf[k] <= 0) continue;
-        const double d = angleDiff(pbuf[k], mu);
-        var += wbuf[k] * d * d;
-      }
-      var /= sw;
-      const double sigma_phi = std::sqrt(var);
-      // Two arms of angle alpha: their gradient directions differ by pi - alpha.
-      const double dev = 2.0 * sigma_phi;
-      const double precision = std::sqrt(sw2_noise) / sw;  // of the mean direction
-      if (dev < p.min_angle_dev || sigma_phi < 3.0 * precision) continue;
+      double app, mu, var, dev;
+      if (!candidateTerms(offs, terms, qy * bw + qx, p, &wbuf, &pbuf, &app, &mu, &var, &dev))
+        continue;
       corr.at<float>(y, x) = static_cast<float>(gq * var);
       appar.at<float>(y, x) = static_cast<float>(app);
       angle.at<float>(y, x) = static_cast<float>(M_PI - dev);
@@ -238,32 +305,10 @@ std::vector<SojkaCorner> detectSojkaCorners(const cv::Mat& gray, const cv::Rect&
     for (int x = 0; x < roi.width; ++x) {
       const float c = corr.at<float>(y, x);
       if (c <= 0) continue;
-      bool is_max = true;
-      for (int dy = -2; dy <= 2 && is_max; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= roi.width || yy >= roi.height) continue;
-          const float o = corr.at<float>(yy, xx);
-          // Ties resolved towards the first in raster order.
-          if (o > c || (o == c && (dy < 0 || (dy == 0 && dx < 0)))) {
-            is_max = false;
-            break;
-          }
-        }
-      if (!is_max) continue;
-      auto at = [&](int xx, int yy) {
-        if (xx < 0 || yy < 0 || xx >= roi.width || yy >= roi.height) return 0.0;
-        return static_cast<double>(corr.at<float>(yy, xx));
-      };
-      auto offset = [](double m, double c0, double pl) {
-        const double den = m - 2 * c0 + pl;
-        if (den >= -1e-12) return 0.0;
-        return std::max(-0.5, std::min(0.5, 0.5 * (m - pl) / den));
-      };
+      if (!isLocalMax(corr, x, y)) continue;
       SojkaCorner sc;
-      sc.position = cv::Point2d(roi.x + x + offset(at(x - 1, y), c, at(x + 1, y)),
-                                roi.y + y + offset(at(x, y - 1), c, at(x, y + 1)));
+      const cv::Point2d off = subpixelOffset(corr, x, y);
+      sc.position = cv::Point2d(roi.x + x + off.x, roi.y + y + off.y);
       sc.response = c;
       sc.apparency = appar.at<float>(y, x);
       sc.angle = angle.at<float>(y, x);
