@@ -302,35 +302,24 @@ struct DisjointSet {
 
 }  // namespace
 
-std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
-                                cv::Mat* labels_out) {
-  CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
-  // Alg. 6.1 by raster-scan union-find labelling (the same regions as growRegionsFlood,
-  // ~3x faster). The growing criterion links two 8-neighbours p, q of the same class with
-  // |img(p) - img(q)| < epsilon; it is symmetric, so the region grown from a seed is the
-  // connected component of the seed in that neighbour graph, whatever the visiting order,
-  // and the seeds in raster order are the components' first pixels in raster order. Pass 1
-  // links every pixel to its W, NW, N and NE neighbours (the other four link to it later)
-  // with provisional labels whose root is the smallest (= first created) one; pass 2 numbers
-  // the roots in creation order (= raster order of the seeds) and lists the pixels (raster
-  // order within a region, where the flood gives stack order).
-  cv::Mat local;
-  cv::Mat& labels = labels_out ? *labels_out : local;
-  labels.create(o1.size(), CV_32S);
+namespace {
+
+int findRoot(std::vector<int>& par, int i) {
+  while (par[i] != i) i = par[i] = par[par[i]];
+  return i;
+}
+
+// Pass 1 of growRegions(): every class pixel linked to its W, NW, N and NE neighbours that
+// pass the growing criterion, with provisional labels (-1: no class) whose root is the
+// smallest one; count: pixels per provisional label; span: first and last class pixel of
+// every row.
+void provisionalLabels(const cv::Mat& o1, const cv::Mat& hsv, double eps4, cv::Mat& labels,
+                       std::vector<int>& parent, std::vector<int>& count,
+                       std::vector<cv::Vec2i>& span) {
   const int W = o1.cols, H = o1.rows;
-  const double eps4 = 4.0 * epsilon;
-  thread_local std::vector<int> parent, count;
-  thread_local std::vector<cv::Vec2i> span;  // first and last class pixel of every row
-  span.resize(H);
-  parent.clear();
-  count.clear();
-  auto find = [](std::vector<int>& par, int i) {
-    while (par[i] != i) i = par[i] = par[par[i]];
-    return i;
-  };
   auto link = [&](int a, int b) {  // union; the smaller label stays the root
-    a = find(parent, a);
-    b = find(parent, b);
+    a = findRoot(parent, a);
+    b = findRoot(parent, b);
     if (a < b)
       parent[b] = a;
     else if (b < a)
@@ -385,13 +374,20 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
       ++count[l];
     }
   }
+}
+
+// Pass 2 of growRegions(): the roots numbered in creation order (= raster order of the
+// seeds), labels rewritten to region indices, the pixels listed in raster order.
+std::vector<Region> numberRegions(const cv::Mat& o1, cv::Mat& labels, std::vector<int>& parent,
+                                  std::vector<int>& count, const std::vector<cv::Vec2i>& span) {
+  const int H = o1.rows;
   // Roots in creation order -> region index; pixel counts summed per root.
   const int n = static_cast<int>(parent.size());
   thread_local std::vector<int> index;
   index.assign(n, -1);
   std::vector<Region> regions;
   for (int i = 0; i < n; ++i) {
-    const int root = find(parent, i);
+    const int root = findRoot(parent, i);
     if (root == i) {
       index[i] = static_cast<int>(regions.size());
       regions.emplace_back();
@@ -400,7 +396,7 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
     }
   }
   for (int i = 0; i < n; ++i) {
-    const int root = find(parent, i);
+    const int root = findRoot(parent, i);
     index[i] = index[root];
     if (root == i) regions[index[i]].points.reserve(count[i]);
   }
@@ -416,6 +412,34 @@ std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double ep
       r.points.emplace_back(x, y);
     }
   }
+  return regions;
+}
+
+}  // namespace
+
+std::vector<Region> growRegions(const cv::Mat& o1, const cv::Mat& hsv, double epsilon,
+                                cv::Mat* labels_out) {
+  CV_Assert(o1.type() == CV_8U && hsv.type() == CV_8UC3 && o1.size() == hsv.size());
+  // Alg. 6.1 by raster-scan union-find labelling (the same regions as growRegionsFlood,
+  // ~3x faster). The growing criterion links two 8-neighbours p, q of the same class with
+  // |img(p) - img(q)| < epsilon; it is symmetric, so the region grown from a seed is the
+  // connected component of the seed in that neighbour graph, whatever the visiting order,
+  // and the seeds in raster order are the components' first pixels in raster order. Pass 1
+  // links every pixel to its W, NW, N and NE neighbours (the other four link to it later)
+  // with provisional labels whose root is the smallest (= first created) one; pass 2 numbers
+  // the roots in creation order (= raster order of the seeds) and lists the pixels (raster
+  // order within a region, where the flood gives stack order).
+  cv::Mat local;
+  cv::Mat& labels = labels_out ? *labels_out : local;
+  labels.create(o1.size(), CV_32S);
+  const double eps4 = 4.0 * epsilon;
+  thread_local std::vector<int> parent, count;
+  thread_local std::vector<cv::Vec2i> span;  // first and last class pixel of every row
+  span.resize(o1.rows);
+  parent.clear();
+  count.clear();
+  provisionalLabels(o1, hsv, eps4, labels, parent, count, span);
+  std::vector<Region> regions = numberRegions(o1, labels, parent, count, span);
   for (Region& r : regions) updateRegionStats(&r);
   return regions;
 }
