@@ -118,31 +118,23 @@ double ModelEvaluator::reachableAreaM2() const {
   return double(reachable_cells_) * plan_.resolution * plan_.resolution;
 }
 
-void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
-                           const std::vector<sim::Landmark>& landmarks) {
+std::string ModelEvaluator::inputError() const {
   if (plan_.width <= 0 || plan_.height <= 0 || plan_.solid.empty() ||
       plan_.solid.cols != plan_.width || plan_.solid.rows != plan_.height ||
       !(plan_.resolution > 0)) {
-    error_ = "empty floor plan";
-    return;
+    return "empty floor plan";
   }
-  if (!(wall_height_ > 0) || !std::isfinite(wall_height_)) {
-    error_ = "wall height must be > 0";
-    return;
-  }
+  if (!(wall_height_ > 0) || !std::isfinite(wall_height_)) return "wall height must be > 0";
   if (!(params_.footprint_radius >= 0) || !(params_.sample_spacing > 0) ||
       !(params_.match_radius > 0)) {
-    error_ = "footprint radius, sample spacing and match radius must be > 0";
-    return;
+    return "footprint radius, sample spacing and match radius must be > 0";
   }
-  const double res = plan_.resolution;
-  const int w = plan_.width, h = plan_.height;
-  free_ = (plan_.solid == 0) / 255;
+  return "";
+}
 
+void ModelEvaluator::buildLabelMaps(const cv::Mat& padded_free) {
   // Nearest solid / free cell of every cell: label maps of the distance transforms over the
   // plan padded by one solid cell (outside the image is solid, as in sim::World).
-  cv::Mat padded_free;
-  cv::copyMakeBorder(free_, padded_free, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::Mat dist;
   cv::distanceTransform(padded_free, dist, label_solid_, cv::DIST_L2, cv::DIST_MASK_5,
                         cv::DIST_LABEL_PIXEL);
@@ -167,9 +159,13 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
       }
     }
   }
+}
 
+cv::Mat ModelEvaluator::centrePositions(const cv::Mat& padded_free) const {
   // Centre positions: free cells whose centre has clearance >= the footprint radius (distance
   // to the nearest solid cell's border, the cell-centre distance minus half a cell).
+  const double res = plan_.resolution;
+  const int w = plan_.width, h = plan_.height;
   cv::Mat clearance;
   cv::distanceTransform(padded_free, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   clearance = clearance(cv::Rect(1, 1, w, h)).clone();
@@ -179,7 +175,13 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
       if (free_.at<uint8_t>(r, c) &&
           (clearance.at<float>(r, c) - 0.5) * res >= params_.footprint_radius - 1e-9)
         centres.at<uint8_t>(r, c) = 1;
+  return centres;
+}
+
+int ModelEvaluator::seedCentres(const std::vector<sim::Pose2>& starts, cv::Mat* centres) const {
   // Seeds: for each start the nearest centre position within one footprint radius.
+  const double res = plan_.resolution;
+  const int w = plan_.width, h = plan_.height;
   int seeds = 0;
   const int win = static_cast<int>(std::ceil(params_.footprint_radius / res)) + 1;
   for (const auto& sp : starts) {
@@ -190,7 +192,7 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
     cv::Point seed(-1, -1);
     for (int y = sy - win; y <= sy + win; ++y) {
       for (int x = sx - win; x <= sx + win; ++x) {
-        if (x < 0 || y < 0 || x >= w || y >= h || centres.at<uint8_t>(y, x) == 0) continue;
+        if (x < 0 || y < 0 || x >= w || y >= h || centres->at<uint8_t>(y, x) == 0) continue;
         const double d = std::hypot(x + 0.5 - fx, y + 0.5 - fy) * res;
         if (d <= params_.footprint_radius + 0.5 * res && d < best) {
           best = d;
@@ -199,16 +201,18 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
       }
     }
     if (seed.x < 0) continue;
-    if (centres.at<uint8_t>(seed) == 1)
-      cv::floodFill(centres, seed, cv::Scalar(2), nullptr, cv::Scalar(0), cv::Scalar(0), 8);
+    if (centres->at<uint8_t>(seed) == 1)
+      cv::floodFill(*centres, seed, cv::Scalar(2), nullptr, cv::Scalar(0), cv::Scalar(0), 8);
     ++seeds;
   }
-  if (seeds == 0) {
-    error_ = "no start pose has room for the footprint (radius " +
-             std::to_string(params_.footprint_radius) + " m) in the free space";
-    return;
-  }
+  return seeds;
+}
+
+void ModelEvaluator::buildReachable(const cv::Mat& centres) {
   // Union of the footprints at the connected centre positions.
+  const double res = plan_.resolution;
+  const int w = plan_.width, h = plan_.height;
+  cv::Mat dist;
   cv::Mat not_centre = (centres != 2) / 255;
   cv::distanceTransform(not_centre, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   reachable_ = cv::Mat::zeros(h, w, CV_8U);
@@ -217,12 +221,16 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
       if (free_.at<uint8_t>(r, c) && dist.at<float>(r, c) * res <= params_.footprint_radius + 1e-9)
         reachable_.at<uint8_t>(r, c) = 1;
   reachable_cells_ = static_cast<size_t>(cv::countNonZero(reachable_));
+}
 
+void ModelEvaluator::sampleWallFaces() {
   // Wall faces: cell faces between a solid cell (or the image border) and a free cell of
   // the wall zone = the reachable cells grown by one footprint radius through free cells
   // (the room corners the disc cannot reach but a scanner sees; not through a wall nor
   // into a room behind a door too narrow for the robot). Faces are grouped in straight runs
   // and sampled every sample_spacing along the run.
+  const double res = plan_.resolution;
+  const int w = plan_.width, h = plan_.height;
   cv::Mat zone = reachable_.clone();
   const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   for (int i = 0; i < static_cast<int>(std::lround(params_.footprint_radius / res)); ++i) {
@@ -267,6 +275,24 @@ void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
       }
     }
   }
+}
+
+void ModelEvaluator::build(const std::vector<sim::Pose2>& starts,
+                           const std::vector<sim::Landmark>& landmarks) {
+  error_ = inputError();
+  if (!error_.empty()) return;
+  free_ = (plan_.solid == 0) / 255;
+  cv::Mat padded_free;
+  cv::copyMakeBorder(free_, padded_free, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  buildLabelMaps(padded_free);
+  cv::Mat centres = centrePositions(padded_free);
+  if (seedCentres(starts, &centres) == 0) {
+    error_ = "no start pose has room for the footprint (radius " +
+             std::to_string(params_.footprint_radius) + " m) in the free space";
+    return;
+  }
+  buildReachable(centres);
+  sampleWallFaces();
   const double zmax = std::min(params_.sample_z_max, wall_height_);
   for (double z = params_.sample_z_min; z <= zmax + 1e-9; z += params_.sample_spacing)
     heights_.push_back(z);

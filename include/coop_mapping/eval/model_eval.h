@@ -164,6 +164,15 @@ class ModelEvaluator {
 
  private:
   void build(const std::vector<sim::Pose2>& starts, const std::vector<sim::Landmark>& landmarks);
+  // Steps of build(): the first bad input ("" when none); the nearest solid / free cell label
+  // maps; the centre positions with room for the footprint (1); those connected to a start
+  // (2), returning the number of starts used; the reachable area; the wall-face samples.
+  std::string inputError() const;
+  void buildLabelMaps(const cv::Mat& padded_free);
+  cv::Mat centrePositions(const cv::Mat& padded_free) const;
+  int seedCentres(const std::vector<sim::Pose2>& starts, cv::Mat* centres) const;
+  void buildReachable(const cv::Mat& centres);
+  void sampleWallFaces();
   // Nearest cell (x, y) of the other class (solid for a free cell, free for a solid cell)
   // from the label maps, refined over the 3x3 neighbourhood: exact point-to-square distance.
   double distanceToClass(double x, double y, bool to_solid) const;
