@@ -64,6 +64,121 @@ bool loadGrid(const std::string& path, fusion::OccupancyGrid2D* g, std::string* 
   return true;
 }
 
+// The map frame's pose in the world: --map-pose or master1's start. "" or the reason.
+std::string mapPose(const std::string& pose_str, const sim::World& world,
+                    const std::string& world_path, sim::Pose2* map_pose) {
+  if (!pose_str.empty()) {
+    if (!parsePose(pose_str, map_pose))
+      return "bad --map-pose '" + pose_str + "': want x,y,theta (finite numbers)";
+    return "";
+  }
+  const auto a = world.startPose("master1");
+  if (!a) return "world " + world_path + " has no start pose for master1: give --map-pose";
+  *map_pose = *a;
+  return "";
+}
+
+// Coverage of the reachable area by the grids; *explored gets the reachable cells they have
+// free. "" or the reason.
+std::string gridFigures(const eval::ModelEvaluator& ev, const std::string& grid_path,
+                        const std::vector<std::string>& master_grids, const sim::Pose2& map_pose,
+                        nlohmann::json* j, cv::Mat* explored) {
+  std::string err;
+  std::vector<fusion::OccupancyGrid2D> grids, masters;
+  if (!grid_path.empty()) {
+    grids.emplace_back();
+    if (!loadGrid(grid_path, &grids.back(), &err)) return err;
+  }
+  for (const auto& m : master_grids) {
+    masters.emplace_back();
+    if (!loadGrid(m, &masters.back(), &err)) return err;
+  }
+  const auto c = ev.coverage(grids, masters, map_pose);
+  *explored = cv::Mat::zeros(ev.reachable().size(), CV_8U);
+  for (const auto& g : grids) *explored |= ev.exploredMask(g, map_pose);
+  for (const auto& g : masters) *explored |= ev.exploredMask(g, map_pose);
+  (*j)["reachable_coverage"] = c.coverage;
+  (*j)["reachable_coverage_free_only"] = c.coverage_free_only;
+  (*j)["explored_cells"] = c.explored_cells;
+  if (!masters.empty()) {
+    nlohmann::json per = nlohmann::json::array();
+    for (size_t k = 0; k < masters.size(); ++k)
+      per.push_back(c.reachable_cells ? double(c.per_grid[k]) / double(c.reachable_cells) : 0.0);
+    (*j)["master_coverage"] = per;
+    (*j)["overlap"] = c.overlap;
+  }
+  std::printf("model_eval: reachable_coverage %.4f (free cells only %.4f)", c.coverage,
+              c.coverage_free_only);
+  if (!masters.empty()) std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
+  std::printf("\n");
+  return "";
+}
+
+// The --png picture of the truth side. "" or the reason.
+std::string writePicture(const sim::World& world, const eval::ModelEvaluator& ev,
+                         const cv::Mat& explored, const std::string& png_path) {
+  const auto& plan = world.plan();
+  cv::Mat img(plan.height, plan.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int r = 0; r < plan.height; ++r)
+    for (int c = 0; c < plan.width; ++c) {
+      cv::Vec3b& px = img.at<cv::Vec3b>(plan.height - 1 - r, c);
+      if (ev.reachable().at<uint8_t>(r, c))
+        px = (explored.empty() || explored.at<uint8_t>(r, c)) ? cv::Vec3b(255, 255, 255)
+                                                              : cv::Vec3b(0, 165, 255);
+      else if (!plan.solid.at<uint8_t>(r, c))
+        px = cv::Vec3b(150, 150, 150);
+    }
+  auto pix = [&](double x, double y) {
+    const Eigen::Vector2i cl = world.cellOf(x, y);
+    return cv::Point(cl.x(), plan.height - 1 - cl.y());
+  };
+  for (const auto& q : ev.wallSamples2d()) {
+    const cv::Point p = pix(q.x(), q.y());
+    if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows)
+      img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
+  }
+  for (const auto& sp : eval::worldStarts(world))
+    cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)),
+               cv::Scalar(255, 0, 0), -1);
+  if (!cv::imwrite(png_path, img)) return "cannot write " + png_path;
+  return "";
+}
+
+// Model error and wall completeness of the fused cloud. "" or the reason.
+std::string cloudFigures(const eval::ModelEvaluator& ev, const std::string& cloud_path,
+                         const sim::Pose2& map_pose, nlohmann::json* j) {
+  if (!std::filesystem::exists(cloud_path)) return "no such cloud file: " + cloud_path;
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  if (pcl::io::loadPCDFile(cloud_path, cloud) != 0) return "cannot read cloud " + cloud_path;
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(cloud.size());
+  const double c = std::cos(map_pose.theta), s = std::sin(map_pose.theta);
+  for (const auto& p : cloud.points) {
+    pts.emplace_back(static_cast<float>(map_pose.x + c * p.x - s * p.y),
+                     static_cast<float>(map_pose.y + s * p.x + c * p.y), p.z);
+  }
+  const auto m = ev.evaluateCloud(pts);
+  if (m.points == 0) return "cloud " + cloud_path + " has no finite point";
+  (*j)["fused_points"] = m.points;
+  (*j)["nonfinite_points"] = m.nonfinite_points;
+  (*j)["error_points"] = m.error_points;
+  (*j)["model_error_mean_m"] = m.error_mean_m;
+  (*j)["model_error_p95_m"] = m.error_p95_m;
+  (*j)["model_error_max_m"] = m.error_max_m;
+  (*j)["wall_samples"] = m.wall_samples;
+  (*j)["wall_samples_covered"] = m.wall_samples_covered;
+  (*j)["wall_completeness"] = m.wall_completeness;
+  (*j)["wall_points"] = m.wall_points;
+  (*j)["wall_area_m2"] = m.wall_area_m2;
+  (*j)["wall_points_per_m2"] = m.wall_points_per_m2;
+  std::printf(
+      "model_eval: %zu points (%zu not finite): wall_completeness %.4f (%zu of %zu samples), "
+      "model_error_mean_m %.4f, model_error_p95_m %.4f, wall_points_per_m2 %.1f\n",
+      m.points, m.nonfinite_points, m.wall_completeness, m.wall_samples_covered, m.wall_samples,
+      m.error_mean_m, m.error_p95_m, m.wall_points_per_m2);
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,14 +213,7 @@ int main(int argc, char** argv) {
   auto world = sim::World::load(world_path, &err);
   if (!world) return fail("cannot load world: " + err);
   sim::Pose2 map_pose;
-  if (!pose_str.empty()) {
-    if (!parsePose(pose_str, &map_pose))
-      return fail("bad --map-pose '" + pose_str + "': want x,y,theta (finite numbers)");
-  } else {
-    const auto a = world->startPose("master1");
-    if (!a) return fail("world " + world_path + " has no start pose for master1: give --map-pose");
-    map_pose = *a;
-  }
+  if (err = mapPose(pose_str, *world, world_path, &map_pose); !err.empty()) return fail(err);
   const eval::ModelEvaluator ev(*world, params);
   if (!ev.valid()) return fail(world_path + ": " + ev.error());
 
@@ -124,93 +232,14 @@ int main(int argc, char** argv) {
 
   cv::Mat explored;  // reachable cells the grids have free (empty: no grid given)
   if (!grid_path.empty() || !master_grids.empty()) {
-    std::vector<fusion::OccupancyGrid2D> grids, masters;
-    if (!grid_path.empty()) {
-      grids.emplace_back();
-      if (!loadGrid(grid_path, &grids.back(), &err)) return fail(err);
-    }
-    for (const auto& m : master_grids) {
-      masters.emplace_back();
-      if (!loadGrid(m, &masters.back(), &err)) return fail(err);
-    }
-    const auto c = ev.coverage(grids, masters, map_pose);
-    explored = cv::Mat::zeros(ev.reachable().size(), CV_8U);
-    for (const auto& g : grids) explored |= ev.exploredMask(g, map_pose);
-    for (const auto& g : masters) explored |= ev.exploredMask(g, map_pose);
-    j["reachable_coverage"] = c.coverage;
-    j["reachable_coverage_free_only"] = c.coverage_free_only;
-    j["explored_cells"] = c.explored_cells;
-    if (!masters.empty()) {
-      nlohmann::json per = nlohmann::json::array();
-      for (size_t k = 0; k < masters.size(); ++k)
-        per.push_back(c.reachable_cells ? double(c.per_grid[k]) / double(c.reachable_cells) : 0.0);
-      j["master_coverage"] = per;
-      j["overlap"] = c.overlap;
-    }
-    std::printf("model_eval: reachable_coverage %.4f (free cells only %.4f)", c.coverage,
-                c.coverage_free_only);
-    if (!masters.empty())
-      std::printf(", overlap %.4f (%zu master grids)", c.overlap, masters.size());
-    std::printf("\n");
+    err = gridFigures(ev, grid_path, master_grids, map_pose, &j, &explored);
+    if (!err.empty()) return fail(err);
   }
-
   if (!png_path.empty()) {
-    const auto& plan = world->plan();
-    cv::Mat img(plan.height, plan.width, CV_8UC3, cv::Scalar(0, 0, 0));
-    for (int r = 0; r < plan.height; ++r)
-      for (int c = 0; c < plan.width; ++c) {
-        cv::Vec3b& px = img.at<cv::Vec3b>(plan.height - 1 - r, c);
-        if (ev.reachable().at<uint8_t>(r, c))
-          px = (explored.empty() || explored.at<uint8_t>(r, c)) ? cv::Vec3b(255, 255, 255)
-                                                                : cv::Vec3b(0, 165, 255);
-        else if (!plan.solid.at<uint8_t>(r, c))
-          px = cv::Vec3b(150, 150, 150);
-      }
-    auto pix = [&](double x, double y) {
-      const Eigen::Vector2i cl = world->cellOf(x, y);
-      return cv::Point(cl.x(), plan.height - 1 - cl.y());
-    };
-    for (const auto& q : ev.wallSamples2d()) {
-      const cv::Point p = pix(q.x(), q.y());
-      if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows)
-        img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
-    }
-    for (const auto& sp : eval::worldStarts(*world))
-      cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)),
-                 cv::Scalar(255, 0, 0), -1);
-    if (!cv::imwrite(png_path, img)) return fail("cannot write " + png_path);
+    if (err = writePicture(*world, ev, explored, png_path); !err.empty()) return fail(err);
   }
   if (!cloud_path.empty()) {
-    if (!std::filesystem::exists(cloud_path)) return fail("no such cloud file: " + cloud_path);
-    pcl::PointCloud<pcl::PointXYZ> cloud;
-    if (pcl::io::loadPCDFile(cloud_path, cloud) != 0)
-      return fail("cannot read cloud " + cloud_path);
-    std::vector<Eigen::Vector3f> pts;
-    pts.reserve(cloud.size());
-    const double c = std::cos(map_pose.theta), s = std::sin(map_pose.theta);
-    for (const auto& p : cloud.points) {
-      pts.emplace_back(static_cast<float>(map_pose.x + c * p.x - s * p.y),
-                       static_cast<float>(map_pose.y + s * p.x + c * p.y), p.z);
-    }
-    const auto m = ev.evaluateCloud(pts);
-    if (m.points == 0) return fail("cloud " + cloud_path + " has no finite point");
-    j["fused_points"] = m.points;
-    j["nonfinite_points"] = m.nonfinite_points;
-    j["error_points"] = m.error_points;
-    j["model_error_mean_m"] = m.error_mean_m;
-    j["model_error_p95_m"] = m.error_p95_m;
-    j["model_error_max_m"] = m.error_max_m;
-    j["wall_samples"] = m.wall_samples;
-    j["wall_samples_covered"] = m.wall_samples_covered;
-    j["wall_completeness"] = m.wall_completeness;
-    j["wall_points"] = m.wall_points;
-    j["wall_area_m2"] = m.wall_area_m2;
-    j["wall_points_per_m2"] = m.wall_points_per_m2;
-    std::printf(
-        "model_eval: %zu points (%zu not finite): wall_completeness %.4f (%zu of %zu samples), "
-        "model_error_mean_m %.4f, model_error_p95_m %.4f, wall_points_per_m2 %.1f\n",
-        m.points, m.nonfinite_points, m.wall_completeness, m.wall_samples_covered, m.wall_samples,
-        m.error_mean_m, m.error_p95_m, m.wall_points_per_m2);
+    if (err = cloudFigures(ev, cloud_path, map_pose, &j); !err.empty()) return fail(err);
   }
   if (!json_path.empty()) {
     std::ofstream f(json_path);
