@@ -435,128 +435,118 @@ bool EkfSlam::checkCovariance(bool repair) {
 // ---------------------------------------------------------------------------------------
 // One sensor frame: validation, data association, updates, augmentation, deletion.
 // ---------------------------------------------------------------------------------------
-BatchResult EkfSlam::processObservations(const std::vector<Observation>& observations) {
-  BatchResult out;
-  out.results.resize(observations.size());
-  const size_t n = numLandmarks();
-  std::vector<bool> used(n, false);
+namespace {
+// Why an observation is refused at the boundary ("" when it is valid).
+std::string invalidReason(const Observation& o, const EkfConfig& config) {
+  if (!o.z.allFinite() || !o.sensor_offset.allFinite() || !o.R.allFinite())
+    return "non-finite measurement";
+  if (o.z(0) < config.min_range || o.z(0) > config.max_range) {
+    return "range " + std::to_string(o.z(0)) + " m outside [" + std::to_string(config.min_range) +
+           ", " + std::to_string(config.max_range) + "]";
+  }
+  if (std::abs(o.z(2)) >= M_PI / 2) return "elevation outside (-pi/2, pi/2)";
+  if (o.R != Eigen::Matrix3d::Zero() && !validNoise(o.R))
+    return "measurement covariance not symmetric positive definite";
+  if (!isLandmarkClass(o.landmark_class))
+    return "unknown landmark class " + std::to_string(o.landmark_class);
+  return "";
+}
+}  // namespace
+
+// The association state of one frame.
+struct EkfSlam::Frame {
+  std::vector<bool> used;                          // per landmark: matched in this frame
   std::vector<std::pair<size_t, size_t>> matches;  // (observation, landmark index)
   std::vector<size_t> new_obs;
-  // S not positive definite during association: report, check/repair P once per frame, retry.
   bool tried_repair = false;
-  auto d2of = [&](size_t k, const Observation& o) {
-    double d2 = mahalanobis2(k, o);
-    if (d2 < 0 && !tried_repair) {
-      tried_repair = true;
-      ++health_.innovation_not_pd;
-      health_.last_error = "association: innovation covariance S not positive definite";
-      if (!checkCovariance(true)) d2 = mahalanobis2(k, o);
-    }
-    return d2;
-  };
+};
 
-  for (size_t i = 0; i < observations.size(); ++i) {
-    const Observation& o = observations[i];
-    ObsResult& r = out.results[i];
-    // Validation at the boundary.
-    if (!o.z.allFinite() || !o.sensor_offset.allFinite() || !o.R.allFinite()) {
-      r.outcome = ObsOutcome::kInvalid;
-      r.reason = "non-finite measurement";
-      continue;
-    }
-    if (o.z(0) < config_.min_range || o.z(0) > config_.max_range) {
-      r.outcome = ObsOutcome::kInvalid;
-      r.reason = "range " + std::to_string(o.z(0)) + " m outside [" +
-                 std::to_string(config_.min_range) + ", " + std::to_string(config_.max_range) + "]";
-      continue;
-    }
-    if (std::abs(o.z(2)) >= M_PI / 2) {
-      r.outcome = ObsOutcome::kInvalid;
-      r.reason = "elevation outside (-pi/2, pi/2)";
-      continue;
-    }
-    if (o.R != Eigen::Matrix3d::Zero() && !validNoise(o.R)) {
-      r.outcome = ObsOutcome::kInvalid;
-      r.reason = "measurement covariance not symmetric positive definite";
-      continue;
-    }
-    if (!isLandmarkClass(o.landmark_class)) {
-      r.outcome = ObsOutcome::kInvalid;
-      r.reason = "unknown landmark class " + std::to_string(o.landmark_class);
-      continue;
-    }
-    // Known id: the observer already solved the association; only gross outliers are refused.
-    const long by_id = o.landmark_id ? indexOfId(o.landmark_id) : -1;
-    if (by_id >= 0 && landmark(static_cast<size_t>(by_id)).landmark_class == o.landmark_class) {
-      const size_t idx = static_cast<size_t>(by_id);
-      const double d2 = d2of(idx, o);
-      r.mahalanobis2 = d2;
-      r.landmark_id = o.landmark_id;
-      if (d2 < 0) {
-        r.outcome = ObsOutcome::kUpdateFailed;
-        r.reason = "innovation covariance not positive definite";
-      } else if (d2 > config_.id_outlier_chi2) {
-        r.outcome = ObsOutcome::kNoMatch;
-        r.reason = "matched by id but Mahalanobis d^2 = " + std::to_string(d2) + " (outlier)";
-      } else if (used[idx]) {
-        r.outcome = ObsOutcome::kDuplicate;
-        r.reason = "landmark already observed in this frame";
-      } else {
-        used[idx] = true;
-        matches.emplace_back(i, idx);
-        r.outcome = ObsOutcome::kMatched;
-      }
-      continue;
-    }
-    // Nearest neighbour among landmarks of the same class, Mahalanobis gate (chi^2, 3 dof).
-    double best = std::numeric_limits<double>::infinity(), second = best;
-    long best_idx = -1;
-    for (size_t k = 0; k < n; ++k) {
-      const uint8_t cls = config_.mode == Mode::kSlam ? meta_[k].cls : known_[k].landmark_class;
-      if (cls != o.landmark_class) continue;
-      const double d2 = d2of(k, o);
-      if (d2 < 0) continue;
-      if (d2 < best) {
-        second = best;
-        best = d2;
-        best_idx = static_cast<long>(k);
-      } else if (d2 < second) {
-        second = d2;
-      }
-    }
-    r.mahalanobis2 = best_idx >= 0 ? best : -1;
-    if (best_idx >= 0 && best <= config_.gate_chi2) {
-      const size_t idx = static_cast<size_t>(best_idx);
-      r.landmark_id = landmark(idx).id;
-      if (second <= config_.gate_chi2 && second - best < config_.ambiguity_margin) {
-        r.outcome = ObsOutcome::kAmbiguous;
-        r.reason = "ambiguous: two landmarks inside the gate (d^2 = " + std::to_string(best) +
-                   ", " + std::to_string(second) + ")";
-      } else if (used[idx]) {
-        r.outcome = ObsOutcome::kDuplicate;
-        r.reason = "landmark already observed in this frame";
-      } else {
-        used[idx] = true;
-        matches.emplace_back(i, idx);
-        r.outcome = ObsOutcome::kMatched;
-      }
-    } else if (config_.mode == Mode::kSlam && (best_idx < 0 || best > config_.new_landmark_chi2)) {
-      new_obs.push_back(i);
-      r.outcome = ObsOutcome::kNewLandmark;
-    } else {
-      r.outcome = ObsOutcome::kNoMatch;
-      r.reason = config_.mode == Mode::kSlam
-                     ? "between the association gate and the new-landmark threshold"
-                     : "no map landmark of this class inside the gate";
+// S not positive definite during association: report, check/repair P once per frame, retry.
+double EkfSlam::associationD2(size_t k, const Observation& o, Frame* f) {
+  double d2 = mahalanobis2(k, o);
+  if (d2 < 0 && !f->tried_repair) {
+    f->tried_repair = true;
+    ++health_.innovation_not_pd;
+    health_.last_error = "association: innovation covariance S not positive definite";
+    if (!checkCovariance(true)) d2 = mahalanobis2(k, o);
+  }
+  return d2;
+}
+
+// Known id: the observer already solved the association; only gross outliers are refused.
+void EkfSlam::associateById(size_t i, size_t idx, const Observation& o, Frame* f, ObsResult* r) {
+  const double d2 = associationD2(idx, o, f);
+  r->mahalanobis2 = d2;
+  r->landmark_id = o.landmark_id;
+  if (d2 < 0) {
+    r->outcome = ObsOutcome::kUpdateFailed;
+    r->reason = "innovation covariance not positive definite";
+  } else if (d2 > config_.id_outlier_chi2) {
+    r->outcome = ObsOutcome::kNoMatch;
+    r->reason = "matched by id but Mahalanobis d^2 = " + std::to_string(d2) + " (outlier)";
+  } else if (f->used[idx]) {
+    r->outcome = ObsOutcome::kDuplicate;
+    r->reason = "landmark already observed in this frame";
+  } else {
+    f->used[idx] = true;
+    f->matches.emplace_back(i, idx);
+    r->outcome = ObsOutcome::kMatched;
+  }
+}
+
+// Nearest neighbour among landmarks of the same class, Mahalanobis gate (chi^2, 3 dof).
+void EkfSlam::associateNearest(size_t i, const Observation& o, Frame* f, ObsResult* r) {
+  const size_t n = f->used.size();
+  double best = std::numeric_limits<double>::infinity(), second = best;
+  long best_idx = -1;
+  for (size_t k = 0; k < n; ++k) {
+    const uint8_t cls = config_.mode == Mode::kSlam ? meta_[k].cls : known_[k].landmark_class;
+    if (cls != o.landmark_class) continue;
+    const double d2 = associationD2(k, o, f);
+    if (d2 < 0) continue;
+    if (d2 < best) {
+      second = best;
+      best = d2;
+      best_idx = static_cast<long>(k);
+    } else if (d2 < second) {
+      second = d2;
     }
   }
+  r->mahalanobis2 = best_idx >= 0 ? best : -1;
+  if (best_idx >= 0 && best <= config_.gate_chi2) {
+    const size_t idx = static_cast<size_t>(best_idx);
+    r->landmark_id = landmark(idx).id;
+    if (second <= config_.gate_chi2 && second - best < config_.ambiguity_margin) {
+      r->outcome = ObsOutcome::kAmbiguous;
+      r->reason = "ambiguous: two landmarks inside the gate (d^2 = " + std::to_string(best) + ", " +
+                  std::to_string(second) + ")";
+    } else if (f->used[idx]) {
+      r->outcome = ObsOutcome::kDuplicate;
+      r->reason = "landmark already observed in this frame";
+    } else {
+      f->used[idx] = true;
+      f->matches.emplace_back(i, idx);
+      r->outcome = ObsOutcome::kMatched;
+    }
+  } else if (config_.mode == Mode::kSlam && (best_idx < 0 || best > config_.new_landmark_chi2)) {
+    f->new_obs.push_back(i);
+    r->outcome = ObsOutcome::kNewLandmark;
+  } else {
+    r->outcome = ObsOutcome::kNoMatch;
+    r->reason = config_.mode == Mode::kSlam
+                    ? "between the association gate and the new-landmark threshold"
+                    : "no map landmark of this class inside the gate";
+  }
+}
 
-  // Sequential joint updates, each re-linearised at the current estimate.
-  for (const auto& m : matches) {
-    ObsResult& r = out.results[m.first];
+// Sequential joint updates, each re-linearised at the current estimate.
+void EkfSlam::applyMatches(const std::vector<Observation>& observations, Frame* f,
+                           BatchResult* out) {
+  for (const auto& m : f->matches) {
+    ObsResult& r = out->results[m.first];
     double d2 = -1;
     if (update(m.second, observations[m.first], &d2)) {
-      ++out.matched;
+      ++out->matched;
       if (config_.mode == Mode::kSlam) {
         ++meta_[m.second].times_observed;
         meta_[m.second].misses = 0;
@@ -564,19 +554,43 @@ BatchResult EkfSlam::processObservations(const std::vector<Observation>& observa
         ++known_[m.second].times_observed;
       }
     } else {
-      used[m.second] = false;
+      f->used[m.second] = false;
       r.outcome = ObsOutcome::kUpdateFailed;
       r.reason = health_.last_error;
     }
   }
+}
+
+BatchResult EkfSlam::processObservations(const std::vector<Observation>& observations) {
+  BatchResult out;
+  out.results.resize(observations.size());
+  Frame f;
+  f.used.assign(numLandmarks(), false);
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const Observation& o = observations[i];
+    ObsResult& r = out.results[i];
+    // Validation at the boundary.
+    if (std::string why = invalidReason(o, config_); !why.empty()) {
+      r.outcome = ObsOutcome::kInvalid;
+      r.reason = std::move(why);
+      continue;
+    }
+    const long by_id = o.landmark_id ? indexOfId(o.landmark_id) : -1;
+    if (by_id >= 0 && landmark(static_cast<size_t>(by_id)).landmark_class == o.landmark_class) {
+      associateById(i, static_cast<size_t>(by_id), o, &f, &r);
+    } else {
+      associateNearest(i, o, &f, &r);
+    }
+  }
+  applyMatches(observations, &f, &out);
   // Misses of landmarks that should have been seen (before augmenting: the new ones were seen).
   if (config_.mode == Mode::kSlam && config_.max_misses > 0 && !observations.empty()) {
     std::vector<Eigen::Vector3d> offsets;
     for (const auto& o : observations)
       if (o.sensor_offset.allFinite()) offsets.push_back(o.sensor_offset);
-    countMisses(used, offsets, &out);
+    countMisses(f.used, offsets, &out);
   }
-  for (size_t i : new_obs) {
+  for (size_t i : f.new_obs) {
     const size_t idx = addLandmark(observations[i], observations[i].landmark_id);
     out.results[i].landmark_id = meta_[idx].id;
     ++out.added;

@@ -206,6 +206,13 @@ class EkfSlam {
   void repairCovariance();
   void countMisses(const std::vector<bool>& matched_this_frame,
                    const std::vector<Eigen::Vector3d>& offsets, BatchResult* out);
+  // Steps of processObservations() (ekf_slam.cpp): d^2 with the once-per-frame repair,
+  // association by id and by nearest neighbour, the sequential updates.
+  struct Frame;
+  double associationD2(size_t k, const Observation& o, Frame* f);
+  void associateById(size_t i, size_t idx, const Observation& o, Frame* f, ObsResult* r);
+  void associateNearest(size_t i, const Observation& o, Frame* f, ObsResult* r);
+  void applyMatches(const std::vector<Observation>& observations, Frame* f, BatchResult* out);
 
   EkfConfig config_;
   Eigen::VectorXd x_;  ///< capacity-sized state
