@@ -576,16 +576,15 @@ bool loadYamlMap(const std::string& path, YAML::Node* out, std::string* error) {
   }
   return true;
 }
-}  // namespace
-
-std::optional<World> World::load(const std::string& path_or_name, std::string* error) {
-  std::string path = path_or_name;
-  if (path.find('/') == std::string::npos && !fileExists(path)) {
+// The world file of a path or built-in name (with or without extension).
+bool resolveWorldPath(const std::string& path_or_name, std::string* path, std::string* error) {
+  *path = path_or_name;
+  if (path->find('/') == std::string::npos && !fileExists(*path)) {
     // A built-in name (with or without extension).
-    const std::string b = baseName(path);
-    const std::string dir = builtinDir();
-    path = dir + "/" + b + ".world.yaml";
-    if (!fileExists(path)) {
+    const std::string b = baseName(*path);
+    const std::string dir = World::builtinDir();
+    *path = dir + "/" + b + ".world.yaml";
+    if (!fileExists(*path)) {
       if (error) {
         *error =
             path_or_name + ": no such file and not a built-in world (" +
@@ -594,13 +593,92 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
                          : dir) +
             ")";
       }
-      return std::nullopt;
+      return false;
     }
   }
-  if (!fileExists(path)) {
-    if (error) *error = path + ": file not found";
-    return std::nullopt;
+  if (!fileExists(*path)) {
+    if (error) *error = *path + ": file not found";
+    return false;
   }
+  return true;
+}
+
+// starts: auto (*is_auto) or a map name: [x, y, theta] of free, non-overlapping poses.
+bool parseStarts(const Ctx& c, const YAML::Node& starts, const World& w, bool* is_auto,
+                 std::map<std::string, Pose2>* out) {
+  if (!starts || (starts.IsScalar() && starts.as<std::string>() == "auto")) {
+    *is_auto = true;
+    return true;
+  }
+  if (!starts.IsMap()) return c.fail("starts", "expected 'auto' or a map name: [x, y, theta]");
+  for (const auto& kv : starts) {
+    const std::string name = kv.first.as<std::string>();
+    Pose2 p;
+    if (!parsePose(c, kv.second, "starts." + name, &p)) return false;
+    if (!w.isFreeDisc(p.x, p.y, 0.30)) {
+      std::ostringstream os;
+      os << "pose (" << p.x << ", " << p.y << ") is in or too close to a wall";
+      return c.fail("starts." + name, os.str());
+    }
+    for (const auto& other : *out) {
+      if (std::hypot(other.second.x - p.x, other.second.y - p.y) < 0.9) {
+        return c.fail("starts." + name, "overlaps starts." + other.first);
+      }
+    }
+    (*out)[name] = p;
+  }
+  return true;
+}
+
+// landmarks: a list of explicit landmarks, each added to w.
+bool parseLandmarks(const Ctx& c, const YAML::Node& lms, World* w) {
+  if (!lms) return true;
+  if (!lms.IsSequence()) return c.fail("landmarks", "expected a list");
+  for (size_t i = 0; i < lms.size(); ++i) {
+    const std::string field = "landmarks[" + std::to_string(i) + "]";
+    Landmark lm;
+    if (!parseLandmark(c, lms[i], field, &lm)) return false;
+    std::string why;
+    if (!w->addLandmark(lm, &why)) return c.fail(field, why);
+  }
+  return true;
+}
+
+// features: auto (or a map with mode: auto, seed and the counts); counts[3] = doors,
+// extinguishers, distractors.
+bool parseFeatures(const Ctx& c, const YAML::Node& root, const YAML::Node& feats, double* seed,
+                   double counts[3]) {
+  double& doors = counts[0];
+  double& ext = counts[1];
+  double& dis = counts[2];
+  if (root["seed"] && !readDouble(c, root, "seed", "seed", seed, false)) return false;
+  if (feats.IsScalar()) {
+    if (feats.as<std::string>() != "auto") {
+      return c.fail("features", "expected 'auto' or a map with mode: auto");
+    }
+  } else if (feats.IsMap()) {
+    if (feats["mode"] && feats["mode"].as<std::string>() != "auto") {
+      return c.fail("features.mode", "only 'auto' is supported");
+    }
+    if (!readDouble(c, feats, "seed", "features.seed", seed, false) ||
+        !readDouble(c, feats, "doors", "features.doors", &doors, false) ||
+        !readDouble(c, feats, "extinguishers", "features.extinguishers", &ext, false) ||
+        !readDouble(c, feats, "distractors", "features.distractors", &dis, false)) {
+      return false;
+    }
+  } else {
+    return c.fail("features", "expected 'auto' or a map");
+  }
+  if (doors < 0 || ext < 0 || dis < 0 || doors > 1000 || ext > 1000 || dis > 1000) {
+    return c.fail("features", "counts must be in 0..1000");
+  }
+  return true;
+}
+}  // namespace
+
+std::optional<World> World::load(const std::string& path_or_name, std::string* error) {
+  std::string path;
+  if (!resolveWorldPath(path_or_name, &path, error)) return std::nullopt;
   YAML::Node root;
   if (!loadYamlMap(path, &root, error)) return std::nullopt;
   World w;
@@ -637,85 +715,14 @@ std::optional<World> World::load(const std::string& path_or_name, std::string* e
       return std::nullopt;
     }
     if (!w.finalize(error)) return std::nullopt;
-
-    // Starts.
-    const YAML::Node starts = root["starts"];
-    if (!starts || (starts.IsScalar() && starts.as<std::string>() == "auto")) {
-      w.starts_auto_ = true;
-    } else if (starts.IsMap()) {
-      for (const auto& kv : starts) {
-        const std::string name = kv.first.as<std::string>();
-        Pose2 p;
-        if (!parsePose(c, kv.second, "starts." + name, &p)) return std::nullopt;
-        if (!w.isFreeDisc(p.x, p.y, 0.30)) {
-          std::ostringstream os;
-          os << "pose (" << p.x << ", " << p.y << ") is in or too close to a wall";
-          c.fail("starts." + name, os.str());
-          return std::nullopt;
-        }
-        for (const auto& other : w.starts_) {
-          if (std::hypot(other.second.x - p.x, other.second.y - p.y) < 0.9) {
-            c.fail("starts." + name, "overlaps starts." + other.first);
-            return std::nullopt;
-          }
-        }
-        w.starts_[name] = p;
-      }
-    } else {
-      c.fail("starts", "expected 'auto' or a map name: [x, y, theta]");
-      return std::nullopt;
-    }
-
-    // Landmarks.
-    const YAML::Node lms = root["landmarks"];
-    if (lms) {
-      if (!lms.IsSequence()) {
-        c.fail("landmarks", "expected a list");
-        return std::nullopt;
-      }
-      for (size_t i = 0; i < lms.size(); ++i) {
-        const std::string field = "landmarks[" + std::to_string(i) + "]";
-        Landmark lm;
-        if (!parseLandmark(c, lms[i], field, &lm)) return std::nullopt;
-        std::string why;
-        if (!w.addLandmark(lm, &why)) {
-          c.fail(field, why);
-          return std::nullopt;
-        }
-      }
-    }
-
+    if (!parseStarts(c, root["starts"], w, &w.starts_auto_, &w.starts_)) return std::nullopt;
+    if (!parseLandmarks(c, root["landmarks"], &w)) return std::nullopt;
     // features: auto
-    const YAML::Node feats = root["features"];
-    if (feats) {
-      double seed = 1, doors = 10, ext = 2, dis = 2;
-      if (root["seed"] && !readDouble(c, root, "seed", "seed", &seed, false)) return std::nullopt;
-      if (feats.IsScalar()) {
-        if (feats.as<std::string>() != "auto") {
-          c.fail("features", "expected 'auto' or a map with mode: auto");
-          return std::nullopt;
-        }
-      } else if (feats.IsMap()) {
-        if (feats["mode"] && feats["mode"].as<std::string>() != "auto") {
-          c.fail("features.mode", "only 'auto' is supported");
-          return std::nullopt;
-        }
-        if (!readDouble(c, feats, "seed", "features.seed", &seed, false) ||
-            !readDouble(c, feats, "doors", "features.doors", &doors, false) ||
-            !readDouble(c, feats, "extinguishers", "features.extinguishers", &ext, false) ||
-            !readDouble(c, feats, "distractors", "features.distractors", &dis, false)) {
-          return std::nullopt;
-        }
-      } else {
-        c.fail("features", "expected 'auto' or a map");
-        return std::nullopt;
-      }
-      if (doors < 0 || ext < 0 || dis < 0 || doors > 1000 || ext > 1000 || dis > 1000) {
-        c.fail("features", "counts must be in 0..1000");
-        return std::nullopt;
-      }
-      w.placeFeaturesAuto(static_cast<uint32_t>(seed), static_cast<int>(doors),
-                          static_cast<int>(ext), static_cast<int>(dis));
+    if (const YAML::Node feats = root["features"]) {
+      double seed = 1, counts[3] = {10, 2, 2};
+      if (!parseFeatures(c, root, feats, &seed, counts)) return std::nullopt;
+      w.placeFeaturesAuto(static_cast<uint32_t>(seed), static_cast<int>(counts[0]),
+                          static_cast<int>(counts[1]), static_cast<int>(counts[2]));
     }
   } catch (const std::exception& e) {
     if (error) *error = path + ": " + e.what();
