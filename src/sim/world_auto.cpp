@@ -192,6 +192,55 @@ std::vector<WallRun> World::wallRuns(double min_length) const {
   return runs;
 }
 
+// The largest offset along nn (from c) of the wall cells' outlines over the span
+// |s| <= half about the foot of p_in on the fitted line (at least rmax).
+double World::frontMostOffset(const Eigen::Vector2d& c, const Eigen::Vector2d& nn, double rmin,
+                              double rmax, double probe, const Eigen::Vector2d& p_in,
+                              double half) const {
+  const double res = resolution();
+  const Eigen::Vector2d an(-nn.y(), nn.x());
+  const Eigen::Vector2d lo = c + nn * (rmin - 2.0 * res), hi = c + nn * (rmax + probe);
+  double front_off = rmax;
+  // The foot of the asked position on the fitted line (offset 0), the span's centre.
+  const Eigen::Vector2d f0 = p_in - nn * (p_in - c).dot(nn);
+  Eigen::Vector2d bmin = lo.cwiseMin(hi), bmax = lo.cwiseMax(hi);
+  for (double sg : {-1.0, 1.0}) {
+    bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmin - 2.0 * res));
+    bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmax + probe));
+    bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmax + probe));
+    bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmin - 2.0 * res));
+  }
+  const Eigen::Vector2i c0 = cellOf(bmin.x(), bmin.y()), c1 = cellOf(bmax.x(), bmax.y());
+  for (int iy = c0.y(); iy <= c1.y(); ++iy) {
+    for (int ix = c0.x(); ix <= c1.x(); ++ix) {
+      if (isFreeCell(ix, iy)) continue;
+      const Eigen::Vector2d cc = cellCentre(ix, iy) - f0;
+      // Cells reaching into the span (a corner of one centred up to 0.71 cells beyond).
+      if (std::abs(cc.dot(an)) > half + 0.71 * res || cc.dot(nn) > rmax + probe) continue;
+      // The cell's outline clipped to the span |s| <= half: its 4 edges.
+      const double h2 = 0.5 * res;
+      const Eigen::Vector2d cn[4] = {cc + Eigen::Vector2d(-h2, -h2), cc + Eigen::Vector2d(h2, -h2),
+                                     cc + Eigen::Vector2d(h2, h2), cc + Eigen::Vector2d(-h2, h2)};
+      for (int q = 0; q < 4; ++q) {
+        const Eigen::Vector2d& e0 = cn[q];
+        const Eigen::Vector2d& e1 = cn[(q + 1) % 4];
+        const double s0 = e0.dot(an), s1 = e1.dot(an);
+        double u0 = 0.0, u1 = 1.0;  // the part of e0 + u (e1 - e0) inside the span
+        if (std::abs(s1 - s0) > 1e-12) {
+          const double ua = (-half - s0) / (s1 - s0), ub = (half - s0) / (s1 - s0);
+          u0 = std::max(u0, std::min(ua, ub));
+          u1 = std::min(u1, std::max(ua, ub));
+        } else if (std::abs(s0) > half) {
+          continue;
+        }
+        if (u0 > u1) continue;
+        for (double u : {u0, u1}) front_off = std::max(front_off, (e0 + u * (e1 - e0)).dot(nn));
+      }
+    }
+  }
+  return front_off;
+}
+
 World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double half,
                                      double front) const {
   const double res = resolution(), tol = wallFaceTolerance();
@@ -253,47 +302,7 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
     if (iter == kIters - 1) {
       // The front-most face line: no corner of a wall cell over the span stands in front
       // of it (a digitised wall at an angle pokes its cell corners out between the rays).
-      const Eigen::Vector2d an(-nn.y(), nn.x());
-      const Eigen::Vector2d lo = c + nn * (rmin - 2.0 * res), hi = c + nn * (rmax + probe);
-      double front_off = rmax;
-      // The foot of the asked position on the fitted line (offset 0), the span's centre.
-      const Eigen::Vector2d f0 = p_in - nn * (p_in - c).dot(nn);
-      Eigen::Vector2d bmin = lo.cwiseMin(hi), bmax = lo.cwiseMax(hi);
-      for (double sg : {-1.0, 1.0}) {
-        bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmin - 2.0 * res));
-        bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmax + probe));
-        bmin = bmin.cwiseMin(f0 + an * sg * half + nn * (rmax + probe));
-        bmax = bmax.cwiseMax(f0 + an * sg * half + nn * (rmin - 2.0 * res));
-      }
-      const Eigen::Vector2i c0 = cellOf(bmin.x(), bmin.y()), c1 = cellOf(bmax.x(), bmax.y());
-      for (int iy = c0.y(); iy <= c1.y(); ++iy) {
-        for (int ix = c0.x(); ix <= c1.x(); ++ix) {
-          if (isFreeCell(ix, iy)) continue;
-          const Eigen::Vector2d cc = cellCentre(ix, iy) - f0;
-          // Cells reaching into the span (a corner of one centred up to 0.71 cells beyond).
-          if (std::abs(cc.dot(an)) > half + 0.71 * res || cc.dot(nn) > rmax + probe) continue;
-          // The cell's outline clipped to the span |s| <= half: its 4 edges.
-          const double h2 = 0.5 * res;
-          const Eigen::Vector2d cn[4] = {
-              cc + Eigen::Vector2d(-h2, -h2), cc + Eigen::Vector2d(h2, -h2),
-              cc + Eigen::Vector2d(h2, h2), cc + Eigen::Vector2d(-h2, h2)};
-          for (int q = 0; q < 4; ++q) {
-            const Eigen::Vector2d& e0 = cn[q];
-            const Eigen::Vector2d& e1 = cn[(q + 1) % 4];
-            const double s0 = e0.dot(an), s1 = e1.dot(an);
-            double u0 = 0.0, u1 = 1.0;  // the part of e0 + u (e1 - e0) inside the span
-            if (std::abs(s1 - s0) > 1e-12) {
-              const double ua = (-half - s0) / (s1 - s0), ub = (half - s0) / (s1 - s0);
-              u0 = std::max(u0, std::min(ua, ub));
-              u1 = std::min(u1, std::max(ua, ub));
-            } else if (std::abs(s0) > half) {
-              continue;
-            }
-            if (u0 > u1) continue;
-            for (double u : {u0, u1}) front_off = std::max(front_off, (e0 + u * (e1 - e0)).dot(nn));
-          }
-        }
-      }
+      const double front_off = frontMostOffset(c, nn, rmin, rmax, probe, p_in, half);
       if (front_off - rmin > tol) return SPOT_NOT_STRAIGHT;
       rmax = front_off;
     }
@@ -316,22 +325,15 @@ World::SpotResult World::fitWallSpot(Eigen::Vector2d* pos, double* yaw, double h
   return SPOT_OK;
 }
 
-std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int extinguishers,
-                                            int distractors) {
-  FeatureReport& rep = feature_report_;
-  rep = FeatureReport();
-  rep.requested = true;
-  rep.seed = seed;
-  rep.doors.asked = doors;
-  rep.extinguishers.asked = extinguishers;
-  rep.distractors.asked = distractors;
-  const double res = resolution(), tol = wallFaceTolerance();
-  const std::vector<WallRun> runs = wallRuns(kMinRun);
-  rep.wall_runs = static_cast<int>(runs.size());
+namespace {
+// The candidate spots every kSpotStep along the wall runs, shuffled by the seed; *run_m gets
+// the runs' total length.
+std::vector<Spot> shuffledSpots(const std::vector<WallRun>& runs, double res, uint32_t seed,
+                                double* run_m) {
   std::vector<Spot> spots;
   for (const auto& r : runs) {
     const double L = r.length();
-    rep.wall_run_m += L;
+    *run_m += L;
     const Eigen::Vector2d u = (r.b - r.a) / L;
     const int steps = static_cast<int>(std::floor(L / kSpotStep));
     const double s0 = 0.5 * (L - steps * kSpotStep);
@@ -347,6 +349,67 @@ std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int exting
     const size_t j = rng() % i;
     std::swap(spots[i - 1], spots[j]);
   }
+  return spots;
+}
+
+// The landmark of one kind (0 door, 1 extinguisher, 2 distractor: bins and panels in turn),
+// the half width of its wall fit, the distance it keeps to others and its offset from the wall.
+void autoLandmark(int kind, int placed_distractors, double wall_height, Landmark* lm,
+                  double* fit_half, double* r_keep, double* off) {
+  if (kind == 0) {
+    lm->type = LandmarkType::DOOR;
+    lm->width = 1.0;
+    lm->frame_width = 0.06;
+    lm->height = std::min(2.0, wall_height - 0.3);
+    lm->colour = Rgb{30, 60, 190};
+    *fit_half = 0.5 * lm->width + lm->frame_width;
+    *r_keep = *fit_half;
+  } else if (kind == 1) {
+    lm->type = LandmarkType::EXTINGUISHER;
+    lm->radius = 0.075;
+    lm->height = 0.40;
+    lm->z_min = 0.80;
+    lm->width = 2 * lm->radius;
+    lm->colour = Rgb{200, 25, 25};
+    *fit_half = 0.2;
+    *r_keep = 0.2;
+    *off = lm->radius + 0.03;
+  } else if (placed_distractors % 2 == 0) {
+    lm->type = LandmarkType::BIN;
+    lm->radius = 0.20;
+    lm->height = 0.60;
+    lm->width = 0.4;
+    lm->colour = Rgb{200, 25, 25};
+    *fit_half = 0.25;
+    *r_keep = 0.3;
+    *off = lm->radius + 0.05;
+  } else {
+    lm->type = LandmarkType::PANEL;
+    lm->width = 0.5;
+    lm->height = 0.35;
+    lm->z_min = 1.0;
+    lm->depth = 0.02;
+    lm->colour = Rgb{30, 60, 190};
+    *fit_half = 0.3;
+    *r_keep = 0.3;
+  }
+}
+
+}  // namespace
+
+std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int extinguishers,
+                                            int distractors) {
+  FeatureReport& rep = feature_report_;
+  rep = FeatureReport();
+  rep.requested = true;
+  rep.seed = seed;
+  rep.doors.asked = doors;
+  rep.extinguishers.asked = extinguishers;
+  rep.distractors.asked = distractors;
+  const double res = resolution(), tol = wallFaceTolerance();
+  const std::vector<WallRun> runs = wallRuns(kMinRun);
+  rep.wall_runs = static_cast<int>(runs.size());
+  const std::vector<Spot> spots = shuffledSpots(runs, res, seed, &rep.wall_run_m);
   auto farFromOthers = [&](const Eigen::Vector2d& p, double r) {
     for (const auto& lm : landmarks_) {
       const double ro = lm.isCylinder() ? lm.radius + 0.1 : 0.5 * lm.width + lm.frame_width;
@@ -383,43 +446,7 @@ std::array<int, 3> World::placeFeaturesAuto(uint32_t seed, int doors, int exting
         ++tally.spots;
         Landmark lm;
         double fit_half = 0.0, r_keep = 0.0, off = 0.0;
-        if (kind == 0) {
-          lm.type = LandmarkType::DOOR;
-          lm.width = 1.0;
-          lm.frame_width = 0.06;
-          lm.height = std::min(2.0, wall_height_ - 0.3);
-          lm.colour = Rgb{30, 60, 190};
-          fit_half = 0.5 * lm.width + lm.frame_width;
-          r_keep = fit_half;
-        } else if (kind == 1) {
-          lm.type = LandmarkType::EXTINGUISHER;
-          lm.radius = 0.075;
-          lm.height = 0.40;
-          lm.z_min = 0.80;
-          lm.width = 2 * lm.radius;
-          lm.colour = Rgb{200, 25, 25};
-          fit_half = 0.2;
-          r_keep = 0.2;
-          off = lm.radius + 0.03;
-        } else if (placed[2] % 2 == 0) {
-          lm.type = LandmarkType::BIN;
-          lm.radius = 0.20;
-          lm.height = 0.60;
-          lm.width = 0.4;
-          lm.colour = Rgb{200, 25, 25};
-          fit_half = 0.25;
-          r_keep = 0.3;
-          off = lm.radius + 0.05;
-        } else {
-          lm.type = LandmarkType::PANEL;
-          lm.width = 0.5;
-          lm.height = 0.35;
-          lm.z_min = 1.0;
-          lm.depth = 0.02;
-          lm.colour = Rgb{30, 60, 190};
-          fit_half = 0.3;
-          r_keep = 0.3;
-        }
+        autoLandmark(kind, placed[2], wall_height_, &lm, &fit_half, &r_keep, &off);
         if (!farFromOthers(sp.face + n0 * off, r_keep)) {
           ++tally.crowded;
           continue;

@@ -315,6 +315,10 @@ class World {
   // the strip of `front` metres in front of it is free.
   enum SpotResult { SPOT_OK = 0, SPOT_NO_FRONT, SPOT_NO_WALL, SPOT_NOT_STRAIGHT, SPOT_BLOCKED };
   SpotResult fitWallSpot(Eigen::Vector2d* pos, double* yaw, double half, double front) const;
+  // Step of fitWallSpot(): the largest offset along nn (from c) of the wall cells' outlines
+  // over the span |s| <= half about the foot of p_in on the fitted line (at least rmax).
+  double frontMostOffset(const Eigen::Vector2d& c, const Eigen::Vector2d& nn, double rmin,
+                         double rmax, double probe, const Eigen::Vector2d& p_in, double half) const;
   // The checks of addLandmark() after the wall fit: height, overlap; then stores it.
   bool insertLandmark(Landmark lm, std::string* error);
   void rebuildDoorMask();
