@@ -115,12 +115,12 @@ ScanRegistration::ScanRegistration(const RegistrationOptions& options) : impl_(n
 ScanRegistration::~ScanRegistration() = default;
 const RegistrationOptions& ScanRegistration::options() const { return impl_->o; }
 
-RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& source,
-                                           const std::vector<Eigen::Vector3f>& target,
-                                           const Eigen::Vector3d& sensor_origin) const {
-  const RegistrationOptions& o = impl_->o;
-  RegistrationResult res;
-  Cloud::Ptr src_raw(new Cloud), tgt_raw(new Cloud);
+namespace {
+// The finite source points, and the finite target points inside the source's bounding box
+// grown by `margin`.
+void cropClouds(const std::vector<Eigen::Vector3f>& source,
+                const std::vector<Eigen::Vector3f>& target, double margin, Cloud* src_raw,
+                Cloud* tgt_raw) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
   Eigen::Vector3f hi = -lo;
   for (const auto& p : source) {
@@ -129,7 +129,7 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const Eigen::Vector3f m = Eigen::Vector3f::Constant(static_cast<float>(o.target_margin));
+  const Eigen::Vector3f m = Eigen::Vector3f::Constant(static_cast<float>(margin));
   lo -= m;
   hi += m;
   for (const auto& p : target) {
@@ -137,35 +137,12 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
     if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())
       tgt_raw->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
-  if (src_raw->size() < static_cast<size_t>(o.min_points) ||
-      tgt_raw->size() < static_cast<size_t>(o.min_points)) {
-    res.message = "too few points to register";
-    return res;
-  }
-  const Cloud::Ptr src = voxelDown(src_raw, o.fine_voxel), tgt = voxelDown(tgt_raw, o.fine_voxel);
-  if (src->size() < static_cast<size_t>(o.min_points) ||
-      tgt->size() < static_cast<size_t>(o.min_points)) {
-    res.message = "too few points to register after downsampling";
-    return res;
-  }
-  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
-  bool conv = false;
-  if (o.coarse_max_iterations > 0) {
-    const Cloud::Ptr sc = voxelDown(src, o.coarse_voxel), tc = voxelDown(tgt, o.coarse_voxel);
-    if (sc->size() >= static_cast<size_t>(o.min_points) &&
-        tc->size() >= static_cast<size_t>(o.min_points))
-      T = pass(o.method, sc, tc, o.coarse_max_correspondence, o.coarse_max_iterations, T, &conv);
-    res.iterations += o.coarse_max_iterations;
-  }
-  T = pass(o.method, src, tgt, o.fine_max_correspondence, o.fine_max_iterations, T, &conv);
-  res.iterations += o.fine_max_iterations;
-  if (!T.allFinite()) {
-    res.message = "registration diverged";
-    return res;
-  }
+}
 
-  // Overlap and RMS error of the aligned source against the target, and how well the matched
-  // surface normals constrain the three translation directions.
+// Overlap and RMS error of the aligned source against the target, and how well the matched
+// surface normals constrain the three translation directions.
+void scoreAlignment(const Cloud::Ptr& src, const Cloud::Ptr& tgt, const Eigen::Matrix4f& T,
+                    double max_correspondence, RegistrationResult* res) {
   pcl::KdTreeFLANN<pcl::PointXYZ> kd;
   kd.setInputCloud(tgt);
   pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
@@ -178,7 +155,7 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   size_t inl = 0, with_normal = 0;
   double se = 0, fit_before = 0, fit_after = 0;
   Eigen::Matrix3d nnt = Eigen::Matrix3d::Zero();
-  const double max_d2 = o.fine_max_correspondence * o.fine_max_correspondence;
+  const double max_d2 = max_correspondence * max_correspondence;
   size_t fit_points = 0;
   for (const auto& p : src->points) {
     // The fit before and after, over the points close to the target in either pose (the
@@ -214,19 +191,18 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   }
   if (with_normal > 0) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(nnt / static_cast<double>(with_normal));
-    res.observability = es.eigenvalues()(0);
+    res->observability = es.eigenvalues()(0);
   }
-  res.overlap = static_cast<double>(inl) / src->size();
-  res.fit_before = fit_points ? fit_before / fit_points : 0.0;
-  res.fit_after = fit_points ? fit_after / fit_points : 0.0;
-  res.rmse = inl ? std::sqrt(se / inl) : 0.0;
-  res.correction.matrix() = T.cast<double>();
-  // The correction rotates about the map origin: bound what it does to the sensor pose.
-  const double dt = (res.correction * sensor_origin - sensor_origin).norm();
-  const double da = Eigen::AngleAxisd(res.correction.linear()).angle();
-  res.origin_shift = dt;
-  res.rotation = da;
+  res->overlap = static_cast<double>(inl) / src->size();
+  res->fit_before = fit_points ? fit_before / fit_points : 0.0;
+  res->fit_after = fit_points ? fit_after / fit_points : 0.0;
+  res->rmse = inl ? std::sqrt(se / inl) : 0.0;
+}
+
+// The acceptance checks on the correction: "" when accepted, else the reason.
+std::string rejection(const RegistrationOptions& o, const RegistrationResult& res) {
   std::ostringstream why;
+  const double dt = res.origin_shift, da = res.rotation;
   if (dt > o.max_translation)
     why << "correction " << dt << " m exceeds " << o.max_translation;
   else if (da > o.max_rotation_rad)
@@ -239,7 +215,49 @@ RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& s
   else if (res.fit_after > (1.0 - o.min_improvement) * res.fit_before)
     why << "no clear improvement: fit " << res.fit_after << " m^2 against " << res.fit_before
         << " m^2 at the scan's pose (needs " << o.min_improvement * 100 << " % less)";
-  res.message = why.str();
+  return why.str();
+}
+}  // namespace
+
+RegistrationResult ScanRegistration::align(const std::vector<Eigen::Vector3f>& source,
+                                           const std::vector<Eigen::Vector3f>& target,
+                                           const Eigen::Vector3d& sensor_origin) const {
+  const RegistrationOptions& o = impl_->o;
+  RegistrationResult res;
+  Cloud::Ptr src_raw(new Cloud), tgt_raw(new Cloud);
+  cropClouds(source, target, o.target_margin, src_raw.get(), tgt_raw.get());
+  if (src_raw->size() < static_cast<size_t>(o.min_points) ||
+      tgt_raw->size() < static_cast<size_t>(o.min_points)) {
+    res.message = "too few points to register";
+    return res;
+  }
+  const Cloud::Ptr src = voxelDown(src_raw, o.fine_voxel), tgt = voxelDown(tgt_raw, o.fine_voxel);
+  if (src->size() < static_cast<size_t>(o.min_points) ||
+      tgt->size() < static_cast<size_t>(o.min_points)) {
+    res.message = "too few points to register after downsampling";
+    return res;
+  }
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  bool conv = false;
+  if (o.coarse_max_iterations > 0) {
+    const Cloud::Ptr sc = voxelDown(src, o.coarse_voxel), tc = voxelDown(tgt, o.coarse_voxel);
+    if (sc->size() >= static_cast<size_t>(o.min_points) &&
+        tc->size() >= static_cast<size_t>(o.min_points))
+      T = pass(o.method, sc, tc, o.coarse_max_correspondence, o.coarse_max_iterations, T, &conv);
+    res.iterations += o.coarse_max_iterations;
+  }
+  T = pass(o.method, src, tgt, o.fine_max_correspondence, o.fine_max_iterations, T, &conv);
+  res.iterations += o.fine_max_iterations;
+  if (!T.allFinite()) {
+    res.message = "registration diverged";
+    return res;
+  }
+  scoreAlignment(src, tgt, T, o.fine_max_correspondence, &res);
+  res.correction.matrix() = T.cast<double>();
+  // The correction rotates about the map origin: bound what it does to the sensor pose.
+  res.origin_shift = (res.correction * sensor_origin - sensor_origin).norm();
+  res.rotation = Eigen::AngleAxisd(res.correction.linear()).angle();
+  res.message = rejection(o, res);
   res.accepted = res.message.empty();
   if (!res.accepted) res.correction = Eigen::Isometry3d::Identity();
   return res;
