@@ -146,6 +146,40 @@ std::vector<ImageRegion> growRegions(const cv::Mat& bgr,
   return regions;
 }
 
+namespace {
+// The points within `reach` of the component-wise median of pts.
+std::vector<size_t> nearMedian(const std::vector<Eigen::Vector3d>& pts, double reach) {
+  Eigen::Vector3d med;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> v(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) v[i] = pts[i][a];
+    med[a] = median(v);
+  }
+  std::vector<size_t> idx;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if ((pts[i] - med).norm() <= reach) idx.push_back(i);
+  return idx;
+}
+
+// PCA plane (centroid *c, normal *n) of pts[*idx], refitted three times to the inliers
+// (2.5 x MAD of the distances, at least plane_inlier); *idx keeps the inliers.
+void fitInlierPlane(const std::vector<Eigen::Vector3d>& pts, const FeatureConfig& config,
+                    std::vector<size_t>* idx, Eigen::Vector3d* c, Eigen::Vector3d* n) {
+  for (int iter = 0; iter < 3; ++iter) {
+    fitPlane(pts, *idx, c, n);
+    std::vector<double> dist(idx->size());
+    for (size_t j = 0; j < idx->size(); ++j) dist[j] = std::abs((pts[(*idx)[j]] - *c).dot(*n));
+    const double thr = std::max(config.plane_inlier, 2.5 * 1.4826 * median(dist));
+    std::vector<size_t> in;
+    for (size_t j = 0; j < idx->size(); ++j)
+      if (dist[j] <= thr) in.push_back((*idx)[j]);
+    if (static_cast<int>(in.size()) < config.min_points) break;
+    idx->swap(in);
+  }
+  fitPlane(pts, *idx, c, n);
+}
+}  // namespace
+
 bool classifyRegion(const std::vector<Eigen::Vector3d>& pts, const ImageRegion& region,
                     const FeatureClassSpec& spec, const FeatureConfig& config,
                     GeometricFeature* feature, RegionDecision* decision) {
@@ -164,32 +198,12 @@ bool classifyRegion(const std::vector<Eigen::Vector3d>& pts, const ImageRegion& 
   // Surface of the region: PCA plane, then the inliers (robust: 2.5 x MAD of the distances).
   // Mixed pixels at silhouettes can carry far background points into a region: keep the
   // points within the model's size of the component-wise median first.
-  Eigen::Vector3d med;
-  for (int a = 0; a < 3; ++a) {
-    std::vector<double> v(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) v[i] = pts[i][a];
-    med[a] = median(v);
-  }
-  const double reach = 0.75 * std::hypot(spec.width, spec.height) + 0.1;
-  std::vector<size_t> idx;
-  for (size_t i = 0; i < pts.size(); ++i)
-    if ((pts[i] - med).norm() <= reach) idx.push_back(i);
+  std::vector<size_t> idx = nearMedian(pts, 0.75 * std::hypot(spec.width, spec.height) + 0.1);
   if (static_cast<int>(idx.size()) < config.min_points) {
     return reject("only " + std::to_string(idx.size()) + " range points near the region's centre");
   }
   Eigen::Vector3d c, n;
-  for (int iter = 0; iter < 3; ++iter) {
-    fitPlane(pts, idx, &c, &n);
-    std::vector<double> dist(idx.size());
-    for (size_t j = 0; j < idx.size(); ++j) dist[j] = std::abs((pts[idx[j]] - c).dot(n));
-    const double thr = std::max(config.plane_inlier, 2.5 * 1.4826 * median(dist));
-    std::vector<size_t> in;
-    for (size_t j = 0; j < idx.size(); ++j)
-      if (dist[j] <= thr) in.push_back(idx[j]);
-    if (static_cast<int>(in.size()) < config.min_points) break;
-    idx.swap(in);
-  }
-  fitPlane(pts, idx, &c, &n);
+  fitInlierPlane(pts, config, &idx, &c, &n);
   if (n.dot(c) > 0.0) n = -n;  // normal faces the scanner
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d to_sensor(-c.x(), -c.y(), 0.0);
