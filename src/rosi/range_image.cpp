@@ -66,28 +66,30 @@ bool validateLine(const LineData& line, const GeometryConfig& config, std::strin
   return true;
 }
 
-bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig& config,
-                        RangeImage* image, AssemblyStats* stats, std::string* error) {
+namespace {
+// The lines in line_index order, all valid, of one scan with equal lengths and angles, no
+// index twice; false with *error naming the first problem.
+bool orderedLines(const std::vector<LineData>& lines, const GeometryConfig& config,
+                  std::vector<const LineData*>* order, std::string* error) {
   if (lines.empty()) {
     if (error) *error = "no RoSi lines to assemble";
     return false;
   }
-  std::vector<const LineData*> order;
-  order.reserve(lines.size());
+  order->reserve(lines.size());
   for (const auto& l : lines) {
     std::string why;
     if (!validateLine(l, config, &why)) {
       if (error) *error = why;
       return false;
     }
-    order.push_back(&l);
+    order->push_back(&l);
   }
-  std::stable_sort(order.begin(), order.end(), [](const LineData* a, const LineData* b) {
+  std::stable_sort(order->begin(), order->end(), [](const LineData* a, const LineData* b) {
     return a->line_index < b->line_index;
   });
-  const LineData& first = *order.front();
+  const LineData& first = *order->front();
   const int cols = static_cast<int>(first.ranges.size());
-  for (const LineData* l : order) {
+  for (const LineData* l : *order) {
     if (static_cast<int>(l->ranges.size()) != cols || l->scan_id != first.scan_id ||
         l->angle_min != first.angle_min || l->angle_increment != first.angle_increment) {
       if (error) {
@@ -97,16 +99,20 @@ bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig
       return false;
     }
   }
-  for (size_t k = 1; k < order.size(); ++k) {
-    if (order[k]->line_index == order[k - 1]->line_index) {
-      if (error) *error = "duplicate RoSi line index " + std::to_string(order[k]->line_index);
+  for (size_t k = 1; k < order->size(); ++k) {
+    if ((*order)[k]->line_index == (*order)[k - 1]->line_index) {
+      if (error) *error = "duplicate RoSi line index " + std::to_string((*order)[k]->line_index);
       return false;
     }
   }
+  return true;
+}
 
+// An empty image of rows x cols for the scan of `first`.
+void initImage(const LineData& first, int rows, int cols, RangeImage* image) {
   RangeImage& img = *image;
   img = RangeImage();
-  img.rows = static_cast<int>(order.size());
+  img.rows = rows;
   img.cols = cols;
   img.scan_id = first.scan_id;
   img.stamp = first.stamp;
@@ -123,6 +129,55 @@ bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig
   img.row_beta.resize(img.rows);
   img.row_line_index.resize(img.rows);
   img.col_alpha.resize(cols);
+}
+
+// Row r of the image from line l; ca / sa: cos / sin of the column angles alpha.
+void fillRow(int r, const LineData& l, const GeometryConfig& config, const std::vector<double>& ca,
+             const std::vector<double>& sa, RangeImage* image, AssemblyStats* st) {
+  RangeImage& img = *image;
+  const int cols = img.cols;
+  img.row_beta[r] = l.rotation_angle;
+  img.row_line_index[r] = l.line_index;
+  const double rmax = config.max_range > 0.0
+                          ? std::min<double>(config.max_range, l.range_max > 0 ? l.range_max : 1e30)
+                          : (l.range_max > 0 ? l.range_max : 1e30);
+  const double limit = rmax - config.max_range_margin;
+  // In-line rotation: beta_i = beta_start + i/(n-1) * RG * t_s (6.5.1).
+  const double dbeta = l.rotation_speed * l.line_duration / static_cast<double>(cols - 1);
+  const double c0 = std::cos(l.rotation_angle), s0 = std::sin(l.rotation_angle);
+  const double cd = std::cos(dbeta), sd = std::sin(dbeta);
+  double cb = c0, sb = s0;  // cos/sin of beta_i by angle addition (exact up to rounding)
+  const bool has_int = !l.intensities.empty();
+  for (int c = 0; c < cols; ++c) {
+    const size_t k = img.index(r, c);
+    const float range = l.ranges[c];
+    if (std::isfinite(range) && range > config.min_range && range < limit) {
+      const double rr = range;
+      img.points[k] =
+          Eigen::Vector3f(static_cast<float>(rr * ca[c]), static_cast<float>(rr * sa[c] * cb),
+                          static_cast<float>(rr * sa[c] * sb));
+      img.ranges[k] = range;
+      img.valid[k] = 1;
+      ++st->valid_points;
+    } else {
+      ++st->no_return;
+    }
+    if (has_int && std::isfinite(l.intensities[c])) img.intensities[k] = l.intensities[c];
+    const double ncb = cb * cd - sb * sd;
+    sb = sb * cd + cb * sd;
+    cb = ncb;
+  }
+}
+}  // namespace
+
+bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig& config,
+                        RangeImage* image, AssemblyStats* stats, std::string* error) {
+  std::vector<const LineData*> order;
+  if (!orderedLines(lines, config, &order, error)) return false;
+  const LineData& first = *order.front();
+  const int cols = static_cast<int>(first.ranges.size());
+  RangeImage& img = *image;
+  initImage(first, static_cast<int>(order.size()), cols, &img);
 
   // Per-column trigonometry of alpha is shared by all lines.
   std::vector<double> ca(cols), sa(cols);
@@ -135,41 +190,7 @@ bool assembleRangeImage(const std::vector<LineData>& lines, const GeometryConfig
 
   AssemblyStats st;
   st.lines = img.rows;
-  for (int r = 0; r < img.rows; ++r) {
-    const LineData& l = *order[r];
-    img.row_beta[r] = l.rotation_angle;
-    img.row_line_index[r] = l.line_index;
-    const double rmax =
-        config.max_range > 0.0
-            ? std::min<double>(config.max_range, l.range_max > 0 ? l.range_max : 1e30)
-            : (l.range_max > 0 ? l.range_max : 1e30);
-    const double limit = rmax - config.max_range_margin;
-    // In-line rotation: beta_i = beta_start + i/(n-1) * RG * t_s (6.5.1).
-    const double dbeta = l.rotation_speed * l.line_duration / static_cast<double>(cols - 1);
-    const double c0 = std::cos(l.rotation_angle), s0 = std::sin(l.rotation_angle);
-    const double cd = std::cos(dbeta), sd = std::sin(dbeta);
-    double cb = c0, sb = s0;  // cos/sin of beta_i by angle addition (exact up to rounding)
-    const bool has_int = !l.intensities.empty();
-    for (int c = 0; c < cols; ++c) {
-      const size_t k = img.index(r, c);
-      const float range = l.ranges[c];
-      if (std::isfinite(range) && range > config.min_range && range < limit) {
-        const double rr = range;
-        img.points[k] =
-            Eigen::Vector3f(static_cast<float>(rr * ca[c]), static_cast<float>(rr * sa[c] * cb),
-                            static_cast<float>(rr * sa[c] * sb));
-        img.ranges[k] = range;
-        img.valid[k] = 1;
-        ++st.valid_points;
-      } else {
-        ++st.no_return;
-      }
-      if (has_int && std::isfinite(l.intensities[c])) img.intensities[k] = l.intensities[c];
-      const double ncb = cb * cd - sb * sd;
-      sb = sb * cd + cb * sd;
-      cb = ncb;
-    }
-  }
+  for (int r = 0; r < img.rows; ++r) fillRow(r, *order[r], config, ca, sa, &img, &st);
   if (img.rows > 1) {
     img.rotation_per_row =
         (img.row_beta.back() - img.row_beta.front()) / static_cast<double>(img.rows - 1);
