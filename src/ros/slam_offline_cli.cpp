@@ -11,6 +11,55 @@
 namespace coop_mapping {
 namespace slam_ros {
 
+namespace {
+// --simulate: writes a simulated loop bag (and its truth map) and returns the exit code.
+int simulateCli(const std::string& simulate, const std::string& world, const std::string& robot,
+                const std::string& floor_plan, uint32_t seed, bool with_ids, double sim_sigma_v) {
+  std::string err;
+  slam::LoopSimConfig sc;
+  sc.seed = seed;
+  sc.with_ids = with_ids;
+  sc.sigma_v = sim_sigma_v;
+  std::vector<slam::MapLandmark> lms;
+  if (!world.empty()) {
+    Eigen::Vector3d s0;
+    if (!slam::loadWorldLandmarks(world, robot, &lms, &s0, &err)) {
+      std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
+      return 1;
+    }
+    // The corridor loop of computer_center_60x20 (the built-in loop world).
+    sc.origin = Eigen::Vector2d(3, 3);
+    sc.length = 54;
+    sc.width = 14;
+    sc.add_point_features = true;
+    sc.has_start = true;
+    sc.start = s0;
+  }
+  if (!simulateBag(simulate, sc, lms, floor_plan, robot, &err)) {
+    std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
+    return 1;
+  }
+  std::printf("wrote %s and %s.truth_map.yaml\n", simulate.c_str(), simulate.c_str());
+  return 0;
+}
+
+void printResult(const OfflineResult& res) {
+  std::printf(
+      "%zu odometry messages, %zu frames, %zu observations (%zu rejected), %zu landmarks, "
+      "%.2f s CPU\n",
+      res.odom_messages, res.frames, res.observations, res.rejected, res.landmarks,
+      res.cpu_seconds);
+  if (res.has_ground_truth)
+    std::printf("final pose error %.4f m / %.4f rad, pose RMSE %.4f m\n", res.final_pose_error,
+                res.final_yaw_error, res.pose_rmse);
+  if (res.landmark_rmse >= 0)
+    std::printf("landmark RMSE %.4f m over %zu landmarks\n", res.landmark_rmse,
+                res.landmarks_compared);
+  std::printf("wrote %s, %s, %s\n", res.map_file.c_str(), res.trajectory_file.c_str(),
+              res.errors_file.c_str());
+}
+}  // namespace
+
 int runOfflineCli(int argc, char** argv) {
   CLI::App app{
       "ekf_offline: EKF-SLAM (thesis appendix A) over a rosbag of odometry + landmark "
@@ -67,34 +116,9 @@ int runOfflineCli(int argc, char** argv) {
     return app.exit(e);
   }
   opt.motion_dt = !stamp_dt;
+  if (!simulate.empty())
+    return simulateCli(simulate, world, robot, floor_plan, seed, with_ids, sim_sigma_v);
   std::string err;
-  if (!simulate.empty()) {
-    slam::LoopSimConfig sc;
-    sc.seed = seed;
-    sc.with_ids = with_ids;
-    sc.sigma_v = sim_sigma_v;
-    std::vector<slam::MapLandmark> lms;
-    if (!world.empty()) {
-      Eigen::Vector3d s0;
-      if (!slam::loadWorldLandmarks(world, robot, &lms, &s0, &err)) {
-        std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
-        return 1;
-      }
-      // The corridor loop of computer_center_60x20 (the built-in loop world).
-      sc.origin = Eigen::Vector2d(3, 3);
-      sc.length = 54;
-      sc.width = 14;
-      sc.add_point_features = true;
-      sc.has_start = true;
-      sc.start = s0;
-    }
-    if (!simulateBag(simulate, sc, lms, floor_plan, robot, &err)) {
-      std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
-      return 1;
-    }
-    std::printf("wrote %s and %s.truth_map.yaml\n", simulate.c_str(), simulate.c_str());
-    return 0;
-  }
   if (opt.bag.empty()) {
     std::fprintf(stderr, "ekf_offline: --bag is required (or --simulate)\n");
     return 2;
@@ -120,19 +144,7 @@ int runOfflineCli(int argc, char** argv) {
     std::fprintf(stderr, "ekf_offline: %s\n", err.c_str());
     return 1;
   }
-  std::printf(
-      "%zu odometry messages, %zu frames, %zu observations (%zu rejected), %zu landmarks, "
-      "%.2f s CPU\n",
-      res.odom_messages, res.frames, res.observations, res.rejected, res.landmarks,
-      res.cpu_seconds);
-  if (res.has_ground_truth)
-    std::printf("final pose error %.4f m / %.4f rad, pose RMSE %.4f m\n", res.final_pose_error,
-                res.final_yaw_error, res.pose_rmse);
-  if (res.landmark_rmse >= 0)
-    std::printf("landmark RMSE %.4f m over %zu landmarks\n", res.landmark_rmse,
-                res.landmarks_compared);
-  std::printf("wrote %s, %s, %s\n", res.map_file.c_str(), res.trajectory_file.c_str(),
-              res.errors_file.c_str());
+  printResult(res);
   return 0;
 }
 
