@@ -15,6 +15,19 @@ bool Grid2D::cellOf(double x, double y, int* cx, int* cy) const {
   return inside(*cx, *cy);
 }
 
+TaskTally tallyTasks(const std::set<TaskKey>& all, const std::set<TaskKey>& scanned) {
+  TaskTally t;
+  t.total = all.size();
+  for (const auto& k : all) {
+    const int done = static_cast<int>(scanned.count(k));
+    t.done += done;
+    auto& e = t.per_master[k.first];
+    ++e.first;
+    e.second += done;
+  }
+  return t;
+}
+
 double pathLength(const std::vector<Eigen::Vector2d>& path) {
   double len = 0.0;
   for (size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).norm();

@@ -47,3 +47,20 @@ TEST(ScenarioReport, ExplorationPictureHasTheGridSize) {
   EXPECT_EQ(img.cols, 60);
   EXPECT_EQ(img.rows, 30);
 }
+
+TEST(ScenarioReport, TaskTallyPerOwnerMaster) {
+  using coop_mapping::scenario::TaskKey;
+  const std::set<TaskKey> all = {{"master1", 1}, {"master1", 2}, {"master2", 1}};
+  // master1's task 2 and master2's task 1 scanned; a scan of a task no list holds is ignored.
+  const std::set<TaskKey> scanned = {{"master1", 2}, {"master2", 1}, {"master2", 7}};
+  const auto t = coop_mapping::scenario::tallyTasks(all, scanned);
+  EXPECT_EQ(t.total, 3u);
+  EXPECT_EQ(t.done, 2u);
+  ASSERT_EQ(t.per_master.size(), 2u);
+  EXPECT_EQ(t.per_master.at("master1"), std::make_pair(2, 1));
+  EXPECT_EQ(t.per_master.at("master2"), std::make_pair(1, 1));
+  const auto none = coop_mapping::scenario::tallyTasks({}, scanned);
+  EXPECT_EQ(none.total, 0u);
+  EXPECT_EQ(none.done, 0u);
+  EXPECT_TRUE(none.per_master.empty());
+}

@@ -4,8 +4,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <opencv2/core.hpp>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace coop_mapping {
@@ -50,6 +53,20 @@ double pathLength(const std::vector<Eigen::Vector2d>& path);
 /// the world point is free in the ground truth; only ground-truth free cells are counted.
 template <typename TruthFree>
 double coverageRatio(const Grid2D& explored, TruthFree truth_free, double free_threshold = 50);
+
+/// A task's identity: its owner master and id.
+using TaskKey = std::pair<std::string, uint32_t>;
+
+/// Tasks of a run: all, scanned, and per owner master (total, scanned).
+struct TaskTally {
+  size_t total = 0;
+  size_t done = 0;
+  std::map<std::string, std::pair<int, int>> per_master;
+};
+
+/// @brief Counts the tasks of `all` and those of them in `scanned`, in total and per owner
+/// master (a scanned task that is in no task list does not count).
+TaskTally tallyTasks(const std::set<TaskKey>& all, const std::set<TaskKey>& scanned);
 
 /// @brief sum of per-robot covered cells / union of covered cells - 1 (0 = no overlap).
 double overlapRatio(const std::vector<std::vector<uint8_t>>& per_robot_masks);
