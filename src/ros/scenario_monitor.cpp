@@ -47,6 +47,120 @@ fusion::OccupancyGrid2D toGrid(const nav_msgs::OccupancyGrid& m) {
 
 }  // namespace
 
+// The world, the map anchor (master1's start), the explorable area and the evaluator; false
+// (with a ROS_FATAL line) when one is missing.
+bool ScenarioMonitor::loadWorld(const std::vector<std::string>& masters) {
+  std::string err;
+  auto w = sim::World::load(world_name_, &err);
+  if (!w) {
+    ROS_FATAL("scenario_monitor: cannot load world: %s", err.c_str());
+    return false;
+  }
+  world_ = std::make_shared<sim::World>(std::move(*w));
+  auto a = world_->startPose("master1");
+  if (!a) {
+    ROS_FATAL("scenario_monitor: world %s has no start pose for master1", world_name_.c_str());
+    return false;
+  }
+  anchor_ = *a;
+  // The explorable area of coverage_ratio: free floor-plan cells 4-connected to a master's
+  // start. Free cells enclosed by solid outlines (the lab's bench interiors) can be neither
+  // reached nor seen by the planar laser, so counting them would cap coverage below 1.
+  {
+    std::vector<sim::Pose2> starts;
+    for (const auto& m : masters)
+      if (const auto sp = world_->startPose(m)) starts.push_back(*sp);
+    reachable_ = eval::connectedFreeCells(world_->plan(), starts);
+    ROS_INFO("scenario_monitor: %d of %zu free cells are reachable from the starts",
+             cv::countNonZero(reachable_), world_->freeCellCount());
+  }
+  // The independent evaluator (doc/eval.md): the area the master's footprint reaches, wall
+  // completeness and model error against the true floor plan.
+  eval::EvalParams ep;
+  pnh_.param("footprint_radius", ep.footprint_radius, ep.footprint_radius);
+  evaluator_ = std::make_unique<eval::ModelEvaluator>(*world_, ep);
+  if (!evaluator_->valid()) {
+    ROS_FATAL("scenario_monitor: evaluator: %s", evaluator_->error().c_str());
+    return false;
+  }
+  ROS_INFO(
+      "scenario_monitor: reachable free area %.1f m^2 (footprint radius %.2f m), wall faces %.1f m",
+      evaluator_->reachableAreaM2(), ep.footprint_radius, evaluator_->wallFaceLengthM());
+
+  return true;
+}
+
+// The subscriptions of one robot (status and true pose; a master's grid, feature map, task
+// list and scan results too).
+void ScenarioMonitor::addRobot(const std::string& name, bool master) {
+  RobotInfo& r = robots_[name];
+  r.name = name;
+  r.master = master;
+  const std::string ns = name + "/";  // relative: the monitor's namespace holds the robots
+  r.status_sub =
+      nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        robots_[name].status = *m;
+        robots_[name].has_status = true;
+      });
+  r.pose_sub = nh_.subscribe<geometry_msgs::PoseStamped>(
+      ns + "ground_truth/pose", 10, [this, name](const geometry_msgs::PoseStamped::ConstPtr& m) {
+        const Eigen::Vector2d p(m->pose.position.x, m->pose.position.y);
+        if (!p.allFinite()) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        auto& path = robots_[name].path;
+        if (path.empty() || (path.back() - p).norm() > 0.05) path.push_back(p);
+      });
+  if (master) {
+    r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
+        ns + "grid", 2, [this, name](const nav_msgs::OccupancyGrid::ConstPtr& m) {
+          if (m->data.size() != size_t(m->info.width) * m->info.height) {
+            ROS_WARN_THROTTLE(10, "scenario_monitor: malformed grid from %s ignored", name.c_str());
+            return;
+          }
+          std::lock_guard<std::mutex> lock(mutex_);
+          grids_[name] = m;
+        });
+    r.fmap_sub = nh_.subscribe<FeatureMap>(ns + "feature_map", 2,
+                                           [this, name](const FeatureMap::ConstPtr& m) {
+                                             std::lock_guard<std::mutex> lock(mutex_);
+                                             feature_maps_[name] = *m;
+                                           });
+    r.tasks_sub =
+        nh_.subscribe<TaskList>(ns + "task_list", 10, [this, name](const TaskList::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          task_lists_[name] = *m;
+        });
+    r.scans_sub = nh_.subscribe<ScanResult>(
+        ns + "scan_results", 20, [this, name](const ScanResult::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          // The task's identity is (owner master, id): after a takeover the survivor relays
+          // the scans of the failed master's tasks (ScanResult.master names the owner).
+          const std::string owner = m->master.empty() ? name : m->master;
+          if (scanned_.insert({owner, m->task_id}).second) {
+            scanned_by_[{owner, m->task_id}] = m->slave;
+            scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
+            ++tasks_per_slave_[m->slave];
+          }
+        });
+  }
+}
+
+// The protocol metrics and team status of one coordinator.
+void ScenarioMonitor::subscribeCoordinator(const std::string& c) {
+  subs_.push_back(nh_.subscribe<ProtocolMetrics>(c + "/metrics", 5,
+                                                 [this, c](const ProtocolMetrics::ConstPtr& m) {
+                                                   std::lock_guard<std::mutex> lock(mutex_);
+                                                   metrics_[c] = *m;
+                                                 }));
+  subs_.push_back(
+      nh_.subscribe<TeamStatus>(c + "/team_status", 5, [this, c](const TeamStatus::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        auto& d = down_[c];
+        for (const auto& r : m->robots) d[r.robot] = !r.up;
+      }));
+}
+
 ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
   std::vector<std::string> masters, slaves, coordinators;
   pnh_.param<std::string>("world", world_name_, "computer_center_60x20");
@@ -68,112 +182,10 @@ ScenarioMonitor::ScenarioMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
     ROS_FATAL("scenario_monitor: ~masters is empty");
     return;
   }
-  std::string err;
-  auto w = sim::World::load(world_name_, &err);
-  if (!w) {
-    ROS_FATAL("scenario_monitor: cannot load world: %s", err.c_str());
-    return;
-  }
-  world_ = std::make_shared<sim::World>(std::move(*w));
-  auto a = world_->startPose("master1");
-  if (!a) {
-    ROS_FATAL("scenario_monitor: world %s has no start pose for master1", world_name_.c_str());
-    return;
-  }
-  anchor_ = *a;
-  // The explorable area of coverage_ratio: free floor-plan cells 4-connected to a master's
-  // start. Free cells enclosed by solid outlines (the lab's bench interiors) can be neither
-  // reached nor seen by the planar laser, so counting them would cap coverage below 1.
-  {
-    std::vector<sim::Pose2> starts;
-    for (const auto& m : masters)
-      if (const auto sp = world_->startPose(m)) starts.push_back(*sp);
-    reachable_ = eval::connectedFreeCells(world_->plan(), starts);
-    ROS_INFO("scenario_monitor: %d of %zu free cells are reachable from the starts",
-             cv::countNonZero(reachable_), world_->freeCellCount());
-  }
-  // The independent evaluator (doc/eval.md): the area the master's footprint reaches, wall
-  // completeness and model error against the true floor plan.
-  eval::EvalParams ep;
-  pnh_.param("footprint_radius", ep.footprint_radius, ep.footprint_radius);
-  evaluator_ = std::make_unique<eval::ModelEvaluator>(*world_, ep);
-  if (!evaluator_->valid()) {
-    ROS_FATAL("scenario_monitor: evaluator: %s", evaluator_->error().c_str());
-    return;
-  }
-  ROS_INFO(
-      "scenario_monitor: reachable free area %.1f m^2 (footprint radius %.2f m), wall faces %.1f m",
-      evaluator_->reachableAreaM2(), ep.footprint_radius, evaluator_->wallFaceLengthM());
-
-  auto addRobot = [&](const std::string& name, bool master) {
-    RobotInfo& r = robots_[name];
-    r.name = name;
-    r.master = master;
-    const std::string ns = name + "/";  // relative: the monitor's namespace holds the robots
-    r.status_sub =
-        nh_.subscribe<RobotStatus>(ns + "status", 10, [this, name](const RobotStatus::ConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          robots_[name].status = *m;
-          robots_[name].has_status = true;
-        });
-    r.pose_sub = nh_.subscribe<geometry_msgs::PoseStamped>(
-        ns + "ground_truth/pose", 10, [this, name](const geometry_msgs::PoseStamped::ConstPtr& m) {
-          const Eigen::Vector2d p(m->pose.position.x, m->pose.position.y);
-          if (!p.allFinite()) return;
-          std::lock_guard<std::mutex> lock(mutex_);
-          auto& path = robots_[name].path;
-          if (path.empty() || (path.back() - p).norm() > 0.05) path.push_back(p);
-        });
-    if (master) {
-      r.grid_sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
-          ns + "grid", 2, [this, name](const nav_msgs::OccupancyGrid::ConstPtr& m) {
-            if (m->data.size() != size_t(m->info.width) * m->info.height) {
-              ROS_WARN_THROTTLE(10, "scenario_monitor: malformed grid from %s ignored",
-                                name.c_str());
-              return;
-            }
-            std::lock_guard<std::mutex> lock(mutex_);
-            grids_[name] = m;
-          });
-      r.fmap_sub = nh_.subscribe<FeatureMap>(ns + "feature_map", 2,
-                                             [this, name](const FeatureMap::ConstPtr& m) {
-                                               std::lock_guard<std::mutex> lock(mutex_);
-                                               feature_maps_[name] = *m;
-                                             });
-      r.tasks_sub =
-          nh_.subscribe<TaskList>(ns + "task_list", 10, [this, name](const TaskList::ConstPtr& m) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            task_lists_[name] = *m;
-          });
-      r.scans_sub = nh_.subscribe<ScanResult>(
-          ns + "scan_results", 20, [this, name](const ScanResult::ConstPtr& m) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            // The task's identity is (owner master, id): after a takeover the survivor relays
-            // the scans of the failed master's tasks (ScanResult.master names the owner).
-            const std::string owner = m->master.empty() ? name : m->master;
-            if (scanned_.insert({owner, m->task_id}).second) {
-              scanned_by_[{owner, m->task_id}] = m->slave;
-              scan_places_.emplace_back(m->scan_pose.position.x, m->scan_pose.position.y);
-              ++tasks_per_slave_[m->slave];
-            }
-          });
-    }
-  };
+  if (!loadWorld(masters)) return;
   for (const auto& m : masters) addRobot(m, true);
   for (const auto& s : slaves) addRobot(s, false);
-  for (const auto& c : coordinators) {
-    subs_.push_back(nh_.subscribe<ProtocolMetrics>(c + "/metrics", 5,
-                                                   [this, c](const ProtocolMetrics::ConstPtr& m) {
-                                                     std::lock_guard<std::mutex> lock(mutex_);
-                                                     metrics_[c] = *m;
-                                                   }));
-    subs_.push_back(
-        nh_.subscribe<TeamStatus>(c + "/team_status", 5, [this, c](const TeamStatus::ConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          auto& d = down_[c];
-          for (const auto& r : m->robots) d[r.robot] = !r.up;
-        }));
-  }
+  for (const auto& c : coordinators) subscribeCoordinator(c);
   wall_start_ = ros::WallTime::now();
   last_progress_ = wall_start_;
   timer_ = nh_.createWallTimer(ros::WallDuration(0.5), &ScenarioMonitor::onTimer, this);
@@ -396,36 +408,16 @@ void ScenarioMonitor::finish(bool completed, const std::string& reason) {
   ros::shutdown();
 }
 
-void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const ros::Time now = ros::Time::now();
-  nlohmann::json j;
-  j["completed"] = completed;
-  j["reason"] = reason;
-  j["world"] = world_name_;
-  size_t n_masters = 0, n_slaves = 0;
-  for (const auto& kv : robots_) (kv.second.master ? n_masters : n_slaves)++;
-  j["masters"] = n_masters;
-  j["slaves"] = n_slaves;
-  j["master_strategy"] = master_strategy_;
-  j["slave_strategy"] = slave_strategy_;
-  const double total = sim_start_.isZero() ? 0.0 : (now - sim_start_).toSec();
-  j["sim_time_total_s"] = total;
-  j["sim_time_exploration_s"] =
-      sim_exploration_done_.isZero() ? total : (sim_exploration_done_ - sim_start_).toSec();
-  const double wall = (ros::WallTime::now() - wall_start_).toSec();
-  j["wall_time_s"] = wall;
-  j["sim_speed_factor"] = wall > 0 ? total / wall : 0.0;
-
-  // Coverage of the masters' maps over the explorable (4-connected) free cells: classified
-  // free by some master (coverage_ratio; an occupied or unknown cell is not explored free
-  // space), known to some master (coverage_known_ratio), classified free over every free
-  // cell of the plan (coverage_free_ratio_all_free).
-  const scenario::Grid2D merged = mergedGrid();
-  j["coverage_ratio"] = coverage(merged, 50.0);
-  j["coverage_free_ratio"] = j["coverage_ratio"];
-  j["coverage_known_ratio"] = coverage(merged, 101.0);
-  j["coverage_free_ratio_all_free"] = coverageAllFree(merged);
+// Coverage of the masters' maps over the explorable (4-connected) free cells: classified
+// free by some master (coverage_ratio; an occupied or unknown cell is not explored free
+// space), known to some master (coverage_known_ratio), classified free over every free
+// cell of the plan (coverage_free_ratio_all_free).
+eval::CoverageStats ScenarioMonitor::summaryCoverage(const scenario::Grid2D& merged,
+                                                     nlohmann::json* j) const {
+  (*j)["coverage_ratio"] = coverage(merged, 50.0);
+  (*j)["coverage_free_ratio"] = (*j)["coverage_ratio"];
+  (*j)["coverage_known_ratio"] = coverage(merged, 101.0);
+  (*j)["coverage_free_ratio_all_free"] = coverageAllFree(merged);
   // The evaluator's coverage of the area the master's footprint reaches, and the overlap of
   // the masters' own grids (each written out as grid_<master>.yaml/pgm for model_eval).
   std::vector<fusion::OccupancyGrid2D> master_grids;
@@ -438,12 +430,16 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
       ROS_WARN("scenario_monitor: %s", err.c_str());
   }
   const eval::CoverageStats cs = evaluator_->coverage({}, master_grids, anchor_);
-  j["reachable_area_m2"] = evaluator_->reachableAreaM2();
-  j["reachable_coverage"] = cs.coverage;
-  j["reachable_coverage_free_only"] = cs.coverage_free_only;
-  j["overlap_grid_ratio"] = cs.overlap;
-  // Each master's own coverage, ray cast from its true path with the laser's sensing radius,
-  // for overlap_ratio.
+  (*j)["reachable_area_m2"] = evaluator_->reachableAreaM2();
+  (*j)["reachable_coverage"] = cs.coverage;
+  (*j)["reachable_coverage_free_only"] = cs.coverage_free_only;
+  (*j)["overlap_grid_ratio"] = cs.overlap;
+  return cs;
+}
+
+// Each robot's true path (world frame) and length; each master's own coverage, ray cast from
+// its true path with the laser's sensing radius, for overlap_ratio.
+std::vector<scenario::Track> ScenarioMonitor::summaryTracks(nlohmann::json* j) const {
   double sensor_range = 4.0;
   pnh_.param("coverage_sensor_range", sensor_range, 4.0);
   std::vector<cv::Mat> masks;
@@ -458,42 +454,42 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     if (kv.second.master) masks.push_back(eval::rayCastCoverage(*world_, t.path, sensor_range));
     tracks.push_back(std::move(t));
   }
-  j["overlap_ratio"] = eval::overlapRatio(masks);
-  j["path_length_m"] = path_len;
+  (*j)["overlap_ratio"] = eval::overlapRatio(masks);
+  (*j)["path_length_m"] = path_len;
+  return tracks;
+}
 
-  // Tasks.
-  const auto all = allTasks();
-  size_t done = 0;
-  for (const auto& t : all) done += scanned_.count(t);
-  j["tasks_total"] = all.size();
-  j["tasks_done"] = done;
-  j["tasks_failed"] = failedTasks().size();
+scenario::TaskTally ScenarioMonitor::summaryTasks(nlohmann::json* j) const {
+  const scenario::TaskTally tally = scenario::tallyTasks(allTasks(), scanned_);
+  (*j)["tasks_total"] = tally.total;
+  (*j)["tasks_done"] = tally.done;
+  (*j)["tasks_failed"] = failedTasks().size();
   nlohmann::json per_slave = nlohmann::json::object();
   for (const auto& kv : robots_)
     if (!kv.second.master) per_slave[kv.first] = 0;
   for (const auto& kv : tasks_per_slave_) per_slave[kv.first] = kv.second;
-  j["tasks_per_slave"] = per_slave;
+  (*j)["tasks_per_slave"] = per_slave;
   // Robots a coordinator declared down at the end (a killed master / slave), and the tasks of
   // each owner master with how many of them were scanned.
   std::set<std::string> down;
   for (const auto& c : down_)
     for (const auto& r : c.second)
       if (r.second) down.insert(r.first);
-  j["robots_down"] = std::vector<std::string>(down.begin(), down.end());
+  (*j)["robots_down"] = std::vector<std::string>(down.begin(), down.end());
   nlohmann::json per_master = nlohmann::json::object();
-  for (const auto& t : all) {
-    auto& e = per_master[t.first];
-    if (e.is_null()) e = {{"total", 0}, {"done", 0}};
-    e["total"] = e["total"].get<int>() + 1;
-    e["done"] = e["done"].get<int>() + static_cast<int>(scanned_.count(t));
-  }
-  j["tasks_per_master"] = per_master;
+  for (const auto& kv : tally.per_master)
+    per_master[kv.first] = {{"total", kv.second.first}, {"done", kv.second.second}};
+  (*j)["tasks_per_master"] = per_master;
   nlohmann::json scanned = nlohmann::json::array();
   for (const auto& kv : scanned_by_)
     scanned.push_back({{"master", kv.first.first}, {"id", kv.first.second}, {"slave", kv.second}});
-  j["tasks_scanned"] = scanned;
+  (*j)["tasks_scanned"] = scanned;
+  return tally;
+}
 
-  // Landmarks: true ones (not distractors) matched by mapped ones of the same family.
+// Landmarks: true ones (not distractors) matched by mapped ones of the same family; the
+// mapped ones (world frame) are returned and written to landmarks.yaml (map frame).
+std::vector<scenario::MapLandmark> ScenarioMonitor::summaryLandmarks(nlohmann::json* j) const {
   std::vector<scenario::MapLandmark> mapped_world;
   YAML::Emitter ly;
   ly << YAML::BeginMap << YAML::Key << "frame" << YAML::Value << "map" << YAML::Key << "landmarks"
@@ -520,14 +516,17 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     mapped.push_back(e);
   }
   const eval::LandmarkMatch lm = eval::matchLandmarks(world_->landmarks(), mapped);
-  j["landmarks_true"] = lm.true_landmarks;
-  j["landmarks_mapped"] = lm.matched;
-  j["landmark_rmse_m"] = lm.rmse_m;
+  (*j)["landmarks_true"] = lm.true_landmarks;
+  (*j)["landmarks_mapped"] = lm.matched;
+  (*j)["landmark_rmse_m"] = lm.rmse_m;
   std::ofstream(out_dir_ + "/landmarks.yaml") << ly.c_str() << "\n";
+  return mapped_world;
+}
 
-  // The fused model written by map_fusion, measured by the evaluator against the true
-  // surfaces (every point but floor and ceiling; doc/eval.md).
-  std::vector<scenario::ColoredPoint> pts;
+// The fused model written by map_fusion, measured by the evaluator against the true
+// surfaces (every point but floor and ceiling; doc/eval.md); *pts: its points, world frame.
+eval::ModelStats ScenarioMonitor::summaryModel(nlohmann::json* j,
+                                               std::vector<scenario::ColoredPoint>* pts) const {
   std::vector<Eigen::Vector3f> pts_world;
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   if (pcl::io::loadPCDFile(out_dir_ + "/global_map.pcd", cloud) == 0) {
@@ -543,25 +542,28 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
       cp.g = p.g;
       cp.b = p.b;
       if (p.r == 0 && p.g == 0 && p.b == 0) cp.r = cp.g = cp.b = 190;
-      pts.push_back(cp);
+      pts->push_back(cp);
     }
   } else {
     ROS_WARN("scenario_monitor: no fused cloud at %s/global_map.pcd", out_dir_.c_str());
   }
   const eval::ModelStats ms = evaluator_->evaluateCloud(pts_world);
-  j["fused_points"] = pts.size();
-  j["model_error_mean_m"] = ms.error_mean_m;
-  j["model_error_p95_m"] = ms.error_p95_m;
-  j["wall_completeness"] = ms.wall_completeness;
-  j["wall_points_per_m2"] = ms.wall_points_per_m2;
+  (*j)["fused_points"] = pts->size();
+  (*j)["model_error_mean_m"] = ms.error_mean_m;
+  (*j)["model_error_p95_m"] = ms.error_p95_m;
+  (*j)["wall_completeness"] = ms.wall_completeness;
+  (*j)["wall_points_per_m2"] = ms.wall_points_per_m2;
   size_t voxels = 0;
   octomap::OcTree tree(0.05);
   if (tree.readBinary(out_dir_ + "/global_map.bt")) {
     for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
       if (tree.isNodeOccupied(*it)) ++voxels;
   }
-  j["octomap_occupied_voxels"] = voxels;
+  (*j)["octomap_occupied_voxels"] = voxels;
+  return ms;
+}
 
+void ScenarioMonitor::summaryProtocol(nlohmann::json* j) const {
   uint64_t sent = 0, delivered = 0, retried = 0, rescheduled = 0, rejected = 0, lost = 0;
   for (const auto& kv : metrics_) {
     sent += kv.second.sent;
@@ -571,12 +573,15 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
     rejected += kv.second.rejected;
     lost += kv.second.lost;
   }
-  j["protocol"] = {{"sent", sent},         {"delivered", delivered},
-                   {"retried", retried},   {"rescheduled", rescheduled},
-                   {"rejected", rejected}, {"lost", lost}};
-  std::ofstream(out_dir_ + "/summary.json") << j.dump(2) << "\n";
+  (*j)["protocol"] = {{"sent", sent},         {"delivered", delivered},
+                      {"retried", retried},   {"rescheduled", rescheduled},
+                      {"rejected", rejected}, {"lost", lost}};
+}
 
-  // Pictures.
+void ScenarioMonitor::writePictures(const scenario::Grid2D& merged,
+                                    const std::vector<scenario::Track>& tracks,
+                                    const std::vector<scenario::MapLandmark>& mapped_world,
+                                    const std::vector<scenario::ColoredPoint>& pts) const {
   std::vector<Eigen::Vector2d> places;
   for (const auto& p : scan_places_) places.push_back(mapToWorld(p));
   const int ppc = merged.width > 1500 ? 1 : 2;
@@ -587,10 +592,43 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   pic.cut_z = world_->wallHeight() - 0.3;
   cv::imwrite(out_dir_ + "/model_top.png", scenario::renderModelTop(pts, pic));
   cv::imwrite(out_dir_ + "/model_perspective.png", scenario::renderModelPerspective(pts, pic));
+}
+
+void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const ros::Time now = ros::Time::now();
+  nlohmann::json j;
+  j["completed"] = completed;
+  j["reason"] = reason;
+  j["world"] = world_name_;
+  size_t n_masters = 0, n_slaves = 0;
+  for (const auto& kv : robots_) (kv.second.master ? n_masters : n_slaves)++;
+  j["masters"] = n_masters;
+  j["slaves"] = n_slaves;
+  j["master_strategy"] = master_strategy_;
+  j["slave_strategy"] = slave_strategy_;
+  const double total = sim_start_.isZero() ? 0.0 : (now - sim_start_).toSec();
+  j["sim_time_total_s"] = total;
+  j["sim_time_exploration_s"] =
+      sim_exploration_done_.isZero() ? total : (sim_exploration_done_ - sim_start_).toSec();
+  const double wall = (ros::WallTime::now() - wall_start_).toSec();
+  j["wall_time_s"] = wall;
+  j["sim_speed_factor"] = wall > 0 ? total / wall : 0.0;
+
+  const scenario::Grid2D merged = mergedGrid();
+  const eval::CoverageStats cs = summaryCoverage(merged, &j);
+  const std::vector<scenario::Track> tracks = summaryTracks(&j);
+  const scenario::TaskTally tasks = summaryTasks(&j);
+  const std::vector<scenario::MapLandmark> mapped_world = summaryLandmarks(&j);
+  std::vector<scenario::ColoredPoint> pts;
+  const eval::ModelStats ms = summaryModel(&j, &pts);
+  summaryProtocol(&j);
+  std::ofstream(out_dir_ + "/summary.json") << j.dump(2) << "\n";
+  writePictures(merged, tracks, mapped_world, pts);
   ROS_INFO(
       "scenario_monitor: wrote %s/summary.json (coverage %.3f, reachable coverage %.3f, "
       "tasks %zu/%zu, %zu points, wall completeness %.3f, model error mean %.3f p95 %.3f m)",
-      out_dir_.c_str(), j["coverage_ratio"].get<double>(), cs.coverage, done, all.size(),
+      out_dir_.c_str(), j["coverage_ratio"].get<double>(), cs.coverage, tasks.done, tasks.total,
       pts.size(), ms.wall_completeness, ms.error_mean_m, ms.error_p95_m);
 }
 

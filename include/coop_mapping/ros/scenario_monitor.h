@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json_fwd.hpp>
 #include <set>
 #include <string>
 #include <vector>
@@ -45,9 +46,23 @@ class ScenarioMonitor {
     ros::Subscriber status_sub, pose_sub, grid_sub, fmap_sub, tasks_sub, scans_sub;
   };
 
+  // Steps of the constructor.
+  bool loadWorld(const std::vector<std::string>& masters);
+  void addRobot(const std::string& name, bool master);
+  void subscribeCoordinator(const std::string& c);
   void onTimer(const ros::WallTimerEvent&);
   void finish(bool completed, const std::string& reason);
   void writeSummary(bool completed, const std::string& reason);
+  // Steps of writeSummary() (mutex_ held): each adds its figures to the summary *j.
+  eval::CoverageStats summaryCoverage(const scenario::Grid2D& merged, nlohmann::json* j) const;
+  std::vector<scenario::Track> summaryTracks(nlohmann::json* j) const;
+  scenario::TaskTally summaryTasks(nlohmann::json* j) const;
+  std::vector<scenario::MapLandmark> summaryLandmarks(nlohmann::json* j) const;
+  eval::ModelStats summaryModel(nlohmann::json* j, std::vector<scenario::ColoredPoint>* pts) const;
+  void summaryProtocol(nlohmann::json* j) const;
+  void writePictures(const scenario::Grid2D& merged, const std::vector<scenario::Track>& tracks,
+                     const std::vector<scenario::MapLandmark>& mapped_world,
+                     const std::vector<scenario::ColoredPoint>& pts) const;
   Eigen::Vector2d mapToWorld(const Eigen::Vector2d& p) const;
   scenario::Grid2D mergedGrid() const;
   /// Every task of the masters' task lists by identity (owner master, id); mutex_ held.
