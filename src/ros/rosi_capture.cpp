@@ -64,6 +64,13 @@ RosiCapture::RosiCapture(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
 
 RosiCapture::~RosiCapture() = default;
 
+namespace {
+bool fail(const std::string& why) {
+  ROS_FATAL("rosi_capture: %s", why.c_str());
+  return false;
+}
+}  // namespace
+
 bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
   robot_ = robotNameFromNamespace(nh_.getNamespace());
   pnh.param<std::string>("rosi_frame", rosi_frame_, prefixedFrame(robot_, "rosi"));
@@ -98,16 +105,16 @@ bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
   pnh.param("beacons/cluster_radius", beacon_config_.cluster_radius, 0.08);
   pnh.param("beacons/max_range", beacon_config_.max_range, 10.0);
 
-  auto fail = [](const std::string& why) {
-    ROS_FATAL("rosi_capture: %s", why.c_str());
-    return false;
-  };
   if (!(scan_time_ > 0.0) || !(line_rate_ > 0.0) || geometry_.points_per_line < 2 ||
       texture_.zbuffer_cell < 1 || timeout_margin_ < 0.0) {
     return fail("~scan_time, ~line_rate, ~timeout_margin must be positive, ~points_per_line >= 2");
   }
 
-  // Feature classes (Alg. 6.4 prior knowledge): a list of dicts, defaults = door + extinguisher.
+  return readFeatureClasses(pnh) && readMounts(pnh);
+}
+
+// ~features/classes (Alg. 6.4 prior knowledge): a list of dicts, defaults = door + extinguisher.
+bool RosiCapture::readFeatureClasses(ros::NodeHandle& pnh) {
   XmlRpc::XmlRpcValue list;
   if (pnh.getParam("features/classes", list)) {
     if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) {
@@ -140,7 +147,12 @@ bool RosiCapture::readParameters(ros::NodeHandle& pnh) {
     classes_ = rosi::defaultFeatureClasses();
   }
 
-  // Mounts from the URDF (never constants in code): base <- rosi, rosi -> camera.
+  return true;
+}
+
+// Mounts from the URDF (never constants in code): base <- rosi, rosi -> camera; the master's
+// beacons.
+bool RosiCapture::readMounts(ros::NodeHandle& pnh) {
   std::string urdf_file, xml, err, camera_link;
   pnh.param<std::string>("urdf_file", urdf_file, "");
   pnh.param<std::string>("camera_link", camera_link, "rosi_camera_optical");
@@ -406,22 +418,81 @@ void RosiCapture::publishStatus(bool complete, uint32_t points, uint32_t feature
   status_pub_.publish(st);
 }
 
+// Why a scan with lines missing (or timed out) is not published.
+std::string RosiCapture::partialScanReason() const {
+  std::ostringstream why;
+  why << "scan " << scan_.scan_id << " (task " << scan_.task_id
+      << ") is partial: " << scan_.lines.size() << " of " << scan_.expected_lines << " lines";
+  if (scan_.rejected) why << ", " << scan_.rejected << " rejected";
+  int listed = 0;
+  for (uint32_t i = 0; i < scan_.expected_lines && listed < 5; ++i) {
+    if (scan_.lines.count(i)) continue;
+    why << (listed++ ? ", " : " (missing ") << i;
+  }
+  if (listed) why << (listed == 5 ? ", ...)" : ")");
+  why << "; not published";
+  return why.str();
+}
+
+// Texture (6.5.3) and geometric features (Alg. 6.3/6.4) of the image from the camera image;
+// *texture_note says why there are none ("" when there is a texture).
+std::vector<rosi::GeometricFeature> RosiCapture::textureAndFeatures(rosi::RangeImage* img,
+                                                                    std::string* texture_note) {
+  std::vector<rosi::GeometricFeature> features;
+  std::string err;
+  rosi::CameraModel cam;
+  if (image_.empty() || !have_info_) {
+    *texture_note = "no camera image/camera_info: cloud without texture, no features";
+  } else if (!cameraModelFromInfo(info_, camera_from_rosi_, &cam, &err)) {
+    *texture_note = "camera_info unusable (" + err + "): no texture";
+  } else if (!rosi::applyTexture(image_, cam, texture_, img, nullptr, &err)) {
+    *texture_note = "texture rejected: " + err;
+  } else {
+    std::vector<rosi::RegionDecision> decisions;
+    features = rosi::extractGeometricFeatures(image_, classes_, feature_config_, img, &decisions);
+    for (const auto& d : decisions) {
+      ROS_DEBUG("rosi_capture: region %d (%s): %s %s", d.region_id,
+                classes_[d.class_index].name.c_str(), d.accepted ? "accepted" : "rejected",
+                d.reason.c_str());
+    }
+  }
+  return features;
+}
+
+// The master's pose from its three beacons in the range image (5.3.2), published.
+void RosiCapture::detectMaster(const rosi::RangeImage& img, const ros::Time& stamp) {
+  std::string err;
+  const auto centres = rosi::detectBeacons(img, base_from_rosi_, beacons_, beacon_config_);
+  if (centres.size() == 3) {
+    std::vector<Eigen::Vector2d> xy;
+    for (const auto& c : centres) xy.push_back(c.head<2>());
+    const auto pose = rosi::poseFromBeacons(xy, beacons_, beacon_config_, &err);
+    if (pose) {
+      coop_mapping::RobotPoseDetection det;
+      det.header.stamp = stamp;
+      det.header.frame_id = base_frame_;
+      det.robot = detected_robot_;
+      det.pose.x = pose->x;
+      det.pose.y = pose->y;
+      det.pose.theta = pose->theta;
+      const double sp = std::max(0.005, pose->rms), sa = std::max(0.01, pose->rms / 0.22);
+      det.covariance = {sp * sp, 0, 0, 0, sp * sp, 0, 0, 0, sa * sa};
+      master_pub_.publish(det);
+    } else {
+      ROS_INFO("rosi_capture: scan %u: %s", scan_.scan_id, err.c_str());
+    }
+  } else if (!centres.empty()) {
+    ROS_INFO("rosi_capture: scan %u: %zu beacon clusters (a master needs 3)", scan_.scan_id,
+             centres.size());
+  }
+}
+
 void RosiCapture::finish(bool timed_out) {
   scan_.active = false;
-  std::ostringstream why;
   if (timed_out || scan_.lines.size() < scan_.expected_lines) {
-    why << "scan " << scan_.scan_id << " (task " << scan_.task_id
-        << ") is partial: " << scan_.lines.size() << " of " << scan_.expected_lines << " lines";
-    if (scan_.rejected) why << ", " << scan_.rejected << " rejected";
-    int listed = 0;
-    for (uint32_t i = 0; i < scan_.expected_lines && listed < 5; ++i) {
-      if (scan_.lines.count(i)) continue;
-      why << (listed++ ? ", " : " (missing ") << i;
-    }
-    if (listed) why << (listed == 5 ? ", ...)" : ")");
-    why << "; not published";
-    ROS_ERROR("rosi_capture: %s", why.str().c_str());
-    publishStatus(false, 0, 0, why.str());
+    const std::string why = partialScanReason();
+    ROS_ERROR("rosi_capture: %s", why.c_str());
+    publishStatus(false, 0, 0, why);
     return;
   }
   std::vector<rosi::LineData> lines;
@@ -438,24 +509,8 @@ void RosiCapture::finish(bool timed_out) {
   const ros::Time stamp = scan_.start;
 
   // Texture (6.5.3) and geometric features (Alg. 6.3/6.4) need a usable camera image.
-  std::vector<rosi::GeometricFeature> features;
   std::string texture_note;
-  rosi::CameraModel cam;
-  if (image_.empty() || !have_info_) {
-    texture_note = "no camera image/camera_info: cloud without texture, no features";
-  } else if (!cameraModelFromInfo(info_, camera_from_rosi_, &cam, &err)) {
-    texture_note = "camera_info unusable (" + err + "): no texture";
-  } else if (!rosi::applyTexture(image_, cam, texture_, &img, nullptr, &err)) {
-    texture_note = "texture rejected: " + err;
-  } else {
-    std::vector<rosi::RegionDecision> decisions;
-    features = rosi::extractGeometricFeatures(image_, classes_, feature_config_, &img, &decisions);
-    for (const auto& d : decisions) {
-      ROS_DEBUG("rosi_capture: region %d (%s): %s %s", d.region_id,
-                classes_[d.class_index].name.c_str(), d.accepted ? "accepted" : "rejected",
-                d.reason.c_str());
-    }
-  }
+  const std::vector<rosi::GeometricFeature> features = textureAndFeatures(&img, &texture_note);
   if (!texture_note.empty())
     ROS_WARN("rosi_capture: scan %u: %s", scan_.scan_id, texture_note.c_str());
 
@@ -469,31 +524,7 @@ void RosiCapture::finish(bool timed_out) {
     obs.observations.push_back(toObservation(f, base_from_rosi_, range_sigma_));
   features_pub_.publish(obs);
 
-  if (detect_master_) {
-    const auto centres = rosi::detectBeacons(img, base_from_rosi_, beacons_, beacon_config_);
-    if (centres.size() == 3) {
-      std::vector<Eigen::Vector2d> xy;
-      for (const auto& c : centres) xy.push_back(c.head<2>());
-      const auto pose = rosi::poseFromBeacons(xy, beacons_, beacon_config_, &err);
-      if (pose) {
-        coop_mapping::RobotPoseDetection det;
-        det.header.stamp = stamp;
-        det.header.frame_id = base_frame_;
-        det.robot = detected_robot_;
-        det.pose.x = pose->x;
-        det.pose.y = pose->y;
-        det.pose.theta = pose->theta;
-        const double sp = std::max(0.005, pose->rms), sa = std::max(0.01, pose->rms / 0.22);
-        det.covariance = {sp * sp, 0, 0, 0, sp * sp, 0, 0, 0, sa * sa};
-        master_pub_.publish(det);
-      } else {
-        ROS_INFO("rosi_capture: scan %u: %s", scan_.scan_id, err.c_str());
-      }
-    } else if (!centres.empty()) {
-      ROS_INFO("rosi_capture: scan %u: %zu beacon clusters (a master needs 3)", scan_.scan_id,
-               centres.size());
-    }
-  }
+  if (detect_master_) detectMaster(img, stamp);
 
   const rosi::Mesh mesh = rosi::triangulate(img, triangulation_);
   if (publish_mesh_) mesh_pub_.publish(toMeshMarker(img, mesh, rosi_frame_, stamp));

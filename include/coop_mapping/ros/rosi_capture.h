@@ -70,6 +70,8 @@ class RosiCapture {
   };
 
   bool readParameters(ros::NodeHandle& pnh);
+  bool readFeatureClasses(ros::NodeHandle& pnh);
+  bool readMounts(ros::NodeHandle& pnh);
   bool onScan(coop_mapping::StartScan::Request& req, coop_mapping::StartScan::Response& res);
   void onLine(const coop_mapping::RosiLine::ConstPtr& msg);
   void onImage(const sensor_msgs::Image::ConstPtr& msg);
@@ -82,6 +84,11 @@ class RosiCapture {
   void lookupScanPose(const ros::Time& stamp);
   void finishReplayedScan();
   void finish(bool timed_out);
+  // Steps of finish().
+  std::string partialScanReason() const;
+  std::vector<rosi::GeometricFeature> textureAndFeatures(rosi::RangeImage* img,
+                                                         std::string* texture_note);
+  void detectMaster(const rosi::RangeImage& img, const ros::Time& stamp);
   void publishStatus(bool complete, uint32_t points, uint32_t features, const std::string& msg);
 
   ros::NodeHandle nh_;
