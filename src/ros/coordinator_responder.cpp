@@ -31,6 +31,26 @@ bool readNames(const ros::NodeHandle& pnh, const std::string& key, std::vector<s
   }
   return true;
 }
+
+// The responder's log lines, prefixed with the coordinator's name, at their ROS level.
+auto logTo(const std::string& name) {
+  return [name](int level, const std::string& s) {
+    switch (level) {
+      case 0:
+        ROS_DEBUG("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      case 1:
+        ROS_INFO("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      case 2:
+        ROS_WARN("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+      default:
+        ROS_ERROR("coordinator %s: %s", name.c_str(), s.c_str());
+        break;
+    }
+  };
+}
 }  // namespace
 
 CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
@@ -86,23 +106,6 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   cfg.link.window = static_cast<size_t>(window);
   cfg.link.chunk_bytes = static_cast<size_t>(chunk_bytes);
 
-  const std::string name = cfg.name;
-  auto log = [name](int level, const std::string& s) {
-    switch (level) {
-      case 0:
-        ROS_DEBUG("coordinator %s: %s", name.c_str(), s.c_str());
-        break;
-      case 1:
-        ROS_INFO("coordinator %s: %s", name.c_str(), s.c_str());
-        break;
-      case 2:
-        ROS_WARN("coordinator %s: %s", name.c_str(), s.c_str());
-        break;
-      default:
-        ROS_ERROR("coordinator %s: %s", name.c_str(), s.c_str());
-        break;
-    }
-  };
   std::ostringstream robots;
   for (const auto& r : cfg.robots) robots << r << " ";
   ROS_INFO(
@@ -110,7 +113,7 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
       "bound %d",
       cfg.name.c_str(), robots.str().c_str(), peer_ns_.c_str(), verify_period, down_timeout,
       queue_bound);
-  responder_ = std::make_unique<p::Responder>(cfg, this, &validatePayload, log);
+  responder_ = std::make_unique<p::Responder>(cfg, this, &validatePayload, logTo(cfg.name));
 
   ros::CallbackQueueInterface* q = nh.getCallbackQueue();
   if (!q) q = ros::getGlobalCallbackQueue();
@@ -128,8 +131,15 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
   metrics_timer_ = nh.createSteadyTimer(ros::WallDuration(metrics_period),
                                         &CoordinatorResponder::onMetricsTimer, this);
   last_log_ = ros::WallTime::now();
+  setupDiagnostics(nh, pnh, cfg.name);
+  publishStatus();
+}
+
+// diagnostic_updater status of the coordinator (peers up, queues, lost).
+void CoordinatorResponder::setupDiagnostics(ros::NodeHandle nh, ros::NodeHandle pnh,
+                                            const std::string& name) {
   diag_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, pnh.getNamespace());
-  diag_->setHardwareID(cfg.name);
+  diag_->setHardwareID(name);
   diag_->add("coordinator", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
     const p::ResponderMetrics m = responder_->metrics();
     const auto robots = responder_->status();
@@ -146,7 +156,6 @@ CoordinatorResponder::CoordinatorResponder(ros::NodeHandle nh, ros::NodeHandle p
     st.add("lost", m.lost);
     for (const auto& q : m.queues) st.add("queue " + q.first, q.second);
   });
-  publishStatus();
 }
 
 CoordinatorResponder::~CoordinatorResponder() { flusher_.reset(); }

@@ -34,6 +34,7 @@ class CoordinatorResponder : public protocol::Transport {
   bool ok() const { return responder_ != nullptr; }
 
  private:
+  void setupDiagnostics(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name);
   void send(const std::string& to, protocol::Packet packet) override;
   void onPacket(const boost::shared_ptr<ProtocolPacket>& msg);
   void onTick(const ros::SteadyTimerEvent&);
