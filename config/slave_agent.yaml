@@ -44,6 +44,7 @@ robot_stop: 1.0               # m, higher-priority robot ahead
 front_half_width: 0.25        # m, half width of the stop box in front (< robot_avoid_radius - 0.40, so a detour passes)
 body_radius: 0.40             # m: the body disc (URDF collision cylinder) the follower keeps off the laser returns; 0 = front box only
 body_offset: 0.05             # m: its centre ahead of base_link
+obstacle_memory: 3.0             # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
 stuck_time: 6.0               # s (sim) without progress while driving before backing off and replanning
 resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations

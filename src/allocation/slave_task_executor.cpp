@@ -86,7 +86,8 @@ std::optional<std::string> checkParams(const ExecutorParams& p) {
   return std::nullopt;
 }
 
-SlaveTaskExecutor::SlaveTaskExecutor(ExecutorParams params) : p_(std::move(params)), nav_(p_.nav) {
+SlaveTaskExecutor::SlaveTaskExecutor(ExecutorParams params)
+    : p_(std::move(params)), nav_(p_.nav), obstacle_memory_(p_.obstacle_memory) {
   if (std::find(p_.team.begin(), p_.team.end(), p_.self) == p_.team.end())
     p_.team.push_back(p_.self);
   p_.negotiation.alloc.cost = [this](const Point2& x, const Point2& y) { return travelCost(x, y); };
@@ -458,9 +459,11 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
     return;
   }
   // with the returns of the last seconds: a jamb beside the body is out of the laser's view
-  obstacle_memory_.add(pose, obstacles, now);
+  const bool memory = p_.obstacle_memory > 0.0;
+  if (memory) obstacle_memory_.add(pose, obstacles, now);
   const navigation::NavStep step =
-      nav_.step(pose, obstacle_memory_.around(pose, now), higherPriorityRobots(now), now);
+      nav_.step(pose, memory ? obstacle_memory_.around(pose, now) : obstacles,
+                higherPriorityRobots(now), now);
   switch (step.event) {
     case navigation::NavEvent::BUDGET_EXCEEDED:
       finishTask(false, "navigation timeout", now);

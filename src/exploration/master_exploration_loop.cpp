@@ -840,8 +840,9 @@ void MasterExplorationLoop::navigate(double now) {
       others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
   const navigation::ProgressClock clock = progressClock(now);
   // the returns of the last seconds: a jamb beside the body is out of the laser's view
-  const navigation::NavStep step =
-      supervisor_.step(pose_, obstacle_memory_.around(pose_, now), others, now, &clock);
+  const navigation::NavStep step = supervisor_.step(
+      pose_, params_.obstacle_memory > 0.0 ? obstacle_memory_.around(pose_, now) : obstacles_base_,
+      others, now, &clock);
   if (step.event == navigation::NavEvent::ARRIVED) {
     nav_->has_blocked_target = false;
     stop();

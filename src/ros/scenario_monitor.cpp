@@ -623,8 +623,14 @@ void ScenarioMonitor::writeSummary(bool completed, const std::string& reason) {
   std::vector<scenario::ColoredPoint> pts;
   const eval::ModelStats ms = summaryModel(&j, &pts);
   summaryProtocol(&j);
-  std::ofstream(out_dir_ + "/summary.json") << j.dump(2) << "\n";
+  // The pictures first, then summary.json in one rename: whoever waits for the summary (the
+  // scenario tests, make bench) finds every output of the run beside it.
   writePictures(merged, tracks, mapped_world, pts);
+  const std::string summary = out_dir_ + "/summary.json";
+  std::ofstream(summary + ".tmp") << j.dump(2) << "\n";
+  std::error_code ec;
+  std::filesystem::rename(summary + ".tmp", summary, ec);
+  if (ec) ROS_ERROR("scenario_monitor: cannot write %s: %s", summary.c_str(), ec.message().c_str());
   ROS_INFO(
       "scenario_monitor: wrote %s/summary.json (coverage %.3f, reachable coverage %.3f, "
       "tasks %zu/%zu, %zu points, wall completeness %.3f, model error mean %.3f p95 %.3f m)",

@@ -128,6 +128,7 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
       {"goal_tolerance", &f.goal_tolerance}, {"obstacle_stop", &f.obstacle_stop},
       {"robot_stop", &f.robot_stop}, {"front_half_width", &f.front_half_width},
       {"body_radius", &f.body_radius}, {"body_offset", &f.body_offset},
+      {"obstacle_memory", &e.obstacle_memory},
       {"back_off_time", &e.nav.back_off_time}, {"stuck_time", &e.nav.stuck_time},
       {"down_grace", &e.down_grace}, {"scan_pose_wait", &p.loc.scan_pose_wait},
       {"face_timeout", &e.face_timeout}, {"retry_interval", &e.retry_interval},

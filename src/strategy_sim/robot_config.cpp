@@ -119,6 +119,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("control_gap", &nav.control_gap);
   f.get("driver_max_step", &nav.driver_max_step);
   f.get("trail_clear_radius", &lp->trail_clear_radius);
+  f.get("obstacle_memory", &lp->obstacle_memory);
   f.get("blacklist_retries", &lp->blacklist_retries);
   lp->blacklist_retries = std::max(0, lp->blacklist_retries);
   f.get("early_arrival_radius", &nav.early_arrival_radius);
@@ -233,6 +234,7 @@ bool readSlave(const std::string& path, RobotsConfig* cfg, std::string* error) {
       {"front_half_width", &f.front_half_width},
       {"body_radius", &f.body_radius},
       {"body_offset", &f.body_offset},
+      {"obstacle_memory", &e.obstacle_memory},
       {"back_off_time", &e.nav.back_off_time},
       {"stuck_time", &e.nav.stuck_time},
       {"down_grace", &e.down_grace},

@@ -85,6 +85,8 @@ struct MasterLoopParams {
   double reservation_timeout = 60.0;
   double task_spacing = 3.0;
   double trail_clear_radius = 0.45;
+  /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the last scan)
+  double obstacle_memory = 3.0;
   bool centralized = false;  ///< slave strategy: Alg. 5.2 lists computed here (else distributed)
 };
 
