@@ -58,7 +58,7 @@ front_half_width: 0.40
 robot_stop: 1.0
 body_radius: 0.40               # m: the body disc (URDF collision cylinder) the follower keeps off the laser returns; 0 = front box only
 body_offset: 0.05               # m: its centre ahead of base_link
-obstacle_memory: 3.0               # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only
+obstacle_memory: 0.0            # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only (3 s cost time in coop_sim --model robots)
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
 max_blocked_replans: 4        # replans of one target (within 2 m) whose path hit a new obstacle before it is blacklisted

@@ -175,7 +175,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
     return false;
   }
   lp.trail_clear_radius = pnh.param("trail_clear_radius", 0.45);
-  lp.obstacle_memory = pnh.param("obstacle_memory", 3.0);
+  lp.obstacle_memory = pnh.param("obstacle_memory", 0.0);
   lp.blacklist_retries = std::max(0, pnh.param("blacklist_retries", 2));
   nav.early_arrival_radius = pnh.param("early_arrival_radius", 0.6);
   cfg->slave_strategy = pnh.param<std::string>("slave_strategy", "distributed");

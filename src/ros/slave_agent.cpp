@@ -97,8 +97,6 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   e.traversability.robot_radius = 0.65;
   e.traversability.comfort_clearance = 0.9;
   e.traversability.clearance_cost = 3.0;
-  f.body_radius = 0.40;  // URDF collision cylinder
-  f.body_offset = 0.05;
   // nh_'s namespace, not ros::this_node's: as a nodelet the process is the manager.
   const std::string ns = robotNameFromNamespace(nh_.getNamespace());
   pnh.param<std::string>("robot_name", e.self, ns.empty() ? "slave1" : ns);

@@ -205,8 +205,6 @@ bool readSlave(const std::string& path, RobotsConfig* cfg, std::string* error) {
   e.traversability.comfort_clearance = 0.9;
   e.traversability.clearance_cost = 3.0;
   e.traversability.footprint_radius = 0.5;
-  f.body_radius = 0.40;
-  f.body_offset = 0.05;
   ParamFile p;
   if (!p.open(path, error)) return false;
   const std::vector<std::pair<const char*, double*>> doubles{

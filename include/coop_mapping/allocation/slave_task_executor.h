@@ -56,7 +56,7 @@ struct ExecutorParams {
   double scan_if_blocked_within = 2.0;
   double robot_avoid_radius = 0.7;  ///< m blocked around other robots when replanning
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the latest only)
-  double obstacle_memory = 3.0;
+  double obstacle_memory = 0.0;
   double down_grace = 5.0;          ///< wall s a peer must stay down before its tasks are taken
   double position_period = 1.0;     ///< s between position messages (5 x = stale)
   bool face_landmark = true;        ///< turn to a known landmark before scanning

@@ -86,7 +86,7 @@ struct MasterLoopParams {
   double task_spacing = 3.0;
   double trail_clear_radius = 0.45;
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the last scan)
-  double obstacle_memory = 3.0;
+  double obstacle_memory = 0.0;
   bool centralized = false;  ///< slave strategy: Alg. 5.2 lists computed here (else distributed)
 };
 
