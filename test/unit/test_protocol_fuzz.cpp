@@ -202,7 +202,11 @@ TEST(ProtocolFuzz, PayloadValidatorsRejectMutatedMessages) {
   // A hostile array length (2^31 tasks in 150 bytes) is refused before anything is allocated.
   std::vector<uint8_t> hostile = good[0].second;
   const uint32_t huge = 0x7fffffffu;
-  const size_t tasks_len_at = hostile.size() - 4 - 2 * (serializePayload(pos.tasks[0]).size());
+  // Position = header, pose, tasks[], events[], release: the tasks' length field lies before
+  // the two tasks, the (empty) events array's length (4 bytes) and the bool (1 byte).
+  const size_t tail = 4 + 1;
+  const size_t tasks_len_at =
+      hostile.size() - tail - 4 - 2 * (serializePayload(pos.tasks[0]).size());
   std::memcpy(hostile.data() + tasks_len_at, &huge, 4);
   auto why = check(99, hostile);
   ASSERT_TRUE(why.has_value());
