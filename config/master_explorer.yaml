@@ -56,7 +56,7 @@ goal_tolerance: 0.3
 obstacle_stop: 0.55             # from base_link: the body reaches 0.40 m
 front_half_width: 0.40
 robot_stop: 1.0
-body_radius: 0.40               # m: the body disc (URDF collision cylinder) the follower keeps off the laser returns; 0 = front box only
+body_radius: 0.0                # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40: README Status)
 body_offset: 0.05               # m: its centre ahead of base_link
 obstacle_memory: 0.0            # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only (3 s cost time in coop_sim --model robots)
 navigation_timeout_factor: 3.0

@@ -42,7 +42,7 @@ goal_tolerance: 0.25          # m
 obstacle_stop: 0.50           # m from base_link, laser return in front (body radius 0.40 + margin)
 robot_stop: 1.0               # m, higher-priority robot ahead
 front_half_width: 0.25        # m, half width of the stop box in front (< robot_avoid_radius - 0.40, so a detour passes)
-body_radius: 0.0              # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40 made the slaves slower in coop_sim --model robots)
+body_radius: 0.0              # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40: README Status)
 body_offset: 0.05             # m: its centre ahead of base_link
 obstacle_memory: 0.0          # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle

@@ -192,7 +192,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   fp.obstacle_stop = pnh.param("obstacle_stop", 0.55);
   fp.front_half_width = pnh.param("front_half_width", 0.40);
   fp.robot_stop = pnh.param("robot_stop", 1.0);
-  fp.body_radius = pnh.param("body_radius", 0.40);
+  fp.body_radius = pnh.param("body_radius", 0.0);
   fp.body_offset = pnh.param("body_offset", 0.05);
   if (!(fp.body_radius >= 0.0) || !std::isfinite(fp.body_offset)) {
     ROS_ERROR("master_explorer: ~body_radius must be >= 0 and ~body_offset finite");

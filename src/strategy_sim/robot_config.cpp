@@ -172,8 +172,6 @@ bool readMaster(const std::string& path, RobotsConfig* cfg, std::string* error) 
   lp.follower.goal_tolerance = 0.3;
   lp.follower.obstacle_stop = 0.55;
   lp.follower.front_half_width = 0.40;
-  lp.follower.body_radius = 0.40;
-  lp.follower.body_offset = 0.05;
   lp.scan_planning.enabled = true;
   lp.scan_planning.max_total = 60;
   ParamFile f;
