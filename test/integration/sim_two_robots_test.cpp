@@ -31,12 +31,15 @@ TEST(SimTwoRobots, SeeEachOther) {
                                                 });
   // The first scans may come before the other robot's pose arrived (at 10x sim time the
   // ground-truth subscriptions connect after many scans): wait until both centre beams
-  // return something nearer than the corridor, then check the geometry exactly.
+  // return something nearer than any wall, then check the geometry exactly. The nearest
+  // wall along a centre beam is slave1's view of the corridor's end at x = 0.2 (4.48 m):
+  // a 5 m threshold let the check run before slave1 knew master1 (a CI run read 4.48).
   auto centre_near = [&](const sensor_msgs::LaserScan::ConstPtr& x) {
-    return x && !x->ranges.empty() && x->ranges[x->ranges.size() / 2] < 5.0f;
+    return x && !x->ranges.empty() && x->ranges[x->ranges.size() / 2] < 2.0f;
   };
   ASSERT_TRUE(waitFor([&] { return nm >= 5 && ns >= 5; }, 60.0));
-  waitFor([&] { return centre_near(m) && centre_near(s); }, 30.0);
+  EXPECT_TRUE(waitFor([&] { return centre_near(m) && centre_near(s); }, 30.0))
+      << "the robots never saw each other within 30 s";
   // master1: laser at x = 3.30 facing +x; slave1's body (URDF box, base x -0.30..0.40)
   // turned to face -x spans x 4.60..5.30: the centre beam returns 1.30 m. Same for slave1
   // looking at master1 (laser at 4.70, master1's front at 3.40). Without the other robot
