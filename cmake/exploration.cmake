@@ -10,6 +10,7 @@ coop_library(coop_exploration
     src/exploration/strategy.cpp
     src/exploration/planner.cpp
     src/exploration/path_follower.cpp
+    src/exploration/path_centring.cpp
     src/exploration/view_planner.cpp
     src/exploration/master_scan_planning.cpp
   LIBS opencv_core opencv_imgproc)

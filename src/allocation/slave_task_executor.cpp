@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "coop_mapping/allocation/scan_heading.h"
+#include "coop_mapping/exploration/path_centring.h"
 
 namespace coop_mapping {
 namespace allocation {
@@ -67,6 +68,50 @@ const char* execStateName(ExecState s) {
   return "?";
 }
 
+ExecutorParams slaveAgentDefaults() {
+  ExecutorParams e;
+  e.negotiation.alloc.sensor_range = 3.0;
+  e.traversability.robot_radius = 0.65;
+  e.traversability.comfort_clearance = 0.9;
+  e.traversability.clearance_cost = 3.0;
+  e.traversability.footprint_radius = 0.5;
+  return e;
+}
+
+void readExecutorParams(const std::function<void(const char* key, double* value)>& get,
+                        ExecutorParams* e) {
+  NegotiationParams& n = e->negotiation;
+  const std::pair<const char*, double*> doubles[] = {
+      {"sensor_range", &n.alloc.sensor_range},
+      {"grid_wait", &e->grid_wait},
+      {"peer_wait", &e->peer_wait},
+      {"scan_duration", &e->scan_duration},
+      {"scan_timeout", &e->scan_timeout},
+      {"task_timeout", &e->nav.budget},
+      {"replan_after", &e->nav.replan_after},
+      {"goal_search", &e->goal_search},
+      {"scan_if_blocked_within", &e->scan_if_blocked_within},
+      {"robot_avoid_radius", &e->robot_avoid_radius},
+      {"replan_laser_range", &e->replan_laser_range},
+      {"path_centre_shift", &e->path_centre_shift},
+      {"position_period", &e->position_period},
+      {"robot_radius", &e->traversability.robot_radius},
+      {"comfort_clearance", &e->traversability.comfort_clearance},
+      {"clearance_cost", &e->traversability.clearance_cost},
+      {"footprint_clear_radius", &e->traversability.footprint_radius},
+      {"obstacle_memory", &e->obstacle_memory},
+      {"back_off_time", &e->nav.back_off_time},
+      {"stuck_time", &e->nav.stuck_time},
+      {"down_grace", &e->down_grace},
+      {"face_timeout", &e->face_timeout},
+      {"retry_interval", &e->retry_interval},
+      {"resend_interval", &n.resend_interval},
+      {"quiet_time", &n.quiet_time},
+      {"handover_slack", &n.handover_slack}};
+  for (const auto& [name, value] : doubles) get(name, value);
+  exploration::readFollowerParams(get, &e->nav.follower);
+}
+
 std::optional<std::string> checkParams(const ExecutorParams& p) {
   const NegotiationParams& n = p.negotiation;
   if (!(p.position_period > 0))
@@ -76,7 +121,11 @@ std::optional<std::string> checkParams(const ExecutorParams& p) {
   if (!(p.nav.stuck_time > 0) || !(p.nav.back_off_time >= 0))
     return "~stuck_time > 0 and ~back_off_time >= 0 required";
   if (!(n.handover_slack >= 0)) return "~handover_slack must be >= 0 (m)";
+  const std::string follower = exploration::followerParamsError(p.nav.follower);
+  if (!follower.empty()) return "follower: " + follower;
   if (!(p.scan_if_blocked_within >= 0)) return "~scan_if_blocked_within must be >= 0 (m)";
+  if (!(p.replan_laser_range >= 0) || !(p.path_centre_shift >= 0))
+    return "~replan_laser_range and ~path_centre_shift must be >= 0 (m)";
   if (p.max_task_attempts < 1 || !(p.retry_interval >= 0))
     return "~max_task_attempts >= 1 and ~retry_interval >= 0 (s) required";
   if (!parseStrategy(p.variant_name) ||
@@ -458,6 +507,13 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
     arrived();
     return;
   }
+  if (p_.replan_laser_range > 0.0) {
+    laser_world_.clear();
+    const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+    for (const auto& o : obstacles)
+      if (std::hypot(o.x, o.y) <= p_.replan_laser_range)
+        laser_world_.push_back({pose.x + c * o.x - s * o.y, pose.y + s * o.x + c * o.y});
+  }
   // with the returns of the last seconds: a jamb beside the body is out of the laser's view
   const bool memory = p_.obstacle_memory > 0.0;
   if (memory) obstacle_memory_.add(pose, obstacles, now);
@@ -758,15 +814,39 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
             if (dx * dx + dy * dy <= r * r && grid_->inBounds(c.x + dx, c.y + dy))
               blocked[grid_->index(c.x + dx, c.y + dy)] = 1;
       }
+      // What the laser sees now (replan_laser_range), inflated like the grid's obstacles but
+      // never up to the robot itself (it stands within that inflation of what stopped it).
+      const double res = grid_->resolution();
+      const double inflate = p_.traversability.hardClearance(res);
+      const ex::Point2D here{pose.x, pose.y};
+      for (const auto& w : laser_world_) {
+        const double rad = std::min(inflate, ex::distance(w, here) - 1.5 * res);
+        if (!(rad > 0.0)) continue;
+        const int ri = static_cast<int>(std::floor(rad / res));
+        const ex::Cell c = grid_->worldToCell(w);
+        for (int dy = -ri; dy <= ri; ++dy)
+          for (int dx = -ri; dx <= ri; ++dx)
+            if (dx * dx + dy * dy <= ri * ri && grid_->inBounds(c.x + dx, c.y + dy))
+              blocked[grid_->index(c.x + dx, c.y + dy)] = 1;
+      }
     }
     if (grid_->inBounds(start)) blocked[grid_->index(start.x, start.y)] = 0;
     dt.compute(grid_->width(), grid_->height(), blocked, {start});
     const auto g = reachableNear(*grid_, dt, grid_->worldToCell({goal_.x, goal_.y}), goal_radius_);
     if (!g) return std::nullopt;
-    const auto cells = ex::simplifyPath(dt.pathTo(*g, pose.theta));
-    if (cells.empty()) return std::nullopt;
-    // The turning points: the follower projects onto the polyline, so no resampling.
-    path = ex::cellsToWorld(*grid_, cells);
+    const auto dense = dt.pathTo(*g, pose.theta);
+    if (dense.empty()) return std::nullopt;
+    if (p_.path_centre_shift > 0.0) {
+      // the cells moved off the walls where it is tight (doorways)
+      path = ex::cellsToWorld(*grid_, dense);
+      ex::PathCentringParams cp;
+      cp.max_shift = p_.path_centre_shift;
+      cp.comfort = p_.traversability.comfort_clearance;
+      ex::centrePath(*grid_, cp, &path);
+    } else {
+      // The turning points: the follower projects onto the polyline, so no resampling.
+      path = ex::cellsToWorld(*grid_, ex::simplifyPath(dense));
+    }
   }
   out_.plans.push_back(path);
   return path;

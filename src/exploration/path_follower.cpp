@@ -82,14 +82,20 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     clear();
     return cmd;
   }
-  // Progress: the projection onto the path; pursuit point: lookahead metres of arc past it.
+  // Progress: the projection onto the path; pursuit point: lookahead metres of arc past it
+  // (narrow_lookahead in a narrow place, see FollowerParams::narrow_clearance).
   project(p);
-  const Point2D target = pointAt(progress_ + params_.lookahead);
+  const bool narrow = narrowPlace(p, obstacles);
+  const double lookahead =
+      narrow ? std::min(params_.lookahead, params_.narrow_lookahead) : params_.lookahead;
+  const double max_linear =
+      narrow ? std::min(params_.max_linear, params_.narrow_speed) : params_.max_linear;
+  const Point2D target = pointAt(progress_ + lookahead);
   const double err = normalizeAngle(std::atan2(target.y - p.y, target.x - p.x) - pose.theta);
   if (std::fabs(err) > params_.turn_in_place) {
     cmd.angular = std::copysign(params_.max_angular, err);
   } else {
-    cmd.linear = params_.max_linear * (1.0 - 0.5 * std::fabs(err) / params_.turn_in_place);
+    cmd.linear = max_linear * (1.0 - 0.5 * std::fabs(err) / params_.turn_in_place);
     cmd.linear = std::min(cmd.linear, 0.6 * to_goal + 0.05);
     cmd.angular = std::max(-params_.max_angular, std::min(params_.max_angular, 2.0 * err));
   }
@@ -126,6 +132,49 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     }
   }
   return cmd;
+}
+
+bool PathFollower::narrowPlace(const Point2D& p, const std::vector<Point2D>& obstacles) {
+  if (!(params_.narrow_clearance > 0.0)) return false;
+  if (has_last_pose_) travelled_ += distance(p, last_pose_);
+  last_pose_ = p;
+  has_last_pose_ = true;
+  double d = 1e9;
+  for (const auto& o : obstacles) d = std::min(d, std::hypot(o.x - params_.body_offset, o.y));
+  if (d < params_.narrow_clearance) narrow_until_ = travelled_ + params_.narrow_hold;
+  return travelled_ <= narrow_until_;
+}
+
+void readFollowerParams(const std::function<void(const char* key, double* value)>& get,
+                        FollowerParams* p) {
+  get("max_linear", &p->max_linear);
+  get("max_angular", &p->max_angular);
+  get("lookahead", &p->lookahead);
+  get("goal_tolerance", &p->goal_tolerance);
+  get("obstacle_stop", &p->obstacle_stop);
+  get("front_half_width", &p->front_half_width);
+  get("robot_stop", &p->robot_stop);
+  get("body_radius", &p->body_radius);
+  get("body_offset", &p->body_offset);
+  get("narrow_clearance", &p->narrow_clearance);
+  get("narrow_lookahead", &p->narrow_lookahead);
+  get("narrow_speed", &p->narrow_speed);
+  get("narrow_hold", &p->narrow_hold);
+}
+
+std::string followerParamsError(const FollowerParams& p) {
+  if (!(p.max_linear > 0.0) || !(p.max_angular > 0.0) || !(p.lookahead > 0.0))
+    return "max_linear, max_angular and lookahead must be positive";
+  if (!(p.goal_tolerance > 0.0) || !(p.obstacle_stop >= 0.0) || !(p.front_half_width >= 0.0) ||
+      !(p.robot_stop >= 0.0))
+    return "goal_tolerance must be positive, obstacle_stop, front_half_width and robot_stop >= 0";
+  if (!(p.body_radius >= 0.0) || !std::isfinite(p.body_offset))
+    return "body_radius must be >= 0 and body_offset finite";
+  if (!(p.narrow_clearance >= 0.0) || !(p.narrow_lookahead > 0.0) || !(p.narrow_speed > 0.0) ||
+      !(p.narrow_hold >= 0.0))
+    return "narrow_clearance and narrow_hold must be >= 0, narrow_lookahead and narrow_speed "
+           "positive";
+  return "";
 }
 
 namespace {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "coop_mapping/exploration/path_centring.h"
+
 namespace coop_mapping {
 namespace exploration {
 
@@ -52,6 +54,12 @@ bool ExplorationPlanner::buildPath(PlanResult* res, int region, double heading) 
   res->target = reg.target_world;
   res->path_cells = cells;
   res->path = cellsToWorld(*last_grid_, cells);
+  if (params_.centre_shift > 0.0) {
+    PathCentringParams cp;
+    cp.max_shift = params_.centre_shift;
+    cp.comfort = params_.traversability.comfort_clearance;
+    centrePath(*last_grid_, cp, &res->path);
+  }
   res->path_length_m = pathLength(cells) * last_grid_->resolution();
   return true;
 }

@@ -107,6 +107,7 @@ bool readPlanner(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   }
   lp.planner.frontier.robot_width = pnh.param("robot_width", 0.80);
   lp.planner.blacklist_radius = pnh.param("blacklist_radius", 0.6);
+  lp.planner.centre_shift = pnh.param("path_centre_shift", 0.0);
   lp.planner.max_failures = pnh.param("max_failures", 2);
 
   // prospects (eq. 4.3-4.7) and strategy (5.4)
@@ -185,17 +186,16 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   }
   lp.centralized = cfg->slave_strategy == "centralized";
   auto& fp = lp.follower;
-  fp.max_linear = pnh.param("max_linear", 0.3);
-  fp.max_angular = pnh.param("max_angular", 1.0);
-  fp.lookahead = pnh.param("lookahead", 0.6);
-  fp.goal_tolerance = pnh.param("goal_tolerance", 0.3);
-  fp.obstacle_stop = pnh.param("obstacle_stop", 0.55);
-  fp.front_half_width = pnh.param("front_half_width", 0.40);
-  fp.robot_stop = pnh.param("robot_stop", 1.0);
-  fp.body_radius = pnh.param("body_radius", 0.0);
-  fp.body_offset = pnh.param("body_offset", 0.05);
-  if (!(fp.body_radius >= 0.0) || !std::isfinite(fp.body_offset)) {
-    ROS_ERROR("master_explorer: ~body_radius must be >= 0 and ~body_offset finite");
+  // the node's defaults where they differ from the library's
+  fp.max_linear = 0.3;
+  fp.goal_tolerance = 0.3;
+  fp.obstacle_stop = 0.55;
+  fp.front_half_width = 0.40;
+  fp.body_offset = 0.05;
+  exploration::readFollowerParams([&pnh](const char* k, double* v) { pnh.param(k, *v, *v); }, &fp);
+  const std::string bad_follower = exploration::followerParamsError(fp);
+  if (!bad_follower.empty()) {
+    ROS_ERROR("master_explorer: follower: %s", bad_follower.c_str());
     return false;
   }
   if (!(lp.sweep_speed > 0.0) || !(fp.max_linear > 0.0) || !(fp.max_angular > 0.0)) {

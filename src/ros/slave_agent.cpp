@@ -90,13 +90,8 @@ SlaveAgent::~SlaveAgent() = default;
 bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   Params& p = *p_;
   a::ExecutorParams& e = p.ex;
-  ex::FollowerParams& f = e.nav.follower;
+  e = a::slaveAgentDefaults();
   a::NegotiationParams& n = e.negotiation;
-  // The node's defaults where they differ from the libraries'.
-  n.alloc.sensor_range = 3.0;
-  e.traversability.robot_radius = 0.65;
-  e.traversability.comfort_clearance = 0.9;
-  e.traversability.clearance_cost = 3.0;
   // nh_'s namespace, not ros::this_node's: as a nodelet the process is the manager.
   const std::string ns = robotNameFromNamespace(nh_.getNamespace());
   pnh.param<std::string>("robot_name", e.self, ns.empty() ? "slave1" : ns);
@@ -110,32 +105,12 @@ bool SlaveAgent::readParameters(ros::NodeHandle& pnh) {
   pnh.param<std::string>("frame_pose_topic", p.loc.frame_pose_topic, p.loc.frame_pose_topic);
   std::vector<double> init;
   pnh.param("initial_pose", init, std::vector<double>{0.0, 0.0, 0.0});
-  // clang-format off
-  const std::vector<std::pair<const char*, double*>> doubles{
-      {"sensor_range", &n.alloc.sensor_range}, {"grid_wait", &e.grid_wait},
-      {"peer_wait", &e.peer_wait}, {"scan_duration", &e.scan_duration},
-      {"scan_timeout", &e.scan_timeout}, {"task_timeout", &e.nav.budget},
-      {"replan_after", &e.nav.replan_after}, {"goal_search", &e.goal_search},
-      {"scan_if_blocked_within", &e.scan_if_blocked_within},
-      {"robot_avoid_radius", &e.robot_avoid_radius}, {"control_rate", &p.control_rate},
-      {"status_rate", &p.status_rate}, {"position_period", &e.position_period},
-      {"robot_radius", &e.traversability.robot_radius},
-      {"comfort_clearance", &e.traversability.comfort_clearance},
-      {"clearance_cost", &e.traversability.clearance_cost}, {"max_linear", &f.max_linear},
-      {"max_angular", &f.max_angular}, {"lookahead", &f.lookahead},
-      {"goal_tolerance", &f.goal_tolerance}, {"obstacle_stop", &f.obstacle_stop},
-      {"robot_stop", &f.robot_stop}, {"front_half_width", &f.front_half_width},
-      {"body_radius", &f.body_radius}, {"body_offset", &f.body_offset},
-      {"obstacle_memory", &e.obstacle_memory},
-      {"back_off_time", &e.nav.back_off_time}, {"stuck_time", &e.nav.stuck_time},
-      {"down_grace", &e.down_grace}, {"scan_pose_wait", &p.loc.scan_pose_wait},
-      {"face_timeout", &e.face_timeout}, {"retry_interval", &e.retry_interval},
-      {"resend_interval", &n.resend_interval}, {"quiet_time", &n.quiet_time},
-      {"handover_slack", &n.handover_slack}};
-  // clang-format on
-  for (const auto& [name, value] : doubles) pnh.param(name, *value, *value);
+  const auto get = [&pnh](const char* k, double* v) { pnh.param(k, *v, *v); };
+  a::readExecutorParams(get, &e);
+  get("control_rate", &p.control_rate);
+  get("status_rate", &p.status_rate);
+  get("scan_pose_wait", &p.loc.scan_pose_wait);
   pnh.param("unknown_traversable", e.traversability.unknown_traversable, false);
-  pnh.param("footprint_clear_radius", e.traversability.footprint_radius, 0.5);
   pnh.param("face_landmark", e.face_landmark, e.face_landmark);
   pnh.param("face_task_heading", e.face_task_heading, e.face_task_heading);
   pnh.param("idle_handover", n.idle_handover, n.idle_handover);

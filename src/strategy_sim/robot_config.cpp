@@ -79,6 +79,7 @@ void readMasterGridAndPlanner(ParamFile& f, ex::MasterLoopParams* lp) {
   f.get("clearance_cost", &tp.clearance_cost);
   f.get("robot_width", &lp->planner.frontier.robot_width);
   f.get("blacklist_radius", &lp->planner.blacklist_radius);
+  f.get("path_centre_shift", &lp->planner.centre_shift);
   f.get("max_failures", &lp->planner.max_failures);
   auto& pp = lp->strategy.prospect;
   f.get("a", &pp.a);
@@ -123,16 +124,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("blacklist_retries", &lp->blacklist_retries);
   lp->blacklist_retries = std::max(0, lp->blacklist_retries);
   f.get("early_arrival_radius", &nav.early_arrival_radius);
-  auto& fp = lp->follower;
-  f.get("max_linear", &fp.max_linear);
-  f.get("max_angular", &fp.max_angular);
-  f.get("lookahead", &fp.lookahead);
-  f.get("goal_tolerance", &fp.goal_tolerance);
-  f.get("obstacle_stop", &fp.obstacle_stop);
-  f.get("front_half_width", &fp.front_half_width);
-  f.get("robot_stop", &fp.robot_stop);
-  f.get("body_radius", &fp.body_radius);
-  f.get("body_offset", &fp.body_offset);
+  ex::readFollowerParams([&f](const char* k, double* v) { f.get(k, v); }, &lp->follower);
   auto& sp = lp->scan_planning;
   auto& v = sp.view;
   f.get("view_planning", &sp.enabled);
@@ -184,7 +176,8 @@ bool readMaster(const std::string& path, RobotsConfig* cfg, std::string* error) 
     if (error) *error = path + ": resolution, max_linear, sweep_speed, control_gap invalid";
     return false;
   }
-  const std::string bad = ex::validateScanPlanningParams(lp.scan_planning);
+  std::string bad = ex::followerParamsError(lp.follower);
+  if (bad.empty()) bad = ex::validateScanPlanningParams(lp.scan_planning);
   if (!bad.empty()) {
     if (error) *error = path + ": " + bad;
     return false;
@@ -195,53 +188,13 @@ bool readMaster(const std::string& path, RobotsConfig* cfg, std::string* error) 
 // slave_agent.cpp readParameters
 bool readSlave(const std::string& path, RobotsConfig* cfg, std::string* error) {
   allocation::ExecutorParams& e = cfg->slave;
-  e = allocation::ExecutorParams{};
-  auto& f = e.nav.follower;
+  e = allocation::slaveAgentDefaults();
   auto& n = e.negotiation;
-  n.alloc.sensor_range = 3.0;
-  e.traversability.robot_radius = 0.65;
-  e.traversability.comfort_clearance = 0.9;
-  e.traversability.clearance_cost = 3.0;
-  e.traversability.footprint_radius = 0.5;
   ParamFile p;
   if (!p.open(path, error)) return false;
-  const std::vector<std::pair<const char*, double*>> doubles{
-      {"sensor_range", &n.alloc.sensor_range},
-      {"grid_wait", &e.grid_wait},
-      {"peer_wait", &e.peer_wait},
-      {"scan_duration", &e.scan_duration},
-      {"scan_timeout", &e.scan_timeout},
-      {"task_timeout", &e.nav.budget},
-      {"replan_after", &e.nav.replan_after},
-      {"goal_search", &e.goal_search},
-      {"scan_if_blocked_within", &e.scan_if_blocked_within},
-      {"robot_avoid_radius", &e.robot_avoid_radius},
-      {"control_rate", &cfg->slave_control_rate},
-      {"position_period", &e.position_period},
-      {"robot_radius", &e.traversability.robot_radius},
-      {"comfort_clearance", &e.traversability.comfort_clearance},
-      {"clearance_cost", &e.traversability.clearance_cost},
-      {"max_linear", &f.max_linear},
-      {"max_angular", &f.max_angular},
-      {"lookahead", &f.lookahead},
-      {"goal_tolerance", &f.goal_tolerance},
-      {"obstacle_stop", &f.obstacle_stop},
-      {"robot_stop", &f.robot_stop},
-      {"front_half_width", &f.front_half_width},
-      {"body_radius", &f.body_radius},
-      {"body_offset", &f.body_offset},
-      {"obstacle_memory", &e.obstacle_memory},
-      {"back_off_time", &e.nav.back_off_time},
-      {"stuck_time", &e.nav.stuck_time},
-      {"down_grace", &e.down_grace},
-      {"face_timeout", &e.face_timeout},
-      {"retry_interval", &e.retry_interval},
-      {"resend_interval", &n.resend_interval},
-      {"quiet_time", &n.quiet_time},
-      {"handover_slack", &n.handover_slack}};
-  for (const auto& [name, value] : doubles) p.get(name, value);
+  allocation::readExecutorParams([&p](const char* k, double* v) { p.get(k, v); }, &e);
+  p.get("control_rate", &cfg->slave_control_rate);
   p.get("unknown_traversable", &e.traversability.unknown_traversable);
-  p.get("footprint_clear_radius", &e.traversability.footprint_radius);
   p.get("face_landmark", &e.face_landmark);
   p.get("face_task_heading", &e.face_task_heading);
   p.get("idle_handover", &n.idle_handover);

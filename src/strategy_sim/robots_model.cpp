@@ -71,6 +71,8 @@ struct Body {
   std::unique_ptr<sim::DiffDrive> drive;  ///< its limit() (odometry = truth, perception off)
   RobotResult stats;
   ex::Point2D last_path_point;
+  double last_collision_trace = -1e18;  ///< COOP_SIM_TRACE: one collision line per 5 s
+  std::vector<ex::Point2D> trace_path;  ///< COOP_SIM_TRACE: the latest path (world)
 };
 
 struct SimMaster {
@@ -270,6 +272,10 @@ class RobotsModel {
     ex::MasterOutbox o = sm.loop->takeOutbox();
     const std::string& me = sm.body.name;
     const double lat = cfg_.latency_s;
+    if (trace_ && o.path) {
+      sm.body.trace_path.clear();
+      for (const auto& q : *o.path) sm.body.trace_path.push_back(frame_.toWorld(q));
+    }
     if (o.path && !sm.body.stats.has_first_target) {
       const ex::Point2D t = frame_.toWorld(sm.loop->target());
       sm.body.stats.has_first_target = true;
@@ -469,6 +475,7 @@ class RobotsModel {
                              !world_.isFreeDisc(c_next.x(), c_next.y(), r);
       if (now_free || into_wall || overlap(*b, next) >= overlap(*b, b->truth)) {
         b->moving = false;
+        if (trace_ && now_ - b->last_collision_trace >= 5.0) traceCollision(b, next, v, w);
         return;
       }
     }
@@ -480,6 +487,27 @@ class RobotsModel {
       b->stats.path.emplace_back(here.x, here.y);
       b->last_path_point = here;
     }
+  }
+
+  /// COOP_SIM_TRACE: what stopped a body (the wall or the robots its next pose overlaps).
+  void traceCollision(Body* b, const sim::Pose2& next, double v, double w) {
+    b->last_collision_trace = now_;
+    const Eigen::Vector2d c = b->spec->shape.collisionCentre(next);
+    const double r = b->spec->shape.collision_radius;
+    std::string what = world_.isFreeDisc(c.x(), c.y(), r) ? "" : " wall";
+    forOthers(*b, [&](const Body& o) {
+      if ((o.spec->shape.collisionCentre(o.truth) - c).norm() < o.spec->shape.collision_radius + r)
+        what += " " + o.name + ex::formatString("(%.2f, %.2f)", o.truth.x, o.truth.y);
+    });
+    std::string near;
+    for (const auto& q : b->trace_path)
+      if (std::hypot(q.x - b->truth.x, q.y - b->truth.y) < 1.0)
+        near += ex::formatString(" (%.2f, %.2f)", q.x, q.y);
+    std::fprintf(stderr,
+                 "t=%.2f %s: collision at (%.2f, %.2f, %.2f) cmd %.2f m/s %.2f rad/s:%s; path "
+                 "near:%s\n",
+                 now_, b->name.c_str(), b->truth.x, b->truth.y, b->truth.theta, v, w, what.c_str(),
+                 near.c_str());
   }
 
   ex::Pose2D mapPose(const Body& b) const { return frame_.toMap(b.truth); }

@@ -275,3 +275,55 @@ TEST(PathFollower, WallAcrossThePathStaysBlocked) {
   EXPECT_GT(closest, 0.40);
   EXPECT_LT(std::fabs(pose.x), 0.3);
 }
+
+TEST(PathFollower, DoorwayApproachedAtAnAngleIsPassedOnThePath) {
+  // computer_center_60x20's office doors: a 0.2 m wall (y 2.85 .. 3.05) with a 1.0 m opening
+  // (x 11.6 .. 12.6), 0.1 m on each side of the 0.8 m body. The cell path comes from the room
+  // at 30 deg, turns up through the door half a cell (5 cm) left of its centre line and turns
+  // right 0.6 m behind the wall. With the 0.6 m lookahead the pursuit turns up late, brushes
+  // the left jamb and stops for it in the front box (coop_sim --model robots: masters held at
+  // such doors for a minute, then the target given up); in a narrow place (narrow_clearance)
+  // the follower tracks the path with a short lookahead and passes clear of both jambs.
+  const std::vector<std::pair<Point2D, Point2D>> walls{
+      {{5.0, 2.85}, {11.6, 2.85}},  {{11.6, 2.85}, {11.6, 3.05}}, {{5.0, 3.05}, {11.6, 3.05}},
+      {{12.6, 2.85}, {18.0, 2.85}}, {{12.6, 2.85}, {12.6, 3.05}}, {{12.6, 3.05}, {18.0, 3.05}}};
+  const double a = M_PI / 6;
+  const Point2D start{12.05 - 2.0 / std::tan(a), 0.4};
+  const std::vector<Point2D> path =
+      densify({start, {12.05, 2.4}, {12.05, 3.65}, {16.0, 3.65}}, 0.1);
+  for (double narrow : {0.0, 0.65}) {
+    FollowerParams p = odeteMaster(false);
+    p.narrow_clearance = narrow;
+    PathFollower f(p);
+    f.setPath(path);
+    Pose2D pose{start.x, start.y, a};
+    int blocked = 0;
+    const double closest = drive(&f, &pose, walls, 80.0, &blocked);
+    if (narrow == 0.0) {
+      EXPECT_LT(closest, 0.40) << "the plain pursuit should touch a jamb (test geometry)";
+      EXPECT_LT(pose.y, 3.0) << "... and stop for it";
+    } else {
+      EXPECT_GT(closest, 0.43) << "the body came within " << closest - 0.40 << " m of a jamb";
+      EXPECT_GT(pose.x, 15.5) << pose.x << ", " << pose.y;
+    }
+  }
+}
+
+TEST(PathFollower, NarrowModeHoldsForTheBodyLengthAndThenEnds) {
+  // Returns near the body switch the narrow mode on (speed narrow_speed); it holds for
+  // narrow_hold m driven without such returns, then the full speed comes back.
+  FollowerParams p = odeteMaster(false);
+  p.narrow_clearance = 0.65;
+  p.narrow_speed = 0.15;
+  p.narrow_hold = 0.8;
+  PathFollower f(p);
+  f.setPath({{0.0, 0.0}, {10.0, 0.0}});
+  const std::vector<Point2D> jamb{{0.3, 0.5}};
+  EXPECT_NEAR(f.update({0.0, 0.0, 0.0}, jamb, {}).linear, 0.15, 1e-9);
+  EXPECT_NEAR(f.update({0.5, 0.0, 0.0}, {}, {}).linear, 0.15, 1e-9);  // 0.5 m: held
+  EXPECT_NEAR(f.update({0.9, 0.0, 0.0}, {}, {}).linear, 0.3, 1e-9);   // 0.9 m: over
+  FollowerParams bad = p;
+  bad.narrow_speed = 0.0;
+  EXPECT_FALSE(followerParamsError(bad).empty());
+  EXPECT_TRUE(followerParamsError(p).empty());
+}

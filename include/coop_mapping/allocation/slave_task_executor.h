@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -55,6 +56,14 @@ struct ExecutorParams {
   /// where it stands; RoSi sees 8 m (a master parked on its last task place, a dead robot).
   double scan_if_blocked_within = 2.0;
   double robot_avoid_radius = 0.7;  ///< m blocked around other robots when replanning
+  /// Beyond the thesis: a replan around what blocks the slave (a robot, an obstacle ahead, no
+  /// progress) also treats its laser returns within this range (m) as obstacles -- a slave of
+  /// the other team (whose position it is not sent), a dead robot, clutter the master's grid
+  /// does not hold -- so the new path goes round them, not through them again. 0: off.
+  double replan_laser_range = 0.0;
+  /// m a path point may move sideways off the walls (exploration::centrePath(); the path is
+  /// then the dense cell path, not its turning points); 0: off
+  double path_centre_shift = 0.0;
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the latest only)
   double obstacle_memory = 0.0;
   double down_grace = 5.0;          ///< wall s a peer must stay down before its tasks are taken
@@ -74,6 +83,14 @@ struct ExecutorParams {
 
 /// @brief The first invalid value of `p` as one line naming the node parameter
 /// ("~task_timeout ..."), nullopt when every value is valid.
+/// The slave_agent node's defaults where they differ from ExecutorParams' (slave_agent and
+/// coop_sim start from these before reading slave_agent.yaml).
+ExecutorParams slaveAgentDefaults();
+/// The executor's numeric parameters by their yaml / ROS names (slave_agent.yaml), with the
+/// follower's (exploration::readFollowerParams); `get(key, &value)` leaves the value unchanged
+/// when the key is absent. One list for slave_agent and coop_sim's robot configuration.
+void readExecutorParams(const std::function<void(const char* key, double* value)>& get,
+                        ExecutorParams* params);
 std::optional<std::string> checkParams(const ExecutorParams& p);
 
 /// A task of the master's list without ROS types.
@@ -237,7 +254,8 @@ class SlaveTaskExecutor {
   ExecutorParams p_;
   std::unique_ptr<Negotiator> negotiator_;
   navigation::NavigationSupervisor nav_;
-  navigation::ObstacleMemory obstacle_memory_;  // the last seconds' laser returns (follower)
+  navigation::ObstacleMemory obstacle_memory_;     // the last seconds' laser returns (follower)
+  std::vector<exploration::Point2D> laser_world_;  // the latest returns (world), replan_laser_range
   ExecOutbox out_;
 
   // Maps and planning.

@@ -10,6 +10,8 @@
 // sparse turning-point paths (simplifyPath) are followed alike.
 #pragma once
 
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "coop_mapping/exploration/types.h"
@@ -35,7 +37,26 @@ struct FollowerParams {
   double body_offset = 0.0;
   double body_margin = 0.03;    ///< m kept between the body and every return on an arc
   double escape_horizon = 1.5;  ///< s of each candidate arc checked
+  /// Beyond the thesis (regulated pure pursuit): in a narrow place -- a laser return closer
+  /// than `narrow_clearance` m to the body centre, or one seen there within the last
+  /// `narrow_hold` m driven -- the pursuit point is `narrow_lookahead` m ahead and the speed
+  /// at most `narrow_speed`. The follower then tracks the path instead of cutting its corners:
+  /// a doorway 10 cm wider than the body, with a turn right behind it, is passed without
+  /// touching a jamb (which the laser no longer sees once it is beside the body; hence the
+  /// hold). 0: off.
+  double narrow_clearance = 0.0;
+  double narrow_lookahead = 0.25;  ///< m
+  double narrow_speed = 0.15;      ///< m/s
+  double narrow_hold = 0.8;        ///< m driven (the body length and a margin)
 };
+
+/// Reads the follower's parameters by their yaml / ROS names (`max_linear`, `lookahead`, ...,
+/// `narrow_clearance`); `get(key, &value)` leaves the value unchanged when the key is absent.
+/// One list for master_explorer, slave_agent and coop_sim's robot configuration.
+void readFollowerParams(const std::function<void(const char* key, double* value)>& get,
+                        FollowerParams* params);
+/// Empty when the parameters are usable, else what is wrong (one line).
+std::string followerParamsError(const FollowerParams& params);
 
 struct FollowerCommand {
   double linear = 0.0;
@@ -79,6 +100,8 @@ class PathFollower {
   /// Moves the projection (index_, fraction_, progress_) to the closest point of the path
   /// within a bounded arc length ahead of the current one (never backwards).
   void project(const Point2D& p);
+  /// True in a narrow place (FollowerParams::narrow_clearance); updates the hold.
+  bool narrowPlace(const Point2D& p, const std::vector<Point2D>& obstacles);
   /// The best free arc towards `target` (world) when the pursuit command is blocked by a
   /// return in the front box; false when every candidate touches a return.
   /// True when the arc (v, w) driven for `horizon` s keeps the body off the returns; its end
@@ -94,6 +117,10 @@ class PathFollower {
   size_t index_ = 0;                ///< segment [index_, index_ + 1] holding the projection
   double fraction_ = 0.0;           ///< position of the projection on that segment, [0, 1]
   double progress_ = 0.0;           ///< arc length at the projection
+  double travelled_ = 0.0;          ///< m driven, summed over update() poses (the hold's odometer)
+  Point2D last_pose_{};
+  bool has_last_pose_ = false;
+  double narrow_until_ = -1.0;  ///< narrow mode until travelled_ reaches this (m)
 };
 
 }  // namespace exploration

@@ -25,6 +25,9 @@ struct PlannerParams {
   double blacklist_radius =
       0.6;               ///< a region whose target is this close to a blacklisted one is skipped
   int max_failures = 2;  ///< failures before a target is blacklisted
+  /// m a path point may move sideways off the walls where its clearance is below
+  /// traversability.comfort_clearance (centrePath(); 0: the cell centres as descended)
+  double centre_shift = 0.0;
 };
 
 struct PlanResult {
@@ -33,7 +36,7 @@ struct PlanResult {
   int region = -1;  ///< chosen region (-1: none)
   Point2D target;
   std::vector<Cell> path_cells;  ///< from the robot to the target
-  std::vector<Point2D> path;     ///< simplified to the turning points, world frame
+  std::vector<Point2D> path;     ///< the cells' centres (world frame), centred (centre_shift)
   double path_length_m = 0.0;
   /// true when no reachable, selectable region is left for this robot (Fig. 4.6 "finished")
   bool done = false;
