@@ -609,6 +609,10 @@ void MasterExplorationLoop::startSweep(double now) {
   sweep_last_yaw_ = pose_.theta;
   captures_done_ = 0;
   sweep_start_ = now;
+  sweep_dir_ = 1.0;
+  sweep_check_time_ = now;
+  sweep_check_driven_ = driven_s_;
+  sweep_check_turned_ = 0.0;
   sweep_edges_ = EdgeMapData{};
   sweep_edges_.scan_pose = pose_;
   setState(MasterState::SWEEPING, "step " + std::to_string(step_));
@@ -620,6 +624,7 @@ void MasterExplorationLoop::shiftTimers(double gap) {
   nav_->shift(gap);
   supervisor_.shift(gap);
   sweep_start_ += gap;
+  sweep_check_time_ += gap;
   ++control_gaps_;
   control_gap_total_ += gap;
   log(LogLevel::INFO,
@@ -691,13 +696,38 @@ void MasterExplorationLoop::sweep(double now) {
     ++out_.stereo_captures;
   }
   const double timeout = params_.sweep_angle / params_.sweep_speed * 3.0 + 10.0;
-  if (sweep_turned_ >= params_.sweep_angle || now - sweep_start_ > timeout) {
+  // Beyond the thesis: the body (its disc is ahead of the wheel axis) can hold the turn on
+  // the spot against a door jamb. A turn that does not go on for 2 s goes the other way; held
+  // again, the sweep ends there (the laser has seen what it could), not at the timeout.
+  // (2 s of driven time: a driver the loaded machine starves is not a held turn)
+  bool held = false;
+  if (elapsed(sweep_check_time_, sweep_check_driven_, now) >= 2.0) {
+    if (sweep_turned_ - sweep_check_turned_ < 0.05) {
+      if (sweep_dir_ > 0.0) {
+        sweep_dir_ = -1.0;
+        log(LogLevel::INFO,
+            formatString("sweep: the turn is held at (%.2f, %.2f) after %.0f deg; turning the "
+                         "other way",
+                         pose_.x, pose_.y, sweep_turned_ * 180.0 / M_PI));
+      } else {
+        held = true;
+        log(LogLevel::WARN,
+            formatString("sweep: the turn is held both ways at (%.2f, %.2f); ending the sweep "
+                         "after %.0f deg",
+                         pose_.x, pose_.y, sweep_turned_ * 180.0 / M_PI));
+      }
+    }
+    sweep_check_time_ = now;
+    sweep_check_driven_ = driven_s_;
+    sweep_check_turned_ = sweep_turned_;
+  }
+  if (held || sweep_turned_ >= params_.sweep_angle || now - sweep_start_ > timeout) {
     stop();
     recordTask(now);
     sendEdgeMap();
     setState(MasterState::PLANNING, "");
   } else {
-    out_.cmd = Velocity{0.0, params_.sweep_speed};
+    out_.cmd = Velocity{0.0, sweep_dir_ * params_.sweep_speed};
   }
 }
 

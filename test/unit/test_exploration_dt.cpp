@@ -5,6 +5,7 @@
 #include <queue>
 
 #include "coop_mapping/exploration/distance_transform.h"
+#include "coop_mapping/exploration/path_centring.h"
 #include "exploration_test_util.h"
 
 using namespace coop_mapping::exploration;
@@ -401,4 +402,44 @@ TEST(ExplorationDistanceTransform, WeightedWaveMatchesDijkstra) {
       else
         EXPECT_NEAR(dt.value(Cell{x, y}), r, 1e-3 * (1.0 + r)) << x << "," << y;
     }
+}
+
+TEST(PathCentring, DoorwayPathMovesToTheOpeningsMiddle) {
+  // A 0.1 m grid; a wall along row 20 (y 2.0 .. 2.1) with a 10-cell opening, cells x 20 .. 29
+  // (x 2.0 .. 3.0: its middle at x 2.5, between the cell centres 2.45 and 2.55). The cell
+  // path up the opening runs through x 2.45 - then through 2.35, a cell further left: the
+  // centred path runs through the middle to half a cell, where the body has 5 cm more on the
+  // tight side; far from walls (clearance >= comfort) nothing moves.
+  OccupancyGrid g = uniformGrid(50, 50, 0.1, -2.0f);
+  for (int x = 0; x < 50; ++x)
+    if (x < 20 || x > 29) g.setLogOdds(x, 20, 2.0f);
+  for (double px : {2.45, 2.35}) {
+    std::vector<Point2D> path;
+    for (int y = 5; y <= 40; ++y) path.push_back({px, y * 0.1 + 0.05});
+    PathCentringParams p;
+    p.max_shift = 0.1;
+    p.comfort = 0.8;
+    const std::vector<Point2D> before = path;
+    const int moved = centrePath(g, p, &path);
+    EXPECT_GT(moved, 0);
+    for (size_t i = 0; i < path.size(); ++i) {
+      const double y = path[i].y;
+      if (y > 1.9 && y < 2.2) {  // in the opening: within half a cell of its middle
+        EXPECT_NEAR(path[i].x, 2.5, 0.051) << "y " << y << " from x " << px;
+        EXPECT_LE(path[i].x, 2.5 + 1e-9);  // towards the middle, never past it
+        EXPECT_GE(path[i].x, px);
+      }
+      if (std::fabs(y - 2.05) > 1.0) {
+        EXPECT_EQ(path[i].x, before[i].x) << y;  // open space
+      }
+      EXPECT_LE(std::fabs(path[i].x - before[i].x), 0.1 + 1e-9);
+      EXPECT_EQ(path[i].y, before[i].y);  // sideways only (the path runs along y)
+    }
+    EXPECT_EQ(path.front().x, before.front().x);
+    EXPECT_EQ(path.back().x, before.back().x);
+  }
+  // degenerate inputs: nothing moves, nothing breaks
+  std::vector<Point2D> two{{2.45, 1.95}, {2.45, 2.05}};
+  EXPECT_EQ(centrePath(g, PathCentringParams{}, &two), 0);
+  EXPECT_EQ(centrePath(g, PathCentringParams{}, nullptr), 0);
 }

@@ -540,3 +540,44 @@ TEST(MasterExplorationLoop, ControlGapsDoNotCountTowardsTheStuckTimeout) {
   ASSERT_TRUE(run.untilState(MasterState::PLANNING, 3.0));
   EXPECT_EQ(run.states().back(), "planning: stuck");
 }
+
+TEST(MasterExplorationLoop, SweepHeldAgainstAJambTurnsBackThenEnds) {
+  // The body's disc ahead of the wheel axis can hold a turn on the spot against a door jamb
+  // (coop_sim --model robots: masters turning 30 s at a door until the sweep timeout). The
+  // robot here ignores every command: after 2 s the sweep turns the other way, after 2 s more
+  // it ends (WARN), and the master plans on; long before the 33 s timeout.
+  Script run(testParams(), Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(run.loop.setGrid(room()));
+  run.move = false;
+  ASSERT_TRUE(run.untilState(MasterState::SWEEPING, 1.0));
+  run.step();
+  ASSERT_TRUE(run.last_cmd.has_value());
+  EXPECT_GT(run.last_cmd->angular, 0.0);
+  ASSERT_TRUE(run.until([&] { return run.last_cmd && run.last_cmd->angular < 0.0; }, 2.5));
+  EXPECT_EQ(run.logged("turning the other way"), 1);
+  EXPECT_EQ(run.loop.state(), MasterState::SWEEPING);
+  ASSERT_TRUE(run.until([&] { return run.loop.state() != MasterState::SWEEPING; }, 2.5));
+  EXPECT_EQ(run.logged("held both ways"), 1);
+  // a starved driver (odometry heard, its stamps not advancing: no driven time) is no held
+  // turn: the sweep waits for it
+  Script starved(testParams(), Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(starved.loop.setGrid(room()));
+  starved.move = false;
+  ASSERT_TRUE(starved.until(
+      [&] {
+        starved.loop.onOdometry(starved.pose, 50.0, starved.now);
+        return starved.loop.state() == MasterState::SWEEPING;
+      },
+      1.0));
+  for (int i = 0; i < 60; ++i) {
+    starved.loop.onOdometry(starved.pose, 50.0, starved.now);
+    starved.step();
+  }
+  EXPECT_EQ(starved.loop.state(), MasterState::SWEEPING);
+  EXPECT_EQ(starved.logged("turning the other way"), 0);
+  // a turning robot is not held: the plain sweep of the first test turns 360 deg one way
+  Script free_run(testParams(), Pose2D{2.0, 3.0, 0.0});
+  ASSERT_TRUE(free_run.loop.setGrid(room()));
+  ASSERT_TRUE(free_run.untilState(MasterState::NAVIGATING, 20.0));
+  EXPECT_EQ(free_run.logged("turning the other way"), 0);
+}

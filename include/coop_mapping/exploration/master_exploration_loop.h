@@ -275,6 +275,9 @@ class MasterExplorationLoop {
   double last_ack_sent_ = 0.0;
   // sweep
   double sweep_turned_ = 0.0, sweep_last_yaw_ = 0.0, sweep_start_ = 0.0;
+  // a sweep whose turn is held (the body against a jamb): the other way, then ended (sweep())
+  double sweep_dir_ = 1.0, sweep_check_time_ = 0.0, sweep_check_driven_ = 0.0,
+         sweep_check_turned_ = 0.0;
   int captures_done_ = 0;
   // navigation
   bool has_target_ = false;
