@@ -39,12 +39,15 @@ max_linear: 0.4               # m/s
 max_angular: 1.0              # rad/s
 lookahead: 0.4                # m
 goal_tolerance: 0.25          # m
-obstacle_stop: 0.50           # m from base_link, laser return in front (body radius 0.40 + margin)
+obstacle_stop: 0.60           # m from base_link, laser return in front: the body disc (r 0.40, 0.05 ahead) reaches 0.45 and
+                              # another robot's disc lies 0.05 beyond its visible box: at 0.50 two slaves touched unstopped
 robot_stop: 1.0               # m, higher-priority robot ahead
 front_half_width: 0.25        # m, half width of the stop box in front (< robot_avoid_radius - 0.40, so a detour passes)
 body_radius: 0.0              # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40: README Status)
 body_offset: 0.05             # m: its centre ahead of base_link
 obstacle_memory: 0.0          # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only
+replan_laser_range: 2.0       # m: a replan around what blocks the slave treats its laser returns this near as obstacles (a slave
+                              # of the other team, whose position it is not sent; clutter the grid lacks); 0 = the grid only
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
 stuck_time: 6.0               # s (sim) without progress while driving before backing off and replanning
 resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations

@@ -814,10 +814,11 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
             if (dx * dx + dy * dy <= r * r && grid_->inBounds(c.x + dx, c.y + dy))
               blocked[grid_->index(c.x + dx, c.y + dy)] = 1;
       }
-      // What the laser sees now (replan_laser_range), inflated like the grid's obstacles but
-      // never up to the robot itself (it stands within that inflation of what stopped it).
+      // What the laser sees now (replan_laser_range), inflated by the robot radius and a
+      // cell (the detour keeps the front box off it, not only the body) but never up to the
+      // robot itself (it stands within that inflation of what stopped it).
       const double res = grid_->resolution();
-      const double inflate = p_.traversability.hardClearance(res);
+      const double inflate = p_.traversability.robot_radius + res;
       const ex::Point2D here{pose.x, pose.y};
       for (const auto& w : laser_world_) {
         const double rad = std::min(inflate, ex::distance(w, here) - 1.5 * res);

@@ -66,6 +66,28 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
   return blocked;
 }
 
+std::vector<float> occupiedClearance(const OccupancyGrid& grid) {
+  const int w = grid.width(), h = grid.height();
+  cv::Mat free_of_occ(h, w, CV_8UC1);
+  const auto& lo = grid.logOdds();
+  bool any_occupied = false;
+  for (int y = 0; y < h; ++y) {
+    uint8_t* row = free_of_occ.ptr<uint8_t>(y);
+    const float* l = lo.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      row[x] = l[x] > 0.0f ? 0 : 255;
+      any_occupied = any_occupied || l[x] > 0.0f;
+    }
+  }
+  std::vector<float> out(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+  if (!any_occupied) return out;
+  cv::Mat dist;
+  cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  for (int y = 0; y < h; ++y)
+    std::copy(dist.ptr<float>(y), dist.ptr<float>(y) + w, out.begin() + static_cast<size_t>(y) * w);
+  return out;
+}
+
 std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params) {
   const double hard = params.hardClearance(grid.resolution()) / grid.resolution();
   const int r = static_cast<int>(std::ceil(hard));

@@ -8,6 +8,7 @@
 #include "coop_mapping/allocation/allocation.h"
 #include "coop_mapping/exploration/distance_transform.h"
 #include "coop_mapping/exploration/frontier.h"
+#include "coop_mapping/exploration/path_centring.h"
 
 namespace coop_mapping {
 namespace exploration {
@@ -594,6 +595,7 @@ void MasterExplorationLoop::sendTasksToSlaves(double now) {
 
 // ------------------------------------------------------------------------------ Fig. 4.6 loop
 void MasterExplorationLoop::setState(MasterState s, const std::string& detail) {
+  if (s != MasterState::DONE) parking_ = false;
   if (s != state_) {
     log(LogLevel::INFO, formatString("%s -> %s%s%s", masterStateName(state_), masterStateName(s),
                                      detail.empty() ? "" : ": ", detail.c_str()));
@@ -677,7 +679,10 @@ void MasterExplorationLoop::tick(double now, const std::optional<Pose2D>& pose) 
       if (now >= wait_until_) setState(MasterState::PLANNING, "");
       break;
     case MasterState::DONE:
-      stop();
+      if (parking_)
+        parkStep(now);
+      else
+        stop();
       if (now >= wait_until_) {  // new regions may arrive with the other's edge maps
         wait_until_ = now + 10.0;
         plan(now);
@@ -798,13 +803,14 @@ bool MasterExplorationLoop::planNoTarget(double now, bool was_done, const Strate
   if (last_plan_.done) {
     // Fig. 4.6 "finished": no frontier this robot can reach is left; what is left is said.
     const std::string left = frontierLeft(last_plan_, *planner_).describe();
+    setState(MasterState::DONE, "no reachable frontier: " + left);
     if (!was_done) {
       log(LogLevel::INFO,
           formatString("no reachable frontier left after %d steps: exploration done (%s)", step_,
                        left.c_str()));
       wait_until_ = now + 10.0;
+      startParking(now);
     }
-    setState(MasterState::DONE, "no reachable frontier: " + left);
     return false;
   }
   wait_until_ = now + params_.wait_period;
@@ -861,6 +867,76 @@ navigation::ProgressClock MasterExplorationLoop::progressClock(double now) const
   c.driven = driven_s_;
   c.use_driven = odomFresh(now);
   return c;
+}
+
+void MasterExplorationLoop::startParking(double now) {
+  parking_ = false;
+  if (!(params_.nav.park_radius > 0.0) || !have_pose_) return;
+  const Cell start = grid_->worldToCell(Point2D{pose_.x, pose_.y});
+  if (!grid_->inBounds(start)) return;
+  DistanceTransform dt;
+  dt.compute(*grid_, params_.planner.traversability, {start});
+  const std::vector<float> clear = occupiedClearance(*grid_);
+  const double res = grid_->resolution();
+  const float limit = static_cast<float>(params_.nav.park_radius / res);
+  // the widest reachable spot within park_radius of path (ties: the nearer)
+  Cell best = start;
+  float best_clear = clear[grid_->index(start.x, start.y)], best_cost = 0.0f;
+  for (int y = 0; y < grid_->height(); ++y)
+    for (int x = 0; x < grid_->width(); ++x) {
+      const float v = dt.value(Cell{x, y});
+      if (!(v <= limit)) continue;
+      const float c = clear[grid_->index(x, y)];
+      if (c > best_clear + 1e-3f || (c > best_clear - 1e-3f && v < best_cost)) {
+        best = Cell{x, y};
+        best_clear = c;
+        best_cost = v;
+      }
+    }
+  const double here = clear[grid_->index(start.x, start.y)];
+  if (best == start || best_clear < here + 1.0) return;  // no spot a cell wider near
+  std::vector<Point2D> path = cellsToWorld(*grid_, dt.pathTo(best, pose_.theta));
+  if (path.size() < 2) return;
+  PathCentringParams cp;
+  cp.max_shift = params_.planner.centre_shift;
+  cp.comfort = params_.planner.traversability.comfort_clearance;
+  if (cp.max_shift > 0.0) centrePath(*grid_, cp, &path);
+  const navigation::ProgressClock clock = progressClock(now);
+  supervisor_.start(path, pose_, now, best_cost * res / params_.follower.max_linear * 3.0 + 30.0,
+                    &clock);
+  out_.path = path;
+  parking_ = true;
+  log(LogLevel::INFO,
+      formatString("done: making room, parking at (%.2f, %.2f) (clearance %.2f m, here %.2f m, "
+                   "path %.1f m)",
+                   path.back().x, path.back().y, best_clear * res, here * res, best_cost * res));
+}
+
+void MasterExplorationLoop::parkStep(double now) {
+  std::vector<Point2D> others;
+  for (const auto& kv : peers_)
+    if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
+      others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
+  const navigation::ProgressClock clock = progressClock(now);
+  const navigation::NavStep step = supervisor_.step(pose_, obstacles_base_, others, now, &clock);
+  switch (step.event) {
+    case navigation::NavEvent::ARRIVED:
+    case navigation::NavEvent::STUCK:
+    case navigation::NavEvent::BUDGET_EXCEEDED:
+    case navigation::NavEvent::BLOCKED_TIMEOUT:
+      parking_ = false;
+      supervisor_.clear();
+      stop();
+      log(LogLevel::INFO, step.event == navigation::NavEvent::ARRIVED
+                              ? formatString("parked at (%.2f, %.2f)", pose_.x, pose_.y)
+                              : formatString("parking given up at (%.2f, %.2f): %s", pose_.x,
+                                             pose_.y, step.reason.c_str()));
+      return;
+    default:
+      break;
+  }
+  last_cmd_ = Velocity{step.linear, step.angular};
+  out_.cmd = last_cmd_;
 }
 
 void MasterExplorationLoop::navigate(double now) {

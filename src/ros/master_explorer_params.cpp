@@ -157,6 +157,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   nav.timeout_factor = pnh.param("navigation_timeout_factor", 3.0);
   nav.blocked_timeout = pnh.param("blocked_timeout", 15.0);
   nav.stuck_timeout = pnh.param("stuck_timeout", 20.0);
+  nav.park_radius = pnh.param("park_radius", 0.0);
   nav.max_blocked_replans = std::max(1, pnh.param("max_blocked_replans", 4));
   lp.wait_period = pnh.param("wait_period", 3.0);
   cfg->position_period = std::max(0.1, pnh.param("position_period", 2.0));
@@ -167,8 +168,10 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   cfg->grid_wall_period = std::max(0.0, pnh.param("grid_wall_period", 0.5));
   nav.control_gap = pnh.param("control_gap", 1.0);
   nav.driver_max_step = pnh.param("driver_max_step", 0.2);
-  if (!(nav.driver_max_step > 0.0)) {
-    ROS_ERROR("master_explorer: ~driver_max_step must be positive");
+  if (!(nav.driver_max_step > 0.0) || !(nav.park_radius >= 0.0) ||
+      !(lp.planner.centre_shift >= 0.0)) {
+    ROS_ERROR("master_explorer: ~driver_max_step must be positive, ~park_radius and "
+              "~path_centre_shift >= 0");
     return false;
   }
   if (!(nav.control_gap > 0.1)) {

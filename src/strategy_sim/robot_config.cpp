@@ -106,6 +106,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("navigation_timeout_factor", &nav.timeout_factor);
   f.get("blocked_timeout", &nav.blocked_timeout);
   f.get("stuck_timeout", &nav.stuck_timeout);
+  f.get("park_radius", &nav.park_radius);
   f.get("max_blocked_replans", &nav.max_blocked_replans);
   nav.max_blocked_replans = std::max(1, nav.max_blocked_replans);
   f.get("wait_period", &lp->wait_period);

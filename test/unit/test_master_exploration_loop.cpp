@@ -581,3 +581,36 @@ TEST(MasterExplorationLoop, SweepHeldAgainstAJambTurnsBackThenEnds) {
   ASSERT_TRUE(free_run.untilState(MasterState::NAVIGATING, 20.0));
   EXPECT_EQ(free_run.logged("turning the other way"), 0);
 }
+
+TEST(MasterExplorationLoop, DoneMasterParksAtTheWidestSpotNearby) {
+  // A closed map: a 1.6 m corridor (cells y 10..17, x 5..30) into a 4.4 m hall (x 31..52,
+  // y 3..24). The master ends in the corridor, where a slave could not pass it; with
+  // park_radius it drives into the hall (the widest spot within 15 m of path) and parks.
+  OccupancyGrid g = uniformGrid(60, 30, kRes, kWall);
+  fill(&g, 5, 10, 30, 17, kOpen);
+  fill(&g, 31, 3, 52, 24, kOpen);
+  for (double radius : {0.0, 15.0}) {
+    MasterLoopParams p = testParams();
+    p.nav.park_radius = radius;
+    Script run(p, Pose2D{2.4, 2.8, 0.0});
+    ASSERT_TRUE(run.loop.setGrid(g));
+    ASSERT_TRUE(run.untilState(MasterState::DONE, 20.0));
+    if (radius == 0.0) {
+      EXPECT_EQ(run.logged("making room"), 0);
+      run.until([] { return false; }, 5.0);
+      EXPECT_NEAR(run.pose.x, 2.4, 1e-6);
+      continue;
+    }
+    EXPECT_EQ(run.logged("done: making room, parking at"), 1);
+    ASSERT_TRUE(run.until([&] { return run.logged("parked at") > 0; }, 60.0));
+    EXPECT_GT(run.pose.x, 6.6);  // in the hall (x 6.2 .. 10.6 m)
+    EXPECT_GT(run.pose.y, 1.4);
+    EXPECT_LT(run.pose.y, 3.6);
+    EXPECT_EQ(run.loop.state(), MasterState::DONE);
+    // parked: no command any more, and no second parking
+    run.until([] { return false; }, 5.0);
+    EXPECT_EQ(run.logged("making room"), 1);
+    ASSERT_TRUE(run.last_cmd.has_value());
+    EXPECT_EQ(run.last_cmd->linear, 0.0);
+  }
+}

@@ -642,3 +642,51 @@ TEST(SlaveTaskExecutor, CheckParamsNamesTheBadParameter) {
   EXPECT_EQ(checkParams(p).value_or(""),
             "~distributed_variant must be distributed or distributed_v1, not 'distributd'");
 }
+
+// Something the grid does not hold stands still on the path: a slave of the other team (whose
+// position is not sent to this one), a dead robot, clutter. Replanning on the grid alone finds
+// the same straight path, and the slave backs off from the same obstacle until the task's time
+// is up (coop_sim --model robots: two slaves of different teams pushing for 2000 s); with
+// replan_laser_range the replan treats what the laser sees as obstacles and goes round it.
+TEST(SlaveTaskExecutor, ReplanGoesRoundWhatTheLaserSees) {
+  for (double range : {0.0, 2.0}) {
+    ExecutorParams p = params();
+    p.replan_laser_range = range;
+    p.nav.budget = 60.0;
+    Sim sim(p);
+    sim.ex.setGrid(room());
+    // a 0.6 m square at x 4.0 .. 4.6, y 2.7 .. 3.3, its faces seen from the robot
+    sim.obstacles = [](const Pose2D& r) {
+      std::vector<Point2D> out;
+      const double c = std::cos(r.theta), s = std::sin(r.theta);
+      for (double t = 0.0; t <= 0.6 + 1e-9; t += 0.05)
+        for (const Point2D& w : {Point2D{4.0, 2.7 + t}, Point2D{4.6, 2.7 + t},
+                                 Point2D{4.0 + t, 2.7}, Point2D{4.0 + t, 3.3}}) {
+          const double dx = w.x - r.x, dy = w.y - r.y;
+          const Point2D b{c * dx + s * dy, -s * dx + c * dy};
+          if (b.x > 0.0) out.push_back(b);  // the laser's front half
+        }
+      return out;
+    };
+    double closest = 1e9;
+    sim.each_step = [&](Sim& s) {
+      const double dx = std::max({4.0 - s.pose.x, 0.0, s.pose.x - 4.6});
+      const double dy = std::max({2.7 - s.pose.y, 0.0, s.pose.y - 3.3});
+      closest = std::min(closest, std::hypot(dx, dy));
+    };
+    sim.ex.command("master1", {task(1, 8.0, 3.0)}, sim.now);
+    const bool done =
+        sim.runUntil([&] { return !sim.acks.empty() || sim.ex.state() == ExecState::DONE; }, 90.0);
+    if (range == 0.0) {
+      EXPECT_FALSE(done && !sim.acks.empty() && sim.acks[0].done) << dump(sim.logs);
+    } else {
+      ASSERT_TRUE(done) << dump(sim.logs);
+      ASSERT_EQ(sim.acks.size(), 1u);
+      EXPECT_TRUE(sim.acks[0].done);
+      EXPECT_GT(closest, 0.3);  // round it, not through it
+    }
+  }
+  ExecutorParams bad = params();
+  bad.replan_laser_range = -1.0;
+  EXPECT_TRUE(checkParams(bad).has_value());
+}

@@ -60,6 +60,10 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
                                         const TraversabilityParams& params,
                                         std::vector<float>* weights);
 
+/// @brief Distance (cells) from every cell centre to the nearest Occupied cell centre
+/// (cv::distanceTransform, exact L2; +inf everywhere when nothing is Occupied), row-major.
+std::vector<float> occupiedClearance(const OccupancyGrid& grid);
+
 /// @brief Offsets (x, y) within hardClearance() of a cell (the cells whose Occupied state blocks
 /// it).
 std::vector<Cell> inflationOffsets(const OccupancyGrid& grid, const TraversabilityParams& params);

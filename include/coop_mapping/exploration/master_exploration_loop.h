@@ -57,6 +57,12 @@ struct MasterNavParams {
   /// do not count towards the stuck / blocked / navigation / sweep timeouts.
   double control_gap = 1.0;
   double driver_max_step = 0.2;  ///< driven time per odometry message at most (s)
+  /// Beyond the thesis: a master that is done makes room for the slaves, which still drive to
+  /// their scan places: it drives to the reachable cell with the most clearance (the widest
+  /// spot) within this path length (m) and parks there, not where it stopped -- often the
+  /// middle of a corridor, which a slave cannot pass (coop_sim --model robots: slaves backing
+  /// off a parked master for 500 s). 0: it stops where it is.
+  double park_radius = 0.0;
 };
 
 struct MasterLoopParams {
@@ -237,7 +243,9 @@ class MasterExplorationLoop {
   double elapsed(double since, double driven_since, double now) const;
   Pose2D progressPose(const Pose2D& pose, double now) const;
   navigation::ProgressClock progressClock(double now) const;
-  double frontDistance() const;  // nearest laser return in the front box (m), 1e9: none
+  double frontDistance() const;
+  void startParking(double now);
+  void parkStep(double now);  // nearest laser return in the front box (m), 1e9: none
 
   MasterLoopParams params_;
   LogSink log_;
@@ -276,6 +284,7 @@ class MasterExplorationLoop {
   // sweep
   double sweep_turned_ = 0.0, sweep_last_yaw_ = 0.0, sweep_start_ = 0.0;
   // a sweep whose turn is held (the body against a jamb): the other way, then ended (sweep())
+  bool parking_ = false;  // DONE: driving to the parking place (park_radius)
   double sweep_dir_ = 1.0, sweep_check_time_ = 0.0, sweep_check_driven_ = 0.0,
          sweep_check_turned_ = 0.0;
   int captures_done_ = 0;
