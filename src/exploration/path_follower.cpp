@@ -107,11 +107,6 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
         break;
       }
     }
-    if (cmd.blocked && params_.blocked_turn > 0.0 && std::fabs(err) > params_.blocked_turn) {
-      // the path turns before the obstacle: turn towards it on the spot (not blocked)
-      cmd.blocked = false;
-      cmd.angular = std::max(-params_.max_angular, std::min(params_.max_angular, 2.0 * err));
-    }
     // With a body model, the pursuit command itself must keep the body off every return for
     // a short look ahead (the front box misses a jamb beside the body while turning into it).
     if (params_.body_radius > 0.0 && !cmd.blocked &&
@@ -165,7 +160,6 @@ void readFollowerParams(const std::function<void(const char* key, double* value)
   get("narrow_lookahead", &p->narrow_lookahead);
   get("narrow_speed", &p->narrow_speed);
   get("narrow_hold", &p->narrow_hold);
-  get("blocked_turn", &p->blocked_turn);
 }
 
 std::string followerParamsError(const FollowerParams& p) {
@@ -177,9 +171,9 @@ std::string followerParamsError(const FollowerParams& p) {
   if (!(p.body_radius >= 0.0) || !std::isfinite(p.body_offset))
     return "body_radius must be >= 0 and body_offset finite";
   if (!(p.narrow_clearance >= 0.0) || !(p.narrow_lookahead > 0.0) || !(p.narrow_speed > 0.0) ||
-      !(p.narrow_hold >= 0.0) || !(p.blocked_turn >= 0.0))
-    return "narrow_clearance, narrow_hold and blocked_turn must be >= 0, narrow_lookahead and "
-           "narrow_speed positive";
+      !(p.narrow_hold >= 0.0))
+    return "narrow_clearance and narrow_hold must be >= 0, narrow_lookahead and narrow_speed "
+           "positive";
   return "";
 }
 

@@ -170,8 +170,9 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   nav.driver_max_step = pnh.param("driver_max_step", 0.2);
   if (!(nav.driver_max_step > 0.0) || !(nav.park_radius >= 0.0) ||
       !(lp.planner.centre_shift >= 0.0)) {
-    ROS_ERROR("master_explorer: ~driver_max_step must be positive, ~park_radius and "
-              "~path_centre_shift >= 0");
+    ROS_ERROR(
+        "master_explorer: ~driver_max_step must be positive, ~park_radius and "
+        "~path_centre_shift >= 0");
     return false;
   }
   if (!(nav.control_gap > 0.1)) {

@@ -327,38 +327,3 @@ TEST(PathFollower, NarrowModeHoldsForTheBodyLengthAndThenEnds) {
   EXPECT_FALSE(followerParamsError(bad).empty());
   EXPECT_TRUE(followerParamsError(p).empty());
 }
-
-TEST(PathFollower, BlockedAtACornerTurnsTowardsThePath) {
-  // The path turns left 0.3 m before a wall the robot faces 0.5 m ahead (a corridor corner
-  // with a short lookahead): the front box stops the forward motion. Plain, the robot stands
-  // blocked (its supervisor backs off and replans the same corner again and again -- coop_sim:
-  // slaves at one corner for hundreds of seconds); with blocked_turn it turns on the spot
-  // towards the path and drives on.
-  const std::vector<std::pair<Point2D, Point2D>> walls{{{0.45, -3.0}, {0.45, 3.0}}};
-  const std::vector<Point2D> path = densify({{-2.0, 0.0}, {-0.1, 0.0}, {-0.1, 3.0}}, 0.1);
-  for (double turn : {0.0, 0.15}) {
-    FollowerParams p = odeteMaster(false);
-    p.obstacle_stop = 0.6;
-    p.front_half_width = 0.25;
-    p.lookahead = 0.4;
-    p.blocked_turn = turn;
-    p.narrow_clearance = 0.65;
-    PathFollower f(p);
-    f.setPath(path);
-    Pose2D pose{-2.0, 0.0, 0.0};
-    int blocked = 0;
-    const double closest = drive(&f, &pose, walls, 30.0, &blocked);
-    std::printf("turn %.2f blocked %d end (%.2f %.2f) closest %.3f\n", turn, blocked, pose.x, pose.y, closest);
-    if (turn == 0.0) {
-      EXPECT_GT(blocked, 250);
-      EXPECT_LT(pose.y, 0.2);
-    } else {
-      EXPECT_EQ(blocked, 0);
-      EXPECT_GT(pose.y, 2.5);
-      EXPECT_GT(closest, 0.40);
-    }
-  }
-  FollowerParams bad;
-  bad.blocked_turn = -1.0;
-  EXPECT_FALSE(followerParamsError(bad).empty());
-}

@@ -48,10 +48,6 @@ struct FollowerParams {
   double narrow_lookahead = 0.25;  ///< m
   double narrow_speed = 0.15;      ///< m/s
   double narrow_hold = 0.8;        ///< m driven (the body length and a margin)
-  /// A return in the front box stops the forward motion; when the pursuit point is more than
-  /// this many rad off the heading, the robot then turns on the spot towards it (a corner
-  /// where the path turns before a wall) instead of standing blocked. 0: off (blocked).
-  double blocked_turn = 0.0;
 };
 
 /// Reads the follower's parameters by their yaml / ROS names (`max_linear`, `lookahead`, ...,
