@@ -62,7 +62,7 @@ obstacle_memory: 0.0            # s the follower keeps laser returns within 1.2 
 narrow_clearance: 0.65          # m: a laser return this close to the body centre is a narrow place (a doorway): pursuit
 narrow_lookahead: 0.25          #   point narrow_lookahead ahead, at most narrow_speed, for narrow_hold m driven after the
 narrow_speed: 0.15              #   last such return (the jamb beside the body is out of the laser view); 0 = off
-narrow_hold: 0.8                #   (coop_sim --model robots: master-wall contacts 116 -> 2 over 6 seeds, doc/exploration.md)
+narrow_hold: 0.8                #   (coop_sim --model robots, seeds 1-6: master-wall contact 116 -> 4 x 5 s; doc/exploration.md)
 path_centre_shift: 0.1          # m a path point may move sideways off the walls where its clearance < comfort_clearance
                                 # (the cell path ran 10 cm off the middle of 1.0 m doors); 0 = the cell centres
 park_radius: 15.0               # m of path: a master that is done drives to the widest spot this near and parks (makes

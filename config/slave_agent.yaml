@@ -48,6 +48,8 @@ body_offset: 0.05             # m: its centre ahead of base_link
 obstacle_memory: 0.0          # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only
 replan_laser_range: 2.0       # m: a replan around what blocks the slave treats its laser returns this near as obstacles (a slave
                               # of the other team, whose position it is not sent; clutter the grid lacks); 0 = the grid only
+pass_offset: 0.6              # m: that replan finds no way and something stands within 1.2 m ahead (two slaves head-on in a
+                              # corridor): the next 3 m of the path shifted this far to the right (keep right); 0 = off
 back_off_time: 2.0            # s reversing at 0.1 m/s when stuck at an obstacle
 stuck_time: 6.0               # s (sim) without progress while driving before backing off and replanning
 resend_interval: 1.0          # s, negotiation re-send of unacknowledged reservations

@@ -94,6 +94,7 @@ void readExecutorParams(const std::function<void(const char* key, double* value)
       {"robot_avoid_radius", &e->robot_avoid_radius},
       {"replan_laser_range", &e->replan_laser_range},
       {"path_centre_shift", &e->path_centre_shift},
+      {"pass_offset", &e->pass_offset},
       {"position_period", &e->position_period},
       {"robot_radius", &e->traversability.robot_radius},
       {"comfort_clearance", &e->traversability.comfort_clearance},
@@ -124,8 +125,8 @@ std::optional<std::string> checkParams(const ExecutorParams& p) {
   const std::string follower = exploration::followerParamsError(p.nav.follower);
   if (!follower.empty()) return "follower: " + follower;
   if (!(p.scan_if_blocked_within >= 0)) return "~scan_if_blocked_within must be >= 0 (m)";
-  if (!(p.replan_laser_range >= 0) || !(p.path_centre_shift >= 0))
-    return "~replan_laser_range and ~path_centre_shift must be >= 0 (m)";
+  if (!(p.replan_laser_range >= 0) || !(p.path_centre_shift >= 0) || !(p.pass_offset >= 0))
+    return "~replan_laser_range, ~path_centre_shift and ~pass_offset must be >= 0 (m)";
   if (p.max_task_attempts < 1 || !(p.retry_interval >= 0))
     return "~max_task_attempts >= 1 and ~retry_interval >= 0 (s) required";
   if (!parseStrategy(p.variant_name) ||
@@ -803,6 +804,7 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
     ex::releaseFootprint(*grid_, start, p_.traversability.footprint_radius, p_.traversability,
                          &blocked);
     ex::releaseAround(*grid_, start, p_.traversability.robot_radius, &blocked);
+    const std::vector<uint8_t> grid_blocked = avoid_robots ? blocked : std::vector<uint8_t>{};
     if (avoid_robots) {
       // Replanning around the other robots (they block a corridor or scan on the path).
       const int r = static_cast<int>(std::ceil(p_.robot_avoid_radius / grid_->resolution()));
@@ -834,9 +836,13 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
     if (grid_->inBounds(start)) blocked[grid_->index(start.x, start.y)] = 0;
     dt.compute(grid_->width(), grid_->height(), blocked, {start});
     const auto g = reachableNear(*grid_, dt, grid_->worldToCell({goal_.x, goal_.y}), goal_radius_);
-    if (!g) return std::nullopt;
-    const auto dense = dt.pathTo(*g, pose.theta);
-    if (dense.empty()) return std::nullopt;
+    const auto dense = g ? dt.pathTo(*g, pose.theta) : std::vector<ex::Cell>{};
+    if (dense.empty()) {
+      if (!avoid_robots) return std::nullopt;
+      auto pass = passOnTheRight(pose, grid_blocked);
+      if (pass) out_.plans.push_back(*pass);
+      return pass;
+    }
     if (p_.path_centre_shift > 0.0) {
       // the cells moved off the walls where it is tight (doorways)
       path = ex::cellsToWorld(*grid_, dense);
@@ -850,6 +856,47 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
     }
   }
   out_.plans.push_back(path);
+  return path;
+}
+
+std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::passOnTheRight(
+    const ex::Pose2D& pose, const std::vector<uint8_t>& grid_blocked) {
+  const ex::PathFollower& f = nav_.follower();
+  if (!(p_.pass_offset > 0.0) || !grid_ || f.path().size() < 2) return std::nullopt;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  bool ahead = false;
+  for (const auto& w : laser_world_) {
+    const double dx = w.x - pose.x, dy = w.y - pose.y;
+    const double fx = c * dx + s * dy, fy = -s * dx + c * dy;
+    ahead = ahead || (fx > 0.0 && fx < 1.2 && std::fabs(fy) < 0.6);
+  }
+  if (!ahead) return std::nullopt;
+  const double start = f.progress(), end = f.progress() + f.remaining(pose);
+  const double len = std::min(3.0, end - start);
+  if (!(len > 1.0)) return std::nullopt;
+  const double res = grid_->resolution();
+  const auto free = [&](const ex::Point2D& q) {
+    const ex::Cell cell = grid_->worldToCell(q);
+    return grid_->inBounds(cell) && !grid_blocked[grid_->index(cell.x, cell.y)];
+  };
+  std::vector<ex::Point2D> path{{pose.x, pose.y}};
+  for (double a = start + res; a <= start + len + 1e-9; a += res) {
+    const ex::Point2D p = f.pointAt(a), b = f.pointAt(a - 0.05), n = f.pointAt(a + 0.05);
+    const double tl = std::hypot(n.x - b.x, n.y - b.y);
+    if (!(tl > 0.0)) continue;
+    const double rx = (n.y - b.y) / tl, ry = -(n.x - b.x) / tl;  // the right of the path
+    // full offset after 0.3 m, back on the path over the last 0.8 m
+    const double ramp = std::min({1.0, (a - start) / 0.3, (start + len - a) / 0.8});
+    double off = p_.pass_offset * std::max(0.0, ramp);
+    while (off > 0.0 && !free({p.x + off * rx, p.y + off * ry})) off -= res;
+    off = std::max(0.0, off);
+    path.push_back({p.x + off * rx, p.y + off * ry});
+  }
+  for (double a = start + len + res; a < end; a += res) path.push_back(f.pointAt(a));  // rejoined
+  path.push_back(f.pointAt(end));
+  log(Level::INFO, format("no way round what stands within 1.2 m ahead: keeping right (%.1f m) "
+                          "for the next %.1f m",
+                          p_.pass_offset, len));
   return path;
 }
 

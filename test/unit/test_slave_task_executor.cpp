@@ -690,3 +690,55 @@ TEST(SlaveTaskExecutor, ReplanGoesRoundWhatTheLaserSees) {
   bad.replan_laser_range = -1.0;
   EXPECT_TRUE(checkParams(bad).has_value());
 }
+
+// Two slaves head-on in a 2.4 m corridor: with both in its middle the replan around what the
+// laser sees finds no way (the other body and the walls, each inflated, close the corridor)
+// and the slave backed off and drove into it again until the task's time was up (make demo:
+// slave3 1400 s at one spot). Keeping right, the slave passes the other one, which keeps
+// right too (here: it stands 0.3 m to its own right, the slave's left).
+TEST(SlaveTaskExecutor, HeadOnInACorridorKeepsRightAndPasses) {
+  const OccupancyGrid corridor = room({{0.0, 0.0, 12.0, 1.8}, {0.0, 4.2, 12.0, 6.0}});
+  for (double pass : {0.0, 0.6}) {
+    ExecutorParams p = params();
+    p.traversability.robot_radius = 0.65;  // slave_agent.yaml
+    p.nav.follower.obstacle_stop = 0.6;
+    p.nav.follower.front_half_width = 0.25;
+    p.replan_laser_range = 2.0;
+    p.pass_offset = pass;
+    p.nav.budget = 80.0;
+    p.scan_if_blocked_within = 0.5;
+    Sim sim(p, Pose2D{1.0, 3.0, 0.0});
+    sim.ex.setGrid(corridor);
+    // the other slave's box (0.7 x 0.55 m) at x 5.0 .. 5.7, y 3.025 .. 3.575
+    const double x0 = 5.0, x1 = 5.7, y0 = 3.025, y1 = 3.575;
+    sim.obstacles = [&](const Pose2D& r) {
+      std::vector<Point2D> out;
+      const double c = std::cos(r.theta), s = std::sin(r.theta);
+      for (double t = 0.0; t <= 1.0 + 1e-9; t += 0.05)
+        for (const Point2D& w :
+             {Point2D{x0, y0 + t * (y1 - y0)}, Point2D{x1, y0 + t * (y1 - y0)},
+              Point2D{x0 + t * (x1 - x0), y0}, Point2D{x0 + t * (x1 - x0), y1}}) {
+          const double dx = w.x - r.x, dy = w.y - r.y;
+          const Point2D b{c * dx + s * dy, -s * dx + c * dy};
+          if (b.x > 0.0) out.push_back(b);
+        }
+      return out;
+    };
+    double closest = 1e9;
+    sim.each_step = [&](Sim& s) {
+      const double dx = std::max({x0 - s.pose.x, 0.0, s.pose.x - x1});
+      const double dy = std::max({y0 - s.pose.y, 0.0, s.pose.y - y1});
+      closest = std::min(closest, std::hypot(dx, dy));
+    };
+    sim.ex.command("master1", {task(1, 9.0, 3.0)}, sim.now);
+    const bool done = sim.runUntil([&] { return !sim.acks.empty(); }, 100.0);
+    if (pass == 0.0) {
+      EXPECT_FALSE(done && sim.acks[0].done) << dump(sim.logs);
+    } else {
+      ASSERT_TRUE(done) << dump(sim.logs);
+      EXPECT_TRUE(sim.acks[0].done);
+      EXPECT_TRUE(contains(sim.logs, "keeping right")) << dump(sim.logs);
+      EXPECT_GT(closest, 0.4);  // the body (r 0.40) never touched the other one
+    }
+  }
+}

@@ -64,6 +64,12 @@ struct ExecutorParams {
   /// m a path point may move sideways off the walls (exploration::centrePath(); the path is
   /// then the dense cell path, not its turning points); 0: off
   double path_centre_shift = 0.0;
+  /// Beyond the thesis (keep right): a replan around what blocks the slave that finds no path
+  /// while something stands within 1.2 m ahead (two slaves head-on in a corridor, each
+  /// blocking the other's way) shifts the next 3 m of the old path this far to the right
+  /// (less where the grid has no room), then rejoins it. Both slaves keep right, so they pass.
+  /// 0: off (the old path is kept).
+  double pass_offset = 0.0;
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the latest only)
   double obstacle_memory = 0.0;
   double down_grace = 5.0;          ///< wall s a peer must stay down before its tasks are taken
@@ -248,6 +254,8 @@ class SlaveTaskExecutor {
   void giveUp(uint32_t id, const std::string& why, double now);
   const exploration::DistanceTransform* transformFrom(const exploration::Cell& c);
   std::vector<exploration::Point2D> higherPriorityRobots(double now) const;
+  std::optional<std::vector<exploration::Point2D>> passOnTheRight(
+      const exploration::Pose2D& pose, const std::vector<uint8_t>& grid_blocked);
   int priorityOf(const std::string& robot) const;
   bool inTeam(const std::string& robot) const;
 
