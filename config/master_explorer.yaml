@@ -67,6 +67,8 @@ path_centre_shift: 0.1          # m a path point may move sideways off the walls
                                 # (the cell path ran 10 cm off the middle of 1.0 m doors); 0 = the cell centres
 park_radius: 15.0               # m of path: a master that is done drives to the widest spot this near and parks (makes
                                 # room for the slaves; not the middle of a corridor); 0 = it stops where it is
+park_keep_away: 3.0             # m the parking place keeps from every robot it knows of and from its open scan places
+                                # (parked beside a scanning slave, its body was in the range image)
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
 max_blocked_replans: 4        # replans of one target (within 2 m) whose path hit a new obstacle before it is blacklisted

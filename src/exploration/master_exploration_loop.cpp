@@ -879,7 +879,21 @@ void MasterExplorationLoop::startParking(double now) {
   const std::vector<float> clear = occupiedClearance(*grid_);
   const double res = grid_->resolution();
   const float limit = static_cast<float>(params_.nav.park_radius / res);
-  // the widest reachable spot within park_radius of path (ties: the nearer)
+  // what the parking place keeps away from: the robots and our open scan places
+  std::vector<Point2D> avoid;
+  for (const auto& kv : slave_positions_) avoid.push_back(kv.second);
+  for (const auto& kv : peers_)
+    if (kv.second.has_pose) avoid.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
+  for (const auto& t : tasks_)
+    if (t.state != ScanTask::DONE && t.state != ScanTask::FAILED)
+      avoid.push_back(Point2D{t.place.x, t.place.y});
+  const double keep2 = params_.nav.park_keep_away * params_.nav.park_keep_away;
+  const auto away = [&](const Point2D& q) {
+    for (const auto& a : avoid)
+      if ((a.x - q.x) * (a.x - q.x) + (a.y - q.y) * (a.y - q.y) < keep2) return false;
+    return true;
+  };
+  // the widest reachable spot within park_radius of path, away from the robots (ties: nearer)
   Cell best = start;
   float best_clear = clear[grid_->index(start.x, start.y)], best_cost = 0.0f;
   for (int y = 0; y < grid_->height(); ++y)
@@ -887,11 +901,11 @@ void MasterExplorationLoop::startParking(double now) {
       const float v = dt.value(Cell{x, y});
       if (!(v <= limit)) continue;
       const float c = clear[grid_->index(x, y)];
-      if (c > best_clear + 1e-3f || (c > best_clear - 1e-3f && v < best_cost)) {
-        best = Cell{x, y};
-        best_clear = c;
-        best_cost = v;
-      }
+      if (!(c > best_clear + 1e-3f || (c > best_clear - 1e-3f && v < best_cost))) continue;
+      if (!away(grid_->cellToWorld(Cell{x, y}))) continue;
+      best = Cell{x, y};
+      best_clear = c;
+      best_cost = v;
     }
   const double here = clear[grid_->index(start.x, start.y)];
   if (best == start || best_clear < here + 1.0) return;  // no spot a cell wider near

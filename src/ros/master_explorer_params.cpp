@@ -158,6 +158,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   nav.blocked_timeout = pnh.param("blocked_timeout", 15.0);
   nav.stuck_timeout = pnh.param("stuck_timeout", 20.0);
   nav.park_radius = pnh.param("park_radius", 0.0);
+  nav.park_keep_away = pnh.param("park_keep_away", 3.0);
   nav.max_blocked_replans = std::max(1, pnh.param("max_blocked_replans", 4));
   lp.wait_period = pnh.param("wait_period", 3.0);
   cfg->position_period = std::max(0.1, pnh.param("position_period", 2.0));

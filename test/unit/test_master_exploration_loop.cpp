@@ -607,10 +607,22 @@ TEST(MasterExplorationLoop, DoneMasterParksAtTheWidestSpotNearby) {
     EXPECT_GT(run.pose.y, 1.4);
     EXPECT_LT(run.pose.y, 3.6);
     EXPECT_EQ(run.loop.state(), MasterState::DONE);
+    // away from its open scan place (the first sweep's, at the start)
+    EXPECT_GT(std::hypot(run.pose.x - 2.4, run.pose.y - 2.8), 3.0);
     // parked: no command any more, and no second parking
     run.until([] { return false; }, 5.0);
     EXPECT_EQ(run.logged("making room"), 1);
     ASSERT_TRUE(run.last_cmd.has_value());
     EXPECT_EQ(run.last_cmd->linear, 0.0);
   }
+  // a slave (scanning) in the hall: the master parks at least park_keep_away from it
+  MasterLoopParams p = testParams();
+  p.nav.park_radius = 15.0;
+  p.slaves = {"slave1"};
+  Script run(p, Pose2D{2.4, 2.8, 0.0});
+  ASSERT_TRUE(run.loop.setGrid(g));
+  run.loop.onSlavePosition("slave1", Point2D{8.4, 2.8});
+  ASSERT_TRUE(run.untilState(MasterState::DONE, 20.0));
+  run.until([&] { return run.logged("parked at") > 0; }, 60.0);
+  EXPECT_GT(std::hypot(run.pose.x - 8.4, run.pose.y - 2.8), 3.0 - 0.3);
 }

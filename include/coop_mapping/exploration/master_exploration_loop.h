@@ -63,6 +63,10 @@ struct MasterNavParams {
   /// middle of a corridor, which a slave cannot pass (coop_sim --model robots: slaves backing
   /// off a parked master for 500 s). 0: it stops where it is.
   double park_radius = 0.0;
+  /// m the parking place keeps from every robot it knows of (slaves, peers) and from its open
+  /// scan places: a master parked beside a scanning slave is in its range image (the willow
+  /// crop: model error 7 cm mean, p95 0.45 m, with master1 parked 0.6 m from slave1's scan).
+  double park_keep_away = 3.0;
 };
 
 struct MasterLoopParams {
