@@ -59,10 +59,12 @@ robot_stop: 1.0
 body_radius: 0.0                # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40: README Status)
 body_offset: 0.05               # m: its centre ahead of base_link
 obstacle_memory: 0.0            # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only (3 s cost time in coop_sim --model robots)
-narrow_clearance: 0.65          # m: a laser return this close to the body centre is a narrow place (a doorway): pursuit
+narrow_clearance: 0.0           # m: a laser return this close to the body centre is a narrow place (a doorway): pursuit
 narrow_lookahead: 0.25          #   point narrow_lookahead ahead, at most narrow_speed, for narrow_hold m driven after the
 narrow_speed: 0.15              #   last such return (the jamb beside the body is out of the laser view); 0 = off
-narrow_hold: 0.8                #   (coop_sim --model robots, seeds 1-6: master-wall contact 116 -> 4 x 5 s; doc/exploration.md)
+narrow_hold: 0.8                #   OFF for the master: 0.65 slowed it near the other robots at the start, where the slaves
+                                #   take their first scans, and its body went into them (willow crop: model error 5.6 / 7.2 cm
+                                #   mean, p95 0.44 m, against 2.3 cm off); README Status
 path_centre_shift: 0.1          # m a path point may move sideways off the walls where its clearance < comfort_clearance
                                 # (the cell path ran 10 cm off the middle of 1.0 m doors); 0 = the cell centres
 park_radius: 15.0               # m of path: a master that is done drives to the widest spot this near and parks (makes
