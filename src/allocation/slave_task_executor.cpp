@@ -804,7 +804,9 @@ std::optional<std::vector<ex::Point2D>> SlaveTaskExecutor::plan(const ex::Pose2D
     ex::releaseFootprint(*grid_, start, p_.traversability.footprint_radius, p_.traversability,
                          &blocked);
     ex::releaseAround(*grid_, start, p_.traversability.robot_radius, &blocked);
-    const std::vector<uint8_t> grid_blocked = avoid_robots ? blocked : std::vector<uint8_t>{};
+    // the walls-only mask for passOnTheRight() (copied only when that can run)
+    const std::vector<uint8_t> grid_blocked =
+        avoid_robots && p_.pass_offset > 0.0 ? blocked : std::vector<uint8_t>{};
     if (avoid_robots) {
       // Replanning around the other robots (they block a corridor or scan on the path).
       const int r = static_cast<int>(std::ceil(p_.robot_avoid_radius / grid_->resolution()));

@@ -26,22 +26,9 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
                                         std::vector<float>* weights) {
   const int w = grid.width(), h = grid.height();
   const double res = grid.resolution();
-  cv::Mat free_of_occ(h, w, CV_8UC1);
   const auto& lo = grid.logOdds();
-  bool any_occupied = false;
-  for (int y = 0; y < h; ++y) {
-    uint8_t* row = free_of_occ.ptr<uint8_t>(y);
-    const float* l = lo.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const bool occ = l[x] > 0.0f;
-      row[x] = occ ? 0 : 255;
-      any_occupied = any_occupied || occ;
-    }
-  }
   // Distance (cells) from every cell centre to the nearest Occupied cell centre.
-  cv::Mat dist;
-  if (any_occupied)
-    cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const std::vector<float> dist = occupiedClearance(grid);
   const float hard = static_cast<float>(params.hardClearance(res) / res);
   const bool soft = params.clearance_cost > 0.0 && params.comfort_clearance * (1.0 / res) > hard;
   const float comfort = static_cast<float>(params.comfort_clearance / res);
@@ -52,11 +39,11 @@ std::vector<uint8_t> traversabilityMask(const OccupancyGrid& grid,
   }
   std::vector<uint8_t> blocked(static_cast<size_t>(w) * h);
   for (int y = 0; y < h; ++y) {
-    const float* d = any_occupied ? dist.ptr<float>(y) : nullptr;
+    const float* d = dist.data() + static_cast<size_t>(y) * w;
     const float* l = lo.data() + static_cast<size_t>(y) * w;
     uint8_t* out = blocked.data() + static_cast<size_t>(y) * w;
     for (int x = 0; x < w; ++x) {
-      const float c = d ? d[x] : std::numeric_limits<float>::infinity();
+      const float c = d[x];
       out[x] = (c < hard || l[x] > 0.0f || (!params.unknown_traversable && l[x] == 0.0f)) ? 1 : 0;
       if (weights && soft && c < comfort)
         (*weights)[static_cast<size_t>(y) * w + x] =
@@ -81,10 +68,10 @@ std::vector<float> occupiedClearance(const OccupancyGrid& grid) {
   }
   std::vector<float> out(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
   if (!any_occupied) return out;
-  cv::Mat dist;
+  // The result is written straight into `out` (same size and type: no reallocation).
+  cv::Mat dist(h, w, CV_32F, out.data());
   cv::distanceTransform(free_of_occ, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  for (int y = 0; y < h; ++y)
-    std::copy(dist.ptr<float>(y), dist.ptr<float>(y) + w, out.begin() + static_cast<size_t>(y) * w);
+  CV_Assert(dist.data == reinterpret_cast<uchar*>(out.data()));
   return out;
 }
 

@@ -926,11 +926,16 @@ void MasterExplorationLoop::startParking(double now) {
                    path.back().x, path.back().y, best_clear * res, here * res, best_cost * res));
 }
 
-void MasterExplorationLoop::parkStep(double now) {
+std::vector<Point2D> MasterExplorationLoop::recentPeerPositions(double now) const {
   std::vector<Point2D> others;
   for (const auto& kv : peers_)
     if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
       others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
+  return others;
+}
+
+void MasterExplorationLoop::parkStep(double now) {
+  const std::vector<Point2D> others = recentPeerPositions(now);
   const navigation::ProgressClock clock = progressClock(now);
   const navigation::NavStep step = supervisor_.step(pose_, obstacles_base_, others, now, &clock);
   switch (step.event) {
@@ -954,10 +959,7 @@ void MasterExplorationLoop::parkStep(double now) {
 }
 
 void MasterExplorationLoop::navigate(double now) {
-  std::vector<Point2D> others;
-  for (const auto& kv : peers_)
-    if (kv.second.up && kv.second.has_pose && now - kv.second.pose_stamp < 5.0)
-      others.push_back(Point2D{kv.second.pose.x, kv.second.pose.y});
+  const std::vector<Point2D> others = recentPeerPositions(now);
   const navigation::ProgressClock clock = progressClock(now);
   // the returns of the last seconds: a jamb beside the body is out of the laser's view
   const navigation::NavStep step = supervisor_.step(

@@ -235,6 +235,8 @@ class MasterExplorationLoop {
   void sendAcknowledgement(const std::vector<StrategyEvent>& events, double now);
   void sendEdgeMap();
   std::vector<std::string> peersUp() const;
+  /// Positions of the peers that are up and reported a pose within the last 5 s.
+  std::vector<Point2D> recentPeerPositions(double now) const;
   void recordTask(double now);
   void planScanPlaces(double now);
   void sendTasksToSlaves(double now);
