@@ -42,10 +42,15 @@ struct MasterExplorationLoop::NavSupervision {
   double last_check = 0.0;
   double backup_until = 0.0;
   bool backup = false;
-  // blocked-path replans of one target
-  int blocked_replans = 0;
-  bool has_blocked_target = false;
-  Point2D blocked_target;
+  // Blocked-path replans per target (within 2 m) since the last progress: a master that
+  // alternates between targets whose paths are all blocked in turn (a wall seen and then
+  // cleared again by rays through a thin or broken wall) gives each of them up, instead of
+  // driving between them for ever (seen on willow in coop_sim: 10,000 s).
+  struct BlockedTarget {
+    Point2D target;
+    int replans = 0;
+  };
+  std::vector<BlockedTarget> blocked;
 
   void shift(double gap) {
     last_check += gap;
@@ -53,17 +58,18 @@ struct MasterExplorationLoop::NavSupervision {
   }
   /// A replan because the path ran into an obstacle: true when the target is to be given up.
   bool blockedReplan(const Point2D& target) {
-    if (has_blocked_target && distance(target, blocked_target) <= 2.0)
-      ++blocked_replans;
-    else
-      blocked_replans = 1;
-    has_blocked_target = true;
-    blocked_target = target;
-    if (blocked_replans < params.max_blocked_replans) return false;
-    blocked_replans = 0;
-    has_blocked_target = false;
-    return true;
+    for (auto it = blocked.begin(); it != blocked.end(); ++it) {
+      if (distance(target, it->target) > 2.0) continue;
+      it->target = target;
+      if (++it->replans < params.max_blocked_replans) return false;
+      blocked.erase(it);
+      return true;
+    }
+    blocked.push_back(BlockedTarget{target, 1});
+    return blocked.back().replans >= params.max_blocked_replans;
   }
+  /// Progress (a target reached or seen on the way, failures forgiven): the counts start again.
+  void clearBlocked() { blocked.clear(); }
 };
 
 navigation::SupervisorParams masterSupervisorParams(const FollowerParams& follower,
@@ -797,7 +803,7 @@ bool MasterExplorationLoop::planNoTarget(double now, bool was_done, const Strate
                      planner_->blacklist().size(), blacklist_retries_done_,
                      params_.blacklist_retries));
     planner_->forgiveFailures();
-    nav_->has_blocked_target = false;
+    nav_->clearBlocked();
     return true;  // plan again
   }
   if (last_plan_.done) {
@@ -966,7 +972,7 @@ void MasterExplorationLoop::navigate(double now) {
       pose_, params_.obstacle_memory > 0.0 ? obstacle_memory_.around(pose_, now) : obstacles_base_,
       others, now, &clock);
   if (step.event == navigation::NavEvent::ARRIVED) {
-    nav_->has_blocked_target = false;
+    nav_->clearBlocked();
     stop();
     supervisor_.clear();
     startSweep(now);
@@ -980,7 +986,7 @@ void MasterExplorationLoop::navigate(double now) {
     const int r = std::max(
         1, static_cast<int>(std::ceil(params_.nav.early_arrival_radius / grid_->resolution())));
     if (!frontierWithin(*grid_, tc, r)) {
-      nav_->has_blocked_target = false;
+      nav_->clearBlocked();
       stop();
       supervisor_.clear();
       setState(MasterState::PLANNING, "target region explored on the way");
@@ -993,7 +999,7 @@ void MasterExplorationLoop::navigate(double now) {
       if (nav_->blockedReplan(target_)) {
         while (!planner_->isBlacklisted(target_)) planner_->reportFailure(target_);
         return fail("path blocked " + std::to_string(params_.nav.max_blocked_replans) +
-                    " times in a row");
+                    " times since the last target reached");
       }
       stop();
       supervisor_.clear();

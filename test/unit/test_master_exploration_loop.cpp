@@ -241,12 +241,42 @@ TEST(MasterExplorationLoop, PathBlockedAgainAndAgainBlacklistsTheTarget) {
       ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 1.0)) << k;
     }
   }
-  EXPECT_EQ(run.states().back(), "planning: path blocked 3 times in a row");
-  EXPECT_EQ(run.logged("failed (path blocked 3 times in a row): blacklisted"), 1);
+  EXPECT_EQ(run.states().back(), "planning: path blocked 3 times since the last target reached");
+  EXPECT_EQ(run.logged("failed (path blocked 3 times since the last target reached): blacklisted"),
+            1);
   EXPECT_TRUE(run.loop.planner().isBlacklisted(blocked.back()));
   // the next plan goes elsewhere on the frontier (not to the blacklisted target)
   ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 1.0));
   EXPECT_GT(distance(run.loop.target(), blocked.back()), p.planner.blacklist_radius);
+}
+
+TEST(MasterExplorationLoop, TargetsBlockedInTurnAreEachGivenUp) {
+  // Two frontiers (x 0.2 m and x 7 m); whichever side the master drives to gets a wall across
+  // the room and the other side's wall clears (a wall seen, then cleared by rays through it:
+  // willow in coop_sim drove between such targets for 10,000 s). Without a memory per target
+  // the count of blocked replans starts again at every change of side and nothing is given up.
+  MasterLoopParams p = testParams();
+  p.nav.max_blocked_replans = 3;
+  Script run(p, Pose2D{3.6, 3.0, 0.0});
+  const OccupancyGrid open = room(35, false, true);
+  ASSERT_TRUE(run.loop.setGrid(open));
+  ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 20.0));
+  int flips = 0;
+  while (run.loop.planner().blacklist().empty() && flips < 12) {
+    OccupancyGrid g = open;
+    const int wall_x = run.loop.target().x > run.pose.x ? 28 : 8;  // across the way there
+    fill(&g, wall_x, 5, wall_x, 24, kWall);
+    ASSERT_TRUE(run.loop.setGrid(g));
+    ++flips;
+    ASSERT_TRUE(run.untilState(MasterState::PLANNING, 1.5)) << flips;
+    if (!run.loop.planner().blacklist().empty()) break;
+    EXPECT_EQ(run.states().back(), "planning: path blocked by a new obstacle");
+    ASSERT_TRUE(run.untilState(MasterState::NAVIGATING, 1.0)) << flips;
+  }
+  // A1 B1 A2 B2 A3: the first side is given up at its third blocked path
+  EXPECT_EQ(flips, 5);
+  EXPECT_EQ(run.logged("failed (path blocked 3 times since the last target reached): blacklisted"),
+            1);
 }
 
 TEST(MasterExplorationLoop, StuckRobotBacksOffBlacklistsAndIsForgivenBeforeDone) {
