@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "coop_mapping/allocation/allocation.h"
@@ -855,12 +856,30 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
   return false;
 }
 
-double MasterExplorationLoop::frontDistance() const {
-  double front = 1e9;
+std::string MasterExplorationLoop::frontDetail(double now) const {
+  const Point2D* nearest = nullptr;
   for (const auto& o : obstacles_base_)
-    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width)
-      front = std::min(front, o.x);
-  return front;
+    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width &&
+        (!nearest || o.x < nearest->x))
+      nearest = &o;
+  if (!nearest) return "nothing in front now";
+  const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
+  const Point2D w{pose_.x + c * nearest->x - s * nearest->y,
+                  pose_.y + s * nearest->x + c * nearest->y};
+  std::string cell = "outside the grid";
+  if (grid_) {
+    const Cell g = grid_->worldToCell(w);
+    if (grid_->inBounds(g)) {
+      const CellClass k = grid_->classify(g.x, g.y);
+      cell = k == CellClass::OCCUPIED ? "occupied" : k == CellClass::OPEN ? "free" : "unknown";
+      cell += " in the grid";
+    }
+  }
+  double robot = std::numeric_limits<double>::infinity();
+  for (const Point2D& q : recentPeerPositions(now)) robot = std::min(robot, distance(q, w));
+  return formatString("front %.2f m: (%.2f, %.2f) lateral %+.2f m, %s", nearest->x, w.x, w.y,
+                      nearest->y, cell.c_str()) +
+         (std::isfinite(robot) ? formatString(", nearest robot %.2f m from it", robot) : "");
 }
 
 navigation::ProgressClock MasterExplorationLoop::progressClock(double now) const {
@@ -1019,7 +1038,7 @@ void MasterExplorationLoop::navigate(double now) {
       return fail("stuck");
     }
     case navigation::NavEvent::BLOCKED_TIMEOUT:
-      log(LogLevel::WARN, step.reason + formatString(" (front %.2f m)", frontDistance()));
+      log(LogLevel::WARN, step.reason + " (" + frontDetail(now) + ")");
       return fail("blocked");
     case navigation::NavEvent::BUDGET_EXCEEDED:
       log(LogLevel::WARN, step.reason);

@@ -109,8 +109,8 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
     }
     // With a body model, the pursuit command itself must keep the body off every return for
     // a short look ahead (the front box misses a jamb beside the body while turning into it).
-    if (params_.body_radius > 0.0 && !cmd.blocked &&
-        !arcClear(cmd.linear, cmd.angular, 0.5, obstacles)) {
+    if (params_.body_radius > 0.0 && params_.body_lookahead > 0.0 && !cmd.blocked &&
+        !arcClear(cmd.linear, cmd.angular, params_.body_lookahead, obstacles)) {
       cmd.linear = 0.0;
       cmd.blocked = true;
     }
@@ -156,6 +156,7 @@ void readFollowerParams(const std::function<void(const char* key, double* value)
   get("robot_stop", &p->robot_stop);
   get("body_radius", &p->body_radius);
   get("body_offset", &p->body_offset);
+  get("body_lookahead", &p->body_lookahead);
   get("narrow_clearance", &p->narrow_clearance);
   get("narrow_lookahead", &p->narrow_lookahead);
   get("narrow_speed", &p->narrow_speed);
@@ -168,8 +169,8 @@ std::string followerParamsError(const FollowerParams& p) {
   if (!(p.goal_tolerance > 0.0) || !(p.obstacle_stop >= 0.0) || !(p.front_half_width >= 0.0) ||
       !(p.robot_stop >= 0.0))
     return "goal_tolerance must be positive, obstacle_stop, front_half_width and robot_stop >= 0";
-  if (!(p.body_radius >= 0.0) || !std::isfinite(p.body_offset))
-    return "body_radius must be >= 0 and body_offset finite";
+  if (!(p.body_radius >= 0.0) || !std::isfinite(p.body_offset) || !(p.body_lookahead >= 0.0))
+    return "body_radius and body_lookahead must be >= 0 and body_offset finite";
   if (!(p.narrow_clearance >= 0.0) || !(p.narrow_lookahead > 0.0) || !(p.narrow_speed > 0.0) ||
       !(p.narrow_hold >= 0.0))
     return "narrow_clearance and narrow_hold must be >= 0, narrow_lookahead and narrow_speed "

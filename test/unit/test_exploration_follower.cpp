@@ -262,6 +262,33 @@ TEST(PathFollower, DoorwayEnteredOffCentreIsPassedOnAFreeArc) {
   }
 }
 
+TEST(PathFollower, WallCornerAtTheFrontBoxEdgeIsPassedOnEscapeArcsOnly) {
+  // coop_sim on willow: the masters stood 15 s at a time (299 times in one run) with a wall
+  // corner at the edge of the front box (lateral 0.38-0.40 m, 0.3-0.55 m ahead) on a cell
+  // path that rounds it. The end (0.52, 0.39) of a wall running up along x = 0.52; the
+  // path goes on 0.58 m past it and turns left. With the front box only the robot waits for
+  // good; with the body disc for the escape arcs only (body_lookahead 0: the pursuit command
+  // is not checked against the disc) it rounds the corner clear of the wall.
+  const std::vector<std::pair<Point2D, Point2D>> walls{{{0.52, 0.39}, {0.52, 4.0}}};
+  const std::vector<Point2D> path{{0.0, 0.0}, {1.1, 0.0}, {1.1, 3.5}};
+  for (bool escape : {false, true}) {
+    FollowerParams p = odeteMaster(escape);
+    p.body_lookahead = 0.0;
+    PathFollower f(p);
+    f.setPath(path);
+    Pose2D pose{0.0, 0.0, 0.0};
+    int blocked = 0;
+    const double closest = drive(&f, &pose, walls, 60.0, &blocked);
+    if (!escape) {
+      EXPECT_LT(pose.y, 0.5) << "with the front box only the robot does not pass";
+      EXPECT_GT(blocked, 300);
+    } else {
+      EXPECT_GT(pose.y, 3.0) << pose.x << ", " << pose.y;
+      EXPECT_GT(closest, 0.40) << "the body touched the wall";
+    }
+  }
+}
+
 TEST(PathFollower, WallAcrossThePathStaysBlocked) {
   // The path runs into a wall the grid did not hold: no arc gets nearer without touching it,
   // so the robot stops (and its supervisor reacts), it does not wander along the wall.

@@ -249,7 +249,8 @@ class MasterExplorationLoop {
   double elapsed(double since, double driven_since, double now) const;
   Pose2D progressPose(const Pose2D& pose, double now) const;
   navigation::ProgressClock progressClock(double now) const;
-  double frontDistance() const;
+  /// The nearest laser return in the front box: where, and what the grid and the robots are there.
+  std::string frontDetail(double now) const;
   void startParking(double now);
   void parkStep(double now);  // nearest laser return in the front box (m), 1e9: none
 

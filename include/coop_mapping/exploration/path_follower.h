@@ -35,7 +35,11 @@ struct FollowerParams {
   /// robot only stops) centred `body_offset` m ahead of base_link (the URDF collision cylinder).
   double body_radius = 0.0;
   double body_offset = 0.0;
-  double body_margin = 0.03;    ///< m kept between the body and every return on an arc
+  double body_margin = 0.03;  ///< m kept between the body and every return on an arc
+  /// s for which the pursuit command itself must keep the body off the returns (with
+  /// body_radius > 0); 0: the pursuit is stopped by the front box only, and the body disc is
+  /// used for the escape arcs when it stops it.
+  double body_lookahead = 0.5;
   double escape_horizon = 1.5;  ///< s of each candidate arc checked
   /// Beyond the thesis (regulated pure pursuit): in a narrow place -- a laser return closer
   /// than `narrow_clearance` m to the body centre, or one seen there within the last
