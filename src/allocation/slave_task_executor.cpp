@@ -549,6 +549,8 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
       break;
     }
     default:
+      if (step.event == navigation::NavEvent::FOLLOWING && !step.reason.empty())
+        log(Level::INFO, step.reason);  // a held turn reversed
       break;
   }
   out_.cmds.push_back({step.linear, step.angular});

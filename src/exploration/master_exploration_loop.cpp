@@ -990,6 +990,8 @@ void MasterExplorationLoop::navigate(double now) {
   const navigation::NavStep step = supervisor_.step(
       pose_, params_.obstacle_memory > 0.0 ? obstacle_memory_.around(pose_, now) : obstacles_base_,
       others, now, &clock);
+  if (step.event == navigation::NavEvent::FOLLOWING && !step.reason.empty())
+    log(LogLevel::INFO, step.reason);  // a held turn reversed
   if (step.event == navigation::NavEvent::ARRIVED) {
     nav_->clearBlocked();
     stop();

@@ -63,6 +63,7 @@ void NavigationSupervisor::start(const std::vector<ex::Point2D>& path, const ex:
   start_driven_ = progress_driven_ = progress ? progress->driven : 0.0;
   blocked_ = false;
   blocked_spell_ = false;
+  turning_ = false;
 }
 
 void NavigationSupervisor::clear() {
@@ -70,6 +71,38 @@ void NavigationSupervisor::clear() {
   started_ = false;
   blocked_ = false;
   blocked_spell_ = false;
+  turning_ = false;
+}
+
+bool NavigationSupervisor::heldTurn(const ex::Pose2D& at, double now, const ProgressClock* progress,
+                                    ex::FollowerCommand* cmd) {
+  const bool on_the_spot = !cmd->blocked && cmd->linear == 0.0 && cmd->angular != 0.0;
+  if (!(params_.held_turn_time > 0.0) || !on_the_spot) {
+    turning_ = false;
+    return false;
+  }
+  const double driven = progress ? progress->driven : 0.0;
+  bool reversed = false;
+  if (!turning_) {  // a new turn: the follower's direction
+    turning_ = true;
+    turn_sign_ = 0;
+    turn_reversed_ = false;
+    turn_since_ = now;
+    turn_since_driven_ = driven;
+    turn_theta_ = at.theta;
+  } else if (std::fabs(ex::normalizeAngle(at.theta - turn_theta_)) > 0.05) {
+    turn_since_ = now;  // it turns
+    turn_since_driven_ = driven;
+    turn_theta_ = at.theta;
+  } else if (!turn_reversed_ &&
+             elapsed(turn_since_, turn_since_driven_, now, progress) > params_.held_turn_time) {
+    turn_sign_ = cmd->angular > 0.0 ? -1 : 1;
+    turn_reversed_ = reversed = true;
+    turn_since_ = now;
+    turn_since_driven_ = driven;
+  }
+  if (turn_sign_ != 0) cmd->angular = turn_sign_ * std::fabs(cmd->angular);
+  return reversed;
 }
 
 void NavigationSupervisor::shift(double dt) {
@@ -130,11 +163,14 @@ NavStep NavigationSupervisor::step(const ex::Pose2D& pose,
     replan_pending_ = false;
     replan(pose, &out);
   }
-  const auto cmd = follower_.update(pose, obstacles, yield_to);
+  auto cmd = follower_.update(pose, obstacles, yield_to);
   if (cmd.reached) {
     out.event = NavEvent::ARRIVED;
     return out;
   }
+  if (heldTurn(at, now, progress, &cmd))
+    out.reason = format("turn on the spot held for %.1f s at (%.2f, %.2f); turning the other way",
+                        params_.held_turn_time, pose.x, pose.y);
   // No progress although motion is commanded (e.g. a wall grazed at the side, outside the
   // front stop box, or a body the laser does not see). Turning counts as progress.
   if ((cmd.blocked && params_.blocked_is_progress) ||

@@ -398,3 +398,42 @@ TEST(NavigationSupervisor, BudgetGivenToStartReplacesTheParameter) {
   EXPECT_EQ(s.event, NavEvent::BLOCKED);
   EXPECT_EQ(s.linear, 0.0);
 }
+
+TEST(NavigationSupervisor, HeldTurnOnTheSpotTurnsTheOtherWay) {
+  // The goal is behind the robot, a little to its right: the follower turns right on the spot.
+  // A wall beside the body holds that turn (the body disc ahead of the wheel axis swings into
+  // it; coop_sim on willow: masters held turning for up to 1,300 s); turning left is free.
+  // After held_turn_time without a turn the robot turns left the long way round and arrives;
+  // with the rule off it never turns and is stuck.
+  for (bool rule : {true, false}) {
+    SupervisorParams p = slaveParams();
+    p.stuck_backs_off = false;
+    if (!rule) p.held_turn_time = 0.0;
+    NavigationSupervisor sup(p);
+    Pose2D pose{0, 0, 0};
+    sup.start({{0, 0}, {-3.0, -0.5}}, pose, 0.0);
+    std::vector<NavEvent> events;
+    int right = 0, left = 0, held_lines = 0;
+    for (double t = 0.0; t < 60.0; t += kDt) {
+      const NavStep s = sup.step(pose, {}, {}, t);
+      events.push_back(s.event);
+      if (s.event == NavEvent::ARRIVED || s.event == NavEvent::STUCK) break;
+      if (s.reason.find("turn on the spot held for 2.0 s at (0.00, 0.00); turning the other way") !=
+          std::string::npos)
+        ++held_lines;
+      if (s.linear == 0.0 && s.angular < 0.0) ++right;
+      if (s.linear == 0.0 && s.angular > 0.0) ++left;
+      if (s.angular < 0.0 && s.linear == 0.0) continue;  // held: the turn right does not happen
+      integrate(s, &pose);
+    }
+    if (rule) {
+      EXPECT_EQ(events.back(), NavEvent::ARRIVED);
+      EXPECT_EQ(held_lines, 1);
+      EXPECT_NEAR(right, 21, 1);  // 2 s held, then the other way
+      EXPECT_GT(left, 20);
+    } else {
+      EXPECT_EQ(events.back(), NavEvent::STUCK);
+      EXPECT_EQ(left, 0);
+    }
+  }
+}

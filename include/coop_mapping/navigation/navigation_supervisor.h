@@ -40,6 +40,11 @@ struct SupervisorParams {
   double replan_after = 3.0;
   /// s blocked without a break before BLOCKED_TIMEOUT (<= 0: never).
   double blocked_timeout = 0.0;
+  /// Beyond the thesis: a turn on the spot the robot does not make (the heading moves less
+  /// than 0.05 rad in this many s on the progress clock: the body disc, a little ahead of the
+  /// wheel axis, swings into a wall or a robot beside it that the laser does not see) is made
+  /// the other way round, once per turn. <= 0: off.
+  double held_turn_time = 2.0;
   double back_off_time = 2.0;   ///< s of reversing
   double back_off_speed = 0.1;  ///< m/s while reversing
   /// s from start() before BUDGET_EXCEEDED (<= 0: no budget; start() may give its own).
@@ -145,6 +150,14 @@ class NavigationSupervisor {
   double blocked_origin_ = 0.0;  ///< start of the blocked spell blocked_timeout counts
   double back_off_until_ = -1e300;
   bool replan_pending_ = false;
+  // held turn on the spot (held_turn_time)
+  bool turning_ = false;
+  double turn_since_ = 0.0, turn_since_driven_ = 0.0, turn_theta_ = 0.0;
+  int turn_sign_ = 0;  ///< the direction forced after a held turn (0: the follower's)
+  bool turn_reversed_ = false;
+  /// Applies held_turn_time to a follower command; true when it reversed the turn now.
+  bool heldTurn(const exploration::Pose2D& at, double now, const ProgressClock* progress,
+                exploration::FollowerCommand* cmd);
 };
 
 }  // namespace navigation
