@@ -74,6 +74,8 @@ park_keep_away: 3.0             # m the parking place keeps from every robot it 
 navigation_timeout_factor: 3.0
 blocked_timeout: 15.0
 max_blocked_replans: 4        # replans of one target (within 2 m) whose path hit a new obstacle before it is blacklisted
+no_go_radius: 0.25              # m: blocked 15 s by a wall (Occupied, no robot near), the planner keeps paths this far from
+                                # the point 0.45 m ahead until the blacklist is forgiven (a gap the body cannot pass); 0 = off
 stuck_timeout: 20.0             # no 0.3 m of progress for this long: back up, count a failure
 max_failures: 2                 # a target that failed twice is blacklisted
 blacklist_radius: 0.6

@@ -237,9 +237,13 @@ void DistanceTransform::compute(int width, int height, const std::vector<uint8_t
 }
 
 void DistanceTransform::compute(const OccupancyGrid& grid, const TraversabilityParams& params,
-                                const std::vector<Cell>& seeds) {
+                                const std::vector<Cell>& seeds,
+                                const std::vector<size_t>* extra_blocked) {
   std::vector<float> weights;
   std::vector<uint8_t> blocked = traversabilityMask(grid, params, &weights);
+  if (extra_blocked)
+    for (size_t i : *extra_blocked)
+      if (i < blocked.size()) blocked[i] = 1;
   const double release =
       params.start_release_radius >= 0.0 ? params.start_release_radius : params.robot_radius;
   if (params.footprint_radius > 0.0)

@@ -856,6 +856,29 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
   return false;
 }
 
+void MasterExplorationLoop::blockedByAWall(double now) {
+  if (!(params_.nav.no_go_radius > 0.0) || !grid_) return;
+  const Point2D* nearest = nullptr;
+  for (const auto& o : obstacles_base_)
+    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width &&
+        (!nearest || o.x < nearest->x))
+      nearest = &o;
+  if (!nearest) return;
+  const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
+  const Point2D w{pose_.x + c * nearest->x - s * nearest->y,
+                  pose_.y + s * nearest->x + c * nearest->y};
+  const Cell g = grid_->worldToCell(w);
+  if (!grid_->inBounds(g) || grid_->classify(g.x, g.y) != CellClass::OCCUPIED) return;
+  for (const Point2D& q : recentPeerPositions(now))
+    if (distance(q, w) < 1.0) return;  // a robot: it moves on
+  const Point2D gap{pose_.x + 0.45 * c, pose_.y + 0.45 * s};
+  planner_->addNoGo(gap, params_.nav.no_go_radius);
+  log(LogLevel::INFO,
+      formatString("no paths through (%.2f, %.2f) any more (radius %.2f m): a wall "
+                   "the body did not pass (%zu such places)",
+                   gap.x, gap.y, params_.nav.no_go_radius, planner_->noGo().size()));
+}
+
 std::string MasterExplorationLoop::frontDetail(double now) const {
   const Point2D* nearest = nullptr;
   for (const auto& o : obstacles_base_)
@@ -1041,6 +1064,7 @@ void MasterExplorationLoop::navigate(double now) {
     }
     case navigation::NavEvent::BLOCKED_TIMEOUT:
       log(LogLevel::WARN, step.reason + " (" + frontDetail(now) + ")");
+      blockedByAWall(now);
       return fail("blocked");
     case navigation::NavEvent::BUDGET_EXCEEDED:
       log(LogLevel::WARN, step.reason);

@@ -21,7 +21,18 @@ PlanResult ExplorationPlanner::plan(const OccupancyGrid& grid, StrategyInput inp
   last_grid_ = &grid;
   last_heading_ = input.pose.theta;
   const Cell start = grid.worldToCell(Point2D{input.pose.x, input.pose.y});
-  dt_.compute(grid, params_.traversability, {start});         // eq. 4.1, once for all
+  std::vector<size_t> no_go;  // the cells of the places the robot could not pass
+  for (const auto& g : no_go_) {
+    const Cell c = grid.worldToCell(g.first);
+    const int r = static_cast<int>(std::ceil(g.second / grid.resolution()));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx)
+        if ((dx * dx + dy * dy) * grid.resolution() * grid.resolution() <= g.second * g.second &&
+            grid.inBounds(c.x + dx, c.y + dy) && !(c.x + dx == start.x && c.y + dy == start.y))
+          no_go.push_back(grid.index(c.x + dx, c.y + dy));
+  }
+  dt_.compute(grid, params_.traversability, {start},
+              no_go.empty() ? nullptr : &no_go);              // eq. 4.1, once for all
   res.regions = findFrontierRegions(grid, params_.frontier);  // Fig. 4.2
   snapTargets(grid, dt_, &res.regions);
   std::vector<uint8_t> blocked(res.regions.size(), 0);

@@ -159,6 +159,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   nav.stuck_timeout = pnh.param("stuck_timeout", 20.0);
   nav.park_radius = pnh.param("park_radius", 0.0);
   nav.park_keep_away = pnh.param("park_keep_away", 3.0);
+  nav.no_go_radius = pnh.param("no_go_radius", 0.25);
   nav.max_blocked_replans = std::max(1, pnh.param("max_blocked_replans", 4));
   lp.wait_period = pnh.param("wait_period", 3.0);
   cfg->position_period = std::max(0.1, pnh.param("position_period", 2.0));
@@ -170,10 +171,10 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   nav.control_gap = pnh.param("control_gap", 1.0);
   nav.driver_max_step = pnh.param("driver_max_step", 0.2);
   if (!(nav.driver_max_step > 0.0) || !(nav.park_radius >= 0.0) ||
-      !(lp.planner.centre_shift >= 0.0)) {
+      !(lp.planner.centre_shift >= 0.0) || !(nav.no_go_radius >= 0.0)) {
     ROS_ERROR(
-        "master_explorer: ~driver_max_step must be positive, ~park_radius and "
-        "~path_centre_shift >= 0");
+        "master_explorer: ~driver_max_step must be positive, ~park_radius, ~path_centre_shift "
+        "and ~no_go_radius >= 0");
     return false;
   }
   if (!(nav.control_gap > 0.1)) {

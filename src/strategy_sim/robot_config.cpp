@@ -108,6 +108,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("stuck_timeout", &nav.stuck_timeout);
   f.get("park_radius", &nav.park_radius);
   f.get("park_keep_away", &nav.park_keep_away);
+  f.get("no_go_radius", &nav.no_go_radius);
   f.get("max_blocked_replans", &nav.max_blocked_replans);
   nav.max_blocked_replans = std::max(1, nav.max_blocked_replans);
   f.get("wait_period", &lp->wait_period);

@@ -195,3 +195,41 @@ TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
   EXPECT_NE(line.find("1 frontier regions (0.5 m) unreachable"), std::string::npos) << line;
   EXPECT_NE(line.find("largest: 0.5 m at (1.4,"), std::string::npos) << line;
 }
+
+// A no-go place (ExplorationPlanner::addNoGo: where the master was blocked by a wall it could
+// not pass) shuts the slot for the wave until the failures are forgiven.
+TEST(ExplorationFrontier, NoGoPlaceShutsAGapUntilForgiven) {
+  const auto g = asciiGrid(
+      {
+          "####################",
+          "#..........#????????",
+          "#..........#????????",
+          "#..........#????????",
+          "#.............??????",
+          "#.............??????",
+          "#.............??????",
+          "#..........#????????",
+          "#..........#????????",
+          "#..........#????????",
+          "####################",
+      },
+      0.1);
+  PlannerParams pp;
+  pp.traversability.robot_radius = 0.15;  // the 0.3 m slot is open for the wave
+  pp.frontier.robot_width = 0.2;
+  ExplorationPlanner planner(pp, std::make_unique<FrontierStrategy>(StrategyParams{}));
+  StrategyInput in;
+  in.self = "master1";
+  in.pose = Pose2D{0.45, 0.55, 0.0};
+  const PlanResult open = planner.plan(g, in);
+  ASSERT_FALSE(open.done);
+  ASSERT_GE(open.region, 0);
+  EXPECT_GT(open.target.x, 1.2);  // behind the slot
+  planner.addNoGo(Point2D{1.15, open.target.y}, 0.15);
+  const PlanResult shut = planner.plan(g, in);
+  EXPECT_TRUE(shut.done);
+  EXPECT_EQ(frontierLeft(shut, planner).unreachable_regions, 1);
+  planner.forgiveFailures();
+  EXPECT_TRUE(planner.noGo().empty());
+  EXPECT_FALSE(planner.plan(g, in).done);
+}

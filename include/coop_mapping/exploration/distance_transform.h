@@ -97,8 +97,9 @@ class DistanceTransform {
   void compute(int width, int height, const std::vector<uint8_t>& blocked,
                const std::vector<Cell>& seeds, const std::vector<float>* weights = nullptr);
   /// @brief Convenience: mask from the grid (with release around the first seed) + compute.
+  /// `extra_blocked` (optional, row-major cell indices): blocked as well, before the release.
   void compute(const OccupancyGrid& grid, const TraversabilityParams& params,
-               const std::vector<Cell>& seeds);
+               const std::vector<Cell>& seeds, const std::vector<size_t>* extra_blocked = nullptr);
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -48,10 +48,16 @@ struct MasterNavParams {
   double timeout_factor = 3.0;    ///< budget = path length / max_linear * factor + 30 s
   double blocked_timeout = 15.0;  ///< s stopped for an obstacle / robot in front: failure
   double stuck_timeout = 20.0;    ///< s (driven) without 0.3 m of progress: failure + back-off
-  /// Replans of one target because its path ran into a newly seen obstacle: after this many in
-  /// a row (targets within 2 m count as the same) the target is blacklisted, so a frontier that
-  /// is never reachable cannot hold a master forever.
+  /// Replans of one target because its path ran into a newly seen obstacle: after this many
+  /// since the last target reached (targets within 2 m count as the same) the target is
+  /// blacklisted, so a frontier that is never reachable cannot hold a master forever.
   int max_blocked_replans = 4;
+  /// Beyond the thesis: blocked for blocked_timeout by a wall (the return in the front box is
+  /// Occupied in the grid, no robot within 1 m of it), the master's planner keeps its paths
+  /// this far (m) from the point 0.45 m ahead of where it stood (ExplorationPlanner::addNoGo)
+  /// until the blacklist is forgiven: the next target is not tried through the same gap.
+  /// 0: off.
+  double no_go_radius = 0.25;
   double early_arrival_radius = 0.6;  ///< no frontier cell this close to the target: arrived
   /// Control ticks further apart than this (the caller did not run while the clock went on)
   /// do not count towards the stuck / blocked / navigation / sweep timeouts.
@@ -251,6 +257,8 @@ class MasterExplorationLoop {
   navigation::ProgressClock progressClock(double now) const;
   /// The nearest laser return in the front box: where, and what the grid and the robots are there.
   std::string frontDetail(double now) const;
+  /// After a blocked timeout: a no-go place for the planner when a wall blocked (no_go_radius).
+  void blockedByAWall(double now);
   void startParking(double now);
   void parkStep(double now);  // nearest laser return in the front box (m), 1e9: none
 

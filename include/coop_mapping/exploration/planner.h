@@ -83,7 +83,15 @@ class ExplorationPlanner {
   void forgiveFailures() {
     failures_.clear();
     blacklist_.clear();
+    no_go_.clear();
   }
+  /// @brief Beyond the thesis: a place the robot could not pass although the grid lets the
+  /// wave through (a gap a little wider than the planner's clearance but narrower than the
+  /// body's stop box): no path passes within `radius` of `p` (the robot's own cell is always
+  /// released) until forgiveFailures(). Without it, every target behind such a gap was tried
+  /// through it in turn, 15 s of waiting each (coop_sim on willow: hundreds of times a run).
+  void addNoGo(const Point2D& p, double radius) { no_go_.emplace_back(p, radius); }
+  const std::vector<std::pair<Point2D, double>>& noGo() const { return no_go_; }
 
   MasterStrategy& strategy() { return *strategy_; }
   const DistanceTransform& distanceTransform() const { return dt_; }
@@ -98,6 +106,7 @@ class ExplorationPlanner {
   double last_heading_ = 0.0;
   std::vector<std::pair<Point2D, int>> failures_;
   std::vector<Point2D> blacklist_;
+  std::vector<std::pair<Point2D, double>> no_go_;
 };
 
 }  // namespace exploration
