@@ -858,15 +858,9 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
 
 void MasterExplorationLoop::blockedByAWall(double now) {
   if (!(params_.nav.no_go_radius > 0.0) || !grid_) return;
-  const Point2D* nearest = nullptr;
-  for (const auto& o : obstacles_base_)
-    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width &&
-        (!nearest || o.x < nearest->x))
-      nearest = &o;
-  if (!nearest) return;
+  Point2D w;
+  if (!nearestFrontReturn(&w)) return;
   const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
-  const Point2D w{pose_.x + c * nearest->x - s * nearest->y,
-                  pose_.y + s * nearest->x + c * nearest->y};
   const Cell g = grid_->worldToCell(w);
   if (!grid_->inBounds(g) || grid_->classify(g.x, g.y) != CellClass::OCCUPIED) return;
   for (const Point2D& q : recentPeerPositions(now))
@@ -879,16 +873,24 @@ void MasterExplorationLoop::blockedByAWall(double now) {
                    gap.x, gap.y, params_.nav.no_go_radius, planner_->noGo().size()));
 }
 
-std::string MasterExplorationLoop::frontDetail(double now) const {
+const Point2D* MasterExplorationLoop::nearestFrontReturn(Point2D* world) const {
   const Point2D* nearest = nullptr;
   for (const auto& o : obstacles_base_)
     if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width &&
         (!nearest || o.x < nearest->x))
       nearest = &o;
+  if (nearest && world) {
+    const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
+    *world = Point2D{pose_.x + c * nearest->x - s * nearest->y,
+                     pose_.y + s * nearest->x + c * nearest->y};
+  }
+  return nearest;
+}
+
+std::string MasterExplorationLoop::frontDetail(double now) const {
+  Point2D w;
+  const Point2D* nearest = nearestFrontReturn(&w);
   if (!nearest) return "nothing in front now";
-  const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
-  const Point2D w{pose_.x + c * nearest->x - s * nearest->y,
-                  pose_.y + s * nearest->x + c * nearest->y};
   std::string cell = "outside the grid";
   if (grid_) {
     const Cell g = grid_->worldToCell(w);

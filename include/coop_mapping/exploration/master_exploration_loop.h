@@ -257,6 +257,9 @@ class MasterExplorationLoop {
   navigation::ProgressClock progressClock(double now) const;
   /// The nearest laser return in the front box: where, and what the grid and the robots are there.
   std::string frontDetail(double now) const;
+  /// The nearest laser return in the front box (base frame; nullptr: none), and in the map
+  /// frame in *world.
+  const Point2D* nearestFrontReturn(Point2D* world) const;
   /// After a blocked timeout: a no-go place for the planner when a wall blocked (no_go_radius).
   void blockedByAWall(double now);
   void startParking(double now);
