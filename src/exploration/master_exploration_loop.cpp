@@ -842,7 +842,7 @@ void MasterExplorationLoop::fail(const std::string& why) {
   setState(MasterState::PLANNING, why);
 }
 
-bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
+bool MasterExplorationLoop::pathBlocked(const Pose2D& pose, Point2D* where) {
   // (per path cell: the inflated obstacles of traversabilityMask() at that cell only)
   const Cell here = grid_->worldToCell(Point2D{pose.x, pose.y});
   const auto& path = supervisor_.follower().path();
@@ -850,8 +850,10 @@ bool MasterExplorationLoop::pathBlocked(const Pose2D& pose) {
     const Cell c = grid_->worldToCell(path[k]);
     if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
     if (grid_->inBounds(c) && grid_->classify(c.x, c.y) != CellClass::UNKNOWN &&
-        inflatedObstacleAt(*grid_, inflation_, c))
+        inflatedObstacleAt(*grid_, inflation_, c)) {
+      if (where) *where = path[k];
       return true;
+    }
   }
   return false;
 }
@@ -863,7 +865,7 @@ void MasterExplorationLoop::blockedByAWall(double now) {
   const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
   const Cell g = grid_->worldToCell(w);
   if (!grid_->inBounds(g) || grid_->classify(g.x, g.y) != CellClass::OCCUPIED) return;
-  for (const Point2D& q : recentPeerPositions(now))
+  for (const Point2D& q : knownRobotPositions(now))
     if (distance(q, w) < 1.0) return;  // a robot: it moves on
   const Point2D gap{pose_.x + 0.45 * c, pose_.y + 0.45 * s};
   planner_->addNoGo(gap, params_.nav.no_go_radius);
@@ -901,7 +903,7 @@ std::string MasterExplorationLoop::frontDetail(double now) const {
     }
   }
   double robot = std::numeric_limits<double>::infinity();
-  for (const Point2D& q : recentPeerPositions(now)) robot = std::min(robot, distance(q, w));
+  for (const Point2D& q : knownRobotPositions(now)) robot = std::min(robot, distance(q, w));
   return formatString("front %.2f m: (%.2f, %.2f) lateral %+.2f m, %s", nearest->x, w.x, w.y,
                       nearest->y, cell.c_str()) +
          (std::isfinite(robot) ? formatString(", nearest robot %.2f m from it", robot) : "");
@@ -984,6 +986,12 @@ std::vector<Point2D> MasterExplorationLoop::recentPeerPositions(double now) cons
   return others;
 }
 
+std::vector<Point2D> MasterExplorationLoop::knownRobotPositions(double now) const {
+  std::vector<Point2D> out = recentPeerPositions(now);
+  for (const auto& kv : slave_positions_) out.push_back(kv.second);
+  return out;
+}
+
 void MasterExplorationLoop::parkStep(double now) {
   const std::vector<Point2D> others = recentPeerPositions(now);
   const navigation::ProgressClock clock = progressClock(now);
@@ -1039,10 +1047,15 @@ void MasterExplorationLoop::navigate(double now) {
       return;
     }
     // the path ahead runs into a newly seen obstacle: plan again (not a failure)
-    if (pathBlocked(pose_)) {
+    Point2D where;
+    if (pathBlocked(pose_, &where)) {
       // Beyond the thesis: a target whose every new path runs into an obstacle (typically a
-      // frontier behind a gap narrower than the robot) is given up after a few replans.
-      if (nav_->blockedReplan(target_)) {
+      // frontier behind a gap narrower than the robot) is given up after a few replans. A path
+      // blocked beside a robot (its body in the grid; it moves on) does not count.
+      bool by_robot = false;
+      for (const Point2D& q : knownRobotPositions(now))
+        by_robot = by_robot || distance(q, where) < 1.2;
+      if (!by_robot && nav_->blockedReplan(target_)) {
         while (!planner_->isBlacklisted(target_)) planner_->reportFailure(target_);
         return fail("path blocked " + std::to_string(params_.nav.max_blocked_replans) +
                     " times since the last target reached");

@@ -235,7 +235,8 @@ class MasterExplorationLoop {
   void plan(double now);
   bool planNoTarget(double now, bool was_done, const StrategyInput& in);
   void navigate(double now);
-  bool pathBlocked(const Pose2D& pose);
+  /// The path ahead runs into an inflated obstacle; *where: the first such path point.
+  bool pathBlocked(const Pose2D& pose, Point2D* where = nullptr);
   void fail(const std::string& why);
   void shiftTimers(double gap);
   void sendAcknowledgement(const std::vector<StrategyEvent>& events, double now);
@@ -243,6 +244,8 @@ class MasterExplorationLoop {
   std::vector<std::string> peersUp() const;
   /// Positions of the peers that are up and reported a pose within the last 5 s.
   std::vector<Point2D> recentPeerPositions(double now) const;
+  /// Those and our slaves' last reported positions.
+  std::vector<Point2D> knownRobotPositions(double now) const;
   void recordTask(double now);
   void planScanPlaces(double now);
   void sendTasksToSlaves(double now);
