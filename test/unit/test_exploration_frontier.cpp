@@ -156,11 +156,11 @@ TEST(ExplorationFrontier, FrontierWithinAgreesWithTheWholeGridMask) {
   EXPECT_LT(positives, checks - checks / 10);
 }
 
-// The "done" line: a robot with frontier only behind a gap it cannot pass is done, and says
-// that frontier is unreachable and where (issue 18: not "no region left").
-TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
-  // 0.1 m cells: a room, a 0.3 m slot in its right wall, unknown space behind it.
-  const auto g = asciiGrid(
+namespace {
+
+/// 0.1 m cells: a room, a 0.3 m slot in its right wall, unknown space behind it.
+OccupancyGrid slotRoom() {
+  return asciiGrid(
       {
           "####################",
           "#..........#????????",
@@ -176,6 +176,14 @@ TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
           "####################",
       },
       0.1);
+}
+
+}  // namespace
+
+// The "done" line: a robot with frontier only behind a gap it cannot pass is done, and says
+// that frontier is unreachable and where (issue 18: not "no region left").
+TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
+  const OccupancyGrid g = slotRoom();
   PlannerParams pp;
   pp.traversability.robot_radius = 0.30;  // blocked within 0.25 m of a wall cell: the slot is shut
   pp.frontier.robot_width = 0.2;
@@ -199,21 +207,7 @@ TEST(ExplorationFrontier, DoneSaysWhichFrontierIsUnreachable) {
 // A no-go place (ExplorationPlanner::addNoGo: where the master was blocked by a wall it could
 // not pass) shuts the slot for the wave until the failures are forgiven.
 TEST(ExplorationFrontier, NoGoPlaceShutsAGapUntilForgiven) {
-  const auto g = asciiGrid(
-      {
-          "####################",
-          "#..........#????????",
-          "#..........#????????",
-          "#..........#????????",
-          "#.............??????",
-          "#.............??????",
-          "#.............??????",
-          "#..........#????????",
-          "#..........#????????",
-          "#..........#????????",
-          "####################",
-      },
-      0.1);
+  const OccupancyGrid g = slotRoom();
   PlannerParams pp;
   pp.traversability.robot_radius = 0.15;  // the 0.3 m slot is open for the wave
   pp.frontier.robot_width = 0.2;

@@ -266,7 +266,7 @@ class MasterExplorationLoop {
   /// After a blocked timeout: a no-go place for the planner when a wall blocked (no_go_radius).
   void blockedByAWall(double now);
   void startParking(double now);
-  void parkStep(double now);  // nearest laser return in the front box (m), 1e9: none
+  void parkStep(double now);
 
   MasterLoopParams params_;
   LogSink log_;
