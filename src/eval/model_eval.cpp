@@ -500,13 +500,21 @@ ModelStats ModelEvaluator::evaluateCloud(const std::vector<Eigen::Vector3f>& poi
     std::vector<int> idx;
     std::vector<float> d2;
     const double r = params_.match_radius;
-    for (const auto& q : samples_) {
+    s.sample_covered_fraction.assign(samples_.size(), 0.0f);
+    for (size_t k = 0; k < samples_.size(); ++k) {
+      const auto& q = samples_[k];
+      int covered = 0;
       for (double z : heights_) {
         const pcl::PointXYZ sp(static_cast<float>(q.x()), static_cast<float>(q.y()),
                                static_cast<float>(z));
-        if (tree.radiusSearch(sp, r, idx, d2, 1) > 0) ++s.wall_samples_covered;
+        if (tree.radiusSearch(sp, r, idx, d2, 1) > 0) ++covered;
       }
+      s.wall_samples_covered += covered;
+      if (!heights_.empty())
+        s.sample_covered_fraction[k] = static_cast<float>(covered) / heights_.size();
     }
+  } else {
+    s.sample_covered_fraction.assign(samples_.size(), 0.0f);
   }
   s.wall_completeness =
       s.wall_samples ? double(s.wall_samples_covered) / double(s.wall_samples) : 0.0;

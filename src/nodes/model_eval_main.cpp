@@ -1,7 +1,10 @@
 // model_eval: a run's figures against the true floor plan (doc/eval.md). ROS-free.
 //   model_eval --world W.world.yaml [--cloud global_map.pcd] [--grid grid.yaml]
 //              [--master-grid a.yaml --master-grid b.yaml] [--map-pose x,y,theta]
-//              [--json out.json]
+//              [--scan-poses scans.json|poses.txt [--urdf slave.urdf]] [--json out.json]
+//              [--png truth.png]
+// --scan-poses: the cloud is simulated (eval/scan_sim.h) at the given slave poses (world
+// frame; coop_sim --model robots writes "scans"): a run's scan places measured without ROS.
 // Prints the figures and writes them as JSON; exits 1 with a one-line reason on bad input.
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -18,7 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "coop_mapping/common/robot_model.h"
 #include "coop_mapping/eval/model_eval.h"
+#include "coop_mapping/eval/scan_sim.h"
 #include "coop_mapping/sim/world.h"
 
 using namespace coop_mapping;
@@ -116,7 +121,8 @@ std::string gridFigures(const eval::ModelEvaluator& ev, const std::string& grid_
 
 // The --png picture of the truth side. "" or the reason.
 std::string writePicture(const sim::World& world, const eval::ModelEvaluator& ev,
-                         const cv::Mat& explored, const std::string& png_path) {
+                         const cv::Mat& explored, const std::vector<float>& sample_fraction,
+                         const std::vector<sim::Pose2>& scans, const std::string& png_path) {
   const auto& plan = world.plan();
   cv::Mat img(plan.height, plan.width, CV_8UC3, cv::Scalar(0, 0, 0));
   for (int r = 0; r < plan.height; ++r)
@@ -132,10 +138,21 @@ std::string writePicture(const sim::World& world, const eval::ModelEvaluator& ev
     const Eigen::Vector2i cl = world.cellOf(x, y);
     return cv::Point(cl.x(), plan.height - 1 - cl.y());
   };
-  for (const auto& q : ev.wallSamples2d()) {
-    const cv::Point p = pix(q.x(), q.y());
-    if (p.x >= 0 && p.y >= 0 && p.x < img.cols && p.y < img.rows)
-      img.at<cv::Vec3b>(p) = cv::Vec3b(0, 0, 255);
+  const auto& samples = ev.wallSamples2d();
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const cv::Point p = pix(samples[k].x(), samples[k].y());
+    if (p.x < 0 || p.y < 0 || p.x >= img.cols || p.y >= img.rows) continue;
+    // red = no model point near the face; with a model, red -> green by the covered heights
+    const double f = k < sample_fraction.size() ? sample_fraction[k] : 0.0;
+    img.at<cv::Vec3b>(p) =
+        cv::Vec3b(0, static_cast<uint8_t>(200 * f), static_cast<uint8_t>(255 * (1.0 - f)));
+  }
+  const int r = std::max(2, static_cast<int>(0.25 / plan.resolution));
+  for (const auto& sp : scans) {
+    const cv::Point c = pix(sp.x, sp.y);
+    cv::circle(img, c, r, cv::Scalar(255, 0, 255), -1);
+    cv::line(img, c, pix(sp.x + 0.8 * std::cos(sp.theta), sp.y + 0.8 * std::sin(sp.theta)),
+             cv::Scalar(255, 0, 255), 1);
   }
   for (const auto& sp : eval::worldStarts(world))
     cv::circle(img, pix(sp.x, sp.y), std::max(2, static_cast<int>(0.4 / plan.resolution)),
@@ -145,20 +162,44 @@ std::string writePicture(const sim::World& world, const eval::ModelEvaluator& ev
 }
 
 // Model error and wall completeness of the fused cloud. "" or the reason.
-std::string cloudFigures(const eval::ModelEvaluator& ev, const std::string& cloud_path,
-                         const sim::Pose2& map_pose, nlohmann::json* j) {
+std::string loadCloud(const std::string& cloud_path, const sim::Pose2& map_pose,
+                      std::vector<Eigen::Vector3f>* pts) {
   if (!std::filesystem::exists(cloud_path)) return "no such cloud file: " + cloud_path;
   pcl::PointCloud<pcl::PointXYZ> cloud;
   if (pcl::io::loadPCDFile(cloud_path, cloud) != 0) return "cannot read cloud " + cloud_path;
-  std::vector<Eigen::Vector3f> pts;
-  pts.reserve(cloud.size());
+  pts->reserve(pts->size() + cloud.size());
   const double c = std::cos(map_pose.theta), s = std::sin(map_pose.theta);
   for (const auto& p : cloud.points) {
-    pts.emplace_back(static_cast<float>(map_pose.x + c * p.x - s * p.y),
-                     static_cast<float>(map_pose.y + s * p.x + c * p.y), p.z);
+    pts->emplace_back(static_cast<float>(map_pose.x + c * p.x - s * p.y),
+                      static_cast<float>(map_pose.y + s * p.x + c * p.y), p.z);
   }
-  const auto m = ev.evaluateCloud(pts);
-  if (m.points == 0) return "cloud " + cloud_path + " has no finite point";
+  return "";
+}
+
+// The simulated cloud of --scan-poses (world frame). "" or the reason.
+std::string simulateScans(const sim::World& world, const std::string& poses_path,
+                          const std::string& urdf_path, std::vector<sim::Pose2>* poses,
+                          std::vector<Eigen::Vector3f>* pts) {
+  std::string err;
+  if (!eval::loadScanPoses(poses_path, poses, &err)) return err;
+  const auto model = RobotModel::fromFile(urdf_path, &err);
+  if (!model) return "cannot load the slave URDF " + urdf_path + ": " + err;
+  const auto mount = model->mount("rosi");
+  if (!mount) return urdf_path + " has no 'rosi' link";
+  const auto cloud = eval::simulatedScanCloud(world, *poses, *mount);
+  pts->insert(pts->end(), cloud.begin(), cloud.end());
+  std::printf("model_eval: %zu simulated RoSi scans (%zu points) at the poses of %s\n",
+              poses->size(), cloud.size(), poses_path.c_str());
+  return "";
+}
+
+// Model error and wall completeness of the cloud (world frame). "" or the reason.
+std::string cloudFigures(const eval::ModelEvaluator& ev, const std::vector<Eigen::Vector3f>& pts,
+                         const std::string& what, nlohmann::json* j,
+                         std::vector<float>* sample_fraction) {
+  auto m = ev.evaluateCloud(pts);
+  if (m.points == 0) return what + " has no finite point";
+  *sample_fraction = std::move(m.sample_covered_fraction);
   (*j)["fused_points"] = m.points;
   (*j)["nonfinite_points"] = m.nonfinite_points;
   (*j)["error_points"] = m.error_points;
@@ -199,16 +240,24 @@ int main(int argc, char** argv) {
   std::string png_path;
   app.add_option("--png", png_path,
                  "picture of the truth side: solid black, free grey, reachable "
-                 "white (orange: not explored by the grids given), sampled wall faces red, "
+                 "white (orange: not explored by the grids given), sampled wall faces red "
+                 "(with a cloud: red -> green by the heights covered), scan poses magenta, "
                  "starts blue");
   app.add_option("--footprint-radius", params.footprint_radius, "robot radius (m)")
       ->capture_default_str();
   app.add_option("--match-radius", params.match_radius, "wall sample covered within (m)")
       ->capture_default_str();
+  std::string scans_path, urdf_path;
+  app.add_option("--scan-poses", scans_path,
+                 "simulate a RoSi scan at each slave pose of this file (world frame: coop_sim's "
+                 "JSON \"scans\", or lines \"x y theta\") and evaluate their cloud "
+                 "(added to --cloud's)");
+  app.add_option("--urdf", urdf_path,
+                 "slave URDF with the 'rosi' link (default: the package's odete2_slave.urdf)");
   CLI11_PARSE(app, argc, argv);
 
-  if (cloud_path.empty() && grid_path.empty() && master_grids.empty())
-    return fail("nothing to evaluate: give --cloud, --grid or --master-grid");
+  if (cloud_path.empty() && grid_path.empty() && master_grids.empty() && scans_path.empty())
+    return fail("nothing to evaluate: give --cloud, --scan-poses, --grid or --master-grid");
   std::string err;
   auto world = sim::World::load(world_path, &err);
   if (!world) return fail("cannot load world: " + err);
@@ -235,11 +284,29 @@ int main(int argc, char** argv) {
     err = gridFigures(ev, grid_path, master_grids, map_pose, &j, &explored);
     if (!err.empty()) return fail(err);
   }
-  if (!png_path.empty()) {
-    if (err = writePicture(*world, ev, explored, png_path); !err.empty()) return fail(err);
+  std::vector<float> sample_fraction;  // per wall sample: covered heights (empty: no cloud)
+  std::vector<sim::Pose2> scans;
+  if (!cloud_path.empty() || !scans_path.empty()) {
+    std::vector<Eigen::Vector3f> pts;
+    if (!cloud_path.empty())
+      if (err = loadCloud(cloud_path, map_pose, &pts); !err.empty()) return fail(err);
+    if (!scans_path.empty()) {
+      if (urdf_path.empty()) {
+        const std::string worlds = sim::World::builtinDir();
+        if (worlds.empty()) return fail("no coop_mapping package found: give --urdf");
+        urdf_path =
+            (std::filesystem::path(worlds).parent_path() / "urdf" / "odete2_slave.urdf").string();
+      }
+      err = simulateScans(*world, scans_path, urdf_path, &scans, &pts);
+      if (!err.empty()) return fail(err);
+      j["scans"] = scans.size();
+    }
+    const std::string what = cloud_path.empty() ? "the simulated scans" : "cloud " + cloud_path;
+    if (err = cloudFigures(ev, pts, what, &j, &sample_fraction); !err.empty()) return fail(err);
   }
-  if (!cloud_path.empty()) {
-    if (err = cloudFigures(ev, cloud_path, map_pose, &j); !err.empty()) return fail(err);
+  if (!png_path.empty()) {
+    err = writePicture(*world, ev, explored, sample_fraction, scans, png_path);
+    if (!err.empty()) return fail(err);
   }
   if (!json_path.empty()) {
     std::ofstream f(json_path);

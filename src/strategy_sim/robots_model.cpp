@@ -408,6 +408,8 @@ class RobotsModel {
       sl.exec->scanSent(now_);
       ++sl.body.stats.tasks_done;
       ++sl.body.stats.steps;
+      out_->scans.push_back({sl.body.truth.x, sl.body.truth.y, sl.body.truth.theta,
+                             static_cast<int>(masters_.size() + s), now_});
       scanned_[{owner, sl.scan_task}] = static_cast<int>(s);
       if (const int k = masterIndex(to); k >= 0)
         post(cfg_.latency_s, [this, k, owner, task = sl.scan_task] {

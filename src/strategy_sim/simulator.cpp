@@ -286,6 +286,11 @@ std::string toJson(const SimResult& r, const SimConfig& c) {
     }
   }
   j["robots"] = robots;
+  if (c.model == "robots") {
+    nlohmann::json scans = nlohmann::json::array();
+    for (const auto& sc : r.scans) scans.push_back({sc.x, sc.y, sc.theta, sc.robot, sc.t});
+    j["scans"] = scans;  // [x, y, theta, robot, t]: model_eval --scan-poses
+  }
   nlohmann::json cov = nlohmann::json::array();
   for (const auto& p : r.coverage_over_time) cov.push_back({p.first, p.second});
   j["coverage_over_time"] = cov;

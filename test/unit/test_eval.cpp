@@ -15,6 +15,7 @@
 #include <string>
 
 #include "coop_mapping/eval/model_eval.h"
+#include "coop_mapping/eval/scan_sim.h"
 
 using namespace coop_mapping;
 namespace fs = std::filesystem;
@@ -403,6 +404,68 @@ TEST(Eval, RayCastCoverageOfAPath) {
   EXPECT_EQ(eval::rayCastCoverage(world, {}, 1.0).size(), m.size());
 }
 
+// The simulated RoSi (scan_sim.h) in the 4 x 4 m room: a scan from (2, 3) facing +x sees the
+// wall x = 5 in front (3 m away) over its whole height band and nothing of the wall behind.
+TEST(ScanSim, ScanSeesTheWallInFrontNotTheOneBehind) {
+  PlanBuilder b(6, 6);
+  b.free(1, 1, 5, 5);
+  const sim::World world = sim::World::fromGrid(b.plan, 2.5);
+  const eval::ModelEvaluator ev(b.plan, 2.5, {pose(3, 3)});
+  ASSERT_TRUE(ev.valid());
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  mount.translation() = Eigen::Vector3d(0.2, 0.0, 0.8);  // odete2_slave.urdf's rosi joint
+  const auto pts = eval::simulatedScanCloud(world, {pose(2, 3, 0.0)}, mount);
+  ASSERT_GT(pts.size(), 10000u);
+  const auto s = ev.evaluateCloud(pts);
+  EXPECT_LT(s.error_mean_m, 0.02);  // the RoSi's 1 cm noise
+  ASSERT_EQ(s.sample_covered_fraction.size(), ev.wallSamples2d().size());
+  double front = 0, behind = 0;
+  int n_front = 0, n_behind = 0;
+  for (size_t k = 0; k < ev.wallSamples2d().size(); ++k) {
+    const auto& q = ev.wallSamples2d()[k];
+    if (q.x() > 4.9 && std::fabs(q.y() - 3.0) < 1.5)
+      front += s.sample_covered_fraction[k], ++n_front;
+    if (q.x() < 1.1) behind += s.sample_covered_fraction[k], ++n_behind;
+  }
+  ASSERT_GT(n_front, 0);
+  ASSERT_GT(n_behind, 0);
+  EXPECT_GT(front / n_front, 0.95);
+  EXPECT_EQ(behind, 0.0);
+  // One scan each way sees more than one scan: completeness grows with the scans.
+  const auto two =
+      ev.evaluateCloud(eval::simulatedScanCloud(world, {pose(2, 3, 0.0), pose(4, 3, M_PI)}, mount));
+  EXPECT_GT(two.wall_completeness, s.wall_completeness + 0.1);
+  EXPECT_TRUE(eval::simulatedScanCloud(world, {}, mount).empty());
+}
+
+TEST(ScanSim, ScanPosesFromCoopSimJsonOrText) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("test_scan_poses_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "sim.json") << R"({"scans": [[1.0, 2.0, 0.5, 2, 10.0], [3, 4, -1]]})";
+  std::ofstream(dir / "poses.txt") << "# x y theta\n1 2 0.5\n\n3,4,-1  # second\n";
+  std::ofstream(dir / "bad.txt") << "1 2 0.5\n3 4\n";
+  std::ofstream(dir / "nan.txt") << "1 nan 0\n";
+  std::ofstream(dir / "noscans.json") << R"({"tasks": 3})";
+  std::ofstream(dir / "badjson.json") << R"({"scans": [[1, 2]]})";
+  std::vector<sim::Pose2> p;
+  std::string err;
+  for (const char* f : {"sim.json", "poses.txt"}) {
+    ASSERT_TRUE(eval::loadScanPoses((dir / f).string(), &p, &err)) << f << ": " << err;
+    ASSERT_EQ(p.size(), 2u) << f;
+    EXPECT_DOUBLE_EQ(p[0].theta, 0.5);
+    EXPECT_DOUBLE_EQ(p[1].y, 4.0);
+  }
+  EXPECT_FALSE(eval::loadScanPoses((dir / "bad.txt").string(), &p, &err));
+  EXPECT_NE(err.find("bad.txt:2"), std::string::npos) << err;
+  for (const char* f : {"nan.txt", "noscans.json", "badjson.json", "missing.txt"}) {
+    err.clear();
+    EXPECT_FALSE(eval::loadScanPoses((dir / f).string(), &p, &err)) << f;
+    EXPECT_FALSE(err.empty()) << f;
+  }
+  fs::remove_all(dir);
+}
+
 #ifdef MODEL_EVAL_BIN
 namespace {
 // A square-room world on disk: floor plan PGM + YAML and a world YAML with master1's start.
@@ -486,6 +549,25 @@ TEST(ModelEvalCli, FiguresAndErrors) {
   EXPECT_NE(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --map-pose 1,2"), 0);
   EXPECT_NE(run(w + " --cloud " + (dir / "cloud.pcd").string() + " --map-pose 1,nan,0"), 0);
   EXPECT_NE(run(w), 0);  // nothing to evaluate
+  // Simulated scans at slave poses (world frame): two opposite scans cover part of the walls;
+  // a missing or malformed pose file is an error.
+  std::ofstream(dir / "poses.txt") << "2 3 0\n4 3 3.14159\n";
+  std::ofstream(dir / "bad.txt") << "2 3\n";
+  ASSERT_EQ(run(w + " --scan-poses " + (dir / "poses.txt").string() + " --json " +
+                (dir / "scans.json").string() + " --png " + (dir / "scans.png").string()),
+            0);
+  std::ifstream sf(dir / "scans.json");
+  const auto js2 = nlohmann::json::parse(
+      std::string((std::istreambuf_iterator<char>(sf)), std::istreambuf_iterator<char>()));
+  EXPECT_EQ(js2["scans"].get<int>(), 2);
+  EXPECT_GT(js2["wall_completeness"].get<double>(), 0.2);
+  EXPECT_LT(js2["model_error_mean_m"].get<double>(), 0.03);
+  EXPECT_TRUE(fs::exists(dir / "scans.png"));
+  EXPECT_NE(run(w + " --scan-poses " + (dir / "bad.txt").string()), 0);
+  EXPECT_NE(run(w + " --scan-poses " + (dir / "missing.txt").string()), 0);
+  EXPECT_NE(run(w + " --scan-poses " + (dir / "poses.txt").string() + " --urdf " +
+                (dir / "missing.urdf").string()),
+            0);
   fs::remove_all(dir);
 }
 #endif

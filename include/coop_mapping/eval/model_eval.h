@@ -60,6 +60,8 @@ struct ModelStats {
   size_t wall_points = 0;          ///< points within match_radius of a wall face
   double wall_area_m2 = 0.0;       ///< reachable wall-face length x wall height
   double wall_points_per_m2 = 0.0;
+  /// per wallSamples2d() entry: the fraction of its heights covered (empty without samples)
+  std::vector<float> sample_covered_fraction;
 };
 
 /// Coverage of the reachable area by robot grids.

@@ -144,6 +144,15 @@ struct SimResult {
   double message_latency_mean_s = 0.0, message_latency_max_s = 0.0;
   std::vector<RobotResult> robots;
   std::vector<SimTask> tasks;
+  /// robots model: every scan a slave made, its true base pose in the world (x, y, theta),
+  /// the slave's index into robots and the sim time at the end of the scan (model_eval
+  /// --scan-poses predicts the model of these places)
+  struct Scan {
+    double x = 0.0, y = 0.0, theta = 0.0;
+    int robot = -1;
+    double t = 0.0;
+  };
+  std::vector<Scan> scans;
   std::vector<std::pair<double, double>> coverage_over_time;  ///< (t, coverage)
   /// cells (row-major, grid layout) first seen by master k (k+1), 0 = unseen, 255 = solid truth
   std::vector<uint8_t> first_seen;
