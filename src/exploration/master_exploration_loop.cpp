@@ -543,7 +543,7 @@ void MasterExplorationLoop::planScanPlaces(double now) {
   for (const auto& kv : peers_)
     if (kv.second.has_pose) robots.push_back({kv.second.pose.x, kv.second.pose.y});
   if (scan_planning_->update(*grid_, starts, robots, landmarks_, step_, now, &tasks_,
-                             &next_task_id_))
+                             &next_task_id_, state_ != MasterState::DONE))
     tasks_dirty_ = true;
   if (!have_pose_ || !scan_planning_->peerMessageDue(now)) return;
   out_.scan_places = std::make_pair(pose_, scan_planning_->peerMessage(tasks_));

@@ -24,8 +24,10 @@ std::string formatString(const char* fmt, ...) {
 std::string validateScanPlanningParams(const ScanPlanningParams& p) {
   const std::string err = validateViewPlannerParams(p.view);
   if (!err.empty()) return err;
-  if (!(p.period > 0.0) || p.max_total < 0 || !(p.robot_body_radius >= 0.0))
-    return "~view_period must be positive, ~view_max_scans and ~view_robot_body_radius >= 0";
+  if (!(p.period > 0.0) || p.max_total < 0 || !(p.robot_body_radius >= 0.0) ||
+      p.min_new_cells_exploring < 0)
+    return "~view_period must be positive, ~view_max_scans, ~view_robot_body_radius and "
+           "~view_min_new_cells_exploring >= 0";
   return "";
 }
 
@@ -74,7 +76,7 @@ void MasterScanPlanning::peerMessageSent(double now) {
 bool MasterScanPlanning::update(const OccupancyGrid& grid_in, const std::vector<Point2D>& starts,
                                 const std::vector<Point2D>& robots,
                                 const std::vector<Landmark2D>& landmarks, int step, double now,
-                                std::vector<ScanTask>* tasks, uint32_t* next_id) {
+                                std::vector<ScanTask>* tasks, uint32_t* next_id, bool exploring) {
   if (!params_.enabled || step < params_.min_step) return false;  // the start area is crowded
   if (planned_ && now - last_plan_ < params_.period) return false;
   planned_ = true;
@@ -103,6 +105,7 @@ bool MasterScanPlanning::update(const OccupancyGrid& grid_in, const std::vector<
   const size_t own = tasks->size();
   ViewPlannerParams pp = params_.view;
   pp.max_scans = std::max(0, params_.max_total - static_cast<int>(own));
+  pp.min_new_cells_unsettled = exploring ? params_.min_new_cells_exploring : 0;
   const ViewPlanner planner(pp);
   const auto t0 = std::chrono::steady_clock::now();
   const ViewPlanResult r = planner.plan(grid, starts, existing, landmarks);

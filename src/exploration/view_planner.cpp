@@ -41,6 +41,9 @@ std::string validateViewPlannerParams(const ViewPlannerParams& p) {
   else if (!(p.min_clearance >= 0.0) || p.min_new_cells < 1 ||
            !(p.min_new_fraction >= 0.0 && p.min_new_fraction < 1.0))
     e << "min_clearance >= 0, min_new_cells >= 1, min_new_fraction in [0, 1) required";
+  else if (p.min_new_cells_unsettled < 0 ||
+           !(p.unsettled_fraction >= 0.0 && p.unsettled_fraction <= 1.0))
+    e << "min_new_cells_unsettled >= 0 and unsettled_fraction in [0, 1] required";
   else if (p.max_scans < 0 || !(p.landmark_bonus >= 0.0) ||
            !(p.landmark_max_range > p.landmark_min_range))
     e << "max_scans >= 0, landmark_bonus >= 0 and landmark_max_range > landmark_min_range required";
@@ -91,16 +94,25 @@ struct ViewPlanner::Context {
   std::vector<size_t> offset{0};  // cands[k] sees all_seen[offset[k] .. offset[k + 1])
   std::vector<Seen> all_seen;
   std::vector<float> heading;  // the headings tried
+  // cands[k]'s rays into Unknown: bearings unknown[unk_offset[k] .. unk_offset[k + 1])
+  std::vector<size_t> unk_offset{0};
+  std::vector<float> unknown;
 };
 
-void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out) const {
+int ViewPlanner::raysPerCast(const OccupancyGrid& g) const {
+  return std::max(8,
+                  static_cast<int>(std::ceil(2.0 * M_PI * params_.range / g.resolution() / 0.7)));
+}
+
+void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out,
+                           std::vector<float>* unknown) const {
   // Rays from the centre of cell c every 0.7 cells at the planning range; each stops at the
   // first Occupied cell (seen when it is a wall cell) or at an Unknown one (amanatides-Woo
   // traversal, so no cell on the ray is skipped).
   const OccupancyGrid& g = *ctx.grid;
   const double res = g.resolution();
   const double range_c = params_.range / res, min_c = params_.min_range / res;
-  const int n = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * range_c / 0.7)));
+  const int n = raysPerCast(g);
   const double ox = c.x + 0.5, oy = c.y + 0.5;
   const double cos_inc = std::cos(params_.max_incidence);
   const int id = ++ctx.stamp_id;
@@ -129,7 +141,10 @@ void ViewPlanner::castFrom(const Context& ctx, const Cell& c, std::vector<Seen>*
       if (t > range_c || !g.inBounds(x, y)) break;
       const int i = y * w + x;
       const float l = lo[i];
-      if (l == 0.0f) break;  // Unknown: nothing is known behind it
+      if (l == 0.0f) {  // Unknown: nothing is known behind it
+        if (unknown) unknown->push_back(static_cast<float>(a));
+        break;
+      }
       if (l < 0.0f) continue;
       // Occupied: the ray ends here
       if (!ctx.wall[i] || ctx.stamp[i] == id) break;
@@ -229,6 +244,7 @@ struct QueueItem {
   double gain;
   size_t cand;
   int heading;
+  int need;  ///< the wall cells it must add (min_gain, or min_new_cells_unsettled)
   bool operator<(const QueueItem& o) const {
     if (gain != o.gain) return gain < o.gain;
     if (cand != o.cand) return cand > o.cand;  // deterministic ties: lower index first
@@ -332,6 +348,8 @@ void ViewPlanner::collectCandidates(Context& ctx, const std::vector<uint8_t>& ma
   const float range_cells = static_cast<float>(params_.range / cell) + 1.0f;
   const int step = std::max(1, static_cast<int>(std::lround(params_.candidate_spacing / cell)));
   std::vector<Seen>& all_seen = ctx.all_seen;
+  const bool track_unknown = params_.min_new_cells_unsettled > ctx.min_gain;
+  std::vector<float> unknown;
   for (int y = step / 2; y < h; y += step)
     for (int x = step / 2; x < w; x += step) {
       const int i = y * w + x;
@@ -339,7 +357,8 @@ void ViewPlanner::collectCandidates(Context& ctx, const std::vector<uint8_t>& ma
       ++res->candidates;
       if (near_uncovered.at<float>(y, x) > range_cells) continue;
       const size_t before = all_seen.size();
-      castFrom(ctx, {x, y}, &all_seen);
+      unknown.clear();
+      castFrom(ctx, {x, y}, &all_seen, track_unknown ? &unknown : nullptr);
       // only the cells nobody covers yet matter from here on
       size_t keep = before;
       for (size_t k = before; k < all_seen.size(); ++k)
@@ -349,6 +368,8 @@ void ViewPlanner::collectCandidates(Context& ctx, const std::vector<uint8_t>& ma
       if (keep == before) continue;
       ctx.cands.push_back({x, y});
       ctx.offset.push_back(all_seen.size());
+      ctx.unknown.insert(ctx.unknown.end(), unknown.begin(), unknown.end());
+      ctx.unk_offset.push_back(ctx.unknown.size());
     }
 }
 
@@ -379,6 +400,7 @@ void ViewPlanner::chooseScans(Context& ctx, ViewPlanResult* res) const {
   for (int k = 0; k < H; ++k) ctx.heading[k] = static_cast<float>(2.0 * M_PI * k / H);
   const std::vector<float>& heading = ctx.heading;
   const bool no_lms = ctx.lms.empty();
+  const double cone_rays = raysPerCast(*ctx.grid) * params_.half_cone / M_PI;
   std::priority_queue<QueueItem> queue;
   for (size_t ci = 0; ci < ctx.cands.size(); ++ci) {
     std::vector<int> g(H, 0);
@@ -387,10 +409,18 @@ void ViewPlanner::chooseScans(Context& ctx, ViewPlanResult* res) const {
       for (int k = 0; k < H; ++k)
         if (angleOff(s.bearing, heading[k]) <= s.max_off) ++g[k];
     }
+    // unsettled headings: more than unsettled_fraction of the cone's rays end in Unknown
+    std::vector<int> u(H, 0);
+    for (size_t j = ctx.unk_offset[ci]; j < ctx.unk_offset[ci + 1]; ++j)
+      for (int k = 0; k < H; ++k)
+        if (angleOff(ctx.unknown[j], heading[k]) <= params_.half_cone) ++u[k];
     for (int k = 0; k < H; ++k) {
       const double gain =
           g[k] + (no_lms ? 0.0 : params_.landmark_bonus * landmarkCount(ctx, ci, k));
-      if (gain >= min_gain) queue.push({gain, ci, k});
+      const int need = u[k] > params_.unsettled_fraction * cone_rays
+                           ? std::max(min_gain, params_.min_new_cells_unsettled)
+                           : min_gain;
+      if (gain >= need && g[k] >= need) queue.push({gain, ci, k, need});
     }
   }
   // Lazy greedy: gains only shrink as the cover grows, so a re-evaluated top that still beats
@@ -401,9 +431,9 @@ void ViewPlanner::chooseScans(Context& ctx, ViewPlanResult* res) const {
     const int cells_now = cellsGain(ctx, top.cand, top.heading);
     const int lm_now = no_lms ? 0 : landmarkCount(ctx, top.cand, top.heading);
     const double gain_now = cells_now + params_.landmark_bonus * lm_now;
-    if (gain_now < min_gain || cells_now < min_gain) continue;  // a landmark alone is no scan
+    if (gain_now < top.need || cells_now < top.need) continue;  // a landmark alone is no scan
     if (!queue.empty() && gain_now < queue.top().gain) {
-      queue.push({gain_now, top.cand, top.heading});
+      queue.push({gain_now, top.cand, top.heading, top.need});
       continue;
     }
     PlannedScan s;
@@ -450,7 +480,15 @@ ViewPlanResult ViewPlanner::plan(const OccupancyGrid& grid, const std::vector<Po
   TraversabilityParams tp;
   tp.robot_radius = params_.min_clearance;
   const std::vector<uint8_t> mask = traversabilityMask(grid, tp);
-  const std::vector<uint8_t> reachable = reachableFrom(grid, mask, reach_from);
+  std::vector<uint8_t> reach_mask;  // the slaves' own inflation (reach_clearance)
+  if (params_.reach_clearance >= 0.0 && params_.reach_clearance != params_.min_clearance &&
+      !reach_from.empty()) {
+    TraversabilityParams rp = tp;
+    rp.robot_radius = params_.reach_clearance;
+    reach_mask = traversabilityMask(grid, rp);
+  }
+  const std::vector<uint8_t> reachable =
+      reachableFrom(grid, reach_mask.empty() ? mask : reach_mask, reach_from);
   collectCandidates(ctx, mask, reachable, &res);
   chooseScans(ctx, &res);
   return res;

@@ -219,6 +219,7 @@ bool readScanPlanning(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   sp.robot_body_radius = pnh.param("view_robot_body_radius", 0.6);
   sp.min_step = pnh.param("view_min_step", 2);
   sp.max_total = pnh.param("view_max_scans", 60);
+  sp.min_new_cells_exploring = pnh.param("view_min_new_cells_exploring", 0);
   v.range = pnh.param("view_range", v.range);
   v.min_range = pnh.param("view_min_range", v.min_range);
   v.half_cone = pnh.param("view_half_cone", v.half_cone);
@@ -230,6 +231,8 @@ bool readScanPlanning(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
   v.candidate_spacing = pnh.param("view_candidate_spacing", v.candidate_spacing);
   v.headings = pnh.param("view_headings", v.headings);
   v.min_clearance = pnh.param("view_min_clearance", v.min_clearance);
+  v.reach_clearance = pnh.param("view_reach_clearance", v.reach_clearance);
+  v.unsettled_fraction = pnh.param("view_unsettled_fraction", v.unsettled_fraction);
   v.min_new_cells = pnh.param("view_min_new_cells", v.min_new_cells);
   v.min_new_fraction = pnh.param("view_min_new_fraction", v.min_new_fraction);
   v.landmark_bonus = pnh.param("view_landmark_bonus", v.landmark_bonus);

@@ -135,6 +135,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("view_robot_body_radius", &sp.robot_body_radius);
   f.get("view_min_step", &sp.min_step);
   f.get("view_max_scans", &sp.max_total);
+  f.get("view_min_new_cells_exploring", &sp.min_new_cells_exploring);
   f.get("view_range", &v.range);
   f.get("view_min_range", &v.min_range);
   f.get("view_half_cone", &v.half_cone);
@@ -146,6 +147,8 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("view_candidate_spacing", &v.candidate_spacing);
   f.get("view_headings", &v.headings);
   f.get("view_min_clearance", &v.min_clearance);
+  f.get("view_reach_clearance", &v.reach_clearance);
+  f.get("view_unsettled_fraction", &v.unsettled_fraction);
   f.get("view_min_new_cells", &v.min_new_cells);
   f.get("view_min_new_fraction", &v.min_new_fraction);
   f.get("view_landmark_bonus", &v.landmark_bonus);

@@ -213,6 +213,74 @@ TEST(ViewPlanner, PlacesAreReachableWithClearance) {
   EXPECT_TRUE(second_room);
 }
 
+// A room behind a 0.9 m door (the narrowest the body passes with 5 cm a side, issue 18): the
+// places need 0.65 m of clearance, which shuts the door, but the slaves drive with their own
+// inflation (reach_clearance 0.40): the room behind it is planned for. Without reach_clearance
+// it is not (the cause of the unscanned rooms of computer_center_60x20).
+TEST(ViewPlanner, RoomBehindANarrowDoorIsReachedWithTheSlavesClearance) {
+  OccupancyGrid g = unknownGrid(14, 8);
+  room(&g, 1, 1, 6, 6);
+  room(&g, 7, 1, 13, 6);
+  box(&g, 6.0, 3.0, 7.0, 3.9, kOpen);  // the door through the two walls, 0.9 m wide
+  ViewPlannerParams p;
+  p.min_clearance = 0.65;
+  auto inSecondRoom = [](const ViewPlanResult& r) {
+    int n = 0;
+    for (const auto& s : r.scans) n += s.pose.x > 7.0;
+    return n;
+  };
+  const auto shut = ViewPlanner(p).plan(g, {{3, 3}}, {});
+  ASSERT_TRUE(shut.ok);
+  EXPECT_EQ(inSecondRoom(shut), 0);
+  p.reach_clearance = 0.40;
+  const auto open = ViewPlanner(p).plan(g, {{3, 3}}, {});
+  ASSERT_TRUE(open.ok);
+  EXPECT_GE(inSecondRoom(open), 1);
+  // the places themselves keep min_clearance
+  TraversabilityParams tp;
+  tp.robot_radius = p.min_clearance;
+  const auto mask = traversabilityMask(g, tp);
+  for (const auto& s : open.scans) {
+    const Cell c = g.worldToCell({s.pose.x, s.pose.y});
+    EXPECT_EQ(mask[g.index(c.x, c.y)], 0) << s.pose.x << " " << s.pose.y;
+  }
+}
+
+// A corridor explored up to x = 7 (Unknown beyond): a scan facing the Unknown end is
+// unsettled (the walls there are not known yet) and needs min_new_cells_unsettled; a scan
+// facing back along the known corridor does not. Once the corridor is closed, nothing is
+// unsettled and the plan is the one without the rule.
+TEST(ViewPlanner, PlacesLookingIntoUnknownSpaceNeedTheLargerGain) {
+  OccupancyGrid g = unknownGrid(14, 6);
+  box(&g, 0.5, 1.1, 7.0, 3.9, kOpen);  // open towards +x, Unknown from x = 7
+  box(&g, 0.5, 1.0, 7.0, 1.1, kOcc);
+  box(&g, 0.5, 3.9, 7.0, 4.0, kOcc);
+  box(&g, 0.4, 1.0, 0.5, 4.0, kOcc);
+  ViewPlannerParams p;
+  p.min_new_cells = 10;
+  const auto plain = ViewPlanner(p).plan(g, {{3, 2.5}}, {});
+  ASSERT_TRUE(plain.ok);
+  bool plain_faces_unknown = false;
+  for (const auto& s : plain.scans) plain_faces_unknown |= std::cos(s.pose.theta) > 0.8;
+  EXPECT_TRUE(plain_faces_unknown);  // without the rule the +x facing scans are chosen
+  p.min_new_cells_unsettled = 100000;
+  const auto settled = ViewPlanner(p).plan(g, {{3, 2.5}}, {});
+  ASSERT_TRUE(settled.ok);
+  ASSERT_FALSE(settled.scans.empty());  // the known walls, seen looking back along them
+  for (const auto& s : settled.scans)
+    EXPECT_LT(std::cos(s.pose.theta), 0.8) << s.pose.x << " " << s.pose.theta;
+  // the corridor closed at x = 7: every place settled, the plan as without the rule
+  box(&g, 7.0, 1.0, 7.1, 4.0, kOcc);
+  const auto closed = ViewPlanner(p).plan(g, {{3, 2.5}}, {});
+  p.min_new_cells_unsettled = 0;
+  const auto closed_plain = ViewPlanner(p).plan(g, {{3, 2.5}}, {});
+  ASSERT_EQ(closed.scans.size(), closed_plain.scans.size());
+  for (size_t k = 0; k < closed.scans.size(); ++k)
+    EXPECT_DOUBLE_EQ(closed.scans[k].pose.theta, closed_plain.scans[k].pose.theta);
+  p.unsettled_fraction = 1.5;
+  EXPECT_FALSE(validateViewPlannerParams(p).empty());
+}
+
 TEST(ViewPlanner, LandmarkBonusFavoursThePlaceFacingIt) {
   OccupancyGrid g = unknownGrid(10, 10);
   box(&g, 3, 3.1, 7, 6.5, kOpen);

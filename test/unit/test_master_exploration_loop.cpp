@@ -494,6 +494,42 @@ TEST(MasterExplorationLoop, ViewPlanningPlansScanPlacesForTheSlaves) {
   EXPECT_EQ(run.logged("view plan: "), 1);
 }
 
+// While the master explores, a scan place whose cone looks into Unknown space (here the
+// room's open side) must add min_new_cells_exploring wall cells: the grid still grows there.
+// Once the master is done the base minimum applies to every place.
+TEST(MasterScanPlanning, ExploringNeedsTheLargerGainNearUnknownSpace) {
+  ScanPlanningParams sp;
+  sp.min_step = 0;
+  sp.max_total = 20;
+  sp.view.min_new_cells = 10;
+  sp.min_new_cells_exploring = 100000;  // no place sees that much
+  const OccupancyGrid g = room(35);     // open towards +x: Unknown beyond x = 7 m
+  auto plan = [&](bool exploring) {
+    MasterScanPlanning planning(sp, "master1", nullptr);
+    std::vector<ScanTask> tasks;
+    uint32_t id = 1;
+    planning.update(g, {{2.0, 3.0}}, {}, {}, 1, 0.0, &tasks, &id, exploring);
+    return tasks;
+  };
+  const auto exploring = plan(true), done = plan(false);
+  EXPECT_FALSE(exploring.empty());  // the known walls, seen looking away from the open side
+  for (const auto& t : exploring) EXPECT_LT(std::cos(t.place.theta), 0.8) << t.place.theta;
+  bool done_faces_open_side = false;
+  for (const auto& t : done) done_faces_open_side |= std::cos(t.place.theta) > 0.8;
+  EXPECT_TRUE(done_faces_open_side);
+  // the closed room: nothing is unsettled, exploring or not
+  const OccupancyGrid closed = room(35, true);
+  MasterScanPlanning a(sp, "master1", nullptr), b(sp, "master1", nullptr);
+  std::vector<ScanTask> ta, tb;
+  uint32_t ia = 1, ib = 1;
+  a.update(closed, {{2.0, 3.0}}, {}, {}, 1, 0.0, &ta, &ia, true);
+  b.update(closed, {{2.0, 3.0}}, {}, {}, 1, 0.0, &tb, &ib, false);
+  EXPECT_FALSE(ta.empty());
+  EXPECT_EQ(ta.size(), tb.size());
+  sp.min_new_cells_exploring = -1;
+  EXPECT_NE(validateScanPlanningParams(sp).find("view_min_new_cells_exploring"), std::string::npos);
+}
+
 TEST(MasterExplorationLoop, CentralizedStrategyAssignsEveryTaskToOneSlave) {
   MasterLoopParams p = testParams();
   p.slaves = {"slave1", "slave2"};

@@ -56,6 +56,12 @@ struct ScanPlanningParams {
   double robot_body_radius = 0.6;  ///< occupied cells this close to a robot are no walls
   int min_step = 2;                ///< no plan before this exploration step
   int max_total = 60;              ///< our scans at most
+  /// While the master explores, a scan whose cone still looks into Unknown space (an
+  /// unsettled place, view_planner.h) must add at least this many wall cells: the grid is
+  /// still growing there, and a place planned for the few walls known at the exploration
+  /// front sees less than one planned once they are known. Settled places and, once the
+  /// master is done, every place need only view.min_new_cells. 0 = off.
+  int min_new_cells_exploring = 0;
   ViewPlannerParams view;
 };
 /// @brief "" or what is wrong with the parameters.
@@ -69,10 +75,12 @@ class MasterScanPlanning {
   /// @brief Re-plans when `period` has passed since the last plan: adds new tasks to
   /// `tasks` (ids from *next_id, group = `step`), drops our redundant ones. `starts`: where
   /// the slaves (and the master) are: the places must be reachable from there. `robots`: every
-  /// robot's position (their bodies in the grid are not walls). True when the list changed.
+  /// robot's position (their bodies in the grid are not walls). `exploring`: the master is not
+  /// done yet (min_new_cells_exploring applies). True when the list changed.
   bool update(const OccupancyGrid& grid, const std::vector<Point2D>& starts,
               const std::vector<Point2D>& robots, const std::vector<Landmark2D>& landmarks,
-              int step, double now, std::vector<ScanTask>* tasks, uint32_t* next_id);
+              int step, double now, std::vector<ScanTask>* tasks, uint32_t* next_id,
+              bool exploring = false);
   /// @brief A scan result relayed to us: the task (ours if its master is us or empty) is done.
   void onScanResult(const std::string& master, uint32_t task_id);
   /// @brief The peer master's planned tasks (position ID 3); non-finite places are dropped.

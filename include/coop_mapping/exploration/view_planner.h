@@ -7,7 +7,8 @@
 //   walls      Occupied cells with an Open 4-neighbour (the faces the free space sees).
 //   candidates Open cells on a lattice of `candidate_spacing` with at least `min_clearance` to
 //              every Occupied cell (traversabilityMask() with that radius) and reachable from
-//              the given seeds (the slaves / the master) by the distance transform (eq. 4.1).
+//              the given seeds (the slaves / the master) by the distance transform (eq. 4.1)
+//              through cells `reach_clearance` (the slaves' inflation) from every obstacle.
 //   view       The RoSi (6.5.1, doc/rosi.md) is an LMS200 rotating about its forward optical
 //              axis: it sees a cone of half angle `half_cone` (50 deg) about the heading. A
 //              wall column at horizontal distance d and bearing phi off the heading is inside
@@ -25,8 +26,9 @@
 //              own or the peer master's) or an already chosen pair, plus `landmark_bonus` for
 //              every mapped landmark (places of interest, 4.3 / 5.1) 2-8 m inside its cone in
 //              line of sight that no scan faces yet, until the gain falls below
-//              max(min_new_cells, min_new_fraction * wall cells) or `max_scans` are chosen.
-//              Greedy set cover is within ln(n) + 1 of the optimum.
+//              max(min_new_cells, min_new_fraction * wall cells) or `max_scans` are chosen
+//              (an unsettled pair, whose cone looks into Unknown space, needs
+//              `min_new_cells_unsettled`). Greedy set cover is within ln(n) + 1 of the optimum.
 // Re-planning with a grown grid keeps every existing scan (their cover is recomputed on the
 // new grid) and adds scans only for the walls nobody covers: the plan grows incrementally.
 // ROS-free; the master exploration loop uses it through exploration/master_scan_planning.h.
@@ -54,9 +56,20 @@ struct ViewPlannerParams {
   double candidate_spacing = 1.0;              ///< m between candidate places
   int headings = 12;                           ///< headings tried per place (evenly spaced)
   double min_clearance = 0.45;                 ///< m from the place to every Occupied cell
-  int min_new_cells = 25;           ///< a new scan must add at least this many wall cells ...
-  double min_new_fraction = 0.0;    ///< ... and this fraction of all wall cells
-  int max_scans = 40;               ///< new scans of one plan() call at most
+  /// m: the places are reachable from the seeds through cells this far from every Occupied
+  /// cell (the slaves' own inflation, slave_agent robot_radius; < 0: min_clearance). A door
+  /// narrower than 2 x min_clearance does not hide the room behind it.
+  double reach_clearance = -1.0;
+  int min_new_cells = 25;         ///< a new scan must add at least this many wall cells ...
+  double min_new_fraction = 0.0;  ///< ... and this fraction of all wall cells
+  int max_scans = 40;             ///< new scans of one plan() call at most
+  /// A (place, heading) whose cone still looks into Unknown space (more than
+  /// `unsettled_fraction` of its rays within range end in Unknown cells) is unsettled: the
+  /// walls there are not known yet, and a scan planned now sees fewer of them than one
+  /// planned once they are. Such a scan must add at least this many wall cells (0 = off; the
+  /// master sets it while it explores).
+  int min_new_cells_unsettled = 0;
+  double unsettled_fraction = 0.1;
   double landmark_bonus = 20.0;     ///< gain (wall cells) for facing an unfaced landmark
   double landmark_min_range = 2.0;  ///< Alg. 6.4 window for the features in a range image
   double landmark_max_range = 8.0;
@@ -116,7 +129,11 @@ class ViewPlanner {
     float max_off;  ///< largest |heading - bearing| at which the cell counts
   };
   struct Context;
-  void castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out) const;
+  // Wall cells seen from c; with `unknown`, the bearings of the rays that end in Unknown
+  // cells within range.
+  void castFrom(const Context& ctx, const Cell& c, std::vector<Seen>* out,
+                std::vector<float>* unknown = nullptr) const;
+  int raysPerCast(const OccupancyGrid& grid) const;
   double maxOffHeading(double d) const;
   // Steps of plan() (view_planner.cpp).
   bool faces(const Context& ctx, const Point2D& from, double theta, const Landmark2D& lm) const;
