@@ -95,8 +95,14 @@ view_min_step: 2                # first plan once the master is in this explorat
 view_range: 7.0                 # m, RoSi range used for planning (LMS200 8 m minus a margin)
 view_min_new_cells: 25          # a new scan must add this many uncovered wall cells (25 x 0.2 m = 5 m of wall: a scan costs a slave ~1 min)
 view_min_new_fraction: 0.0      # ... and this fraction of all wall cells
-view_max_scans: 20              # tasks of this master at most (the thesis: 6-7 places per slave)
+view_min_new_cells_exploring: 60 # while we explore, a place whose cone looks into Unknown space (> view_unsettled_fraction
+view_unsettled_fraction: 0.1    # of its rays end in Unknown cells) must add this many: its walls are not known yet
+                                # (coop_sim computer_center_60x20, model_eval --scan-poses: wall completeness 0.77 -> 0.85)
+view_max_scans: 40              # tasks of this master at most (20 spent the cap on the first-mapped half of the building)
 view_min_clearance: 0.65        # m from a place to every obstacle (slave_agent robot_radius: the slaves get there)
+view_reach_clearance: -1.0      # m: places reachable through cells this far from obstacles (the slaves' robot_radius;
+                                # < 0 = view_min_clearance). 0.45 with slave robot_radius 0.45 scanned the rooms behind
+                                # 1 m doors (coop_sim cc 0.91), but the slaves then wedged in uwb_lab's doorways
 view_candidate_spacing: 0.8     # m between candidate places
 view_headings: 16               # headings tried per place
 view_half_cone: 0.8727          # rad, RoSi cone half angle (100 deg, thesis 6.5.1)
