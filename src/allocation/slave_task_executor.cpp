@@ -518,6 +518,7 @@ void SlaveTaskExecutor::navigate(const ex::Pose2D& pose, const std::vector<ex::P
   // with the returns of the last seconds: a jamb beside the body is out of the laser's view
   const bool memory = p_.obstacle_memory > 0.0;
   if (memory) obstacle_memory_.add(pose, obstacles, now);
+  nav_.setKnownRobots(knownRobots(now));  // their returns keep the narrow front box
   const navigation::NavStep step =
       nav_.step(pose, memory ? obstacle_memory_.around(pose, now) : obstacles,
                 higherPriorityRobots(now), now);
@@ -908,6 +909,18 @@ int SlaveTaskExecutor::priorityOf(const std::string& robot) const {
   if (std::find(p_.masters.begin(), p_.masters.end(), robot) != p_.masters.end()) return -1;
   auto it = std::find(p_.team.begin(), p_.team.end(), robot);
   return it == p_.team.end() ? 1000 : static_cast<int>(it - p_.team.begin());
+}
+
+std::vector<ex::Point2D> SlaveTaskExecutor::knownRobots(double now) const {
+  std::vector<ex::Point2D> out;
+  for (const auto& kv : robot_positions_) {
+    if (kv.first == p_.self) continue;
+    auto seen = robot_seen_.find(kv.first);
+    if (seen != robot_seen_.end() && now - seen->second > 5.0 * p_.position_period)
+      continue;  // stale
+    out.push_back({kv.second.x, kv.second.y});
+  }
+  return out;
 }
 
 std::vector<ex::Point2D> SlaveTaskExecutor::higherPriorityRobots(double now) const {

@@ -101,7 +101,7 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
   }
   if (cmd.linear > 0.0) {
     for (const auto& o : obstacles) {
-      if (o.x > 0.0 && o.x < params_.obstacle_stop && std::fabs(o.y) < params_.front_half_width) {
+      if (o.x > 0.0 && o.x < params_.obstacle_stop && std::fabs(o.y) < frontHalfWidth(pose, o)) {
         cmd.linear = 0.0;
         cmd.blocked = true;
         break;
@@ -134,6 +134,17 @@ FollowerCommand PathFollower::update(const Pose2D& pose, const std::vector<Point
   return cmd;
 }
 
+double PathFollower::frontHalfWidth(const Pose2D& pose, const Point2D& o) const {
+  if (!(params_.wall_half_width > params_.front_half_width)) return params_.front_half_width;
+  if (std::fabs(o.y) >= params_.wall_half_width) return params_.wall_half_width;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double wx = pose.x + c * o.x - s * o.y, wy = pose.y + s * o.x + c * o.y;
+  for (const auto& r : known_robots_)
+    if (std::hypot(wx - r.x, wy - r.y) < params_.robot_return_radius)
+      return params_.front_half_width;  // the robot's return: a detour round it passes close
+  return params_.wall_half_width;
+}
+
 bool PathFollower::narrowPlace(const Point2D& p, const std::vector<Point2D>& obstacles) {
   if (!(params_.narrow_clearance > 0.0)) return false;
   if (has_last_pose_) travelled_ += distance(p, last_pose_);
@@ -153,6 +164,8 @@ void readFollowerParams(const std::function<void(const char* key, double* value)
   get("goal_tolerance", &p->goal_tolerance);
   get("obstacle_stop", &p->obstacle_stop);
   get("front_half_width", &p->front_half_width);
+  get("wall_half_width", &p->wall_half_width);
+  get("robot_return_radius", &p->robot_return_radius);
   get("robot_stop", &p->robot_stop);
   get("body_radius", &p->body_radius);
   get("body_offset", &p->body_offset);
@@ -169,6 +182,8 @@ std::string followerParamsError(const FollowerParams& p) {
   if (!(p.goal_tolerance > 0.0) || !(p.obstacle_stop >= 0.0) || !(p.front_half_width >= 0.0) ||
       !(p.robot_stop >= 0.0))
     return "goal_tolerance must be positive, obstacle_stop, front_half_width and robot_stop >= 0";
+  if (!(p.wall_half_width >= 0.0) || !(p.robot_return_radius >= 0.0))
+    return "wall_half_width and robot_return_radius must be >= 0";
   if (!(p.body_radius >= 0.0) || !std::isfinite(p.body_offset) || !(p.body_lookahead >= 0.0))
     return "body_radius and body_lookahead must be >= 0 and body_offset finite";
   if (!(p.narrow_clearance >= 0.0) || !(p.narrow_lookahead > 0.0) || !(p.narrow_speed > 0.0) ||

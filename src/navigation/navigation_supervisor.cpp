@@ -206,7 +206,7 @@ NavStep NavigationSupervisor::step(const ex::Pose2D& pose,
   out.event = NavEvent::BLOCKED;
   double front = 1e9;
   for (const auto& o : obstacles)
-    if (o.x > 0.0 && std::fabs(o.y) < params_.follower.front_half_width)
+    if (o.x > 0.0 && std::fabs(o.y) < follower_.frontHalfWidth(pose, o))
       front = std::min(front, o.x);
   onBlocked(pose, obstacles, front, now, &out);
   return out;
@@ -233,7 +233,7 @@ void NavigationSupervisor::onBlocked(const ex::Pose2D& pose,
   bool obstacle = false;
   for (const auto& o : obstacles)
     if (o.x > 0.0 && o.x < params_.follower.obstacle_stop &&
-        std::fabs(o.y) < params_.follower.front_half_width)
+        std::fabs(o.y) < follower_.frontHalfWidth(pose, o))
       obstacle = true;
   char buf[256];
   std::snprintf(buf, sizeof(buf),

@@ -354,3 +354,39 @@ TEST(PathFollower, NarrowModeHoldsForTheBodyLengthAndThenEnds) {
   EXPECT_FALSE(followerParamsError(bad).empty());
   EXPECT_TRUE(followerParamsError(p).empty());
 }
+
+TEST(PathFollower, DoorJambBesideTheNarrowBoxStopsTheBodyARobotThereDoesNot) {
+  // A slave's front box is narrow (0.25 m) so that a detour round another robot passes close;
+  // a door jamb 0.32 m to the side, 0.4 m ahead, is outside it but inside the body (r 0.40).
+  // With wall_half_width 0.40 the jamb stops the slave; a return at the same spot that is a
+  // known robot's does not (the detour goes on); with wall_half_width 0 nothing stops it.
+  FollowerParams p;
+  p.max_linear = 0.4;
+  p.lookahead = 0.4;
+  p.obstacle_stop = 0.6;
+  p.front_half_width = 0.25;
+  p.wall_half_width = 0.40;
+  const Pose2D pose{0.0, 0.0, 0.0};
+  const std::vector<Point2D> jamb{{0.4, 0.32}};
+  auto command = [&](const FollowerParams& fp, const std::vector<Point2D>& robots) {
+    PathFollower f(fp);
+    f.setPath({{0.0, 0.0}, {3.0, 0.0}});
+    f.setKnownRobots(robots);
+    return f.update(pose, jamb, {});
+  };
+  const auto wall = command(p, {});
+  EXPECT_TRUE(wall.blocked);
+  EXPECT_EQ(wall.linear, 0.0);
+  const auto robot = command(p, {{0.6, 0.5}});  // the return lies on that robot's body
+  EXPECT_FALSE(robot.blocked);
+  EXPECT_GT(robot.linear, 0.0);
+  const auto far_robot = command(p, {{3.0, 3.0}});
+  EXPECT_TRUE(far_robot.blocked);
+  FollowerParams off = p;
+  off.wall_half_width = 0.0;
+  EXPECT_FALSE(command(off, {}).blocked);
+  PathFollower f(p);
+  EXPECT_DOUBLE_EQ(f.frontHalfWidth(pose, {0.4, 0.1}), 0.40);
+  off.wall_half_width = -0.1;
+  EXPECT_FALSE(followerParamsError(off).empty());
+}

@@ -253,6 +253,8 @@ class SlaveTaskExecutor {
   void taskFailed(uint32_t id, const std::string& why, double now);
   void giveUp(uint32_t id, const std::string& why, double now);
   const exploration::DistanceTransform* transformFrom(const exploration::Cell& c);
+  /// every other robot whose position is fresh (world frame)
+  std::vector<exploration::Point2D> knownRobots(double now) const;
   std::vector<exploration::Point2D> higherPriorityRobots(double now) const;
   std::optional<std::vector<exploration::Point2D>> passOnTheRight(
       const exploration::Pose2D& pose, const std::vector<uint8_t>& grid_blocked);

@@ -52,6 +52,13 @@ struct FollowerParams {
   double narrow_lookahead = 0.25;  ///< m
   double narrow_speed = 0.15;      ///< m/s
   double narrow_hold = 0.8;        ///< m driven (the body length and a margin)
+  /// Beyond the thesis: the front box is this wide (half width, m) for returns that are no
+  /// known robot's (farther than `robot_return_radius` from every position given with
+  /// setKnownRobots()): walls and door jambs stop the whole body (the body radius), while a
+  /// robot the path leads round still only stops the `front_half_width` box (a detour passes
+  /// close). 0: front_half_width for every return.
+  double wall_half_width = 0.0;
+  double robot_return_radius = 0.6;  ///< m: a return this near a known robot is the robot's
 };
 
 /// Reads the follower's parameters by their yaml / ROS names (`max_linear`, `lookahead`, ...,
@@ -94,6 +101,11 @@ class PathFollower {
   /// `other_robots` are positions in the world frame.
   FollowerCommand update(const Pose2D& pose, const std::vector<Point2D>& obstacles,
                          const std::vector<Point2D>& other_robots);
+  /// @brief Every robot whose position is known (world frame): their returns keep the narrow
+  /// front box (FollowerParams::wall_half_width). Kept until the next call.
+  void setKnownRobots(const std::vector<Point2D>& robots) { known_robots_ = robots; }
+  /// @brief Half width of the front box for return `o` (robot frame) seen from `pose`.
+  double frontHalfWidth(const Pose2D& pose, const Point2D& o) const;
   /// @brief Remaining path length from `pose` (m): to its projection onto the path, then
   /// along the path to the end.
   double remaining(const Pose2D& pose) const;
@@ -124,7 +136,8 @@ class PathFollower {
   double travelled_ = 0.0;          ///< m driven, summed over update() poses (the hold's odometer)
   Point2D last_pose_{};
   bool has_last_pose_ = false;
-  double narrow_until_ = -1.0;  ///< narrow mode until travelled_ reaches this (m)
+  double narrow_until_ = -1.0;         ///< narrow mode until travelled_ reaches this (m)
+  std::vector<Point2D> known_robots_;  ///< setKnownRobots()
 };
 
 }  // namespace exploration

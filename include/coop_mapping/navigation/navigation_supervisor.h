@@ -108,6 +108,10 @@ class NavigationSupervisor {
              double now, double budget = -1.0, const ProgressClock* progress = nullptr);
   /// @brief Replaces the path (a replan by the caller); timers and budget continue.
   void setPath(const std::vector<exploration::Point2D>& path) { follower_.setPath(path); }
+  /// @brief Every robot whose position is known (world frame; FollowerParams::wall_half_width).
+  void setKnownRobots(const std::vector<exploration::Point2D>& robots) {
+    follower_.setKnownRobots(robots);
+  }
   /// @brief Ends the navigation (path cleared, nothing pending).
   void clear();
   bool started() const { return started_; }
