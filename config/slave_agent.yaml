@@ -43,6 +43,9 @@ obstacle_stop: 0.60           # m from base_link, laser return in front: the bod
                               # another robot's disc lies 0.05 beyond its visible box: at 0.50 two slaves touched unstopped
 robot_stop: 1.0               # m, higher-priority robot ahead
 front_half_width: 0.25        # m, half width of the stop box in front (< robot_avoid_radius - 0.40, so a detour passes)
+wall_half_width: 0.0          # m: front box half width for returns that are no known robot's (0.40 = the body: door jambs stop
+                              # it; robots keep front_half_width); 0 = front_half_width for all. Off: with robot_radius 0.65 the
+                              # paths keep off the jambs; it goes with robot_radius 0.45 (doc/exploration.md, session 11)
 body_radius: 0.0              # m: the body disc the follower keeps off the laser returns (URDF: 0.40); 0 = the front box only (0.40: README Status)
 body_offset: 0.05             # m: its centre ahead of base_link
 obstacle_memory: 0.0          # s the follower keeps laser returns within 1.2 m (a jamb beside the body is out of the laser view); 0 = the latest scan only

@@ -763,7 +763,30 @@ void MasterExplorationLoop::plan(double now) {
         team.push_back(TeamMember{kv.first, kv.second.pose, speed_, kv.second.up});
     strategy.reset(team, params_.robot);
   }
-  last_plan_ = planner_->plan(*grid_, in);
+  {
+    // The robots' bodies are no walls for the plan (plan_robot_free_radius): their Occupied
+    // cells count as free while planning, then are put back (the map keeps what was seen).
+    std::vector<std::pair<int, float>> saved;
+    const double rf = params_.plan_robot_free_radius;
+    if (rf > 0.0) {
+      const int r = static_cast<int>(std::ceil(rf / grid_->resolution()));
+      for (const Point2D& q : knownRobotPositions(now)) {
+        const Cell c = grid_->worldToCell(q);
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const int x = c.x + dx, y = c.y + dy;
+            if (!grid_->inBounds(x, y) || grid_->classify(x, y) != CellClass::OCCUPIED ||
+                !(distance(grid_->cellToWorld({x, y}), q) < rf))  // cell centre in the disc
+              continue;
+            saved.emplace_back(grid_->index(x, y), grid_->logOdds(x, y));
+            grid_->setLogOdds(x, y, -0.1f);
+          }
+      }
+    }
+    last_plan_ = planner_->plan(*grid_, in);
+    for (auto it = saved.rbegin(); it != saved.rend(); ++it)
+      grid_->setLogOdds(it->first % grid_->width(), it->first / grid_->width(), it->second);
+  }
   out_.new_plan = true;
   if (last_plan_.region < 0) {
     if (planNoTarget(now, was_done, in)) plan(now);

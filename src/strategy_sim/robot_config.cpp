@@ -123,6 +123,7 @@ void readMasterLoop(ParamFile& f, RobotsConfig* cfg) {
   f.get("control_gap", &nav.control_gap);
   f.get("driver_max_step", &nav.driver_max_step);
   f.get("trail_clear_radius", &lp->trail_clear_radius);
+  f.get("plan_robot_free_radius", &lp->plan_robot_free_radius);
   f.get("obstacle_memory", &lp->obstacle_memory);
   f.get("blacklist_retries", &lp->blacklist_retries);
   lp->blacklist_retries = std::max(0, lp->blacklist_retries);

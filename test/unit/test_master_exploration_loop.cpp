@@ -464,6 +464,48 @@ TEST(MasterExplorationLoop, BadInputsAreRejectedWithAReasonAndLoseNothing) {
   EXPECT_GT(run.last_cmd->linear + std::fabs(run.last_cmd->angular), 0.0);
 }
 
+// The room's only way out is a 1 m door in which our slave stands (scanning): its body is
+// Occupied in the grid. It is no wall: the master plans to the frontier behind it. With
+// plan_robot_free_radius 0 the frontier is "unreachable" and the master is done (coop_sim on
+// willow: both masters done at 160 / 317 s, coverage 0.34, slaves in the start area's doors).
+TEST(MasterExplorationLoop, ARobotInTheDoorIsNoWallForThePlan) {
+  OccupancyGrid g = room(35, true);  // closed: wall at x = 36
+  fill(&g, 36, 12, 36, 16, kOpen);   // the door (5 cells, 1 m)
+  fill(&g, 37, 5, 40, 24, kOpen);    // open beyond, Unknown from x = 41: the frontier
+  fill(&g, 37, 4, 40, 4, kWall);
+  fill(&g, 37, 25, 40, 25, kWall);
+  // the slave's body (r 0.40) in the door, as the master's laser put it into the grid
+  const Point2D slave{36 * kRes + 0.1, 14 * kRes + 0.1};
+  for (int y = 10; y <= 18; ++y)
+    for (int x = 33; x <= 39; ++x)
+      if (std::hypot((x + 0.5) * kRes - slave.x, (y + 0.5) * kRes - slave.y) <= 0.41)
+        g.setLogOdds(x, y, kWall);
+  for (double radius : {0.0, 0.5}) {
+    MasterLoopParams p = testParams();
+    p.slaves = {"slave1"};
+    p.plan_robot_free_radius = radius;
+    Script run(p, Pose2D{2.0, 3.0, 0.0});
+    ASSERT_TRUE(run.loop.setGrid(g));
+    run.loop.onSlavePosition("slave1", slave);
+    ASSERT_TRUE(run.until(
+        [&] {
+          return run.loop.state() == MasterState::NAVIGATING ||
+                 run.loop.state() == MasterState::DONE;
+        },
+        30.0));
+    if (radius == 0.0) {
+      EXPECT_EQ(run.loop.state(), MasterState::DONE);
+    } else {
+      ASSERT_EQ(run.loop.state(), MasterState::NAVIGATING);
+      EXPECT_GT(run.loop.lastPlan().target.x, 36 * kRes);  // behind the door
+    }
+    // the map keeps the body's cells (only the plan saw them free), and the door's jambs 0.6 m
+    // from the slave were walls for the plan too
+    EXPECT_EQ(run.loop.grid().classify(36, 14), CellClass::OCCUPIED);
+    EXPECT_EQ(run.loop.grid().classify(36, 11), CellClass::OCCUPIED);
+  }
+}
+
 TEST(MasterExplorationLoop, AllUnknownGridIsDoneAtOnce) {
   Script run(testParams(), Pose2D{2.0, 3.0, 0.0});
   ASSERT_TRUE(run.loop.setGrid(uniformGrid(60, 30, kRes, kUnknown)));

@@ -101,6 +101,13 @@ struct MasterLoopParams {
   double reservation_timeout = 60.0;
   double task_spacing = 3.0;
   double trail_clear_radius = 0.45;
+  /// m: when the master plans, Occupied cells whose centre is this close to a known robot
+  /// (the peers, our slaves) count as free: a slave scanning in a doorway is no wall, and the
+  /// frontier behind it is not "unreachable" (the follower stops for the robot, and a path
+  /// blocked beside a known robot does not count towards giving its target up). The body is
+  /// 0.40 m; a wall beside it is at least 0.40 m + half a cell away (0.5 m at 0.2 m cells), so
+  /// 0.5 frees the body, not the wall. 0 = off.
+  double plan_robot_free_radius = 0.5;
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the last scan)
   double obstacle_memory = 0.0;
   bool centralized = false;  ///< slave strategy: Alg. 5.2 lists computed here (else distributed)
