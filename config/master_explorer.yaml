@@ -119,6 +119,8 @@ trail_clear_radius: 0.45        # m: Occupied cells this close to a robot's repo
 driver_max_step: 0.2            # s of motion the driver integrates per odometry message at most (odete_sim: 0.2):
                                 # the stuck / navigation timeouts count this driven time, not the clock's
 blacklist_retries: 2            # when no region is left but targets are blacklisted, forget the blacklist (this often per run)
-plan_robot_free_radius: 0.5      # m: when planning, Occupied cells this close to a known robot (peers, our slaves) are free:
+plan_robot_free_radius: 0.0      # m: when planning, Occupied cells this close to a known robot (peers, our slaves) are free:
                                 # a slave scanning in a doorway is no wall (coop_sim willow: masters "done" at 160 / 317 s,
-                                # coverage 0.34, without it); the body is 0.40 m, a wall beside it >= 0.5 m away
+                                # coverage 0.34, without it); the body is 0.40 m, a wall beside it >= 0.5 m away. OFF: 0.5 in
+                                # the ROS bench demo (before pathBlocked ignored the freed cells) livelocked master2 ("path
+                                # blocked by a new obstacle" at once after each plan) to the 3600 s timeout; not re-measured

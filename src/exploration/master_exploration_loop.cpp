@@ -865,13 +865,22 @@ void MasterExplorationLoop::fail(const std::string& why) {
   setState(MasterState::PLANNING, why);
 }
 
-bool MasterExplorationLoop::pathBlocked(const Pose2D& pose, Point2D* where) {
+bool MasterExplorationLoop::pathBlocked(const Pose2D& pose, double now, Point2D* where) {
   // (per path cell: the inflated obstacles of traversabilityMask() at that cell only)
   const Cell here = grid_->worldToCell(Point2D{pose.x, pose.y});
   const auto& path = supervisor_.follower().path();
+  // A path the plan led past a robot's body (plan_robot_free_radius) is not blocked by it:
+  // the follower stops for the robot (else: plan, "blocked", the same plan, for ever).
+  const std::vector<Point2D> robots =
+      params_.plan_robot_free_radius > 0.0 ? knownRobotPositions(now) : std::vector<Point2D>{};
+  const double near_robot =
+      params_.plan_robot_free_radius + params_.planner.traversability.robot_radius + 0.2;
   for (size_t k = supervisor_.follower().progressIndex(); k < path.size(); ++k) {
     const Cell c = grid_->worldToCell(path[k]);
     if (std::abs(c.x - here.x) + std::abs(c.y - here.y) <= 3) continue;
+    bool by_robot = false;
+    for (const Point2D& q : robots) by_robot = by_robot || distance(q, path[k]) < near_robot;
+    if (by_robot) continue;
     if (grid_->inBounds(c) && grid_->classify(c.x, c.y) != CellClass::UNKNOWN &&
         inflatedObstacleAt(*grid_, inflation_, c)) {
       if (where) *where = path[k];
@@ -1071,7 +1080,7 @@ void MasterExplorationLoop::navigate(double now) {
     }
     // the path ahead runs into a newly seen obstacle: plan again (not a failure)
     Point2D where;
-    if (pathBlocked(pose_, &where)) {
+    if (pathBlocked(pose_, now, &where)) {
       // Beyond the thesis: a target whose every new path runs into an obstacle (typically a
       // frontier behind a gap narrower than the robot) is given up after a few replans. A path
       // blocked beside a robot (its body in the grid; it moves on) does not count.

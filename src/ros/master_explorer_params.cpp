@@ -182,7 +182,7 @@ bool readLoop(ros::NodeHandle pnh, MasterExplorerConfig* cfg) {
     return false;
   }
   lp.trail_clear_radius = pnh.param("trail_clear_radius", 0.45);
-  lp.plan_robot_free_radius = pnh.param("plan_robot_free_radius", 0.5);
+  lp.plan_robot_free_radius = pnh.param("plan_robot_free_radius", 0.0);
   lp.obstacle_memory = pnh.param("obstacle_memory", 0.0);
   lp.blacklist_retries = std::max(0, pnh.param("blacklist_retries", 2));
   nav.early_arrival_radius = pnh.param("early_arrival_radius", 0.6);

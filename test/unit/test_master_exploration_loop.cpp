@@ -498,6 +498,11 @@ TEST(MasterExplorationLoop, ARobotInTheDoorIsNoWallForThePlan) {
     } else {
       ASSERT_EQ(run.loop.state(), MasterState::NAVIGATING);
       EXPECT_GT(run.loop.lastPlan().target.x, 36 * kRes);  // behind the door
+      // and the path through the body is not "blocked by a new obstacle" at once (the check
+      // sees the body as the plan did: else plan, blocked, the same plan, for ever)
+      run.loop.onSlavePosition("slave1", slave);
+      for (int k = 0; k < 20; ++k) run.step();
+      EXPECT_EQ(run.logged("path blocked by a new obstacle"), 0);
     }
     // the map keeps the body's cells (only the plan saw them free), and the door's jambs 0.6 m
     // from the slave were walls for the plan too

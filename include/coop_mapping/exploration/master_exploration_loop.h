@@ -106,8 +106,8 @@ struct MasterLoopParams {
   /// frontier behind it is not "unreachable" (the follower stops for the robot, and a path
   /// blocked beside a known robot does not count towards giving its target up). The body is
   /// 0.40 m; a wall beside it is at least 0.40 m + half a cell away (0.5 m at 0.2 m cells), so
-  /// 0.5 frees the body, not the wall. 0 = off.
-  double plan_robot_free_radius = 0.5;
+  /// 0.5 frees the body, not the wall. 0 = off (the default: measured in coop_sim only).
+  double plan_robot_free_radius = 0.0;
   /// s the follower keeps the laser returns within 1.2 m (ObstacleMemory; 0: the last scan)
   double obstacle_memory = 0.0;
   bool centralized = false;  ///< slave strategy: Alg. 5.2 lists computed here (else distributed)
@@ -243,7 +243,7 @@ class MasterExplorationLoop {
   bool planNoTarget(double now, bool was_done, const StrategyInput& in);
   void navigate(double now);
   /// The path ahead runs into an inflated obstacle; *where: the first such path point.
-  bool pathBlocked(const Pose2D& pose, Point2D* where = nullptr);
+  bool pathBlocked(const Pose2D& pose, double now, Point2D* where = nullptr);
   void fail(const std::string& why);
   void shiftTimers(double gap);
   void sendAcknowledgement(const std::vector<StrategyEvent>& events, double now);
