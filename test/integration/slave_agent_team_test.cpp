@@ -238,13 +238,15 @@ TEST(SlaveAgentTeam, EveryScanReachesTheMaster) {
   }
   if (expect_handover) {
     // The Alg. 5.3 prediction gives one slave two places and the others one each; the slave
-    // idle first gets the spare place of the busy one: it scans its own and the handed one.
+    // idle first gets the spare place of the busy one: it scans its own and the handed one,
+    // unless it hands its own on in turn to a slave idle later (a chain: slave1 -> slave3 ->
+    // slave2, seen in a fresh-clone run at load 18): every place it held is scanned or passed on.
     EXPECT_GE(handovers, 1) << "no idle slave got work";
     int received = 0;
     for (const auto& s : slaves) {
       received += m.received[s];
       if (m.received[s] > 0) {
-        EXPECT_GE(per_slave[s], 1 + m.received[s]) << s;
+        EXPECT_GE(per_slave[s] + m.handed_over[s], 1 + m.received[s]) << s;
       }
     }
     EXPECT_EQ(received, handovers);
